@@ -39,12 +39,19 @@ pub enum Timing {
 }
 
 impl Timing {
-    /// Reshapes `t`. `t` is clamped to `[0, 1]` first (NaN counts as 0), so `apply(0) = 0` and `apply(1) = 1`
-    /// for every variant except overshooting eases, which may leave `[0, 1]` in between. The result is always
+    /// Reshapes `t`. `t` is clamped to `[0, 1]` first (NaN counts as 0), and `apply(0) = 0`, `apply(1) = 1` exactly
+    /// for every variant (so a key's value is hit exactly); overshooting eases may leave `[0, 1]` in between. The result is always
     /// finite: an ease that produced a non-finite value (e.g. `Elastic(NaN)`) falls back to linear.
     #[inline]
     pub fn apply(&self, t: f32) -> f32 {
         let t = clamp01(t);
+        // Exact at the keys for every variant (some eases miss by an ulp or, like ElasticOut, by 5e-4).
+        if t <= 0.0 {
+            return 0.0;
+        }
+        if t >= 1.0 {
+            return 1.0;
+        }
         match *self {
             Timing::Step => {
                 if t >= 1.0 {
