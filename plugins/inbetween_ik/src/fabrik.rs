@@ -1,0 +1,507 @@
+//! FABRIK, Forward And Backward Reaching Inverse Kinematics (Aristidou & Lasenby 2011,
+//! "FABRIK: A fast, iterative solver for the Inverse Kinematics problem", Graphical Models 73(5)).
+//!
+//! For joints `p_0..p_n` with link lengths `d_i = |p_{i+1} - p_i|` and target `t`:
+//!
+//! * reachability: if `|t - p_0| > sum d_i` the target is out of reach; the chain is laid straight
+//!   along `t - p_0` and the solve reports [`IkOutcome::Unreachable`];
+//! * forward reaching: `p_n = t`, then for `i = n-1..0`:
+//!   `p_i = p_{i+1} + d_i (p_i - p_{i+1}) / |p_i - p_{i+1}|`;
+//! * backward reaching: `p_0 = b` (the original root), then for `i = 0..n-1`:
+//!   `p_{i+1} = p_i + d_i (p_{i+1} - p_i) / |p_{i+1} - p_i|`;
+//! * repeat until `|p_n - t| <= tolerance` or the iteration cap.
+//!
+//! [`solve_points`] is that loop over a plain slice of points (no joint limits, no allocation; the
+//! crowd and benchmark path). [`solve_skeleton`] solves a [`Skeleton`] tree with joint kinds:
+//!
+//! * several end effectors (paper, section 4.2): in the forward pass each node's new position is
+//!   the **centroid** of the positions proposed by its active children (and its own target, if it
+//!   has one), so sub-bases are shared; the backward pass runs from the root out to every effector;
+//! * joint limits in 2D: in the backward pass a node's world rotation is the least-squares fit that
+//!   turns its child offsets `w_c` onto the reached directions,
+//!   `R_i ∝ sum_c (p_c - p_i) conj(w_c)` (complex numbers), and its local angle is clamped to the
+//!   joint's limits before the children are placed, so the result always respects the limits;
+//! * prismatic nodes stretch: the forward pass clamps the link length to the joint's range instead
+//!   of fixing it, the backward pass projects the reached position onto the slide axis and clamps;
+//! * warm start: the solve starts from the skeleton's current pose;
+//! * collinear starts (a straight chain pointing at, or away from, the target) are a fixed point of
+//!   the plain iteration; when an iteration makes no progress on a collinear pose, the chain is
+//!   bent slightly and the solve goes on.
+
+use crate::limits::{JointKind, cmul, cmul_conj, rotor};
+use crate::skeleton::Skeleton;
+use crate::solve::{IkOutcome, IkWorkspace, SolveParams, Target, usable};
+use bevy::math::Vec2;
+
+/// Angle by which a stalled collinear pose is bent, radians per link.
+const BEND: f32 = 0.3;
+
+/// Solves one open chain of points with FABRIK, no joint limits. `points[0]` is the root and never
+/// moves; `lengths[i]` is the length of the link from `points[i]` to `points[i + 1]` (so it needs
+/// `points.len() - 1` values). Link lengths are kept exactly (to rounding). Allocation-free.
+///
+/// Invalid input (non-finite target or points, negative or non-finite lengths, too few lengths)
+/// returns [`IkOutcome::InvalidInput`] and leaves the points unchanged.
+pub fn solve_points(
+    points: &mut [Vec2],
+    lengths: &[f32],
+    target: Vec2,
+    tolerance: f32,
+    max_iterations: u32,
+) -> IkOutcome {
+    let n = points.len();
+    if n == 0 || lengths.len() + 1 < n || !usable(target) {
+        return IkOutcome::InvalidInput;
+    }
+    let tip = n - 1;
+    let lengths = &lengths[..tip];
+    let mut total = 0.0f32;
+    for &l in lengths {
+        if !(l >= 0.0 && l <= crate::solve::MAX_COORDINATE) {
+            return IkOutcome::InvalidInput;
+        }
+        total += l;
+    }
+    if !points.iter().all(|p| usable(*p)) {
+        return IkOutcome::InvalidInput;
+    }
+    let tol = if tolerance.is_finite() && tolerance > 0.0 {
+        tolerance
+    } else {
+        0.0
+    };
+    let base = points[0];
+    let to_target = target - base;
+    let dist2 = to_target.length_squared();
+    if dist2 > total * total * (1.0 + 2e-6) {
+        // Out of reach: the chain lies straight towards the target (the FABRIK optimum).
+        let dir = to_target / dist2.sqrt();
+        let mut p = base;
+        for (i, &l) in lengths.iter().enumerate() {
+            p += dir * l;
+            points[i + 1] = p;
+        }
+        return IkOutcome::Unreachable {
+            iterations: 1,
+            error: p.distance(target),
+        };
+    }
+    if tip == 0 {
+        // A single point: its target is the root itself (within rounding).
+        return IkOutcome::Converged {
+            iterations: 0,
+            error: dist2.sqrt(),
+        };
+    }
+    let tol2 = tol * tol;
+    let mut err2 = (points[tip] - target).length_squared();
+    let mut bends = 0;
+    if err2 > tol2 && collinear_start(points[tip] - base, to_target) && collinear(points, target) {
+        // A straight chain on the target's line would fold onto the line; bend it first.
+        bend(points, lengths);
+        bends += 1;
+        err2 = (points[tip] - target).length_squared();
+    }
+    let mut it = 0;
+    while it < max_iterations {
+        if err2 <= tol2 {
+            return IkOutcome::Converged {
+                iterations: it,
+                error: err2.sqrt(),
+            };
+        }
+        // Forward reaching: the tip goes to the target and drags the rest; the root's own new
+        // position is not needed because the backward pass puts it back at `base`.
+        let mut next = target;
+        points[tip] = target;
+        for i in (1..tip).rev() {
+            let d = points[i] - next;
+            let l2 = d.length_squared();
+            next += if l2 > 1e-30 {
+                d * (lengths[i] / l2.sqrt())
+            } else {
+                Vec2::new(0.0, lengths[i])
+            };
+            points[i] = next;
+        }
+        // Backward reaching from the root.
+        let mut prev = base;
+        for i in 1..=tip {
+            let d = points[i] - prev;
+            let l2 = d.length_squared();
+            prev += if l2 > 1e-30 {
+                d * (lengths[i - 1] / l2.sqrt())
+            } else {
+                Vec2::new(0.0, lengths[i - 1])
+            };
+            points[i] = prev;
+        }
+        it += 1;
+        let e2 = (prev - target).length_squared();
+        if e2 >= err2 && e2 > tol2 && bends < 4 && collinear(points, target) {
+            bend(points, lengths);
+            bends += 1;
+            err2 = (points[tip] - target).length_squared();
+        } else {
+            err2 = e2;
+        }
+    }
+    if err2 <= tol2 {
+        IkOutcome::Converged {
+            iterations: it,
+            error: err2.sqrt(),
+        }
+    } else {
+        IkOutcome::IterationCap {
+            iterations: it,
+            error: err2.sqrt(),
+        }
+    }
+}
+
+/// Cheap first test: whether the tip direction `a` and the target direction `b` (both from the
+/// root) are parallel or one of them is zero.
+#[inline]
+fn collinear_start(a: Vec2, b: Vec2) -> bool {
+    let c = a.perp_dot(b);
+    c * c <= 1e-8 * a.length_squared() * b.length_squared()
+}
+
+/// Whether all points lie (nearly) on one line through `points[0]`, the one towards `target` or,
+/// if the target is at the root, towards the farthest point.
+fn collinear(points: &[Vec2], target: Vec2) -> bool {
+    let base = points[0];
+    let far = points
+        .iter()
+        .map(|p| *p - base)
+        .fold(Vec2::ZERO, |a, b| if b.length_squared() > a.length_squared() { b } else { a });
+    let dir = (target - base)
+        .try_normalize()
+        .or_else(|| far.try_normalize());
+    let Some(dir) = dir else {
+        return true;
+    };
+    let scale = far.length().max(1e-12);
+    points
+        .iter()
+        .all(|p| (*p - base).perp_dot(dir).abs() <= 1e-4 * scale)
+}
+
+/// Curls the chain: link `i` turns by `BEND * (i + 1)`, lengths kept.
+fn bend(points: &mut [Vec2], lengths: &[f32]) {
+    let mut turn = rotor(BEND);
+    let step = turn;
+    let mut old = points[0];
+    for i in 0..points.len() - 1 {
+        let old_next = points[i + 1];
+        let dir = (old_next - old).try_normalize().unwrap_or(Vec2::X);
+        points[i + 1] = points[i] + cmul(turn, dir) * lengths[i];
+        old = old_next;
+        turn = cmul(turn, step);
+    }
+}
+
+/// FABRIK on a [`Skeleton`] (a chain or a tree with several targets), with joint limits,
+/// prismatic nodes and an optionally unpinned root. See the module docs.
+pub fn solve_skeleton(
+    sk: &mut Skeleton,
+    targets: &[Target],
+    params: &SolveParams,
+    ws: &mut IkWorkspace,
+) -> IkOutcome {
+    if !ws.prepare(sk, targets) {
+        return IkOutcome::InvalidInput;
+    }
+    let tol = params.tolerance();
+    let pinned = params.pinned_root;
+    let base_rot = rotor(sk.base_angle);
+    let base = sk.base;
+    let mut err = ws.error(targets);
+    if err <= tol {
+        return IkOutcome::Converged {
+            iterations: 0,
+            error: err,
+        };
+    }
+    let unreachable = pinned && ws.any_unreachable(sk, targets);
+    if unreachable && targets.len() == 1 {
+        // Stretch straight towards the target: every node reaches for it.
+        let t = targets[0].position;
+        for i in 1..sk.len() {
+            if ws.active[i] {
+                ws.pos[i] = t;
+            }
+        }
+        accumulate_fits(sk, ws);
+        backward(sk, ws, base_rot);
+        ws.write_back(sk, pinned, false);
+        return IkOutcome::Unreachable {
+            iterations: 1,
+            error: ws.error(targets),
+        };
+    }
+    let single = targets.len() == 1;
+    let mut kicks = 0;
+    if single {
+        let (t, e) = (targets[0].position, ws.pos[targets[0].node]);
+        if collinear_start(e - ws.pos[0], t - ws.pos[0]) && collinear_active(ws, t) {
+            kick(sk, ws);
+            kicks += 1;
+            err = ws.error(targets);
+        }
+    }
+    let mut it = 0;
+    while it < params.max_iterations {
+        forward(sk, ws, pinned, base);
+        backward(sk, ws, base_rot);
+        it += 1;
+        let e = ws.error(targets);
+        if e <= tol {
+            err = e;
+            break;
+        }
+        if e >= err && single && kicks < 4 && collinear_active(ws, targets[0].position) {
+            kick(sk, ws);
+            kicks += 1;
+            err = ws.error(targets);
+        } else {
+            err = e;
+        }
+    }
+    ws.write_back(sk, pinned, false);
+    if err <= tol {
+        IkOutcome::Converged {
+            iterations: it,
+            error: err,
+        }
+    } else if unreachable {
+        IkOutcome::Unreachable {
+            iterations: it,
+            error: err,
+        }
+    } else {
+        IkOutcome::IterationCap {
+            iterations: it,
+            error: err,
+        }
+    }
+}
+
+/// Forward reaching over the active nodes, leaves first (reverse topological order). A node's
+/// world rotation is fitted to its already-placed children, and the link towards its parent is
+/// turned so that the node's local angle stays within its limits (or fixed, for locked nodes).
+/// Also fills the rotation fits the backward pass uses.
+fn forward(sk: &Skeleton, ws: &mut IkWorkspace, pinned: bool, base: Vec2) {
+    let nodes = sk.nodes();
+    for i in 0..nodes.len() {
+        ws.acc[i] = Vec2::ZERO;
+        ws.acc_n[i] = 0;
+        ws.fit_a[i] = Vec2::ZERO;
+        ws.fit_w[i] = Vec2::ZERO;
+    }
+    for i in (1..nodes.len()).rev() {
+        if !ws.active[i] {
+            continue;
+        }
+        let cnt = ws.acc_n[i] + ws.goal_n[i];
+        let p = if cnt > 0 {
+            (ws.acc[i] + ws.goal[i]) / cnt as f32
+        } else {
+            ws.pos[i]
+        };
+        ws.pos[i] = p;
+        let node = &nodes[i];
+        let par = node.parent();
+        let d = ws.pos[par] - p;
+        // This node's world rotation as implied by its children.
+        let r_i = if ws.drives[i] {
+            (ws.fit_a[i] - cmul_conj(p, ws.fit_w[i])).try_normalize()
+        } else {
+            None
+        };
+        let cand = match r_i {
+            Some(r_i) => {
+                let q = if node.joint.rotates() {
+                    match (-d).try_normalize() {
+                        // The parent frame that would point offset u_i from the parent to p.
+                        Some(dir) => IkWorkspace::limited_local(
+                            &node.joint,
+                            r_i,
+                            cmul_conj(dir, ws.u[i]),
+                        ),
+                        None => ws.q[i],
+                    }
+                } else {
+                    ws.q[i]
+                };
+                let r_par = cmul_conj(r_i, q);
+                let dir = cmul(r_par, ws.u[i]);
+                if node.joint.slides() {
+                    ws.s[i] = node.joint.clamp_extension((-d).dot(dir));
+                }
+                p - dir * ws.s[i]
+            }
+            None => {
+                let dist = d.length();
+                let l = match node.joint {
+                    JointKind::Prismatic { .. } => {
+                        let (lo, hi) = node.joint.length_range(0.0);
+                        dist.clamp(lo, hi)
+                    }
+                    _ => ws.s[i],
+                };
+                if dist > 1e-20 {
+                    p + d * (l / dist)
+                } else {
+                    p - cmul(ws.rot[par], ws.u[i]) * ws.s[i]
+                }
+            }
+        };
+        ws.acc[par] += cand;
+        ws.acc_n[par] += 1;
+        let w = ws.u[i] * ws.s[i];
+        ws.fit_a[par] += cmul_conj(p, w);
+        ws.fit_w[par] += w;
+    }
+    let cnt = ws.acc_n[0] + ws.goal_n[0];
+    ws.pos[0] = if pinned {
+        base
+    } else if cnt > 0 {
+        (ws.acc[0] + ws.goal[0]) / cnt as f32
+    } else {
+        ws.pos[0]
+    };
+}
+
+/// `fit_a[i] = sum_c p_c conj(w_c)` and `fit_w[i] = sum_c w_c` over the active children `c`,
+/// with `w_c` the child's offset in the parent's frame.
+fn accumulate_fits(sk: &Skeleton, ws: &mut IkWorkspace) {
+    let nodes = sk.nodes();
+    for i in 0..nodes.len() {
+        ws.fit_a[i] = Vec2::ZERO;
+        ws.fit_w[i] = Vec2::ZERO;
+    }
+    for i in 1..nodes.len() {
+        if !ws.active[i] {
+            continue;
+        }
+        let par = nodes[i].parent();
+        let w = ws.u[i] * ws.s[i];
+        ws.fit_a[par] += cmul_conj(ws.pos[i], w);
+        ws.fit_w[par] += w;
+    }
+}
+
+/// Backward reaching from the root: place each active node from its parent's frame, then fit and
+/// limit its own rotation.
+fn backward(sk: &Skeleton, ws: &mut IkWorkspace, base_rot: Vec2) {
+    for (i, node) in sk.nodes().iter().enumerate() {
+        if !ws.active[i] {
+            continue;
+        }
+        let rp = if i == 0 {
+            base_rot
+        } else {
+            let par = node.parent();
+            let pr = ws.rot[par];
+            let dir = cmul(pr, ws.u[i]);
+            if node.joint.slides() {
+                ws.s[i] = node.joint.clamp_extension((ws.pos[i] - ws.pos[par]).dot(dir));
+            }
+            ws.pos[i] = ws.pos[par] + dir * ws.s[i];
+            pr
+        };
+        if ws.drives[i] && node.joint.rotates() {
+            let f = ws.fit_a[i] - cmul_conj(ws.pos[i], ws.fit_w[i]);
+            if let Some(want) = f.try_normalize() {
+                ws.q[i] = IkWorkspace::limited_local(&node.joint, want, rp);
+            }
+        }
+        ws.rot[i] = cmul(rp, ws.q[i]).normalize_or(Vec2::X);
+    }
+}
+
+/// Whether the active nodes lie on one line through the root (see [`collinear`]).
+fn collinear_active(ws: &IkWorkspace, target: Vec2) -> bool {
+    let base = ws.pos[0];
+    let mut far = Vec2::ZERO;
+    for (p, a) in ws.pos.iter().zip(&ws.active) {
+        let d = *p - base;
+        if *a && d.length_squared() > far.length_squared() {
+            far = d;
+        }
+    }
+    let Some(dir) = (target - base).try_normalize().or_else(|| far.try_normalize()) else {
+        return true;
+    };
+    let scale = far.length().max(1e-12);
+    ws.pos
+        .iter()
+        .zip(&ws.active)
+        .all(|(p, a)| !*a || (*p - base).perp_dot(dir).abs() <= 1e-4 * scale)
+}
+
+/// Turns every driving revolute node by `BEND` (within its limits) and redoes the kinematics.
+fn kick(sk: &Skeleton, ws: &mut IkWorkspace) {
+    for (i, node) in sk.nodes().iter().enumerate() {
+        if ws.active[i] && ws.drives[i] && node.joint.rotates() {
+            let a = crate::limits::angle_of(ws.q[i]) + BEND;
+            ws.q[i] = rotor(node.joint.clamp_angle(a));
+        }
+    }
+    ws.fk(sk);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn straight(n: usize) -> (Vec<Vec2>, Vec<f32>) {
+        ((0..=n).map(|i| Vec2::new(i as f32, 0.0)).collect(), vec![1.0; n])
+    }
+
+    #[test]
+    fn points_reach_and_keep_lengths() {
+        let (mut p, l) = straight(10);
+        let t = Vec2::new(-3.0, 4.0);
+        let out = solve_points(&mut p, &l, t, 1e-4, 200);
+        assert!(out.is_converged(), "{out:?}");
+        assert!(p[10].distance(t) <= 1e-4);
+        for (w, l) in p.windows(2).zip(&l) {
+            assert!((w[0].distance(w[1]) - l).abs() < 1e-5);
+        }
+        assert_eq!(p[0], Vec2::ZERO);
+    }
+
+    #[test]
+    fn points_collinear_target_on_the_line() {
+        // Straight along +x, target behind the root on the same line, and at the root.
+        for t in [Vec2::new(-2.5, 0.0), Vec2::ZERO, Vec2::new(1.5, 0.0)] {
+            let (mut p, l) = straight(4);
+            let out = solve_points(&mut p, &l, t, 1e-3, 200);
+            assert!(out.is_converged(), "{t}: {out:?}");
+        }
+    }
+
+    #[test]
+    fn points_degenerate_inputs() {
+        let (mut p, l) = straight(3);
+        assert_eq!(
+            solve_points(&mut p, &l, Vec2::NAN, 1e-3, 10),
+            IkOutcome::InvalidInput
+        );
+        assert_eq!(p, straight(3).0);
+        assert_eq!(solve_points(&mut p, &l[..1], Vec2::ONE, 1e-3, 10), IkOutcome::InvalidInput);
+        let mut one = [Vec2::ZERO];
+        assert!(solve_points(&mut one, &[], Vec2::ZERO, 1e-3, 10).is_converged());
+        // zero-length links: effectively one unit link, so only the unit circle is reachable
+        let mut z = vec![Vec2::ZERO; 4];
+        let out = solve_points(&mut z, &[0.0, 1.0, 0.0], Vec2::new(0.6, 0.8), 1e-3, 50);
+        assert!(out.is_converged(), "{out:?}");
+        let out = solve_points(&mut z, &[0.0, 1.0, 0.0], Vec2::new(0.3, 0.4), 1e-3, 50);
+        assert!(matches!(out, IkOutcome::IterationCap { .. }), "{out:?}");
+        let out = solve_points(&mut z, &[0.0, 1.0, 0.0], Vec2::new(0.0, 0.0), 1e-3, 50);
+        assert!(out.error().is_some_and(f32::is_finite), "{out:?}");
+        assert!(z.iter().all(|p| p.is_finite()));
+    }
+}
