@@ -3,7 +3,8 @@
 //! **Length.** `L(t0, t1) = integral_{t0}^{t1} |B'(t)| dt`, computed in f64 by Gauss-Legendre quadrature
 //! (8 nodes, exact for polynomials of degree 15; nodes and weights from Abramowitz & Stegun, table 25.4) with
 //! adaptive bisection: an interval's 8-point estimate is compared with the sum of its halves' and is accepted
-//! (as the finer sum) when they agree to the tolerance, which halves with each level (at most 24 levels).
+//! (as the finer sum) when they agree to the tolerance, which halves with each level (at most 24 levels); where the
+//! speed dips below 1/16 of the piece's mean (a near-cusp) the piece is also split until shorter than the tolerance.
 //! `|B'|` is the square root of a quartic, smooth except near a cusp (`B' = 0`), where the subdivision concentrates.
 //!
 //! **Accuracy** is *relative*: `accuracy = 1e-6` asks for an error below about `1e-6 x length`. It is clamped to
@@ -33,13 +34,15 @@ pub const DEFAULT_ACCURACY: f64 = 1e-6;
 
 const MAX_DEPTH: u32 = 24;
 
-// Gauss-Legendre 8-point rule on [-1, 1]: positive nodes and their weights.
+// Gauss-Legendre 8-point rule on [-1, 1]: positive nodes and their weights (as tabulated, 16 digits).
+#[allow(clippy::excessive_precision)]
 const GL8_X: [f64; 4] = [
     0.183_434_642_495_649_8,
     0.525_532_409_916_329_0,
     0.796_666_477_413_626_7,
     0.960_289_856_497_536_3,
 ];
+#[allow(clippy::excessive_precision)]
 const GL8_W: [f64; 4] = [
     0.362_683_783_378_362_0,
     0.313_706_645_877_887_3,
@@ -71,6 +74,39 @@ impl Deriv {
         let x = (self.a.x * t + self.b.x) * t + self.c.x;
         let y = (self.a.y * t + self.b.y) * t + self.c.y;
         (x * x + y * y).sqrt()
+    }
+
+    /// 8-point estimate and the smallest speed at its nodes.
+    #[inline(always)]
+    fn gl8_min(&self, a: f64, b: f64) -> (f64, f64) {
+        let h = 0.5 * (b - a);
+        let m = 0.5 * (a + b);
+        let mut sum = 0.0;
+        let mut min = f64::INFINITY;
+        for i in 0..4 {
+            let dx = h * GL8_X[i];
+            let (u, v) = (self.speed(m - dx), self.speed(m + dx));
+            min = min.min(u.min(v));
+            sum += GL8_W[i] * (u + v);
+        }
+        (sum * h, min)
+    }
+
+    /// Whether the halves `(l, lmin)`, `(r, rmin)` of `[a, b]` (whose own estimate is `whole`) are accurate enough.
+    /// Besides the halves agreeing with the whole, a piece where the speed dips below 1/16 of its mean (a near-cusp,
+    /// where `|B'|` has a kink and the two estimates can agree by coincidence) is kept splitting until it is shorter
+    /// than the tolerance.
+    #[inline(always)]
+    fn accept(
+        a: f64,
+        b: f64,
+        whole: f64,
+        (l, lmin): (f64, f64),
+        (r, rmin): (f64, f64),
+        tol: f64,
+    ) -> bool {
+        let sum = l + r;
+        (sum - whole).abs() <= tol && (16.0 * lmin.min(rmin) * (b - a) >= sum || sum <= tol)
     }
 
     /// 8-point Gauss-Legendre estimate of the length over `[a, b]`.
@@ -115,9 +151,9 @@ fn adapt(
     emit: &mut impl FnMut(f64, f64, f64),
 ) -> f64 {
     let m = 0.5 * (a + b);
-    let l = d.gl8(a, m);
-    let r = d.gl8(m, b);
-    if depth >= MAX_DEPTH || (l + r - whole).abs() <= tol {
+    let (lm, rm) = (d.gl8_min(a, m), d.gl8_min(m, b));
+    let (l, r) = (lm.0, rm.0);
+    if depth >= MAX_DEPTH || Deriv::accept(a, b, whole, lm, rm, tol) {
         emit(a, m, l);
         emit(m, b, r);
         return l + r;
@@ -140,9 +176,9 @@ fn find_piece(
     base: &mut f64,
 ) -> Option<(f64, f64, f64)> {
     let m = 0.5 * (a + b);
-    let l = d.gl8(a, m);
-    let r = d.gl8(m, b);
-    if depth >= MAX_DEPTH || (l + r - whole).abs() <= tol {
+    let (lm, rm) = (d.gl8_min(a, m), d.gl8_min(m, b));
+    let (l, r) = (lm.0, rm.0);
+    if depth >= MAX_DEPTH || Deriv::accept(a, b, whole, lm, rm, tol) {
         if *base + l >= target {
             return Some((a, m, l));
         }

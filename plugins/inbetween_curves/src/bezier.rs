@@ -453,12 +453,11 @@ fn nearest_generic<C: ParamCurve>(c: &C, p: Vec2) -> Nearest {
         distance_sq: dist(0.0),
     };
     let samples: [f32; N + 1] = core::array::from_fn(|i| dist(i as f32 / N as f32));
-    for i in 0..=N {
-        let t = i as f32 / N as f32;
-        if samples[i] < best.distance_sq {
+    for (i, &d) in samples.iter().enumerate() {
+        if d < best.distance_sq {
             best = Nearest {
-                t,
-                distance_sq: samples[i],
+                t: i as f32 / N as f32,
+                distance_sq: d,
             };
         }
     }

@@ -53,6 +53,10 @@
 //! # Ok::<(), CurveError>(())
 //! ```
 
+// `!(x > 0.0)` is used on purpose throughout: it is true for NaN, which is how NaN input is routed to the
+// documented result.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod arclen;
 pub mod bezier;
 pub mod error;
