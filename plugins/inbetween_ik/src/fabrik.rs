@@ -21,8 +21,8 @@
 //!   turns its child offsets `w_c` onto the reached directions,
 //!   `R_i ∝ sum_c (p_c - p_i) conj(w_c)` (complex numbers), and its local angle is clamped to the
 //!   joint's limits before the children are placed, so the result always respects the limits;
-//! * prismatic nodes stretch: the forward pass clamps the link length to the joint's range instead
-//!   of fixing it, the backward pass projects the reached position onto the slide axis and clamps;
+//! * prismatic nodes stretch: the forward pass keeps their current extension, the backward pass
+//!   projects the reached position onto the slide axis and clamps it to the joint's limits;
 //! * warm start: the solve starts from the skeleton's current pose;
 //! * collinear starts (a straight chain pointing at, or away from, the target) are a fixed point of
 //!   the plain iteration; when an iteration makes no progress on a collinear pose, the chain is
@@ -335,23 +335,15 @@ fn forward(sk: &Skeleton, ws: &mut IkWorkspace, pinned: bool, base: Vec2) {
                     ws.q[i]
                 };
                 let r_par = cmul_conj(r_i, q);
-                let dir = cmul(r_par, ws.u[i]);
-                if node.joint.slides() {
-                    ws.s[i] = node.joint.clamp_extension((-d).dot(dir));
-                }
-                p - dir * ws.s[i]
+                p - cmul(r_par, ws.u[i]) * ws.s[i]
             }
             None => {
+                // Prismatic links keep their current extension here and slide in the backward
+                // pass (stretching here would let the slide absorb every move and stall the
+                // joints above it).
                 let dist = d.length();
-                let l = match node.joint {
-                    JointKind::Prismatic { .. } => {
-                        let (lo, hi) = node.joint.length_range(0.0);
-                        dist.clamp(lo, hi)
-                    }
-                    _ => ws.s[i],
-                };
                 if dist > 1e-20 {
-                    p + d * (l / dist)
+                    p + d * (ws.s[i].abs() / dist)
                 } else {
                     p - cmul(ws.rot[par], ws.u[i]) * ws.s[i]
                 }
