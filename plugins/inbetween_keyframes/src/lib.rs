@@ -1,0 +1,1 @@
+//! inbetween_keyframes (work in progress).

@@ -1,0 +1,1 @@
+//! inbetween_scene (work in progress).

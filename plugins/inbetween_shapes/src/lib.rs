@@ -1,0 +1,38 @@
+//! Inbetween's shapes: quads with four editable vertices and ellipses, as Bevy components.
+//!
+//! A shape is an entity with a [`Shape`] (its geometry in local space, kept apart from its position),
+//! a [`Fill`] colour and a `Transform`. [`ShapesPlugin`] builds the entity's `Mesh2d` and
+//! `ColorMaterial` whenever the shape or its fill changes; nothing else touches those meshes, so
+//! the editor, keyframe playback and a game all animate shapes by writing these two components.
+//!
+//! ```no_run
+//! use bevy::prelude::*;
+//! use inbetween_shapes::prelude::*;
+//!
+//! fn setup(mut commands: Commands) {
+//!     commands.spawn(Camera2d);
+//!     commands.spawn((
+//!         Shape::rectangle(Vec2::new(120.0, 80.0)),
+//!         Fill(Color::srgb(0.9, 0.3, 0.2)),
+//!         Transform::from_xyz(0.0, 0.0, 1.0),
+//!     ));
+//! }
+//!
+//! App::new()
+//!     .add_plugins((DefaultPlugins, ShapesPlugin))
+//!     .add_systems(Startup, setup)
+//!     .run();
+//! ```
+
+pub mod geometry;
+pub mod mesh;
+mod plugin;
+
+pub use geometry::Shape;
+pub use plugin::{Fill, ShapeId, ShapesPlugin, ShapesSystems};
+
+/// `use inbetween_shapes::prelude::*;` brings the components and the plugin.
+pub mod prelude {
+    #[doc(hidden)]
+    pub use crate::{Fill, Shape, ShapeId, ShapesPlugin, ShapesSystems};
+}

@@ -1,0 +1,184 @@
+//! The open document: its settings, the shape entities, and the plain-data snapshots that commands
+//! and files move them with.
+
+use std::collections::HashMap;
+
+use bevy::prelude::*;
+use inbetween_shapes::{Fill, Shape, ShapeId};
+
+/// Largest coordinate a stored position may have; anything larger is clamped. Far inside f32's
+/// range, so sub-pixel precision survives (f32 has ~1e-2 resolution at 1e5).
+pub const MAX_COORDINATE: f32 = 1.0e5;
+
+/// Document-wide settings.
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct DocumentSettings {
+    /// The page (the exported frame), in world units, centred on the origin.
+    pub page_size: Vec2,
+    /// Background colour of the page.
+    pub page_color: Color,
+    /// Frames per second of playback.
+    pub fps: f32,
+}
+
+impl Default for DocumentSettings {
+    fn default() -> Self {
+        Self {
+            page_size: Vec2::new(1280.0, 720.0),
+            page_color: Color::WHITE,
+            fps: 24.0,
+        }
+    }
+}
+
+/// Everything that defines one shape, as plain data: what a create command spawns, what a delete
+/// command keeps to undo itself, and what files store.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShapeData {
+    /// Stable identifier.
+    pub id: ShapeId,
+    /// Display name.
+    pub name: String,
+    /// Placement (translation z is the stacking order).
+    pub transform: Transform,
+    /// Geometry in local space.
+    pub shape: Shape,
+    /// Fill colour.
+    pub fill: Color,
+}
+
+/// Maps stable ids to live entities; kept up to date by [`spawn_shape`] and [`despawn_shape`].
+#[derive(Resource, Default, Debug)]
+pub struct ShapeIndex {
+    entities: HashMap<ShapeId, Entity>,
+    next_id: u64,
+}
+
+impl ShapeIndex {
+    /// The live entity of a shape, if it exists.
+    pub fn get(&self, id: ShapeId) -> Option<Entity> {
+        self.entities.get(&id).copied()
+    }
+
+    /// A fresh id, never handed out before in this session.
+    pub fn allocate(&mut self) -> ShapeId {
+        self.next_id += 1;
+        ShapeId(self.next_id)
+    }
+
+    /// Number of live shapes.
+    pub fn len(&self) -> usize {
+        self.entities.len()
+    }
+
+    /// True when the document has no shapes.
+    pub fn is_empty(&self) -> bool {
+        self.entities.is_empty()
+    }
+}
+
+/// Spawns a shape from its data and records it in the [`ShapeIndex`].
+pub fn spawn_shape(world: &mut World, data: &ShapeData) -> Entity {
+    let entity = world
+        .spawn((
+            data.id,
+            Name::new(data.name.clone()),
+            data.transform,
+            data.shape.clone(),
+            Fill(data.fill),
+        ))
+        .id();
+    let mut index = world.resource_mut::<ShapeIndex>();
+    index.entities.insert(data.id, entity);
+    index.next_id = index.next_id.max(data.id.0);
+    entity
+}
+
+/// Reads a live shape back into plain data.
+pub fn collect_shape(world: &World, id: ShapeId) -> Option<ShapeData> {
+    let entity = world.resource::<ShapeIndex>().get(id)?;
+    let e = world.get_entity(entity).ok()?;
+    Some(ShapeData {
+        id,
+        name: e.get::<Name>().map(|n| n.to_string()).unwrap_or_default(),
+        transform: *e.get::<Transform>()?,
+        shape: e.get::<Shape>()?.clone(),
+        fill: e.get::<Fill>().map(|f| f.0).unwrap_or(Color::WHITE),
+    })
+}
+
+/// Despawns a shape and forgets its id. Returns its data, or `None` if it did not exist.
+pub fn despawn_shape(world: &mut World, id: ShapeId) -> Option<ShapeData> {
+    let data = collect_shape(world, id)?;
+    if let Some(entity) = world.resource_mut::<ShapeIndex>().entities.remove(&id) {
+        world.despawn(entity);
+    }
+    Some(data)
+}
+
+/// The stacking z for a new shape: above every existing one.
+pub fn next_layer(world: &mut World) -> f32 {
+    let mut q = world.query_filtered::<&Transform, With<ShapeId>>();
+    q.iter(world)
+        .map(|t| t.translation.z)
+        .fold(0.0_f32, f32::max)
+        + 1.0
+}
+
+/// True when a transform is safe to store: finite, non-degenerate scale, coordinates in range.
+pub fn transform_is_valid(t: &Transform) -> bool {
+    t.is_finite()
+        && t.translation.abs().max_element() <= MAX_COORDINATE * 10.0
+        && t.scale.x != 0.0
+        && t.scale.y != 0.0
+}
+
+/// Clamps a number typed or computed for a stored coordinate: non-finite input keeps `fallback`.
+pub fn sanitize(value: f32, fallback: f32, limit: f32) -> f32 {
+    if value.is_finite() {
+        value.clamp(-limit, limit)
+    } else {
+        fallback
+    }
+}
+
+/// A few shapes to look at: a sky-blue rectangle, a rotated quad with a moved vertex, an orange
+/// ellipse. Used by `inbetween --demo` until documents can be opened.
+pub fn spawn_demo_shapes(world: &mut World) {
+    let mut index = world.resource_mut::<ShapeIndex>();
+    let ids = [index.allocate(), index.allocate(), index.allocate()];
+    let shapes = [
+        ShapeData {
+            id: ids[0],
+            name: "Ground".into(),
+            transform: Transform::from_xyz(0.0, -260.0, 1.0),
+            shape: Shape::rectangle(Vec2::new(1100.0, 120.0)),
+            fill: Color::srgb(0.35, 0.62, 0.33),
+        },
+        ShapeData {
+            id: ids[1],
+            name: "Body".into(),
+            transform: Transform::from_xyz(-180.0, -40.0, 2.0)
+                .with_rotation(Quat::from_rotation_z(0.2)),
+            shape: Shape::Quad {
+                vertices: [
+                    Vec2::new(-90.0, -130.0),
+                    Vec2::new(90.0, -130.0),
+                    Vec2::new(60.0, 140.0),
+                    Vec2::new(-60.0, 120.0),
+                ],
+            },
+            fill: Color::srgb(0.25, 0.55, 0.9),
+        },
+        ShapeData {
+            id: ids[2],
+            name: "Ball".into(),
+            transform: Transform::from_xyz(250.0, 60.0, 3.0),
+            shape: Shape::ellipse(Vec2::new(200.0, 160.0)),
+            fill: Color::srgb(0.95, 0.55, 0.2),
+        },
+    ];
+    for s in &shapes {
+        spawn_shape(world, s);
+    }
+}

@@ -1,0 +1,94 @@
+//! Rendering the document without a window: the page, drawn through the real render pipeline to
+//! an image. Tests use it to look at pixels; image and animation export build on it.
+
+use std::time::Duration;
+
+use bevy::app::ScheduleRunnerPlugin;
+use bevy::camera::RenderTarget;
+use bevy::prelude::*;
+use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::window::ExitCondition;
+use bevy::winit::WinitPlugin;
+use inbetween_shapes::ShapesPlugin;
+
+use crate::capture::{CapturePlugin, CaptureRequest, CaptureTarget, CapturedFrame, MAX_FRAMES};
+use crate::document::{DocumentSettings, ShapeData, ShapeIndex, spawn_shape};
+
+/// Why a render failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// The image size is zero or too large.
+    #[error("image size {0}x{1} is out of range (1 to 8192)")]
+    BadSize(u32, u32),
+    /// No frame arrived (no GPU adapter, or the renderer failed).
+    #[error("no frame was rendered; is a Vulkan or GL driver (e.g. Mesa lavapipe) installed?")]
+    NoFrame,
+}
+
+/// Renders the page of a document with `shapes` to an image of `size` pixels.
+///
+/// Runs a headless Bevy app (no window, no event loop) with the same shape plugin the editor and
+/// games use, and waits until the render pipelines are ready before capturing.
+pub fn render_page(
+    settings: &DocumentSettings,
+    shapes: &[ShapeData],
+    size: UVec2,
+) -> Result<image::RgbaImage, RenderError> {
+    if size.x == 0 || size.y == 0 || size.x > 8192 || size.y > 8192 {
+        return Err(RenderError::BadSize(size.x, size.y));
+    }
+    let mut app = App::new();
+    app.add_plugins(
+        DefaultPlugins
+            .set(WindowPlugin {
+                primary_window: None,
+                exit_condition: ExitCondition::DontExit,
+                ..default()
+            })
+            .disable::<WinitPlugin>(),
+    )
+    .add_plugins((
+        ScheduleRunnerPlugin::run_loop(Duration::ZERO),
+        ShapesPlugin,
+        CapturePlugin,
+    ))
+    .insert_resource(ClearColor(settings.page_color))
+    .init_resource::<ShapeIndex>()
+    .insert_resource(settings.clone());
+    app.finish();
+    app.cleanup();
+
+    let mut target = Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None);
+    target.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+    let handle = app.world_mut().resource_mut::<Assets<Image>>().add(target);
+    // The page fills the image: scale so the page's larger relative side fits.
+    let scale = (settings.page_size / size.as_vec2())
+        .max_element()
+        .max(f32::MIN_POSITIVE);
+    app.world_mut().spawn((
+        Camera2d,
+        RenderTarget::Image(handle.clone().into()),
+        Projection::Orthographic(OrthographicProjection {
+            near: -1.0e6,
+            far: 1.0e6,
+            scale,
+            ..OrthographicProjection::default_2d()
+        }),
+    ));
+    for shape in shapes {
+        spawn_shape(app.world_mut(), shape);
+    }
+    app.insert_resource(CaptureRequest::new(
+        CaptureTarget::Image(handle),
+        None,
+        false,
+    ));
+    let frame = app.world().resource::<CapturedFrame>().clone();
+    for _ in 0..MAX_FRAMES + 10 {
+        app.update();
+        if let Some(image) = frame.take() {
+            return Ok(image);
+        }
+    }
+    Err(RenderError::NoFrame)
+}

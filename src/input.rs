@@ -1,0 +1,280 @@
+//! Mouse and keyboard become editor input: pointer events in world space for the active tool,
+//! pan and zoom for the view, and key bindings (data, in [`Keymap`]) that become [`EditorAction`]s.
+//!
+//! The pointer reaches the canvas only where egui does not want it; a drag that began on the
+//! canvas keeps the pointer until the button is released, even over a panel.
+
+use bevy::input::ButtonState;
+use bevy::input::mouse::{MouseButtonInput, MouseScrollUnit, MouseWheel};
+use bevy::prelude::*;
+use bevy::window::CursorMoved;
+use bevy_egui::input::EguiWantsInput;
+
+use crate::actions::EditorAction;
+use crate::viewport::CanvasView;
+
+/// Modifier keys held with a pointer event.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Modifiers {
+    /// Shift: constrain (square shapes, keep aspect, snap rotation), or add to the selection.
+    pub shift: bool,
+    /// Alt: scale about the centre.
+    pub alt: bool,
+    /// Control (or Command).
+    pub ctrl: bool,
+}
+
+impl Modifiers {
+    fn read(keys: &ButtonInput<KeyCode>) -> Self {
+        Self {
+            shift: keys.any_pressed([KeyCode::ShiftLeft, KeyCode::ShiftRight]),
+            alt: keys.any_pressed([KeyCode::AltLeft, KeyCode::AltRight]),
+            ctrl: keys.any_pressed([
+                KeyCode::ControlLeft,
+                KeyCode::ControlRight,
+                KeyCode::SuperLeft,
+                KeyCode::SuperRight,
+            ]),
+        }
+    }
+}
+
+/// What happened to the pointer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PointerKind {
+    /// The primary button went down.
+    Press,
+    /// The pointer moved (with or without the button held).
+    Move,
+    /// The primary button went up.
+    Release,
+}
+
+/// A pointer event on the canvas, for the active tool.
+#[derive(Message, Clone, Copy, Debug, PartialEq)]
+pub struct PointerEvent {
+    /// Press, move or release.
+    pub kind: PointerKind,
+    /// Logical window pixels, y down.
+    pub screen: Vec2,
+    /// World units, y up.
+    pub world: Vec2,
+    /// Modifier keys at the time.
+    pub modifiers: Modifiers,
+}
+
+/// Where the pointer is and who owns it.
+#[derive(Resource, Default, Debug)]
+pub struct PointerState {
+    /// Last known cursor position in logical window pixels.
+    pub screen: Option<Vec2>,
+    /// The primary button went down on the canvas and is still held.
+    pub tool_drag: bool,
+    /// A pan (middle button, or Space + primary) is in progress.
+    pub panning: bool,
+    /// Hovering over the canvas this frame (not over a panel).
+    pub over_canvas: bool,
+}
+
+/// A key chord bound to an action.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeyBinding {
+    /// The key that triggers it.
+    pub key: KeyCode,
+    /// Control (or Command) must be held.
+    pub ctrl: bool,
+    /// Shift must be held.
+    pub shift: bool,
+    /// What it does.
+    pub action: EditorAction,
+}
+
+impl KeyBinding {
+    fn new(key: KeyCode, action: EditorAction) -> Self {
+        Self {
+            key,
+            ctrl: false,
+            shift: false,
+            action,
+        }
+    }
+    fn ctrl(key: KeyCode, action: EditorAction) -> Self {
+        Self {
+            key,
+            ctrl: true,
+            shift: false,
+            action,
+        }
+    }
+    fn ctrl_shift(key: KeyCode, action: EditorAction) -> Self {
+        Self {
+            key,
+            ctrl: true,
+            shift: true,
+            action,
+        }
+    }
+}
+
+/// The key bindings, as data.
+#[derive(Resource, Clone, Debug)]
+pub struct Keymap(pub Vec<KeyBinding>);
+
+impl Default for Keymap {
+    fn default() -> Self {
+        use crate::tools::Tool;
+        use EditorAction as A;
+        Keymap(vec![
+            KeyBinding::new(KeyCode::KeyV, A::SelectTool(Tool::Select)),
+            KeyBinding::new(KeyCode::KeyR, A::SelectTool(Tool::Rectangle)),
+            KeyBinding::new(KeyCode::KeyE, A::SelectTool(Tool::Ellipse)),
+            KeyBinding::new(KeyCode::KeyA, A::SelectTool(Tool::Vertex)),
+            KeyBinding::new(KeyCode::KeyF, A::SelectTool(Tool::Fill)),
+            KeyBinding::new(KeyCode::Delete, A::DeleteSelection),
+            KeyBinding::new(KeyCode::Backspace, A::DeleteSelection),
+            KeyBinding::new(KeyCode::Escape, A::Cancel),
+            KeyBinding::ctrl_shift(KeyCode::KeyZ, A::Redo),
+            KeyBinding::ctrl(KeyCode::KeyZ, A::Undo),
+            KeyBinding::ctrl(KeyCode::KeyY, A::Redo),
+            KeyBinding::ctrl(KeyCode::KeyA, A::SelectAll),
+            KeyBinding::new(KeyCode::Equal, A::ZoomIn),
+            KeyBinding::new(KeyCode::NumpadAdd, A::ZoomIn),
+            KeyBinding::new(KeyCode::Minus, A::ZoomOut),
+            KeyBinding::new(KeyCode::NumpadSubtract, A::ZoomOut),
+            KeyBinding::new(KeyCode::Home, A::FitPage),
+        ])
+    }
+}
+
+impl Keymap {
+    /// The first binding matching a key press with these modifiers (exact on Ctrl and, for
+    /// bindings that name Shift, on Shift, so Ctrl+Shift+Z is redo while Ctrl+Z is undo).
+    pub fn lookup(&self, key: KeyCode, modifiers: Modifiers) -> Option<&EditorAction> {
+        self.0
+            .iter()
+            .find(|b| b.key == key && b.ctrl == modifiers.ctrl && (!b.shift || modifiers.shift))
+            .map(|b| &b.action)
+    }
+
+    /// The shortcut text of an action, for tooltips and menus ("Ctrl+Z").
+    pub fn shortcut(&self, action: &EditorAction) -> Option<String> {
+        let b = self.0.iter().find(|b| &b.action == action)?;
+        let key = format!("{:?}", b.key);
+        let key = key.strip_prefix("Key").unwrap_or(&key).to_string();
+        Some(match (b.ctrl, b.shift) {
+            (true, true) => format!("Ctrl+Shift+{key}"),
+            (true, false) => format!("Ctrl+{key}"),
+            _ => key,
+        })
+    }
+}
+
+/// Zoom factor per wheel line.
+const WHEEL_ZOOM_STEP: f32 = 1.1;
+
+/// Turns this frame's mouse messages into pointer events, pans and zooms.
+#[allow(clippy::too_many_arguments)]
+pub fn read_pointer(
+    mut cursor_moved: MessageReader<CursorMoved>,
+    mut buttons: MessageReader<MouseButtonInput>,
+    mut wheel: MessageReader<MouseWheel>,
+    keys: Res<ButtonInput<KeyCode>>,
+    egui: Option<Res<EguiWantsInput>>,
+    mut state: ResMut<PointerState>,
+    mut view: ResMut<CanvasView>,
+    mut events: MessageWriter<PointerEvent>,
+) {
+    let modifiers = Modifiers::read(&keys);
+    let egui_wants_pointer = egui.as_ref().is_some_and(|e| e.wants_any_pointer_input());
+    let emit = |events: &mut MessageWriter<PointerEvent>, view: &CanvasView, kind, screen: Vec2| {
+        events.write(PointerEvent {
+            kind,
+            screen,
+            world: view.screen_to_world(screen),
+            modifiers,
+        });
+    };
+
+    for moved in cursor_moved.read() {
+        let position = moved.position;
+        if !position.is_finite() {
+            continue;
+        }
+        if state.panning
+            && let Some(last) = state.screen
+        {
+            view.pan(position - last);
+        }
+        state.screen = Some(position);
+        if state.tool_drag
+            || (!state.panning && view.contains_screen(position) && !egui_wants_pointer)
+        {
+            emit(&mut events, &view, PointerKind::Move, position);
+        }
+    }
+    let Some(screen) = state.screen else {
+        buttons.clear();
+        wheel.clear();
+        return;
+    };
+    state.over_canvas = view.contains_screen(screen) && !egui_wants_pointer;
+
+    for input in buttons.read() {
+        let space = keys.pressed(KeyCode::Space);
+        match (input.button, input.state) {
+            (MouseButton::Middle, ButtonState::Pressed)
+            | (MouseButton::Left, ButtonState::Pressed)
+                if state.over_canvas
+                    && !state.tool_drag
+                    && (input.button == MouseButton::Middle || space) =>
+            {
+                state.panning = true;
+            }
+            (MouseButton::Middle, ButtonState::Released)
+            | (MouseButton::Left, ButtonState::Released)
+                if state.panning =>
+            {
+                state.panning = false;
+            }
+            (MouseButton::Left, ButtonState::Pressed) if state.over_canvas && !state.panning => {
+                state.tool_drag = true;
+                emit(&mut events, &view, PointerKind::Press, screen);
+            }
+            (MouseButton::Left, ButtonState::Released) if state.tool_drag => {
+                state.tool_drag = false;
+                emit(&mut events, &view, PointerKind::Release, screen);
+            }
+            _ => {}
+        }
+    }
+
+    for scroll in wheel.read() {
+        if !state.over_canvas {
+            continue;
+        }
+        let lines = match scroll.unit {
+            MouseScrollUnit::Line => scroll.y,
+            MouseScrollUnit::Pixel => scroll.y / 40.0,
+        };
+        view.zoom_about(screen, WHEEL_ZOOM_STEP.powf(lines));
+    }
+}
+
+/// Turns key presses into actions through the [`Keymap`], unless egui has the keyboard (a text
+/// field has focus).
+pub fn read_shortcuts(
+    keys: Res<ButtonInput<KeyCode>>,
+    keymap: Res<Keymap>,
+    egui: Option<Res<EguiWantsInput>>,
+    mut actions: MessageWriter<EditorAction>,
+) {
+    if egui.is_some_and(|e| e.wants_any_keyboard_input()) {
+        return;
+    }
+    let modifiers = Modifiers::read(&keys);
+    for key in keys.get_just_pressed() {
+        if let Some(action) = keymap.lookup(*key, modifiers) {
+            actions.write(action.clone());
+        }
+    }
+}

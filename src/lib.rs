@@ -1,0 +1,150 @@
+//! Inbetween, the editor: a 2D keyframe animation editor built on Bevy and the Inbetween plugins.
+//!
+//! [`EditorPlugin`] wires the shape plugin, input, tools, panels and the document together. The
+//! binary (`src/main.rs`) adds it to Bevy's `DefaultPlugins`; tests add it to a headless app and
+//! drive it with the same mouse and keyboard messages a window produces.
+//!
+//! One frame: in `PreUpdate` mouse and keys become [`input::PointerEvent`]s and
+//! [`actions::EditorAction`]s (unless egui wants them); in `Update` the active tool turns pointer
+//! events into [`history::EditorCommand`]s, which are applied in one place and recorded; the
+//! panels draw in `EguiPrimaryContextPass` and emit more of the same; `PostUpdate` points the
+//! camera, rebuilds shape meshes and renders.
+
+pub mod actions;
+pub mod capture;
+pub mod document;
+pub mod export;
+pub mod history;
+pub mod input;
+pub mod selection;
+pub mod tools;
+pub mod ui;
+pub mod viewport;
+
+use bevy::prelude::*;
+use bevy_egui::{EguiPlugin, EguiPostUpdateSet, EguiPrimaryContextPass};
+use inbetween_shapes::ShapesPlugin;
+
+/// The editor's system sets, in frame order.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum EditorSystems {
+    /// `PreUpdate`: mouse and keyboard become pointer events and actions.
+    Input,
+    /// `Update`: the active tool turns pointer events into commands.
+    Tools,
+    /// `Update`: actions and commands are applied to the document, in one place.
+    Apply,
+    /// `Update`: overlays are drawn for this frame.
+    Overlay,
+    /// `PostUpdate`: the camera, page and grid follow the view.
+    View,
+}
+
+/// Background colour around the page.
+pub const CANVAS_BACKGROUND: Color = Color::srgb(0.16, 0.17, 0.19);
+
+/// The whole editor.
+pub struct EditorPlugin;
+
+impl Plugin for EditorPlugin {
+    fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<EguiPlugin>() {
+            app.add_plugins(EguiPlugin::default());
+        }
+        // egui gets a camera of its own over the whole window; the canvas camera only has the
+        // part the panels leave.
+        app.world_mut()
+            .resource_mut::<bevy_egui::EguiGlobalSettings>()
+            .auto_create_primary_context = false;
+        if !app.is_plugin_added::<ShapesPlugin>() {
+            app.add_plugins(ShapesPlugin);
+        }
+        app.insert_resource(ClearColor(CANVAS_BACKGROUND))
+            .init_resource::<document::DocumentSettings>()
+            .init_resource::<document::ShapeIndex>()
+            .init_resource::<history::History>()
+            .init_resource::<selection::Selection>()
+            .init_resource::<input::PointerState>()
+            .init_resource::<input::Keymap>()
+            .init_resource::<tools::ActiveTool>()
+            .init_resource::<tools::ToolSettings>()
+            .init_resource::<tools::select::SelectTool>()
+            .init_resource::<tools::draw::DrawTool>()
+            .init_resource::<tools::vertex::VertexTool>()
+            .init_resource::<viewport::CanvasView>()
+            .init_resource::<ui::Panels>()
+            .add_message::<input::PointerEvent>()
+            .add_message::<actions::EditorAction>()
+            .add_message::<history::SubmitCommand>()
+            .configure_sets(
+                PreUpdate,
+                EditorSystems::Input
+                    .after(bevy::input::InputSystems)
+                    .after(bevy_egui::EguiPreUpdateSet::ProcessInput),
+            )
+            .configure_sets(
+                Update,
+                (
+                    EditorSystems::Tools,
+                    EditorSystems::Apply,
+                    EditorSystems::Overlay,
+                )
+                    .chain(),
+            )
+            .configure_sets(
+                PostUpdate,
+                EditorSystems::View
+                    .after(EguiPostUpdateSet::EndPass)
+                    .before(bevy::camera::CameraUpdateSystems),
+            )
+            .add_systems(
+                Startup,
+                (
+                    viewport::camera::spawn_canvas_camera,
+                    viewport::page::spawn_page_and_grid,
+                    fit_page_on_start,
+                ),
+            )
+            .add_systems(
+                PreUpdate,
+                (input::read_pointer, input::read_shortcuts).in_set(EditorSystems::Input),
+            )
+            .add_systems(
+                Update,
+                (
+                    tools::select::run_select_tool,
+                    tools::draw::run_draw_tool,
+                    tools::vertex::run_vertex_tool,
+                    tools::fill::run_fill_tool,
+                )
+                    .in_set(EditorSystems::Tools),
+            )
+            .add_systems(
+                Update,
+                (actions::handle_actions, history::apply_submitted_commands)
+                    .chain()
+                    .in_set(EditorSystems::Apply),
+            )
+            .add_systems(
+                Update,
+                viewport::overlay::draw_overlays.in_set(EditorSystems::Overlay),
+            )
+            .add_systems(EguiPrimaryContextPass, ui::editor_ui)
+            .add_systems(
+                PostUpdate,
+                (
+                    viewport::camera::sync_camera_to_view,
+                    viewport::page::sync_page,
+                    viewport::page::sync_grid,
+                )
+                    .in_set(EditorSystems::View),
+            );
+    }
+}
+
+fn fit_page_on_start(
+    settings: Res<document::DocumentSettings>,
+    mut view: ResMut<viewport::CanvasView>,
+) {
+    view.fit(settings.page_size);
+}

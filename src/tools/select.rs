@@ -1,0 +1,457 @@
+//! Select tool: click to select (Shift adds), drag on empty canvas to box-select, drag a shape to
+//! move the selection, drag a handle to scale (Shift keeps aspect, Alt scales from the centre) or
+//! rotate (Shift snaps to 15 degrees), drag the pivot to move it. Each drag previews live and
+//! records one command on release; Escape during a drag puts everything back.
+
+use bevy::prelude::*;
+use inbetween_shapes::{Shape, ShapeId};
+
+use super::frame::{self, FrameShape, HandleKind, SelectionFrame, affine_of};
+use super::{
+    ActiveTool, DRAG_THRESHOLD_PX, HANDLE_RADIUS_PX, ROTATE_OFFSET_PX, ShapeQuery, Tool,
+    frame_shapes, topmost_at,
+};
+use crate::history::{Change, EditorCommand, SubmitCommand};
+use crate::input::{PointerEvent, PointerKind};
+use crate::selection::Selection;
+use crate::viewport::CanvasView;
+
+/// What a press landed on.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PressTarget {
+    /// A shape; `was_selected` tells a click on a selected shape from a new pick.
+    Shape {
+        /// The shape.
+        id: ShapeId,
+        /// It was selected before the press.
+        was_selected: bool,
+    },
+    /// Empty canvas.
+    Empty,
+}
+
+/// State of the select tool.
+#[derive(Resource, Default, Debug, Clone, PartialEq)]
+pub enum SelectTool {
+    /// Waiting for a press.
+    #[default]
+    Ready,
+    /// Pressed, not yet dragged far enough to be a drag.
+    Pressed {
+        /// Screen position of the press.
+        screen: Vec2,
+        /// World position of the press.
+        world: Vec2,
+        /// What was under it.
+        target: PressTarget,
+        /// Shift was held.
+        shift: bool,
+    },
+    /// Moving the selection.
+    Translating {
+        /// World position of the press.
+        start: Vec2,
+        /// The selection as it was.
+        originals: Vec<FrameShape>,
+        /// The last previewed transforms.
+        current: Vec<Transform>,
+    },
+    /// Dragging a scale handle.
+    Scaling {
+        /// The handle direction.
+        handle: IVec2,
+        /// The frame as it was.
+        frame: SelectionFrame,
+        /// The selection as it was.
+        originals: Vec<FrameShape>,
+        /// The last previewed transforms.
+        current: Vec<Transform>,
+    },
+    /// Dragging the rotate handle.
+    Rotating {
+        /// World position of the press.
+        start: Vec2,
+        /// The frame as it was.
+        frame: SelectionFrame,
+        /// The selection as it was.
+        originals: Vec<FrameShape>,
+        /// The last previewed transforms.
+        current: Vec<Transform>,
+    },
+    /// Dragging the pivot of a single shape.
+    MovingPivot {
+        /// The shape as it was.
+        original: FrameShape,
+        /// The last previewed transform and geometry.
+        current: Option<(Transform, Shape)>,
+    },
+    /// Dragging a selection box (world corners).
+    BoxSelecting {
+        /// Where the press was.
+        start: Vec2,
+        /// Where the pointer is.
+        current: Vec2,
+        /// Shift was held: add to the selection.
+        additive: bool,
+    },
+}
+
+fn transform_changes(
+    originals: &[FrameShape],
+    current: &[Transform],
+    forward: bool,
+) -> EditorCommand {
+    EditorCommand::SetTransforms(
+        originals
+            .iter()
+            .zip(current)
+            .map(|(o, c)| Change {
+                id: o.id,
+                before: if forward { o.transform } else { *c },
+                after: if forward { *c } else { o.transform },
+            })
+            .collect(),
+    )
+}
+
+fn pivot_command(original: &FrameShape, transform: Transform, shape: Shape) -> EditorCommand {
+    EditorCommand::Group {
+        label: "Move Pivot".into(),
+        commands: vec![
+            EditorCommand::SetShapes(vec![Change {
+                id: original.id,
+                before: original.shape.clone(),
+                after: shape,
+            }]),
+            EditorCommand::SetTransforms(vec![Change {
+                id: original.id,
+                before: original.transform,
+                after: transform,
+            }]),
+        ],
+    }
+}
+
+/// World-space bounds of a shape's outline.
+fn world_bounds(s: &FrameShape) -> Rect {
+    let a = affine_of(&s.transform);
+    s.shape
+        .outline()
+        .into_iter()
+        .map(|p| a.transform_point2(p))
+        .fold(None, |r: Option<Rect>, p| {
+            Some(r.map_or(Rect::from_center_size(p, Vec2::ZERO), |r| r.union_point(p)))
+        })
+        .unwrap_or_default()
+}
+
+/// Runs the select tool.
+pub fn run_select_tool(
+    mut state: ResMut<SelectTool>,
+    mut events: MessageReader<PointerEvent>,
+    shapes: ShapeQuery,
+    view: Res<CanvasView>,
+    mut selection: ResMut<Selection>,
+    active: Res<ActiveTool>,
+    mut submit: MessageWriter<SubmitCommand>,
+) {
+    if active.0 != Tool::Select {
+        events.clear();
+        return;
+    }
+    let px = view.pixel();
+    for event in events.read() {
+        let p = event.world;
+        let next = match (event.kind, std::mem::take(&mut *state)) {
+            (PointerKind::Press, _) => {
+                let current = frame_shapes(&shapes, &selection);
+                let frame = SelectionFrame::around(&current);
+                let handle = frame
+                    .and_then(|f| f.handle_at(p, HANDLE_RADIUS_PX * px, ROTATE_OFFSET_PX * px));
+                match (handle, frame) {
+                    (Some(HandleKind::Scale(dir)), Some(frame)) => SelectTool::Scaling {
+                        handle: dir,
+                        frame,
+                        current: current.iter().map(|s| s.transform).collect(),
+                        originals: current,
+                    },
+                    (Some(HandleKind::Rotate), Some(frame)) => SelectTool::Rotating {
+                        start: p,
+                        frame,
+                        current: current.iter().map(|s| s.transform).collect(),
+                        originals: current,
+                    },
+                    (Some(HandleKind::Pivot), Some(_)) if current.len() == 1 => {
+                        SelectTool::MovingPivot {
+                            original: current[0].clone(),
+                            current: None,
+                        }
+                    }
+                    _ => {
+                        let target = match topmost_at(&shapes, p) {
+                            Some(id) => {
+                                let was_selected = selection.contains(&id);
+                                if event.modifiers.shift {
+                                    selection.toggle(id);
+                                } else if !was_selected {
+                                    selection.set_single(id);
+                                }
+                                PressTarget::Shape { id, was_selected }
+                            }
+                            None => PressTarget::Empty,
+                        };
+                        SelectTool::Pressed {
+                            screen: event.screen,
+                            world: p,
+                            target,
+                            shift: event.modifiers.shift,
+                        }
+                    }
+                }
+            }
+            (
+                PointerKind::Move,
+                SelectTool::Pressed {
+                    screen,
+                    world,
+                    target,
+                    shift,
+                },
+            ) => {
+                if event.screen.distance(screen) < DRAG_THRESHOLD_PX {
+                    SelectTool::Pressed {
+                        screen,
+                        world,
+                        target,
+                        shift,
+                    }
+                } else {
+                    match target {
+                        PressTarget::Shape { id, .. } if selection.contains(&id) => {
+                            let originals = frame_shapes(&shapes, &selection);
+                            let current = frame::translated(&originals, p - world);
+                            submit.write(SubmitCommand::preview(transform_changes(
+                                &originals, &current, true,
+                            )));
+                            SelectTool::Translating {
+                                start: world,
+                                originals,
+                                current,
+                            }
+                        }
+                        PressTarget::Shape { .. } => SelectTool::Ready,
+                        PressTarget::Empty => SelectTool::BoxSelecting {
+                            start: world,
+                            current: p,
+                            additive: shift,
+                        },
+                    }
+                }
+            }
+            (
+                PointerKind::Move,
+                SelectTool::Translating {
+                    start, originals, ..
+                },
+            ) => {
+                let current = frame::translated(&originals, p - start);
+                submit.write(SubmitCommand::preview(transform_changes(
+                    &originals, &current, true,
+                )));
+                SelectTool::Translating {
+                    start,
+                    originals,
+                    current,
+                }
+            }
+            (
+                PointerKind::Move,
+                SelectTool::Scaling {
+                    handle,
+                    frame,
+                    originals,
+                    current,
+                },
+            ) => {
+                let current = match frame.scale_factors(
+                    handle,
+                    p,
+                    event.modifiers.shift,
+                    event.modifiers.alt,
+                ) {
+                    Some((f, anchor)) => frame.scaled(&originals, f, anchor),
+                    None => current,
+                };
+                submit.write(SubmitCommand::preview(transform_changes(
+                    &originals, &current, true,
+                )));
+                SelectTool::Scaling {
+                    handle,
+                    frame,
+                    originals,
+                    current,
+                }
+            }
+            (
+                PointerKind::Move,
+                SelectTool::Rotating {
+                    start,
+                    frame,
+                    originals,
+                    ..
+                },
+            ) => {
+                let delta = frame.rotation_delta(&originals, start, p, event.modifiers.shift);
+                let current = frame.rotated(&originals, delta);
+                submit.write(SubmitCommand::preview(transform_changes(
+                    &originals, &current, true,
+                )));
+                SelectTool::Rotating {
+                    start,
+                    frame,
+                    originals,
+                    current,
+                }
+            }
+            (PointerKind::Move, SelectTool::MovingPivot { original, current }) => {
+                let current = frame::move_pivot(&original, p).or(current);
+                if let Some((t, s)) = &current {
+                    submit.write(SubmitCommand::preview(pivot_command(
+                        &original,
+                        *t,
+                        s.clone(),
+                    )));
+                }
+                SelectTool::MovingPivot { original, current }
+            }
+            (
+                PointerKind::Move,
+                SelectTool::BoxSelecting {
+                    start, additive, ..
+                },
+            ) => SelectTool::BoxSelecting {
+                start,
+                current: p,
+                additive,
+            },
+            (PointerKind::Release, SelectTool::Pressed { target, shift, .. }) => {
+                match target {
+                    PressTarget::Empty if !shift => selection.clear(),
+                    // A plain click on one shape of a multi-selection picks it alone.
+                    PressTarget::Shape {
+                        id,
+                        was_selected: true,
+                    } if !shift => selection.set_single(id),
+                    _ => {}
+                }
+                SelectTool::Ready
+            }
+            (
+                PointerKind::Release,
+                SelectTool::Translating {
+                    originals, current, ..
+                }
+                | SelectTool::Scaling {
+                    originals, current, ..
+                }
+                | SelectTool::Rotating {
+                    originals, current, ..
+                },
+            ) => {
+                if originals
+                    .iter()
+                    .zip(&current)
+                    .any(|(o, c)| o.transform != *c)
+                {
+                    submit.write(SubmitCommand::record(transform_changes(
+                        &originals, &current, true,
+                    )));
+                }
+                SelectTool::Ready
+            }
+            (PointerKind::Release, SelectTool::MovingPivot { original, current }) => {
+                if let Some((t, s)) = current {
+                    submit.write(SubmitCommand::record(pivot_command(&original, t, s)));
+                }
+                SelectTool::Ready
+            }
+            (
+                PointerKind::Release,
+                SelectTool::BoxSelecting {
+                    start,
+                    current,
+                    additive,
+                },
+            ) => {
+                let area = Rect::from_corners(start, current);
+                if !additive {
+                    selection.clear();
+                }
+                let all: Vec<FrameShape> = shapes
+                    .iter()
+                    .map(|(id, shape, t)| FrameShape {
+                        id: *id,
+                        transform: *t,
+                        shape: shape.clone(),
+                    })
+                    .collect();
+                for s in &all {
+                    let b = world_bounds(s);
+                    if area.contains(b.min) && area.contains(b.max) && !selection.contains(&s.id) {
+                        selection.push(s.id);
+                    }
+                }
+                SelectTool::Ready
+            }
+            (_, other) => other,
+        };
+        *state = next;
+    }
+}
+
+/// Escape: abandons a drag in progress, restoring what it previewed. Returns true if there was one.
+pub fn cancel(state: &mut SelectTool, submit: &mut Vec<SubmitCommand>) -> bool {
+    let was = std::mem::take(state);
+    match was {
+        SelectTool::Translating {
+            originals, current, ..
+        }
+        | SelectTool::Scaling {
+            originals, current, ..
+        }
+        | SelectTool::Rotating {
+            originals, current, ..
+        } => {
+            submit.push(SubmitCommand::preview(transform_changes(
+                &originals, &current, false,
+            )));
+            true
+        }
+        SelectTool::MovingPivot { original, current } => {
+            if let Some((t, s)) = current {
+                let mut back = pivot_command(&original, t, s);
+                if let EditorCommand::Group { commands, .. } = &mut back {
+                    for c in commands.iter_mut() {
+                        swap_change(c);
+                    }
+                }
+                submit.push(SubmitCommand::preview(back));
+            }
+            true
+        }
+        SelectTool::BoxSelecting { .. } | SelectTool::Pressed { .. } => true,
+        SelectTool::Ready => false,
+    }
+}
+
+fn swap_change(c: &mut EditorCommand) {
+    match c {
+        EditorCommand::SetShapes(v) => v
+            .iter_mut()
+            .for_each(|c| std::mem::swap(&mut c.before, &mut c.after)),
+        EditorCommand::SetTransforms(v) => v
+            .iter_mut()
+            .for_each(|c| std::mem::swap(&mut c.before, &mut c.after)),
+        _ => {}
+    }
+}

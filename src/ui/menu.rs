@@ -1,0 +1,112 @@
+//! The menu bar: File, Edit, View. File items that the documents work brings are shown disabled.
+
+use bevy_egui::egui;
+
+use super::UiIntent;
+use crate::actions::EditorAction;
+use crate::history::History;
+use crate::input::Keymap;
+
+/// The menu bar.
+pub struct MenuBar;
+
+fn item(
+    ui: &mut egui::Ui,
+    label: &str,
+    action: EditorAction,
+    keymap: &Keymap,
+    enabled: bool,
+    out: &mut Vec<UiIntent>,
+) {
+    let mut button = egui::Button::new(label);
+    if let Some(shortcut) = keymap.shortcut(&action) {
+        button = button.shortcut_text(shortcut);
+    }
+    if ui.add_enabled(enabled, button).clicked() {
+        out.push(UiIntent::Action(action));
+        ui.close();
+    }
+}
+
+impl MenuBar {
+    /// Draws the menu bar and returns what was chosen.
+    pub fn ui(
+        ui: &mut egui::Ui,
+        history: &History,
+        keymap: &Keymap,
+        has_selection: bool,
+    ) -> Vec<UiIntent> {
+        let mut out = Vec::new();
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                for label in ["New", "Open…", "Save", "Save As…", "Export…"] {
+                    ui.add_enabled(false, egui::Button::new(label))
+                        .on_disabled_hover_text("Documents arrive with save and load");
+                }
+                ui.separator();
+                item(ui, "Quit", EditorAction::Quit, keymap, true, &mut out);
+            });
+            ui.menu_button("Edit", |ui| {
+                let undo = history
+                    .undo_label()
+                    .map_or("Undo".to_string(), |l| format!("Undo {l}"));
+                let redo = history
+                    .redo_label()
+                    .map_or("Redo".to_string(), |l| format!("Redo {l}"));
+                item(
+                    ui,
+                    &undo,
+                    EditorAction::Undo,
+                    keymap,
+                    history.undo_label().is_some(),
+                    &mut out,
+                );
+                item(
+                    ui,
+                    &redo,
+                    EditorAction::Redo,
+                    keymap,
+                    history.redo_label().is_some(),
+                    &mut out,
+                );
+                ui.separator();
+                item(
+                    ui,
+                    "Delete",
+                    EditorAction::DeleteSelection,
+                    keymap,
+                    has_selection,
+                    &mut out,
+                );
+                item(
+                    ui,
+                    "Select All",
+                    EditorAction::SelectAll,
+                    keymap,
+                    true,
+                    &mut out,
+                );
+            });
+            ui.menu_button("View", |ui| {
+                item(ui, "Zoom In", EditorAction::ZoomIn, keymap, true, &mut out);
+                item(
+                    ui,
+                    "Zoom Out",
+                    EditorAction::ZoomOut,
+                    keymap,
+                    true,
+                    &mut out,
+                );
+                item(
+                    ui,
+                    "Fit Page",
+                    EditorAction::FitPage,
+                    keymap,
+                    true,
+                    &mut out,
+                );
+            });
+        });
+        out
+    }
+}

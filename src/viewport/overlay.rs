@@ -1,0 +1,94 @@
+//! Overlays drawn over the shapes with gizmos: selection outlines and handles, the pivot, the
+//! selection box, the shape being drawn, and vertex handles. Sizes are in screen pixels.
+
+use bevy::prelude::*;
+
+use crate::selection::Selection;
+use crate::tools::draw::DrawTool;
+use crate::tools::frame::{SCALE_HANDLES, SelectionFrame, affine_of};
+use crate::tools::select::SelectTool;
+use crate::tools::vertex::vertex_handles;
+use crate::tools::{
+    ActiveTool, HANDLE_RADIUS_PX, ROTATE_OFFSET_PX, ShapeQuery, Tool, frame_shapes,
+};
+use crate::viewport::CanvasView;
+
+const ACCENT: Color = Color::srgb(0.1, 0.6, 1.0);
+const HANDLE_FILL: Color = Color::WHITE;
+
+fn closed(points: &[Vec2]) -> impl Iterator<Item = Vec2> + '_ {
+    points.iter().copied().chain(points.first().copied())
+}
+
+/// Draws the overlays for the active tool.
+pub fn draw_overlays(
+    mut gizmos: Gizmos,
+    view: Res<CanvasView>,
+    active: Res<ActiveTool>,
+    selection: Res<Selection>,
+    shapes: ShapeQuery,
+    select: Res<SelectTool>,
+    draw: Res<DrawTool>,
+) {
+    let px = view.pixel();
+    let selected = frame_shapes(&shapes, &selection);
+    for s in &selected {
+        let a = affine_of(&s.transform);
+        let outline: Vec<Vec2> = s
+            .shape
+            .outline()
+            .iter()
+            .map(|p| a.transform_point2(*p))
+            .collect();
+        gizmos.linestrip_2d(closed(&outline), ACCENT);
+    }
+    match active.0 {
+        Tool::Select => {
+            if let Some(frame) = SelectionFrame::around(&selected) {
+                draw_frame(&mut gizmos, &frame, px);
+            }
+            if let SelectTool::BoxSelecting { start, current, .. } = *select {
+                let r = Rect::from_corners(start, current);
+                gizmos.rect_2d(r.center(), r.size(), ACCENT.with_alpha(0.8));
+            }
+        }
+        Tool::Vertex => {
+            for s in &selected {
+                for v in vertex_handles(&s.shape, &s.transform) {
+                    gizmos.circle_2d(v, HANDLE_RADIUS_PX * 0.7 * px, HANDLE_FILL);
+                    gizmos.circle_2d(v, HANDLE_RADIUS_PX * 0.5 * px, ACCENT);
+                }
+            }
+        }
+        Tool::Rectangle | Tool::Ellipse => {
+            if let DrawTool::Drawing { start, current } = *draw {
+                let r = Rect::from_corners(start, current);
+                if active.0 == Tool::Ellipse {
+                    gizmos.ellipse_2d(r.center(), r.half_size(), ACCENT);
+                } else {
+                    gizmos.rect_2d(r.center(), r.size(), ACCENT);
+                }
+            }
+        }
+        Tool::Fill => {}
+    }
+}
+
+fn draw_frame(gizmos: &mut Gizmos, frame: &SelectionFrame, px: f32) {
+    gizmos.linestrip_2d(closed(&frame.corners()), ACCENT.with_alpha(0.6));
+    let size = Vec2::splat(HANDLE_RADIUS_PX * px * 1.2);
+    for (x, y) in SCALE_HANDLES {
+        let p = frame.scale_handle(IVec2::new(x, y));
+        gizmos.rect_2d(p, size, HANDLE_FILL);
+    }
+    let top = frame.scale_handle(IVec2::new(0, 1));
+    let rotate = frame.rotate_handle(ROTATE_OFFSET_PX * px);
+    gizmos.line_2d(top, rotate, ACCENT);
+    gizmos.circle_2d(rotate, HANDLE_RADIUS_PX * 0.7 * px, HANDLE_FILL);
+    if frame.single {
+        let r = HANDLE_RADIUS_PX * px;
+        gizmos.circle_2d(frame.pivot, r * 0.6, ACCENT);
+        gizmos.line_2d(frame.pivot - Vec2::X * r, frame.pivot + Vec2::X * r, ACCENT);
+        gizmos.line_2d(frame.pivot - Vec2::Y * r, frame.pivot + Vec2::Y * r, ACCENT);
+    }
+}
