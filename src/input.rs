@@ -5,9 +5,9 @@
 //! canvas keeps the pointer until the button is released, even over a panel.
 
 use bevy::input::ButtonState;
-use bevy::input::mouse::{MouseButtonInput, MouseScrollUnit, MouseWheel};
+use bevy::input::mouse::MouseScrollUnit;
 use bevy::prelude::*;
-use bevy::window::CursorMoved;
+use bevy::window::WindowEvent;
 use bevy_egui::input::EguiWantsInput;
 
 use crate::actions::EditorAction;
@@ -173,11 +173,11 @@ impl Keymap {
 const WHEEL_ZOOM_STEP: f32 = 1.1;
 
 /// Turns this frame's mouse messages into pointer events, pans and zooms.
-#[allow(clippy::too_many_arguments)]
+///
+/// Reads the window's event stream (as winit writes it, and as bevy_egui reads it) so that moves,
+/// presses and wheel turns keep their order within a frame.
 pub fn read_pointer(
-    mut cursor_moved: MessageReader<CursorMoved>,
-    mut buttons: MessageReader<MouseButtonInput>,
-    mut wheel: MessageReader<MouseWheel>,
+    mut window_events: MessageReader<WindowEvent>,
     keys: Res<ButtonInput<KeyCode>>,
     egui: Option<Res<EguiWantsInput>>,
     mut state: ResMut<PointerState>,
@@ -185,7 +185,11 @@ pub fn read_pointer(
     mut events: MessageWriter<PointerEvent>,
 ) {
     let modifiers = Modifiers::read(&keys);
-    let egui_wants_pointer = egui.as_ref().is_some_and(|e| e.wants_any_pointer_input());
+    // Panels are outside the canvas viewport; egui still owns the pointer over its popups and
+    // menus, and while it is dragging one of its widgets.
+    let egui_owns_pointer = egui
+        .as_ref()
+        .is_some_and(|e| e.is_popup_open() || e.is_using_pointer() || e.is_pointer_over_area());
     let emit = |events: &mut MessageWriter<PointerEvent>, view: &CanvasView, kind, screen: Vec2| {
         events.write(PointerEvent {
             kind,
@@ -194,69 +198,70 @@ pub fn read_pointer(
             modifiers,
         });
     };
+    let space = keys.pressed(KeyCode::Space);
 
-    for moved in cursor_moved.read() {
-        let position = moved.position;
-        if !position.is_finite() {
-            continue;
-        }
-        if state.panning
-            && let Some(last) = state.screen
-        {
-            view.pan(position - last);
-        }
-        state.screen = Some(position);
-        if state.tool_drag
-            || (!state.panning && view.contains_screen(position) && !egui_wants_pointer)
-        {
-            emit(&mut events, &view, PointerKind::Move, position);
-        }
-    }
-    let Some(screen) = state.screen else {
-        buttons.clear();
-        wheel.clear();
-        return;
-    };
-    state.over_canvas = view.contains_screen(screen) && !egui_wants_pointer;
-
-    for input in buttons.read() {
-        let space = keys.pressed(KeyCode::Space);
-        match (input.button, input.state) {
-            (MouseButton::Middle, ButtonState::Pressed)
-            | (MouseButton::Left, ButtonState::Pressed)
-                if state.over_canvas
-                    && !state.tool_drag
-                    && (input.button == MouseButton::Middle || space) =>
-            {
-                state.panning = true;
+    for event in window_events.read() {
+        match event {
+            WindowEvent::CursorMoved(moved) => {
+                let position = moved.position;
+                if !position.is_finite() {
+                    continue;
+                }
+                if state.panning
+                    && let Some(last) = state.screen
+                {
+                    view.pan(position - last);
+                }
+                state.screen = Some(position);
+                state.over_canvas = view.contains_screen(position) && !egui_owns_pointer;
+                if state.tool_drag || (!state.panning && state.over_canvas) {
+                    emit(&mut events, &view, PointerKind::Move, position);
+                }
             }
-            (MouseButton::Middle, ButtonState::Released)
-            | (MouseButton::Left, ButtonState::Released)
-                if state.panning =>
-            {
-                state.panning = false;
+            WindowEvent::MouseButtonInput(input) => {
+                let Some(screen) = state.screen else { continue };
+                state.over_canvas = view.contains_screen(screen) && !egui_owns_pointer;
+                let pan_button = input.button == MouseButton::Middle
+                    || (input.button == MouseButton::Left && space);
+                match input.state {
+                    ButtonState::Pressed if pan_button && state.over_canvas && !state.tool_drag => {
+                        state.panning = true;
+                    }
+                    ButtonState::Released
+                        if state.panning && (pan_button || input.button == MouseButton::Left) =>
+                    {
+                        state.panning = false;
+                    }
+                    ButtonState::Pressed
+                        if input.button == MouseButton::Left
+                            && state.over_canvas
+                            && !state.panning =>
+                    {
+                        state.tool_drag = true;
+                        emit(&mut events, &view, PointerKind::Press, screen);
+                    }
+                    ButtonState::Released
+                        if input.button == MouseButton::Left && state.tool_drag =>
+                    {
+                        state.tool_drag = false;
+                        emit(&mut events, &view, PointerKind::Release, screen);
+                    }
+                    _ => {}
+                }
             }
-            (MouseButton::Left, ButtonState::Pressed) if state.over_canvas && !state.panning => {
-                state.tool_drag = true;
-                emit(&mut events, &view, PointerKind::Press, screen);
-            }
-            (MouseButton::Left, ButtonState::Released) if state.tool_drag => {
-                state.tool_drag = false;
-                emit(&mut events, &view, PointerKind::Release, screen);
+            WindowEvent::MouseWheel(scroll) => {
+                let Some(screen) = state.screen else { continue };
+                if !view.contains_screen(screen) || egui_owns_pointer {
+                    continue;
+                }
+                let lines = match scroll.unit {
+                    MouseScrollUnit::Line => scroll.y,
+                    MouseScrollUnit::Pixel => scroll.y / 40.0,
+                };
+                view.zoom_about(screen, WHEEL_ZOOM_STEP.powf(lines));
             }
             _ => {}
         }
-    }
-
-    for scroll in wheel.read() {
-        if !state.over_canvas {
-            continue;
-        }
-        let lines = match scroll.unit {
-            MouseScrollUnit::Line => scroll.y,
-            MouseScrollUnit::Pixel => scroll.y / 40.0,
-        };
-        view.zoom_about(screen, WHEEL_ZOOM_STEP.powf(lines));
     }
 }
 

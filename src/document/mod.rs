@@ -143,7 +143,7 @@ pub fn sanitize(value: f32, fallback: f32, limit: f32) -> f32 {
 }
 
 /// A few shapes to look at: a sky-blue rectangle, a rotated quad with a moved vertex, an orange
-/// ellipse. Used by `inbetween --demo` until documents can be opened.
+/// ellipse, with the quad selected. Used by `inbetween --demo` until documents can be opened.
 pub fn spawn_demo_shapes(world: &mut World) {
     let mut index = world.resource_mut::<ShapeIndex>();
     let ids = [index.allocate(), index.allocate(), index.allocate()];
@@ -180,5 +180,9 @@ pub fn spawn_demo_shapes(world: &mut World) {
     ];
     for s in &shapes {
         spawn_shape(world, s);
+    }
+    // Selected, so the handles show.
+    if let Some(mut selection) = world.get_resource_mut::<crate::selection::Selection>() {
+        selection.0 = vec![ids[1]];
     }
 }

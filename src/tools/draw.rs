@@ -38,7 +38,6 @@ pub fn constrained_corner(start: Vec2, p: Vec2, square: bool) -> Vec2 {
 }
 
 /// Runs the rectangle and ellipse tools.
-#[allow(clippy::too_many_arguments)]
 pub fn run_draw_tool(
     mut state: ResMut<DrawTool>,
     mut events: MessageReader<PointerEvent>,

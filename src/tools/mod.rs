@@ -57,17 +57,6 @@ impl Tool {
             Tool::Fill => "Fill colour",
         }
     }
-
-    /// The icon on its button.
-    pub fn icon(self) -> &'static str {
-        match self {
-            Tool::Select => "⬉",
-            Tool::Rectangle => "▭",
-            Tool::Ellipse => "◯",
-            Tool::Vertex => "◆",
-            Tool::Fill => "🖌",
-        }
-    }
 }
 
 /// The active tool.

@@ -133,11 +133,9 @@ fn shape_fields(ui: &mut egui::Ui, data: &mut ShapeData) -> bool {
             ui.end_row();
 
             let mut degrees = angle_of(t).to_degrees();
-            if number(ui, "Rotation", &mut degrees, 1.0) {
-                if degrees.is_finite() {
-                    t.rotation = Quat::from_rotation_z(degrees.clamp(-1.0e6, 1.0e6).to_radians());
-                    changed = true;
-                }
+            if number(ui, "Rotation", &mut degrees, 1.0) && degrees.is_finite() {
+                t.rotation = Quat::from_rotation_z(degrees.clamp(-1.0e6, 1.0e6).to_radians());
+                changed = true;
             }
             ui.end_row();
 

@@ -13,7 +13,7 @@ use bevy_egui::{EguiContexts, egui};
 use inbetween_shapes::{Fill, Shape, ShapeId};
 
 use crate::actions::EditorAction;
-use crate::document::ShapeData;
+use crate::document::{DocumentSettings, ShapeData};
 use crate::history::{History, SubmitCommand};
 use crate::input::{Keymap, PointerState};
 use crate::selection::Selection;
@@ -85,6 +85,8 @@ pub fn editor_ui(
     mut submit: MessageWriter<SubmitCommand>,
     mut selection: ResMut<Selection>,
     mut settings: ResMut<ToolSettings>,
+    document: Res<DocumentSettings>,
+    mut fitted: Local<bool>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
     let mut root = egui::Ui::new(
@@ -118,13 +120,14 @@ pub fn editor_ui(
                 &data.keymap,
             ));
         });
+    // Fixed sizes: a panel that grew with its content would shift the canvas under the pointer.
     egui::Panel::right("inspector")
-        .default_size(240.0)
+        .exact_size(270.0)
         .show(&mut root, |ui| {
             intents.extend(panels.inspector.ui(ui, &selected));
         });
     egui::Panel::bottom("timeline")
-        .default_size(160.0)
+        .exact_size(170.0)
         .show(&mut root, |ui| {
             let layers: Vec<(ShapeId, String, f32)> = data
                 .shapes
@@ -146,6 +149,11 @@ pub fn editor_ui(
     let canvas = Rect::new(canvas.min.x, canvas.min.y, canvas.max.x, canvas.max.y);
     if canvas.width() >= 1.0 && canvas.height() >= 1.0 && view.viewport != canvas {
         view.viewport = canvas;
+        // The page is fitted once the canvas has its real size, on the first layout.
+        if !*fitted {
+            view.fit(document.page_size);
+            *fitted = true;
+        }
     }
 
     for intent in intents {

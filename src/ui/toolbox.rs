@@ -24,12 +24,16 @@ impl ToolBox {
                     Some(key) => format!("{} ({key})", tool.name()),
                     None => tool.name().to_string(),
                 };
-                let button = egui::Button::selectable(
-                    active == tool,
-                    egui::RichText::new(tool.icon()).size(22.0),
-                )
-                .min_size(egui::vec2(44.0, 40.0));
-                if ui.add(button).on_hover_text(tip).clicked() {
+                let button =
+                    egui::Button::selectable(active == tool, "").min_size(egui::vec2(44.0, 40.0));
+                let response = ui.add(button).on_hover_text(tip);
+                let colour = ui
+                    .style()
+                    .interact_selectable(&response, active == tool)
+                    .fg_stroke
+                    .color;
+                paint_icon(ui.painter(), tool, response.rect.shrink(11.0), colour);
+                if response.clicked() {
                     out.push(UiIntent::Action(action));
                 }
             }
@@ -47,5 +51,63 @@ impl ToolBox {
             }
         });
         out
+    }
+}
+
+/// Draws a tool's icon into `rect` (vector shapes, so no icon font is needed).
+fn paint_icon(painter: &egui::Painter, tool: Tool, rect: egui::Rect, colour: egui::Color32) {
+    let stroke = egui::Stroke::new(1.8, colour);
+    let at = |x: f32, y: f32| rect.lerp_inside(egui::vec2(x, y));
+    match tool {
+        Tool::Select => {
+            let arrow = vec![
+                at(0.2, 0.0),
+                at(0.2, 0.85),
+                at(0.42, 0.65),
+                at(0.6, 1.0),
+                at(0.72, 0.94),
+                at(0.55, 0.6),
+                at(0.85, 0.6),
+            ];
+            painter.add(egui::Shape::convex_polygon(
+                arrow.clone(),
+                colour,
+                egui::Stroke::NONE,
+            ));
+            painter.add(egui::Shape::closed_line(arrow, stroke));
+        }
+        Tool::Rectangle => {
+            painter.rect_stroke(
+                rect.shrink2(egui::vec2(0.0, 3.0)),
+                1.0,
+                stroke,
+                egui::StrokeKind::Middle,
+            );
+        }
+        Tool::Ellipse => {
+            let r = rect.size() * egui::vec2(0.5, 0.4);
+            painter.add(egui::Shape::ellipse_stroke(rect.center(), r, stroke));
+        }
+        Tool::Vertex => {
+            let quad = vec![at(0.1, 0.8), at(0.9, 0.95), at(0.75, 0.15), at(0.25, 0.3)];
+            painter.add(egui::Shape::closed_line(quad.clone(), stroke));
+            for p in quad {
+                painter.circle_filled(p, 2.6, colour);
+            }
+        }
+        Tool::Fill => {
+            let drop = vec![
+                at(0.5, 0.0),
+                at(0.85, 0.55),
+                at(0.7, 0.9),
+                at(0.3, 0.9),
+                at(0.15, 0.55),
+            ];
+            painter.add(egui::Shape::convex_polygon(
+                drop,
+                colour,
+                egui::Stroke::NONE,
+            ));
+        }
     }
 }

@@ -13,8 +13,9 @@ use crate::tools::{
 };
 use crate::viewport::CanvasView;
 
-const ACCENT: Color = Color::srgb(0.1, 0.6, 1.0);
-const HANDLE_FILL: Color = Color::WHITE;
+const ACCENT: Color = Color::srgb(0.05, 0.5, 1.0);
+/// Handles have a dark ring so they show on light and dark fills alike.
+const HANDLE_RING: Color = Color::srgb(0.08, 0.08, 0.1);
 
 fn closed(points: &[Vec2]) -> impl Iterator<Item = Vec2> + '_ {
     points.iter().copied().chain(points.first().copied())
@@ -40,7 +41,7 @@ pub fn draw_overlays(
             .iter()
             .map(|p| a.transform_point2(*p))
             .collect();
-        gizmos.linestrip_2d(closed(&outline), ACCENT);
+        gizmos.linestrip_2d(closed(&outline), HANDLE_RING);
     }
     match active.0 {
         Tool::Select => {
@@ -55,7 +56,7 @@ pub fn draw_overlays(
         Tool::Vertex => {
             for s in &selected {
                 for v in vertex_handles(&s.shape, &s.transform) {
-                    gizmos.circle_2d(v, HANDLE_RADIUS_PX * 0.7 * px, HANDLE_FILL);
+                    gizmos.circle_2d(v, HANDLE_RADIUS_PX * 0.7 * px, HANDLE_RING);
                     gizmos.circle_2d(v, HANDLE_RADIUS_PX * 0.5 * px, ACCENT);
                 }
             }
@@ -79,12 +80,14 @@ fn draw_frame(gizmos: &mut Gizmos, frame: &SelectionFrame, px: f32) {
     let size = Vec2::splat(HANDLE_RADIUS_PX * px * 1.2);
     for (x, y) in SCALE_HANDLES {
         let p = frame.scale_handle(IVec2::new(x, y));
-        gizmos.rect_2d(p, size, HANDLE_FILL);
+        gizmos.rect_2d(p, size, HANDLE_RING);
+        gizmos.rect_2d(p, size * 0.55, ACCENT);
     }
     let top = frame.scale_handle(IVec2::new(0, 1));
     let rotate = frame.rotate_handle(ROTATE_OFFSET_PX * px);
     gizmos.line_2d(top, rotate, ACCENT);
-    gizmos.circle_2d(rotate, HANDLE_RADIUS_PX * 0.7 * px, HANDLE_FILL);
+    gizmos.circle_2d(rotate, HANDLE_RADIUS_PX * 0.7 * px, HANDLE_RING);
+    gizmos.circle_2d(rotate, HANDLE_RADIUS_PX * 0.4 * px, ACCENT);
     if frame.single {
         let r = HANDLE_RADIUS_PX * px;
         gizmos.circle_2d(frame.pivot, r * 0.6, ACCENT);

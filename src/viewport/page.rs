@@ -58,7 +58,7 @@ pub fn spawn_page_and_grid(
             PrimitiveTopology::LineList,
             RenderAssetUsages::default(),
         ))),
-        MeshMaterial2d(materials.add(ColorMaterial::from_color(Color::srgba(1.0, 1.0, 1.0, 0.08)))),
+        MeshMaterial2d(materials.add(ColorMaterial::from_color(Color::srgb(0.21, 0.22, 0.245)))),
         Transform::from_xyz(0.0, 0.0, GRID_Z),
     ));
 }

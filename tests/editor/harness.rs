@@ -1,0 +1,297 @@
+//! A headless editor driven like a user: cursor moves, button presses, wheel turns and keys.
+
+use bevy::input::ButtonState;
+use bevy::input::keyboard::{Key, KeyboardInput};
+use bevy::input::mouse::{MouseButtonInput, MouseScrollUnit, MouseWheel};
+use bevy::input::touch::TouchPhase;
+use bevy::prelude::*;
+use bevy::render::RenderPlugin;
+use bevy::render::settings::WgpuSettings;
+use bevy::window::{CursorMoved, ExitCondition, PrimaryWindow, WindowEvent, WindowResolution};
+use bevy::winit::WinitPlugin;
+use inbetween::EditorPlugin;
+use inbetween::document::ShapeData;
+use inbetween::history::shape_data;
+use inbetween::selection::Selection;
+use inbetween::tools::{ActiveTool, Tool};
+use inbetween::viewport::CanvasView;
+use inbetween_shapes::ShapeId;
+
+/// Window size of the test editor.
+pub const WINDOW: Vec2 = Vec2::new(1280.0, 800.0);
+
+/// A headless editor.
+pub struct Editor {
+    pub app: App,
+    window: Entity,
+    cursor: Vec2,
+}
+
+impl Editor {
+    /// The editor with a 1280x800 window that no window system backs and no renderer.
+    pub fn new() -> Self {
+        let mut app = App::new();
+        app.add_plugins(
+            DefaultPlugins
+                .set(RenderPlugin {
+                    render_creation: WgpuSettings {
+                        backends: None,
+                        ..default()
+                    }
+                    .into(),
+                    ..default()
+                })
+                .set(WindowPlugin {
+                    primary_window: Some(Window {
+                        resolution: WindowResolution::new(WINDOW.x as u32, WINDOW.y as u32),
+                        ..default()
+                    }),
+                    exit_condition: ExitCondition::DontExit,
+                    ..default()
+                })
+                .disable::<WinitPlugin>()
+                // One global logger per process; every test builds an app.
+                .disable::<bevy::log::LogPlugin>(),
+        )
+        .add_plugins(EditorPlugin);
+        // There is no winit window to place an IME candidate box on.
+        app.world_mut()
+            .resource_mut::<bevy_egui::EguiGlobalSettings>()
+            .enable_ime = false;
+        app.finish();
+        app.cleanup();
+        let mut editor = Self {
+            app,
+            window: Entity::PLACEHOLDER,
+            cursor: Vec2::ZERO,
+        };
+        editor.frames(3);
+        editor.window = editor
+            .app
+            .world_mut()
+            .query_filtered::<Entity, With<PrimaryWindow>>()
+            .single(editor.app.world())
+            .expect("primary window");
+        // Let the panels lay out so the canvas viewport is known.
+        editor.frames(2);
+        editor
+    }
+
+    /// Writes an input message the way winit does: as itself and on the window event stream.
+    pub fn send<M: Message + Clone + Into<WindowEvent>>(&mut self, message: M) {
+        let world = self.app.world_mut();
+        world.write_message(message.clone());
+        world.write_message(message.into());
+    }
+
+    /// The primary window.
+    pub fn window(&self) -> Entity {
+        self.window
+    }
+
+    /// Runs `n` frames.
+    pub fn frames(&mut self, n: usize) {
+        for _ in 0..n {
+            self.app.update();
+        }
+    }
+
+    /// The view transform.
+    pub fn view(&self) -> CanvasView {
+        *self.app.world().resource::<CanvasView>()
+    }
+
+    /// Screen position of a world point.
+    pub fn screen_of(&self, world: Vec2) -> Vec2 {
+        self.view().world_to_screen(world)
+    }
+
+    /// World position of a screen point.
+    pub fn world_of(&self, screen: Vec2) -> Vec2 {
+        self.view().screen_to_world(screen)
+    }
+
+    /// Moves the cursor and runs a frame.
+    pub fn move_to(&mut self, screen: Vec2) {
+        let delta = screen - self.cursor;
+        self.cursor = screen;
+        self.send(CursorMoved {
+            window: self.window,
+            position: screen,
+            delta: Some(delta),
+        });
+        self.app.update();
+    }
+
+    /// Presses a mouse button where the cursor is and runs a frame.
+    pub fn press(&mut self, button: MouseButton) {
+        self.button(button, ButtonState::Pressed);
+    }
+
+    /// Releases a mouse button and runs a frame.
+    pub fn release(&mut self, button: MouseButton) {
+        self.button(button, ButtonState::Released);
+    }
+
+    fn button(&mut self, button: MouseButton, state: ButtonState) {
+        self.send(MouseButtonInput {
+            button,
+            state,
+            window: self.window,
+        });
+        self.app.update();
+    }
+
+    /// Clicks the left button at a screen position.
+    pub fn click(&mut self, screen: Vec2) {
+        self.move_to(screen);
+        self.press(MouseButton::Left);
+        self.release(MouseButton::Left);
+    }
+
+    /// Drags with `button` from `from` to `to` in `steps` moves.
+    pub fn drag_with(&mut self, button: MouseButton, from: Vec2, to: Vec2, steps: usize) {
+        self.move_to(from);
+        self.press(button);
+        for i in 1..=steps {
+            self.move_to(from.lerp(to, i as f32 / steps as f32));
+        }
+        self.release(button);
+    }
+
+    /// Left-drags from `from` to `to` (screen).
+    pub fn drag(&mut self, from: Vec2, to: Vec2) {
+        self.drag_with(MouseButton::Left, from, to, 6);
+    }
+
+    /// Left-drags between two world points.
+    pub fn drag_world(&mut self, from: Vec2, to: Vec2) {
+        let (a, b) = (self.screen_of(from), self.screen_of(to));
+        self.drag(a, b);
+    }
+
+    /// Turns the wheel by `lines` at the cursor.
+    pub fn wheel(&mut self, lines: f32) {
+        self.send(MouseWheel {
+            unit: MouseScrollUnit::Line,
+            x: 0.0,
+            y: lines,
+            window: self.window,
+            phase: TouchPhase::Moved,
+        });
+        self.app.update();
+    }
+
+    fn key_event(&mut self, key: KeyCode, state: ButtonState) {
+        let logical_key = match key {
+            KeyCode::Escape => Key::Escape,
+            KeyCode::Delete => Key::Delete,
+            KeyCode::ShiftLeft => Key::Shift,
+            KeyCode::AltLeft => Key::Alt,
+            KeyCode::ControlLeft => Key::Control,
+            KeyCode::Space => Key::Space,
+            _ => Key::Unidentified(bevy::input::keyboard::NativeKey::Unidentified),
+        };
+        self.send(KeyboardInput {
+            key_code: key,
+            logical_key,
+            state,
+            text: None,
+            repeat: false,
+            window: self.window,
+        });
+        self.app.update();
+    }
+
+    /// Holds a key down (a modifier, or Space) and runs a frame.
+    pub fn key_down(&mut self, key: KeyCode) {
+        self.key_event(key, ButtonState::Pressed);
+    }
+
+    /// Lets a key go and runs a frame.
+    pub fn key_up(&mut self, key: KeyCode) {
+        self.key_event(key, ButtonState::Released);
+    }
+
+    /// Presses and releases a key.
+    pub fn tap(&mut self, key: KeyCode) {
+        self.key_down(key);
+        self.key_up(key);
+    }
+
+    /// Presses `key` with `modifier` held.
+    pub fn chord(&mut self, modifier: KeyCode, key: KeyCode) {
+        self.key_down(modifier);
+        self.tap(key);
+        self.key_up(modifier);
+    }
+
+    /// Every shape of the document, in id order.
+    pub fn shapes(&mut self) -> Vec<ShapeData> {
+        let world = self.app.world_mut();
+        let mut ids: Vec<ShapeId> = world.query::<&ShapeId>().iter(world).copied().collect();
+        ids.sort();
+        ids.into_iter()
+            .filter_map(|id| shape_data(world, id))
+            .collect()
+    }
+
+    /// The one shape of the document (panics if there is not exactly one).
+    pub fn only_shape(&mut self) -> ShapeData {
+        let shapes = self.shapes();
+        assert_eq!(
+            shapes.len(),
+            1,
+            "expected exactly one shape, got {shapes:?}"
+        );
+        shapes[0].clone()
+    }
+
+    /// The selection.
+    pub fn selection(&self) -> Vec<ShapeId> {
+        self.app.world().resource::<Selection>().0.clone()
+    }
+
+    /// The active tool.
+    pub fn tool(&self) -> Tool {
+        self.app.world().resource::<ActiveTool>().0
+    }
+
+    /// Picks a tool by its shortcut key.
+    pub fn use_tool(&mut self, key: KeyCode, expected: Tool) {
+        self.tap(key);
+        assert_eq!(self.tool(), expected);
+    }
+
+    /// Draws a rectangle between two world corners with the rectangle tool and returns it.
+    pub fn draw_rectangle(&mut self, a: Vec2, b: Vec2) -> ShapeData {
+        self.use_tool(KeyCode::KeyR, Tool::Rectangle);
+        let before = self.shapes().len();
+        self.drag_world(a, b);
+        let shapes = self.shapes();
+        assert_eq!(shapes.len(), before + 1, "the drag drew one shape");
+        shapes.last().cloned().expect("a shape")
+    }
+}
+
+/// World-space corners of a shape's local bounds, counter-clockwise from bottom-left.
+pub fn world_corners(data: &ShapeData) -> [Vec2; 4] {
+    let a = inbetween::tools::frame::affine_of(&data.transform);
+    let b = data.shape.local_bounds();
+    [
+        a.transform_point2(b.min),
+        a.transform_point2(Vec2::new(b.max.x, b.min.y)),
+        a.transform_point2(b.max),
+        a.transform_point2(Vec2::new(b.min.x, b.max.y)),
+    ]
+}
+
+/// Asserts two points agree to `eps`.
+#[track_caller]
+pub fn assert_near(a: Vec2, b: Vec2, eps: f32) {
+    assert!(
+        (a - b).length() <= eps,
+        "{a} and {b} differ by {} (> {eps})",
+        (a - b).length()
+    );
+}

@@ -1,0 +1,67 @@
+//! Rendering through the real pipeline (software Vulkan where there is no GPU) and looking at the
+//! pixels.
+
+use bevy::prelude::*;
+use inbetween::document::{DocumentSettings, ShapeData};
+use inbetween::export::render_page;
+use inbetween_shapes::{Shape, ShapeId};
+
+fn pixel(image: &image::RgbaImage, x: u32, y: u32) -> [u8; 4] {
+    image.get_pixel(x, y).0
+}
+
+#[track_caller]
+fn assert_colour(actual: [u8; 4], expected: [u8; 3]) {
+    for i in 0..3 {
+        assert!(
+            actual[i].abs_diff(expected[i]) <= 3,
+            "pixel {actual:?}, expected {expected:?}"
+        );
+    }
+}
+
+#[test]
+fn known_shapes_render_where_they_are() {
+    let settings = DocumentSettings {
+        page_size: Vec2::new(400.0, 200.0),
+        page_color: Color::WHITE,
+        ..default()
+    };
+    let shapes = vec![
+        ShapeData {
+            id: ShapeId(1),
+            name: "red square".into(),
+            transform: Transform::from_xyz(-100.0, 0.0, 1.0),
+            shape: Shape::rectangle(Vec2::splat(100.0)),
+            fill: Color::srgb(1.0, 0.0, 0.0),
+        },
+        ShapeData {
+            id: ShapeId(2),
+            name: "blue circle".into(),
+            transform: Transform::from_xyz(100.0, 0.0, 2.0),
+            shape: Shape::ellipse(Vec2::splat(100.0)),
+            fill: Color::srgb(0.0, 0.0, 1.0),
+        },
+        ShapeData {
+            id: ShapeId(3),
+            name: "green over red".into(),
+            transform: Transform::from_xyz(-100.0, 0.0, 3.0),
+            shape: Shape::rectangle(Vec2::splat(20.0)),
+            fill: Color::srgb(0.0, 1.0, 0.0),
+        },
+    ];
+    let image = render_page(&settings, &shapes, UVec2::new(400, 200)).expect("rendered");
+    assert_eq!(image.dimensions(), (400, 200));
+    // World (x, y) is pixel (200 + x, 100 - y).
+    assert_colour(pixel(&image, 100 - 30, 100 + 30), [255, 0, 0]);
+    assert_colour(pixel(&image, 300, 100 - 30), [0, 0, 255]);
+    // Inside the circle's bounding box, outside the circle: the page.
+    assert_colour(pixel(&image, 300 + 45, 100 - 45), [255, 255, 255]);
+    // The green square is drawn over the red one (higher z).
+    assert_colour(pixel(&image, 100, 100), [0, 255, 0]);
+    // Outside every shape.
+    assert_colour(pixel(&image, 200, 20), [255, 255, 255]);
+    image
+        .save(std::env::temp_dir().join("inbetween-render-test.png"))
+        .expect("saved");
+}

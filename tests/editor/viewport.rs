@@ -1,0 +1,86 @@
+//! Pan and zoom.
+
+use bevy::prelude::*;
+use inbetween::viewport::camera::{MAX_ZOOM, MIN_ZOOM};
+
+use crate::harness::{Editor, assert_near};
+
+#[test]
+fn wheel_zoom_keeps_the_point_under_the_cursor() {
+    let mut editor = Editor::new();
+    let cursor = Vec2::new(400.0, 300.0);
+    editor.move_to(cursor);
+    let before = editor.world_of(cursor);
+    let zoom = editor.view().zoom;
+    editor.wheel(3.0);
+    assert!(editor.view().zoom > zoom * 1.3);
+    assert_near(editor.world_of(cursor), before, 1e-3);
+    editor.wheel(-5.0);
+    assert_near(editor.world_of(cursor), before, 1e-3);
+}
+
+#[test]
+fn middle_drag_pans_with_the_pointer() {
+    let mut editor = Editor::new();
+    let (from, to) = (Vec2::new(500.0, 400.0), Vec2::new(650.0, 330.0));
+    editor.move_to(from);
+    let grabbed = editor.world_of(from);
+    editor.drag_with(MouseButton::Middle, from, to, 5);
+    assert_near(editor.world_of(to), grabbed, 1e-3);
+    assert!(editor.shapes().is_empty(), "panning draws nothing");
+}
+
+#[test]
+fn space_drag_pans_even_with_a_drawing_tool() {
+    let mut editor = Editor::new();
+    editor.tap(KeyCode::KeyR);
+    let (from, to) = (Vec2::new(500.0, 400.0), Vec2::new(420.0, 480.0));
+    editor.move_to(from);
+    let grabbed = editor.world_of(from);
+    editor.key_down(KeyCode::Space);
+    editor.drag(from, to);
+    editor.key_up(KeyCode::Space);
+    assert_near(editor.world_of(to), grabbed, 1e-3);
+    assert!(editor.shapes().is_empty());
+}
+
+#[test]
+fn extreme_zoom_is_clamped_and_stays_precise() {
+    let mut editor = Editor::new();
+    let cursor = Vec2::new(600.0, 400.0);
+    editor.move_to(cursor);
+    let window = editor.window();
+    for _ in 0..200 {
+        editor.send(bevy::input::mouse::MouseWheel {
+            unit: bevy::input::mouse::MouseScrollUnit::Line,
+            x: 0.0,
+            y: 10.0,
+            window,
+            phase: bevy::input::touch::TouchPhase::Moved,
+        });
+    }
+    editor.frames(1);
+    assert_eq!(editor.view().zoom, MAX_ZOOM);
+    // A tiny rectangle drawn at the largest zoom keeps sub-pixel corners.
+    let a = editor.world_of(cursor);
+    let shape = editor.draw_rectangle(a, a + Vec2::new(0.5, 0.25));
+    let b = shape.shape.local_bounds();
+    assert!(
+        (b.size() - Vec2::new(0.5, 0.25)).length() < 1e-3,
+        "{:?}",
+        b.size()
+    );
+    for _ in 0..400 {
+        editor.tap(KeyCode::Minus);
+        if editor.view().zoom == MIN_ZOOM {
+            break;
+        }
+    }
+    assert_eq!(editor.view().zoom, MIN_ZOOM);
+    assert!(editor.view().center.is_finite());
+    editor.tap(KeyCode::Home);
+    assert!(
+        editor.view().zoom > MIN_ZOOM,
+        "fit page brings the page back"
+    );
+}
