@@ -97,9 +97,12 @@ pub fn handle_actions(world: &mut World) {
                 } else {
                     1.0 / ZOOM_STEP
                 };
+                // Towards the cursor when it is on the canvas, else about the canvas centre.
+                let pointer = world.resource::<PointerState>();
+                let cursor = pointer.screen.filter(|_| pointer.over_canvas);
                 let mut view = world.resource_mut::<CanvasView>();
-                let center = view.viewport.center();
-                view.zoom_about(center, factor);
+                let anchor = cursor.unwrap_or(view.viewport.center());
+                view.zoom_about(anchor, factor);
             }
             EditorAction::FitPage => {
                 let page = world.resource::<DocumentSettings>().page_size;

@@ -61,3 +61,100 @@ fn a_drag_that_starts_on_the_canvas_keeps_the_pointer_over_a_panel() {
         "the drag reached the release point: {width}"
     );
 }
+
+mod inspector_fields {
+    use bevy::prelude::*;
+    use bevy_egui::egui;
+    use egui_kittest::Harness;
+    use egui_kittest::kittest::Queryable;
+    use inbetween::document::{MAX_COORDINATE, ShapeData};
+    use inbetween::history::EditorCommand;
+    use inbetween::ui::UiIntent;
+    use inbetween::ui::inspector::InspectorPanel;
+    use inbetween_shapes::{Shape, ShapeId};
+
+    type State = (InspectorPanel, Vec<ShapeData>, Vec<UiIntent>);
+
+    fn harness() -> Harness<'static, State> {
+        let shape = ShapeData {
+            id: ShapeId(7),
+            name: "Box".into(),
+            transform: Transform::from_xyz(12.0, 34.0, 1.0),
+            shape: Shape::rectangle(Vec2::new(40.0, 20.0)),
+            fill: Color::WHITE,
+        };
+        Harness::builder()
+            .with_size(egui::vec2(300.0, 500.0))
+            .build_ui_state(
+                |ui, state: &mut State| {
+                    let intents = state.0.ui(ui, &state.1);
+                    state.2.extend(intents);
+                },
+                (InspectorPanel::default(), vec![shape], Vec::new()),
+            )
+    }
+
+    /// Types `text` into the X field and presses Enter; returns the recorded commands.
+    fn type_into_x(harness: &mut Harness<'static, State>, text: &str) -> Vec<EditorCommand> {
+        harness.state_mut().2.clear();
+        let x = harness
+            .get_all_by_role(egui::accesskit::Role::SpinButton)
+            .next()
+            .expect("the X field");
+        x.click();
+        harness.run();
+        let field = harness
+            .get_all_by_role(egui::accesskit::Role::SpinButton)
+            .find(|n| n.is_focused())
+            .expect("a click puts the X field into text editing");
+        // Replace what the field shows.
+        harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+        field.type_text(text);
+        harness.run();
+        harness.key_press(egui::Key::Enter);
+        harness.run();
+        harness
+            .state()
+            .2
+            .iter()
+            .filter_map(|i| match i {
+                UiIntent::Submit(s) if !s.preview => Some(s.command.clone()),
+                _ => None,
+            })
+            .collect()
+    }
+
+    fn recorded_x(commands: &[EditorCommand]) -> Option<f32> {
+        commands.iter().find_map(|c| match c {
+            EditorCommand::SetTransforms(changes) => changes.first().map(|c| c.after.translation.x),
+            _ => None,
+        })
+    }
+
+    #[test]
+    fn typing_nan_into_a_numeric_field_stores_nothing_non_finite() {
+        let mut harness = harness();
+        harness.run();
+        let commands = type_into_x(&mut harness, "NaN");
+        for c in &commands {
+            if let EditorCommand::SetTransforms(changes) = c {
+                assert!(changes.iter().all(|c| c.after.is_finite()), "{changes:?}");
+            }
+        }
+        assert_eq!(
+            recorded_x(&commands).unwrap_or(12.0),
+            12.0,
+            "NaN keeps the old value"
+        );
+    }
+
+    #[test]
+    fn typing_a_huge_number_clamps_it_and_a_normal_one_sets_it() {
+        let mut harness = harness();
+        harness.run();
+        let commands = type_into_x(&mut harness, "1e30");
+        assert_eq!(recorded_x(&commands), Some(MAX_COORDINATE));
+        let commands = type_into_x(&mut harness, "-5.5");
+        assert_eq!(recorded_x(&commands), Some(-5.5));
+    }
+}

@@ -84,3 +84,19 @@ fn extreme_zoom_is_clamped_and_stays_precise() {
         "fit page brings the page back"
     );
 }
+
+#[test]
+fn plus_and_minus_zoom_towards_the_cursor_on_the_canvas() {
+    let mut editor = Editor::new();
+    let cursor = Vec2::new(300.0, 250.0);
+    editor.move_to(cursor);
+    let before = editor.world_of(cursor);
+    let zoom = editor.view().zoom;
+    editor.tap(KeyCode::Equal);
+    assert!(editor.view().zoom > zoom);
+    assert_near(editor.world_of(cursor), before, 1e-3);
+    editor.tap(KeyCode::Minus);
+    editor.tap(KeyCode::Minus);
+    assert!(editor.view().zoom < zoom);
+    assert_near(editor.world_of(cursor), before, 1e-3);
+}
