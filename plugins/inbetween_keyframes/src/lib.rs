@@ -1,1 +1,311 @@
-//! inbetween_keyframes (work in progress).
+//! # inbetween_keyframes
+//!
+//! Keyframe animation for Bevy as plain components: one track per animated channel, a playback clock resource,
+//! and two system sets in `PostUpdate`. A game uses [`KeyframePlugin`] alone; the Inbetween editor builds its
+//! timeline on the same API.
+//!
+//! * [`track`]: [`Track<T>`], keys sorted by frame in one `Vec` ([`Key`]: frame, value, [`Timing`]), edited through
+//!   methods that validate and return `Result`, sampled in O(log k), or O(1) during playback.
+//! * [`channels`]: the components [`TranslationTrack`] (with a [`PathKind`] and a [`TranslationTiming`]: by key
+//!   times, constant speed, or a speed graph), [`RotationTrack`], [`ScaleTrack`], [`VerticesTrack`], [`FillTrack`].
+//! * [`clock`]: [`KeyframeClock`], frame rate 1 to 240, playhead, play/pause, [`LoopMode`], [`FrameRange`].
+//!
+//! ## Frames and time
+//! Key frames are `u32` frame numbers at the clock's frame rate; the clock's playhead is in seconds (`f64`) and
+//! advances with Bevy's real time (`Time<Real>`, or `Time<Virtual>` by [`KeyframeSettings::time_source`]). By
+//! default tracks are sampled at whole frames, so the animation steps at its own frame rate whatever the display
+//! rate; [`KeyframeSettings::subframe`] samples in between. What is sampled depends only on the playhead time.
+//!
+//! ## Schedule
+//! In `PostUpdate`: [`KeyframeSystems::Advance`] (the clock) then [`KeyframeSystems::Sample`] (tracks write the
+//! local `Transform`, and with the `shapes` feature `Shape::Quad` vertices and `Fill`), before Bevy's
+//! `TransformSystems::Propagate` (so tracks on children compose through the hierarchy) and before
+//! `inbetween_shapes::ShapesSystems::Sync`. IK orders itself after `Sample`.
+//!
+//! A track writes its channel only when the sampled frame changed, the track changed, or
+//! [`KeyframeClock::request_resample`] was called, so while the clock is paused the editor (or a game) can move
+//! an animated shape by hand and the pose stays until the playhead moves.
+//!
+//! ## Example: a game that plays an animation
+//! ```no_run
+//! use bevy::prelude::*;
+//! use inbetween_keyframes::prelude::*;
+//!
+//! fn setup(mut commands: Commands, mut clock: ResMut<KeyframeClock>) -> Result {
+//!     clock.set_fps(24)?;
+//!     clock.set_range(0, 48)?;
+//!     clock.set_loop_mode(LoopMode::PingPong);
+//!     clock.play();
+//!
+//!     let slide = TranslationTrack::from_positions([
+//!         (0, Vec2::ZERO, Timing::Ease(EaseFunction::CubicInOut)),
+//!         (24, Vec2::new(200.0, 50.0), Timing::Linear),
+//!         (48, Vec2::new(0.0, 100.0), Timing::Linear),
+//!     ])?
+//!     .with_path_kind(PathKind::CatmullRom(CatmullRomParam::Centripetal))?;
+//!     let spin = RotationTrack(Track::from_keys([
+//!         Key::linear(0, 0.0),
+//!         Key::linear(48, std::f32::consts::TAU), // one full turn
+//!     ])?);
+//!     let pulse = ScaleTrack(Track::from_keys([
+//!         Key::new(0, Vec2::ONE, Timing::SineBlend),
+//!         Key::linear(24, Vec2::splat(1.5)),
+//!         Key::linear(48, Vec2::ONE),
+//!     ])?);
+//!     let parent = commands.spawn((Transform::default(), slide, spin, pulse)).id();
+//!     // A child's track composes with its parent's through the hierarchy.
+//!     commands.spawn((
+//!         Transform::default(),
+//!         ChildOf(parent),
+//!         RotationTrack(Track::from_keys([Key::linear(0, 0.0), Key::linear(12, -1.0)])?),
+//!     ));
+//!     Ok(())
+//! }
+//!
+//! App::new()
+//!     .add_plugins((MinimalPlugins, TransformPlugin, KeyframePlugin))
+//!     .add_systems(Startup, setup)
+//!     .run();
+//! ```
+
+// `!(x > y)` is used on purpose: it is true for NaN, which routes NaN to the documented result.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod channels;
+pub mod clock;
+pub mod error;
+pub mod track;
+
+pub use channels::{
+    ARC_LENGTH_ACCURACY, FillTrack, RotationTrack, ScaleTrack, TranslationTiming, TranslationTrack,
+    TranslationTrackData, VerticesTrack,
+};
+pub use clock::{FPS_RANGE, FrameRange, KeyframeClock, KeyframeClockData, LoopMode, fps_from_f64};
+pub use error::KeyframeError;
+pub use track::{Key, Segment, Track, TrackValue, timing_is_finite};
+
+pub use inbetween_curves::{
+    CatmullRomParam, CubicBezierTiming, PathKey, PathKind, SpeedKey, SpeedProfile, Srgba, Timing,
+};
+
+/// `use inbetween_keyframes::prelude::*;`: the components, the clock, the plugin, and the curve types keys use.
+pub mod prelude {
+    #[doc(hidden)]
+    pub use crate::{
+        CatmullRomParam, CubicBezierTiming, FillTrack, FrameRange, Key, KeyframeClock, KeyframeError,
+        KeyframePlugin, KeyframeSettings, KeyframeSystems, LoopMode, PathKey, PathKind,
+        RotationTrack, ScaleTrack, SpeedKey, SpeedProfile, Srgba, TimeSource, Timing, Track,
+        TranslationTiming, TranslationTrack, VerticesTrack,
+    };
+    #[doc(hidden)]
+    pub use bevy_math::curve::EaseFunction;
+}
+
+use bevy::prelude::*;
+use bevy::time::Real;
+
+/// System sets of [`KeyframePlugin`], chained in this order.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum KeyframeSystems {
+    /// Runs in `PostUpdate`: advances [`KeyframeClock`] by the frame's time (if
+    /// [`KeyframeSettings::auto_advance`] and playing).
+    Advance,
+    /// Runs in `PostUpdate` after `Advance`, before `TransformSystems::Propagate` and
+    /// `ShapesSystems::Sync`: tracks write local `Transform`s (and shapes' vertices and fills).
+    Sample,
+}
+
+/// Which Bevy clock drives playback.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TimeSource {
+    /// `Time<Real>`: wall-clock time, never clamped, so a slow frame skips ahead.
+    #[default]
+    Real,
+    /// `Time<Virtual>`: follows the game's pause and speed (note Bevy clamps its delta, 250 ms by default).
+    Virtual,
+}
+
+/// Settings of [`KeyframePlugin`].
+#[derive(Resource, Debug, Clone, PartialEq)]
+pub struct KeyframeSettings {
+    /// Advance the clock from Bevy's time each update (default true). The editor may turn it off and drive the
+    /// clock itself (seek, step, `advance`).
+    pub auto_advance: bool,
+    /// Sample at fractional frames instead of whole frames (default false: the animation steps at its fps).
+    pub subframe: bool,
+    /// Which Bevy clock to advance from (default real time).
+    pub time_source: TimeSource,
+}
+
+impl Default for KeyframeSettings {
+    fn default() -> Self {
+        Self {
+            auto_advance: true,
+            subframe: false,
+            time_source: TimeSource::Real,
+        }
+    }
+}
+
+impl KeyframeSettings {
+    /// Run condition: true when the clock advances by itself.
+    pub fn auto_advances(settings: Res<Self>) -> bool {
+        settings.auto_advance
+    }
+}
+
+/// Adds [`KeyframeClock`] and [`KeyframeSettings`] (unless already present), the [`KeyframeSystems`] sets and
+/// the sampling systems.
+pub struct KeyframePlugin;
+
+impl Plugin for KeyframePlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<KeyframeClock>()
+            .init_resource::<KeyframeSettings>()
+            .configure_sets(
+                PostUpdate,
+                (KeyframeSystems::Advance, KeyframeSystems::Sample)
+                    .chain()
+                    .before(bevy::transform::TransformSystems::Propagate),
+            )
+            .add_systems(
+                PostUpdate,
+                advance_clock
+                    .in_set(KeyframeSystems::Advance)
+                    .run_if(KeyframeSettings::auto_advances),
+            )
+            .add_systems(
+                PostUpdate,
+                sample_transforms.in_set(KeyframeSystems::Sample),
+            );
+        #[cfg(feature = "shapes")]
+        app.configure_sets(
+            PostUpdate,
+            KeyframeSystems::Sample.before(inbetween_shapes::ShapesSystems::Sync),
+        )
+        .add_systems(
+            PostUpdate,
+            (shapes::sample_vertices, shapes::sample_fills).in_set(KeyframeSystems::Sample),
+        );
+    }
+}
+
+fn advance_clock(
+    mut clock: ResMut<KeyframeClock>,
+    settings: Res<KeyframeSettings>,
+    real: Res<Time<Real>>,
+    virt: Res<Time<Virtual>>,
+) {
+    if !clock.is_playing() {
+        return;
+    }
+    let dt = match settings.time_source {
+        TimeSource::Real => real.delta_secs_f64(),
+        TimeSource::Virtual => virt.delta_secs_f64(),
+    };
+    clock.advance(dt);
+}
+
+/// The sampled frame and resample generation last written; a track writes when this changes or it changed.
+type Stamp = Option<(u32, u64)>;
+
+fn stamp(clock: &KeyframeClock, settings: &KeyframeSettings, last: &mut Stamp) -> (f32, bool) {
+    let frame = clock.sample_frame(settings.subframe);
+    let now = Some((frame.to_bits(), clock.resample_generation()));
+    let all = *last != now;
+    *last = now;
+    (frame, all)
+}
+
+fn sample_transforms(
+    clock: Res<KeyframeClock>,
+    settings: Res<KeyframeSettings>,
+    mut last: Local<Stamp>,
+    mut query: Query<
+        (
+            &mut Transform,
+            Option<Ref<TranslationTrack>>,
+            Option<Ref<RotationTrack>>,
+            Option<Ref<ScaleTrack>>,
+        ),
+        Or<(With<TranslationTrack>, With<RotationTrack>, With<ScaleTrack>)>,
+    >,
+) {
+    let (frame, all) = stamp(&clock, &settings, &mut last);
+    query
+        .par_iter_mut()
+        .for_each(|(mut transform, translation, rotation, scale)| {
+            let changed = |c: Option<bool>| c.unwrap_or(false);
+            if !all
+                && !changed(translation.as_ref().map(|t| t.is_changed()))
+                && !changed(rotation.as_ref().map(|t| t.is_changed()))
+                && !changed(scale.as_ref().map(|t| t.is_changed()))
+            {
+                return;
+            }
+            let mut next = *transform;
+            if let Some(p) = translation.and_then(|t| t.sample(frame)) {
+                next.translation.x = p.x;
+                next.translation.y = p.y;
+            }
+            if let Some(a) = rotation.and_then(|t| t.sample(frame)) {
+                next.rotation = Quat::from_rotation_z(a);
+            }
+            if let Some(s) = scale.and_then(|t| t.sample(frame)) {
+                next.scale.x = s.x;
+                next.scale.y = s.y;
+            }
+            transform.set_if_neq(next);
+        });
+}
+
+#[cfg(feature = "shapes")]
+mod shapes {
+    use bevy::prelude::*;
+    use inbetween_shapes::{Fill, Shape};
+
+    use super::{KeyframeClock, KeyframeSettings, Stamp, stamp};
+    use crate::{FillTrack, VerticesTrack};
+
+    pub(super) fn sample_vertices(
+        clock: Res<KeyframeClock>,
+        settings: Res<KeyframeSettings>,
+        mut last: Local<Stamp>,
+        mut query: Query<(&mut Shape, Ref<VerticesTrack>)>,
+    ) {
+        let (frame, all) = stamp(&clock, &settings, &mut last);
+        for (mut shape, track) in &mut query {
+            if !all && !track.is_changed() {
+                continue;
+            }
+            let Some(v) = track.sample(frame) else {
+                continue;
+            };
+            if matches!(&*shape, Shape::Quad { vertices } if *vertices != v) {
+                if let Shape::Quad { vertices } = &mut *shape {
+                    *vertices = v;
+                }
+            }
+        }
+    }
+
+    pub(super) fn sample_fills(
+        clock: Res<KeyframeClock>,
+        settings: Res<KeyframeSettings>,
+        mut last: Local<Stamp>,
+        mut query: Query<(&mut Fill, Ref<FillTrack>)>,
+    ) {
+        let (frame, all) = stamp(&clock, &settings, &mut last);
+        for (mut fill, track) in &mut query {
+            if !all && !track.is_changed() {
+                continue;
+            }
+            if let Some(c) = track.sample(frame) {
+                fill.set_if_neq(Fill(Color::srgba(c.r, c.g, c.b, c.a)));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,358 @@
+//! One component per animated channel.
+//!
+//! | component | value | writes |
+//! | --- | --- | --- |
+//! | [`TranslationTrack`] | [`PathKey`] (position + Bezier/Hermite handles) | `Transform::translation` x, y (z, the layer, is kept) |
+//! | [`RotationTrack`] | `f32` radians about z, unwrapped (0 to `2 pi` is a full turn) | `Transform::rotation` |
+//! | [`ScaleTrack`] | `Vec2` | `Transform::scale` x, y (z kept) |
+//! | [`VerticesTrack`] | `[Vec2; 4]` | `inbetween_shapes::Shape::Quad { vertices }` (feature `shapes`; an ellipse is left alone) |
+//! | [`FillTrack`] | [`Srgba`]: sRGB-encoded channels in `[0, 1]`, straight alpha, mixed in Oklab | `inbetween_shapes::Fill` (feature `shapes`) |
+//!
+//! Colours are stored as `inbetween_curves::Srgba` (four `f32`, the same as files store fills) rather than
+//! `bevy::color::Color`, so tracks serialise without bevy_color and the crate builds without a renderer.
+//!
+//! The four simple channels are newtypes over [`Track`] and deref to it, so the editing methods
+//! ([`Track::insert`], [`Track::remove`], [`Track::move_key`], [`Track::set_timing`], [`Track::set_value`]) are
+//! called on the component directly. [`TranslationTrack`] wraps its keys so that every edit also drops its cached
+//! path; it offers the same methods.
+
+use std::sync::OnceLock;
+
+use bevy::prelude::{Component, Deref, DerefMut};
+use bevy_math::Vec2;
+use inbetween_curves::{ConstantSpeed, Path2, PathKey, PathKind, SpeedProfile, Srgba, Timing};
+use serde::{Deserialize, Serialize};
+
+use crate::error::KeyframeError;
+use crate::track::{Key, Segment, Track};
+
+/// Relative accuracy of the arc-length table built for constant-speed and speed-graph timing.
+pub const ARC_LENGTH_ACCURACY: f64 = 1e-6;
+
+/// Rotation about z in radians, not wrapped: keys of 0 and `2 pi` make one full turn.
+#[derive(Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut)]
+#[serde(transparent)]
+pub struct RotationTrack(pub Track<f32>);
+
+/// Scale in x and y.
+#[derive(Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut)]
+#[serde(transparent)]
+pub struct ScaleTrack(pub Track<Vec2>);
+
+/// The four vertices of a quad shape, in its local space.
+#[derive(Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut)]
+#[serde(transparent)]
+pub struct VerticesTrack(pub Track<[Vec2; 4]>);
+
+/// Fill colour, sRGB-encoded with straight alpha, interpolated in Oklab.
+#[derive(Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut)]
+#[serde(transparent)]
+pub struct FillTrack(pub Track<Srgba>);
+
+/// How a translation track's position moves in time along its path.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub enum TranslationTiming {
+    /// Each key is reached at its frame; between keys the leaving key's [`Timing`] shapes the path parameter of
+    /// the segment.
+    #[default]
+    ByKeyTimes,
+    /// Constant speed along the whole path, from the first key's frame to the last key's frame (arc-length
+    /// reparameterisation). The keys' positions shape the path; frames of the keys between the first and the last,
+    /// and every key's timing, are ignored.
+    ConstantSpeed,
+    /// A speed-time graph drives the distance along the path: the profile's times are frames (the same frames as
+    /// the keys), its speeds world units per frame. Position at frame `f` is the point at distance
+    /// `profile.distance_at(f)` from the first key, clamped to the path's end. Key frames and timings are ignored.
+    SpeedGraph(SpeedProfile),
+}
+
+/// Derived data of a translation track, built on first use after an edit.
+#[derive(Debug, Clone)]
+enum PathCache {
+    /// By key times on a curved path.
+    Path(Path2),
+    /// Constant speed or a speed graph.
+    Even(Box<ConstantSpeed>),
+}
+
+/// A lazily built [`PathCache`]; not part of the track's value (ignored by `PartialEq` and serde).
+#[derive(Debug, Clone, Default)]
+struct Cache(OnceLock<Option<PathCache>>);
+
+impl PartialEq for Cache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// Translation in x and y: keys (positions with handles), a [`PathKind`] between them and a
+/// [`TranslationTiming`].
+///
+/// Sampling by key times on a linear path is a plain lerp with the key's timing (eases that overshoot do
+/// overshoot). On a curved path the timed local `t` is clamped to `[0, 1]` and evaluates the cubic segment
+/// between the two keys. The path (and, for constant speed or a speed graph, its arc-length table) is built on the
+/// first sample after an edit and cached; every edit method drops the cache.
+#[derive(Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(try_from = "TranslationTrackData", into = "TranslationTrackData")]
+pub struct TranslationTrack {
+    keys: Track<PathKey>,
+    path: PathKind,
+    timing: TranslationTiming,
+    cache: Cache,
+}
+
+/// The serialised form of a [`TranslationTrack`] (validated on the way in).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TranslationTrackData {
+    /// The keys.
+    pub keys: Track<PathKey>,
+    /// Path between keys.
+    #[serde(default)]
+    pub path: PathKind,
+    /// Timing mode.
+    #[serde(default)]
+    pub timing: TranslationTiming,
+}
+
+impl TryFrom<TranslationTrackData> for TranslationTrack {
+    type Error = KeyframeError;
+    fn try_from(d: TranslationTrackData) -> Result<Self, Self::Error> {
+        let mut track = TranslationTrack::from_track(d.keys);
+        track.set_path_kind(d.path)?;
+        track.set_timing_mode(d.timing);
+        Ok(track)
+    }
+}
+
+impl From<TranslationTrack> for TranslationTrackData {
+    fn from(t: TranslationTrack) -> Self {
+        Self {
+            keys: t.keys,
+            path: t.path,
+            timing: t.timing,
+        }
+    }
+}
+
+fn path_kind_is_finite(kind: &PathKind) -> bool {
+    match kind {
+        PathKind::Cardinal { tension } => tension.is_finite(),
+        _ => true,
+    }
+}
+
+impl TranslationTrack {
+    /// An empty track with a linear path timed by key times.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A track from validated keys (linear path, by key times).
+    pub fn from_track(keys: Track<PathKey>) -> Self {
+        Self {
+            keys,
+            ..Default::default()
+        }
+    }
+
+    /// A linear path through positions at frames, each leaving with its timing. Errors as [`Track::from_keys`].
+    pub fn from_positions(
+        keys: impl IntoIterator<Item = (u32, Vec2, Timing)>,
+    ) -> Result<Self, KeyframeError> {
+        Ok(Self::from_track(Track::from_keys(keys.into_iter().map(
+            |(f, p, t)| Key::new(f, PathKey::at(p), t),
+        ))?))
+    }
+
+    /// Builder: with `kind`. Errors: a non-finite tension.
+    pub fn with_path_kind(mut self, kind: PathKind) -> Result<Self, KeyframeError> {
+        self.set_path_kind(kind)?;
+        Ok(self)
+    }
+
+    /// Builder: with a timing mode.
+    pub fn with_timing_mode(mut self, timing: TranslationTiming) -> Self {
+        self.set_timing_mode(timing);
+        self
+    }
+
+    /// The keys (read-only: edit through this type's methods so the cache stays right).
+    pub fn keys(&self) -> &Track<PathKey> {
+        &self.keys
+    }
+
+    /// The path kind between keys.
+    pub fn path_kind(&self) -> PathKind {
+        self.path
+    }
+
+    /// The timing mode.
+    pub fn timing_mode(&self) -> &TranslationTiming {
+        &self.timing
+    }
+
+    fn invalidate(&mut self) {
+        self.cache = Cache::default();
+    }
+
+    /// Sets the path kind; returns the old one. Errors: a non-finite tension.
+    pub fn set_path_kind(&mut self, kind: PathKind) -> Result<PathKind, KeyframeError> {
+        if !path_kind_is_finite(&kind) {
+            return Err(KeyframeError::NonFinitePathKind);
+        }
+        self.invalidate();
+        Ok(core::mem::replace(&mut self.path, kind))
+    }
+
+    /// Sets the timing mode; returns the old one. (A [`SpeedProfile`] is validated when it is built.)
+    pub fn set_timing_mode(&mut self, timing: TranslationTiming) -> TranslationTiming {
+        self.invalidate();
+        core::mem::replace(&mut self.timing, timing)
+    }
+
+    /// See [`Track::insert`].
+    pub fn insert(&mut self, key: Key<PathKey>) -> Result<Option<Key<PathKey>>, KeyframeError> {
+        let r = self.keys.insert(key)?;
+        self.invalidate();
+        Ok(r)
+    }
+
+    /// Inserts a key at `position` with zero handles (see [`Track::insert`]).
+    pub fn insert_position(
+        &mut self,
+        frame: u32,
+        position: Vec2,
+        timing: Timing,
+    ) -> Result<Option<Key<PathKey>>, KeyframeError> {
+        self.insert(Key::new(frame, PathKey::at(position), timing))
+    }
+
+    /// See [`Track::remove`].
+    pub fn remove(&mut self, frame: u32) -> Result<Key<PathKey>, KeyframeError> {
+        let r = self.keys.remove(frame)?;
+        self.invalidate();
+        Ok(r)
+    }
+
+    /// See [`Track::move_key`].
+    pub fn move_key(&mut self, from: u32, to: u32) -> Result<Option<Key<PathKey>>, KeyframeError> {
+        let r = self.keys.move_key(from, to)?;
+        self.invalidate();
+        Ok(r)
+    }
+
+    /// See [`Track::set_timing`].
+    pub fn set_timing(&mut self, frame: u32, timing: Timing) -> Result<Timing, KeyframeError> {
+        let r = self.keys.set_timing(frame, timing)?;
+        self.invalidate();
+        Ok(r)
+    }
+
+    /// See [`Track::set_value`] (position and handles).
+    pub fn set_value(&mut self, frame: u32, value: PathKey) -> Result<PathKey, KeyframeError> {
+        let r = self.keys.set_value(frame, value)?;
+        self.invalidate();
+        Ok(r)
+    }
+
+    /// Removes every key.
+    pub fn clear(&mut self) {
+        self.keys.clear();
+        self.invalidate();
+    }
+
+    /// True when sampling needs no path (linear by key times): the fast path.
+    fn is_plain(&self) -> bool {
+        matches!(
+            (&self.path, &self.timing),
+            (PathKind::Linear, TranslationTiming::ByKeyTimes)
+        )
+    }
+
+    fn cache(&self) -> Option<&PathCache> {
+        self.cache
+            .0
+            .get_or_init(|| {
+                let keys: Vec<PathKey> = self.keys.keys().iter().map(|k| k.value).collect();
+                let path = Path2::from_keys(self.path, &keys).ok()?;
+                Some(match self.timing {
+                    TranslationTiming::ByKeyTimes => PathCache::Path(path),
+                    _ => PathCache::Even(Box::new(ConstantSpeed::new(path, ARC_LENGTH_ACCURACY))),
+                })
+            })
+            .as_ref()
+    }
+
+    /// Builds the cached path now (otherwise the first sample after an edit does).
+    pub fn prepare(&self) {
+        if !self.is_plain() {
+            let _ = self.cache();
+        }
+    }
+
+    /// Total path length (builds the cache), `None` when empty.
+    pub fn path_length(&self) -> Option<f64> {
+        let keys: Vec<PathKey> = self.keys.keys().iter().map(|k| k.value).collect();
+        match self.cache() {
+            Some(PathCache::Even(cs)) => Some(cs.length()),
+            Some(PathCache::Path(p)) => Some(p.arclen(ARC_LENGTH_ACCURACY)),
+            None => Path2::from_keys(self.path, &keys)
+                .ok()
+                .map(|p| p.arclen(ARC_LENGTH_ACCURACY)),
+        }
+    }
+
+    /// The position at `frame`, or `None` when the track has no keys.
+    #[inline]
+    pub fn sample(&self, frame: f32) -> Option<Vec2> {
+        if self.is_plain() {
+            return self.keys.sample(frame).map(|k| k.position);
+        }
+        let keys = self.keys.keys();
+        let first = keys.first()?;
+        if keys.len() == 1 {
+            return Some(first.value.position);
+        }
+        match (&self.timing, self.cache()) {
+            (TranslationTiming::ByKeyTimes, Some(PathCache::Path(path))) => {
+                Some(match self.keys.segment(frame)? {
+                    Segment::Hold(i) => keys[i].value.position,
+                    Segment::Between { index, t } => {
+                        path.eval(index, keys[index].timing.apply(t).clamp(0.0, 1.0))
+                    }
+                })
+            }
+            (TranslationTiming::ConstantSpeed, Some(PathCache::Even(cs))) => {
+                let (f0, f1) = self.keys.frame_span()?;
+                let span = (f1 - f0) as f32;
+                let u = if span > 0.0 {
+                    (frame - f0 as f32) / span
+                } else {
+                    1.0
+                };
+                Some(cs.sample_fraction(u))
+            }
+            (TranslationTiming::SpeedGraph(profile), Some(PathCache::Even(cs))) => {
+                Some(cs.sample(profile.distance_at(frame)))
+            }
+            // Unreachable with validated keys; fall back to the key-time lerp rather than panic.
+            _ => self.keys.sample(frame).map(|k| k.position),
+        }
+    }
+
+    /// Heap bytes: key storage plus the cached path and arc-length table, if built (an estimate for the table:
+    /// 48 bytes per piece plus per-segment data).
+    pub fn heap_bytes(&self) -> usize {
+        let cache = match self.cache.0.get() {
+            Some(Some(PathCache::Path(p))) => p.segment_count() * 32,
+            Some(Some(PathCache::Even(cs))) => {
+                let segs = cs.path().segment_count();
+                core::mem::size_of::<ConstantSpeed>()
+                    + segs * (32 + 32 + 8)
+                    + cs.table().piece_count() * (48 + 4)
+            }
+            _ => 0,
+        };
+        self.keys.heap_bytes() + cache
+    }
+}

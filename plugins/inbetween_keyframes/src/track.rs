@@ -1,0 +1,424 @@
+//! The generic keyframe track: keys sorted by frame in one `Vec`, sampled by binary search or a playback cursor.
+//!
+//! **Frames.** A key's frame is a `u32` frame number at the clock's frame rate (frame `n` is at `n / fps`
+//! seconds). Whole frames make "a key at an existing frame" exact (no epsilon), can never be NaN, and are what a
+//! timeline shows; sampling takes an `f32` frame, so in-betweens at sub-frame times still work.
+//!
+//! **Sampling** at frame `f`: before (or at) the first key, the first key's value; at or after the last key, the
+//! last key's value; otherwise the segment `i` with `frame_i <= f < frame_{i+1}`, local
+//! `t = (f - frame_i) / (frame_{i+1} - frame_i)`, value `lerp(v_i, v_{i+1}, timing_i.apply(t))` (the *leaving*
+//! key's timing shapes the segment). NaN counts as the first key's frame.
+//!
+//! **Finding the segment** costs O(log k) by binary search; during playback the track remembers the last segment
+//! (a relaxed atomic, so sampling needs only `&self` and runs in parallel) and checks it and the next one first,
+//! which makes forward playback O(1). The cursor changes speed only, never the result: the value depends on the
+//! frame alone.
+
+use core::sync::atomic::{AtomicU32, Ordering};
+
+use bevy_math::Vec2;
+use bevy_math::curve::Curve;
+use inbetween_curves::{Interpolate, PathKey, Srgba, Timing};
+use serde::{Deserialize, Serialize};
+
+use crate::error::KeyframeError;
+
+/// A value a track can hold and interpolate.
+pub trait TrackValue: Copy + PartialEq + core::fmt::Debug {
+    /// The value at fraction `t` from `a` to `b` (`t` as given: eases may overshoot `[0, 1]`).
+    fn lerp(a: Self, b: Self, t: f32) -> Self;
+    /// True when every component is finite (checked on every edit).
+    fn is_finite(&self) -> bool;
+}
+
+impl TrackValue for f32 {
+    #[inline]
+    fn lerp(a: Self, b: Self, t: f32) -> Self {
+        a + (b - a) * t
+    }
+    fn is_finite(&self) -> bool {
+        f32::is_finite(*self)
+    }
+}
+
+impl TrackValue for Vec2 {
+    #[inline]
+    fn lerp(a: Self, b: Self, t: f32) -> Self {
+        a + (b - a) * t
+    }
+    fn is_finite(&self) -> bool {
+        Vec2::is_finite(*self)
+    }
+}
+
+impl TrackValue for [Vec2; 4] {
+    #[inline]
+    fn lerp(a: Self, b: Self, t: f32) -> Self {
+        core::array::from_fn(|i| a[i] + (b[i] - a[i]) * t)
+    }
+    fn is_finite(&self) -> bool {
+        self.iter().all(|v| v.is_finite())
+    }
+}
+
+impl TrackValue for Srgba {
+    /// Oklab mixing ([`inbetween_curves::value`]), clamped to `[0, 1]` per channel.
+    #[inline]
+    fn lerp(a: Self, b: Self, t: f32) -> Self {
+        <Srgba as Interpolate>::lerp(a, b, t)
+    }
+    fn is_finite(&self) -> bool {
+        self.r.is_finite() && self.g.is_finite() && self.b.is_finite() && self.a.is_finite()
+    }
+}
+
+impl TrackValue for PathKey {
+    /// Positions (and handles) mix linearly; a path kind other than linear goes through [`inbetween_curves::Path2`]
+    /// instead (see [`crate::TranslationTrack`]).
+    #[inline]
+    fn lerp(a: Self, b: Self, t: f32) -> Self {
+        PathKey {
+            position: a.position + (b.position - a.position) * t,
+            handle_in: a.handle_in + (b.handle_in - a.handle_in) * t,
+            handle_out: a.handle_out + (b.handle_out - a.handle_out) * t,
+        }
+    }
+    fn is_finite(&self) -> bool {
+        self.position.is_finite() && self.handle_in.is_finite() && self.handle_out.is_finite()
+    }
+}
+
+/// One key: a frame, a value, and how the value leaves for the next key.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Key<T> {
+    /// Frame number at the clock's frame rate.
+    pub frame: u32,
+    /// The value at that frame.
+    pub value: T,
+    /// How the segment from this key to the next is timed (ignored on the last key).
+    #[serde(default)]
+    pub timing: Timing,
+}
+
+impl<T> Key<T> {
+    /// A key leaving with `timing`.
+    pub const fn new(frame: u32, value: T, timing: Timing) -> Self {
+        Self {
+            frame,
+            value,
+            timing,
+        }
+    }
+
+    /// A key leaving linearly.
+    pub const fn linear(frame: u32, value: T) -> Self {
+        Self::new(frame, value, Timing::Linear)
+    }
+}
+
+/// True when the timing's parameters are finite (so it shapes `t` as written, with no silent fallback).
+pub fn timing_is_finite(timing: &Timing) -> bool {
+    match timing {
+        Timing::CubicBezier(c) => {
+            c.x1.is_finite() && c.y1.is_finite() && c.x2.is_finite() && c.y2.is_finite()
+        }
+        Timing::Ease(f) => [0.25f32, 0.5, 0.75]
+            .iter()
+            .all(|&t| f.sample_clamped(t).is_finite()),
+        _ => true,
+    }
+}
+
+fn validate<T: TrackValue>(key: &Key<T>) -> Result<(), KeyframeError> {
+    if !key.value.is_finite() {
+        return Err(KeyframeError::NonFiniteValue { frame: key.frame });
+    }
+    if !timing_is_finite(&key.timing) {
+        return Err(KeyframeError::NonFiniteTiming { frame: key.frame });
+    }
+    Ok(())
+}
+
+/// The playback cursor: the segment found by the last sample. Not part of the track's value (ignored by
+/// `PartialEq`, serde and `Debug`'s meaning); clones copy it.
+#[derive(Default)]
+pub(crate) struct Cursor(AtomicU32);
+
+impl Cursor {
+    #[inline]
+    fn get(&self) -> usize {
+        self.0.load(Ordering::Relaxed) as usize
+    }
+    #[inline]
+    fn set(&self, i: usize) {
+        if self.get() != i {
+            self.0.store(i as u32, Ordering::Relaxed);
+        }
+    }
+}
+
+impl Clone for Cursor {
+    fn clone(&self) -> Self {
+        Self(AtomicU32::new(self.0.load(Ordering::Relaxed)))
+    }
+}
+
+impl PartialEq for Cursor {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl core::fmt::Debug for Cursor {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{}", self.get())
+    }
+}
+
+/// Where a frame falls on a track.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Segment {
+    /// Before the first key, after the last, or on a track of one key: hold key `index`.
+    Hold(usize),
+    /// Between key `index` and `index + 1`, at local `t` in `(0, 1)` (before timing).
+    Between {
+        /// Index of the key the segment leaves from.
+        index: usize,
+        /// Local fraction of the segment's frames.
+        t: f32,
+    },
+}
+
+/// Keys sorted by frame, one per frame, in contiguous storage. See the module docs for sampling.
+///
+/// Serialises as the plain list of keys. Deserialising validates like [`Track::from_keys`] (non-finite values or
+/// timings are an error; unsorted keys are sorted and keys at the same frame merge, the later one winning).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(
+    try_from = "Vec<Key<T>>",
+    into = "Vec<Key<T>>",
+    bound(
+        serialize = "T: Serialize + Clone",
+        deserialize = "T: Deserialize<'de> + TrackValue"
+    )
+)]
+pub struct Track<T> {
+    keys: Vec<Key<T>>,
+    cursor: Cursor,
+}
+
+impl<T> Default for Track<T> {
+    fn default() -> Self {
+        Self {
+            keys: Vec::new(),
+            cursor: Cursor::default(),
+        }
+    }
+}
+
+impl<T: TrackValue> TryFrom<Vec<Key<T>>> for Track<T> {
+    type Error = KeyframeError;
+    fn try_from(keys: Vec<Key<T>>) -> Result<Self, Self::Error> {
+        Self::from_keys(keys)
+    }
+}
+
+impl<T> From<Track<T>> for Vec<Key<T>> {
+    fn from(track: Track<T>) -> Self {
+        track.keys
+    }
+}
+
+impl<T: TrackValue> Track<T> {
+    /// An empty track (samples to `None`).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A track from keys in any order. Errors on the first non-finite value or timing; keys at the same frame
+    /// merge, the later one in `keys` winning (as if inserted one by one).
+    pub fn from_keys(keys: impl IntoIterator<Item = Key<T>>) -> Result<Self, KeyframeError> {
+        let mut keys: Vec<Key<T>> = keys.into_iter().collect();
+        for k in &keys {
+            validate(k)?;
+        }
+        // Stable sort keeps input order among equal frames; keep the last of each run.
+        keys.sort_by_key(|k| k.frame);
+        let mut merged: Vec<Key<T>> = Vec::with_capacity(keys.len());
+        for k in keys {
+            match merged.last_mut() {
+                Some(last) if last.frame == k.frame => *last = k,
+                _ => merged.push(k),
+            }
+        }
+        merged.shrink_to_fit();
+        Ok(Self {
+            keys: merged,
+            cursor: Cursor::default(),
+        })
+    }
+
+    /// The keys, sorted by frame, at most one per frame.
+    #[inline]
+    pub fn keys(&self) -> &[Key<T>] {
+        &self.keys
+    }
+
+    /// Number of keys.
+    pub fn len(&self) -> usize {
+        self.keys.len()
+    }
+
+    /// True when the track has no keys.
+    pub fn is_empty(&self) -> bool {
+        self.keys.is_empty()
+    }
+
+    /// Index of the key at `frame`, or where it would be inserted.
+    fn search(&self, frame: u32) -> Result<usize, usize> {
+        self.keys.binary_search_by_key(&frame, |k| k.frame)
+    }
+
+    /// The key at exactly `frame`.
+    pub fn get(&self, frame: u32) -> Option<&Key<T>> {
+        self.search(frame).ok().map(|i| &self.keys[i])
+    }
+
+    /// The last key strictly before `frame` (for "jump to previous key").
+    pub fn prev_key(&self, frame: u32) -> Option<&Key<T>> {
+        let i = self.keys.partition_point(|k| k.frame < frame);
+        i.checked_sub(1).map(|i| &self.keys[i])
+    }
+
+    /// The first key strictly after `frame` (for "jump to next key").
+    pub fn next_key(&self, frame: u32) -> Option<&Key<T>> {
+        let i = self.keys.partition_point(|k| k.frame <= frame);
+        self.keys.get(i)
+    }
+
+    /// First and last key frames, or `None` when empty.
+    pub fn frame_span(&self) -> Option<(u32, u32)> {
+        Some((self.keys.first()?.frame, self.keys.last()?.frame))
+    }
+
+    /// Inserts `key`; a key already at its frame is replaced (duplicates merge) and returned, so an undo can put
+    /// it back. Errors (track unchanged): non-finite value or timing.
+    pub fn insert(&mut self, key: Key<T>) -> Result<Option<Key<T>>, KeyframeError> {
+        validate(&key)?;
+        match self.search(key.frame) {
+            Ok(i) => Ok(Some(core::mem::replace(&mut self.keys[i], key))),
+            Err(i) => {
+                self.keys.insert(i, key);
+                Ok(None)
+            }
+        }
+    }
+
+    /// Removes and returns the key at `frame`. Errors: no key there.
+    pub fn remove(&mut self, frame: u32) -> Result<Key<T>, KeyframeError> {
+        match self.search(frame) {
+            Ok(i) => Ok(self.keys.remove(i)),
+            Err(_) => Err(KeyframeError::NoKeyAt { frame }),
+        }
+    }
+
+    /// Moves the key at `from` to frame `to`, keeping its value and timing. If another key is at `to`, the moved
+    /// key replaces it and the replaced key is returned (merge: the key being moved wins, as when dropping a
+    /// dragged key on another). Moving to the same frame is a no-op returning `Ok(None)`. Errors: no key at `from`.
+    pub fn move_key(&mut self, from: u32, to: u32) -> Result<Option<Key<T>>, KeyframeError> {
+        let i = self
+            .search(from)
+            .map_err(|_| KeyframeError::NoKeyAt { frame: from })?;
+        if from == to {
+            return Ok(None);
+        }
+        let mut key = self.keys.remove(i);
+        key.frame = to;
+        match self.search(to) {
+            Ok(j) => Ok(Some(core::mem::replace(&mut self.keys[j], key))),
+            Err(j) => {
+                self.keys.insert(j, key);
+                Ok(None)
+            }
+        }
+    }
+
+    /// Sets how the key at `frame` leaves for the next one; returns the old timing. Errors: no key there, or a
+    /// non-finite timing parameter.
+    pub fn set_timing(&mut self, frame: u32, timing: Timing) -> Result<Timing, KeyframeError> {
+        if !timing_is_finite(&timing) {
+            return Err(KeyframeError::NonFiniteTiming { frame });
+        }
+        let i = self
+            .search(frame)
+            .map_err(|_| KeyframeError::NoKeyAt { frame })?;
+        Ok(core::mem::replace(&mut self.keys[i].timing, timing))
+    }
+
+    /// Sets the value of the key at `frame`; returns the old value. Errors: no key there, or a non-finite value.
+    pub fn set_value(&mut self, frame: u32, value: T) -> Result<T, KeyframeError> {
+        if !value.is_finite() {
+            return Err(KeyframeError::NonFiniteValue { frame });
+        }
+        let i = self
+            .search(frame)
+            .map_err(|_| KeyframeError::NoKeyAt { frame })?;
+        Ok(core::mem::replace(&mut self.keys[i].value, value))
+    }
+
+    /// Removes every key.
+    pub fn clear(&mut self) {
+        self.keys.clear();
+    }
+
+    /// Heap bytes held by the key storage (capacity, not length).
+    pub fn heap_bytes(&self) -> usize {
+        self.keys.capacity() * core::mem::size_of::<Key<T>>()
+    }
+
+    /// Where `frame` falls (see the module docs), or `None` on an empty track. Updates the playback cursor.
+    #[inline]
+    pub fn segment(&self, frame: f32) -> Option<Segment> {
+        let keys = &self.keys[..];
+        let n = keys.len();
+        let first = keys.first()?.frame as f32;
+        if !(frame > first) {
+            return Some(Segment::Hold(0));
+        }
+        let last = keys[n - 1].frame as f32;
+        if frame >= last {
+            return Some(Segment::Hold(n - 1));
+        }
+        // Here n >= 2 and first < frame < last.
+        let inside = |i: usize| keys[i].frame as f32 <= frame && frame < keys[i + 1].frame as f32;
+        let c = self.cursor.get().min(n - 2);
+        let index = if inside(c) {
+            c
+        } else if c + 1 < n - 1 && inside(c + 1) {
+            c + 1
+        } else {
+            // First key after `frame` is in 1..n because first < frame < last.
+            keys.partition_point(|k| k.frame as f32 <= frame)
+                .saturating_sub(1)
+                .min(n - 2)
+        };
+        self.cursor.set(index);
+        let (a, b) = (keys[index].frame as f32, keys[index + 1].frame as f32);
+        Some(Segment::Between {
+            index,
+            t: (frame - a) / (b - a),
+        })
+    }
+
+    /// The value at `frame` (see the module docs), or `None` on an empty track.
+    #[inline]
+    pub fn sample(&self, frame: f32) -> Option<T> {
+        Some(match self.segment(frame)? {
+            Segment::Hold(i) => self.keys[i].value,
+            Segment::Between { index, t } => {
+                let a = &self.keys[index];
+                T::lerp(a.value, self.keys[index + 1].value, a.timing.apply(t))
+            }
+        })
+    }
+}
