@@ -28,7 +28,7 @@
 //!   the plain iteration; when an iteration makes no progress on a collinear pose, the chain is
 //!   bent slightly and the solve goes on.
 
-use crate::limits::{JointKind, cmul, cmul_conj, rotor};
+use crate::limits::{cmul, cmul_conj, rotor};
 use crate::skeleton::Skeleton;
 use crate::solve::{IkOutcome, IkWorkspace, SolveParams, Target, usable};
 use bevy::math::Vec2;
@@ -40,6 +40,10 @@ const BEND: f32 = 0.3;
 /// moves; `lengths[i]` is the length of the link from `points[i]` to `points[i + 1]` (so it needs
 /// `points.len() - 1` values). Link lengths are kept exactly (to rounding). Allocation-free.
 ///
+/// Once the tip is within [`DEFAULT_FINISH`] of the last link's length from the target, the last
+/// two links are closed analytically (see [`solve_points_with`]); the pose then differs from plain
+/// FABRIK's by less than that distance.
+///
 /// Invalid input (non-finite target or points, negative or non-finite lengths, too few lengths)
 /// returns [`IkOutcome::InvalidInput`] and leaves the points unchanged.
 pub fn solve_points(
@@ -49,6 +53,39 @@ pub fn solve_points(
     tolerance: f32,
     max_iterations: u32,
 ) -> IkOutcome {
+    solve_points_with(
+        points,
+        lengths,
+        target,
+        tolerance,
+        max_iterations,
+        DEFAULT_FINISH,
+    )
+}
+
+/// The default `finish` of [`solve_points`]: a tenth of the last link's length.
+pub const DEFAULT_FINISH: f32 = 0.1;
+
+/// [`solve_points`] with the closed-form finish made explicit: after a backward pass, if the tip is
+/// within `finish * d_{n-1}` of the target and the target lies within reach of the last two links
+/// from `p_{n-2}`, then `p_{n-1}` is placed by the law of cosines (the two-link solution on the
+/// side of the current `p_{n-1}`):
+///
+/// ```text
+/// v = t - p_{n-2},  x = (|v|^2 + d_{n-2}^2 - d_{n-1}^2) / (2 |v|),  h = sqrt(d_{n-2}^2 - x^2)
+/// p_{n-1} = p_{n-2} + x v/|v| +- h perp(v/|v|)
+/// ```
+///
+/// which puts the tip on the target. FABRIK converges linearly, and this removes its slow tail of
+/// small corrections. `finish = 0.0` is plain FABRIK.
+pub fn solve_points_with(
+    points: &mut [Vec2],
+    lengths: &[f32],
+    target: Vec2,
+    tolerance: f32,
+    max_iterations: u32,
+    finish: f32,
+) -> IkOutcome {
     let n = points.len();
     if n == 0 || lengths.len() + 1 < n || !usable(target) {
         return IkOutcome::InvalidInput;
@@ -57,7 +94,7 @@ pub fn solve_points(
     let lengths = &lengths[..tip];
     let mut total = 0.0f32;
     for &l in lengths {
-        if !(l >= 0.0 && l <= crate::solve::MAX_COORDINATE) {
+        if !(0.0..=crate::solve::MAX_COORDINATE).contains(&l) {
             return IkOutcome::InvalidInput;
         }
         total += l;
@@ -95,68 +132,166 @@ pub fn solve_points(
     }
     let tol2 = tol * tol;
     let mut err2 = (points[tip] - target).length_squared();
-    let mut bends = 0;
     if err2 > tol2 && collinear_start(points[tip] - base, to_target) && collinear(points, target) {
         // A straight chain on the target's line would fold onto the line; bend it first.
         bend(points, lengths);
-        bends += 1;
         err2 = (points[tip] - target).length_squared();
     }
+    if err2 <= tol2 {
+        return IkOutcome::Converged {
+            iterations: 0,
+            error: err2.sqrt(),
+        };
+    }
+    let last = lengths[tip - 1];
+    let finish_radius = if finish.is_finite() && finish > 0.0 {
+        finish * last
+    } else {
+        0.0
+    };
+    if tip == 1 {
+        // One link reaches only the circle of its length: point it at the target.
+        let d = target - base;
+        let dist = d.length();
+        place_tip(points, d, dist, last);
+        let err = points[1].distance(target);
+        return if err <= tol {
+            IkOutcome::Converged {
+                iterations: 1,
+                error: err,
+            }
+        } else {
+            IkOutcome::IterationCap {
+                iterations: 1,
+                error: err,
+            }
+        };
+    }
+    // After a backward pass the tip lies on the ray from p_{n-1} towards the target (the target was
+    // its previous position), so with `d = t - p_{n-1}` its error is `| |d| - d_{n-1} |`, and the
+    // next forward pass starts with `p_{n-1} = t - d d_{n-1} / |d|`: one distance serves the
+    // backward pass's last step, the convergence test and the forward pass's first step, and the
+    // tip itself is written only once, at the end.
+    let mut d = target - points[tip - 1];
+    let mut dist = d.length();
+    let mut err = err2.sqrt();
+    let mut first = true;
+    let mut bends = 0;
     let mut it = 0;
     while it < max_iterations {
-        if err2 <= tol2 {
-            return IkOutcome::Converged {
-                iterations: it,
-                error: err2.sqrt(),
-            };
-        }
         // Forward reaching: the tip goes to the target and drags the rest; the root's own new
         // position is not needed because the backward pass puts it back at `base`.
-        let mut next = target;
-        points[tip] = target;
-        for i in (1..tip).rev() {
-            let d = points[i] - next;
-            let l2 = d.length_squared();
+        let mut next = if first {
+            // The tip was not yet on the ray: place p_{n-1} from the target directly.
+            let e = points[tip - 1] - target;
+            let l2 = e.length_squared();
+            if l2 > 1e-30 {
+                target + e * (last / l2.sqrt())
+            } else {
+                target + Vec2::new(0.0, last)
+            }
+        } else if dist > 1e-15 {
+            target - d * (last / dist)
+        } else {
+            target + Vec2::new(0.0, last)
+        };
+        first = false;
+        points[tip - 1] = next;
+        for i in (1..tip - 1).rev() {
+            let e = points[i] - next;
+            let l2 = e.length_squared();
             next += if l2 > 1e-30 {
-                d * (lengths[i] / l2.sqrt())
+                e * (lengths[i] / l2.sqrt())
             } else {
                 Vec2::new(0.0, lengths[i])
             };
             points[i] = next;
         }
-        // Backward reaching from the root.
+        // Backward reaching from the root, up to p_{n-1}.
         let mut prev = base;
-        for i in 1..=tip {
-            let d = points[i] - prev;
-            let l2 = d.length_squared();
+        for i in 1..tip {
+            let e = points[i] - prev;
+            let l2 = e.length_squared();
             prev += if l2 > 1e-30 {
-                d * (lengths[i - 1] / l2.sqrt())
+                e * (lengths[i - 1] / l2.sqrt())
             } else {
                 Vec2::new(0.0, lengths[i - 1])
             };
             points[i] = prev;
         }
         it += 1;
-        let e2 = (prev - target).length_squared();
-        if e2 >= err2 && e2 > tol2 && bends < 4 && collinear(points, target) {
-            bend(points, lengths);
-            bends += 1;
-            err2 = (points[tip] - target).length_squared();
-        } else {
-            err2 = e2;
+        d = target - prev;
+        dist = d.length();
+        let mut e = (dist - last).abs();
+        if e > tol && e <= finish_radius && tip >= 2 {
+            let a = points[tip - 2];
+            let l1 = lengths[tip - 2];
+            let v = target - a;
+            let dv = v.length();
+            if dv > 1e-12 && dv <= l1 + last && dv >= (l1 - last).abs() {
+                let x = (dv * dv + l1 * l1 - last * last) / (2.0 * dv);
+                let h = (l1 * l1 - x * x).max(0.0).sqrt();
+                let u = v / dv;
+                let side = if v.perp_dot(prev - a) >= 0.0 { h } else { -h };
+                let elbow = a + u * x + u.perp() * side;
+                if elbow.is_finite() {
+                    points[tip - 1] = elbow;
+                    d = target - elbow;
+                    dist = d.length();
+                    e = (dist - last).abs();
+                }
+            }
         }
+        if e <= tol {
+            // Confirm on the placed tip (rounding may differ from the formula by an ulp or two).
+            place_tip(points, d, dist, last);
+            let actual = points[tip].distance(target);
+            if actual <= tol {
+                return IkOutcome::Converged {
+                    iterations: it,
+                    error: actual,
+                };
+            }
+        }
+        if e >= err && bends < 4 {
+            // No progress: a collinear pose is a fixed point. Bend it and go on.
+            place_tip(points, d, dist, last);
+            if collinear(points, target) {
+                bend(points, lengths);
+                bends += 1;
+                first = true;
+                err = points[tip].distance(target);
+                continue;
+            }
+        }
+        err = e;
     }
-    if err2 <= tol2 {
+    if !first {
+        place_tip(points, d, dist, last);
+        err = points[tip].distance(target);
+    }
+    if err <= tol {
         IkOutcome::Converged {
             iterations: it,
-            error: err2.sqrt(),
+            error: err,
         }
     } else {
         IkOutcome::IterationCap {
             iterations: it,
-            error: err2.sqrt(),
+            error: err,
         }
     }
+}
+
+/// Puts the tip at `p_{n-1} + d * last / dist`, the backward pass's last step.
+#[inline]
+fn place_tip(points: &mut [Vec2], d: Vec2, dist: f32, last: f32) {
+    let tip = points.len() - 1;
+    points[tip] = if dist > 1e-15 {
+        points[tip - 1] + d * (last / dist)
+    } else {
+        points[tip - 1] + Vec2::new(0.0, last)
+    };
 }
 
 /// Cheap first test: whether the tip direction `a` and the target direction `b` (both from the
@@ -171,10 +306,13 @@ fn collinear_start(a: Vec2, b: Vec2) -> bool {
 /// if the target is at the root, towards the farthest point.
 fn collinear(points: &[Vec2], target: Vec2) -> bool {
     let base = points[0];
-    let far = points
-        .iter()
-        .map(|p| *p - base)
-        .fold(Vec2::ZERO, |a, b| if b.length_squared() > a.length_squared() { b } else { a });
+    let far = points.iter().map(|p| *p - base).fold(Vec2::ZERO, |a, b| {
+        if b.length_squared() > a.length_squared() {
+            b
+        } else {
+            a
+        }
+    });
     let dir = (target - base)
         .try_normalize()
         .or_else(|| far.try_normalize());
@@ -324,11 +462,9 @@ fn forward(sk: &Skeleton, ws: &mut IkWorkspace, pinned: bool, base: Vec2) {
                 let q = if node.joint.rotates() {
                     match (-d).try_normalize() {
                         // The parent frame that would point offset u_i from the parent to p.
-                        Some(dir) => IkWorkspace::limited_local(
-                            &node.joint,
-                            r_i,
-                            cmul_conj(dir, ws.u[i]),
-                        ),
+                        Some(dir) => {
+                            IkWorkspace::limited_local(&node.joint, r_i, cmul_conj(dir, ws.u[i]))
+                        }
                         None => ws.q[i],
                     }
                 } else {
@@ -373,11 +509,11 @@ fn accumulate_fits(sk: &Skeleton, ws: &mut IkWorkspace) {
         ws.fit_a[i] = Vec2::ZERO;
         ws.fit_w[i] = Vec2::ZERO;
     }
-    for i in 1..nodes.len() {
+    for (i, node) in nodes.iter().enumerate().skip(1) {
         if !ws.active[i] {
             continue;
         }
-        let par = nodes[i].parent();
+        let par = node.parent();
         let w = ws.u[i] * ws.s[i];
         ws.fit_a[par] += cmul_conj(ws.pos[i], w);
         ws.fit_w[par] += w;
@@ -398,7 +534,9 @@ fn backward(sk: &Skeleton, ws: &mut IkWorkspace, base_rot: Vec2) {
             let pr = ws.rot[par];
             let dir = cmul(pr, ws.u[i]);
             if node.joint.slides() {
-                ws.s[i] = node.joint.clamp_extension((ws.pos[i] - ws.pos[par]).dot(dir));
+                ws.s[i] = node
+                    .joint
+                    .clamp_extension((ws.pos[i] - ws.pos[par]).dot(dir));
             }
             ws.pos[i] = ws.pos[par] + dir * ws.s[i];
             pr
@@ -423,7 +561,10 @@ fn collinear_active(ws: &IkWorkspace, target: Vec2) -> bool {
             far = d;
         }
     }
-    let Some(dir) = (target - base).try_normalize().or_else(|| far.try_normalize()) else {
+    let Some(dir) = (target - base)
+        .try_normalize()
+        .or_else(|| far.try_normalize())
+    else {
         return true;
     };
     let scale = far.length().max(1e-12);
@@ -449,7 +590,10 @@ mod tests {
     use super::*;
 
     fn straight(n: usize) -> (Vec<Vec2>, Vec<f32>) {
-        ((0..=n).map(|i| Vec2::new(i as f32, 0.0)).collect(), vec![1.0; n])
+        (
+            (0..=n).map(|i| Vec2::new(i as f32, 0.0)).collect(),
+            vec![1.0; n],
+        )
     }
 
     #[test]
@@ -483,7 +627,10 @@ mod tests {
             IkOutcome::InvalidInput
         );
         assert_eq!(p, straight(3).0);
-        assert_eq!(solve_points(&mut p, &l[..1], Vec2::ONE, 1e-3, 10), IkOutcome::InvalidInput);
+        assert_eq!(
+            solve_points(&mut p, &l[..1], Vec2::ONE, 1e-3, 10),
+            IkOutcome::InvalidInput
+        );
         let mut one = [Vec2::ZERO];
         assert!(solve_points(&mut one, &[], Vec2::ZERO, 1e-3, 10).is_converged());
         // zero-length links: effectively one unit link, so only the unit circle is reachable

@@ -77,7 +77,11 @@ pub fn solve_skeleton(
     let m = ws.dofs.len();
     let d_max = (0.25 * reach).max(1e-6);
     let lambda = params.damping.abs() * reach;
-    let lambda2 = if lambda.is_finite() { lambda * lambda } else { 0.0 };
+    let lambda2 = if lambda.is_finite() {
+        lambda * lambda
+    } else {
+        0.0
+    };
     let max_step = if params.max_angle_step.is_finite() && params.max_angle_step > 0.0 {
         params.max_angle_step
     } else {
@@ -214,7 +218,7 @@ pub fn solve_skeleton(
 /// Component `row % 2` of `v` (x for even rows, y for odd).
 #[inline]
 fn comp(v: Vec2, row: usize) -> f32 {
-    if row % 2 == 0 { v.x } else { v.y }
+    if row.is_multiple_of(2) { v.x } else { v.y }
 }
 
 /// Solves `a x = b` in place (`b` becomes `x`) for a symmetric positive definite `n x n` row-major
@@ -226,7 +230,7 @@ pub(crate) fn cholesky_solve(a: &mut [f32], b: &mut [f32], n: usize) -> bool {
         for p in 0..j {
             d -= a[j * n + p] * a[j * n + p];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        if d.is_nan() || d <= 0.0 || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();

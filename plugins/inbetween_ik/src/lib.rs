@@ -74,7 +74,7 @@ pub mod solve;
 /// The common imports.
 pub mod prelude {
     #[doc(hidden)]
-    pub use crate::fabrik::solve_points;
+    pub use crate::fabrik::{solve_points, solve_points_with};
     #[doc(hidden)]
     pub use crate::limits::JointKind;
     #[doc(hidden)]

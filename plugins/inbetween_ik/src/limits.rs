@@ -41,7 +41,9 @@ impl JointKind {
     /// angle bounds clamped to `[-pi, pi]`, non-finite prismatic bounds replaced by `0.0`.
     pub fn sanitized(self) -> Self {
         match self {
-            JointKind::Revolute { limits: Some((a, b)) } => {
+            JointKind::Revolute {
+                limits: Some((a, b)),
+            } => {
                 if a.is_finite() && b.is_finite() {
                     let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
                     JointKind::Revolute {

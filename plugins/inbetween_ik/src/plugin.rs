@@ -283,7 +283,7 @@ fn solve_group(
         base,
         z_angle(prot),
         z_angle(root_tf.rotation),
-        root_joint.map_or(JointKind::default(), |j| joint_kind(j, pscale.truncate()).0),
+        root_joint.map_or(JointKind::default(), |j| joint_kind(j, pscale.truncate())),
     );
     scratch.nodes.push(root);
     scratch.node_scale.push(root_scale);
@@ -322,7 +322,7 @@ fn solve_group(
                 break;
             };
             let ps = scratch.node_scale[parent_index];
-            let kind = joint.map_or(JointKind::default(), |j| joint_kind(j, ps).0);
+            let kind = joint.map_or(JointKind::default(), |j| joint_kind(j, ps));
             let offset = ps * tf.translation.truncate();
             let Some(i) = sk.add(parent_index, offset, z_angle(tf.rotation), kind) else {
                 valid = false;
@@ -368,14 +368,12 @@ fn solve_group(
         if new.angle != old.angle {
             tf.rotation = Quat::from_rotation_z(new.angle);
         }
-        if i > 0 && new.offset != old.offset {
-            if let JointKind::Prismatic { .. } = new.joint {
-                let ps = scratch.node_scale[sk.nodes()[i].parent()];
-                let local = new.offset / ps;
-                if local.is_finite() {
-                    tf.translation.x = local.x;
-                    tf.translation.y = local.y;
-                }
+        if i > 0 && new.offset != old.offset && new.joint.slides() {
+            let ps = scratch.node_scale[new.parent()];
+            let local = new.offset / ps;
+            if local.is_finite() {
+                tf.translation.x = local.x;
+                tf.translation.y = local.y;
             }
         }
     }
@@ -394,23 +392,20 @@ fn solve_group(
     outcome
 }
 
-/// The solver's joint kind for `joint` under a parent of world scale `parent_scale`, and the
-/// factor from local slide units to world units (1 for revolute joints).
-fn joint_kind(joint: &Joint, parent_scale: Vec2) -> (JointKind, f32) {
+/// The solver's joint kind for `joint` under a parent of world scale `parent_scale` (prismatic
+/// axes and limits are taken to world units).
+fn joint_kind(joint: &Joint, parent_scale: Vec2) -> JointKind {
     match *joint {
-        Joint::Revolute { limits } => (JointKind::Revolute { limits }, 1.0),
+        Joint::Revolute { limits } => JointKind::Revolute { limits },
         Joint::Prismatic { axis, limits } => {
             let axis = axis.try_normalize().unwrap_or(Vec2::X);
             let world = parent_scale * axis;
             let k = world.length();
             let k = if k.is_finite() && k > 0.0 { k } else { 1.0 };
-            (
-                JointKind::Prismatic {
-                    axis: world / k,
-                    limits: (limits.0 * k, limits.1 * k),
-                },
-                k,
-            )
+            JointKind::Prismatic {
+                axis: world / k,
+                limits: (limits.0 * k, limits.1 * k),
+            }
         }
     }
 }

@@ -202,7 +202,9 @@ mod tests {
         let a = sk
             .add(0, Vec2::new(2.0, 0.0), FRAC_PI_2, JointKind::default())
             .unwrap();
-        let b = sk.add(a, Vec2::new(1.0, 0.0), 0.0, JointKind::Fixed).unwrap();
+        let b = sk
+            .add(a, Vec2::new(1.0, 0.0), 0.0, JointKind::Fixed)
+            .unwrap();
         let p = sk.positions();
         assert!((p[a] - Vec2::new(1.0, 2.0)).length() < 1e-6);
         assert!((p[b] - Vec2::new(0.0, 2.0)).length() < 1e-6);

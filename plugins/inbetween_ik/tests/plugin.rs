@@ -19,10 +19,18 @@ fn arm(app: &mut App, parent: Option<Entity>, at: Vec3) -> [Entity; 4] {
     }
     let root = root.id();
     let a = world
-        .spawn((Transform::from_xyz(1.0, 0.0, 0.0), ChildOf(root), Joint::default()))
+        .spawn((
+            Transform::from_xyz(1.0, 0.0, 0.0),
+            ChildOf(root),
+            Joint::default(),
+        ))
         .id();
     let b = world
-        .spawn((Transform::from_xyz(1.0, 0.0, 0.0), ChildOf(a), Joint::default()))
+        .spawn((
+            Transform::from_xyz(1.0, 0.0, 0.0),
+            ChildOf(a),
+            Joint::default(),
+        ))
         .id();
     let e = world
         .spawn((Transform::from_xyz(1.0, 0.0, 0.0), ChildOf(b)))
@@ -149,7 +157,10 @@ fn limits_and_prismatic_joints_are_respected() {
     };
     assert!((-1.0 - 1e-5..=1.0 + 1e-5).contains(&angle(root)));
     assert!((-0.5 - 1e-5..=0.5 + 1e-5).contains(&angle(a)));
-    let t = w.get::<Transform>(slide).map(|t| t.translation).unwrap_or(Vec3::NAN);
+    let t = w
+        .get::<Transform>(slide)
+        .map(|t| t.translation)
+        .unwrap_or(Vec3::NAN);
     assert!((0.5..=2.5).contains(&t.x) && t.y == 0.0, "{t}");
 }
 

@@ -348,14 +348,30 @@ fn degenerate_inputs_end_finite() {
         // NaN and infinite targets keep the pose.
         let mut sk = Skeleton::straight_chain(Vec2::ZERO, 3, 1.0);
         let before = sk.clone();
-        for t in [Vec2::NAN, Vec2::new(f32::INFINITY, 0.0), Vec2::new(1e30, 0.0)] {
-            let out = solve(&mut sk, &[Target::new(3, t)], solver, &params(1e-3, 50), &mut ws);
+        for t in [
+            Vec2::NAN,
+            Vec2::new(f32::INFINITY, 0.0),
+            Vec2::new(1e30, 0.0),
+        ] {
+            let out = solve(
+                &mut sk,
+                &[Target::new(3, t)],
+                solver,
+                &params(1e-3, 50),
+                &mut ws,
+            );
             assert_eq!(out, IkOutcome::InvalidInput);
             assert_eq!(sk, before);
         }
         // Missing node, no targets.
         assert_eq!(
-            solve(&mut sk, &[Target::new(9, Vec2::ONE)], solver, &params(1e-3, 50), &mut ws),
+            solve(
+                &mut sk,
+                &[Target::new(9, Vec2::ONE)],
+                solver,
+                &params(1e-3, 50),
+                &mut ws
+            ),
             IkOutcome::InvalidInput
         );
         assert_eq!(
@@ -365,8 +381,17 @@ fn degenerate_inputs_end_finite() {
         // Target at the root, collinear targets in front and behind.
         for t in [Vec2::ZERO, Vec2::new(1.5, 0.0), Vec2::new(-1.5, 0.0)] {
             let mut sk = Skeleton::straight_chain(Vec2::ZERO, 3, 1.0);
-            let out = solve(&mut sk, &[Target::new(3, t)], solver, &params(1e-3, 500), &mut ws);
-            assert!(out.error().is_some_and(f32::is_finite), "{solver:?} {t}: {out:?}");
+            let out = solve(
+                &mut sk,
+                &[Target::new(3, t)],
+                solver,
+                &params(1e-3, 500),
+                &mut ws,
+            );
+            assert!(
+                out.error().is_some_and(f32::is_finite),
+                "{solver:?} {t}: {out:?}"
+            );
             assert!(sk.positions().iter().all(|p| p.is_finite()));
             if solver == IkSolver::Fabrik {
                 assert!(out.is_converged(), "{t}: {out:?}");
@@ -374,7 +399,13 @@ fn degenerate_inputs_end_finite() {
         }
         // Zero-length links everywhere.
         let mut sk = Skeleton::straight_chain(Vec2::ZERO, 4, 0.0);
-        let out = solve(&mut sk, &[Target::new(4, Vec2::ONE)], solver, &params(1e-3, 50), &mut ws);
+        let out = solve(
+            &mut sk,
+            &[Target::new(4, Vec2::ONE)],
+            solver,
+            &params(1e-3, 50),
+            &mut ws,
+        );
         assert!(matches!(out, IkOutcome::Unreachable { .. }), "{out:?}");
         assert!(sk.positions().iter().all(|p| p.is_finite()));
         // Some zero-length links.
@@ -425,7 +456,13 @@ fn warm_start_takes_few_iterations() {
     for f in 0..200 {
         let a = f as f32 * 0.02;
         let t = Vec2::new(6.0 * a.cos(), 6.0 * a.sin());
-        let out = solve(&mut sk, &[Target::new(10, t)], IkSolver::Fabrik, &params(1e-3, 100), &mut ws);
+        let out = solve(
+            &mut sk,
+            &[Target::new(10, t)],
+            IkSolver::Fabrik,
+            &params(1e-3, 100),
+            &mut ws,
+        );
         assert!(out.is_converged(), "{out:?}");
         total += out.iterations();
     }
