@@ -4,33 +4,41 @@
 //! number of nodes (4 to 32) chosen per piece from an *a priori* error estimate, splitting a piece only where the
 //! estimate says no rule is enough.
 //!
-//! The estimate is exact about where the difficulty lies. `|B'(t)|^2 = x'(t)^2 + y'(t)^2 = |z(t)|^2` with the
-//! complex quadratic `z(t) = x'(t) + i y'(t)`, so the speed `|B'|` is analytic except at the (at most two) complex
-//! roots of `z` and their conjugates, where it has square-root branch points. A near-cusp or a sharp turn is a root
-//! close to the real axis. The n-point Gauss-Legendre error of a function analytic inside the Bernstein ellipse
-//! `E_rho` of the interval (foci at its ends, semi-axes summing to `rho`) decays like `rho^(-2n)` (Trefethen,
-//! *Approximation Theory and Approximation Practice*, ch. 19), so each piece takes the smallest rule with
-//! `C rho^(-2n) <= accuracy` (`C` calibrated on random and near-cusp cubics with a safety margin) for the
-//! singularity with the smallest `rho`. If even 32 nodes are not enough the piece is split at the singularity's
-//! real part (both halves then see it at an end, where it costs far less), or, when that is near or beyond an end,
-//! at the quarter point towards it (a geometric grading). A root on the real axis (an exact cusp, `B' = 0`) is a
-//! kink of `|B'|`, not a branch point, on either side of it: it is split at, and ignored at an end. The budget is
-//! relative per piece, so the errors add up to at most `accuracy x length`.
+//! The estimate knows where the difficulty lies. `|B'(t)|^2 = x'(t)^2 + y'(t)^2 = |z(t)|^2` with the complex
+//! quadratic `z(t) = x'(t) + i y'(t)`, so the speed `|B'|` is analytic except at the (at most two) complex roots of
+//! `z` and their conjugates, where it has square-root branch points; a near-cusp or a sharp turn is a root close to
+//! the real axis. The n-point Gauss-Legendre error of a function analytic inside the Bernstein ellipse `E_rho` of
+//! the interval (foci at its ends, semi-axes summing to `rho`) decays like `rho^(-2n)` (Trefethen, *Approximation
+//! Theory and Approximation Practice*, ch. 19). Each piece takes the smallest rule with
+//! `C_n rho^(-2n) <= accuracy` for its nearest singularity, where `C_n = 0.4 (4 / n)^1.5`: on 100,000 random
+//! cubics `max(relative error x rho^(2n))` is `0.2 (4 / n)^1.5` to within 15% for every rule and every `rho`
+//! from 1 to 10, and the factor 2 is the margin. (`rho` comes from the distances to the ends:
+//! `|r - a| + |r - b| = (rho + 1/rho) (b - a) / 2`, compared with per-rule thresholds, so a piece costs two square
+//! roots to classify.) If even 32 nodes are not enough the piece is split at the singularity's real part (both
+//! halves then see it at an end, where it costs far less), or, when that is within a twentieth of the piece from
+//! an end or beyond it, a quarter of the piece from that end (a geometric grading towards it). A root within
+//! `0.01 sqrt(accuracy)` half-widths of the real axis is taken as real: an exact cusp (`B' = 0`) is a kink of
+//! `|B'|`, not a branch point, on either side of it, so the piece is split at it, and it is ignored at an end. The
+//! budget is relative per piece, so the errors add up to at most about `accuracy x length`.
 //!
 //! **Accuracy** is *relative*: `accuracy = 1e-6` asks for an error below about `1e-6 x length`. It is clamped to
 //! `[1e-12, 0.1]`; NaN means `1e-6`. (kurbo's `accuracy` is absolute; for curves of length about 1 they agree.)
+//! The per-accuracy thresholds are cached per thread for the last accuracy used.
 //!
 //! **Inverse.** [`inv_arclen`] finds `t` with `L(0, t) = s`: it walks the pieces left to right until the one that
-//! contains `s`, keeping the quadrature's node speeds; these give a starting guess (the weights partition the piece
-//! into cells, each with its node's speed), then Newton's method on `L(0, t) - s` with `dL/dt = |B'(t)|`: the first
-//! step measures `L(a, t)` with the piece's rule, later ones only the increment between iterates (a short interval,
-//! so few nodes), bisecting whenever a step would leave the bracket or the speed vanishes.
+//! contains `s`, keeping the quadrature's node contributions; these give a starting guess (the weights partition the
+//! piece into cells, each with its node's contribution). `L(a, t)` at the guess is integrated once, from whichever
+//! end of the piece is nearer; then Halley's method (Newton with `d|B'|/dt = B'.B'' / |B'|`) integrates only the
+//! increments between iterates (with 4 nodes when the step is within a tenth of the distance to the nearest
+//! singularity), takes its last step unchecked when its own error term is below the tolerance, and bisects
+//! whenever a step would leave the bracket or the speed vanishes.
 //!
 //! **Tables.** [`ArcLengthTable`] stores, for a whole [`Path2`], the pieces with their cumulative lengths, and on
 //! each piece a monotone cubic Hermite approximation of `t(s)` (end slopes `dt/ds = 1/|B'|`, limited to three times
-//! the secant slope per Fritsch & Carlson 1980, so `t(s)` is monotone). Each piece is checked at five interior points
-//! against the quadrature and split until it meets the accuracy (relative to its segment's length). A query is then
-//! a bucket lookup plus a cubic: [`ConstantSpeed::sample`] is `path(t(s))`.
+//! the secant slope per Fritsch & Carlson 1980, so `t(s)` is monotone). Each piece is checked at three interior
+//! points against the quadrature (with the rule its sub-interval needs) and split until it meets the accuracy
+//! (relative to its segment's length). A query is then a bucket lookup plus a cubic: [`ConstantSpeed::sample`] is
+//! `path(t(s))`.
 //!
 //! Non-finite control points: [`arclen`] returns `f64::NAN` if any coordinate is NaN and `f64::INFINITY` otherwise;
 //! [`inv_arclen`] returns 0. Paths never hold non-finite points (their constructors check).
@@ -47,9 +55,8 @@ pub const DEFAULT_ACCURACY: f64 = 1e-6;
 /// Deepest subdivision (the geometric grading towards a near-cusp shrinks the piece next to it 4x per level).
 const MAX_DEPTH: u32 = 48;
 
-/// Error model: `error / length <= C_n rho^(-2n)` for the n-point rule, `C_n = 0.4 (4 / n)^1.5`. Measured on
-/// 100,000 random cubics, `max(error rho^(2n))` is `0.2 (4 / n)^1.5` to within 15% for every n and every `rho`
-/// from 1 to 10; the factor 2 is the margin. These are `ln(C_n)` for [`RULE_N`].
+/// Error model: `error / length <= C_n rho^(-2n)` for the n-point rule, `C_n = 0.4 (4 / n)^1.5` (see the module
+/// docs for the calibration). These are `ln(C_n)` for [`RULE_N`].
 const LN_ERR_C: [f64; 7] = [
     -0.916290731874155,
     -1.5244883940364016,
@@ -229,9 +236,8 @@ impl Deriv {
 
 /// What to do with a piece.
 enum Step {
-    /// Integrate it with `RULES[i]`; the piece's nearest singularity has `(rho + 1/rho) / 2` equal to the second
-    /// field.
-    Rule(usize, f64),
+    /// Integrate it with `RULES[i]`.
+    Rule(usize),
     /// Split it at this parameter.
     Split(f64),
 }
@@ -321,11 +327,11 @@ impl Curve {
     }
 
     /// The smallest rule that integrates `[a, b]` to the budget, or where to split it (see the module docs).
-    #[inline]
+    #[inline(always)]
     fn choose(&self, a: f64, b: f64, bud: &Budget) -> Step {
         let w = b - a;
         if !(w > 0.0) {
-            return Step::Rule(0, f64::INFINITY);
+            return Step::Rule(0);
         }
         let tiny = 0.5 * w * bud.tiny;
         let [r0, r1] = self.roots;
@@ -352,10 +358,14 @@ impl Curve {
         };
         let (s0, s1) = (dist(r0), dist(r1));
         let best = s0.min(s1);
-        for i in 0..7 {
-            if best >= bud.thr[i] * w {
-                return Step::Rule(i, best / w);
-            }
+        // Rule i is enough iff best >= thr[i] w; the thresholds decrease, so count the rules that are not.
+        let short = bud
+            .thr
+            .iter()
+            .map(|&th| (best < th * w) as usize)
+            .sum::<usize>();
+        if short < RULES.len() {
+            return Step::Rule(short);
         }
         let best_re = if s0 <= s1 { r0.x } else { r1.x };
         let (m, h) = (0.5 * (a + b), 0.5 * w);
@@ -364,17 +374,26 @@ impl Curve {
         Step::Split(m + h * x)
     }
 
+    /// Distance from the real parameter `t` to the nearest singularity of the speed.
+    #[inline(always)]
+    fn sing_dist(&self, t: f64) -> f64 {
+        let [r0, r1] = self.roots;
+        let (d0, d1) = (r0.x - t, r1.x - t);
+        let (q0, q1) = (d0 * d0 + r0.y * r0.y, d1 * d1 + r1.y * r1.y);
+        q0.min(q1).sqrt()
+    }
+
     /// The rule for a short interval inside an accepted piece (`piece` is that piece's rule).
     #[inline]
     fn rule_within(&self, a: f64, b: f64, bud: &Budget, piece: Rule) -> Rule {
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
         match self.choose(a, b, bud) {
-            Step::Rule(i, _) if RULES[i].len() <= piece.len() => RULES[i],
+            Step::Rule(i) if RULES[i].len() <= piece.len() => RULES[i],
             _ => piece,
         }
     }
 
-    /// Calls `f(a, b, rule, sep)` (`sep = (rho + 1/rho) / 2` of the nearest singularity) for the pieces of `[t0, t1]` left to right until it returns `false` (then returns
+    /// Calls `f(a, b, rule)` for the pieces of `[t0, t1]` left to right until it returns `false` (then returns
     /// `false`).
     #[inline]
     fn walk(
@@ -382,7 +401,7 @@ impl Curve {
         t0: f64,
         t1: f64,
         bud: &Budget,
-        f: &mut impl FnMut(f64, f64, Rule, f64) -> bool,
+        f: &mut impl FnMut(f64, f64, Rule) -> bool,
     ) -> bool {
         self.walk_rec(t0, t1, 0, bud, f)
     }
@@ -393,36 +412,18 @@ impl Curve {
         b: f64,
         depth: u32,
         bud: &Budget,
-        f: &mut impl FnMut(f64, f64, Rule, f64) -> bool,
+        f: &mut impl FnMut(f64, f64, Rule) -> bool,
     ) -> bool {
         let rule = match self.choose(a, b, bud) {
-            Step::Rule(i, sep) => (RULES[i], sep),
+            Step::Rule(i) => RULES[i],
             Step::Split(t) if depth < MAX_DEPTH && t > a && t < b => {
                 return self.walk_rec(a, t, depth + 1, bud, f)
                     && self.walk_rec(t, b, depth + 1, bud, f);
             }
-            Step::Split(_) => (&GL32 as Rule, 1.0),
+            Step::Split(_) => &GL32,
         };
-        f(a, b, rule.0, rule.1)
+        f(a, b, rule)
     }
-}
-
-/// Diagnostics: `(pieces, nodes)` used by [`arclen`] at `accuracy`.
-#[doc(hidden)]
-pub fn arclen_cost(c: &CubicBez, accuracy: f64) -> (usize, usize) {
-    let cv = Curve::new(c);
-    let (mut p, mut n) = (0, 0);
-    cv.walk(
-        0.0,
-        1.0,
-        &Budget::new(sanitize_accuracy(accuracy)),
-        &mut |_, _, r, _| {
-            p += 1;
-            n += 2 * r.len();
-            true
-        },
-    );
-    (p, n)
 }
 
 fn sanitize_accuracy(accuracy: f64) -> f64 {
@@ -466,7 +467,7 @@ pub fn arclen_range(c: &CubicBez, t0: f64, t1: f64, accuracy: f64) -> f64 {
         t0,
         t1,
         &Budget::new(sanitize_accuracy(accuracy)),
-        &mut |a, b, rule, _| {
+        &mut |a, b, rule| {
             sum += cv.dv.gl(rule, a, b);
             true
         },
@@ -502,27 +503,27 @@ pub fn inv_arclen(c: &CubicBez, s: f64, accuracy: f64) -> f32 {
     let mut nodes = [0.0f64; 32];
     let mut base = 0.0;
     let mut found = None;
-    cv.walk(0.0, 1.0, &bud, &mut |a, b, rule, sep| {
+    cv.walk(0.0, 1.0, &bud, &mut |a, b, rule| {
         let len = cv.dv.gl_nodes(rule, a, b, &mut nodes);
         if base + len >= s {
-            found = Some((a, b, len, rule, sep));
+            found = Some((a, b, len, rule));
             false
         } else {
             base += len;
             true
         }
     });
-    let Some((a, b, len, rule, sep)) = found else {
+    let Some((a, b, len, rule)) = found else {
         return 1.0;
     };
     let r = s - base;
     let tol = 0.25 * acc * (base + r);
-    cv.solve(a, b, len, rule, sep, &nodes, r, tol, &bud) as f32
+    cv.solve(a, b, len, rule, &nodes, r, tol, &bud) as f32
 }
 
 impl Curve {
-    /// Solves `L(a, t) = r` for `t` in `[a, b]`, an accepted piece integrated by `rule` (with `sep` as from
-    /// [`Curve::walk`]) to length `len` (`0 <= r <= len`) with node contributions `nodes`.
+    /// Solves `L(a, t) = r` for `t` in `[a, b]`, an accepted piece integrated by `rule` to length `len`
+    /// (`0 <= r <= len`) with node contributions `nodes`.
     #[allow(clippy::too_many_arguments)]
     #[inline]
     fn solve(
@@ -531,7 +532,6 @@ impl Curve {
         b: f64,
         len: f64,
         rule: Rule,
-        sep: f64,
         nodes: &[f64; 32],
         r: f64,
         tol: f64,
@@ -566,15 +566,15 @@ impl Curve {
         } else {
             len - self.dv.gl(self.rule_within(t, b, bud, rule), t, b)
         };
-        self.newton(a, b, rule, sep, t, st, r, tol, bud)
+        self.newton(a, b, rule, t, st, r, tol, bud)
     }
 
     /// Halley's method (Newton with the second derivative, `d|B'|/dt = B'.B'' / |B'|`) on `L(a, t) - r` from `t`
     /// (where `L(a, t) = st`), with a bisection fallback inside `[a, b]`. Each step integrates only the
     /// increment between iterates. The last step is taken unchecked when Halley's error term,
     /// `(f'^2 / (4 f) + |f''| / 6) |dt|^3` with `f = |B'|`, `|f'| <= |B''|` and
-    /// `|f''| <= (2 |B''|^2 + f |B'''|) / f`, is below `tol` and the step is short against the distance to the
-    /// nearest singularity (at least `(sep - 1) (b - a) / 2`).
+    /// `|f''| <= (2 |B''|^2 + f |B'''|) / f`, is below `tol` and the step is within a tenth of the distance to
+    /// the nearest singularity.
     #[allow(clippy::too_many_arguments)]
     #[inline]
     fn newton(
@@ -582,7 +582,6 @@ impl Curve {
         a: f64,
         b: f64,
         rule: Rule,
-        sep: f64,
         mut t: f64,
         mut st: f64,
         r: f64,
@@ -590,7 +589,6 @@ impl Curve {
         bud: &Budget,
     ) -> f64 {
         let (mut lo, mut hi) = (a, b);
-        let reach = 0.05 * (b - a) * (sep - 1.0);
         let d3 = 2.0 * self.dv.a.length();
         for _ in 0..40 {
             let f = st - r;
@@ -603,19 +601,29 @@ impl Curve {
                 hi = t;
             }
             let dv = &self.dv;
+            // How far Taylor (and a 4-node increment) can be trusted: a tenth of the distance to the nearest
+            // singularity, including the near-real roots that the pieces ignore at their ends.
+            let reach = 0.1 * self.sing_dist(t);
             let d1 = (dv.a * t + dv.b) * t + dv.c;
             let d2 = (2.0 * t) * dv.a + dv.b;
-            let sp = d1.length();
+            let q = d1.length_squared();
+            let sp = q.sqrt();
             let mut next = 0.5 * (lo + hi);
             if sp > 0.0 {
-                let fp = d1.dot(d2) / sp;
-                let den = sp - 0.5 * f * fp / sp;
-                let dt = if den > 0.5 * sp { f / den } else { f / sp };
+                // Halley: dt = f / (|B'| - f f' / (2 |B'|)) with f' = B'.B'' / |B'|, over the common factor |B'|^2.
+                let g = d1.dot(d2);
+                let den = sp * q - 0.5 * f * g;
+                let dt = if den > 0.5 * sp * q {
+                    f * q / den
+                } else {
+                    f / sp
+                };
                 if t - dt > lo && t - dt < hi {
                     next = t - dt;
                     let adt = dt.abs();
-                    let k = 0.6 * d2.length_squared() / sp + d3 / 6.0;
-                    if adt <= reach && k * adt * adt * adt <= tol {
+                    // The error term times |B'|: (0.6 |B''|^2 + |B'| |B'''| / 6) |dt|^3 <= tol |B'|.
+                    let k = 0.6 * d2.length_squared() + sp * d3 * (1.0 / 6.0);
+                    if adt <= reach && k * adt * adt * adt <= tol * sp {
                         return next;
                     }
                 }
@@ -623,8 +631,8 @@ impl Curve {
             if next == t {
                 break;
             }
-            // A step well inside the singularity-free zone needs only 4 nodes (rho >= 20: error below 2e-11).
-            let inc_rule = if (next - t).abs() <= 2.0 * reach {
+            // A step well inside the singularity-free zone needs only 4 nodes (rho > 30: error below 1e-12).
+            let inc_rule = if (next - t).abs() <= reach {
                 &GL4
             } else {
                 self.rule_within(t, next, bud, rule)
@@ -680,7 +688,7 @@ impl ArcLengthTable {
             let cv = Curve::new(seg);
             let bud = Budget::new(acc);
             let mut raw: Vec<(f64, f64, f64, Rule)> = Vec::new();
-            cv.walk(0.0, 1.0, &bud, &mut |a, b, rule, _| {
+            cv.walk(0.0, 1.0, &bud, &mut |a, b, rule| {
                 raw.push((a, b, cv.dv.gl(rule, a, b), rule));
                 true
             });
@@ -701,7 +709,8 @@ impl ArcLengthTable {
             let mut s = total;
             for (a, b, l, rule) in raw {
                 fit_piece(
-                    &cv.dv,
+                    &cv,
+                    &bud,
                     rule,
                     a,
                     b,
@@ -796,7 +805,8 @@ impl ArcLengthTable {
 /// fit is within `tol` at x = 1/4, 1/2, 3/4 of the piece.
 #[allow(clippy::too_many_arguments)]
 fn fit_piece(
-    dv: &Deriv,
+    cv: &Curve,
+    bud: &Budget,
     rule: Rule,
     a: f64,
     b: f64,
@@ -807,8 +817,11 @@ fn fit_piece(
     seg: u32,
     out: &mut Vec<Piece>,
 ) {
+    let dv = &cv.dv;
     let piece = hermite_inverse(dv, a, b, len, s0, seg);
     if depth < MAX_DEPTH && len > 0.0 {
+        // The checks integrate inside [a, b]: a (sub-)piece usually needs fewer nodes than its quadrature piece.
+        let rule = cv.rule_within(a, b, bud, rule);
         let mut worst = 0.0f64;
         for frac in [0.25, 0.5, 0.75] {
             let x = frac * len;
@@ -819,8 +832,8 @@ fn fit_piece(
             let m = 0.5 * (a + b);
             let l = dv.gl(rule, a, m);
             let r = (len - l).max(0.0);
-            fit_piece(dv, rule, a, m, l, s0, tol, depth + 1, seg, out);
-            fit_piece(dv, rule, m, b, r, s0 + l, tol, depth + 1, seg, out);
+            fit_piece(cv, bud, rule, a, m, l, s0, tol, depth + 1, seg, out);
+            fit_piece(cv, bud, rule, m, b, r, s0 + l, tol, depth + 1, seg, out);
             return;
         }
     }

@@ -86,6 +86,51 @@ fn arclen_accuracy_on_random_cubics() {
 }
 
 #[test]
+fn arclen_accuracy_near_cusps() {
+    // A family approaching (and at e = 0 reaching) a cusp, B' = 0 at t = 1/2, and a collinear curve that
+    // reverses (an exact kink of |B'|): the a priori rule choice must stay within the accuracy.
+    let mut curves: Vec<CubicBez> = (0..40)
+        .map(|i| {
+            let e = if i == 0 {
+                0.0
+            } else {
+                10f32.powf(-(i as f32) / 5.0)
+            };
+            CubicBez::new(
+                Vec2::ZERO,
+                Vec2::new(1.0, 1.0 + e),
+                Vec2::new(0.0, 1.0),
+                Vec2::new(1.0, 0.3 * e),
+            )
+        })
+        .collect();
+    curves.push(CubicBez::new(
+        Vec2::ZERO,
+        Vec2::new(2.0, 0.0),
+        Vec2::new(-1.0, 0.0),
+        Vec2::new(1.0, 0.0),
+    ));
+    for c in &curves {
+        let reference = arclen_reference(c, 8192);
+        for acc in [1e-4, 1e-6, 1e-9] {
+            let got = c.arclen(acc);
+            let err = (got - reference).abs() / reference;
+            assert!(
+                err <= acc.max(1e-10),
+                "{c:?} at {acc}: relative error {err}"
+            );
+        }
+        let len = c.arclen(1e-10);
+        for i in 0..=16 {
+            let s = len * i as f64 / 16.0;
+            let t = c.inv_arclen(s, 1e-6);
+            let back = arclen_range(c, 0.0, t as f64, 1e-10);
+            assert!((back - s).abs() <= 1e-6 * len, "{c:?}: s {s} back {back}");
+        }
+    }
+}
+
+#[test]
 fn inverse_arclen_accuracy_and_monotone() {
     let mut rng = Rng(11);
     for _ in 0..100 {
