@@ -1,1 +1,95 @@
-//! inbetween_scene (work in progress).
+//! # inbetween_scene
+//!
+//! Inbetween's document format and the runtime that plays documents in a game.
+//!
+//! * **The schema** ([`schema`]): serde types for `*.inb.ron`, versioned by [`FORMAT`]: page
+//!   size, frame rate, shapes (id, name, parent, joint, transform, geometry, fill), keyframe
+//!   tracks and IK chains.
+//! * **Text** ([`file`]): [`parse`] = deserialize (with RON's nesting limit and a size cap) +
+//!   migrate older formats ([`migrate`]) + [`SceneFile::validate`]; [`to_ron_string`] writes the
+//!   stable, diff-friendly form (shortest round-trip floats, one field per line); [`check_file`]
+//!   is `inbetween check`. Every bad input is a typed [`SceneError`] with a line and column or a
+//!   list of [`Problem`]s naming the shape, track and key, never a panic.
+//! * **World** ([`world`]): [`spawn_scene`] makes entities (`ShapeId`, `Name`, `Shape`, `Fill`,
+//!   `Transform`, `ChildOf`, `Joint`, `IkChain`, the keyframe track components); [`collect_scene`] reads them
+//!   back, so `collect(spawn(doc)) == doc` for canonical documents.
+//! * **Runtime** ([`plugin`]): the [`InbetweenScene`] asset and loader, [`InbetweenSceneRoot`]
+//!   with hot reload, [`InbetweenScenePlugin`], and [`InbetweenPlugins`] for games.
+//!
+//! ```
+//! use inbetween_scene::prelude::*;
+//!
+//! let text = r#"(
+//!   format: 1, page_size: [640.0, 480.0], fps: 24, frames: 24,
+//!   shapes: [(id: 1, name: "ball", parent: None, joint: None,
+//!     transform: (translation: [0.0, 0.0], z: 1.0, rotation: 0.0, scale: [1.0, 1.0]),
+//!     geometry: Ellipse(center: [0.0, 0.0], radii: [20.0, 20.0]), fill: [1.0, 0.5, 0.0, 1.0])],
+//! )"#;
+//! let doc = parse(text).unwrap();
+//! assert_eq!(doc.shapes[0].name, "ball");
+//! assert_eq!(parse(&to_ron_string(&doc)).unwrap(), doc);
+//! ```
+//!
+//! A game:
+//!
+//! ```no_run
+//! use bevy::prelude::*;
+//! use inbetween_scene::prelude::*;
+//!
+//! App::new()
+//!     .add_plugins((DefaultPlugins, InbetweenPlugins))
+//!     .add_systems(Startup, |mut commands: Commands, assets: Res<AssetServer>| {
+//!         commands.spawn(Camera2d);
+//!         commands.spawn(InbetweenSceneRoot(assets.load("examples/bouncing_ball.inb.ron")));
+//!     })
+//!     .run();
+//! ```
+
+pub mod file;
+pub mod migrate;
+pub mod plugin;
+pub mod schema;
+pub mod validate;
+pub mod world;
+
+use bevy::app::{PluginGroup, PluginGroupBuilder};
+
+pub use file::{
+    Limits, SceneError, check_file, parse, parse_bytes, parse_unvalidated, parse_with,
+    pretty_config, read_file, read_file_with, to_ron_string,
+};
+pub use plugin::{
+    InbetweenScene, InbetweenSceneLoader, InbetweenScenePlugin, InbetweenSceneRoot, SceneInstance,
+    SceneSystems,
+};
+pub use schema::*;
+pub use validate::{Place, Problem, ProblemKind};
+pub use world::{
+    CollectSettings, RotationAngle, SceneInfo, SpawnedScene, collect_scene, spawn_scene,
+    spawn_scene_commands,
+};
+
+/// `use inbetween_scene::prelude::*;` brings the document types, the functions and the plugins.
+pub mod prelude {
+    #[doc(hidden)]
+    pub use crate::{
+        CollectSettings, FORMAT, InbetweenPlugins, InbetweenScene, InbetweenScenePlugin,
+        InbetweenSceneRoot, SceneError, SceneFile, ShapeRecord, check_file, collect_scene, parse,
+        spawn_scene, spawn_scene_commands, to_ron_string,
+    };
+}
+
+/// Everything a game needs to play Inbetween documents: `inbetween_shapes::ShapesPlugin`
+/// (meshes; needs Bevy's 2D renderer), `inbetween_keyframes::KeyframePlugin` (the clock and
+/// track sampling), `inbetween_ik::IkPlugin` and [`InbetweenScenePlugin`].
+pub struct InbetweenPlugins;
+
+impl PluginGroup for InbetweenPlugins {
+    fn build(self) -> PluginGroupBuilder {
+        PluginGroupBuilder::start::<Self>()
+            .add(inbetween_shapes::ShapesPlugin)
+            .add(inbetween_keyframes::KeyframePlugin)
+            .add(inbetween_ik::IkPlugin)
+            .add(InbetweenScenePlugin)
+    }
+}

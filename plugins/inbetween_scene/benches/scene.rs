@@ -1,0 +1,195 @@
+//! Load (parse + validate) and save of a document with 10,000 shapes, 5 tracks each (one per
+//! channel: translation, rotation, scale, vertices, fill) and 50 keys a track; plus the peak
+//! heap memory of each, measured with a counting global allocator.
+//!
+//! `cargo bench -p inbetween_scene --bench scene`
+
+// A counting allocator needs `unsafe impl GlobalAlloc`; it only forwards to the system allocator.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::hint::black_box;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use inbetween_scene::*;
+
+struct Counting;
+
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            let live = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
+            PEAK.fetch_max(live, Ordering::Relaxed);
+        }
+        p
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) };
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            if new_size >= layout.size() {
+                let live = LIVE.fetch_add(new_size - layout.size(), Ordering::Relaxed) + new_size
+                    - layout.size();
+                PEAK.fetch_max(live, Ordering::Relaxed);
+            } else {
+                LIVE.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
+            }
+        }
+        p
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// Peak heap bytes above what was live when `f` started.
+fn peak_of<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    let base = LIVE.load(Ordering::Relaxed);
+    PEAK.store(base, Ordering::Relaxed);
+    let out = f();
+    (out, PEAK.load(Ordering::Relaxed) - base)
+}
+
+/// splitmix64: a deterministic value stream.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in `[lo, hi)`, rounded to 0.01 (values as typed or snapped in the editor).
+    fn value(&mut self, lo: f32, hi: f32) -> f32 {
+        let u = (self.next() >> 40) as f32 / (1u64 << 24) as f32;
+        ((lo + (hi - lo) * u) * 100.0).round() / 100.0
+    }
+    fn unit(&mut self) -> f32 {
+        self.value(0.0, 1.0)
+    }
+}
+
+/// The benchmark document.
+pub fn big_document(shapes: u64, keys: usize) -> SceneFile {
+    let mut rng = Rng(42);
+    let mut doc = SceneFile::default();
+    for id in 0..shapes {
+        let w = rng.value(5.0, 200.0);
+        let h = rng.value(5.0, 200.0);
+        doc.shapes.push(ShapeRecord {
+            id,
+            name: format!("shape {id}"),
+            // Groups of ten: a root and a chain of nine below it.
+            parent: (id % 10 != 0).then(|| id - 1),
+            joint: (id % 10 != 0).then_some(JointRecord::Revolute {
+                limits: Some([-1.5, 1.5]),
+            }),
+            transform: TransformRecord {
+                translation: [rng.value(-500.0, 500.0), rng.value(-500.0, 500.0)],
+                z: (id % 100) as f32,
+                rotation: rng.value(-3.0, 3.0),
+                scale: [1.0, 1.0],
+            },
+            geometry: Geometry::Quad {
+                vertices: [[-w, -h], [w, -h], [w, h], [-w, h]],
+            },
+            fill: [rng.unit(), rng.unit(), rng.unit(), 1.0],
+        });
+        let frames: Vec<f32> = (0..keys).map(|k| (k * 2) as f32).collect();
+        let out = |k: usize| match k % 5 {
+            0 => Interpolation::Ease(Ease::CubicInOut),
+            1 => Interpolation::Step,
+            _ => Interpolation::Linear,
+        };
+        let mut key = |k: usize, value| Key {
+            frame: frames[k],
+            value,
+            out: out(k),
+        };
+        let mut v2 = |rng: &mut Rng, lo, hi| [rng.value(lo, hi), rng.value(lo, hi)];
+        doc.tracks.push(TrackRecord::Translation {
+            shape: id,
+            path: PathRecord::CatmullRom(KnotSpacing::Centripetal),
+            motion: MotionRecord::ByKeys,
+            keys: (0..keys)
+                .map(|k| key(k, v2(&mut rng, -500.0, 500.0)))
+                .collect(),
+            handles: Vec::new(),
+        });
+        doc.tracks.push(TrackRecord::Rotation {
+            shape: id,
+            keys: (0..keys).map(|k| key(k, rng.value(-6.0, 6.0))).collect(),
+        });
+        doc.tracks.push(TrackRecord::Scale {
+            shape: id,
+            keys: (0..keys).map(|k| key(k, v2(&mut rng, 0.5, 2.0))).collect(),
+        });
+        doc.tracks.push(TrackRecord::Vertices {
+            shape: id,
+            keys: (0..keys)
+                .map(|k| {
+                    let d = rng.value(-5.0, 5.0);
+                    key(k, [[-w + d, -h], [w, -h - d], [w, h], [-w, h + d]])
+                })
+                .collect(),
+        });
+        doc.tracks.push(TrackRecord::Fill {
+            shape: id,
+            keys: (0..keys)
+                .map(|k| key(k, [rng.unit(), rng.unit(), rng.unit(), 1.0]))
+                .collect(),
+        });
+    }
+    doc
+}
+
+fn bench(c: &mut Criterion) {
+    let doc = big_document(10_000, 50);
+    let (text, save_peak) = peak_of(|| to_ron_string(&doc));
+    let (parsed, load_peak) = peak_of(|| parse(&text));
+    let parsed = parsed.expect("the benchmark document is valid");
+    assert_eq!(parsed, doc);
+    let mb = |b: usize| b as f64 / (1 << 20) as f64;
+    println!(
+        "document: {} shapes, {} tracks, {} keys; file {:.1} MiB ({} bytes)",
+        doc.shapes.len(),
+        doc.tracks.len(),
+        doc.tracks.iter().map(TrackRecord::key_count).sum::<usize>(),
+        mb(text.len()),
+        text.len()
+    );
+    println!(
+        "peak heap above the input: load {:.1} MiB ({:.2}x file), save {:.1} MiB ({:.2}x file)",
+        mb(load_peak),
+        load_peak as f64 / text.len() as f64,
+        mb(save_peak),
+        save_peak as f64 / text.len() as f64
+    );
+    drop(parsed);
+
+    let mut group = c.benchmark_group("scene_10k_shapes_5_tracks_50_keys");
+    group.sample_size(10);
+    group.bench_function("load (parse + validate)", |b| {
+        b.iter(|| parse(black_box(&text)).map(|d| d.shapes.len()))
+    });
+    group.bench_function("validate only", |b| {
+        b.iter(|| black_box(&doc).validate().is_ok())
+    });
+    group.bench_function("save (to_ron_string)", |b| {
+        b.iter(|| to_ron_string(black_box(&doc)).len())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,269 @@
+//! Reading and writing `*.inb.ron` text: [`parse`] (deserialize, migrate, validate),
+//! [`to_ron_string`], [`read_file`] and [`check_file`], and the typed [`SceneError`].
+
+use std::fmt;
+use std::io::Read;
+use std::path::Path;
+
+use ron::ser::PrettyConfig;
+use serde::Deserialize;
+use thiserror::Error;
+
+use crate::migrate;
+use crate::schema::{FORMAT, SceneFile};
+use crate::validate::Problem;
+
+/// Caps applied while loading. A file over any of them is an error, not a slow load.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// Largest file, bytes.
+    pub max_bytes: usize,
+    /// RON nesting depth (brackets inside brackets); the schema itself needs 8.
+    pub max_ron_depth: usize,
+    /// Most shapes in a document.
+    pub max_shapes: usize,
+    /// Most tracks in a document.
+    pub max_tracks: usize,
+    /// Most keys in one track (or speed graph).
+    pub max_keys_per_track: usize,
+    /// Deepest parent chain: a top-level shape is at depth 0.
+    pub max_depth: usize,
+    /// Longest shape name, bytes.
+    pub max_name_bytes: usize,
+    /// Most IK chains.
+    pub max_ik_chains: usize,
+    /// Largest magnitude of any number in the file (coordinates, angles, frames, ...).
+    pub max_abs: f32,
+}
+
+impl Limits {
+    /// The caps [`parse`] uses.
+    pub const DEFAULT: Limits = Limits {
+        max_bytes: 128 << 20,
+        max_ron_depth: 32,
+        max_shapes: 100_000,
+        max_tracks: 500_000,
+        max_keys_per_track: 100_000,
+        max_depth: 256,
+        max_name_bytes: 1024,
+        max_ik_chains: 10_000,
+        max_abs: 1.0e9,
+    };
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits::DEFAULT
+    }
+}
+
+/// Why a document could not be loaded.
+#[derive(Debug, Error)]
+pub enum SceneError {
+    /// The file is larger than [`Limits::max_bytes`].
+    #[error("the file is {size} bytes, more than the limit of {limit} bytes")]
+    TooLarge {
+        /// Size of the input in bytes (at least; reading stops past the limit).
+        size: u64,
+        /// The limit.
+        limit: u64,
+    },
+    /// The file is not UTF-8 text.
+    #[error("the file is not UTF-8 text (invalid byte at offset {offset})")]
+    NotUtf8 {
+        /// Byte offset of the first invalid byte.
+        offset: usize,
+    },
+    /// The text is not RON of the document's shape (bad syntax, a missing field, a wrong type,
+    /// nesting over [`Limits::max_ron_depth`], an integer out of range, ...).
+    #[error("line {line}, column {column}: {message}")]
+    Syntax {
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What the parser expected or found.
+        message: String,
+    },
+    /// The file's format number is newer than this build's.
+    #[error(
+        "the file is format {found}, newer than format {supported} which this version of Inbetween \
+         reads; open it with a newer Inbetween"
+    )]
+    TooNew {
+        /// The file's `format`.
+        found: u32,
+        /// [`FORMAT`].
+        supported: u32,
+    },
+    /// The document parsed but breaks the rules; every problem found is listed.
+    #[error("{}", ProblemList(.0))]
+    Invalid(Vec<Problem>),
+    /// The file could not be read.
+    #[error("reading the file: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+impl SceneError {
+    /// One line per problem (a single line for everything but [`SceneError::Invalid`]).
+    pub fn messages(&self) -> Vec<String> {
+        match self {
+            SceneError::Invalid(problems) => problems.iter().map(ToString::to_string).collect(),
+            other => vec![other.to_string()],
+        }
+    }
+
+    /// The problems of an [`SceneError::Invalid`] error (empty for the other kinds).
+    pub fn problems(&self) -> &[Problem] {
+        match self {
+            SceneError::Invalid(problems) => problems,
+            _ => &[],
+        }
+    }
+
+    pub(crate) fn from_ron(e: ron::error::SpannedError) -> Self {
+        SceneError::Syntax {
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        }
+    }
+}
+
+struct ProblemList<'a>(&'a [Problem]);
+
+impl fmt::Display for ProblemList<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
+            [] => write!(f, "invalid document"),
+            [one] => write!(f, "{one}"),
+            [first, rest @ ..] => write!(f, "{first} (and {} more problems)", rest.len()),
+        }
+    }
+}
+
+pub(crate) fn ron_options(limits: &Limits) -> ron::Options {
+    ron::Options::default().with_recursion_limit(limits.max_ron_depth)
+}
+
+/// Parses, migrates and validates a document with [`Limits::DEFAULT`].
+///
+/// Never panics: every bad input is a [`SceneError`].
+pub fn parse(text: &str) -> Result<SceneFile, SceneError> {
+    parse_with(text, &Limits::DEFAULT)
+}
+
+/// [`parse`] with other caps.
+pub fn parse_with(text: &str, limits: &Limits) -> Result<SceneFile, SceneError> {
+    let doc = parse_unvalidated(text, limits)?;
+    doc.validate_with(limits).map_err(SceneError::Invalid)?;
+    Ok(doc)
+}
+
+/// Deserializes and migrates to [`FORMAT`] without validating: for tools that repair files.
+/// The size and nesting caps still apply.
+pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, SceneError> {
+    if text.len() > limits.max_bytes {
+        return Err(SceneError::TooLarge {
+            size: text.len() as u64,
+            limit: limits.max_bytes as u64,
+        });
+    }
+    let options = ron_options(limits);
+    match options.from_str::<SceneFile>(text) {
+        Ok(doc) if doc.format == FORMAT => Ok(doc),
+        Ok(doc) => migrate::from_format(doc.format, text, &options),
+        Err(error) => match probe_format(text, &options) {
+            Some(found) if found != FORMAT => migrate::from_format(found, text, &options),
+            _ => Err(SceneError::from_ron(error)),
+        },
+    }
+}
+
+/// Only the `format` field; every other field is skipped unread.
+#[derive(Deserialize)]
+#[serde(rename = "SceneFile")]
+struct FormatProbe {
+    format: u32,
+}
+
+/// The file's format number, when the file is well-formed RON with a `format` field.
+fn probe_format(text: &str, options: &ron::Options) -> Option<u32> {
+    options
+        .from_str::<FormatProbe>(text)
+        .ok()
+        .map(|probe| probe.format)
+}
+
+/// The pretty-printer settings of [`to_ron_string`]: two-space indentation, one field per line
+/// down to a key or a transform, which stay on one line each; no struct names.
+pub fn pretty_config() -> PrettyConfig {
+    PrettyConfig::new()
+        .depth_limit(4)
+        .indentor("  ")
+        .new_line("\n")
+        .struct_names(false)
+        .separate_tuple_members(false)
+        .enumerate_arrays(false)
+}
+
+/// The document as `*.inb.ron` text. Deterministic: the same document always gives the same
+/// bytes, and [`parse`] of the result gives the document back (floats are written in their
+/// shortest round-trip form, so `0.1` is written `0.1`).
+pub fn to_ron_string(doc: &SceneFile) -> String {
+    let mut text = ron::Options::default()
+        .without_recursion_limit()
+        .to_string_pretty(doc, pretty_config())
+        .expect("serializing plain data to a String cannot fail");
+    text.push('\n');
+    text
+}
+
+/// Reads and parses a file, refusing files over [`Limits::max_bytes`] before reading them.
+pub fn read_file(path: impl AsRef<Path>) -> Result<SceneFile, SceneError> {
+    read_file_with(path.as_ref(), &Limits::DEFAULT)
+}
+
+/// [`read_file`] with other caps.
+pub fn read_file_with(path: &Path, limits: &Limits) -> Result<SceneFile, SceneError> {
+    let file = std::fs::File::open(path)?;
+    let mut bytes = Vec::new();
+    // Read at most one byte past the limit, whatever the metadata says (it can change under us).
+    file.take(limits.max_bytes as u64 + 1)
+        .read_to_end(&mut bytes)?;
+    parse_bytes(&bytes, limits)
+}
+
+/// Parses bytes (UTF-8 checked) with caps.
+pub fn parse_bytes(bytes: &[u8], limits: &Limits) -> Result<SceneFile, SceneError> {
+    if bytes.len() > limits.max_bytes {
+        return Err(SceneError::TooLarge {
+            size: bytes.len() as u64,
+            limit: limits.max_bytes as u64,
+        });
+    }
+    let text = std::str::from_utf8(bytes).map_err(|e| SceneError::NotUtf8 {
+        offset: e.valid_up_to(),
+    })?;
+    parse_with(text, limits)
+}
+
+/// What `inbetween check FILE` prints for one file: one line per problem, each starting with
+/// the path (`path:line:column: message` for syntax errors); empty when the file is good.
+pub fn check_file(path: impl AsRef<Path>) -> Vec<String> {
+    let path = path.as_ref();
+    let shown = path.display();
+    match read_file(path) {
+        Ok(_) => Vec::new(),
+        Err(SceneError::Syntax {
+            line,
+            column,
+            message,
+        }) => vec![format!("{shown}:{line}:{column}: {message}")],
+        Err(error) => error
+            .messages()
+            .into_iter()
+            .map(|m| format!("{shown}: {m}"))
+            .collect(),
+    }
+}

@@ -1,0 +1,190 @@
+//! The runtime: the [`InbetweenScene`] asset, its [`InbetweenSceneLoader`] for `*.inb.ron`,
+//! [`InbetweenSceneRoot`] (spawns a document under an entity, and re-spawns it when the file
+//! changes), and [`InbetweenScenePlugin`].
+//!
+//! Hot reload: with Bevy's `file_watcher` feature (or `AssetServer::reload`), saving the file
+//! re-runs the loader. A good file replaces the asset (`AssetEvent::Modified`) and every root
+//! showing it is re-spawned. A broken file fails to load: Bevy sends
+//! `AssetLoadFailedEvent<InbetweenScene>` and leaves the asset as it was, so the game keeps
+//! showing the last good version; this plugin logs why the file was refused.
+
+use bevy::app::{App, Plugin, PreUpdate};
+use bevy::asset::io::Reader;
+use bevy::asset::{
+    Asset, AssetApp, AssetEvent, AssetId, AssetLoadFailedEvent, AssetLoader, Assets, Handle,
+    LoadContext,
+};
+use bevy::camera::visibility::Visibility;
+use bevy::ecs::prelude::*;
+use bevy::log::{error, info};
+use bevy::reflect::TypePath;
+use bevy::transform::components::Transform;
+use inbetween_keyframes::KeyframeClock;
+
+use crate::file::{Limits, SceneError, parse_bytes};
+use crate::schema::SceneFile;
+use crate::world::{SpawnedScene, spawn_scene_commands};
+
+/// A loaded `*.inb.ron` document (validated).
+#[derive(Asset, TypePath, Clone, Debug, PartialEq)]
+pub struct InbetweenScene(pub SceneFile);
+
+/// Loads `*.inb.ron` files: reads at most [`Limits::max_bytes`], then parses, migrates and
+/// validates them ([`crate::parse`]). A bad file is a [`SceneError`], which Bevy reports as an
+/// `AssetLoadFailedEvent`.
+#[derive(TypePath, Clone, Copy, Debug, Default)]
+pub struct InbetweenSceneLoader {
+    /// The caps applied.
+    pub limits: Limits,
+}
+
+impl AssetLoader for InbetweenSceneLoader {
+    type Asset = InbetweenScene;
+    type Settings = ();
+    type Error = SceneError;
+
+    async fn load(
+        &self,
+        reader: &mut dyn Reader,
+        _settings: &(),
+        _load_context: &mut LoadContext<'_>,
+    ) -> Result<InbetweenScene, SceneError> {
+        let mut bytes = Vec::new();
+        reader.read_to_end(&mut bytes).await?;
+        parse_bytes(&bytes, &self.limits).map(InbetweenScene)
+    }
+
+    fn extensions(&self) -> &[&str] {
+        &["inb.ron"]
+    }
+}
+
+/// Spawns the document of its handle under this entity once it is loaded, and again whenever
+/// the asset changes (hot reload); the shapes become children of this entity.
+#[derive(Component, Clone, Debug, Default)]
+#[require(Transform, Visibility)]
+pub struct InbetweenSceneRoot(pub Handle<InbetweenScene>);
+
+/// What is currently spawned under an [`InbetweenSceneRoot`] (added by the plugin).
+#[derive(Component, Clone, Debug)]
+pub struct SceneInstance {
+    /// The asset it was spawned from.
+    pub asset: AssetId<InbetweenScene>,
+    /// The entities spawned.
+    pub spawned: SpawnedScene,
+}
+
+/// System sets of [`InbetweenScenePlugin`].
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SceneSystems {
+    /// Runs in `PreUpdate`: spawns and re-spawns scene roots whose document loaded or changed,
+    /// and logs documents that failed to load.
+    Spawn,
+}
+
+/// Settings of [`InbetweenScenePlugin`].
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct SceneSettings {
+    /// When a scene root is spawned, set the `KeyframeClock` (if the app has one) to the
+    /// document's frame rate and its frames `0..frames`, playing. Default true; turn it off when
+    /// the game drives the clock itself (the clock is one resource for the whole app).
+    pub drive_clock: bool,
+}
+
+impl Default for SceneSettings {
+    fn default() -> Self {
+        SceneSettings { drive_clock: true }
+    }
+}
+
+/// Registers the [`InbetweenScene`] asset and its loader, and spawns [`InbetweenSceneRoot`]s.
+/// Needs `AssetPlugin` (in `DefaultPlugins`).
+#[derive(Default)]
+pub struct InbetweenScenePlugin;
+
+impl Plugin for InbetweenScenePlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<SceneSettings>()
+            .init_asset::<InbetweenScene>()
+            .register_asset_loader(InbetweenSceneLoader::default())
+            .add_systems(
+                PreUpdate,
+                (log_failed_loads, spawn_scene_roots)
+                    .chain()
+                    .in_set(SceneSystems::Spawn),
+            );
+    }
+}
+
+/// Logs why a document was refused; the previous version (if any) stays.
+fn log_failed_loads(mut failed: MessageReader<AssetLoadFailedEvent<InbetweenScene>>) {
+    for event in failed.read() {
+        error!(
+            "{} was not loaded (the last good version, if any, stays): {}",
+            event.path, event.error
+        );
+    }
+}
+
+/// Spawns roots that have no instance of their current asset yet, and re-spawns those whose
+/// asset was modified.
+fn spawn_scene_roots(
+    mut commands: Commands,
+    scenes: Res<Assets<InbetweenScene>>,
+    mut events: MessageReader<AssetEvent<InbetweenScene>>,
+    roots: Query<(Entity, &InbetweenSceneRoot, Option<&SceneInstance>)>,
+    settings: Res<SceneSettings>,
+    mut clock: Option<ResMut<KeyframeClock>>,
+) {
+    let mut modified: Vec<AssetId<InbetweenScene>> = Vec::new();
+    for event in events.read() {
+        if let AssetEvent::Modified { id } = event {
+            modified.push(*id);
+        }
+    }
+    for (root, handle, instance) in &roots {
+        let id = handle.0.id();
+        let stale = match instance {
+            None => true,
+            Some(instance) => instance.asset != id || modified.contains(&id),
+        };
+        if !stale {
+            continue;
+        }
+        let Some(scene) = scenes.get(id) else {
+            continue;
+        };
+        if let Some(instance) = instance {
+            for e in instance.spawned.entities() {
+                commands.entity(e).try_despawn();
+            }
+            info!("re-spawning scene under {root}");
+        }
+        match spawn_scene_commands(&mut commands, &scene.0, Some(root)) {
+            Ok(spawned) => {
+                if let (true, Some(clock)) = (settings.drive_clock, clock.as_deref_mut()) {
+                    let doc = &scene.0;
+                    let configured = clock
+                        .set_fps(doc.fps)
+                        .and_then(|()| clock.set_range(0, doc.frames.saturating_sub(1)));
+                    if let Err(e) = configured {
+                        error!("keyframe clock not set for the scene under {root}: {e}");
+                    }
+                    clock.play();
+                }
+                commands
+                    .entity(root)
+                    .insert(SceneInstance { asset: id, spawned });
+            }
+            Err(e) => {
+                // Unreachable for loaded assets (the loader validates), but an app may insert
+                // an unvalidated document into `Assets` directly.
+                error!("scene under {root} not spawned: {e}");
+                commands.entity(root).insert(SceneInstance {
+                    asset: id,
+                    spawned: SpawnedScene::default(),
+                });
+            }
+        }
+    }
+}

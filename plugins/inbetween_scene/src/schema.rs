@@ -1,0 +1,369 @@
+//! The serde types of a `*.inb.ron` document, format [`FORMAT`].
+//!
+//! Field order here is the order in the file, so it is part of the format: add fields at the end
+//! of a struct, with `#[serde(default)]`, and bump [`FORMAT`] (with a migration in
+//! [`crate::migrate`]) when a change is not backwards compatible.
+//!
+//! Every vector is a plain array (`[x, y]`), every colour sRGBA `[r, g, b, a]` in `0..=1`, every
+//! angle radians. A document is *canonical* when its lists are in the order [`SceneFile::canonicalize`]
+//! puts them in (shapes by id, tracks by shape then channel, IK chains by root, effector, target);
+//! [`crate::collect_scene`] produces canonical documents, and a canonical document survives
+//! spawn-then-collect and save-then-load unchanged.
+
+pub use inbetween_curves::{CatmullRomParam, CubicBezierTiming, PathKind, SpeedKey, Timing};
+use serde::{Deserialize, Serialize};
+
+/// The format number this build writes. Files with a lower number are migrated on load, files
+/// with a higher one are refused ([`crate::SceneError::TooNew`]).
+pub const FORMAT: u32 = 1;
+
+/// A whole document: page, timing, shapes, keyframe tracks and IK chains.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(rename = "SceneFile")]
+pub struct SceneFile {
+    /// Format number; [`FORMAT`] for documents made by this build.
+    pub format: u32,
+    /// Width and height of the page (the exported frame), world units.
+    pub page_size: [f32; 2],
+    /// Frames per second, a whole number in `1..=240` (the keyframe clock's range).
+    pub fps: u32,
+    /// Length of the animation in frames (at least 1): frames `0..frames` play.
+    pub frames: u32,
+    /// Every shape, in any order (canonical: by id).
+    pub shapes: Vec<ShapeRecord>,
+    /// Keyframe tracks, one per animated channel of a shape.
+    #[serde(default)]
+    pub tracks: Vec<TrackRecord>,
+    /// IK chains.
+    #[serde(default)]
+    pub ik: Vec<IkRecord>,
+}
+
+impl Default for SceneFile {
+    /// An empty 1280x720 page at 24 fps, 48 frames long.
+    fn default() -> Self {
+        SceneFile {
+            format: FORMAT,
+            page_size: [1280.0, 720.0],
+            fps: 24,
+            frames: 48,
+            shapes: Vec::new(),
+            tracks: Vec::new(),
+            ik: Vec::new(),
+        }
+    }
+}
+
+impl SceneFile {
+    /// Sorts the lists into canonical order: shapes by id, tracks by (shape, channel), IK chains
+    /// by (root, effector, target). Stable, so duplicates (which validation reports) keep their
+    /// relative order.
+    /// Also drops all-zero translation handles (the same as none).
+    pub fn canonicalize(&mut self) {
+        for track in &mut self.tracks {
+            if let TrackRecord::Translation { handles, .. } = track {
+                if handles.iter().flatten().flatten().all(|&h| h == 0.0) {
+                    handles.clear();
+                }
+            }
+        }
+        self.shapes.sort_by_key(|s| s.id);
+        self.tracks.sort_by_key(|t| (t.shape(), t.channel()));
+        self.ik.sort_by_key(|c| (c.root, c.effector, c.target));
+    }
+
+    /// This document in canonical order (see [`SceneFile::canonicalize`]).
+    pub fn canonical(mut self) -> Self {
+        self.canonicalize();
+        self
+    }
+
+    /// The shape with this id, if any (linear search).
+    pub fn shape(&self, id: u64) -> Option<&ShapeRecord> {
+        self.shapes.iter().find(|s| s.id == id)
+    }
+}
+
+/// One shape: identity, place in the hierarchy, joint, transform, geometry and fill.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct ShapeRecord {
+    /// Stable id, unique in the document (`inbetween_shapes::ShapeId`).
+    pub id: u64,
+    /// Display name (may be empty).
+    pub name: String,
+    /// The id of the parent shape; `None` for a top-level shape.
+    pub parent: Option<u64>,
+    /// How this shape moves relative to its parent under IK; `None` for a plain child (or a
+    /// top-level shape).
+    pub joint: Option<JointRecord>,
+    /// Local transform (relative to the parent).
+    pub transform: TransformRecord,
+    /// Geometry in local space.
+    pub geometry: Geometry,
+    /// Fill colour, sRGBA in `0..=1`.
+    pub fill: [f32; 4],
+}
+
+impl Default for ShapeRecord {
+    /// A grey 100x100 square at the origin with id 0.
+    fn default() -> Self {
+        ShapeRecord {
+            id: 0,
+            name: String::new(),
+            parent: None,
+            joint: None,
+            transform: TransformRecord::default(),
+            geometry: Geometry::Quad {
+                vertices: [[-50.0, -50.0], [50.0, -50.0], [50.0, 50.0], [-50.0, 50.0]],
+            },
+            fill: [0.8, 0.8, 0.8, 1.0],
+        }
+    }
+}
+
+/// A 2D local transform.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct TransformRecord {
+    /// Position of the pivot in the parent's frame.
+    pub translation: [f32; 2],
+    /// Stacking order: the `z` of the translation (higher draws on top).
+    pub z: f32,
+    /// Rotation about the pivot, radians counter-clockwise (not wrapped: `2 pi` is a full turn).
+    pub rotation: f32,
+    /// Scale about the pivot.
+    pub scale: [f32; 2],
+}
+
+impl Default for TransformRecord {
+    fn default() -> Self {
+        TransformRecord {
+            translation: [0.0, 0.0],
+            z: 0.0,
+            rotation: 0.0,
+            scale: [1.0, 1.0],
+        }
+    }
+}
+
+/// Shape geometry in local space; mirrors `inbetween_shapes::Shape`.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub enum Geometry {
+    /// A quadrilateral with four vertices in order around the outline.
+    Quad {
+        /// The corners.
+        vertices: [[f32; 2]; 4],
+    },
+    /// An axis-aligned ellipse.
+    Ellipse {
+        /// Centre.
+        center: [f32; 2],
+        /// Half-width and half-height.
+        radii: [f32; 2],
+    },
+}
+
+/// A joint to the parent; mirrors `inbetween_ik::Joint`.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub enum JointRecord {
+    /// Rotates about the shape's pivot.
+    Revolute {
+        /// `[min, max]` local rotation, radians in `[-pi, pi]`; `None` for a free joint.
+        limits: Option<[f32; 2]>,
+    },
+    /// Slides along an axis of the parent's frame.
+    Prismatic {
+        /// Slide direction in the parent's frame (non-zero).
+        axis: [f32; 2],
+        /// `[min, max]` signed extension along the axis.
+        limits: [f32; 2],
+    },
+}
+
+/// The channel a track animates. The order of the variants is the canonical order of a shape's
+/// tracks.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Channel {
+    /// [`TrackRecord::Translation`].
+    Translation,
+    /// [`TrackRecord::Rotation`].
+    Rotation,
+    /// [`TrackRecord::Scale`].
+    Scale,
+    /// [`TrackRecord::Vertices`].
+    Vertices,
+    /// [`TrackRecord::Fill`].
+    Fill,
+}
+
+/// One keyframe track: the keys of one channel of one shape, sorted by frame (at most one key
+/// per frame). Spawned as the `inbetween_keyframes` component of the channel
+/// (`TranslationTrack`, `RotationTrack`, `ScaleTrack`, `VerticesTrack`, `FillTrack`).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub enum TrackRecord {
+    /// The shape's translation (`[x, y]`; `z`, the stacking, is not animated), along a path,
+    /// with a timing mode.
+    Translation {
+        /// The animated shape's id.
+        shape: u64,
+        /// How the path goes through the keys.
+        path: PathKind,
+        /// Whether key times, constant speed or a speed graph set the motion along the path.
+        timing: TimingMode,
+        /// The keys, sorted by frame.
+        keys: Vec<Key<[f32; 2]>>,
+        /// Bezier/Hermite handles of each key as `[in, out]` offsets from the key's position:
+        /// empty (all zero), or one pair per key. Canonical: empty when every handle is zero.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        handles: Vec<[[f32; 2]; 2]>,
+    },
+    /// The shape's rotation angle in radians (unwrapped: 0 to `2 pi` is a full turn).
+    Rotation {
+        /// The animated shape's id.
+        shape: u64,
+        /// The keys, sorted by frame.
+        keys: Vec<Key<f32>>,
+    },
+    /// The shape's scale `[x, y]`.
+    Scale {
+        /// The animated shape's id.
+        shape: u64,
+        /// The keys, sorted by frame.
+        keys: Vec<Key<[f32; 2]>>,
+    },
+    /// The four vertices of a quad shape (an ellipse ignores this track).
+    Vertices {
+        /// The animated shape's id.
+        shape: u64,
+        /// The keys, sorted by frame.
+        keys: Vec<Key<[[f32; 2]; 4]>>,
+    },
+    /// The shape's fill colour (sRGBA in `0..=1`, mixed in Oklab).
+    Fill {
+        /// The animated shape's id.
+        shape: u64,
+        /// The keys, sorted by frame.
+        keys: Vec<Key<[f32; 4]>>,
+    },
+}
+
+impl TrackRecord {
+    /// The id of the animated shape.
+    pub fn shape(&self) -> u64 {
+        match self {
+            TrackRecord::Translation { shape, .. }
+            | TrackRecord::Rotation { shape, .. }
+            | TrackRecord::Scale { shape, .. }
+            | TrackRecord::Vertices { shape, .. }
+            | TrackRecord::Fill { shape, .. } => *shape,
+        }
+    }
+
+    /// Sets the id of the animated shape.
+    pub fn set_shape(&mut self, id: u64) {
+        match self {
+            TrackRecord::Translation { shape, .. }
+            | TrackRecord::Rotation { shape, .. }
+            | TrackRecord::Scale { shape, .. }
+            | TrackRecord::Vertices { shape, .. }
+            | TrackRecord::Fill { shape, .. } => *shape = id,
+        }
+    }
+
+    /// The animated channel.
+    pub fn channel(&self) -> Channel {
+        match self {
+            TrackRecord::Translation { .. } => Channel::Translation,
+            TrackRecord::Rotation { .. } => Channel::Rotation,
+            TrackRecord::Scale { .. } => Channel::Scale,
+            TrackRecord::Vertices { .. } => Channel::Vertices,
+            TrackRecord::Fill { .. } => Channel::Fill,
+        }
+    }
+
+    /// Number of keys.
+    pub fn key_count(&self) -> usize {
+        match self {
+            TrackRecord::Translation { keys, .. } | TrackRecord::Scale { keys, .. } => keys.len(),
+            TrackRecord::Rotation { keys, .. } => keys.len(),
+            TrackRecord::Vertices { keys, .. } => keys.len(),
+            TrackRecord::Fill { keys, .. } => keys.len(),
+        }
+    }
+}
+
+/// A key: a whole frame number, a value, and how the value leaves for the next key (the same
+/// fields as `inbetween_keyframes::Key`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct Key<T> {
+    /// Frame number at the document's frame rate.
+    pub frame: u32,
+    /// The channel's value at that frame.
+    pub value: T,
+    /// Timing of the segment to the next key; omitted in the file when linear.
+    #[serde(default, skip_serializing_if = "is_linear")]
+    pub timing: Timing,
+}
+
+impl<T> Key<T> {
+    /// A key leaving with `timing`.
+    pub fn new(frame: u32, value: T, timing: Timing) -> Self {
+        Key {
+            frame,
+            value,
+            timing,
+        }
+    }
+
+    /// A key leaving linearly.
+    pub fn linear(frame: u32, value: T) -> Self {
+        Key::new(frame, value, Timing::Linear)
+    }
+}
+
+fn is_linear(timing: &Timing) -> bool {
+    matches!(timing, Timing::Linear)
+}
+
+/// What sets the motion along a translation path (mirrors `inbetween_keyframes::TranslationTiming`).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub enum TimingMode {
+    /// Each key is reached at its frame; the leaving key's timing shapes each segment.
+    #[default]
+    ByKeyTimes,
+    /// Constant speed along the whole path, from the first key's frame to the last's.
+    ConstantSpeed,
+    /// A speed-time graph: times in frames, speeds in world units per frame (non-empty, times
+    /// non-decreasing, speeds at least 0).
+    SpeedGraph(Vec<SpeedKey>),
+}
+
+/// An IK chain (mirrors `inbetween_ik::IkChain`, with shape ids instead of entities).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct IkRecord {
+    /// The first joint of the chain.
+    pub root: u64,
+    /// The end effector, a descendant of `root`.
+    pub effector: u64,
+    /// The shape whose position the effector reaches for (not inside the chain).
+    pub target: u64,
+    /// Algorithm.
+    pub solver: SolverRecord,
+    /// Converged when the effector is this close to the target (world units, > 0).
+    pub tolerance: f32,
+    /// Iteration cap per frame.
+    pub max_iterations: u32,
+    /// Whether the root keeps its position.
+    pub pinned_root: bool,
+}
+
+/// IK algorithm (mirrors `inbetween_ik::IkSolver`).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SolverRecord {
+    /// FABRIK.
+    #[default]
+    Fabrik,
+    /// Jacobian transpose.
+    JacobianTranspose,
+    /// Damped least squares.
+    DampedLeastSquares,
+}

@@ -1,0 +1,564 @@
+//! Documents to entities and back: [`spawn_scene`] and [`collect_scene`].
+//!
+//! A shape record becomes an entity with `ShapeId`, `Name`, `Shape`, `Fill`, `Transform`
+//! (`z` = stacking), [`RotationAngle`], `ChildOf` its parent (or the scene root), an
+//! `inbetween_ik::Joint` when it has one, and the `inbetween_keyframes` track components of its tracks. Each IK record
+//! becomes an entity of its own with an `inbetween_ik::IkChain` (a child of the scene root when
+//! there is one). [`collect_scene`] reads the same components back into a canonical
+//! [`SceneFile`].
+
+use std::collections::HashMap;
+
+use bevy::color::{Color, ColorToComponents};
+use bevy::ecs::prelude::*;
+use bevy::ecs::system::Commands;
+use bevy::math::{EulerRot, Quat, Vec2, Vec3};
+use bevy::prelude::{ChildOf, Children, Name};
+use bevy::transform::components::Transform;
+use inbetween_ik::{IkChain, IkSolver, Joint};
+use inbetween_keyframes::{
+    FillTrack, KeyframeError, PathKey, RotationTrack, ScaleTrack, SpeedProfile, Srgba, Track,
+    TranslationTiming, TranslationTrack, VerticesTrack,
+};
+use inbetween_shapes::{Fill, Shape, ShapeId};
+
+use crate::file::SceneError;
+use crate::schema::*;
+use crate::validate::{Place, Problem, ProblemKind};
+
+/// The unwrapped rotation of a shape, radians, as the file has it (a `Transform`'s quaternion
+/// cannot tell 0 from a full turn). [`collect_scene`] writes this angle when the `Transform`'s
+/// rotation is still exactly `Quat::from_rotation_z(angle)`, and the quaternion's angle
+/// otherwise; editors that rotate a shape should update both.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Default)]
+pub struct RotationAngle(pub f32);
+
+/// Document-level settings, on the scene root entity after [`spawn_scene`] (and as a field of
+/// the [`crate::InbetweenScene`] asset).
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct SceneInfo {
+    /// Page width and height.
+    pub page_size: Vec2,
+    /// Frames per second.
+    pub fps: u32,
+    /// Length in frames.
+    pub frames: u32,
+}
+
+impl SceneInfo {
+    /// The header of a document.
+    pub fn of(file: &SceneFile) -> Self {
+        SceneInfo {
+            page_size: Vec2::from(file.page_size),
+            fps: file.fps,
+            frames: file.frames,
+        }
+    }
+}
+
+/// What [`spawn_scene`] made: the entity of each shape id and of each IK chain.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SpawnedScene {
+    /// Shape id to entity.
+    pub shapes: HashMap<u64, Entity>,
+    /// The entity of each IK chain, in the order of the file's `ik` list.
+    pub ik_chains: Vec<Entity>,
+}
+
+impl SpawnedScene {
+    /// Every entity spawned (shapes, then chains).
+    pub fn entities(&self) -> impl Iterator<Item = Entity> + '_ {
+        self.shapes
+            .values()
+            .copied()
+            .chain(self.ik_chains.iter().copied())
+    }
+}
+
+/// Converts a geometry record to the shape component.
+pub fn shape_of(geometry: &Geometry) -> Shape {
+    match *geometry {
+        Geometry::Quad { vertices } => Shape::Quad {
+            vertices: vertices.map(Vec2::from),
+        },
+        Geometry::Ellipse { center, radii } => Shape::Ellipse {
+            center: center.into(),
+            radii: radii.into(),
+        },
+    }
+}
+
+/// Converts the shape component to a geometry record.
+pub fn geometry_of(shape: &Shape) -> Geometry {
+    match *shape {
+        Shape::Quad { vertices } => Geometry::Quad {
+            vertices: vertices.map(|v| v.to_array()),
+        },
+        Shape::Ellipse { center, radii } => Geometry::Ellipse {
+            center: center.to_array(),
+            radii: radii.to_array(),
+        },
+    }
+}
+
+/// Converts a transform record to a `Transform` (translation `z` = stacking, rotation about `z`).
+pub fn transform_of(t: &TransformRecord) -> Transform {
+    Transform {
+        translation: Vec3::new(t.translation[0], t.translation[1], t.z),
+        rotation: Quat::from_rotation_z(t.rotation),
+        scale: Vec3::new(t.scale[0], t.scale[1], 1.0),
+    }
+}
+
+/// Converts a `Transform` to a record; `angle` is the unwrapped rotation if known (see
+/// [`RotationAngle`]).
+pub fn transform_record(t: &Transform, angle: Option<f32>) -> TransformRecord {
+    let rotation = match angle {
+        Some(a) if Quat::from_rotation_z(a) == t.rotation => a,
+        _ => t.rotation.to_euler(EulerRot::ZYX).0,
+    };
+    TransformRecord {
+        translation: [t.translation.x, t.translation.y],
+        z: t.translation.z,
+        rotation,
+        scale: [t.scale.x, t.scale.y],
+    }
+}
+
+/// Converts a joint record to the IK component.
+pub fn joint_of(joint: &JointRecord) -> Joint {
+    match *joint {
+        JointRecord::Revolute { limits } => Joint::Revolute {
+            limits: limits.map(|[a, b]| (a, b)),
+        },
+        JointRecord::Prismatic { axis, limits } => Joint::Prismatic {
+            axis: axis.into(),
+            limits: (limits[0], limits[1]),
+        },
+    }
+}
+
+/// Converts the IK component to a joint record.
+pub fn joint_record(joint: &Joint) -> JointRecord {
+    match *joint {
+        Joint::Revolute { limits } => JointRecord::Revolute {
+            limits: limits.map(|(a, b)| [a, b]),
+        },
+        Joint::Prismatic { axis, limits } => JointRecord::Prismatic {
+            axis: axis.to_array(),
+            limits: [limits.0, limits.1],
+        },
+    }
+}
+
+fn solver_of(s: SolverRecord) -> IkSolver {
+    match s {
+        SolverRecord::Fabrik => IkSolver::Fabrik,
+        SolverRecord::JacobianTranspose => IkSolver::JacobianTranspose,
+        SolverRecord::DampedLeastSquares => IkSolver::DampedLeastSquares,
+    }
+}
+
+fn solver_record(s: IkSolver) -> SolverRecord {
+    match s {
+        IkSolver::Fabrik => SolverRecord::Fabrik,
+        IkSolver::JacobianTranspose => SolverRecord::JacobianTranspose,
+        IkSolver::DampedLeastSquares => SolverRecord::DampedLeastSquares,
+    }
+}
+
+/// Spawns a document with `commands`: one entity per shape (top-level shapes become children of
+/// `root` when given, which also gets [`SceneInfo`]), one per IK chain. Validates first (an
+/// invalid document, say with a parent cycle, would make a broken hierarchy), so a document
+/// from [`crate::parse`] always spawns.
+pub fn spawn_scene_commands(
+    commands: &mut Commands,
+    file: &SceneFile,
+    root: Option<Entity>,
+) -> Result<SpawnedScene, SceneError> {
+    file.validate().map_err(SceneError::Invalid)?;
+    let mut spawned = SpawnedScene::default();
+    spawned.shapes.reserve(file.shapes.len());
+    for s in &file.shapes {
+        let mut e = commands.spawn((
+            ShapeId(s.id),
+            Name::new(s.name.clone()),
+            shape_of(&s.geometry),
+            Fill(Color::srgba(s.fill[0], s.fill[1], s.fill[2], s.fill[3])),
+            transform_of(&s.transform),
+            RotationAngle(s.transform.rotation),
+        ));
+        if let Some(joint) = &s.joint {
+            e.insert(joint_of(joint));
+        }
+        spawned.shapes.insert(s.id, e.id());
+    }
+    for (index, track) in file.tracks.iter().enumerate() {
+        let Some(&entity) = spawned.shapes.get(&track.shape()) else {
+            continue;
+        };
+        let rejected = |e: KeyframeError| {
+            SceneError::Invalid(vec![Problem {
+                place: Place::Track {
+                    index,
+                    shape: track.shape(),
+                    channel: track.channel(),
+                    key: None,
+                },
+                kind: ProblemKind::Rejected {
+                    reason: e.to_string(),
+                },
+            }])
+        };
+        let mut e = commands.entity(entity);
+        match track_component(track) {
+            Ok(TrackComponent::Translation(t)) => e.insert(t),
+            Ok(TrackComponent::Rotation(t)) => e.insert(t),
+            Ok(TrackComponent::Scale(t)) => e.insert(t),
+            Ok(TrackComponent::Vertices(t)) => e.insert(t),
+            Ok(TrackComponent::Fill(t)) => e.insert(t),
+            Err(err) => return Err(rejected(err)),
+        };
+    }
+    for s in &file.shapes {
+        let parent = match s.parent {
+            Some(p) => spawned.shapes.get(&p).copied(),
+            None => root,
+        };
+        if let (Some(parent), Some(&child)) = (parent, spawned.shapes.get(&s.id)) {
+            commands.entity(child).insert(ChildOf(parent));
+        }
+    }
+    for chain in &file.ik {
+        let (Some(&r), Some(&e), Some(&t)) = (
+            spawned.shapes.get(&chain.root),
+            spawned.shapes.get(&chain.effector),
+            spawned.shapes.get(&chain.target),
+        ) else {
+            continue;
+        };
+        let component = IkChain::new(r, e, t)
+            .with_solver(solver_of(chain.solver))
+            .with_tolerance(chain.tolerance)
+            .with_max_iterations(chain.max_iterations)
+            .with_pinned_root(chain.pinned_root);
+        let mut entity = commands.spawn((Name::new("IK chain"), component));
+        if let Some(root) = root {
+            entity.insert(ChildOf(root));
+        }
+        spawned.ik_chains.push(entity.id());
+    }
+    if let Some(root) = root {
+        commands.entity(root).insert(SceneInfo::of(file));
+    }
+    Ok(spawned)
+}
+
+/// [`spawn_scene_commands`] on a `World`, applied at once.
+pub fn spawn_scene(
+    world: &mut World,
+    file: &SceneFile,
+    root: Option<Entity>,
+) -> Result<SpawnedScene, SceneError> {
+    let spawned = spawn_scene_commands(&mut world.commands(), file, root);
+    world.flush();
+    spawned
+}
+
+/// What [`collect_scene`] reads and the header it writes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CollectSettings {
+    /// Only shapes below this entity (through `Children`); every shape in the world when `None`.
+    pub root: Option<Entity>,
+    /// Page size to write.
+    pub page_size: [f32; 2],
+    /// Frame rate to write.
+    pub fps: u32,
+    /// Length to write.
+    pub frames: u32,
+}
+
+impl CollectSettings {
+    /// Collects every shape in the world, with the header of `file`.
+    pub fn like(file: &SceneFile) -> Self {
+        CollectSettings {
+            root: None,
+            page_size: file.page_size,
+            fps: file.fps,
+            frames: file.frames,
+        }
+    }
+
+    /// The same settings, collecting below `root` only.
+    pub fn below(mut self, root: Entity) -> Self {
+        self.root = Some(root);
+        self
+    }
+}
+
+impl Default for CollectSettings {
+    fn default() -> Self {
+        CollectSettings::like(&SceneFile::default())
+    }
+}
+
+/// Reads the shapes (entities with a `ShapeId` and a `Shape`), their tracks and the IK chains
+/// between them back into a canonical document (see [`SceneFile::canonicalize`]).
+///
+/// A shape's `parent` is its `ChildOf` target when that is a collected shape, `None` otherwise;
+/// a chain is written when its root, effector and target are all collected shapes. Missing
+/// optional components take defaults (an unnamed shape has the name `""`).
+pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile {
+    let mut entities: Vec<Entity> = Vec::new();
+    match settings.root {
+        Some(root) => {
+            let mut children = world.query::<&Children>();
+            let mut stack = vec![root];
+            let mut seen = std::collections::HashSet::new();
+            while let Some(e) = stack.pop() {
+                if !seen.insert(e) {
+                    continue;
+                }
+                if e != root {
+                    entities.push(e);
+                }
+                if let Ok(c) = children.get(world, e) {
+                    stack.extend(c.iter());
+                }
+            }
+        }
+        None => {
+            let mut all = world.query_filtered::<Entity, (With<ShapeId>, With<Shape>)>();
+            entities.extend(all.iter(world));
+        }
+    }
+    let mut shapes_q = world.query::<(
+        &ShapeId,
+        &Shape,
+        Option<&Name>,
+        Option<&Transform>,
+        Option<&RotationAngle>,
+        Option<&Fill>,
+        Option<&Joint>,
+        Option<&ChildOf>,
+    )>();
+    let mut tracks_q = world.query::<(
+        Option<&TranslationTrack>,
+        Option<&RotationTrack>,
+        Option<&ScaleTrack>,
+        Option<&VerticesTrack>,
+        Option<&FillTrack>,
+    )>();
+    let mut ids: HashMap<Entity, u64> = HashMap::with_capacity(entities.len());
+    for &e in &entities {
+        if let Ok((id, ..)) = shapes_q.get(world, e) {
+            ids.insert(e, id.0);
+        }
+    }
+    let mut file = SceneFile {
+        format: FORMAT,
+        page_size: settings.page_size,
+        fps: settings.fps,
+        frames: settings.frames,
+        shapes: Vec::with_capacity(ids.len()),
+        tracks: Vec::new(),
+        ik: Vec::new(),
+    };
+    for &e in &entities {
+        let Ok((id, shape, name, transform, angle, fill, joint, child_of)) = shapes_q.get(world, e)
+        else {
+            continue;
+        };
+        let fill = fill
+            .copied()
+            .unwrap_or_default()
+            .0
+            .to_srgba()
+            .to_f32_array();
+        file.shapes.push(ShapeRecord {
+            id: id.0,
+            name: name.map(|n| n.as_str().to_owned()).unwrap_or_default(),
+            parent: child_of.and_then(|c| ids.get(&c.parent()).copied()),
+            joint: joint.map(joint_record),
+            transform: transform_record(
+                &transform.copied().unwrap_or_default(),
+                angle.map(|a| a.0),
+            ),
+            geometry: geometry_of(shape),
+            fill,
+        });
+        if let Ok(tracks) = tracks_q.get(world, e) {
+            push_track_records(&mut file.tracks, id.0, tracks);
+        }
+    }
+    let mut chains = world.query::<&IkChain>();
+    for chain in chains.iter(world) {
+        let (Some(&root), Some(&effector), Some(&target)) = (
+            ids.get(&chain.root),
+            ids.get(&chain.effector),
+            ids.get(&chain.target),
+        ) else {
+            continue;
+        };
+        file.ik.push(IkRecord {
+            root,
+            effector,
+            target,
+            solver: solver_record(chain.solver),
+            tolerance: chain.tolerance,
+            max_iterations: chain.max_iterations,
+            pinned_root: chain.pinned_root,
+        });
+    }
+    file.canonicalize();
+    file
+}
+
+/// A keyframe component made from a track record.
+enum TrackComponent {
+    Translation(TranslationTrack),
+    Rotation(RotationTrack),
+    Scale(ScaleTrack),
+    Vertices(VerticesTrack),
+    Fill(FillTrack),
+}
+
+fn keys_of<T: Copy, U: inbetween_keyframes::TrackValue>(
+    keys: &[Key<T>],
+    value: impl Fn(T) -> U,
+) -> Result<Track<U>, KeyframeError> {
+    Track::from_keys(
+        keys.iter()
+            .map(|k| inbetween_keyframes::Key::new(k.frame, value(k.value), k.timing)),
+    )
+}
+
+fn records_of<T: inbetween_keyframes::TrackValue, U>(
+    track: &Track<T>,
+    value: impl Fn(T) -> U,
+) -> Vec<Key<U>> {
+    track
+        .keys()
+        .iter()
+        .map(|k| Key::new(k.frame, value(k.value), k.timing))
+        .collect()
+}
+
+fn srgba([r, g, b, a]: [f32; 4]) -> Srgba {
+    Srgba { r, g, b, a }
+}
+
+fn track_component(track: &TrackRecord) -> Result<TrackComponent, KeyframeError> {
+    Ok(match track {
+        TrackRecord::Translation {
+            path,
+            timing,
+            keys,
+            handles,
+            ..
+        } => {
+            let keyed = Track::from_keys(keys.iter().enumerate().map(|(i, k)| {
+                let [handle_in, handle_out] = handles.get(i).copied().unwrap_or_default();
+                inbetween_keyframes::Key::new(
+                    k.frame,
+                    PathKey {
+                        position: k.value.into(),
+                        handle_in: handle_in.into(),
+                        handle_out: handle_out.into(),
+                    },
+                    k.timing,
+                )
+            }))?;
+            let mode = match timing {
+                TimingMode::ByKeyTimes => TranslationTiming::ByKeyTimes,
+                TimingMode::ConstantSpeed => TranslationTiming::ConstantSpeed,
+                TimingMode::SpeedGraph(keys) => {
+                    TranslationTiming::SpeedGraph(SpeedProfile::new(keys.clone()).map_err(
+                        |_| KeyframeError::NonFiniteTiming {
+                            frame: keys.first().map_or(0, |k| k.time as u32),
+                        },
+                    )?)
+                }
+            };
+            TrackComponent::Translation(
+                TranslationTrack::from_track(keyed)
+                    .with_path_kind(*path)?
+                    .with_timing_mode(mode),
+            )
+        }
+        TrackRecord::Rotation { keys, .. } => {
+            TrackComponent::Rotation(RotationTrack(keys_of(keys, |v| v)?))
+        }
+        TrackRecord::Scale { keys, .. } => {
+            TrackComponent::Scale(ScaleTrack(keys_of(keys, Vec2::from)?))
+        }
+        TrackRecord::Vertices { keys, .. } => {
+            TrackComponent::Vertices(VerticesTrack(keys_of(keys, |v: [[f32; 2]; 4]| {
+                v.map(Vec2::from)
+            })?))
+        }
+        TrackRecord::Fill { keys, .. } => TrackComponent::Fill(FillTrack(keys_of(keys, srgba)?)),
+    })
+}
+
+/// Appends the records of a shape's keyframe components, in channel order.
+fn push_track_records(
+    out: &mut Vec<TrackRecord>,
+    shape: u64,
+    (translation, rotation, scale, vertices, fill): (
+        Option<&TranslationTrack>,
+        Option<&RotationTrack>,
+        Option<&ScaleTrack>,
+        Option<&VerticesTrack>,
+        Option<&FillTrack>,
+    ),
+) {
+    if let Some(t) = translation {
+        let keys = t.keys();
+        let mut handles: Vec<[[f32; 2]; 2]> = keys
+            .keys()
+            .iter()
+            .map(|k| [k.value.handle_in.to_array(), k.value.handle_out.to_array()])
+            .collect();
+        if handles.iter().flatten().flatten().all(|&h| h == 0.0) {
+            handles.clear();
+        }
+        out.push(TrackRecord::Translation {
+            shape,
+            path: t.path_kind(),
+            timing: match t.timing_mode() {
+                TranslationTiming::ByKeyTimes => TimingMode::ByKeyTimes,
+                TranslationTiming::ConstantSpeed => TimingMode::ConstantSpeed,
+                TranslationTiming::SpeedGraph(profile) => {
+                    TimingMode::SpeedGraph(profile.keys().to_vec())
+                }
+            },
+            keys: records_of(keys, |p: PathKey| p.position.to_array()),
+            handles,
+        });
+    }
+    if let Some(t) = rotation {
+        out.push(TrackRecord::Rotation {
+            shape,
+            keys: records_of(&t.0, |v| v),
+        });
+    }
+    if let Some(t) = scale {
+        out.push(TrackRecord::Scale {
+            shape,
+            keys: records_of(&t.0, |v: Vec2| v.to_array()),
+        });
+    }
+    if let Some(t) = vertices {
+        out.push(TrackRecord::Vertices {
+            shape,
+            keys: records_of(&t.0, |v: [Vec2; 4]| v.map(|p| p.to_array())),
+        });
+    }
+    if let Some(t) = fill {
+        out.push(TrackRecord::Fill {
+            shape,
+            keys: records_of(&t.0, |c: Srgba| [c.r, c.g, c.b, c.a]),
+        });
+    }
+}

@@ -1,0 +1,533 @@
+//! Hostile and broken files: each is a typed error, found quickly, never a panic.
+
+mod common;
+
+use std::time::{Duration, Instant};
+
+use inbetween_scene::*;
+
+fn header() -> &'static str {
+    "format: 1, page_size: [100.0, 100.0], fps: 24, frames: 10"
+}
+
+fn shape(id: u64, parent: Option<u64>) -> ShapeRecord {
+    ShapeRecord {
+        id,
+        parent,
+        ..ShapeRecord::default()
+    }
+}
+
+fn doc(shapes: Vec<ShapeRecord>) -> SceneFile {
+    SceneFile {
+        shapes,
+        ..SceneFile::default()
+    }
+}
+
+/// Parses the text, asserting it fails within `limit`.
+fn fails_fast(text: &str, limit: Duration) -> SceneError {
+    let start = Instant::now();
+    let result = parse(text);
+    let took = start.elapsed();
+    assert!(took < limit, "took {took:?}");
+    match result {
+        Ok(_) => panic!("accepted a bad file"),
+        Err(e) => e,
+    }
+}
+
+fn kinds(e: &SceneError) -> Vec<ProblemKind> {
+    e.problems().iter().map(|p| p.kind.clone()).collect()
+}
+
+#[test]
+fn a_parent_chain_10000_deep_is_refused() {
+    let shapes = (0..10_000u64).map(|i| shape(i, i.checked_sub(1))).collect();
+    let text = to_ron_string(&doc(shapes));
+    let e = fails_fast(&text, Duration::from_secs(2));
+    let problems = e.problems();
+    assert_eq!(problems.len(), 1, "one report per chain: {problems:?}");
+    assert_eq!(problems[0].place, Place::Shape(257));
+    assert_eq!(problems[0].kind, ProblemKind::TooDeep { limit: 256 });
+    assert!(
+        e.to_string()
+            .contains("shape 257: nested more than 256 levels deep")
+    );
+}
+
+#[test]
+fn brackets_nested_10000_deep_are_a_syntax_error() {
+    for open in ["[", "(", "Some(", "{"] {
+        let text = format!("({}, shapes: {}", header(), open.repeat(10_000));
+        match fails_fast(&text, Duration::from_secs(1)) {
+            SceneError::Syntax {
+                line,
+                column,
+                message,
+            } => {
+                assert_eq!(line, 1);
+                assert!(column > 1, "{message}");
+            }
+            other => panic!("{open}: {other:?}"),
+        }
+    }
+    // And at the very start, before any field.
+    let text = "[".repeat(10_000);
+    assert!(matches!(
+        fails_fast(&text, Duration::from_secs(1)),
+        SceneError::Syntax { .. }
+    ));
+}
+
+#[test]
+fn ron_recursion_limit_is_what_stops_deep_nesting() {
+    let text = format!("({}, shapes: {}", header(), "[".repeat(100));
+    match parse(&text) {
+        Err(SceneError::Syntax { message, .. }) => {
+            assert!(message.to_lowercase().contains("recursion"), "{message}")
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn non_finite_and_huge_numbers_are_refused() {
+    let mut d = doc(vec![shape(1, None), shape(2, None), shape(3, None)]);
+    d.shapes[0].transform.rotation = f32::NAN;
+    d.shapes[1].transform.translation = [f32::INFINITY, 0.0];
+    d.shapes[2].transform.scale = [1.0e30, 1.0];
+    d.tracks.push(TrackRecord::Rotation {
+        shape: 1,
+        keys: vec![Key::linear(0, 0.0), Key::linear(1, f32::NEG_INFINITY)],
+    });
+    let text = to_ron_string(&d);
+    assert!(text.contains("NaN") && text.contains("inf"), "{text}");
+    let e = fails_fast(&text, Duration::from_secs(1));
+    let p = e.problems();
+    assert!(p.iter().any(|p| p.place == Place::Shape(1)
+        && matches!(
+            p.kind,
+            ProblemKind::NotFinite {
+                field: "rotation",
+                ..
+            }
+        )));
+    assert!(p.iter().any(|p| p.place == Place::Shape(2)
+        && matches!(
+            p.kind,
+            ProblemKind::NotFinite {
+                field: "translation",
+                ..
+            }
+        )));
+    assert!(p.iter().any(|p| p.place == Place::Shape(3)
+        && matches!(p.kind, ProblemKind::OutOfRange { field: "scale", .. })));
+    assert!(p.iter().any(|p| matches!(
+        p.place,
+        Place::Track {
+            shape: 1,
+            channel: Channel::Rotation,
+            key: Some(1),
+            ..
+        }
+    ) && matches!(p.kind, ProblemKind::NotFinite { field: "value", .. })));
+    // Overflowing literals.
+    let text = to_ron_string(&doc(vec![shape(1, None)])).replace("z: 0.0", "z: 1e999");
+    assert!(matches!(
+        kinds(&fails_fast(&text, Duration::from_secs(1)))[..],
+        [ProblemKind::NotFinite { field: "z", .. }]
+    ));
+    let text = to_ron_string(&doc(vec![shape(1, None)]))
+        .replace("id: 1,", "id: 123456789012345678901234567890,");
+    assert!(matches!(
+        fails_fast(&text, Duration::from_secs(1)),
+        SceneError::Syntax { line: 5, .. }
+    ));
+    let text = to_ron_string(&doc(vec![])).replace(
+        "page_size: [1280.0,",
+        &format!("page_size: [1{}.0,", "0".repeat(100_000)),
+    );
+    assert!(matches!(
+        kinds(&fails_fast(&text, Duration::from_secs(1)))[..],
+        [ProblemKind::NotFinite {
+            field: "page_size",
+            ..
+        }]
+    ));
+    let text = to_ron_string(&doc(vec![])).replace("fps: 24", "fps: 99999999999999999999");
+    assert!(matches!(
+        fails_fast(&text, Duration::from_secs(1)),
+        SceneError::Syntax { .. }
+    ));
+    let text = to_ron_string(&doc(vec![])).replace("fps: 24", "fps: 1000");
+    assert!(matches!(
+        kinds(&fails_fast(&text, Duration::from_secs(1)))[..],
+        [ProblemKind::OutOfRange { field: "fps", .. }]
+    ));
+}
+
+#[test]
+fn dangling_parents_cycles_and_duplicate_ids_are_all_listed() {
+    let d = doc(vec![
+        shape(1, Some(99)),
+        shape(2, Some(3)),
+        shape(3, Some(4)),
+        shape(4, Some(2)),
+        shape(5, Some(5)),
+        shape(6, Some(2)),
+        shape(8, None),
+        shape(8, None),
+        shape(8, None),
+    ]);
+    let e = fails_fast(&to_ron_string(&d), Duration::from_secs(1));
+    let p = e.problems();
+    let has =
+        |place: Place, kind: ProblemKind| p.iter().any(|q| q.place == place && q.kind == kind);
+    assert!(
+        has(Place::Shape(1), ProblemKind::MissingParent { parent: 99 }),
+        "{p:?}"
+    );
+    assert!(
+        has(
+            Place::Shape(2),
+            ProblemKind::Cycle {
+                members: vec![2, 3, 4]
+            }
+        ),
+        "{p:?}"
+    );
+    assert!(
+        has(Place::Shape(5), ProblemKind::Cycle { members: vec![5] }),
+        "{p:?}"
+    );
+    assert!(
+        has(Place::Shape(8), ProblemKind::DuplicateId { count: 3 }),
+        "{p:?}"
+    );
+    assert_eq!(
+        p.len(),
+        4,
+        "shape 6 hangs off the cycle but is not reported again: {p:?}"
+    );
+    let lines = e.messages();
+    assert!(
+        lines.contains(&"shape 2: its parent chain is a cycle: 2 -> 3 -> 4 -> 2".to_string()),
+        "{lines:?}"
+    );
+}
+
+#[test]
+fn a_long_cycle_is_found_fast() {
+    let n = 50_000u64;
+    let shapes = (0..n).map(|i| shape(i, Some((i + 1) % n))).collect();
+    let e = fails_fast(&to_ron_string(&doc(shapes)), Duration::from_secs(2));
+    assert_eq!(e.problems().len(), 1);
+}
+
+#[test]
+fn a_100_mb_file_is_refused_before_parsing() {
+    let text = format!("({}, shapes: [{}])", header(), " ".repeat(100 << 20));
+    let e = fails_fast(&text, Duration::from_millis(50));
+    assert!(
+        matches!(e, SceneError::TooLarge { limit, .. } if limit == Limits::DEFAULT.max_bytes as u64),
+        "{e}"
+    );
+    // From disk, too: read no further than the limit.
+    let dir = std::env::temp_dir().join(format!("inbetween-scene-big-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("big.inb.ron");
+    std::fs::write(&path, &text).expect("write");
+    let lines = check_file(&path);
+    assert_eq!(lines.len(), 1);
+    assert!(lines[0].contains("more than the limit"), "{lines:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn caps_on_counts_and_names() {
+    let limits = Limits {
+        max_shapes: 3,
+        ..Limits::DEFAULT
+    };
+    let d = doc((0..4).map(|i| shape(i, None)).collect());
+    let e = parse_with(&to_ron_string(&d), &limits).expect_err("too many shapes");
+    assert_eq!(
+        kinds(&e),
+        vec![ProblemKind::TooMany {
+            what: "shapes",
+            count: 4,
+            limit: 3
+        }]
+    );
+
+    let mut d = doc(vec![shape(1, None)]);
+    d.shapes[0].name = "x".repeat(5000);
+    let e = parse(&to_ron_string(&d)).expect_err("long name");
+    assert!(matches!(
+        kinds(&e)[..],
+        [ProblemKind::TooLong {
+            what: "name",
+            len: 5000,
+            ..
+        }]
+    ));
+
+    let mut d = doc(vec![shape(1, None)]);
+    d.tracks.push(TrackRecord::Rotation {
+        shape: 1,
+        keys: (0..10).map(|i| Key::linear(i, 0.0)).collect(),
+    });
+    let limits = Limits {
+        max_keys_per_track: 5,
+        ..Limits::DEFAULT
+    };
+    let e = parse_with(&to_ron_string(&d), &limits).expect_err("too many keys");
+    assert!(matches!(
+        kinds(&e)[..],
+        [ProblemKind::TooMany {
+            what: "keys",
+            count: 10,
+            limit: 5
+        }]
+    ));
+}
+
+#[test]
+fn unsorted_and_duplicate_keys_name_the_shape_and_key() {
+    let mut d = doc(vec![shape(4, None)]);
+    d.tracks.push(TrackRecord::Scale {
+        shape: 4,
+        keys: vec![
+            Key::linear(0, [1.0, 1.0]),
+            Key::linear(5, [1.0, 1.0]),
+            Key::linear(5, [2.0, 1.0]),
+            Key::linear(3, [1.0, 1.0]),
+        ],
+    });
+    let e = parse(&to_ron_string(&d)).expect_err("unsorted");
+    let lines = e.messages();
+    assert_eq!(
+        lines,
+        vec![
+            "track 0 (Scale of shape 4) key 2: frame 5 is not after the previous key's frame 5"
+                .to_string(),
+            "track 0 (Scale of shape 4) key 3: frame 3 is not after the previous key's frame 5"
+                .to_string(),
+        ]
+    );
+}
+
+#[test]
+fn tracks_and_chains_must_refer_to_real_shapes() {
+    let mut d = common::sample();
+    d.tracks.push(TrackRecord::Rotation {
+        shape: 42,
+        keys: vec![],
+    });
+    d.tracks.push(TrackRecord::Fill {
+        shape: 3,
+        keys: vec![],
+    });
+    d.ik.push(IkRecord {
+        root: 3,
+        effector: 1,
+        ..d.ik[0]
+    });
+    d.ik.push(IkRecord {
+        target: 2,
+        ..d.ik[0]
+    });
+    d.ik.push(IkRecord {
+        target: 1000,
+        tolerance: -1.0,
+        ..d.ik[0]
+    });
+    let e = parse(&to_ron_string(&d)).expect_err("bad references");
+    let k = kinds(&e);
+    assert!(k.contains(&ProblemKind::MissingShape {
+        role: "shape",
+        id: 42
+    }));
+    assert!(k.contains(&ProblemKind::DuplicateTrack));
+    assert!(k.contains(&ProblemKind::NotDescendant {
+        root: 3,
+        effector: 1
+    }));
+    assert!(k.contains(&ProblemKind::TargetInChain { target: 2 }));
+    assert!(k.contains(&ProblemKind::MissingShape {
+        role: "target",
+        id: 1000
+    }));
+    assert!(k.iter().any(|k| matches!(
+        k,
+        ProblemKind::OutOfRange {
+            field: "tolerance",
+            ..
+        }
+    )));
+}
+
+#[test]
+fn a_newer_format_is_refused_naming_both_versions() {
+    let text = to_ron_string(&common::sample()).replace("format: 1,", "format: 7,");
+    let e = parse(&text).expect_err("newer");
+    assert!(matches!(
+        e,
+        SceneError::TooNew {
+            found: 7,
+            supported: FORMAT
+        }
+    ));
+    let message = e.to_string();
+    assert!(
+        message.contains("format 7") && message.contains("format 1"),
+        "{message}"
+    );
+    // Even when the newer format has fields and variants this build does not know.
+    let text = text
+        .replace("path: Bezier", "path: Nurbs(degree: 3)")
+        .replace("fps:", "colour_space: Oklab,\n  fps:");
+    assert!(matches!(
+        parse(&text),
+        Err(SceneError::TooNew { found: 7, .. })
+    ));
+}
+
+#[test]
+fn syntax_errors_name_line_and_column() {
+    let text = to_ron_string(&common::sample()).replace("name: \"forearm\"", "name: forearm");
+    match parse(&text) {
+        Err(SceneError::Syntax { line, column, .. }) => {
+            let bad_line = text
+                .lines()
+                .position(|l| l.contains("name: forearm"))
+                .expect("edited")
+                + 1;
+            assert_eq!(line, bad_line);
+            assert!(column > 4);
+        }
+        other => panic!("{other:?}"),
+    }
+    let e = parse("(format: 1, page_size: [1.0, 1.0], fps: 24, frames: 1)").expect_err("no shapes");
+    assert!(e.to_string().contains("shapes"), "{e}");
+}
+
+#[test]
+fn bad_timings_and_speed_graphs_are_listed() {
+    let mut d = doc(vec![shape(1, None)]);
+    d.tracks.push(TrackRecord::Translation {
+        shape: 1,
+        path: PathKind::Cardinal { tension: f32::NAN },
+        timing: TimingMode::SpeedGraph(vec![
+            SpeedKey {
+                time: 5.0,
+                speed: 1.0,
+            },
+            SpeedKey {
+                time: 1.0,
+                speed: -1.0,
+            },
+        ]),
+        keys: vec![Key::new(
+            0,
+            [0.0, 0.0],
+            Timing::Ease(bevy::math::curve::EaseFunction::Elastic(f32::NAN)),
+        )],
+        handles: vec![[[0.0, 0.0], [1.0, 1.0]]; 2],
+    });
+    let e = parse(&to_ron_string(&d)).expect_err("bad track");
+    let k = kinds(&e);
+    assert!(
+        k.iter().any(|k| matches!(
+            k,
+            ProblemKind::NotFinite {
+                field: "tension",
+                ..
+            }
+        )),
+        "{k:?}"
+    );
+    assert!(
+        k.iter().any(|k| matches!(
+            k,
+            ProblemKind::NotFinite {
+                field: "timing",
+                ..
+            }
+        )),
+        "{k:?}"
+    );
+    assert!(
+        k.contains(&ProblemKind::SpeedGraph {
+            index: 1,
+            rule: "the speed is negative"
+        }),
+        "{k:?}"
+    );
+    assert!(
+        k.contains(&ProblemKind::SpeedGraph {
+            index: 1,
+            rule: "the time is before the previous key's"
+        }),
+        "{k:?}"
+    );
+    assert!(
+        k.contains(&ProblemKind::HandleCount { count: 2, keys: 1 }),
+        "{k:?}"
+    );
+}
+
+#[test]
+fn garbage_is_an_error() {
+    for text in [
+        "",
+        "   ",
+        "()",
+        "(format: 1)",
+        "format: 1",
+        "\u{feff}(",
+        "(format: -1)",
+        "[1, 2, 3]",
+        "\"\\u{d800}\"",
+    ] {
+        assert!(parse(text).is_err(), "{text:?}");
+    }
+    assert!(matches!(
+        parse_bytes(&[b'(', 0xff, 0xfe], &Limits::DEFAULT),
+        Err(SceneError::NotUtf8 { offset: 1 })
+    ));
+}
+
+#[test]
+fn check_file_lists_every_problem_with_the_path() {
+    let dir = std::env::temp_dir().join(format!("inbetween-scene-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let good = dir.join("good.inb.ron");
+    std::fs::write(&good, to_ron_string(&common::sample())).expect("write");
+    assert!(check_file(&good).is_empty());
+    let bad = dir.join("bad.inb.ron");
+    std::fs::write(
+        &bad,
+        to_ron_string(&doc(vec![shape(1, Some(2)), shape(1, None)])),
+    )
+    .expect("write");
+    let lines = check_file(&bad);
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.starts_with(&bad.display().to_string()))
+    );
+    let syntax = dir.join("syntax.inb.ron");
+    std::fs::write(&syntax, "(\n  format: 1,\n  oops\n").expect("write");
+    let lines = check_file(&syntax);
+    assert_eq!(lines.len(), 1);
+    assert!(
+        lines[0].starts_with(&format!("{}:3:", syntax.display())),
+        "{lines:?}"
+    );
+    let missing = check_file(dir.join("missing.inb.ron"));
+    assert_eq!(missing.len(), 1);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,193 @@
+//! The asset loader in an App: good files spawn, bad files send `AssetLoadFailedEvent` and the
+//! app keeps running, hot reload re-spawns and a broken save keeps the last good version.
+
+mod common;
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use bevy::asset::{AssetLoadFailedEvent, AssetMetaCheck, AssetPlugin, LoadState};
+use bevy::prelude::*;
+use inbetween_scene::*;
+use inbetween_shapes::ShapeId;
+
+#[derive(Resource, Default)]
+struct Failures(Vec<String>);
+
+fn record_failures(
+    mut events: MessageReader<AssetLoadFailedEvent<InbetweenScene>>,
+    mut out: ResMut<Failures>,
+) {
+    for e in events.read() {
+        out.0.push(format!("{}: {}", e.path, e.error));
+    }
+}
+
+struct TempAssets(PathBuf);
+
+impl TempAssets {
+    fn new(name: &str) -> Self {
+        let dir =
+            std::env::temp_dir().join(format!("inbetween-scene-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        TempAssets(dir)
+    }
+    fn write(&self, file: &str, text: &str) {
+        std::fs::write(self.0.join(file), text).expect("write asset");
+    }
+}
+
+impl Drop for TempAssets {
+    fn drop(&mut self) {
+        std::fs::remove_dir_all(&self.0).ok();
+    }
+}
+
+fn app(dir: &TempAssets) -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin {
+            file_path: dir.0.display().to_string(),
+            meta_check: AssetMetaCheck::Never,
+            watch_for_changes_override: Some(false),
+            ..default()
+        },
+        InbetweenScenePlugin,
+    ))
+    .init_resource::<Failures>()
+    .add_systems(Update, record_failures);
+    app
+}
+
+/// Updates until `done` or a timeout.
+fn run_until(app: &mut App, what: &str, mut done: impl FnMut(&mut App) -> bool) {
+    let start = Instant::now();
+    while !done(app) {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "timed out waiting for {what}"
+        );
+        app.update();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+fn shape_ids(app: &mut App) -> Vec<u64> {
+    let mut q = app.world_mut().query::<&ShapeId>();
+    let mut ids: Vec<u64> = q.iter(app.world()).map(|s| s.0).collect();
+    ids.sort_unstable();
+    ids
+}
+
+#[test]
+fn a_bad_file_sends_the_failed_event_and_the_app_keeps_running() {
+    let dir = TempAssets::new("bad");
+    dir.write(
+        "bad.inb.ron",
+        "(format: 1, page_size: [1.0, 1.0], fps: 24, frames: 1, shapes: [(id: 1, parent: Some(1)",
+    );
+    dir.write(
+        "cycle.inb.ron",
+        &to_ron_string(&SceneFile {
+            shapes: vec![ShapeRecord {
+                id: 1,
+                parent: Some(1),
+                ..ShapeRecord::default()
+            }],
+            ..SceneFile::default()
+        }),
+    );
+    let mut app = app(&dir);
+    let server = app.world().resource::<AssetServer>().clone();
+    let bad: Handle<InbetweenScene> = server.load("bad.inb.ron");
+    let cycle: Handle<InbetweenScene> = server.load("cycle.inb.ron");
+    app.world_mut().spawn(InbetweenSceneRoot(bad.clone()));
+    run_until(&mut app, "two failures", |app| {
+        app.world().resource::<Failures>().0.len() >= 2
+    });
+    let failures = app.world().resource::<Failures>().0.join("\n");
+    assert!(
+        failures.contains("bad.inb.ron") && failures.contains("line 1"),
+        "{failures}"
+    );
+    assert!(
+        failures.contains("cycle.inb.ron") && failures.contains("cycle"),
+        "{failures}"
+    );
+    assert!(matches!(server.load_state(&bad), LoadState::Failed(_)));
+    assert!(matches!(server.load_state(&cycle), LoadState::Failed(_)));
+    // Still running, and still loading other files.
+    dir.write("good.inb.ron", &to_ron_string(&common::sample()));
+    let good: Handle<InbetweenScene> = server.load("good.inb.ron");
+    app.world_mut().spawn(InbetweenSceneRoot(good));
+    run_until(&mut app, "the good scene", |app| {
+        shape_ids(app) == vec![1, 2, 3, 7]
+    });
+}
+
+#[test]
+fn hot_reload_respawns_and_a_broken_save_keeps_the_last_good_version() {
+    let dir = TempAssets::new("reload");
+    let first = common::sample();
+    dir.write("scene.inb.ron", &to_ron_string(&first));
+    let mut app = app(&dir);
+    let server = app.world().resource::<AssetServer>().clone();
+    let handle: Handle<InbetweenScene> = server.load("scene.inb.ron");
+    let root = app
+        .world_mut()
+        .spawn(InbetweenSceneRoot(handle.clone()))
+        .id();
+    run_until(&mut app, "first spawn", |app| {
+        shape_ids(app) == vec![1, 2, 3, 7]
+    });
+    assert_eq!(
+        collect_scene(app.world_mut(), &CollectSettings::like(&first).below(root)),
+        first
+    );
+
+    // A broken save: the failed event, the asset and the entities unchanged.
+    dir.write(
+        "scene.inb.ron",
+        "(format: 1, page_size: [1.0, 1.0], fps: 0, frames: 1, shapes: [])",
+    );
+    server.reload("scene.inb.ron");
+    run_until(&mut app, "the failed reload", |app| {
+        !app.world().resource::<Failures>().0.is_empty()
+    });
+    for _ in 0..5 {
+        app.update();
+    }
+    let failures = app.world().resource::<Failures>().0.join("\n");
+    assert!(
+        failures.contains("fps = 0: must be a whole number in 1..=240"),
+        "{failures}"
+    );
+    let assets = app.world().resource::<Assets<InbetweenScene>>();
+    assert_eq!(
+        assets.get(&handle).map(|s| &s.0),
+        Some(&first),
+        "the last good version stays"
+    );
+    assert_eq!(shape_ids(&mut app), vec![1, 2, 3, 7]);
+
+    // A good save: re-spawned with the new content, old entities gone.
+    let mut second = first.clone();
+    second.shapes.retain(|s| s.id != 3 && s.id != 7);
+    second.tracks.retain(|t| t.shape() < 3);
+    second.ik.clear();
+    second.shapes[0].name = "renamed".into();
+    dir.write("scene.inb.ron", &to_ron_string(&second));
+    server.reload("scene.inb.ron");
+    run_until(&mut app, "the re-spawn", |app| shape_ids(app) == vec![1, 2]);
+    assert_eq!(
+        collect_scene(app.world_mut(), &CollectSettings::like(&second).below(root)),
+        second
+    );
+    let mut chains = app.world_mut().query::<&inbetween_ik::IkChain>();
+    assert_eq!(
+        chains.iter(app.world()).count(),
+        0,
+        "the old chain was despawned"
+    );
+}
