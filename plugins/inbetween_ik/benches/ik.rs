@@ -11,6 +11,9 @@
 //! 3. `methods`: FABRIK, Jacobian transpose and damped least squares on 3, 10 and 50 links and a
 //!    5-effector tree, cold from the rest pose, 1,000 seeded targets, same tolerance and cap.
 //! 4. `crowd`: 100,000 ten-link chains, each frame every chain solved once towards a moving target.
+//!
+//! Times are the benchmark thread's CPU time (`/proc/thread-self/schedstat`), not wall time, because
+//! other builds run on this 2-core machine at the same time.
 
 use bevy::math::Vec2;
 use core::f32::consts::PI;
@@ -20,9 +23,34 @@ use criterion::{
 use inbetween_ik::prelude::*;
 use rebirth_ik::Vec3 as RVec3;
 use std::hint::black_box;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 const TOL: f32 = 1e-3;
+
+/// Time this thread spent on a CPU, from `/proc/thread-self/schedstat` (Linux), in nanoseconds.
+fn cpu_ns() -> Option<u64> {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
+/// Runs `f` `iters` times and returns the CPU time this thread used (wall time if the kernel
+/// doesn't report it). Other builds share this machine; CPU time doesn't count the time the
+/// benchmark waits for a core.
+fn on_cpu(iters: u64, mut f: impl FnMut()) -> Duration {
+    let wall = Instant::now();
+    let start = cpu_ns();
+    for _ in 0..iters {
+        f();
+    }
+    match (start, cpu_ns()) {
+        (Some(a), Some(b)) if b > a => Duration::from_nanos(b - a),
+        _ => wall.elapsed(),
+    }
+}
 const MAX_IT: u32 = 100;
 const TARGETS: usize = 100_000;
 
@@ -145,60 +173,68 @@ fn bench_cold(c: &mut Criterion) {
     g.throughput(Throughput::Elements(TARGETS as u64));
     g.bench_function("inbetween_ik::solve_points", |b| {
         let mut p = rest.clone();
-        b.iter(|| {
-            for t in &targets {
-                p.copy_from_slice(&rest);
-                black_box(solve_points(&mut p, &lengths, black_box(*t), TOL, MAX_IT));
-            }
+        b.iter_custom(|iters| {
+            on_cpu(iters, || {
+                for t in &targets {
+                    p.copy_from_slice(&rest);
+                    black_box(solve_points(&mut p, &lengths, black_box(*t), TOL, MAX_IT));
+                }
+            })
         });
     });
     g.bench_function(
         "inbetween_ik::solve_points_with(finish 0, plain FABRIK)",
         |b| {
             let mut p = rest.clone();
-            b.iter(|| {
-                for t in &targets {
-                    p.copy_from_slice(&rest);
-                    black_box(solve_points_with(
-                        &mut p,
-                        &lengths,
-                        black_box(*t),
-                        TOL,
-                        MAX_IT,
-                        0.0,
-                    ));
-                }
+            b.iter_custom(|iters| {
+                on_cpu(iters, || {
+                    for t in &targets {
+                        p.copy_from_slice(&rest);
+                        black_box(solve_points_with(
+                            &mut p,
+                            &lengths,
+                            black_box(*t),
+                            TOL,
+                            MAX_IT,
+                            0.0,
+                        ));
+                    }
+                })
             });
         },
     );
     g.bench_function("rebirth_ik::solve_chain", |b| {
         let mut p = rest3.clone();
-        b.iter(|| {
-            for t in &targets {
-                p.copy_from_slice(&rest3);
-                black_box(rebirth_ik::solve_chain(
-                    &mut p,
-                    &lengths,
-                    black_box(r3(*t)),
-                    MAX_IT,
-                    TOL,
-                ));
-            }
+        b.iter_custom(|iters| {
+            on_cpu(iters, || {
+                for t in &targets {
+                    p.copy_from_slice(&rest3);
+                    black_box(rebirth_ik::solve_chain(
+                        &mut p,
+                        &lengths,
+                        black_box(r3(*t)),
+                        MAX_IT,
+                        TOL,
+                    ));
+                }
+            })
         });
     });
     g.bench_function("inbetween_ik::solve(Skeleton,Fabrik)", |b| {
         let mut sk = sk_rest.clone();
-        b.iter(|| {
-            for t in &targets {
-                sk.clone_from(&sk_rest);
-                black_box(solve(
-                    &mut sk,
-                    &[Target::new(10, black_box(*t))],
-                    IkSolver::Fabrik,
-                    &params,
-                    &mut ws,
-                ));
-            }
+        b.iter_custom(|iters| {
+            on_cpu(iters, || {
+                for t in &targets {
+                    sk.clone_from(&sk_rest);
+                    black_box(solve(
+                        &mut sk,
+                        &[Target::new(10, black_box(*t))],
+                        IkSolver::Fabrik,
+                        &params,
+                        &mut ws,
+                    ));
+                }
+            })
         });
     });
     g.finish();
@@ -229,26 +265,30 @@ fn bench_warm(c: &mut Criterion) {
     g.throughput(Throughput::Elements(TARGETS as u64));
     g.bench_function("inbetween_ik::solve_points", |b| {
         let mut p = start.clone();
-        b.iter(|| {
-            p.copy_from_slice(&start);
-            for t in &path {
-                black_box(solve_points(&mut p, &lengths, black_box(*t), TOL, MAX_IT));
-            }
+        b.iter_custom(|iters| {
+            on_cpu(iters, || {
+                p.copy_from_slice(&start);
+                for t in &path {
+                    black_box(solve_points(&mut p, &lengths, black_box(*t), TOL, MAX_IT));
+                }
+            })
         });
     });
     g.bench_function("rebirth_ik::solve_chain", |b| {
         let mut p = start3.clone();
-        b.iter(|| {
-            p.copy_from_slice(&start3);
-            for t in &path {
-                black_box(rebirth_ik::solve_chain(
-                    &mut p,
-                    &lengths,
-                    black_box(r3(*t)),
-                    MAX_IT,
-                    TOL,
-                ));
-            }
+        b.iter_custom(|iters| {
+            on_cpu(iters, || {
+                p.copy_from_slice(&start3);
+                for t in &path {
+                    black_box(rebirth_ik::solve_chain(
+                        &mut p,
+                        &lengths,
+                        black_box(r3(*t)),
+                        MAX_IT,
+                        TOL,
+                    ));
+                }
+            })
         });
     });
     g.finish();
@@ -334,11 +374,13 @@ fn bench_methods(c: &mut Criterion) {
             st.report(&format!("methods/{mname}/{name}"));
             g.bench_with_input(BenchmarkId::new(mname, name), sets, |b, sets| {
                 let mut sk = rest.clone();
-                b.iter(|| {
-                    for set in sets {
-                        sk.clone_from(rest);
-                        black_box(solve(&mut sk, black_box(set), m, &params, &mut ws));
-                    }
+                b.iter_custom(|iters| {
+                    on_cpu(iters, || {
+                        for set in sets {
+                            sk.clone_from(rest);
+                            black_box(solve(&mut sk, black_box(set), m, &params, &mut ws));
+                        }
+                    })
                 });
             });
         }
@@ -391,28 +433,32 @@ fn bench_crowd(c: &mut Criterion) {
     g.throughput(Throughput::Elements(CHAINS as u64));
     g.bench_function("inbetween_ik::solve_points", |b| {
         let mut f = 0;
-        b.iter(|| {
-            let ts = &frames[frame_at(f)];
-            f += 1;
-            for (chain, t) in points.chunks_exact_mut(P).zip(ts) {
-                black_box(solve_points(chain, &lengths, *t, TOL, MAX_IT));
-            }
+        b.iter_custom(|iters| {
+            on_cpu(iters, || {
+                let ts = &frames[frame_at(f)];
+                f += 1;
+                for (chain, t) in points.chunks_exact_mut(P).zip(ts) {
+                    black_box(solve_points(chain, &lengths, *t, TOL, MAX_IT));
+                }
+            })
         });
     });
     g.bench_function("rebirth_ik::solve_chain", |b| {
         let mut f = 0;
-        b.iter(|| {
-            let ts = &frames[frame_at(f)];
-            f += 1;
-            for (chain, t) in points3.chunks_exact_mut(P).zip(ts) {
-                black_box(rebirth_ik::solve_chain(
-                    chain,
-                    &lengths,
-                    r3(*t),
-                    MAX_IT,
-                    TOL,
-                ));
-            }
+        b.iter_custom(|iters| {
+            on_cpu(iters, || {
+                let ts = &frames[frame_at(f)];
+                f += 1;
+                for (chain, t) in points3.chunks_exact_mut(P).zip(ts) {
+                    black_box(rebirth_ik::solve_chain(
+                        chain,
+                        &lengths,
+                        r3(*t),
+                        MAX_IT,
+                        TOL,
+                    ));
+                }
+            })
         });
     });
     g.finish();

@@ -28,7 +28,7 @@
 //!   the plain iteration; when an iteration makes no progress on a collinear pose, the chain is
 //!   bent slightly and the solve goes on.
 
-use crate::limits::{cmul, cmul_conj, rotor};
+use crate::limits::{JointKind, cmul, cmul_conj, rotor};
 use crate::skeleton::Skeleton;
 use crate::solve::{IkOutcome, IkWorkspace, SolveParams, Target, usable};
 use bevy::math::Vec2;
@@ -361,6 +361,9 @@ pub fn solve_skeleton(
             error: err,
         };
     }
+    if let Some(out) = solve_free_chain(sk, targets, params, ws) {
+        return out;
+    }
     let unreachable = pinned && ws.any_unreachable(sk, targets);
     if unreachable && targets.len() == 1 {
         // Stretch straight towards the target: every node reaches for it.
@@ -423,6 +426,69 @@ pub fn solve_skeleton(
             error: err,
         }
     }
+}
+
+/// The common case as points: one target, a pinned root, and free revolute joints all the way
+/// (the effector's own joint aside, unless it slides). Runs [`solve_points`] on the chain's world
+/// positions and turns the solved links back into local angles. `None` if the case doesn't apply.
+fn solve_free_chain(
+    sk: &mut Skeleton,
+    targets: &[Target],
+    params: &SolveParams,
+    ws: &mut IkWorkspace,
+) -> Option<IkOutcome> {
+    let [target] = targets else {
+        return None;
+    };
+    if !params.pinned_root || target.node == 0 {
+        return None;
+    }
+    let nodes = sk.nodes();
+    if nodes[target.node].joint.slides() {
+        return None;
+    }
+    ws.path.clear();
+    let mut i = target.node;
+    while i != 0 {
+        i = nodes[i].parent();
+        if nodes[i].joint != (JointKind::Revolute { limits: None }) {
+            return None;
+        }
+        ws.path.push(i);
+    }
+    ws.path.reverse();
+    ws.path.push(target.node);
+    ws.pts.clear();
+    ws.lens.clear();
+    for (k, &n) in ws.path.iter().enumerate() {
+        ws.pts.push(ws.pos[n]);
+        if k > 0 {
+            ws.lens.push(ws.s[n]);
+        }
+    }
+    let out = solve_points(
+        &mut ws.pts,
+        &ws.lens,
+        target.position,
+        params.tolerance(),
+        params.max_iterations,
+    );
+    if out == IkOutcome::InvalidInput {
+        return Some(out);
+    }
+    // World rotation of each path node: the one that turns its child's offset onto the solved link.
+    let mut parent_rot = rotor(sk.base_angle);
+    for k in 0..ws.path.len() - 1 {
+        let (n, c) = (ws.path[k], ws.path[k + 1]);
+        let r = match (ws.pts[k + 1] - ws.pts[k]).try_normalize() {
+            Some(dir) if ws.s[c] > 0.0 => cmul_conj(dir, ws.u[c]),
+            _ => ws.rot[n],
+        };
+        ws.q[n] = cmul_conj(r, parent_rot).normalize_or(Vec2::X);
+        parent_rot = r;
+    }
+    ws.write_back(sk, true, false);
+    Some(out)
 }
 
 /// Forward reaching over the active nodes, leaves first (reverse topological order). A node's

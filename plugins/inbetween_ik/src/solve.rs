@@ -176,6 +176,10 @@ pub struct IkWorkspace {
     pub(crate) err: Vec<Vec2>,
     pub(crate) mat: Vec<f32>,
     pub(crate) vec: Vec<f32>,
+    /// Free-chain fast path: node indices root to effector, their points and link lengths.
+    pub(crate) path: Vec<usize>,
+    pub(crate) pts: Vec<Vec2>,
+    pub(crate) lens: Vec<f32>,
 }
 
 impl IkWorkspace {
