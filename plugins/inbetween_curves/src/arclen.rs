@@ -517,7 +517,7 @@ pub fn inv_arclen(c: &CubicBez, s: f64, accuracy: f64) -> f32 {
         return 1.0;
     };
     let r = s - base;
-    let tol = 0.25 * acc * (base + r);
+    let tol = 0.25 * acc * (base + len);
     cv.solve(a, b, len, rule, &nodes, r, tol, &bud) as f32
 }
 
