@@ -197,27 +197,19 @@ pub fn solve_points_with(
         };
         first = false;
         points[tip - 1] = next;
-        for i in (1..tip - 1).rev() {
-            let e = points[i] - next;
-            let l2 = e.length_squared();
-            next += if l2 > 1e-30 {
-                e * (lengths[i] / l2.sqrt())
-            } else {
-                Vec2::new(0.0, lengths[i])
-            };
-            points[i] = next;
+        for (p, &l) in points[1..tip - 1]
+            .iter_mut()
+            .zip(&lengths[1..tip - 1])
+            .rev()
+        {
+            next = reach(*p, next, l);
+            *p = next;
         }
         // Backward reaching from the root, up to p_{n-1}.
         let mut prev = base;
-        for i in 1..tip {
-            let e = points[i] - prev;
-            let l2 = e.length_squared();
-            prev += if l2 > 1e-30 {
-                e * (lengths[i - 1] / l2.sqrt())
-            } else {
-                Vec2::new(0.0, lengths[i - 1])
-            };
-            points[i] = prev;
+        for (p, &l) in points[1..tip].iter_mut().zip(&lengths[..tip - 1]) {
+            prev = reach(*p, prev, l);
+            *p = prev;
         }
         it += 1;
         d = target - prev;
@@ -280,6 +272,18 @@ pub fn solve_points_with(
             iterations: it,
             error: err,
         }
+    }
+}
+
+/// The point at distance `l` from `from` towards `p` (straight up if they coincide).
+#[inline(always)]
+fn reach(p: Vec2, from: Vec2, l: f32) -> Vec2 {
+    let e = p - from;
+    let l2 = e.length_squared();
+    from + if l2 > 1e-30 {
+        e * (l / l2.sqrt())
+    } else {
+        Vec2::new(0.0, l)
     }
 }
 
