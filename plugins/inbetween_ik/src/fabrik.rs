@@ -41,8 +41,9 @@ const BEND: f32 = 0.3;
 /// `points.len() - 1` values). Link lengths are kept exactly (to rounding). Allocation-free.
 ///
 /// Once the tip is within [`DEFAULT_FINISH`] of the last link's length from the target, the last
-/// two links are closed analytically (see [`solve_points_with`]); the pose then differs from plain
-/// FABRIK's by less than that distance.
+/// two links are closed analytically (see [`solve_points_with`]): only `p_{n-1}` moves, by about
+/// that distance at most, from the pose FABRIK had reached (plain FABRIK would go on iterating
+/// from there, so the two final poses can differ by more).
 ///
 /// Invalid input (non-finite target or points, negative or non-finite lengths, too few lengths)
 /// returns [`IkOutcome::InvalidInput`] and leaves the points unchanged.

@@ -468,3 +468,59 @@ fn warm_start_takes_few_iterations() {
     }
     assert!(total < 200 * 5, "{total}");
 }
+
+#[test]
+fn finish_and_plain_fabrik_agree_on_reach_and_lengths() {
+    let mut rng = Rng(5);
+    let (mut plain_it, mut finish_it) = (0, 0);
+    for _ in 0..300 {
+        let t = rng.in_disk(9.5);
+        let mut a: Vec<Vec2> = (0..=10).map(|i| Vec2::new(i as f32, 0.0)).collect();
+        let mut b = a.clone();
+        let pa = solve_points_with(&mut a, &[1.0; 10], t, 1e-3, 100, 0.0);
+        let pb = solve_points(&mut b, &[1.0; 10], t, 1e-3, 100);
+        assert!(pb.iterations() <= pa.iterations(), "{pa:?} {pb:?}");
+        plain_it += pa.iterations();
+        finish_it += pb.iterations();
+        if pa.is_converged() {
+            assert!(pb.is_converged());
+        }
+        for p in [&a, &b] {
+            for w in p.windows(2) {
+                assert!((w[0].distance(w[1]) - 1.0).abs() <= 1e-5);
+            }
+        }
+    }
+    assert!(finish_it < plain_it);
+}
+
+#[test]
+fn general_path_matches_on_a_free_chain() {
+    // A Fixed effector joint keeps the free-chain fast path; an unpinned root forces the general
+    // path; both reach.
+    let mut rng = Rng(6);
+    for _ in 0..50 {
+        let t = rng.in_disk(4.0) + Vec2::new(1.0, 0.0);
+        let mut sk = Skeleton::straight_chain(Vec2::ZERO, 5, 1.0);
+        let out = solve(
+            &mut sk,
+            &[Target::new(5, t)],
+            IkSolver::Fabrik,
+            &params(1e-3, 200),
+            &mut IkWorkspace::new(),
+        );
+        assert!(out.is_converged(), "{out:?}");
+        // Same chain with tiny (inactive) limits everywhere goes through the general path.
+        let mut lim = limited_chain(5, PI);
+        let out = solve(
+            &mut lim,
+            &[Target::new(5, t)],
+            IkSolver::Fabrik,
+            &params(1e-3, 200),
+            &mut IkWorkspace::new(),
+        );
+        assert!(out.is_converged(), "{out:?}");
+        assert!(lim.positions()[5].distance(t) <= 1e-3 + 1e-5);
+        link_lengths_kept(&[1.0; 5], &lim);
+    }
+}
