@@ -78,7 +78,9 @@ pub mod prelude {
     #[doc(hidden)]
     pub use crate::limits::JointKind;
     #[doc(hidden)]
-    pub use crate::plugin::{IkChain, IkPlugin, IkSettings, IkStatus, IkSystems, Joint};
+    pub use crate::plugin::{
+        IkChain, IkPlugin, IkSettings, IkStatus, IkSystems, Joint, solve_chains_now,
+    };
     #[doc(hidden)]
     pub use crate::skeleton::{Node, Skeleton};
     #[doc(hidden)]

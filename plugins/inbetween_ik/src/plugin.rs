@@ -18,6 +18,7 @@ use crate::skeleton::Skeleton;
 use crate::solve::{IkOutcome, IkSolver, IkWorkspace, SolveParams, Target, solve};
 use bevy::app::{App, Plugin, PostUpdate};
 use bevy::ecs::prelude::*;
+use bevy::ecs::system::SystemState;
 use bevy::math::{EulerRot, Quat, Vec2, Vec3};
 use bevy::transform::TransformSystems;
 use bevy::transform::components::{GlobalTransform, Transform};
@@ -223,6 +224,35 @@ pub fn solve_ik_chains(
             }
         }
         start = end;
+    }
+}
+
+/// Solves `chains` (which must share one `root`) right now, on `world`'s local transforms, the same
+/// way [`IkSystems::Solve`] does, and returns the outcome. For tools that need the solved pose
+/// immediately (a drag that previews live, a command that captures the joints before and after);
+/// transform propagation still happens in `PostUpdate`. Chains with another root than the first
+/// one, and an empty list, give [`IkOutcome::InvalidInput`].
+pub fn solve_chains_now(world: &mut World, chains: &[IkChain]) -> IkOutcome {
+    let Some(first) = chains.first() else {
+        return IkOutcome::InvalidInput;
+    };
+    if chains.iter().any(|c| c.root != first.root) {
+        return IkOutcome::InvalidInput;
+    }
+    let mut state: SystemState<(Query<(&mut Transform, Option<&Joint>)>, Query<&ChildOf>)> =
+        SystemState::new(world);
+    let Ok((mut transforms, parents)) = state.get_mut(world) else {
+        return IkOutcome::InvalidInput;
+    };
+    let mut scratch = IkScratch::default();
+    scratch
+        .chains
+        .extend(chains.iter().map(|c| (Entity::PLACEHOLDER, *c)));
+    let outcome = solve_group(&mut scratch, 0, chains.len(), &mut transforms, &parents);
+    if scratch.members.iter().any(|(_, valid)| !valid) {
+        IkOutcome::InvalidInput
+    } else {
+        outcome
     }
 }
 

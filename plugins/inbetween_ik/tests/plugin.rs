@@ -218,3 +218,35 @@ fn bad_input_keeps_the_pose() {
     app.update();
     assert_eq!(world_pos(&app, eff), Vec2::new(3.0, 0.0));
 }
+
+#[test]
+fn solve_chains_now_poses_joints_immediately() {
+    let mut app = app();
+    let [root, _, _, eff] = arm(&mut app, None, Vec3::ZERO);
+    let target = app
+        .world_mut()
+        .spawn(Transform::from_xyz(0.0, 2.5, 0.0))
+        .id();
+    let chain = IkChain::new(root, eff, target);
+    let out = solve_chains_now(app.world_mut(), &[chain]);
+    assert!(out.is_converged(), "{out:?}");
+    // Local transforms are solved already; compose them by hand (no propagation yet).
+    let w = app.world();
+    let mut m = GlobalTransform::IDENTITY;
+    let mut e = Some(eff);
+    let mut path = Vec::new();
+    while let Some(x) = e {
+        path.push(x);
+        e = w.get::<ChildOf>(x).map(|c| c.parent());
+    }
+    for x in path.iter().rev() {
+        m = m.mul_transform(*w.get::<Transform>(*x).unwrap_or(&Transform::IDENTITY));
+    }
+    assert!(m.translation().truncate().distance(Vec2::new(0.0, 2.5)) <= 1.1e-3);
+    // Mismatched roots are refused.
+    let other = IkChain::new(eff, eff, target);
+    assert_eq!(
+        solve_chains_now(app.world_mut(), &[chain, other]),
+        IkOutcome::InvalidInput
+    );
+}
