@@ -28,7 +28,9 @@
 //!   a sub-base; 2D angle limits are applied in the backward pass by fitting each node's rotation
 //!   and clamping its local angle; prismatic links stretch within their limits
 //!   ([`fabrik::solve_skeleton`]). [`fabrik::solve_points`] is the allocation-free loop over a
-//!   slice of points for crowds.
+//!   slice of points for crowds; it closes the last two links by the law of cosines once the tip
+//!   is close (see [`fabrik::solve_points_with`], `finish = 0` for plain FABRIK), and a
+//!   [`Skeleton`] chain with free joints and a pinned root is solved through it.
 //! * **Jacobian transpose** (Buss 2004, *Introduction to Inverse Kinematics with Jacobian
 //!   Transpose, Pseudoinverse and Damped Least Squares methods*): `dtheta = alpha J^T e` with
 //!   `alpha = (e . J J^T e) / (J J^T e . J J^T e)`, where in 2D `d p_e / d theta_i = perp(p_e -
@@ -62,7 +64,8 @@
 //! `TransformSystems::Propagate`: each [`IkChain`] (root, effector, target entity, solver,
 //! tolerance, iteration cap, pinned root) is solved from the local transforms of its hierarchy,
 //! [`Joint`] components give joint kinds and limits, and the result is written to the local
-//! transforms. Chains sharing a root are solved together as a tree. See [`plugin`].
+//! transforms. Chains sharing a root are solved together as a tree. Tools that need the pose at
+//! once call [`plugin::solve_chains_now`]. See [`plugin`].
 
 pub mod fabrik;
 pub mod jacobian;
