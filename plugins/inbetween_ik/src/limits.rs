@@ -83,7 +83,7 @@ impl JointKind {
         match self {
             JointKind::Revolute {
                 limits: Some((lo, hi)),
-            } => wrap_angle(angle).clamp(*lo, *hi),
+            } => clamp(wrap_angle(angle), *lo, *hi),
             _ => angle,
         }
     }
@@ -93,7 +93,7 @@ impl JointKind {
         match self {
             JointKind::Prismatic {
                 limits: (lo, hi), ..
-            } => s.clamp(*lo, *hi),
+            } => clamp(s, *lo, *hi),
             _ => s,
         }
     }
@@ -115,6 +115,14 @@ impl JointKind {
             _ => (length, length),
         }
     }
+}
+
+/// `x` limited to `[lo, hi]` without panicking on reversed or NaN bounds (unlike `f32::clamp`):
+/// joints edited through [`Skeleton::nodes_mut`](crate::skeleton::Skeleton::nodes_mut) are not
+/// sanitized.
+#[inline]
+pub fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
+    x.max(lo).min(hi)
 }
 
 /// `angle` wrapped to `(-pi, pi]`; non-finite input gives `0.0`.

@@ -333,7 +333,7 @@ impl IkWorkspace {
                 limits: Some((lo, hi)),
             } => {
                 let a = angle_of(q);
-                let c = a.clamp(*lo, *hi);
+                let c = crate::limits::clamp(a, *lo, *hi);
                 if c == a { q } else { rotor(c) }
             }
             _ => q,

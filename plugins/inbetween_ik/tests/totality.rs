@@ -64,6 +64,14 @@ proptest! {
             let parent = p % sk.len();
             sk.add(parent, offset, angle, j);
         }
+        // Joints edited in place skip sanitizing: reversed and NaN limits must not panic either.
+        if let Some(n) = sk.nodes_mut().last_mut() {
+            if n.angle > 3.0 {
+                n.joint = JointKind::Revolute { limits: Some((1.0, -1.0)) };
+            } else if n.angle < -3.0 {
+                n.joint = JointKind::Prismatic { axis: Vec2::ZERO, limits: (f32::NAN, -2.0) };
+            }
+        }
         let targets: Vec<Target> = targets
             .into_iter()
             .map(|(n, x, y)| Target::new(n % (sk.len() + 1), Vec2::new(x, y)))
@@ -72,7 +80,7 @@ proptest! {
         let params = SolveParams { tolerance: tol, max_iterations: 40, pinned_root: pinned, ..SolveParams::default() };
         let out = solve(&mut sk, &targets, solver, &params, &mut IkWorkspace::new());
         match out {
-            IkOutcome::InvalidInput => prop_assert_eq!(&sk, &before),
+            IkOutcome::InvalidInput => prop_assert_eq!(format!("{sk:?}"), format!("{before:?}")),
             o => prop_assert!(o.error().is_some_and(f32::is_finite), "{:?}", o),
         }
         prop_assert!(sk.is_finite());
