@@ -8,7 +8,8 @@
 //! (bevy's skinned-mesh setup, its fastest path). Both apps: `MinimalPlugins` (bevy built without
 //! `multi_threaded`, so every system runs on one core), time advanced by `TimeUpdateStrategy::ManualDuration`
 //! of 1/60 s; one iteration is one `app.update()`. No transform propagation in the main groups (both write local
-//! `Transform` only); the `propagate` group adds `TransformPlugin` to both.
+//! `Transform` only); the `propagate` group adds `TransformPlugin` to both. Times are the thread's CPU time
+//! (`cpu_time::ThreadTime`), not wall time.
 
 use std::time::Duration;
 
@@ -121,7 +122,10 @@ fn ours(n: usize, propagate: bool) -> App {
 
 fn bevy_anim(n: usize, propagate: bool) -> App {
     let mut app = base_app(propagate);
-    app.add_plugins((bevy::asset::AssetPlugin::default(), bevy::animation::AnimationPlugin));
+    app.add_plugins((
+        bevy::asset::AssetPlugin::default(),
+        bevy::animation::AnimationPlugin,
+    ));
     let times: Vec<f32> = (0..KEYS as usize)
         .map(|k| frame(k) as f32 / FPS as f32)
         .collect();
@@ -188,6 +192,18 @@ fn bevy_anim(n: usize, propagate: bool) -> App {
     app
 }
 
+/// Times `app.update()` in CPU time of this thread (bevy is built without `multi_threaded`, so every system runs
+/// here): on a shared machine, wall time would also count the time spent waiting for a core.
+fn cpu(b: &mut criterion::Bencher, app: &mut App) {
+    b.iter_custom(|iters| {
+        let start = cpu_time::ThreadTime::now();
+        for _ in 0..iters {
+            app.update();
+        }
+        start.elapsed()
+    })
+}
+
 fn warm(mut app: App) -> App {
     for _ in 0..5 {
         app.update();
@@ -197,8 +213,9 @@ fn warm(mut app: App) -> App {
 
 fn print_memory() {
     use std::mem::size_of;
-    let tr = TranslationTrack::from_positions((0..KEYS).map(|k| (k * 4, Vec2::ONE, Timing::Linear)))
-        .expect("finite");
+    let tr =
+        TranslationTrack::from_positions((0..KEYS).map(|k| (k * 4, Vec2::ONE, Timing::Linear)))
+            .expect("finite");
     let rot = Track::from_keys((0..KEYS).map(|k| Key::linear(k * 4, 1.0f32))).expect("finite");
     let sc = Track::from_keys((0..KEYS).map(|k| Key::linear(k * 4, Vec2::ONE))).expect("finite");
     println!(
@@ -230,10 +247,18 @@ fn print_memory() {
 fn check(n: usize) {
     let mut a = warm(ours(n, false));
     let mut q = a.world_mut().query::<&Transform>();
-    let moved = q.iter(a.world()).filter(|t| t.translation != Vec3::ZERO).count();
+    let moved = q
+        .iter(a.world())
+        .filter(|t| t.translation != Vec3::ZERO)
+        .count();
     let mut b = warm(bevy_anim(n, false));
-    let mut q = b.world_mut().query_filtered::<&Transform, With<AnimatedBy>>();
-    let moved_b = q.iter(b.world()).filter(|t| t.translation != Vec3::ZERO).count();
+    let mut q = b
+        .world_mut()
+        .query_filtered::<&Transform, With<AnimatedBy>>();
+    let moved_b = q
+        .iter(b.world())
+        .filter(|t| t.translation != Vec3::ZERO)
+        .count();
     println!("check: {n} shapes, ours moved {moved}, bevy_animation moved {moved_b}");
     assert_eq!(moved, n);
     assert_eq!(moved_b, n);
@@ -254,12 +279,12 @@ fn bench(c: &mut Criterion) {
     for &n in &sizes {
         let mut app = warm(ours(n, false));
         group.bench_with_input(BenchmarkId::new("keyframes", n), &n, |b, _| {
-            b.iter(|| app.update())
+            cpu(b, &mut app)
         });
         drop(app);
         let mut app = warm(bevy_anim(n, false));
         group.bench_with_input(BenchmarkId::new("bevy_animation", n), &n, |b, _| {
-            b.iter(|| app.update())
+            cpu(b, &mut app)
         });
     }
     group.finish();
@@ -272,12 +297,12 @@ fn bench(c: &mut Criterion) {
     let n = 10_000;
     let mut app = warm(ours(n, true));
     group.bench_with_input(BenchmarkId::new("keyframes", n), &n, |b, _| {
-        b.iter(|| app.update())
+        cpu(b, &mut app)
     });
     drop(app);
     let mut app = warm(bevy_anim(n, true));
     group.bench_with_input(BenchmarkId::new("bevy_animation", n), &n, |b, _| {
-        b.iter(|| app.update())
+        cpu(b, &mut app)
     });
     group.finish();
 
@@ -288,7 +313,7 @@ fn bench(c: &mut Criterion) {
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(2));
     let mut app = warm(base_app(false));
-    group.bench_function("empty_update", |b| b.iter(|| app.update()));
+    group.bench_function("empty_update", |b| cpu(b, &mut app));
     group.finish();
 }
 

@@ -159,9 +159,10 @@ impl TranslationTrack {
     pub fn from_positions(
         keys: impl IntoIterator<Item = (u32, Vec2, Timing)>,
     ) -> Result<Self, KeyframeError> {
-        Ok(Self::from_track(Track::from_keys(keys.into_iter().map(
-            |(f, p, t)| Key::new(f, PathKey::at(p), t),
-        ))?))
+        Ok(Self::from_track(Track::from_keys(
+            keys.into_iter()
+                .map(|(f, p, t)| Key::new(f, PathKey::at(p), t)),
+        )?))
     }
 
     /// Builder: with `kind`. Errors: a non-finite tension.

@@ -54,7 +54,7 @@ impl FrameRange {
 
 /// Validates a frame rate read from a file or a text field: a whole number in `1..=240`.
 pub fn fps_from_f64(fps: f64) -> Result<u32, KeyframeError> {
-    if fps.is_finite() && fps.fract() == 0.0 && fps >= 1.0 && fps <= 240.0 {
+    if fps.is_finite() && fps.fract() == 0.0 && (1.0..=240.0).contains(&fps) {
         Ok(fps as u32)
     } else {
         Err(KeyframeError::InvalidFps { fps })
@@ -96,7 +96,11 @@ pub struct KeyframeClockData {
 impl TryFrom<KeyframeClockData> for KeyframeClock {
     type Error = KeyframeError;
     fn try_from(d: KeyframeClockData) -> Result<Self, Self::Error> {
-        let mut c = KeyframeClock::new(d.fps, FrameRange::new(d.range.start, d.range.end)?, d.loop_mode)?;
+        let mut c = KeyframeClock::new(
+            d.fps,
+            FrameRange::new(d.range.start, d.range.end)?,
+            d.loop_mode,
+        )?;
         c.seek_time(d.time)?;
         c.playing = d.playing;
         Ok(c)
@@ -333,7 +337,11 @@ impl KeyframeClock {
                 }
                 // Unfold the bounce onto [0, 2 len): forwards on [0, len], backwards on (len, 2 len).
                 let here = self.time - start;
-                let u = if self.reversed { 2.0 * len - here } else { here };
+                let u = if self.reversed {
+                    2.0 * len - here
+                } else {
+                    here
+                };
                 let u = (u + dt).rem_euclid(2.0 * len);
                 if u <= len {
                     self.time = start + u;

@@ -92,10 +92,10 @@ pub use inbetween_curves::{
 pub mod prelude {
     #[doc(hidden)]
     pub use crate::{
-        CatmullRomParam, CubicBezierTiming, FillTrack, FrameRange, Key, KeyframeClock, KeyframeError,
-        KeyframePlugin, KeyframeSettings, KeyframeSystems, LoopMode, PathKey, PathKind,
-        RotationTrack, ScaleTrack, SpeedKey, SpeedProfile, Srgba, TimeSource, Timing, Track,
-        TranslationTiming, TranslationTrack, VerticesTrack,
+        CatmullRomParam, CubicBezierTiming, FillTrack, FrameRange, Key, KeyframeClock,
+        KeyframeError, KeyframePlugin, KeyframeSettings, KeyframeSystems, LoopMode, PathKey,
+        PathKind, RotationTrack, ScaleTrack, SpeedKey, SpeedProfile, Srgba, TimeSource, Timing,
+        Track, TranslationTiming, TranslationTrack, VerticesTrack,
     };
     #[doc(hidden)]
     pub use bevy_math::curve::EaseFunction;
@@ -217,6 +217,10 @@ fn stamp(clock: &KeyframeClock, settings: &KeyframeSettings, last: &mut Stamp) -
     (frame, all)
 }
 
+/// How many entities ahead [`sample_transforms`] touches the keys it will read, so that their cache misses
+/// overlap instead of queueing (each track's keys are a separate heap block: a miss per track per frame).
+const LOOKAHEAD: usize = 8;
+
 fn sample_transforms(
     clock: Res<KeyframeClock>,
     settings: Res<KeyframeSettings>,
@@ -232,31 +236,60 @@ fn sample_transforms(
     >,
 ) {
     let (frame, all) = stamp(&clock, &settings, &mut last);
-    query
-        .par_iter_mut()
-        .for_each(|(mut transform, translation, rotation, scale)| {
-            let changed = |c: Option<bool>| c.unwrap_or(false);
-            if !all
-                && !changed(translation.as_ref().map(|t| t.is_changed()))
-                && !changed(rotation.as_ref().map(|t| t.is_changed()))
-                && !changed(scale.as_ref().map(|t| t.is_changed()))
-            {
-                return;
+    let write = |(mut transform, translation, rotation, scale): (
+        Mut<Transform>,
+        Option<Ref<TranslationTrack>>,
+        Option<Ref<RotationTrack>>,
+        Option<Ref<ScaleTrack>>,
+    )| {
+        let mut next = *transform;
+        if let Some(p) = translation.and_then(|t| t.sample(frame)) {
+            next.translation.x = p.x;
+            next.translation.y = p.y;
+        }
+        if let Some(a) = rotation.and_then(|t| t.sample(frame)) {
+            next.rotation = Quat::from_rotation_z(a);
+        }
+        if let Some(s) = scale.and_then(|t| t.sample(frame)) {
+            next.scale.x = s.x;
+            next.scale.y = s.y;
+        }
+        transform.set_if_neq(next);
+    };
+    if !all {
+        // Same frame as last time: only tracks that changed (or were just added) write.
+        for item in &mut query {
+            let changed = item.1.as_ref().is_some_and(|t| t.is_changed())
+                || item.2.as_ref().is_some_and(|t| t.is_changed())
+                || item.3.as_ref().is_some_and(|t| t.is_changed());
+            if changed {
+                write(item);
             }
-            let mut next = *transform;
-            if let Some(p) = translation.and_then(|t| t.sample(frame)) {
-                next.translation.x = p.x;
-                next.translation.y = p.y;
-            }
-            if let Some(a) = rotation.and_then(|t| t.sample(frame)) {
-                next.rotation = Quat::from_rotation_z(a);
-            }
-            if let Some(s) = scale.and_then(|t| t.sample(frame)) {
-                next.scale.x = s.x;
-                next.scale.y = s.y;
-            }
-            transform.set_if_neq(next);
-        });
+        }
+        return;
+    }
+    // Software-pipelined: touch the keys of the entity LOOKAHEAD ahead, sample the oldest.
+    let mut ring = std::collections::VecDeque::with_capacity(LOOKAHEAD + 1);
+    for item in &mut query {
+        if let Some(t) = &item.1 {
+            t.keys().touch(frame);
+        }
+        if let Some(t) = &item.2 {
+            t.touch(frame);
+        }
+        if let Some(t) = &item.3 {
+            t.touch(frame);
+        }
+        ring.push_back(item);
+        if ring.len() > LOOKAHEAD
+            && let Some(oldest) = ring.pop_front()
+        {
+            write(oldest);
+        }
+    }
+    for item in ring {
+        write(item);
+    }
 }
 
 #[cfg(feature = "shapes")]
@@ -281,10 +314,16 @@ mod shapes {
             let Some(v) = track.sample(frame) else {
                 continue;
             };
-            if matches!(&*shape, Shape::Quad { vertices } if *vertices != v) {
-                if let Shape::Quad { vertices } = &mut *shape {
-                    *vertices = v;
-                }
+            // Only a quad has vertices; an unchanged quad is not marked changed (no mesh rebuild).
+            let mut wrote = false;
+            if let Shape::Quad { vertices } = shape.bypass_change_detection()
+                && *vertices != v
+            {
+                *vertices = v;
+                wrote = true;
+            }
+            if wrote {
+                shape.set_changed();
             }
         }
     }

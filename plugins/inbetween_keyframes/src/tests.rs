@@ -109,7 +109,9 @@ fn each_segment_uses_the_leaving_keys_timing() {
 
 #[test]
 fn rotation_turns_past_half_a_turn() {
-    let t = RotationTrack(Track::from_keys([Key::linear(0, 0.0), Key::linear(8, TAU)]).expect("finite"));
+    let t = RotationTrack(
+        Track::from_keys([Key::linear(0, 0.0), Key::linear(8, TAU)]).expect("finite"),
+    );
     assert_abs_diff_eq!(t.sample(4.0).expect("keys"), PI, epsilon = 1e-5);
     assert_abs_diff_eq!(t.sample(6.0).expect("keys"), 1.5 * PI, epsilon = 1e-5);
 }
@@ -117,18 +119,24 @@ fn rotation_turns_past_half_a_turn() {
 #[test]
 fn vectors_vertices_and_colours() {
     let sc = ScaleTrack(
-        Track::from_keys([Key::linear(0, Vec2::ONE), Key::linear(4, Vec2::new(3.0, 5.0))]).expect("finite"),
+        Track::from_keys([
+            Key::linear(0, Vec2::ONE),
+            Key::linear(4, Vec2::new(3.0, 5.0)),
+        ])
+        .expect("finite"),
     );
     assert_eq!(sc.sample(2.0), Some(Vec2::new(2.0, 3.0)));
 
     let a = [Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y];
     let b = a.map(|v| v * 3.0);
-    let vt = VerticesTrack(Track::from_keys([Key::linear(0, a), Key::linear(2, b)]).expect("finite"));
+    let vt =
+        VerticesTrack(Track::from_keys([Key::linear(0, a), Key::linear(2, b)]).expect("finite"));
     assert_eq!(vt.sample(1.0), Some(a.map(|v| v * 2.0)));
 
     let red = Srgba::new(1.0, 0.0, 0.0, 1.0);
     let blue = Srgba::new(0.0, 0.0, 1.0, 0.5);
-    let ft = FillTrack(Track::from_keys([Key::linear(0, red), Key::linear(10, blue)]).expect("finite"));
+    let ft =
+        FillTrack(Track::from_keys([Key::linear(0, red), Key::linear(10, blue)]).expect("finite"));
     assert_eq!(ft.sample(0.0), Some(red));
     assert_eq!(ft.sample(10.0), Some(blue));
     let mid = ft.sample(5.0).expect("keys");
@@ -142,7 +150,12 @@ fn vectors_vertices_and_colours() {
 // ---------------------------------------------------------------- translation paths and timing modes
 
 fn path_keys() -> Vec<Key<PathKey>> {
-    let p = [Vec2::ZERO, Vec2::new(10.0, 10.0), Vec2::new(20.0, 0.0), Vec2::new(30.0, 5.0)];
+    let p = [
+        Vec2::ZERO,
+        Vec2::new(10.0, 10.0),
+        Vec2::new(20.0, 0.0),
+        Vec2::new(30.0, 5.0),
+    ];
     p.iter()
         .enumerate()
         .map(|(i, &pos)| {
@@ -216,7 +229,11 @@ fn constant_speed_ignores_inner_key_times() {
     assert_abs_diff_eq!(track.sample(5.0).expect("k").x, 1.0, epsilon = 1e-5);
     let mut even = track.with_timing_mode(TranslationTiming::ConstantSpeed);
     for f in 0..=10 {
-        assert_abs_diff_eq!(even.sample(f as f32).expect("k").x, f as f32, epsilon = 1e-3);
+        assert_abs_diff_eq!(
+            even.sample(f as f32).expect("k").x,
+            f as f32,
+            epsilon = 1e-3
+        );
     }
     // Editing drops the cached table: a new last key makes the path longer.
     even.insert_position(20, Vec2::new(30.0, 0.0), Timing::Linear)
@@ -229,9 +246,18 @@ fn constant_speed_ignores_inner_key_times() {
 #[test]
 fn speed_graph_drives_distance() {
     let profile = SpeedProfile::new(vec![
-        SpeedKey { time: 0.0, speed: 1.0 },
-        SpeedKey { time: 4.0, speed: 1.0 },
-        SpeedKey { time: 8.0, speed: 3.0 },
+        SpeedKey {
+            time: 0.0,
+            speed: 1.0,
+        },
+        SpeedKey {
+            time: 4.0,
+            speed: 1.0,
+        },
+        SpeedKey {
+            time: 8.0,
+            speed: 3.0,
+        },
     ])
     .expect("valid profile");
     let track = TranslationTrack::from_positions([
@@ -262,15 +288,25 @@ fn bad_path_kind_is_an_error() {
 
 #[test]
 fn duplicates_merge_and_edits_report_what_they_replaced() {
-    let mut t = Track::from_keys([Key::linear(10, 1.0f32), Key::linear(0, 0.0), Key::linear(10, 2.0)])
-        .expect("finite");
-    assert_eq!(t.keys().iter().map(|k| k.frame).collect::<Vec<_>>(), [0, 10]);
+    let mut t = Track::from_keys([
+        Key::linear(10, 1.0f32),
+        Key::linear(0, 0.0),
+        Key::linear(10, 2.0),
+    ])
+    .expect("finite");
+    assert_eq!(
+        t.keys().iter().map(|k| k.frame).collect::<Vec<_>>(),
+        [0, 10]
+    );
     assert_eq!(t.get(10).map(|k| k.value), Some(2.0)); // later one wins
     let old = t.insert(Key::new(10, 5.0, Timing::Step)).expect("finite");
     assert_eq!(old, Some(Key::linear(10, 2.0)));
     assert_eq!(t.len(), 2);
     assert_eq!(t.insert(Key::linear(5, 3.0)), Ok(None));
-    assert_eq!(t.keys().iter().map(|k| k.frame).collect::<Vec<_>>(), [0, 5, 10]);
+    assert_eq!(
+        t.keys().iter().map(|k| k.frame).collect::<Vec<_>>(),
+        [0, 5, 10]
+    );
 
     // Move onto an occupied frame: the moved key wins, the replaced one comes back.
     assert_eq!(t.move_key(5, 10), Ok(Some(Key::new(10, 5.0, Timing::Step))));
@@ -282,7 +318,10 @@ fn duplicates_merge_and_edits_report_what_they_replaced() {
     assert_eq!(t.remove(7), Err(KeyframeError::NoKeyAt { frame: 7 }));
     assert_eq!(t.remove(20), Ok(Key::linear(20, 3.0)));
     assert_eq!(t.set_timing(0, Timing::Cubic), Ok(Timing::Linear));
-    assert_eq!(t.set_timing(1, Timing::Cubic), Err(KeyframeError::NoKeyAt { frame: 1 }));
+    assert_eq!(
+        t.set_timing(1, Timing::Cubic),
+        Err(KeyframeError::NoKeyAt { frame: 1 })
+    );
     assert_eq!(t.set_value(0, 4.0), Ok(0.0));
     assert_eq!(t.keys(), &[Key::new(0, 4.0, Timing::Cubic)]);
 }
@@ -292,8 +331,14 @@ fn non_finite_input_is_refused_and_leaves_the_track_alone() {
     let mut t = Track::from_keys([Key::linear(0, 1.0f32)]).expect("finite");
     let before = t.clone();
     for v in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
-        assert_eq!(t.insert(Key::linear(3, v)), Err(KeyframeError::NonFiniteValue { frame: 3 }));
-        assert_eq!(t.set_value(0, v), Err(KeyframeError::NonFiniteValue { frame: 0 }));
+        assert_eq!(
+            t.insert(Key::linear(3, v)),
+            Err(KeyframeError::NonFiniteValue { frame: 3 })
+        );
+        assert_eq!(
+            t.set_value(0, v),
+            Err(KeyframeError::NonFiniteValue { frame: 0 })
+        );
     }
     let bad_timings = [
         Timing::CubicBezier(CubicBezierTiming::new(f32::NAN, 0.0, 1.0, 1.0)),
@@ -301,12 +346,24 @@ fn non_finite_input_is_refused_and_leaves_the_track_alone() {
         Timing::Ease(EaseFunction::Elastic(f32::NAN)),
     ];
     for timing in bad_timings {
-        assert_eq!(t.insert(Key::new(3, 1.0, timing)), Err(KeyframeError::NonFiniteTiming { frame: 3 }));
-        assert_eq!(t.set_timing(0, timing), Err(KeyframeError::NonFiniteTiming { frame: 0 }));
+        assert_eq!(
+            t.insert(Key::new(3, 1.0, timing)),
+            Err(KeyframeError::NonFiniteTiming { frame: 3 })
+        );
+        assert_eq!(
+            t.set_timing(0, timing),
+            Err(KeyframeError::NonFiniteTiming { frame: 0 })
+        );
     }
     assert_eq!(t, before);
     assert!(Track::from_keys([Key::linear(0, Vec2::new(0.0, f32::NAN))]).is_err());
-    assert!(Track::from_keys([Key::linear(0, [Vec2::ZERO, Vec2::ZERO, Vec2::INFINITY, Vec2::ZERO])]).is_err());
+    assert!(
+        Track::from_keys([Key::linear(
+            0,
+            [Vec2::ZERO, Vec2::ZERO, Vec2::INFINITY, Vec2::ZERO]
+        )])
+        .is_err()
+    );
     assert!(Track::from_keys([Key::linear(0, Srgba::new(0.0, 0.0, 0.0, f32::NAN))]).is_err());
     let mut tr = TranslationTrack::new();
     assert!(tr.insert_position(0, Vec2::NAN, Timing::Linear).is_err());
@@ -321,7 +378,12 @@ fn non_finite_input_is_refused_and_leaves_the_track_alone() {
 
 #[test]
 fn previous_and_next_keys() {
-    let t = Track::from_keys([Key::linear(2, 0.0f32), Key::linear(8, 1.0), Key::linear(9, 1.0)]).expect("finite");
+    let t = Track::from_keys([
+        Key::linear(2, 0.0f32),
+        Key::linear(8, 1.0),
+        Key::linear(9, 1.0),
+    ])
+    .expect("finite");
     assert_eq!(t.prev_key(8).map(|k| k.frame), Some(2));
     assert_eq!(t.prev_key(2), None);
     assert_eq!(t.next_key(8).map(|k| k.frame), Some(9));
@@ -348,7 +410,11 @@ fn tracks_round_trip_through_ron() {
         .with_path_kind(PathKind::Cardinal { tension: 0.25 })
         .expect("finite")
         .with_timing_mode(TranslationTiming::SpeedGraph(
-            SpeedProfile::new(vec![SpeedKey { time: 0.0, speed: 2.0 }]).expect("valid"),
+            SpeedProfile::new(vec![SpeedKey {
+                time: 0.0,
+                speed: 2.0,
+            }])
+            .expect("valid"),
         ));
     let _ = tr.sample(5.0); // builds the cache, which must not be serialised or compared
     let text = ron::to_string(&tr).expect("serialise");
@@ -361,11 +427,15 @@ fn tracks_round_trip_through_ron() {
         "[(frame: 5, value: 1.0, timing: Linear), (frame: 1, value: 0.0), (frame: 5, value: 2.0, timing: Step)]",
     )
     .expect("valid");
-    assert_eq!(t.keys(), &[Key::linear(1, 0.0), Key::new(5, 2.0, Timing::Step)]);
+    assert_eq!(
+        t.keys(),
+        &[Key::linear(1, 0.0), Key::new(5, 2.0, Timing::Step)]
+    );
     assert!(ron::from_str::<Track<f32>>("[(frame: 1, value: NaN)]").is_err());
     assert!(ron::from_str::<TranslationTrack>("(keys: [], path: Cardinal(tension: inf))").is_err());
 
-    let clock = KeyframeClock::new(30, FrameRange { start: 2, end: 90 }, LoopMode::PingPong).expect("fps");
+    let clock =
+        KeyframeClock::new(30, FrameRange { start: 2, end: 90 }, LoopMode::PingPong).expect("fps");
     let back: KeyframeClock = ron::from_str(&ron::to_string(&clock).expect("ser")).expect("de");
     assert_eq!(back, clock);
     assert!(
@@ -393,7 +463,10 @@ fn key_sizes_are_small() {
 #[test]
 fn fps_is_validated() {
     let mut c = KeyframeClock::default();
-    assert!(matches!(c.set_fps(0), Err(KeyframeError::InvalidFps { .. })));
+    assert!(matches!(
+        c.set_fps(0),
+        Err(KeyframeError::InvalidFps { .. })
+    ));
     assert!(c.set_fps(241).is_err());
     assert!(KeyframeClock::new(0, FrameRange { start: 0, end: 1 }, LoopMode::Loop).is_err());
     for bad in [0.0, -1.0, -24.0, f64::NAN, f64::INFINITY, 2.5, 241.0] {
@@ -417,7 +490,10 @@ fn times_and_ranges_are_validated() {
         c.advance(bad); // ignored, no panic
     }
     assert_eq!(c.time(), 0.0);
-    assert_eq!(c.set_range(5, 2), Err(KeyframeError::InvalidRange { start: 5, end: 2 }));
+    assert_eq!(
+        c.set_range(5, 2),
+        Err(KeyframeError::InvalidRange { start: 5, end: 2 })
+    );
     c.set_range(10, 20).expect("valid");
     assert_eq!(c.frame(), 10); // clamped into the range
     c.seek_frame(100);
@@ -432,7 +508,8 @@ fn times_and_ranges_are_validated() {
 
 #[test]
 fn loop_wraps_after_the_last_frame_and_skips_ahead() {
-    let mut c = KeyframeClock::new(10, FrameRange::new(0, 9).expect("range"), LoopMode::Loop).expect("fps");
+    let mut c =
+        KeyframeClock::new(10, FrameRange::new(0, 9).expect("range"), LoopMode::Loop).expect("fps");
     c.play();
     c.advance(0.95);
     assert_eq!(c.frame(), 9);
@@ -447,7 +524,8 @@ fn loop_wraps_after_the_last_frame_and_skips_ahead() {
 
 #[test]
 fn once_stops_on_the_last_frame() {
-    let mut c = KeyframeClock::new(24, FrameRange::new(0, 24).expect("range"), LoopMode::Once).expect("fps");
+    let mut c = KeyframeClock::new(24, FrameRange::new(0, 24).expect("range"), LoopMode::Once)
+        .expect("fps");
     c.play();
     c.advance(0.5);
     assert_eq!(c.frame(), 12);
@@ -463,7 +541,12 @@ fn once_stops_on_the_last_frame() {
 
 #[test]
 fn ping_pong_bounces() {
-    let mut c = KeyframeClock::new(10, FrameRange::new(0, 10).expect("range"), LoopMode::PingPong).expect("fps");
+    let mut c = KeyframeClock::new(
+        10,
+        FrameRange::new(0, 10).expect("range"),
+        LoopMode::PingPong,
+    )
+    .expect("fps");
     c.play();
     c.advance(0.7);
     assert_eq!(c.frame(), 7);
@@ -494,15 +577,27 @@ fn sampling_depends_only_on_the_frame() {
         .collect();
     let reference = Track::from_keys(keys.clone()).expect("finite");
     let curved = TranslationTrack::from_track(
-        Track::from_keys(keys.iter().map(|k| Key::new(k.frame, PathKey::at(Vec2::new(k.frame as f32, k.value)), k.timing)))
-            .expect("finite"),
+        Track::from_keys(keys.iter().map(|k| {
+            Key::new(
+                k.frame,
+                PathKey::at(Vec2::new(k.frame as f32, k.value)),
+                k.timing,
+            )
+        }))
+        .expect("finite"),
     )
     .with_path_kind(PathKind::CatmullRom(CatmullRomParam::Centripetal))
     .expect("finite");
     // Fresh tracks (cold cursor) give the expected value for each frame.
-    let fresh = |f: f32| (Track::from_keys(keys.clone()).expect("finite").sample(f), curved.clone().sample(f));
+    let fresh = |f: f32| {
+        (
+            Track::from_keys(keys.clone()).expect("finite").sample(f),
+            curved.clone().sample(f),
+        )
+    };
 
-    let mut clock = KeyframeClock::new(24, FrameRange::new(0, 119).expect("range"), LoopMode::Loop).expect("fps");
+    let mut clock = KeyframeClock::new(24, FrameRange::new(0, 119).expect("range"), LoopMode::Loop)
+        .expect("fps");
     let playing_track = reference.clone();
     let playing_curve = curved.clone();
     clock.play();
@@ -535,13 +630,22 @@ fn sampling_depends_only_on_the_frame() {
 
 fn app(fps: u32) -> App {
     let mut app = App::new();
-    app.add_plugins((MinimalPlugins, bevy::transform::TransformPlugin, KeyframePlugin))
-        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
-            1.0 / fps as f64,
-        )))
-        .insert_resource(
-            KeyframeClock::new(fps, FrameRange::new(0, 1000).expect("range"), LoopMode::Loop).expect("fps"),
-        );
+    app.add_plugins((
+        MinimalPlugins,
+        bevy::transform::TransformPlugin,
+        KeyframePlugin,
+    ))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+        1.0 / fps as f64,
+    )))
+    .insert_resource(
+        KeyframeClock::new(
+            fps,
+            FrameRange::new(0, 1000).expect("range"),
+            LoopMode::Loop,
+        )
+        .expect("fps"),
+    );
     app.world_mut().resource_mut::<KeyframeClock>().play();
     app
 }
@@ -562,8 +666,16 @@ fn plugin_plays_tracks_into_transforms() {
         .spawn((
             Transform::from_xyz(0.0, 0.0, 3.0),
             slide(),
-            RotationTrack(Track::from_keys([Key::linear(0, 0.0), Key::linear(100, TAU)]).expect("finite")),
-            ScaleTrack(Track::from_keys([Key::linear(0, Vec2::ONE), Key::linear(100, Vec2::splat(2.0))]).expect("finite")),
+            RotationTrack(
+                Track::from_keys([Key::linear(0, 0.0), Key::linear(100, TAU)]).expect("finite"),
+            ),
+            ScaleTrack(
+                Track::from_keys([
+                    Key::linear(0, Vec2::ONE),
+                    Key::linear(100, Vec2::splat(2.0)),
+                ])
+                .expect("finite"),
+            ),
         ))
         .id();
     for _ in 0..30 {
@@ -607,7 +719,11 @@ fn children_compose_through_the_hierarchy() {
     }
     let frame = app.world().resource::<KeyframeClock>().frame() as f32;
     assert!(frame > 0.0);
-    let g = app.world().get::<GlobalTransform>(child).expect("child").translation();
+    let g = app
+        .world()
+        .get::<GlobalTransform>(child)
+        .expect("child")
+        .translation();
     assert_abs_diff_eq!(g.x, frame, epsilon = 1e-3);
     assert_abs_diff_eq!(g.y, -frame / 2.0 + 10.0 + frame, epsilon = 1e-3);
 }
@@ -617,48 +733,85 @@ fn paused_edits_stay_until_the_playhead_moves() {
     let mut app = app(24);
     let e = app.world_mut().spawn((Transform::default(), slide())).id();
     app.world_mut().resource_mut::<KeyframeClock>().pause();
-    app.world_mut().resource_mut::<KeyframeClock>().seek_frame(40);
+    app.world_mut()
+        .resource_mut::<KeyframeClock>()
+        .seek_frame(40);
     app.update();
-    assert_eq!(app.world().get::<Transform>(e).expect("e").translation.x, 40.0);
+    assert_eq!(
+        app.world().get::<Transform>(e).expect("e").translation.x,
+        40.0
+    );
     // A hand edit while paused is not overwritten...
-    app.world_mut().get_mut::<Transform>(e).expect("e").translation.x = -7.0;
+    app.world_mut()
+        .get_mut::<Transform>(e)
+        .expect("e")
+        .translation
+        .x = -7.0;
     app.update();
     app.update();
-    assert_eq!(app.world().get::<Transform>(e).expect("e").translation.x, -7.0);
+    assert_eq!(
+        app.world().get::<Transform>(e).expect("e").translation.x,
+        -7.0
+    );
     assert_eq!(app.world().resource::<KeyframeClock>().frame(), 40);
     // ...until the playhead moves, a resample is asked for, or the track changes.
-    app.world_mut().resource_mut::<KeyframeClock>().request_resample();
+    app.world_mut()
+        .resource_mut::<KeyframeClock>()
+        .request_resample();
     app.update();
-    assert_eq!(app.world().get::<Transform>(e).expect("e").translation.x, 40.0);
+    assert_eq!(
+        app.world().get::<Transform>(e).expect("e").translation.x,
+        40.0
+    );
     app.world_mut().resource_mut::<KeyframeClock>().step(1);
     app.update();
-    assert_eq!(app.world().get::<Transform>(e).expect("e").translation.x, 41.0);
+    assert_eq!(
+        app.world().get::<Transform>(e).expect("e").translation.x,
+        41.0
+    );
     app.world_mut()
         .get_mut::<TranslationTrack>(e)
         .expect("e")
         .insert_position(41, Vec2::new(5.0, 5.0), Timing::Linear)
         .expect("finite");
     app.update();
-    assert_eq!(app.world().get::<Transform>(e).expect("e").translation.x, 5.0);
+    assert_eq!(
+        app.world().get::<Transform>(e).expect("e").translation.x,
+        5.0
+    );
 }
 
 #[test]
 fn the_editor_can_drive_the_clock() {
     let mut app = app(24);
-    app.world_mut().resource_mut::<KeyframeSettings>().auto_advance = false;
+    app.world_mut()
+        .resource_mut::<KeyframeSettings>()
+        .auto_advance = false;
     let e = app.world_mut().spawn((Transform::default(), slide())).id();
     for _ in 0..5 {
         app.update();
     }
     assert_eq!(app.world().resource::<KeyframeClock>().frame(), 0);
-    app.world_mut().resource_mut::<KeyframeClock>().seek_frame(12);
+    app.world_mut()
+        .resource_mut::<KeyframeClock>()
+        .seek_frame(12);
     app.update();
-    assert_eq!(app.world().get::<Transform>(e).expect("e").translation.x, 12.0);
+    assert_eq!(
+        app.world().get::<Transform>(e).expect("e").translation.x,
+        12.0
+    );
     // Subframe sampling shows the in-between of a fractional playhead.
     app.world_mut().resource_mut::<KeyframeSettings>().subframe = true;
-    app.world_mut().resource_mut::<KeyframeClock>().seek_frame_f64(12.5).expect("finite");
+    app.world_mut()
+        .resource_mut::<KeyframeClock>()
+        .seek_frame_f64(12.5)
+        .expect("finite");
     app.update();
-    assert_abs_diff_eq!(app.world().get::<Transform>(e).expect("e").translation.x, 12.5, epsilon = 1e-4);
+    assert_abs_diff_eq!(
+        app.world().get::<Transform>(e).expect("e").translation.x,
+        12.5,
+        epsilon = 1e-4
+    );
 }
 
 #[cfg(feature = "shapes")]
@@ -666,7 +819,9 @@ fn the_editor_can_drive_the_clock() {
 fn shapes_get_vertices_and_fill() {
     use inbetween_shapes::{Fill, Shape};
     let mut app = app(24);
-    app.world_mut().resource_mut::<KeyframeSettings>().auto_advance = false;
+    app.world_mut()
+        .resource_mut::<KeyframeSettings>()
+        .auto_advance = false;
     let Shape::Quad { vertices: a } = Shape::rectangle(Vec2::splat(10.0)) else {
         unreachable!("rectangle is a quad")
     };
@@ -675,7 +830,9 @@ fn shapes_get_vertices_and_fill() {
         .world_mut()
         .spawn((
             Shape::rectangle(Vec2::splat(10.0)),
-            VerticesTrack(Track::from_keys([Key::linear(0, a), Key::linear(10, b)]).expect("finite")),
+            VerticesTrack(
+                Track::from_keys([Key::linear(0, a), Key::linear(10, b)]).expect("finite"),
+            ),
             FillTrack(
                 Track::from_keys([
                     Key::linear(0, Srgba::new(1.0, 0.0, 0.0, 1.0)),
@@ -692,11 +849,15 @@ fn shapes_get_vertices_and_fill() {
             VerticesTrack(Track::from_keys([Key::linear(0, a)]).expect("finite")),
         ))
         .id();
-    app.world_mut().resource_mut::<KeyframeClock>().seek_frame(5);
+    app.world_mut()
+        .resource_mut::<KeyframeClock>()
+        .seek_frame(5);
     app.update();
     assert_eq!(
         app.world().get::<Shape>(e),
-        Some(&Shape::Quad { vertices: a.map(|v| v * 1.5) })
+        Some(&Shape::Quad {
+            vertices: a.map(|v| v * 1.5)
+        })
     );
     let fill = app.world().get::<Fill>(e).expect("fill").0.to_srgba();
     let want = inbetween_curves::interpolate(
@@ -707,5 +868,8 @@ fn shapes_get_vertices_and_fill() {
     );
     assert_abs_diff_eq!(fill.red, want.r, epsilon = 1e-5);
     assert_abs_diff_eq!(fill.blue, want.b, epsilon = 1e-5);
-    assert_eq!(app.world().get::<Shape>(ellipse), Some(&Shape::ellipse(Vec2::splat(4.0))));
+    assert_eq!(
+        app.world().get::<Shape>(ellipse),
+        Some(&Shape::ellipse(Vec2::splat(4.0)))
+    );
 }

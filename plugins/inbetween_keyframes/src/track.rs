@@ -204,6 +204,9 @@ pub enum Segment {
 )]
 pub struct Track<T> {
     keys: Vec<Key<T>>,
+    /// First and last key frames, kept beside the `Vec` so that holding before the first key or after the last,
+    /// the common case of a finished channel, reads no key memory (the keys live on the heap: one cache miss each).
+    span: (u32, u32),
     cursor: Cursor,
 }
 
@@ -211,6 +214,7 @@ impl<T> Default for Track<T> {
     fn default() -> Self {
         Self {
             keys: Vec::new(),
+            span: (0, 0),
             cursor: Cursor::default(),
         }
     }
@@ -252,10 +256,21 @@ impl<T: TrackValue> Track<T> {
             }
         }
         merged.shrink_to_fit();
-        Ok(Self {
+        let mut track = Self {
             keys: merged,
+            span: (0, 0),
             cursor: Cursor::default(),
-        })
+        };
+        track.refresh();
+        Ok(track)
+    }
+
+    /// Recomputes the cached first/last frames after an edit.
+    fn refresh(&mut self) {
+        self.span = match (self.keys.first(), self.keys.last()) {
+            (Some(a), Some(b)) => (a.frame, b.frame),
+            _ => (0, 0),
+        };
     }
 
     /// The keys, sorted by frame, at most one per frame.
@@ -298,7 +313,7 @@ impl<T: TrackValue> Track<T> {
 
     /// First and last key frames, or `None` when empty.
     pub fn frame_span(&self) -> Option<(u32, u32)> {
-        Some((self.keys.first()?.frame, self.keys.last()?.frame))
+        (!self.keys.is_empty()).then_some(self.span)
     }
 
     /// Inserts `key`; a key already at its frame is replaced (duplicates merge) and returned, so an undo can put
@@ -309,6 +324,7 @@ impl<T: TrackValue> Track<T> {
             Ok(i) => Ok(Some(core::mem::replace(&mut self.keys[i], key))),
             Err(i) => {
                 self.keys.insert(i, key);
+                self.refresh();
                 Ok(None)
             }
         }
@@ -317,7 +333,11 @@ impl<T: TrackValue> Track<T> {
     /// Removes and returns the key at `frame`. Errors: no key there.
     pub fn remove(&mut self, frame: u32) -> Result<Key<T>, KeyframeError> {
         match self.search(frame) {
-            Ok(i) => Ok(self.keys.remove(i)),
+            Ok(i) => {
+                let key = self.keys.remove(i);
+                self.refresh();
+                Ok(key)
+            }
             Err(_) => Err(KeyframeError::NoKeyAt { frame }),
         }
     }
@@ -334,13 +354,15 @@ impl<T: TrackValue> Track<T> {
         }
         let mut key = self.keys.remove(i);
         key.frame = to;
-        match self.search(to) {
-            Ok(j) => Ok(Some(core::mem::replace(&mut self.keys[j], key))),
+        let replaced = match self.search(to) {
+            Ok(j) => Some(core::mem::replace(&mut self.keys[j], key)),
             Err(j) => {
                 self.keys.insert(j, key);
-                Ok(None)
+                None
             }
-        }
+        };
+        self.refresh();
+        Ok(replaced)
     }
 
     /// Sets how the key at `frame` leaves for the next one; returns the old timing. Errors: no key there, or a
@@ -369,6 +391,7 @@ impl<T: TrackValue> Track<T> {
     /// Removes every key.
     pub fn clear(&mut self) {
         self.keys.clear();
+        self.refresh();
     }
 
     /// Heap bytes held by the key storage (capacity, not length).
@@ -376,17 +399,32 @@ impl<T: TrackValue> Track<T> {
         self.keys.capacity() * core::mem::size_of::<Key<T>>()
     }
 
-    /// Where `frame` falls (see the module docs), or `None` on an empty track. Updates the playback cursor.
+    /// Reads the key memory a [`sample`](Self::sample) at `frame` is likely to need (the cursor's segment),
+    /// so a caller walking many tracks can start the cache misses early. No effect on results.
     #[inline]
+    pub fn touch(&self, frame: f32) {
+        let _ = frame;
+        let c = self.cursor.get();
+        if let Some(k) = self.keys.get(c) {
+            core::hint::black_box(k.frame);
+        }
+        if let Some(k) = self.keys.get(c + 1) {
+            core::hint::black_box(k.frame);
+        }
+    }
+
+    /// Where `frame` falls (see the module docs), or `None` on an empty track. Updates the playback cursor.
+    #[inline(always)]
     pub fn segment(&self, frame: f32) -> Option<Segment> {
         let keys = &self.keys[..];
         let n = keys.len();
-        let first = keys.first()?.frame as f32;
-        if !(frame > first) {
+        if n == 0 {
+            return None;
+        }
+        if !(frame > self.span.0 as f32) {
             return Some(Segment::Hold(0));
         }
-        let last = keys[n - 1].frame as f32;
-        if frame >= last {
+        if frame >= self.span.1 as f32 {
             return Some(Segment::Hold(n - 1));
         }
         // Here n >= 2 and first < frame < last.
