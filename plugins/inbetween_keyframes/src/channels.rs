@@ -77,7 +77,7 @@ enum PathCache {
 
 /// A lazily built [`PathCache`]; not part of the track's value (ignored by `PartialEq` and serde).
 #[derive(Debug, Clone, Default)]
-struct Cache(OnceLock<Option<PathCache>>);
+struct Cache(OnceLock<Option<Box<PathCache>>>);
 
 impl PartialEq for Cache {
     fn eq(&self, _: &Self) -> bool {
@@ -97,7 +97,8 @@ impl PartialEq for Cache {
 pub struct TranslationTrack {
     keys: Track<PathKey>,
     path: PathKind,
-    timing: TranslationTiming,
+    /// Boxed, like the cache: rarely used, and it keeps the component small (sampling streams through them).
+    timing: Box<TranslationTiming>,
     cache: Cache,
 }
 
@@ -129,7 +130,7 @@ impl From<TranslationTrack> for TranslationTrackData {
         Self {
             keys: t.keys,
             path: t.path,
-            timing: t.timing,
+            timing: *t.timing,
         }
     }
 }
@@ -208,7 +209,7 @@ impl TranslationTrack {
     /// Sets the timing mode; returns the old one. (A [`SpeedProfile`] is validated when it is built.)
     pub fn set_timing_mode(&mut self, timing: TranslationTiming) -> TranslationTiming {
         self.invalidate();
-        core::mem::replace(&mut self.timing, timing)
+        core::mem::replace(&mut *self.timing, timing)
     }
 
     /// See [`Track::insert`].
@@ -265,7 +266,7 @@ impl TranslationTrack {
     /// True when sampling needs no path (linear by key times): the fast path.
     fn is_plain(&self) -> bool {
         matches!(
-            (&self.path, &self.timing),
+            (&self.path, &*self.timing),
             (PathKind::Linear, TranslationTiming::ByKeyTimes)
         )
     }
@@ -276,12 +277,12 @@ impl TranslationTrack {
             .get_or_init(|| {
                 let keys: Vec<PathKey> = self.keys.keys().iter().map(|k| k.value).collect();
                 let path = Path2::from_keys(self.path, &keys).ok()?;
-                Some(match self.timing {
+                Some(Box::new(match *self.timing {
                     TranslationTiming::ByKeyTimes => PathCache::Path(path),
                     _ => PathCache::Even(Box::new(ConstantSpeed::new(path, ARC_LENGTH_ACCURACY))),
-                })
+                }))
             })
-            .as_ref()
+            .as_deref()
     }
 
     /// Builds the cached path now (otherwise the first sample after an edit does).
@@ -314,7 +315,7 @@ impl TranslationTrack {
         if keys.len() == 1 {
             return Some(first.value.position);
         }
-        match (&self.timing, self.cache()) {
+        match (&*self.timing, self.cache()) {
             (TranslationTiming::ByKeyTimes, Some(PathCache::Path(path))) => {
                 Some(match self.keys.segment(frame)? {
                     Segment::Hold(i) => keys[i].value.position,
@@ -341,12 +342,33 @@ impl TranslationTrack {
         }
     }
 
+    /// See [`Track::warm`].
+    #[inline]
+    pub fn warm(&self, frame: f32) -> u32 {
+        if self.is_plain() {
+            self.keys.warm(frame)
+        } else {
+            0
+        }
+    }
+
+    /// The same position as [`sample`](Self::sample), bit for bit, using the track's playback copy of its
+    /// current segment on a linear path (see [`Track::sample_mut`]).
+    #[inline]
+    pub fn sample_mut(&mut self, frame: f32) -> Option<Vec2> {
+        if self.is_plain() {
+            return self.keys.sample_mut(frame).map(|k| k.position);
+        }
+        self.sample(frame)
+    }
+
     /// Heap bytes: key storage plus the cached path and arc-length table, if built (an estimate for the table:
     /// 48 bytes per piece plus per-segment data).
     pub fn heap_bytes(&self) -> usize {
-        let cache = match self.cache.0.get() {
-            Some(Some(PathCache::Path(p))) => p.segment_count() * 32,
-            Some(Some(PathCache::Even(cs))) => {
+        let boxed = core::mem::size_of::<TranslationTiming>();
+        let cache = boxed + match self.cache.0.get().and_then(|c| c.as_deref()) {
+            Some(PathCache::Path(p)) => core::mem::size_of::<PathCache>() + p.segment_count() * 32,
+            Some(PathCache::Even(cs)) => {
                 let segs = cs.path().segment_count();
                 core::mem::size_of::<ConstantSpeed>()
                     + segs * (32 + 32 + 8)

@@ -147,6 +147,44 @@ fn vectors_vertices_and_colours() {
     assert_abs_diff_eq!(mid.a, 0.75, epsilon = 1e-5);
 }
 
+/// The playback path (segment copy) and the search path agree bit for bit, in any order of frames.
+#[test]
+fn sample_mut_matches_sample() {
+    let timings = [
+        Timing::Step,
+        Timing::Linear,
+        Timing::SineBlend,
+        Timing::Cubic,
+        Timing::Ease(EaseFunction::BackInOut),
+        Timing::CubicBezier(CubicBezierTiming::EASE_OUT),
+    ];
+    let colours = Track::from_keys((0..12u32).map(|i| {
+        let x = i as f32 / 11.0;
+        Key::new(i * 3 + 2, Srgba::new(x, 1.0 - x, (x * 7.0).fract(), 1.0), timings[i as usize % 6])
+    }))
+    .expect("finite");
+    let scalars = Track::from_keys((0..12u32).map(|i| Key::new(i * 3 + 2, (i as f32).sin(), timings[i as usize % 6])))
+        .expect("finite");
+    let one = Track::from_keys([Key::linear(4, 1.5f32)]).expect("finite");
+    let mut frames: Vec<f32> = (0..160).map(|i| i as f32 * 0.25).collect();
+    frames.extend([f32::NAN, 5.0, 5.0, 2.0, 2.0, 1.0, f32::INFINITY, 35.0, 36.0, f32::NEG_INFINITY, 11.0, 10.5]);
+    frames.extend((0..160).rev().map(|i| i as f32 * 0.3));
+    let (mut c, mut s_, mut o) = (colours.clone(), scalars.clone(), one.clone());
+    for &f in &frames {
+        assert_eq!(c.sample_mut(f), colours.sample(f), "colour at {f}");
+        let (a, b) = (s_.sample_mut(f).expect("k"), scalars.sample(f).expect("k"));
+        assert_eq!(a.to_bits(), b.to_bits(), "scalar at {f}");
+        assert_eq!(o.sample_mut(f), one.sample(f));
+    }
+    // A key's own frame gives its stored value exactly, colours included.
+    for k in colours.keys() {
+        assert_eq!(colours.sample(k.frame as f32), Some(k.value));
+    }
+    // Edits drop the copy.
+    c.set_value(5, Srgba::new(0.0, 0.0, 0.0, 1.0)).expect("key at 5");
+    assert_eq!(c.sample_mut(6.0), c.sample(6.0));
+}
+
 // ---------------------------------------------------------------- translation paths and timing modes
 
 fn path_keys() -> Vec<Key<PathKey>> {
@@ -598,15 +636,16 @@ fn sampling_depends_only_on_the_frame() {
 
     let mut clock = KeyframeClock::new(24, FrameRange::new(0, 119).expect("range"), LoopMode::Loop)
         .expect("fps");
-    let playing_track = reference.clone();
-    let playing_curve = curved.clone();
+    // Playback uses the cached-segment path (`sample_mut`), scrubbing below the binary search.
+    let mut playing_track = reference.clone();
+    let mut playing_curve = curved.clone();
     clock.play();
     // Play with irregular deltas through three loops.
     let deltas = [0.016, 0.033, 0.008, 0.25, 0.041, 1.3];
     for i in 0..400 {
         clock.advance(deltas[i % deltas.len()]);
         let f = clock.sample_frame(false);
-        let played = (playing_track.sample(f), playing_curve.sample(f));
+        let played = (playing_track.sample_mut(f), playing_curve.sample_mut(f));
         assert_eq!(played, fresh(f), "frame {f}");
     }
     // Scrub in a jumpy order on a warm track.
@@ -871,5 +910,22 @@ fn shapes_get_vertices_and_fill() {
     assert_eq!(
         app.world().get::<Shape>(ellipse),
         Some(&Shape::ellipse(Vec2::splat(4.0)))
+    );
+}
+
+#[test]
+fn print_sizes() {
+    use core::mem::size_of;
+    eprintln!(
+        "SIZES tr {} rot {} scale {} track<f32> {} track<vec2> {} track<pathkey> {} timing {} pathkind {} trtiming {}",
+        size_of::<TranslationTrack>(),
+        size_of::<RotationTrack>(),
+        size_of::<ScaleTrack>(),
+        size_of::<Track<f32>>(),
+        size_of::<Track<Vec2>>(),
+        size_of::<Track<PathKey>>(),
+        size_of::<Timing>(),
+        size_of::<PathKind>(),
+        size_of::<TranslationTiming>()
     );
 }

@@ -208,6 +208,7 @@ pub struct Track<T> {
     /// the common case of a finished channel, reads no key memory (the keys live on the heap: one cache miss each).
     span: (u32, u32),
     cursor: Cursor,
+    play: PlayCache<T>,
 }
 
 impl<T> Default for Track<T> {
@@ -216,6 +217,7 @@ impl<T> Default for Track<T> {
             keys: Vec::new(),
             span: (0, 0),
             cursor: Cursor::default(),
+            play: PlayCache::default(),
         }
     }
 }
@@ -260,13 +262,15 @@ impl<T: TrackValue> Track<T> {
             keys: merged,
             span: (0, 0),
             cursor: Cursor::default(),
+            play: PlayCache::default(),
         };
         track.refresh();
         Ok(track)
     }
 
-    /// Recomputes the cached first/last frames after an edit.
+    /// Recomputes the cached first/last frames and drops the playback copy after an edit.
     fn refresh(&mut self) {
+        self.play = PlayCache::default();
         self.span = match (self.keys.first(), self.keys.last()) {
             (Some(a), Some(b)) => (a.frame, b.frame),
             _ => (0, 0),
@@ -321,7 +325,11 @@ impl<T: TrackValue> Track<T> {
     pub fn insert(&mut self, key: Key<T>) -> Result<Option<Key<T>>, KeyframeError> {
         validate(&key)?;
         match self.search(key.frame) {
-            Ok(i) => Ok(Some(core::mem::replace(&mut self.keys[i], key))),
+            Ok(i) => {
+                let old = core::mem::replace(&mut self.keys[i], key);
+                self.refresh();
+                Ok(Some(old))
+            }
             Err(i) => {
                 self.keys.insert(i, key);
                 self.refresh();
@@ -374,7 +382,9 @@ impl<T: TrackValue> Track<T> {
         let i = self
             .search(frame)
             .map_err(|_| KeyframeError::NoKeyAt { frame })?;
-        Ok(core::mem::replace(&mut self.keys[i].timing, timing))
+        let old = core::mem::replace(&mut self.keys[i].timing, timing);
+        self.refresh();
+        Ok(old)
     }
 
     /// Sets the value of the key at `frame`; returns the old value. Errors: no key there, or a non-finite value.
@@ -385,7 +395,9 @@ impl<T: TrackValue> Track<T> {
         let i = self
             .search(frame)
             .map_err(|_| KeyframeError::NoKeyAt { frame })?;
-        Ok(core::mem::replace(&mut self.keys[i].value, value))
+        let old = core::mem::replace(&mut self.keys[i].value, value);
+        self.refresh();
+        Ok(old)
     }
 
     /// Removes every key.
@@ -397,20 +409,6 @@ impl<T: TrackValue> Track<T> {
     /// Heap bytes held by the key storage (capacity, not length).
     pub fn heap_bytes(&self) -> usize {
         self.keys.capacity() * core::mem::size_of::<Key<T>>()
-    }
-
-    /// Reads the key memory a [`sample`](Self::sample) at `frame` is likely to need (the cursor's segment),
-    /// so a caller walking many tracks can start the cache misses early. No effect on results.
-    #[inline]
-    pub fn touch(&self, frame: f32) {
-        let _ = frame;
-        let c = self.cursor.get();
-        if let Some(k) = self.keys.get(c) {
-            core::hint::black_box(k.frame);
-        }
-        if let Some(k) = self.keys.get(c + 1) {
-            core::hint::black_box(k.frame);
-        }
     }
 
     /// Where `frame` falls (see the module docs), or `None` on an empty track. Updates the playback cursor.
@@ -442,6 +440,10 @@ impl<T: TrackValue> Track<T> {
         };
         self.cursor.set(index);
         let (a, b) = (keys[index].frame as f32, keys[index + 1].frame as f32);
+        if frame == a {
+            // Exactly on a key: its value as stored (a colour's Oklab round trip is not exact).
+            return Some(Segment::Hold(index));
+        }
         Some(Segment::Between {
             index,
             t: (frame - a) / (b - a),
@@ -453,10 +455,136 @@ impl<T: TrackValue> Track<T> {
     pub fn sample(&self, frame: f32) -> Option<T> {
         Some(match self.segment(frame)? {
             Segment::Hold(i) => self.keys[i].value,
-            Segment::Between { index, t } => {
-                let a = &self.keys[index];
-                T::lerp(a.value, self.keys[index + 1].value, a.timing.apply(t))
+            Segment::Between { index, .. } => {
+                let (a, b) = (&self.keys[index], &self.keys[index + 1]);
+                between(a.frame as f32, b.frame as f32, a.value, b.value, &a.timing, frame)
             }
         })
+    }
+
+    /// The same value as [`sample`](Self::sample) (bit for bit), faster during playback: the track keeps a copy of
+    /// the segment it is in beside its keys, so while the frame stays in that segment (or keeps holding before
+    /// the first key or after the last) no key memory is read. This is what the plugin's systems call, through
+    /// `Mut::bypass_change_detection` so that sampling does not mark the track changed.
+    #[inline]
+    pub fn sample_mut(&mut self, frame: f32) -> Option<T> {
+        if let Some(p) = &self.play.0
+            && p.lo <= frame
+            && frame < p.hi
+        {
+            return Some(if p.hold {
+                p.a
+            } else {
+                between(p.lo, p.hi, p.a, p.b, &p.timing, frame)
+            });
+        }
+        let segment = self.segment(frame)?;
+        let n = self.keys.len();
+        let (value, play) = match segment {
+            Segment::Hold(i) => {
+                let k = &self.keys[i];
+                let (lo, hi) = if i == 0 && !(frame > k.frame as f32) {
+                    (f32::NEG_INFINITY, k.frame as f32)
+                } else if i + 1 == n {
+                    (k.frame as f32, f32::INFINITY)
+                } else {
+                    // Exactly on an inner key: the segment it starts (sampled at `lo` it gives the key's value).
+                    let b = &self.keys[i + 1];
+                    let play = Playhead {
+                        lo: k.frame as f32,
+                        hi: b.frame as f32,
+                        a: k.value,
+                        b: b.value,
+                        timing: k.timing,
+                        hold: false,
+                    };
+                    return self.keep(k.value, play);
+                };
+                let play = Playhead {
+                    lo,
+                    hi,
+                    a: k.value,
+                    b: k.value,
+                    timing: Timing::Step,
+                    hold: true,
+                };
+                (k.value, play)
+            }
+            Segment::Between { index, .. } => {
+                let (a, b) = (&self.keys[index], &self.keys[index + 1]);
+                let play = Playhead {
+                    lo: a.frame as f32,
+                    hi: b.frame as f32,
+                    a: a.value,
+                    b: b.value,
+                    timing: a.timing,
+                    hold: false,
+                };
+                let v = between(play.lo, play.hi, play.a, play.b, &play.timing, frame);
+                (v, play)
+            }
+        };
+        self.keep(value, play)
+    }
+
+    /// Starts loading the key memory the next [`sample_mut`](Self::sample_mut) at `frame` will read, if it will
+    /// read any (the frame left the copied segment); returns a value to feed to `black_box` so the loads happen.
+    /// A system that walks many tracks calls this for a batch of them first, so their cache misses overlap
+    /// instead of queueing one after the other. No effect on results.
+    #[inline]
+    pub fn warm(&self, frame: f32) -> u32 {
+        if let Some(p) = &self.play.0
+            && p.lo <= frame
+            && frame < p.hi
+        {
+            return 0;
+        }
+        let c = self.cursor.get();
+        let f = |i: usize| self.keys.get(i).map_or(0, |k| k.frame);
+        f(c) ^ f(c + 1) ^ f(c + 2)
+    }
+
+    #[inline]
+    fn keep(&mut self, value: T, play: Playhead<T>) -> Option<T> {
+        self.play.0 = Some(play);
+        Some(value)
+    }
+}
+
+/// The value between two keys at frames `lo < hi`; exactly `a` at `lo`. Shared by both sampling paths so they
+/// agree bit for bit.
+#[inline(always)]
+fn between<T: TrackValue>(lo: f32, hi: f32, a: T, b: T, timing: &Timing, frame: f32) -> T {
+    if frame == lo {
+        return a;
+    }
+    T::lerp(a, b, timing.apply((frame - lo) / (hi - lo)))
+}
+
+/// A copy of the segment last sampled by [`Track::sample_mut`]: frames `[lo, hi)`, its two values and timing,
+/// or a held value.
+#[derive(Debug, Clone, Copy)]
+struct Playhead<T> {
+    lo: f32,
+    hi: f32,
+    a: T,
+    b: T,
+    timing: Timing,
+    hold: bool,
+}
+
+/// Derived playback state: ignored by `PartialEq` and serde, dropped by every edit.
+#[derive(Debug, Clone, Copy)]
+struct PlayCache<T>(Option<Playhead<T>>);
+
+impl<T> Default for PlayCache<T> {
+    fn default() -> Self {
+        Self(None)
+    }
+}
+
+impl<T> PartialEq for PlayCache<T> {
+    fn eq(&self, _: &Self) -> bool {
+        true
     }
 }
