@@ -366,16 +366,19 @@ impl TranslationTrack {
     /// 48 bytes per piece plus per-segment data).
     pub fn heap_bytes(&self) -> usize {
         let boxed = core::mem::size_of::<TranslationTiming>();
-        let cache = boxed + match self.cache.0.get().and_then(|c| c.as_deref()) {
-            Some(PathCache::Path(p)) => core::mem::size_of::<PathCache>() + p.segment_count() * 32,
-            Some(PathCache::Even(cs)) => {
-                let segs = cs.path().segment_count();
-                core::mem::size_of::<ConstantSpeed>()
-                    + segs * (32 + 32 + 8)
-                    + cs.table().piece_count() * (48 + 4)
-            }
-            _ => 0,
-        };
+        let cache = boxed
+            + match self.cache.0.get().and_then(|c| c.as_deref()) {
+                Some(PathCache::Path(p)) => {
+                    core::mem::size_of::<PathCache>() + p.segment_count() * 32
+                }
+                Some(PathCache::Even(cs)) => {
+                    let segs = cs.path().segment_count();
+                    core::mem::size_of::<ConstantSpeed>()
+                        + segs * (32 + 32 + 8)
+                        + cs.table().piece_count() * (48 + 4)
+                }
+                _ => 0,
+            };
         self.keys.heap_bytes() + cache
     }
 }

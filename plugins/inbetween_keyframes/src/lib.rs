@@ -111,7 +111,8 @@ pub enum KeyframeSystems {
     /// [`KeyframeSettings::auto_advance`] and playing).
     Advance,
     /// Runs in `PostUpdate` after `Advance`, before `TransformSystems::Propagate` and
-    /// `ShapesSystems::Sync`: tracks write local `Transform`s (and shapes' vertices and fills).
+    /// `ShapesSystems::Sync`: tracks write local `Transform`s (and shapes' vertices and fills). The systems
+    /// iterate on one thread.
     Sample,
 }
 
@@ -232,7 +233,11 @@ fn sample_transforms(
             Option<&mut RotationTrack>,
             Option<&mut ScaleTrack>,
         ),
-        Or<(With<TranslationTrack>, With<RotationTrack>, With<ScaleTrack>)>,
+        Or<(
+            With<TranslationTrack>,
+            With<RotationTrack>,
+            With<ScaleTrack>,
+        )>,
     >,
 ) {
     let (frame, all) = stamp(&clock, &settings, &mut last);
@@ -277,7 +282,8 @@ fn sample_transforms(
         return;
     }
     // Each track's keys are a heap block of their own, read when the playhead enters a new segment: touching
-    // a batch's keys first lets those cache misses overlap (about 3x faster at 100k entities).
+    // a batch's keys first lets those cache misses overlap (about 2x faster at 100k entities). Sequential on
+    // purpose: the batching needs one iterator (bevy's `par_iter` hands out one item at a time).
     let mut batch = Vec::with_capacity(BATCH);
     let mut iter = query.iter_mut();
     loop {

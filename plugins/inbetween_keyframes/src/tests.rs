@@ -160,14 +160,33 @@ fn sample_mut_matches_sample() {
     ];
     let colours = Track::from_keys((0..12u32).map(|i| {
         let x = i as f32 / 11.0;
-        Key::new(i * 3 + 2, Srgba::new(x, 1.0 - x, (x * 7.0).fract(), 1.0), timings[i as usize % 6])
+        Key::new(
+            i * 3 + 2,
+            Srgba::new(x, 1.0 - x, (x * 7.0).fract(), 1.0),
+            timings[i as usize % 6],
+        )
     }))
     .expect("finite");
-    let scalars = Track::from_keys((0..12u32).map(|i| Key::new(i * 3 + 2, (i as f32).sin(), timings[i as usize % 6])))
-        .expect("finite");
+    let scalars = Track::from_keys(
+        (0..12u32).map(|i| Key::new(i * 3 + 2, (i as f32).sin(), timings[i as usize % 6])),
+    )
+    .expect("finite");
     let one = Track::from_keys([Key::linear(4, 1.5f32)]).expect("finite");
     let mut frames: Vec<f32> = (0..160).map(|i| i as f32 * 0.25).collect();
-    frames.extend([f32::NAN, 5.0, 5.0, 2.0, 2.0, 1.0, f32::INFINITY, 35.0, 36.0, f32::NEG_INFINITY, 11.0, 10.5]);
+    frames.extend([
+        f32::NAN,
+        5.0,
+        5.0,
+        2.0,
+        2.0,
+        1.0,
+        f32::INFINITY,
+        35.0,
+        36.0,
+        f32::NEG_INFINITY,
+        11.0,
+        10.5,
+    ]);
     frames.extend((0..160).rev().map(|i| i as f32 * 0.3));
     let (mut c, mut s_, mut o) = (colours.clone(), scalars.clone(), one.clone());
     for &f in &frames {
@@ -181,7 +200,8 @@ fn sample_mut_matches_sample() {
         assert_eq!(colours.sample(k.frame as f32), Some(k.value));
     }
     // Edits drop the copy.
-    c.set_value(5, Srgba::new(0.0, 0.0, 0.0, 1.0)).expect("key at 5");
+    c.set_value(5, Srgba::new(0.0, 0.0, 0.0, 1.0))
+        .expect("key at 5");
     assert_eq!(c.sample_mut(6.0), c.sample(6.0));
 }
 

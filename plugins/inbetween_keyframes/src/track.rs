@@ -457,7 +457,14 @@ impl<T: TrackValue> Track<T> {
             Segment::Hold(i) => self.keys[i].value,
             Segment::Between { index, .. } => {
                 let (a, b) = (&self.keys[index], &self.keys[index + 1]);
-                between(a.frame as f32, b.frame as f32, a.value, b.value, &a.timing, frame)
+                between(
+                    a.frame as f32,
+                    b.frame as f32,
+                    a.value,
+                    b.value,
+                    &a.timing,
+                    frame,
+                )
             }
         })
     }
