@@ -1,11 +1,15 @@
 //! Editor actions: what key bindings, menus and tool-box buttons ask for, as data. One exclusive
 //! system carries them out, so a menu item and its shortcut do exactly the same thing.
 
+use std::path::PathBuf;
+
 use bevy::prelude::*;
 use inbetween_shapes::ShapeId;
 
+use crate::animation::{AutoKey, KeySelection, keys};
+use crate::document::session::{self, OpenDocument};
 use crate::document::{DocumentSettings, ShapeIndex};
-use crate::history::{self, EditorCommand};
+use crate::history::{self, EditorCommand, History};
 use crate::input::PointerState;
 use crate::selection::Selection;
 use crate::tools::draw::DrawTool;
@@ -13,6 +17,7 @@ use crate::tools::select::{self, SelectTool};
 use crate::tools::vertex::{self, VertexTool};
 use crate::tools::{ActiveTool, Tool};
 use crate::viewport::CanvasView;
+use inbetween_keyframes::{KeyframeClock, LoopMode};
 
 /// Zoom factor of one zoom-in or zoom-out step.
 pub const ZOOM_STEP: f32 = 1.25;
@@ -38,8 +43,101 @@ pub enum EditorAction {
     ZoomOut,
     /// Fit the page in the canvas.
     FitPage,
-    /// Quit the editor.
+    /// Quit the editor (asks first when there are unsaved changes).
     Quit,
+    /// Start a new document (asks first when there are unsaved changes).
+    New,
+    /// Choose a document to open (asks first when there are unsaved changes).
+    Open,
+    /// Open this file (asks first when there are unsaved changes).
+    OpenPath(PathBuf),
+    /// Open this file, chosen in the Open dialog (the question was asked before the dialog).
+    OpenChosen(PathBuf),
+    /// Save to the document's file, or ask for one.
+    Save,
+    /// Save under a new name.
+    SaveAs,
+    /// Save to this file (the answer of the Save As dialog).
+    SaveTo(PathBuf),
+    /// Unsaved-changes prompt: save, then go on.
+    ConfirmSave,
+    /// Unsaved-changes prompt: discard the changes and go on.
+    ConfirmDiscard,
+    /// Unsaved-changes prompt: do nothing.
+    ConfirmCancel,
+    /// Take the document recovered after a crash.
+    Recover,
+    /// Throw the recovered document away.
+    DiscardRecovery,
+    /// Close the error message.
+    DismissError,
+    /// The file dialog was closed without choosing.
+    CancelDialog,
+    /// Play or pause (Space).
+    PlayPause,
+    /// Step the playhead by this many frames (arrow keys), pausing.
+    StepFrames(i64),
+    /// Jump to the previous key of the selected shapes (or of any shape).
+    PrevKey,
+    /// Jump to the next key.
+    NextKey,
+    /// Put the playhead on a frame (scrubbing).
+    SeekFrame(u32),
+    /// Loop playback on or off.
+    ToggleLoop,
+    /// Record a key for the selected shapes at the playhead (K).
+    RecordKey,
+    /// Delete the selected keys.
+    DeleteKeys,
+    /// Copy the selected keys.
+    CopyKeys,
+    /// Paste copied keys at the playhead.
+    PasteKeys,
+    /// Set how the selected keys leave for the next key.
+    SetKeyTiming(inbetween_keyframes::Timing),
+    /// Record keys whenever a shape is edited, on or off.
+    ToggleAutoKey,
+    /// Set the document's frame rate and length.
+    SetTiming {
+        /// Frames per second (1 to 240).
+        fps: f32,
+        /// Length in frames.
+        frames: u32,
+    },
+}
+
+/// What waits behind the unsaved-changes prompt.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Guarded {
+    /// Start a new document.
+    New,
+    /// Choose a file to open.
+    Open,
+    /// Open this file.
+    OpenPath(PathBuf),
+    /// Quit.
+    Quit,
+}
+
+/// The File menu's conversation with the user: the unsaved-changes prompt, the file dialog, and
+/// the last error.
+#[derive(Resource, Default, Debug, Clone, PartialEq)]
+pub struct FileFlow {
+    /// The prompt is showing; this happens after it.
+    pub confirm: Option<Guarded>,
+    /// A file dialog should open: for opening, or for saving (then going on with the guarded action).
+    pub dialog: Option<FileDialogRequest>,
+    /// An error to show.
+    pub error: Option<String>,
+}
+
+/// What a file dialog is for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FileDialogRequest {
+    /// Pick a document to open.
+    Open,
+    /// Pick where to save, then do this.
+    SaveAs(Option<Guarded>),
 }
 
 /// Carries out this frame's actions.
@@ -53,6 +151,9 @@ pub fn handle_actions(world: &mut World) {
             EditorAction::SelectTool(tool) => {
                 cancel_drags(world);
                 world.resource_mut::<ActiveTool>().0 = tool;
+            }
+            EditorAction::DeleteSelection if !world.resource::<KeySelection>().is_empty() => {
+                keys::delete(world);
             }
             EditorAction::DeleteSelection => {
                 if !world.resource::<PointerState>().tool_drag {
@@ -108,15 +209,155 @@ pub fn handle_actions(world: &mut World) {
                 let page = world.resource::<DocumentSettings>().page_size;
                 world.resource_mut::<CanvasView>().fit(page);
             }
-            EditorAction::Quit => {
-                world.write_message(AppExit::Success);
+            EditorAction::Quit => guard(world, Guarded::Quit),
+            EditorAction::New => guard(world, Guarded::New),
+            EditorAction::Open => guard(world, Guarded::Open),
+            EditorAction::OpenPath(path) => guard(world, Guarded::OpenPath(path)),
+            EditorAction::OpenChosen(path) => {
+                world.resource_mut::<FileFlow>().dialog = None;
+                proceed(world, Guarded::OpenPath(path));
+            }
+            EditorAction::Save => {
+                save_then(world, None);
+            }
+            EditorAction::SaveAs => {
+                world.resource_mut::<FileFlow>().dialog = Some(FileDialogRequest::SaveAs(None));
+            }
+            EditorAction::SaveTo(path) => {
+                let then = match world.resource_mut::<FileFlow>().dialog.take() {
+                    Some(FileDialogRequest::SaveAs(then)) => then,
+                    _ => None,
+                };
+                if save_to(world, &path)
+                    && let Some(then) = then
+                {
+                    proceed(world, then);
+                }
+            }
+            EditorAction::ConfirmSave => {
+                if let Some(then) = world.resource_mut::<FileFlow>().confirm.take() {
+                    save_then(world, Some(then));
+                }
+            }
+            EditorAction::ConfirmDiscard => {
+                if let Some(then) = world.resource_mut::<FileFlow>().confirm.take() {
+                    proceed(world, then);
+                }
+            }
+            EditorAction::ConfirmCancel => {
+                world.resource_mut::<FileFlow>().confirm = None;
+            }
+            EditorAction::Recover => session::recover(world),
+            EditorAction::DiscardRecovery => session::discard_recovery(world),
+            EditorAction::DismissError => world.resource_mut::<FileFlow>().error = None,
+            EditorAction::CancelDialog => world.resource_mut::<FileFlow>().dialog = None,
+            EditorAction::PlayPause => world.resource_mut::<KeyframeClock>().toggle(),
+            EditorAction::StepFrames(n) => {
+                let mut clock = world.resource_mut::<KeyframeClock>();
+                clock.pause();
+                clock.step(n);
+            }
+            EditorAction::PrevKey => keys::jump(world, false),
+            EditorAction::NextKey => keys::jump(world, true),
+            EditorAction::SeekFrame(frame) => {
+                let mut clock = world.resource_mut::<KeyframeClock>();
+                clock.pause();
+                let frame = frame.min(clock.range().end);
+                clock.seek_frame(frame);
+            }
+            EditorAction::ToggleLoop => {
+                let mut clock = world.resource_mut::<KeyframeClock>();
+                let mode = if clock.loop_mode() == LoopMode::Once {
+                    LoopMode::Loop
+                } else {
+                    LoopMode::Once
+                };
+                clock.set_loop_mode(mode);
+            }
+            EditorAction::RecordKey => keys::record(world),
+            EditorAction::DeleteKeys => keys::delete(world),
+            EditorAction::CopyKeys => keys::copy(world),
+            EditorAction::PasteKeys => keys::paste(world),
+            EditorAction::SetKeyTiming(timing) => keys::set_timing(world, timing),
+            EditorAction::ToggleAutoKey => {
+                let mut auto = world.resource_mut::<AutoKey>();
+                auto.0 = !auto.0;
+            }
+            EditorAction::SetTiming { fps, frames } => {
+                let current = world.resource::<DocumentSettings>().clone();
+                let fps = if fps.is_finite() {
+                    fps.round().clamp(1.0, 240.0)
+                } else {
+                    current.fps
+                };
+                let frames = frames.clamp(1, crate::animation::MAX_FRAMES);
+                if (fps, frames) != (current.fps, current.frames) {
+                    let _ = history::execute(
+                        world,
+                        EditorCommand::SetTiming {
+                            before: (current.fps, current.frames),
+                            after: (fps, frames),
+                        },
+                    );
+                }
             }
         }
     }
 }
 
+/// Runs `action` now, or asks first when it would lose unsaved changes.
+fn guard(world: &mut World, action: Guarded) {
+    if world.resource::<History>().is_dirty() {
+        world.resource_mut::<FileFlow>().confirm = Some(action);
+    } else {
+        proceed(world, action);
+    }
+}
+
+/// Carries out an action whose unsaved changes are saved or given up.
+fn proceed(world: &mut World, action: Guarded) {
+    match action {
+        Guarded::New => session::new_document(world),
+        Guarded::Open => world.resource_mut::<FileFlow>().dialog = Some(FileDialogRequest::Open),
+        Guarded::OpenPath(path) => {
+            if let Err(e) = session::open_document(world, &path) {
+                world.resource_mut::<FileFlow>().error = Some(e.to_string());
+            }
+        }
+        Guarded::Quit => {
+            world.resource_mut::<session::Autosave>().stop();
+            world.write_message(AppExit::Success);
+        }
+    }
+}
+
+/// Saves to the document's file (then goes on with `then`), or asks where when it has none.
+fn save_then(world: &mut World, then: Option<Guarded>) {
+    match world.resource::<OpenDocument>().path.clone() {
+        Some(path) => {
+            if save_to(world, &path)
+                && let Some(then) = then
+            {
+                proceed(world, then);
+            }
+        }
+        None => world.resource_mut::<FileFlow>().dialog = Some(FileDialogRequest::SaveAs(then)),
+    }
+}
+
+/// Saves to `path`; an error is shown and the document stays open and unsaved.
+fn save_to(world: &mut World, path: &std::path::Path) -> bool {
+    match session::save_document(world, path) {
+        Ok(()) => true,
+        Err(e) => {
+            world.resource_mut::<FileFlow>().error = Some(e.to_string());
+            false
+        }
+    }
+}
+
 /// Abandons any tool drag, applying the previews that restore the document. True if there was one.
-fn cancel_drags(world: &mut World) -> bool {
+pub fn cancel_drags(world: &mut World) -> bool {
     let mut restore = Vec::new();
     let mut any = select::cancel(&mut world.resource_mut::<SelectTool>(), &mut restore);
     any |= vertex::cancel(&mut world.resource_mut::<VertexTool>(), &mut restore);

@@ -7,6 +7,7 @@
 //! values were captured when the drag began, so the drag is a single history entry.
 
 use bevy::prelude::*;
+use inbetween_ik::Joint;
 use inbetween_shapes::{Fill, Shape, ShapeId};
 
 use crate::document::{
@@ -34,8 +35,8 @@ pub enum EditorCommand {
     DeleteShapes {
         /// The shapes to delete.
         ids: Vec<ShapeId>,
-        /// What was deleted (captured on apply).
-        deleted: Vec<ShapeData>,
+        /// What was deleted, with its keyframe tracks (captured on apply).
+        deleted: Vec<(ShapeData, crate::animation::TrackSet)>,
     },
     /// Set the `Transform` of shapes.
     SetTransforms(Vec<Change<Transform>>),
@@ -45,6 +46,47 @@ pub enum EditorCommand {
     SetFills(Vec<Change<Color>>),
     /// Rename a shape.
     Rename(Change<String>),
+    /// Make a top-level shape the child of another through Bevy's `ChildOf`, with a joint.
+    /// `before` is the child's transform at top level (its world pose), `after` its local
+    /// transform under the parent (`parent_world^-1 * child_world`), so its world pose is kept.
+    /// Refused when it would make a cycle, links a shape to itself, or the child has a parent.
+    LinkJoint {
+        /// The shape that becomes the child.
+        child: ShapeId,
+        /// The shape it hangs from.
+        parent: ShapeId,
+        /// How it moves relative to the parent.
+        joint: Joint,
+        /// Its transform before (top level).
+        before: Transform,
+        /// Its local transform under the parent.
+        after: Transform,
+    },
+    /// Detach a child from its parent, back to top level; `before` is its local transform under
+    /// `parent`, `after` its world pose (so it stays where it is), `joint` what revert puts back.
+    UnlinkJoint {
+        /// The child.
+        child: ShapeId,
+        /// Its parent (checked on apply).
+        parent: ShapeId,
+        /// Its joint, restored by revert.
+        joint: Option<Joint>,
+        /// Its local transform under the parent.
+        before: Transform,
+        /// Its transform at top level.
+        after: Transform,
+    },
+    /// Set or clear the joint of a shape (type and limits).
+    SetJoint(Change<Option<Joint>>),
+    /// Set the keyframe tracks of shapes (record, delete, retime, paste keys, set interpolation).
+    SetTracks(Vec<Change<crate::animation::TrackSet>>),
+    /// Set the document's frame rate and length in frames.
+    SetTiming {
+        /// Before.
+        before: (f32, u32),
+        /// After.
+        after: (f32, u32),
+    },
     /// Several commands as one history entry; reverts in reverse order.
     Group {
         /// The name shown in the Edit menu.
@@ -63,9 +105,32 @@ pub enum CommandError {
     /// A shape with this id exists already.
     #[error("shape {0:?} exists already")]
     DuplicateShape(ShapeId),
+    /// A frame rate outside 1 to 240 or a length of zero frames.
+    #[error("the frame rate must be 1 to 240 and the length at least one frame")]
+    InvalidTiming,
     /// The command carries a NaN, an infinity, a zero scale or an out-of-range coordinate.
     #[error("refused a non-finite or out-of-range value for shape {0:?}")]
     InvalidValue(ShapeId),
+    /// A shape cannot be linked to itself.
+    #[error("a shape cannot be linked to itself")]
+    SelfLink(ShapeId),
+    /// Linking would make a cycle (the parent hangs from the child already).
+    #[error("linking would make a cycle: {parent:?} already hangs from {child:?}")]
+    Cycle {
+        /// The would-be child.
+        child: ShapeId,
+        /// The would-be parent.
+        parent: ShapeId,
+    },
+    /// The shape already has a parent (unlink it first).
+    #[error("shape {0:?} is linked already")]
+    AlreadyLinked(ShapeId),
+    /// The shape is not a child of the named parent.
+    #[error("shape {0:?} is not linked to that parent")]
+    NotLinked(ShapeId),
+    /// Deleting linked shapes would lose their joints (unlink them first).
+    #[error("shape {0:?} has joints; unlink it first")]
+    HasJoints(ShapeId),
 }
 
 impl EditorCommand {
@@ -79,6 +144,11 @@ impl EditorCommand {
             EditorCommand::SetShapes(_) => "Edit Geometry".into(),
             EditorCommand::SetFills(_) => "Set Fill".into(),
             EditorCommand::Rename(_) => "Rename".into(),
+            EditorCommand::LinkJoint { .. } => "Link Joint".into(),
+            EditorCommand::UnlinkJoint { .. } => "Unlink Joint".into(),
+            EditorCommand::SetJoint(_) => "Set Joint".into(),
+            EditorCommand::SetTracks(_) => "Edit Keys".into(),
+            EditorCommand::SetTiming { .. } => "Set Frame Rate and Length".into(),
             EditorCommand::Group { label, .. } => label.clone(),
         }
     }
@@ -102,7 +172,76 @@ impl EditorCommand {
                 }
                 Ok(())
             }
-            EditorCommand::DeleteShapes { ids, .. } => ids.iter().try_for_each(|id| exists(*id)),
+            EditorCommand::DeleteShapes { ids, .. } => ids.iter().try_for_each(|id| {
+                exists(*id)?;
+                // Shape data does not carry links yet, so a deleted parent or child could not be
+                // restored with its joints (and despawning a parent would take its children).
+                if let Some(e) = index.get(*id).and_then(|e| world.get_entity(e).ok())
+                    && (e.contains::<ChildOf>()
+                        || e.get::<Children>().is_some_and(|c| !c.is_empty()))
+                {
+                    return Err(CommandError::HasJoints(*id));
+                }
+                Ok(())
+            }),
+            EditorCommand::LinkJoint {
+                child,
+                parent,
+                joint,
+                after,
+                ..
+            } => {
+                let c = index
+                    .get(*child)
+                    .ok_or(CommandError::MissingShape(*child))?;
+                let p = index
+                    .get(*parent)
+                    .ok_or(CommandError::MissingShape(*parent))?;
+                if child == parent {
+                    return Err(CommandError::SelfLink(*child));
+                }
+                if hangs_from(world, p, c) {
+                    return Err(CommandError::Cycle {
+                        child: *child,
+                        parent: *parent,
+                    });
+                }
+                if world.get::<ChildOf>(c).is_some() {
+                    return Err(CommandError::AlreadyLinked(*child));
+                }
+                if !transform_is_valid(after) || !joint_is_valid(joint) {
+                    return Err(CommandError::InvalidValue(*child));
+                }
+                Ok(())
+            }
+            EditorCommand::UnlinkJoint {
+                child,
+                parent,
+                after,
+                ..
+            } => {
+                let c = index
+                    .get(*child)
+                    .ok_or(CommandError::MissingShape(*child))?;
+                let p = index
+                    .get(*parent)
+                    .ok_or(CommandError::MissingShape(*parent))?;
+                if world.get::<ChildOf>(c).map(ChildOf::parent) != Some(p) {
+                    return Err(CommandError::NotLinked(*child));
+                }
+                if !transform_is_valid(after) {
+                    return Err(CommandError::InvalidValue(*child));
+                }
+                Ok(())
+            }
+            EditorCommand::SetJoint(c) => {
+                exists(c.id)?;
+                if c.after.as_ref().is_none_or(joint_is_valid) {
+                    Ok(())
+                } else {
+                    Err(CommandError::InvalidValue(c.id))
+                }
+            }
             EditorCommand::SetTransforms(changes) => changes.iter().try_for_each(|c| {
                 exists(c.id)?;
                 if transform_is_valid(&c.after) {
@@ -134,6 +273,14 @@ impl EditorCommand {
                 }
             }),
             EditorCommand::Rename(c) => exists(c.id),
+            EditorCommand::SetTracks(changes) => changes.iter().try_for_each(|c| exists(c.id)),
+            EditorCommand::SetTiming { after, .. } => {
+                if after.0.is_finite() && (1.0..=240.0).contains(&after.0) && after.1 >= 1 {
+                    Ok(())
+                } else {
+                    Err(CommandError::InvalidTiming)
+                }
+            }
             EditorCommand::Group { commands, .. } => {
                 // Parts may depend on earlier parts (create then edit); only the first is checked
                 // against the current world, the rest are checked as they apply.
@@ -152,7 +299,12 @@ impl EditorCommand {
             EditorCommand::DeleteShapes { ids, deleted } => {
                 *deleted = ids
                     .iter()
-                    .filter_map(|id| despawn_shape(world, *id))
+                    .filter_map(|id| {
+                        let entity = world.resource::<ShapeIndex>().get(*id)?;
+                        // A shape's keys go with it, and come back with it on undo.
+                        let tracks = crate::animation::tracks_of(world, entity);
+                        despawn_shape(world, *id).map(|data| (data, tracks))
+                    })
                     .collect();
                 world
                     .resource_mut::<Selection>()
@@ -174,6 +326,17 @@ impl EditorCommand {
                 }
             }
             EditorCommand::Rename(c) => set_component(world, c.id, Name::new(c.after.clone())),
+            EditorCommand::LinkJoint {
+                child,
+                parent,
+                joint,
+                after,
+                ..
+            } => link(world, *child, Some((*parent, Some(*joint))), *after),
+            EditorCommand::UnlinkJoint { child, after, .. } => link(world, *child, None, *after),
+            EditorCommand::SetJoint(c) => set_joint(world, c.id, c.after),
+            EditorCommand::SetTracks(changes) => set_tracks(world, changes, true),
+            EditorCommand::SetTiming { after, .. } => set_timing(world, *after),
             EditorCommand::Group { commands, .. } => {
                 for i in 0..commands.len() {
                     if let Err(e) = commands[i].apply(world) {
@@ -199,9 +362,10 @@ impl EditorCommand {
                     .retain(|id| *id != data.id);
             }
             EditorCommand::DeleteShapes { deleted, .. } => {
-                for data in deleted.iter() {
+                for (data, tracks) in deleted.iter() {
                     if world.resource::<ShapeIndex>().get(data.id).is_none() {
-                        spawn_shape(world, data);
+                        let entity = spawn_shape(world, data);
+                        crate::animation::set_tracks(world, entity, tracks);
                     }
                 }
             }
@@ -221,6 +385,17 @@ impl EditorCommand {
                 }
             }
             EditorCommand::Rename(c) => set_component(world, c.id, Name::new(c.before.clone())),
+            EditorCommand::LinkJoint { child, before, .. } => link(world, *child, None, *before),
+            EditorCommand::UnlinkJoint {
+                child,
+                parent,
+                joint,
+                before,
+                ..
+            } => link(world, *child, Some((*parent, *joint)), *before),
+            EditorCommand::SetJoint(c) => set_joint(world, c.id, c.before),
+            EditorCommand::SetTracks(changes) => set_tracks(world, changes, false),
+            EditorCommand::SetTiming { before, .. } => set_timing(world, *before),
             EditorCommand::Group { commands, .. } => {
                 for c in commands.iter_mut().rev() {
                     c.revert(world)?;
@@ -228,6 +403,87 @@ impl EditorCommand {
             }
         }
         Ok(())
+    }
+}
+
+fn set_timing(world: &mut World, (fps, frames): (f32, u32)) {
+    let mut settings = world.resource_mut::<crate::document::DocumentSettings>();
+    settings.fps = fps;
+    settings.frames = frames;
+}
+
+fn set_tracks(world: &mut World, changes: &[Change<crate::animation::TrackSet>], forward: bool) {
+    for c in changes {
+        if let Some(entity) = world.resource::<ShapeIndex>().get(c.id) {
+            crate::animation::set_tracks(world, entity, if forward { &c.after } else { &c.before });
+        }
+    }
+}
+
+/// True when `entity` is `ancestor` or hangs from it through `ChildOf` (a broken, cyclic
+/// hierarchy counts as hanging, so nothing links into it).
+fn hangs_from(world: &World, entity: Entity, ancestor: Entity) -> bool {
+    let mut current = Some(entity);
+    for _ in 0..crate::tools::MAX_DEPTH {
+        match current {
+            Some(e) if e == ancestor => return true,
+            Some(e) => current = world.get::<ChildOf>(e).map(ChildOf::parent),
+            None => return false,
+        }
+    }
+    true
+}
+
+/// Finite limits and a usable axis.
+fn joint_is_valid(joint: &Joint) -> bool {
+    match *joint {
+        Joint::Revolute { limits: None } => true,
+        Joint::Revolute {
+            limits: Some((a, b)),
+        } => a.is_finite() && b.is_finite(),
+        Joint::Prismatic { axis, limits } => {
+            axis.is_finite() && axis != Vec2::ZERO && limits.0.is_finite() && limits.1.is_finite()
+        }
+    }
+}
+
+/// Puts `child` under `parent` with its joint (or at top level for `None`) and sets its transform.
+fn link(
+    world: &mut World,
+    child: ShapeId,
+    parent: Option<(ShapeId, Option<Joint>)>,
+    transform: Transform,
+) {
+    let index = world.resource::<ShapeIndex>();
+    let Some(c) = index.get(child) else { return };
+    let p = parent.and_then(|(p, j)| Some((index.get(p)?, j)));
+    let Ok(mut e) = world.get_entity_mut(c) else {
+        return;
+    };
+    match p {
+        Some((p, joint)) => {
+            e.insert(ChildOf(p));
+            match joint {
+                Some(j) => e.insert(j),
+                None => e.remove::<Joint>(),
+            };
+        }
+        None => {
+            e.remove::<(ChildOf, Joint)>();
+        }
+    }
+    e.insert(transform);
+}
+
+fn set_joint(world: &mut World, id: ShapeId, joint: Option<Joint>) {
+    let Some(entity) = world.resource::<ShapeIndex>().get(id) else {
+        return;
+    };
+    if let Ok(mut e) = world.get_entity_mut(entity) {
+        match joint {
+            Some(j) => e.insert(j),
+            None => e.remove::<Joint>(),
+        };
     }
 }
 
@@ -270,11 +526,18 @@ impl SubmitCommand {
     }
 }
 
-/// The undo and redo stacks.
+/// The undo and redo stacks, and where the document was last saved.
+///
+/// Every recorded command gets a serial number; the document is dirty when the command on top of
+/// the undo stack is not the one that was on top when it was saved, so undoing back to the saved
+/// point makes it clean again.
 #[derive(Resource, Debug)]
 pub struct History {
-    undo: Vec<EditorCommand>,
-    redo: Vec<EditorCommand>,
+    undo: Vec<(u64, EditorCommand)>,
+    redo: Vec<(u64, EditorCommand)>,
+    next_serial: u64,
+    /// Serial on top of the undo stack at the last save (`None`: the empty stack).
+    saved: Option<u64>,
     /// Most entries kept; the oldest are dropped beyond it.
     pub cap: usize,
     /// The last error, for the status bar.
@@ -286,6 +549,8 @@ impl Default for History {
         Self {
             undo: Vec::new(),
             redo: Vec::new(),
+            next_serial: 0,
+            saved: None,
             cap: 500,
             last_error: None,
         }
@@ -295,12 +560,44 @@ impl Default for History {
 impl History {
     /// The label of the command undo would revert.
     pub fn undo_label(&self) -> Option<String> {
-        self.undo.last().map(EditorCommand::label)
+        self.undo.last().map(|(_, c)| c.label())
     }
 
     /// The label of the command redo would apply.
     pub fn redo_label(&self) -> Option<String> {
-        self.redo.last().map(EditorCommand::label)
+        self.redo.last().map(|(_, c)| c.label())
+    }
+
+    fn top(&self) -> Option<u64> {
+        self.undo.last().map(|(serial, _)| *serial)
+    }
+
+    /// True when the document differs from what was last saved (or loaded).
+    pub fn is_dirty(&self) -> bool {
+        self.top() != self.saved
+    }
+
+    /// Marks the current state as saved.
+    pub fn mark_saved(&mut self) {
+        self.saved = self.top();
+    }
+
+    /// Marks the current state as not saved anywhere (recovered work).
+    pub fn mark_unsaved(&mut self) {
+        self.saved = Some(u64::MAX);
+    }
+
+    /// A value that changes whenever the document changes through the history.
+    pub fn state(&self) -> (Option<u64>, usize) {
+        (self.top(), self.undo.len())
+    }
+
+    /// Forgets everything (a new or freshly opened document), clean.
+    pub fn reset(&mut self) {
+        self.undo.clear();
+        self.redo.clear();
+        self.saved = None;
+        self.last_error = None;
     }
 
     /// Number of undoable entries.
@@ -316,15 +613,39 @@ impl History {
 
 /// Applies a command and records it. Errors are kept in [`History::last_error`] and logged.
 pub fn execute(world: &mut World, mut command: EditorCommand) -> Result<(), CommandError> {
-    let result = command.apply(world);
+    let mut result = command.apply(world);
+    // An edit of an animated channel also keys it at the playhead: one history entry for both.
+    if result.is_ok()
+        && let Some(mut keys) = crate::animation::keys_for_edit(world, &command)
+    {
+        result = keys.apply(world);
+        if result.is_ok() {
+            command = EditorCommand::Group {
+                label: command.label(),
+                commands: vec![command, keys],
+            };
+        } else {
+            let _ = command.revert(world);
+        }
+    }
     let mut history = world.resource_mut::<History>();
     match &result {
         Ok(()) => {
-            history.undo.push(command);
+            history.next_serial += 1;
+            let serial = history.next_serial;
+            history.undo.push((serial, command));
             history.redo.clear();
             if history.undo.len() > history.cap {
                 let excess = history.undo.len() - history.cap;
                 history.undo.drain(..excess);
+                // The saved state was below what dropped off (or was the empty stack): it can
+                // never be on top again, so the document stays dirty until the next save.
+                let reachable = history
+                    .saved
+                    .is_some_and(|s| history.undo.iter().any(|(id, _)| *id == s));
+                if !reachable {
+                    history.saved = Some(u64::MAX);
+                }
             }
             history.last_error = None;
         }
@@ -338,23 +659,23 @@ pub fn execute(world: &mut World, mut command: EditorCommand) -> Result<(), Comm
 
 /// Reverts the last command. Returns false when there was nothing to undo.
 pub fn undo(world: &mut World) -> bool {
-    let Some(mut command) = world.resource_mut::<History>().undo.pop() else {
+    let Some((serial, mut command)) = world.resource_mut::<History>().undo.pop() else {
         return false;
     };
     if let Err(e) = command.revert(world) {
         warn!("undo failed: {e}");
     }
-    world.resource_mut::<History>().redo.push(command);
+    world.resource_mut::<History>().redo.push((serial, command));
     true
 }
 
 /// Re-applies the last undone command. Returns false when there was nothing to redo.
 pub fn redo(world: &mut World) -> bool {
-    let Some(mut command) = world.resource_mut::<History>().redo.pop() else {
+    let Some((serial, mut command)) = world.resource_mut::<History>().redo.pop() else {
         return false;
     };
     match command.apply(world) {
-        Ok(()) => world.resource_mut::<History>().undo.push(command),
+        Ok(()) => world.resource_mut::<History>().undo.push((serial, command)),
         Err(e) => warn!("redo failed: {e}"),
     }
     true

@@ -74,6 +74,8 @@ pub struct PointerState {
     pub panning: bool,
     /// Hovering over the canvas this frame (not over a panel).
     pub over_canvas: bool,
+    /// Space was used to pan while held, so its release does not toggle playback.
+    pub space_panned: bool,
 }
 
 /// A key chord bound to an action.
@@ -130,6 +132,8 @@ impl Default for Keymap {
             KeyBinding::new(KeyCode::KeyE, A::SelectTool(Tool::Ellipse)),
             KeyBinding::new(KeyCode::KeyA, A::SelectTool(Tool::Vertex)),
             KeyBinding::new(KeyCode::KeyF, A::SelectTool(Tool::Fill)),
+            KeyBinding::new(KeyCode::KeyJ, A::SelectTool(Tool::Joint)),
+            KeyBinding::new(KeyCode::KeyI, A::SelectTool(Tool::IkHandle)),
             KeyBinding::new(KeyCode::Delete, A::DeleteSelection),
             KeyBinding::new(KeyCode::Backspace, A::DeleteSelection),
             KeyBinding::new(KeyCode::Escape, A::Cancel),
@@ -142,6 +146,30 @@ impl Default for Keymap {
             KeyBinding::new(KeyCode::Minus, A::ZoomOut),
             KeyBinding::new(KeyCode::NumpadSubtract, A::ZoomOut),
             KeyBinding::new(KeyCode::Home, A::FitPage),
+            KeyBinding::ctrl(KeyCode::KeyN, A::New),
+            KeyBinding::ctrl(KeyCode::KeyO, A::Open),
+            KeyBinding::ctrl_shift(KeyCode::KeyS, A::SaveAs),
+            KeyBinding::ctrl(KeyCode::KeyS, A::Save),
+            KeyBinding::ctrl(KeyCode::KeyQ, A::Quit),
+            KeyBinding::ctrl(KeyCode::KeyC, A::CopyKeys),
+            KeyBinding::ctrl(KeyCode::KeyV, A::PasteKeys),
+            KeyBinding::new(KeyCode::KeyK, A::RecordKey),
+            KeyBinding {
+                key: KeyCode::ArrowLeft,
+                ctrl: false,
+                shift: true,
+                action: A::PrevKey,
+            },
+            KeyBinding {
+                key: KeyCode::ArrowRight,
+                ctrl: false,
+                shift: true,
+                action: A::NextKey,
+            },
+            KeyBinding::new(KeyCode::ArrowLeft, A::StepFrames(-1)),
+            KeyBinding::new(KeyCode::ArrowRight, A::StepFrames(1)),
+            KeyBinding::new(KeyCode::Comma, A::PrevKey),
+            KeyBinding::new(KeyCode::Period, A::NextKey),
         ])
     }
 }
@@ -226,6 +254,7 @@ pub fn read_pointer(
                 match input.state {
                     ButtonState::Pressed if pan_button && state.over_canvas && !state.tool_drag => {
                         state.panning = true;
+                        state.space_panned |= space;
                     }
                     ButtonState::Released
                         if state.panning && (pan_button || input.button == MouseButton::Left) =>
@@ -267,19 +296,50 @@ pub fn read_pointer(
 
 /// Turns key presses into actions through the [`Keymap`], unless egui has the keyboard (a text
 /// field has focus).
+///
+/// Space plays and pauses when it is let go without having panned the canvas (Space + drag pans).
 pub fn read_shortcuts(
     keys: Res<ButtonInput<KeyCode>>,
     keymap: Res<Keymap>,
     egui: Option<Res<EguiWantsInput>>,
+    mut pointer: ResMut<PointerState>,
     mut actions: MessageWriter<EditorAction>,
 ) {
     if egui.is_some_and(|e| e.wants_any_keyboard_input()) {
         return;
     }
+    if keys.just_pressed(KeyCode::Space) {
+        pointer.space_panned = false;
+    }
+    if keys.just_released(KeyCode::Space) && !pointer.space_panned {
+        actions.write(EditorAction::PlayPause);
+    }
     let modifiers = Modifiers::read(&keys);
     for key in keys.get_just_pressed() {
         if let Some(action) = keymap.lookup(*key, modifiers) {
             actions.write(action.clone());
+        }
+    }
+}
+
+/// A file dropped on the window opens it; the window's close button quits (both ask first when
+/// there are unsaved changes).
+pub fn read_window_requests(
+    mut window_events: MessageReader<WindowEvent>,
+    mut actions: MessageWriter<EditorAction>,
+) {
+    for event in window_events.read() {
+        match event {
+            WindowEvent::FileDragAndDrop(bevy::window::FileDragAndDrop::DroppedFile {
+                path_buf,
+                ..
+            }) => {
+                actions.write(EditorAction::OpenPath(path_buf.clone()));
+            }
+            WindowEvent::WindowCloseRequested(_) => {
+                actions.write(EditorAction::Quit);
+            }
+            _ => {}
         }
     }
 }

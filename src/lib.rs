@@ -11,6 +11,7 @@
 //! camera, rebuilds shape meshes and renders.
 
 pub mod actions;
+pub mod animation;
 pub mod capture;
 pub mod document;
 pub mod export;
@@ -59,6 +60,7 @@ impl Plugin for EditorPlugin {
         if !app.is_plugin_added::<ShapesPlugin>() {
             app.add_plugins(ShapesPlugin);
         }
+        app.add_plugins((document::session::DocumentPlugin, animation::TimelinePlugin));
         app.insert_resource(ClearColor(CANVAS_BACKGROUND))
             .init_resource::<document::DocumentSettings>()
             .init_resource::<document::ShapeIndex>()
@@ -138,6 +140,29 @@ impl Plugin for EditorPlugin {
                     viewport::page::sync_grid,
                 )
                     .in_set(EditorSystems::View),
+            );
+        // Rigging: joints are Bevy's hierarchy, and the IK handle solves on demand. The editor's
+        // commands own the transforms, so IkPlugin is registered (for its sets and settings) but
+        // disabled: chains loaded with a document are not re-solved over the user's edits.
+        if !app.is_plugin_added::<inbetween_ik::IkPlugin>() {
+            app.add_plugins(inbetween_ik::IkPlugin);
+        }
+        app.insert_resource(inbetween_ik::IkSettings { enabled: false })
+            .init_resource::<tools::joint::JointTool>()
+            .init_resource::<tools::ik_handle::IkHandleTool>()
+            .init_resource::<tools::ik_handle::IkToolSettings>()
+            .add_systems(
+                Update,
+                (tools::joint::run_joint_tool, tools::ik_handle::run_ik_tool)
+                    .in_set(EditorSystems::Tools),
+            )
+            .add_systems(
+                Update,
+                (
+                    viewport::bones::draw_bones,
+                    ui::inspector::sync_rig_inspector,
+                )
+                    .in_set(EditorSystems::Overlay),
             );
     }
 }

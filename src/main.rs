@@ -1,26 +1,48 @@
-//! The `inbetween` command line: open the editor, or take a screenshot of it.
+//! The `inbetween` command line: open the editor (optionally on a file), take a screenshot of it,
+//! or check document files.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use bevy::prelude::*;
 use bevy::window::WindowResolution;
-use clap::Parser;
+use clap::{Args, Parser, Subcommand};
 use inbetween::EditorPlugin;
+use inbetween::actions::EditorAction;
 use inbetween::capture::{CapturePlugin, CaptureRequest, CaptureTarget};
 
 /// Inbetween: a 2D keyframe animation editor.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version, about, args_conflicts_with_subcommands = true)]
 struct Cli {
-    /// Open the editor, render until the window is fully drawn, save it to this PNG and exit.
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    open: OpenArgs,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Validate document files: print every problem, exit non-zero if any file has one.
+    Check {
+        /// The `*.inb.ron` files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+}
+
+#[derive(Args, Debug)]
+struct OpenArgs {
+    /// The document to open (`*.inb.ron`).
+    file: Option<PathBuf>,
+    /// Render until the window is fully drawn, save it to this PNG and exit.
     #[arg(long, value_name = "OUT.png")]
     screenshot: Option<PathBuf>,
     /// Window size in logical pixels, as WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x800", value_parser = parse_size)]
     size: (u32, u32),
-    /// Start with a few example shapes on the page (until documents can be opened).
-    #[arg(long)]
+    /// Start with a few example shapes on the page.
+    #[arg(long, conflicts_with = "file")]
     demo: bool,
 }
 
@@ -36,22 +58,51 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+fn check(files: &[PathBuf]) -> ExitCode {
+    let mut bad = 0;
+    for file in files {
+        let problems = inbetween_scene::check_file(file);
+        if problems.is_empty() {
+            println!("{}: ok", file.display());
+        } else {
+            bad += 1;
+            for p in problems {
+                println!("{}: {p}", file.display());
+            }
+        }
+    }
+    if bad == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(Command::Check { files }) = &cli.command {
+        return check(files);
+    }
+    let args = cli.open;
     let mut app = App::new();
     app.add_plugins(DefaultPlugins.set(WindowPlugin {
         primary_window: Some(Window {
             title: "Inbetween".into(),
-            resolution: WindowResolution::new(cli.size.0, cli.size.1),
+            resolution: WindowResolution::new(args.size.0, args.size.1),
             ..default()
         }),
+        // The editor asks about unsaved changes before it closes.
+        close_when_requested: false,
         ..default()
     }))
     .add_plugins((EditorPlugin, CapturePlugin));
-    if cli.demo {
+    if args.demo {
         app.add_systems(Startup, inbetween::document::spawn_demo_shapes);
     }
-    if let Some(path) = cli.screenshot {
+    if let Some(file) = args.file {
+        app.world_mut().write_message(EditorAction::OpenPath(file));
+    }
+    if let Some(path) = args.screenshot {
         app.insert_resource(CaptureRequest::new(
             CaptureTarget::PrimaryWindow,
             Some(path),

@@ -1,6 +1,9 @@
 //! The open document: its settings, the shape entities, and the plain-data snapshots that commands
 //! and files move them with.
 
+pub mod files;
+pub mod session;
+
 use std::collections::HashMap;
 
 use bevy::prelude::*;
@@ -19,6 +22,8 @@ pub struct DocumentSettings {
     pub page_color: Color,
     /// Frames per second of playback.
     pub fps: f32,
+    /// Length of the animation in frames.
+    pub frames: u32,
 }
 
 impl Default for DocumentSettings {
@@ -27,6 +32,7 @@ impl Default for DocumentSettings {
             page_size: Vec2::new(1280.0, 720.0),
             page_color: Color::WHITE,
             fps: 24.0,
+            frames: 48,
         }
     }
 }
@@ -74,6 +80,15 @@ impl ShapeIndex {
     /// True when the document has no shapes.
     pub fn is_empty(&self) -> bool {
         self.entities.is_empty()
+    }
+
+    /// Rebuilds the index from the live shapes (after a whole document was spawned).
+    pub fn rebuild(&mut self, shapes: impl IntoIterator<Item = (Entity, ShapeId)>) {
+        self.entities.clear();
+        for (entity, id) in shapes {
+            self.entities.insert(id, entity);
+            self.next_id = self.next_id.max(id.0);
+        }
     }
 }
 

@@ -5,6 +5,10 @@
 //! several it is the world and the box is their world bounds. A handle drag is the map
 //! `W(x) = A(a + f * (A^-1(x) - a))`: scale by `f` about the anchor `a` in frame space, which keeps
 //! the anchor (the opposite corner or side, or the centre) fixed in the world.
+//!
+//! Shapes may be children of other shapes. A [`FrameShape`] keeps its local `Transform` and its
+//! parent's world affine `P`; the frame maths works in the world (`P * L`) and every new pivot is
+//! taken back into the parent's space with `P^-1` before it becomes a local transform.
 
 use bevy::math::{Affine2, Rect, Vec2};
 use bevy::prelude::{Quat, Transform};
@@ -20,10 +24,70 @@ pub const MIN_SCALE_FACTOR: f32 = 1.0e-3;
 pub struct FrameShape {
     /// Its id.
     pub id: ShapeId,
-    /// Its transform (world, for a shape without a parent).
+    /// Its local transform (relative to its parent; the world for a top-level shape).
     pub transform: Transform,
     /// Its geometry.
     pub shape: Shape,
+    /// The world affine of its parent (`IDENTITY` for a top-level shape).
+    pub parent: Affine2,
+}
+
+impl FrameShape {
+    /// A top-level shape.
+    pub fn top_level(id: ShapeId, transform: Transform, shape: Shape) -> Self {
+        Self {
+            id,
+            transform,
+            shape,
+            parent: Affine2::IDENTITY,
+        }
+    }
+
+    /// Local space to world: `P * L`.
+    pub fn world(&self) -> Affine2 {
+        if self.parent == Affine2::IDENTITY {
+            affine_of(&self.transform)
+        } else {
+            self.parent * affine_of(&self.transform)
+        }
+    }
+
+    /// World position of the pivot (the local origin).
+    pub fn world_pivot(&self) -> Vec2 {
+        if self.parent == Affine2::IDENTITY {
+            self.transform.translation.truncate()
+        } else {
+            self.parent
+                .transform_point2(self.transform.translation.truncate())
+        }
+    }
+
+    /// A world point in the parent's space (where the local translation lives).
+    pub fn to_parent(&self, p: Vec2) -> Vec2 {
+        if self.parent == Affine2::IDENTITY {
+            p
+        } else {
+            self.parent.inverse().transform_point2(p)
+        }
+    }
+
+    /// The world angle of the shape's rotation (its own plus its parent's turn).
+    pub fn world_angle(&self) -> f32 {
+        if self.parent == Affine2::IDENTITY {
+            angle_of(&self.transform)
+        } else {
+            angle_of(&self.transform) + self.parent.matrix2.x_axis.to_angle()
+        }
+    }
+
+    /// `+1`, or `-1` when the parent mirrors (a world turn is the opposite local turn).
+    fn parent_handedness(&self) -> f32 {
+        if self.parent.matrix2.determinant() < 0.0 {
+            -1.0
+        } else {
+            1.0
+        }
+    }
 }
 
 /// The 2D angle of a transform's rotation about z.
@@ -79,17 +143,17 @@ impl SelectionFrame {
         match shapes {
             [] => None,
             [one] => {
-                let affine = affine_of(&one.transform);
+                let affine = one.world();
                 Some(Self {
                     affine,
                     bounds: one.shape.local_bounds(),
-                    pivot: one.transform.translation.truncate(),
+                    pivot: one.world_pivot(),
                     single: true,
                 })
             }
             many => {
                 let mut points = many.iter().flat_map(|s| {
-                    let a = affine_of(&s.transform);
+                    let a = s.world();
                     s.shape
                         .outline()
                         .into_iter()
@@ -212,23 +276,32 @@ impl SelectionFrame {
     /// For several shapes the factors apply along world axes; a rotated shape gets the factor
     /// along each of its own axes (`|F u|`), exact for uniform factors and unrotated shapes (a
     /// rotated shape under a non-uniform world scale would need a shear, which a `Transform`
-    /// cannot hold).
+    /// cannot hold). The results are local transforms (the new pivot in the parent's space).
     pub fn scaled(&self, shapes: &[FrameShape], factors: Vec2, anchor: Vec2) -> Vec<Transform> {
         let inverse = self.affine.inverse();
         shapes
             .iter()
             .map(|s| {
                 let t = s.transform;
-                let local = inverse.transform_point2(t.translation.truncate());
-                let moved = self
-                    .affine
-                    .transform_point2(anchor + factors * (local - anchor));
+                let local = inverse.transform_point2(s.world_pivot());
+                let moved = s.to_parent(
+                    self.affine
+                        .transform_point2(anchor + factors * (local - anchor)),
+                );
                 let scale = if self.single {
                     t.scale.truncate() * factors
                 } else {
-                    let angle = angle_of(&t);
-                    let u = Vec2::from_angle(angle);
-                    let v = u.perp();
+                    let (u, v) = if s.parent == Affine2::IDENTITY {
+                        let u = Vec2::from_angle(angle_of(&t));
+                        (u, u.perp())
+                    } else {
+                        // The shape's own axes in the world.
+                        let m = s.world().matrix2;
+                        (
+                            m.x_axis.try_normalize().unwrap_or(Vec2::X),
+                            m.y_axis.try_normalize().unwrap_or(Vec2::Y),
+                        )
+                    };
                     let sign = factors.signum();
                     t.scale.truncate()
                         * Vec2::new(
@@ -259,24 +332,24 @@ impl SelectionFrame {
         }
         match shapes {
             [one] => {
-                let base = angle_of(&one.transform);
+                let base = one.world_angle();
                 (((base + delta) / ROTATION_SNAP).round() * ROTATION_SNAP) - base
             }
             _ => (delta / ROTATION_SNAP).round() * ROTATION_SNAP,
         }
     }
 
-    /// New transforms of `shapes` after turning by `delta` radians about the pivot.
+    /// New local transforms of `shapes` after turning by `delta` radians about the pivot.
     pub fn rotated(&self, shapes: &[FrameShape], delta: f32) -> Vec<Transform> {
         let turn = Vec2::from_angle(delta);
         shapes
             .iter()
             .map(|s| {
                 let t = s.transform;
-                let p = self.pivot + turn.rotate(t.translation.truncate() - self.pivot);
+                let p = s.to_parent(self.pivot + turn.rotate(s.world_pivot() - self.pivot));
                 Transform {
                     translation: p.extend(t.translation.z),
-                    rotation: Quat::from_rotation_z(angle_of(&t) + delta),
+                    rotation: Quat::from_rotation_z(angle_of(&t) + delta * s.parent_handedness()),
                     scale: t.scale,
                 }
             })
@@ -298,23 +371,28 @@ pub fn wrap_angle(a: f32) -> f32 {
 /// Moves a single shape's pivot to world point `p` without moving the shape: the geometry moves by
 /// `-d` in local space and the translation to `p`, where `d = A^-1(p)`.
 pub fn move_pivot(shape: &FrameShape, p: Vec2) -> Option<(Transform, Shape)> {
-    let affine = affine_of(&shape.transform);
+    let affine = shape.world();
     if affine.matrix2.determinant().abs() < f32::EPSILON || !p.is_finite() {
         return None;
     }
     let d = affine.inverse().transform_point2(p);
     let mut t = shape.transform;
-    t.translation = p.extend(t.translation.z);
+    t.translation = shape.to_parent(p).extend(t.translation.z);
     Some((t, shape.shape.translated(-d)))
 }
 
-/// Translation of every shape by a world offset.
+/// Translation of every shape by a world offset (as new local transforms).
 pub fn translated(shapes: &[FrameShape], offset: Vec2) -> Vec<Transform> {
     shapes
         .iter()
         .map(|s| {
             let mut t = s.transform;
-            t.translation += offset.extend(0.0);
+            if s.parent == Affine2::IDENTITY {
+                t.translation += offset.extend(0.0);
+            } else {
+                let local = s.to_parent(s.world_pivot() + offset);
+                t.translation = local.extend(t.translation.z);
+            }
             t
         })
         .collect()
@@ -326,11 +404,7 @@ mod tests {
     use bevy::math::IVec2;
 
     fn shape(t: Transform) -> FrameShape {
-        FrameShape {
-            id: ShapeId(1),
-            transform: t,
-            shape: Shape::rectangle(Vec2::new(100.0, 50.0)),
-        }
+        FrameShape::top_level(ShapeId(1), t, Shape::rectangle(Vec2::new(100.0, 50.0)))
     }
 
     fn world_corner(s: &FrameShape, t: &Transform, dir: IVec2) -> Vec2 {
@@ -432,6 +506,56 @@ mod tests {
         assert_eq!(nt.translation.truncate(), Vec2::new(40.0, 10.0));
     }
 
+    /// A child of a turned, stretched parent: the frame is on its world outline and the results
+    /// are local transforms that put it where the world maths says.
+    #[test]
+    fn child_frames_work_in_the_world_and_write_local_transforms() {
+        let parent =
+            Affine2::from_scale_angle_translation(Vec2::new(1.4, 0.7), 0.5, Vec2::new(-30.0, 12.0));
+        let child = FrameShape {
+            parent,
+            ..shape(Transform::from_xyz(40.0, 10.0, 1.0))
+        };
+        let world_of = |t: &Transform, b: IVec2| {
+            let bounds = child.shape.local_bounds();
+            (parent * affine_of(t))
+                .transform_point2(bounds.center() + b.as_vec2() * bounds.half_size())
+        };
+        let frame = SelectionFrame::around(std::slice::from_ref(&child)).unwrap();
+        assert!((frame.pivot - parent.transform_point2(Vec2::new(40.0, 10.0))).length() < 1e-4);
+        // Corner drag.
+        let fixed = world_of(&child.transform, IVec2::new(-1, -1));
+        let target = world_of(&child.transform, IVec2::new(1, 1)) + Vec2::new(20.0, 5.0);
+        let (f, a) = frame
+            .scale_factors(IVec2::new(1, 1), target, false, false)
+            .unwrap();
+        let new = frame.scaled(std::slice::from_ref(&child), f, a)[0];
+        assert!((world_of(&new, IVec2::new(-1, -1)) - fixed).length() < 1e-3);
+        assert!((world_of(&new, IVec2::new(1, 1)) - target).length() < 1e-3);
+        // Translation by a world offset.
+        let moved = translated(std::slice::from_ref(&child), Vec2::new(7.0, -3.0))[0];
+        let c = world_of(&child.transform, IVec2::ZERO);
+        assert!((world_of(&moved, IVec2::ZERO) - (c + Vec2::new(7.0, -3.0))).length() < 1e-3);
+        // Rotation about the pivot keeps the pivot; the world angle turns by delta.
+        let turned = frame.rotated(std::slice::from_ref(&child), 0.3)[0];
+        assert!((turned.translation - child.transform.translation).length() < 1e-3);
+        assert!((angle_of(&turned) - angle_of(&child.transform) - 0.3).abs() < 1e-5);
+        // Pivot move keeps the outline.
+        let p = Vec2::new(5.0, 40.0);
+        let (t, s) = move_pivot(&child, p).unwrap();
+        let moved = FrameShape {
+            transform: t,
+            shape: s,
+            ..child.clone()
+        };
+        assert!((moved.world_pivot() - p).length() < 1e-3);
+        for (a, b) in child.shape.outline().iter().zip(moved.shape.outline()) {
+            let wa = child.world().transform_point2(*a);
+            let wb = moved.world().transform_point2(b);
+            assert!((wa - wb).length() < 1e-3);
+        }
+    }
+
     #[test]
     fn multi_selection_frame_and_scale() {
         let a = shape(Transform::from_xyz(-100.0, 0.0, 0.0));
@@ -445,7 +569,8 @@ mod tests {
             .unwrap();
         let out = frame.scaled(&shapes, f, anchor);
         assert!((out[0].translation.x - -50.0).abs() < 1e-3);
-        assert!((out[1].translation.x - 250.0).abs() < 1e-3);
+        // -150 + 2 * (100 - -150): the right shape keeps its distance from the anchor, doubled.
+        assert!((out[1].translation.x - 350.0).abs() < 1e-3);
         assert!((out[0].scale.x - 2.0).abs() < 1e-5);
     }
 }

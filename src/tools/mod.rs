@@ -6,9 +6,12 @@
 pub mod draw;
 pub mod fill;
 pub mod frame;
+pub mod ik_handle;
+pub mod joint;
 pub mod select;
 pub mod vertex;
 
+use bevy::math::Affine2;
 use bevy::prelude::*;
 use inbetween_shapes::{Shape, ShapeId};
 
@@ -35,16 +38,22 @@ pub enum Tool {
     Vertex,
     /// Click a shape to give it the current fill colour.
     Fill,
+    /// Click a parent, then a child, to link them with a joint (Alt-click a child to unlink it).
+    Joint,
+    /// Drag an end effector; its chain of joints follows (inverse kinematics).
+    IkHandle,
 }
 
 impl Tool {
     /// Every tool, in tool-box order.
-    pub const ALL: [Tool; 5] = [
+    pub const ALL: [Tool; 7] = [
         Tool::Select,
         Tool::Rectangle,
         Tool::Ellipse,
         Tool::Vertex,
         Tool::Fill,
+        Tool::Joint,
+        Tool::IkHandle,
     ];
 
     /// The name shown in tooltips.
@@ -55,6 +64,8 @@ impl Tool {
             Tool::Ellipse => "Ellipse",
             Tool::Vertex => "Edit vertices",
             Tool::Fill => "Fill colour",
+            Tool::Joint => "Link joints",
+            Tool::IkHandle => "IK handle",
         }
     }
 }
@@ -83,38 +94,143 @@ impl Default for ToolSettings {
     }
 }
 
-/// The shapes on the canvas, as tools read them.
-pub type ShapeQuery<'w, 's> = Query<'w, 's, (&'static ShapeId, &'static Shape, &'static Transform)>;
+/// Longest parent walk before a hierarchy is treated as broken (guards against cycles).
+pub const MAX_DEPTH: usize = 4096;
 
-/// The topmost shape (highest z) whose exact geometry contains world point `p`.
+/// The shapes on the canvas, as tools read them: entity, id, geometry, local transform and parent.
 ///
-/// Shapes are hit-tested in their local space through the inverse of their transform (shapes
-/// without a parent: their transform is their world placement).
+/// A shape's `Transform` is relative to its parent (Bevy's hierarchy); use [`world_affine`] for
+/// where it is. `GlobalTransform` is not read, since it is stale until propagation in `PostUpdate`.
+pub type ShapeQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Entity,
+        &'static ShapeId,
+        &'static Shape,
+        &'static Transform,
+        Option<&'static ChildOf>,
+    ),
+>;
+
+/// The world affine of a shape's parent, composed from the local transforms up the hierarchy
+/// (`IDENTITY` for a top-level shape). Exactly Bevy's transform propagation restricted to 2D
+/// (rotations about z): `W = L_root * ... * L_parent`.
+pub fn parent_affine(shapes: &ShapeQuery, entity: Entity) -> Affine2 {
+    let mut world = Affine2::IDENTITY;
+    let mut current = shapes
+        .get(entity)
+        .ok()
+        .and_then(|(.., c)| c.map(ChildOf::parent));
+    for _ in 0..MAX_DEPTH {
+        let Some(e) = current else { break };
+        let Ok((_, _, _, t, parent)) = shapes.get(e) else {
+            break;
+        };
+        world = affine_of(t) * world;
+        current = parent.map(ChildOf::parent);
+    }
+    world
+}
+
+/// The world affine of a shape: its parent's world affine times its own local transform.
+pub fn world_affine(shapes: &ShapeQuery, entity: Entity) -> Affine2 {
+    match shapes.get(entity) {
+        Ok((_, _, _, t, None)) => affine_of(t),
+        Ok((_, _, _, t, Some(_))) => parent_affine(shapes, entity) * affine_of(t),
+        Err(_) => Affine2::IDENTITY,
+    }
+}
+
+/// The world z (stacking order) of a shape: the sum of the local z up the hierarchy.
+pub fn world_z(shapes: &ShapeQuery, entity: Entity) -> f32 {
+    let mut z = 0.0;
+    let mut current = Some(entity);
+    for _ in 0..MAX_DEPTH {
+        let Some(e) = current else { break };
+        let Ok((_, _, _, t, parent)) = shapes.get(e) else {
+            break;
+        };
+        z += t.translation.z;
+        current = parent.map(ChildOf::parent);
+    }
+    z
+}
+
+/// The entity of a shape id.
+pub fn entity_of(shapes: &ShapeQuery, id: ShapeId) -> Option<Entity> {
+    shapes
+        .iter()
+        .find(|(_, sid, ..)| **sid == id)
+        .map(|(e, ..)| e)
+}
+
+/// The ancestors of a shape, nearest first (its parent, the parent's parent, ...).
+pub fn ancestors(shapes: &ShapeQuery, entity: Entity) -> Vec<Entity> {
+    let mut out = Vec::new();
+    let mut current = shapes
+        .get(entity)
+        .ok()
+        .and_then(|(.., c)| c.map(ChildOf::parent));
+    while let Some(e) = current {
+        if out.len() >= MAX_DEPTH || out.contains(&e) {
+            break;
+        }
+        out.push(e);
+        current = shapes
+            .get(e)
+            .ok()
+            .and_then(|(.., c)| c.map(ChildOf::parent));
+    }
+    out
+}
+
+/// The topmost shape (highest world z) whose exact geometry contains world point `p`.
+///
+/// Shapes are hit-tested in their local space through the inverse of their world affine, composed
+/// through their parents.
 pub fn topmost_at(shapes: &ShapeQuery, p: Vec2) -> Option<ShapeId> {
     shapes
         .iter()
-        .filter(|(_, shape, t)| {
-            let a = affine_of(t);
-            a.matrix2.determinant().abs() > f32::EPSILON
-                && shape.contains(a.inverse().transform_point2(p))
+        .filter_map(|(e, id, shape, ..)| {
+            let a = world_affine(shapes, e);
+            (a.matrix2.determinant().abs() > f32::EPSILON
+                && shape.contains(a.inverse().transform_point2(p)))
+            .then(|| (*id, world_z(shapes, e)))
         })
-        .max_by(|a, b| a.2.translation.z.total_cmp(&b.2.translation.z))
-        .map(|(id, _, _)| *id)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(id, _)| id)
+}
+
+/// One shape as the transform maths sees it.
+pub fn frame_shape(shapes: &ShapeQuery, entity: Entity) -> Option<FrameShape> {
+    let (e, id, shape, t, _) = shapes.get(entity).ok()?;
+    Some(FrameShape {
+        id: *id,
+        transform: *t,
+        shape: shape.clone(),
+        parent: parent_affine(shapes, e),
+    })
 }
 
 /// The selected shapes as the transform maths sees them, in selection order.
 pub fn frame_shapes(shapes: &ShapeQuery, selection: &[ShapeId]) -> Vec<FrameShape> {
     selection
         .iter()
-        .filter_map(|id| {
-            shapes
-                .iter()
-                .find(|(sid, _, _)| *sid == id)
-                .map(|(id, shape, t)| FrameShape {
-                    id: *id,
-                    transform: *t,
-                    shape: shape.clone(),
-                })
-        })
+        .filter_map(|id| frame_shape(shapes, entity_of(shapes, *id)?))
+        .collect()
+}
+
+/// The selected shapes that a transform moves: those without a selected ancestor (a child moves
+/// with its parent, so moving both would move it twice).
+pub fn transform_roots(shapes: &ShapeQuery, selection: &[ShapeId]) -> Vec<FrameShape> {
+    let selected: Vec<Entity> = selection
+        .iter()
+        .filter_map(|id| entity_of(shapes, *id))
+        .collect();
+    selected
+        .iter()
+        .filter(|e| !ancestors(shapes, **e).iter().any(|a| selected.contains(a)))
+        .filter_map(|e| frame_shape(shapes, *e))
         .collect()
 }

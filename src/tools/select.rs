@@ -2,14 +2,18 @@
 //! move the selection, drag a handle to scale (Shift keeps aspect, Alt scales from the centre) or
 //! rotate (Shift snaps to 15 degrees), drag the pivot to move it. Each drag previews live and
 //! records one command on release; Escape during a drag puts everything back.
+//!
+//! Shapes may be children of other shapes: handles sit on their world outline, and the new pivots
+//! are taken back into each parent's space. A selected child of a selected parent is carried by the
+//! parent rather than moved twice; moving a parent's pivot keeps its children where they are.
 
 use bevy::prelude::*;
 use inbetween_shapes::{Shape, ShapeId};
 
-use super::frame::{self, FrameShape, HandleKind, SelectionFrame, affine_of};
+use super::frame::{self, FrameShape, HandleKind, SelectionFrame};
 use super::{
-    ActiveTool, DRAG_THRESHOLD_PX, HANDLE_RADIUS_PX, ROTATE_OFFSET_PX, ShapeQuery, Tool,
-    frame_shapes, topmost_at,
+    ActiveTool, DRAG_THRESHOLD_PX, HANDLE_RADIUS_PX, ROTATE_OFFSET_PX, ShapeQuery, Tool, entity_of,
+    frame_shape, frame_shapes, topmost_at, transform_roots,
 };
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
@@ -82,6 +86,9 @@ pub enum SelectTool {
     MovingPivot {
         /// The shape as it was.
         original: FrameShape,
+        /// Its children and their local transforms as they were (they move the other way in
+        /// its space, so they stay put in the world).
+        children: Vec<(ShapeId, Transform)>,
         /// The last previewed transform and geometry.
         current: Option<(Transform, Shape)>,
     },
@@ -114,7 +121,32 @@ fn transform_changes(
     )
 }
 
-fn pivot_command(original: &FrameShape, transform: Transform, shape: Shape) -> EditorCommand {
+fn pivot_command(
+    original: &FrameShape,
+    children: &[(ShapeId, Transform)],
+    transform: Transform,
+    shape: Shape,
+) -> EditorCommand {
+    // The new pivot in the shape's old local space: children shift by minus it.
+    let d = original.world().inverse().transform_point2(
+        original
+            .parent
+            .transform_point2(transform.translation.truncate()),
+    );
+    let mut transforms = vec![Change {
+        id: original.id,
+        before: original.transform,
+        after: transform,
+    }];
+    transforms.extend(children.iter().map(|(id, t)| {
+        let mut after = *t;
+        after.translation -= d.extend(0.0);
+        Change {
+            id: *id,
+            before: *t,
+            after,
+        }
+    }));
     EditorCommand::Group {
         label: "Move Pivot".into(),
         commands: vec![
@@ -123,18 +155,26 @@ fn pivot_command(original: &FrameShape, transform: Transform, shape: Shape) -> E
                 before: original.shape.clone(),
                 after: shape,
             }]),
-            EditorCommand::SetTransforms(vec![Change {
-                id: original.id,
-                before: original.transform,
-                after: transform,
-            }]),
+            EditorCommand::SetTransforms(transforms),
         ],
     }
 }
 
+/// The children of a shape with their local transforms.
+fn children_of(shapes: &ShapeQuery, id: ShapeId) -> Vec<(ShapeId, Transform)> {
+    let Some(parent) = entity_of(shapes, id) else {
+        return Vec::new();
+    };
+    shapes
+        .iter()
+        .filter(|(.., c)| c.is_some_and(|c| c.parent() == parent))
+        .map(|(_, id, _, t, _)| (*id, *t))
+        .collect()
+}
+
 /// World-space bounds of a shape's outline.
 fn world_bounds(s: &FrameShape) -> Rect {
-    let a = affine_of(&s.transform);
+    let a = s.world();
     s.shape
         .outline()
         .into_iter()
@@ -164,8 +204,9 @@ pub fn run_select_tool(
         let p = event.world;
         let next = match (event.kind, std::mem::take(&mut *state)) {
             (PointerKind::Press, _) => {
-                let current = frame_shapes(&shapes, &selection);
-                let frame = SelectionFrame::around(&current);
+                let all = frame_shapes(&shapes, &selection);
+                let frame = SelectionFrame::around(&all);
+                let current = transform_roots(&shapes, &selection);
                 let handle = frame
                     .and_then(|f| f.handle_at(p, HANDLE_RADIUS_PX * px, ROTATE_OFFSET_PX * px));
                 match (handle, frame) {
@@ -181,9 +222,10 @@ pub fn run_select_tool(
                         current: current.iter().map(|s| s.transform).collect(),
                         originals: current,
                     },
-                    (Some(HandleKind::Pivot), Some(_)) if current.len() == 1 => {
+                    (Some(HandleKind::Pivot), Some(_)) if all.len() == 1 => {
                         SelectTool::MovingPivot {
-                            original: current[0].clone(),
+                            children: children_of(&shapes, all[0].id),
+                            original: all[0].clone(),
                             current: None,
                         }
                     }
@@ -228,7 +270,7 @@ pub fn run_select_tool(
                 } else {
                     match target {
                         PressTarget::Shape { id, .. } if selection.contains(&id) => {
-                            let originals = frame_shapes(&shapes, &selection);
+                            let originals = transform_roots(&shapes, &selection);
                             let current = frame::translated(&originals, p - world);
                             submit.write(SubmitCommand::preview(transform_changes(
                                 &originals, &current, true,
@@ -313,16 +355,28 @@ pub fn run_select_tool(
                     current,
                 }
             }
-            (PointerKind::Move, SelectTool::MovingPivot { original, current }) => {
+            (
+                PointerKind::Move,
+                SelectTool::MovingPivot {
+                    original,
+                    children,
+                    current,
+                },
+            ) => {
                 let current = frame::move_pivot(&original, p).or(current);
                 if let Some((t, s)) = &current {
                     submit.write(SubmitCommand::preview(pivot_command(
                         &original,
+                        &children,
                         *t,
                         s.clone(),
                     )));
                 }
-                SelectTool::MovingPivot { original, current }
+                SelectTool::MovingPivot {
+                    original,
+                    children,
+                    current,
+                }
             }
             (
                 PointerKind::Move,
@@ -369,9 +423,18 @@ pub fn run_select_tool(
                 }
                 SelectTool::Ready
             }
-            (PointerKind::Release, SelectTool::MovingPivot { original, current }) => {
+            (
+                PointerKind::Release,
+                SelectTool::MovingPivot {
+                    original,
+                    children,
+                    current,
+                },
+            ) => {
                 if let Some((t, s)) = current {
-                    submit.write(SubmitCommand::record(pivot_command(&original, t, s)));
+                    submit.write(SubmitCommand::record(pivot_command(
+                        &original, &children, t, s,
+                    )));
                 }
                 SelectTool::Ready
             }
@@ -389,11 +452,7 @@ pub fn run_select_tool(
                 }
                 let all: Vec<FrameShape> = shapes
                     .iter()
-                    .map(|(id, shape, t)| FrameShape {
-                        id: *id,
-                        transform: *t,
-                        shape: shape.clone(),
-                    })
+                    .filter_map(|(e, ..)| frame_shape(&shapes, e))
                     .collect();
                 for s in &all {
                     let b = world_bounds(s);
@@ -427,9 +486,13 @@ pub fn cancel(state: &mut SelectTool, submit: &mut Vec<SubmitCommand>) -> bool {
             )));
             true
         }
-        SelectTool::MovingPivot { original, current } => {
+        SelectTool::MovingPivot {
+            original,
+            children,
+            current,
+        } => {
             if let Some((t, s)) = current {
-                let mut back = pivot_command(&original, t, s);
+                let mut back = pivot_command(&original, &children, t, s);
                 if let EditorCommand::Group { commands, .. } = &mut back {
                     for c in commands.iter_mut() {
                         swap_change(c);

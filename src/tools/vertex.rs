@@ -4,8 +4,7 @@
 use bevy::prelude::*;
 use inbetween_shapes::{Shape, ShapeId};
 
-use super::frame::affine_of;
-use super::{ActiveTool, HANDLE_RADIUS_PX, ShapeQuery, Tool, topmost_at};
+use super::{ActiveTool, HANDLE_RADIUS_PX, ShapeQuery, Tool, entity_of, topmost_at, world_affine};
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::selection::Selection;
@@ -25,20 +24,21 @@ pub enum VertexTool {
         index: usize,
         /// The geometry before the drag.
         original: Shape,
-        /// The inverse of the shape's transform, world to local.
+        /// The inverse of the shape's world affine (through its parents), world to local.
         to_local: bevy::math::Affine2,
         /// The last previewed geometry.
         current: Shape,
     },
 }
 
-/// The world positions of a quad's vertices, or nothing for other shapes.
-pub fn vertex_handles(shape: &Shape, transform: &Transform) -> Vec<Vec2> {
+/// The world positions of a quad's vertices, or nothing for other shapes; `world` is the shape's
+/// world affine.
+pub fn vertex_handles(shape: &Shape, world: &bevy::math::Affine2) -> Vec<Vec2> {
     match shape {
-        Shape::Quad { vertices } => {
-            let a = affine_of(transform);
-            vertices.iter().map(|v| a.transform_point2(*v)).collect()
-        }
+        Shape::Quad { vertices } => vertices
+            .iter()
+            .map(|v| world.transform_point2(*v))
+            .collect(),
         Shape::Ellipse { .. } => Vec::new(),
     }
 }
@@ -80,11 +80,12 @@ pub fn run_vertex_tool(
         match (event.kind, std::mem::take(&mut *state)) {
             (PointerKind::Press, _) => {
                 let grabbed = selection.iter().find_map(|id| {
-                    let (_, shape, t) = shapes.iter().find(|(sid, _, _)| *sid == id)?;
-                    let index = vertex_handles(shape, t)
+                    let entity = entity_of(&shapes, *id)?;
+                    let (_, _, shape, _, _) = shapes.get(entity).ok()?;
+                    let a = world_affine(&shapes, entity);
+                    let index = vertex_handles(shape, &a)
                         .iter()
                         .position(|v| v.distance(p) <= radius)?;
-                    let a = affine_of(t);
                     (a.matrix2.determinant().abs() > f32::EPSILON).then(|| VertexTool::Dragging {
                         id: *id,
                         index,

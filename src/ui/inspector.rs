@@ -3,6 +3,11 @@
 //! Edits preview live and become one command when the interaction ends (the pointer is released
 //! and no field has focus), so dragging a number or a colour is one history entry. Every number is
 //! checked before it goes anywhere: NaN, infinities and absurd sizes keep the old value or clamp.
+//!
+//! For a shape that hangs from a parent it also shows the joint: the parent's name, the joint type
+//! (revolute or prismatic), its limits (degrees or lengths) and an Unlink button, all as commands;
+//! and the IK handle's settings (solver, pinned root). [`sync_rig_inspector`] fills in what the
+//! panel shows of the hierarchy each frame and applies the settings it asks for.
 
 use bevy::prelude::*;
 use bevy_egui::egui;
@@ -12,6 +17,9 @@ use super::UiIntent;
 use crate::document::{MAX_COORDINATE, ShapeData, sanitize};
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::tools::frame::angle_of;
+use crate::tools::ik_handle::{IkToolSettings, SOLVERS};
+use inbetween_ik::Joint;
+use inbetween_shapes::ShapeId;
 
 /// Largest scale factor the inspector accepts.
 pub const MAX_SCALE: f32 = 1.0e4;
@@ -29,6 +37,125 @@ pub struct InspectorPanel {
     session: Option<(Vec<ShapeData>, Vec<ShapeData>)>,
     /// The name being typed.
     name: Option<String>,
+    /// What the panel shows of joints and the IK handle (filled by [`sync_rig_inspector`]).
+    pub rig: RigInfo,
+    /// IK handle settings the user chose, applied by [`sync_rig_inspector`].
+    pub ik_request: Option<IkToolSettings>,
+    /// The joint edit in progress: the shape, its joint before and now.
+    joint_session: Option<(ShapeId, Option<Joint>, Option<Joint>)>,
+}
+
+/// The joint of the selected shape, as the inspector shows it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointInfo {
+    /// The child shape.
+    pub id: ShapeId,
+    /// Its parent's name.
+    pub parent_name: String,
+    /// Its joint (`None`: a free revolute joint).
+    pub joint: Option<Joint>,
+    /// Distance from the parent's pivot in the parent's space (the default prismatic range).
+    pub rest_length: f32,
+    /// The command that unlinks it keeping its world pose.
+    pub unlink: Option<EditorCommand>,
+}
+
+/// What the inspector shows about rigging.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RigInfo {
+    /// The single selected shape's joint, if it hangs from a parent.
+    pub joint: Option<JointInfo>,
+    /// The IK handle's settings.
+    pub ik: IkToolSettings,
+    /// Show the IK settings (the IK handle is active).
+    pub show_ik: bool,
+}
+
+/// Largest prismatic extension the inspector accepts.
+pub const MAX_EXTENSION: f32 = 1.0e5;
+
+/// The joint fields; returns the new joint if the user changed it.
+fn joint_fields(ui: &mut egui::Ui, info: &JointInfo) -> Option<Joint> {
+    let joint = info.joint.unwrap_or_default();
+    let mut new = joint;
+    ui.label(format!("Parent: {}", info.parent_name));
+    let prismatic = matches!(joint, Joint::Prismatic { .. });
+    egui::ComboBox::from_label("Joint type")
+        .selected_text(if prismatic { "Prismatic" } else { "Revolute" })
+        .show_ui(ui, |ui| {
+            if ui.selectable_label(!prismatic, "Revolute").clicked() && prismatic {
+                new = Joint::Revolute { limits: None };
+            }
+            if ui.selectable_label(prismatic, "Prismatic").clicked() && !prismatic {
+                let l = info.rest_length.max(MIN_SIZE);
+                new = Joint::Prismatic {
+                    axis: Vec2::X,
+                    limits: (0.0, 2.0 * l),
+                };
+            }
+        });
+    egui::Grid::new("joint_fields")
+        .num_columns(4)
+        .spacing([6.0, 4.0])
+        .show(ui, |ui| match &mut new {
+            Joint::Revolute { limits } => {
+                let mut limited = limits.is_some();
+                if ui.checkbox(&mut limited, "Limits").changed() {
+                    *limits = limited
+                        .then_some((-std::f32::consts::FRAC_PI_2, std::f32::consts::FRAC_PI_2));
+                }
+                ui.end_row();
+                if let Some((lo, hi)) = limits {
+                    let (mut a, mut b) = (lo.to_degrees(), hi.to_degrees());
+                    let ca = number(ui, "Min °", &mut a, 1.0);
+                    let cb = number(ui, "Max °", &mut b, 1.0);
+                    if (ca || cb) && a.is_finite() && b.is_finite() {
+                        let (a, b) = (a.clamp(-180.0, 180.0), b.clamp(-180.0, 180.0));
+                        *lo = a.min(b).to_radians();
+                        *hi = a.max(b).to_radians();
+                    }
+                    ui.end_row();
+                }
+            }
+            Joint::Prismatic { axis, limits } => {
+                let mut degrees = axis.to_angle().to_degrees();
+                if number(ui, "Axis °", &mut degrees, 1.0) && degrees.is_finite() {
+                    *axis = Vec2::from_angle(degrees.clamp(-360.0, 360.0).to_radians());
+                }
+                ui.end_row();
+                let (mut a, mut b) = *limits;
+                let ca = number(ui, "Min", &mut a, 1.0);
+                let cb = number(ui, "Max", &mut b, 1.0);
+                if (ca || cb) && a.is_finite() && b.is_finite() {
+                    let (a, b) = (
+                        a.clamp(-MAX_EXTENSION, MAX_EXTENSION),
+                        b.clamp(-MAX_EXTENSION, MAX_EXTENSION),
+                    );
+                    *limits = (a.min(b), a.max(b));
+                }
+                ui.end_row();
+            }
+        });
+    (new != joint).then_some(new)
+}
+
+/// The IK handle's settings; returns new ones if the user changed them.
+fn ik_fields(ui: &mut egui::Ui, settings: &IkToolSettings) -> Option<IkToolSettings> {
+    let mut new = *settings;
+    ui.label("IK handle");
+    let name = SOLVERS
+        .iter()
+        .find(|(s, _)| *s == settings.solver)
+        .map_or("FABRIK", |(_, n)| *n);
+    egui::ComboBox::from_label("Solver")
+        .selected_text(name)
+        .show_ui(ui, |ui| {
+            for (solver, label) in SOLVERS {
+                ui.selectable_value(&mut new.solver, solver, label);
+            }
+        });
+    ui.checkbox(&mut new.pinned_root, "Pin root");
+    (new != *settings).then_some(new)
 }
 
 /// A scale component typed by the user: finite and not too close to zero, else the old value.
@@ -236,6 +363,29 @@ impl InspectorPanel {
                     one.fill = c;
                     changed = true;
                 }
+                if let Some(info) = self.rig.joint.clone().filter(|j| j.id == one.id) {
+                    ui.separator();
+                    ui.label("Joint");
+                    if let Some(joint) = joint_fields(ui, &info) {
+                        let (_, _, after) = self
+                            .joint_session
+                            .get_or_insert((info.id, info.joint, info.joint));
+                        *after = Some(joint);
+                        out.push(UiIntent::Submit(SubmitCommand::preview(
+                            EditorCommand::SetJoint(Change {
+                                id: info.id,
+                                before: info.joint,
+                                after: Some(joint),
+                            }),
+                        )));
+                    }
+                    if let Some(unlink) = &info.unlink
+                        && ui.button("Unlink").clicked()
+                    {
+                        self.flush_joint(&mut out);
+                        out.push(UiIntent::Submit(SubmitCommand::record(unlink.clone())));
+                    }
+                }
             }
             many => {
                 ui.label(format!("{} shapes selected", many.len()));
@@ -245,6 +395,13 @@ impl InspectorPanel {
                     many.iter_mut().for_each(|s| s.fill = c);
                     changed = true;
                 }
+            }
+        }
+        if self.rig.show_ik {
+            ui.separator();
+            if let Some(settings) = ik_fields(ui, &self.rig.ik) {
+                self.rig.ik = settings;
+                self.ik_request = Some(settings);
             }
         }
         if changed {
@@ -260,8 +417,20 @@ impl InspectorPanel {
             ui.ctx().input(|i| i.pointer.any_down()) || ui.ctx().memory(|m| m.focused().is_some());
         if !interacting {
             self.flush(&mut out);
+            self.flush_joint(&mut out);
         }
         out
+    }
+
+    /// Records the joint edit in progress as one command.
+    fn flush_joint(&mut self, out: &mut Vec<UiIntent>) {
+        if let Some((id, before, after)) = self.joint_session.take()
+            && before != after
+        {
+            out.push(UiIntent::Submit(SubmitCommand::record(
+                EditorCommand::SetJoint(Change { id, before, after }),
+            )));
+        }
     }
 
     /// Records the edit in progress as one command.
@@ -271,6 +440,46 @@ impl InspectorPanel {
         {
             out.push(UiIntent::Submit(SubmitCommand::record(command)));
         }
+    }
+}
+
+/// Fills in [`InspectorPanel::rig`] from the world (the single selected shape's parent and joint,
+/// the IK handle's settings) and applies the IK settings the panel asked for. Runs in `Update`
+/// after the commands are applied, so the panel shows this frame's hierarchy.
+pub fn sync_rig_inspector(
+    mut panels: ResMut<super::Panels>,
+    selection: Res<crate::selection::Selection>,
+    shapes: crate::tools::ShapeQuery,
+    names: Query<&Name>,
+    joints: Query<&Joint>,
+    active: Res<crate::tools::ActiveTool>,
+    mut ik: ResMut<IkToolSettings>,
+) {
+    let panel = &mut panels.inspector;
+    if let Some(settings) = panel.ik_request.take() {
+        *ik = settings;
+    }
+    let joint = match selection.as_slice() {
+        [id] => crate::tools::entity_of(&shapes, *id).and_then(|e| {
+            let (_, id, _, t, parent) = shapes.get(e).ok()?;
+            let parent = parent?.parent();
+            Some(JointInfo {
+                id: *id,
+                parent_name: names.get(parent).map(|n| n.to_string()).unwrap_or_default(),
+                joint: joints.get(e).ok().copied(),
+                rest_length: t.translation.truncate().length(),
+                unlink: crate::tools::joint::unlink_command(&shapes, &joints, e),
+            })
+        }),
+        _ => None,
+    };
+    let rig = RigInfo {
+        joint,
+        ik: *ik,
+        show_ik: active.0 == crate::tools::Tool::IkHandle,
+    };
+    if panel.rig != rig {
+        panel.rig = rig;
     }
 }
 

@@ -35,14 +35,36 @@ impl MenuBar {
         history: &History,
         keymap: &Keymap,
         has_selection: bool,
+        recent: &[std::path::PathBuf],
     ) -> Vec<UiIntent> {
         let mut out = Vec::new();
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
-                for label in ["New", "Open…", "Save", "Save As…", "Export…"] {
-                    ui.add_enabled(false, egui::Button::new(label))
-                        .on_disabled_hover_text("Documents arrive with save and load");
-                }
+                item(ui, "New", EditorAction::New, keymap, true, &mut out);
+                item(ui, "Open…", EditorAction::Open, keymap, true, &mut out);
+                ui.add_enabled_ui(!recent.is_empty(), |ui| {
+                    ui.menu_button("Open Recent", |ui| {
+                        for path in recent {
+                            let label = path.display().to_string();
+                            item(
+                                ui,
+                                &label,
+                                EditorAction::OpenPath(path.clone()),
+                                keymap,
+                                true,
+                                &mut out,
+                            );
+                        }
+                    });
+                });
+                ui.separator();
+                item(ui, "Save", EditorAction::Save, keymap, true, &mut out);
+                item(ui, "Save As…", EditorAction::SaveAs, keymap, true, &mut out);
+                ui.separator();
+                ui.add_enabled(false, egui::Button::new("Export…"))
+                    .on_disabled_hover_text(
+                        "Image and animation export arrive with the export work",
+                    );
                 ui.separator();
                 item(ui, "Quit", EditorAction::Quit, keymap, true, &mut out);
             });

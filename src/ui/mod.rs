@@ -2,6 +2,7 @@
 //! what the user asked for as [`UiIntent`]s. Panels never touch the document; [`editor_ui`] turns
 //! their intents into actions and commands, and gives the canvas the space the panels leave.
 
+pub mod files;
 pub mod inspector;
 pub mod menu;
 pub mod timeline;
@@ -38,7 +39,25 @@ pub enum UiIntent {
 pub struct Panels {
     /// The inspector.
     pub inspector: inspector::InspectorPanel,
+    /// The File menu's dialogs.
+    pub files: files::FileDialogs,
+    /// The timeline.
+    pub timeline: timeline::TimelinePanel,
 }
+
+/// A shape's tracks and parent, for the timeline.
+type AnimatedQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Option<&'static inbetween_keyframes::TranslationTrack>,
+        Option<&'static inbetween_keyframes::RotationTrack>,
+        Option<&'static inbetween_keyframes::ScaleTrack>,
+        Option<&'static inbetween_keyframes::VerticesTrack>,
+        Option<&'static inbetween_keyframes::FillTrack>,
+        Option<&'static ChildOf>,
+    ),
+>;
 
 /// What the panels read.
 #[derive(SystemParam)]
@@ -58,9 +77,85 @@ pub struct UiData<'w, 's> {
     keymap: Res<'w, Keymap>,
     active: Res<'w, ActiveTool>,
     pointer: Res<'w, PointerState>,
+    flow: Res<'w, crate::actions::FileFlow>,
+    document: Res<'w, crate::document::session::OpenDocument>,
+    recent: Res<'w, crate::document::session::RecentFiles>,
+    recovery: Option<Res<'w, crate::document::session::Recovery>>,
+    entities: Query<'w, 's, (Entity, &'static ShapeId)>,
+    animated: AnimatedQuery<'w, 's>,
+    clock: Option<Res<'w, inbetween_keyframes::KeyframeClock>>,
+    auto_key: Res<'w, crate::animation::AutoKey>,
 }
 
 impl UiData<'_, '_> {
+    /// The timeline's rows: top-level shapes topmost first, each followed by its children.
+    fn timeline_rows(&self) -> Vec<timeline::Row> {
+        let ids: std::collections::HashMap<Entity, ShapeId> =
+            self.entities.iter().map(|(e, id)| (e, *id)).collect();
+        let mut nodes: Vec<(Entity, ShapeId, Option<Entity>, f32)> = self
+            .entities
+            .iter()
+            .map(|(e, id)| {
+                let parent = self
+                    .animated
+                    .get(e)
+                    .ok()
+                    .and_then(|a| a.5)
+                    .map(|c| c.parent())
+                    .filter(|p| ids.contains_key(p));
+                let z = self
+                    .shapes
+                    .iter()
+                    .find(|s| s.0 == id)
+                    .map_or(0.0, |s| s.2.translation.z);
+                (e, *id, parent, z)
+            })
+            .collect();
+        nodes.sort_by(|a, b| b.3.total_cmp(&a.3));
+        let mut rows = Vec::new();
+        let mut stack: Vec<(Entity, usize)> = nodes
+            .iter()
+            .filter(|n| n.2.is_none())
+            .rev()
+            .map(|n| (n.0, 0))
+            .collect();
+        let mut seen = std::collections::HashSet::new();
+        while let Some((entity, depth)) = stack.pop() {
+            if !seen.insert(entity) {
+                continue;
+            }
+            let Some(id) = ids.get(&entity).copied() else {
+                continue;
+            };
+            let name = self
+                .shapes
+                .iter()
+                .find(|s| *s.0 == id)
+                .map(|s| s.1.to_string())
+                .unwrap_or_default();
+            let tracks = match self.animated.get(entity) {
+                Ok((t, r, s, v, f, _)) => crate::animation::TrackSet {
+                    translation: t.cloned(),
+                    rotation: r.cloned(),
+                    scale: s.cloned(),
+                    vertices: v.cloned(),
+                    fill: f.cloned(),
+                },
+                Err(_) => Default::default(),
+            };
+            rows.push(timeline::Row {
+                id,
+                name,
+                depth,
+                tracks,
+            });
+            for child in nodes.iter().filter(|n| n.2 == Some(entity)).rev() {
+                stack.push((child.0, depth + 1));
+            }
+        }
+        rows
+    }
+
     fn shape_data(&self, id: ShapeId) -> Option<ShapeData> {
         self.shapes
             .iter()
@@ -86,6 +181,7 @@ pub fn editor_ui(
     mut selection: ResMut<Selection>,
     mut settings: ResMut<ToolSettings>,
     document: Res<DocumentSettings>,
+    mut key_selection: ResMut<crate::animation::KeySelection>,
     mut fitted: Local<bool>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
@@ -108,6 +204,7 @@ pub fn editor_ui(
             &data.history,
             &data.keymap,
             !selected.is_empty(),
+            &data.recent.0,
         ));
     });
     egui::Panel::left("tool_box")
@@ -127,23 +224,44 @@ pub fn editor_ui(
             intents.extend(panels.inspector.ui(ui, &selected));
         });
     egui::Panel::bottom("timeline")
-        .exact_size(170.0)
+        .exact_size(200.0)
         .show(&mut root, |ui| {
-            let layers: Vec<(ShapeId, String, f32)> = data
-                .shapes
-                .iter()
-                .map(|(id, name, t, ..)| (*id, name.to_string(), t.translation.z))
-                .collect();
             let status = timeline::Status {
                 tool: data.active.0,
                 zoom: view.zoom,
                 cursor: data.pointer.screen.map(|s| view.screen_to_world(s)),
                 error: data.history.last_error.clone(),
             };
-            intents.extend(timeline::TimelinePanel::ui(
-                ui, &layers, &selection, &status,
-            ));
+            let transport = timeline::Transport {
+                frame: data.clock.as_ref().map_or(0, |c| c.frame()),
+                fps: document.fps,
+                frames: document.frames,
+                playing: data.clock.as_ref().is_some_and(|c| c.is_playing()),
+                looping: data
+                    .clock
+                    .as_ref()
+                    .is_some_and(|c| c.loop_mode() != inbetween_keyframes::LoopMode::Once),
+                auto_key: data.auto_key.0,
+            };
+            let rows = data.timeline_rows();
+            let (timeline_intents, keys) =
+                panels
+                    .timeline
+                    .ui(ui, &rows, &selection, &key_selection, transport, &status);
+            intents.extend(timeline_intents);
+            if let Some(keys) = keys {
+                // The key selection is editor state, not the document.
+                key_selection.0 = keys;
+            }
         });
+
+    intents.extend(panels.files.ui(
+        ctx,
+        &data.flow,
+        &data.document.display_name(),
+        data.document.path.as_ref(),
+        data.recovery.as_deref(),
+    ));
 
     let canvas = root.available_rect_before_wrap();
     let canvas = Rect::new(canvas.min.x, canvas.min.y, canvas.max.x, canvas.max.y);

@@ -109,5 +109,26 @@ fn paint_icon(painter: &egui::Painter, tool: Tool, rect: egui::Rect, colour: egu
                 egui::Stroke::NONE,
             ));
         }
+        Tool::Joint => {
+            // Two bones meeting at a joint.
+            let (a, b, c) = (at(0.1, 0.9), at(0.45, 0.45), at(0.95, 0.2));
+            painter.line_segment([a, b], stroke);
+            painter.line_segment([b, c], stroke);
+            painter.circle_stroke(b, 3.2, stroke);
+            painter.circle_filled(a, 2.4, colour);
+            painter.circle_filled(c, 2.4, colour);
+        }
+        Tool::IkHandle => {
+            // A bent arm reaching for a target.
+            let (a, b, c) = (at(0.05, 0.95), at(0.2, 0.35), at(0.65, 0.3));
+            painter.line_segment([a, b], stroke);
+            painter.line_segment([b, c], stroke);
+            painter.circle_filled(b, 2.4, colour);
+            let t = at(0.8, 0.7);
+            painter.circle_stroke(t, 4.0, stroke);
+            painter.line_segment([t - egui::vec2(6.5, 0.0), t + egui::vec2(6.5, 0.0)], stroke);
+            painter.line_segment([t - egui::vec2(0.0, 6.5), t + egui::vec2(0.0, 6.5)], stroke);
+            painter.line_segment([c, t], egui::Stroke::new(1.0, colour.gamma_multiply(0.6)));
+        }
     }
 }

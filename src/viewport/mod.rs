@@ -1,6 +1,7 @@
 //! The canvas: the view transform (pan and zoom), the camera that follows it, the page and grid
-//! behind the shapes, and the overlays drawn over them.
+//! behind the shapes, and the overlays drawn over them (selection handles, bones and joints).
 
+pub mod bones;
 pub mod camera;
 pub mod overlay;
 pub mod page;

@@ -5,7 +5,7 @@ use bevy::prelude::*;
 
 use crate::selection::Selection;
 use crate::tools::draw::DrawTool;
-use crate::tools::frame::{SCALE_HANDLES, SelectionFrame, affine_of};
+use crate::tools::frame::{SCALE_HANDLES, SelectionFrame};
 use crate::tools::select::SelectTool;
 use crate::tools::vertex::vertex_handles;
 use crate::tools::{
@@ -13,9 +13,9 @@ use crate::tools::{
 };
 use crate::viewport::CanvasView;
 
-const ACCENT: Color = Color::srgb(0.05, 0.5, 1.0);
+pub(crate) const ACCENT: Color = Color::srgb(0.05, 0.5, 1.0);
 /// Handles have a dark ring so they show on light and dark fills alike.
-const HANDLE_RING: Color = Color::srgb(0.08, 0.08, 0.1);
+pub(crate) const HANDLE_RING: Color = Color::srgb(0.08, 0.08, 0.1);
 
 fn closed(points: &[Vec2]) -> impl Iterator<Item = Vec2> + '_ {
     points.iter().copied().chain(points.first().copied())
@@ -34,7 +34,7 @@ pub fn draw_overlays(
     let px = view.pixel();
     let selected = frame_shapes(&shapes, &selection);
     for s in &selected {
-        let a = affine_of(&s.transform);
+        let a = s.world();
         let outline: Vec<Vec2> = s
             .shape
             .outline()
@@ -55,7 +55,7 @@ pub fn draw_overlays(
         }
         Tool::Vertex => {
             for s in &selected {
-                for v in vertex_handles(&s.shape, &s.transform) {
+                for v in vertex_handles(&s.shape, &s.world()) {
                     gizmos.circle_2d(v, HANDLE_RADIUS_PX * 0.7 * px, HANDLE_RING);
                     gizmos.circle_2d(v, HANDLE_RADIUS_PX * 0.5 * px, ACCENT);
                 }
@@ -71,7 +71,7 @@ pub fn draw_overlays(
                 }
             }
         }
-        Tool::Fill => {}
+        Tool::Fill | Tool::Joint | Tool::IkHandle => {}
     }
 }
 

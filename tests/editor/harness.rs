@@ -9,8 +9,12 @@ use bevy::render::RenderPlugin;
 use bevy::render::settings::WgpuSettings;
 use bevy::window::{CursorMoved, ExitCondition, PrimaryWindow, WindowEvent, WindowResolution};
 use bevy::winit::WinitPlugin;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU32, Ordering};
+
 use inbetween::EditorPlugin;
 use inbetween::document::ShapeData;
+use inbetween::document::session::Autosave;
 use inbetween::history::shape_data;
 use inbetween::selection::Selection;
 use inbetween::tools::{ActiveTool, Tool};
@@ -28,9 +32,19 @@ pub struct Editor {
 }
 
 impl Editor {
-    /// The editor with a 1280x800 window that no window system backs and no renderer.
+    /// The editor with a 1280x800 window that no window system backs and no renderer, and a
+    /// data folder of its own.
     pub fn new() -> Self {
+        Self::with_data_dir(fresh_dir("data"))
+    }
+
+    /// The editor keeping its autosave and recent files in `dir`.
+    pub fn with_data_dir(dir: PathBuf) -> Self {
         let mut app = App::new();
+        app.insert_resource(Autosave::in_folder(
+            Some(dir),
+            std::time::Duration::from_secs(3600),
+        ));
         app.add_plugins(
             DefaultPlugins
                 .set(RenderPlugin {
@@ -294,4 +308,90 @@ pub fn assert_near(a: Vec2, b: Vec2, eps: f32) {
         "{a} and {b} differ by {} (> {eps})",
         (a - b).length()
     );
+}
+
+/// A new empty folder under the system's temp folder, unique to this test run.
+pub fn fresh_dir(tag: &str) -> PathBuf {
+    static NEXT: AtomicU32 = AtomicU32::new(0);
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("inbetween-test-{}-{tag}-{n}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp folder");
+    dir
+}
+
+/// Rigging helpers: entities, parents, joints and propagated world poses.
+impl Editor {
+    /// The live entity of a shape.
+    pub fn entity(&self, id: ShapeId) -> Entity {
+        self.app
+            .world()
+            .resource::<inbetween::document::ShapeIndex>()
+            .get(id)
+            .expect("a live shape")
+    }
+
+    /// The shape a shape hangs from, through `ChildOf`.
+    pub fn parent_of(&self, id: ShapeId) -> Option<ShapeId> {
+        let world = self.app.world();
+        let parent = world.get::<ChildOf>(self.entity(id))?.parent();
+        world.get::<ShapeId>(parent).copied()
+    }
+
+    /// A shape's joint component.
+    pub fn joint_of(&self, id: ShapeId) -> Option<inbetween_ik::Joint> {
+        self.app.world().get(self.entity(id)).copied()
+    }
+
+    /// A shape's local transform.
+    pub fn local(&self, id: ShapeId) -> Transform {
+        *self
+            .app
+            .world()
+            .get::<Transform>(self.entity(id))
+            .expect("a transform")
+    }
+
+    /// A shape's world transform after Bevy's propagation (run a frame after an edit first).
+    pub fn global(&self, id: ShapeId) -> GlobalTransform {
+        *self
+            .app
+            .world()
+            .get::<GlobalTransform>(self.entity(id))
+            .expect("a global transform")
+    }
+
+    /// World-space corners of a shape's local bounds through its propagated `GlobalTransform`,
+    /// counter-clockwise from bottom-left.
+    pub fn global_corners(&mut self, id: ShapeId) -> [Vec2; 4] {
+        let g = self.global(id);
+        let b = self
+            .app
+            .world()
+            .get::<inbetween_shapes::Shape>(self.entity(id))
+            .expect("a shape")
+            .local_bounds();
+        [
+            b.min,
+            Vec2::new(b.max.x, b.min.y),
+            b.max,
+            Vec2::new(b.min.x, b.max.y),
+        ]
+        .map(|p| g.transform_point(p.extend(0.0)).truncate())
+    }
+
+    /// The last refused command's message (the status line).
+    pub fn last_error(&self) -> Option<String> {
+        self.app
+            .world()
+            .resource::<inbetween::history::History>()
+            .last_error
+            .clone()
+    }
+
+    /// Applies and records a command, as a panel would (for setting up a scene).
+    pub fn execute(&mut self, command: inbetween::history::EditorCommand) {
+        inbetween::history::execute(self.app.world_mut(), command).expect("the command applies");
+        self.frames(1);
+    }
 }

@@ -3,9 +3,13 @@
 
 mod harness;
 
+mod documents;
 mod drawing;
+mod history;
 mod panels;
 mod render;
+mod rig;
 mod robustness;
+mod timeline;
 mod transform;
 mod viewport;

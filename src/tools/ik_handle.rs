@@ -1,0 +1,422 @@
+//! IK handle tool: drag an end effector (a shape hanging from a chain of parents) and the chain
+//! follows, solved with inverse kinematics on every move. The chain runs from the effector up to
+//! its top-level ancestor (the root); a pinned root keeps its position (it may still turn).
+//!
+//! The tool solves on demand with the pure solvers of `inbetween_ik` ([`inbetween_ik::solve`]),
+//! warm-started from the last previewed pose, previews the joints' local transforms live and
+//! records one `SetTransforms` of every joint on release; Escape puts the chain back. The editor
+//! never adds `IkChain` components, so nothing re-solves chains behind the commands' back.
+//!
+//! The skeleton is read from the local transforms exactly as `IkPlugin` reads it: node `i` sits at
+//! `S_parent * t_i` in its parent's frame, where `S_parent` is the accumulated scale (joints are
+//! assumed to have uniform scale), and turns by the local angle about z.
+
+use bevy::prelude::*;
+use inbetween_ik::{
+    IkOutcome, IkSolver, IkWorkspace, Joint, JointKind, Skeleton, SolveParams, Target,
+};
+use inbetween_shapes::ShapeId;
+
+use super::frame::angle_of;
+use super::{ActiveTool, ShapeQuery, Tool, ancestors, entity_of, topmost_at, world_affine};
+use crate::actions::EditorAction;
+use crate::history::{Change, EditorCommand, SubmitCommand};
+use crate::input::{PointerEvent, PointerKind};
+use crate::selection::Selection;
+
+/// How the IK handle solves (tool settings, not document data).
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct IkToolSettings {
+    /// The algorithm (FABRIK by default).
+    pub solver: IkSolver,
+    /// Whether the chain's root keeps its position.
+    pub pinned_root: bool,
+    /// Converged when the effector's pivot is this close to the target, world units.
+    pub tolerance: f32,
+    /// Iteration cap per pointer move.
+    pub max_iterations: u32,
+}
+
+impl Default for IkToolSettings {
+    fn default() -> Self {
+        Self {
+            solver: IkSolver::Fabrik,
+            pinned_root: true,
+            tolerance: 1e-2,
+            max_iterations: 200,
+        }
+    }
+}
+
+/// The solvers offered in the settings, with their names.
+pub const SOLVERS: [(IkSolver, &str); 3] = [
+    (IkSolver::Fabrik, "FABRIK"),
+    (IkSolver::JacobianTranspose, "Jacobian transpose"),
+    (IkSolver::DampedLeastSquares, "Damped least squares"),
+];
+
+/// One joint of the dragged chain, root first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainLink {
+    /// The shape.
+    pub id: ShapeId,
+    /// Its local transform before the drag.
+    pub original: Transform,
+    /// How it may move.
+    pub joint: Option<Joint>,
+}
+
+/// State of the IK handle tool.
+#[derive(Resource, Default, Debug, Clone, PartialEq)]
+pub enum IkHandleTool {
+    /// Waiting for a press on an end effector.
+    #[default]
+    Ready,
+    /// Dragging an effector.
+    Dragging {
+        /// The chain, root first, effector last.
+        chain: Vec<ChainLink>,
+        /// Effector pivot minus the press point: the pivot follows the pointer at this offset.
+        grab: Vec2,
+        /// The last previewed local transforms, one per link.
+        current: Vec<Transform>,
+        /// Where the effector is asked to go.
+        target: Vec2,
+        /// What the last solve did.
+        outcome: Option<IkOutcome>,
+    },
+}
+
+/// The solver's joint kind for `joint` under a parent of world scale `parent_scale` (prismatic
+/// axes and limits taken to world units, as `IkPlugin` does).
+fn joint_kind(joint: Option<&Joint>, parent_scale: Vec2) -> JointKind {
+    match joint.copied().unwrap_or_default() {
+        Joint::Revolute { limits } => JointKind::Revolute { limits },
+        Joint::Prismatic { axis, limits } => {
+            let axis = axis.try_normalize().unwrap_or(Vec2::X);
+            let world = parent_scale * axis;
+            let k = world.length();
+            let k = if k.is_finite() && k > 0.0 { k } else { 1.0 };
+            JointKind::Prismatic {
+                axis: world / k,
+                limits: (limits.0 * k, limits.1 * k),
+            }
+        }
+    }
+}
+
+/// Solves a top-level chain (`pose[0]` the root's transform, each next one the local transform of
+/// the child of the previous) so that the last pivot reaches `target`, and returns the new local
+/// transforms. Only rotations (and prismatic slides, and the root's position when unpinned)
+/// change. `None` when the input is unusable (the pose is then kept).
+pub fn solve_chain(
+    chain: &[ChainLink],
+    pose: &[Transform],
+    target: Vec2,
+    settings: &IkToolSettings,
+    workspace: &mut IkWorkspace,
+) -> Option<(Vec<Transform>, IkOutcome)> {
+    let (root, rest) = pose.split_first()?;
+    if chain.len() != pose.len() || rest.is_empty() || !target.is_finite() {
+        return None;
+    }
+    let mut scales = vec![root.scale.truncate()];
+    let mut sk = Skeleton::new(
+        root.translation.truncate(),
+        0.0,
+        angle_of(root),
+        joint_kind(chain[0].joint.as_ref(), Vec2::ONE),
+    );
+    for (i, t) in rest.iter().enumerate() {
+        let ps = scales[i];
+        let kind = joint_kind(chain[i + 1].joint.as_ref(), ps);
+        sk.add(i, ps * t.translation.truncate(), angle_of(t), kind)?;
+        scales.push(ps * t.scale.truncate());
+    }
+    let before = sk.clone();
+    let params = SolveParams {
+        tolerance: settings.tolerance,
+        max_iterations: settings.max_iterations,
+        pinned_root: settings.pinned_root,
+        ..SolveParams::default()
+    };
+    let effector = sk.last();
+    let outcome = inbetween_ik::solve(
+        &mut sk,
+        &[Target::new(effector, target)],
+        settings.solver,
+        &params,
+        workspace,
+    );
+    if outcome == IkOutcome::InvalidInput || !sk.is_finite() {
+        return None;
+    }
+    let mut out = pose.to_vec();
+    for (i, (new, old)) in sk.nodes().iter().zip(before.nodes()).enumerate() {
+        let t = &mut out[i];
+        if new.angle != old.angle {
+            t.rotation = Quat::from_rotation_z(new.angle);
+        }
+        if i > 0 && new.offset != old.offset && new.joint.slides() {
+            let local = new.offset / scales[new.parent()];
+            if local.is_finite() {
+                t.translation.x = local.x;
+                t.translation.y = local.y;
+            }
+        }
+    }
+    if sk.base != before.base && sk.base.is_finite() {
+        out[0].translation.x = sk.base.x;
+        out[0].translation.y = sk.base.y;
+    }
+    Some((out, outcome))
+}
+
+fn changes(chain: &[ChainLink], pose: &[Transform], forward: bool) -> EditorCommand {
+    EditorCommand::SetTransforms(
+        chain
+            .iter()
+            .zip(pose)
+            .filter(|(l, t)| l.original != **t)
+            .map(|(l, t)| Change {
+                id: l.id,
+                before: if forward { l.original } else { *t },
+                after: if forward { *t } else { l.original },
+            })
+            .collect(),
+    )
+}
+
+/// The chain from the top-level ancestor of `effector` down to it; `None` for a top-level shape.
+fn chain_of(
+    shapes: &ShapeQuery,
+    joints: &Query<&Joint>,
+    effector: Entity,
+) -> Option<Vec<ChainLink>> {
+    let mut entities = ancestors(shapes, effector);
+    if entities.is_empty() {
+        return None;
+    }
+    entities.reverse();
+    entities.push(effector);
+    entities
+        .into_iter()
+        .map(|e| {
+            let (_, id, _, t, _) = shapes.get(e).ok()?;
+            Some(ChainLink {
+                id: *id,
+                original: *t,
+                joint: joints.get(e).ok().copied(),
+            })
+        })
+        .collect()
+}
+
+/// Runs the IK handle tool.
+pub fn run_ik_tool(
+    mut state: ResMut<IkHandleTool>,
+    mut events: MessageReader<PointerEvent>,
+    mut actions: MessageReader<EditorAction>,
+    shapes: ShapeQuery,
+    joints: Query<&Joint>,
+    settings: Res<IkToolSettings>,
+    mut selection: ResMut<Selection>,
+    active: Res<ActiveTool>,
+    mut workspace: Local<IkWorkspace>,
+    mut submit: MessageWriter<SubmitCommand>,
+) {
+    // Escape, another tool, undo or redo abandon the drag.
+    let abandon = actions.read().any(|a| {
+        matches!(
+            a,
+            EditorAction::Cancel
+                | EditorAction::SelectTool(_)
+                | EditorAction::Undo
+                | EditorAction::Redo
+        )
+    });
+    if abandon || active.0 != Tool::IkHandle {
+        let mut restore = Vec::new();
+        cancel(&mut state, &mut restore);
+        for s in restore {
+            submit.write(s);
+        }
+    }
+    if active.0 != Tool::IkHandle {
+        events.clear();
+        return;
+    }
+    for event in events.read() {
+        let p = event.world;
+        let next = match (event.kind, std::mem::take(&mut *state)) {
+            (PointerKind::Press, _) => {
+                let hit = topmost_at(&shapes, p);
+                match hit.and_then(|id| Some((id, entity_of(&shapes, id)?))) {
+                    Some((id, e)) => {
+                        selection.set_single(id);
+                        match chain_of(&shapes, &joints, e) {
+                            Some(chain) => {
+                                let pivot = world_affine(&shapes, e).translation;
+                                IkHandleTool::Dragging {
+                                    current: chain.iter().map(|l| l.original).collect(),
+                                    chain,
+                                    grab: pivot - p,
+                                    target: pivot,
+                                    outcome: None,
+                                }
+                            }
+                            None => IkHandleTool::Ready,
+                        }
+                    }
+                    None => {
+                        selection.clear();
+                        IkHandleTool::Ready
+                    }
+                }
+            }
+            (
+                PointerKind::Move,
+                IkHandleTool::Dragging {
+                    chain,
+                    grab,
+                    current,
+                    target,
+                    outcome,
+                },
+            ) => {
+                let goal = p + grab;
+                match solve_chain(&chain, &current, goal, &settings, &mut workspace) {
+                    Some((pose, result)) => {
+                        submit.write(SubmitCommand::preview(changes(&chain, &pose, true)));
+                        IkHandleTool::Dragging {
+                            chain,
+                            grab,
+                            current: pose,
+                            target: goal,
+                            outcome: Some(result),
+                        }
+                    }
+                    None => IkHandleTool::Dragging {
+                        chain,
+                        grab,
+                        current,
+                        target,
+                        outcome,
+                    },
+                }
+            }
+            (PointerKind::Release, IkHandleTool::Dragging { chain, current, .. }) => {
+                if chain.iter().zip(&current).any(|(l, t)| l.original != *t) {
+                    submit.write(SubmitCommand::record(changes(&chain, &current, true)));
+                }
+                IkHandleTool::Ready
+            }
+            (_, other) => other,
+        };
+        *state = next;
+    }
+}
+
+/// Escape: puts the chain back as it was before the drag. Returns true if a drag was in progress.
+pub fn cancel(state: &mut IkHandleTool, submit: &mut Vec<SubmitCommand>) -> bool {
+    match std::mem::take(state) {
+        IkHandleTool::Dragging { chain, current, .. } => {
+            submit.push(SubmitCommand::preview(changes(&chain, &current, false)));
+            true
+        }
+        IkHandleTool::Ready => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn link(id: u64, t: Transform) -> ChainLink {
+        ChainLink {
+            id: ShapeId(id),
+            original: t,
+            joint: None,
+        }
+    }
+
+    /// World pivots of a chain pose (uniform scales), by composing the local transforms.
+    fn pivots(pose: &[Transform]) -> Vec<Vec2> {
+        let mut world = GlobalTransform::IDENTITY;
+        pose.iter()
+            .map(|t| {
+                world = world * GlobalTransform::from(*t);
+                world.translation().truncate()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn every_solver_reaches_and_keeps_lengths() {
+        let pose = vec![
+            Transform::from_xyz(0.0, 0.0, 1.0),
+            Transform::from_xyz(100.0, 0.0, 0.0),
+            Transform::from_xyz(80.0, 0.0, 0.0),
+        ];
+        let chain: Vec<ChainLink> = pose
+            .iter()
+            .enumerate()
+            .map(|(i, t)| link(i as u64, *t))
+            .collect();
+        for (solver, _) in SOLVERS {
+            let settings = IkToolSettings {
+                solver,
+                ..IkToolSettings::default()
+            };
+            let target = Vec2::new(60.0, 120.0);
+            let mut ws = IkWorkspace::new();
+            let mut current = pose.clone();
+            // A few moves, as during a drag (warm starts).
+            for _ in 0..20 {
+                current = solve_chain(&chain, &current, target, &settings, &mut ws)
+                    .unwrap()
+                    .0;
+            }
+            let p = pivots(&current);
+            assert!(p[2].distance(target) < 0.05, "{solver:?}: {}", p[2]);
+            assert!((p[1].distance(p[0]) - 100.0).abs() < 1e-3);
+            assert!((p[2].distance(p[1]) - 80.0).abs() < 1e-3);
+        }
+    }
+
+    #[test]
+    fn unreachable_targets_stretch_and_stay_finite() {
+        let pose = vec![
+            Transform::default(),
+            Transform::from_xyz(50.0, 0.0, 0.0),
+            Transform::from_xyz(50.0, 0.0, 0.0),
+        ];
+        let chain: Vec<ChainLink> = pose
+            .iter()
+            .enumerate()
+            .map(|(i, t)| link(i as u64, *t))
+            .collect();
+        let far = Vec2::new(0.0, 1000.0);
+        let (out, outcome) = solve_chain(
+            &chain,
+            &pose,
+            far,
+            &IkToolSettings::default(),
+            &mut IkWorkspace::new(),
+        )
+        .unwrap();
+        assert!(matches!(outcome, IkOutcome::Unreachable { .. }));
+        let p = pivots(&out);
+        assert!((p[2] - Vec2::new(0.0, 100.0)).length() < 1e-2, "{p:?}");
+        assert!(
+            solve_chain(
+                &chain,
+                &pose,
+                Vec2::NAN,
+                &IkToolSettings::default(),
+                &mut IkWorkspace::new()
+            )
+            .is_none()
+        );
+    }
+}

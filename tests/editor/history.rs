@@ -1,0 +1,232 @@
+//! Undo and redo over random command sequences: undo all returns the first document, redo all
+//! the last one.
+
+use bevy::prelude::*;
+use inbetween::document::{ShapeData, ShapeIndex, collect_shape};
+use inbetween::history::{self, Change, EditorCommand, History};
+use inbetween::selection::Selection;
+use inbetween_shapes::{Shape, ShapeId};
+use proptest::prelude::*;
+
+/// A user edit, resolved against the document when it runs.
+#[derive(Clone, Debug)]
+enum Edit {
+    Create {
+        x: f32,
+        y: f32,
+        w: f32,
+        h: f32,
+        ellipse: bool,
+    },
+    Move {
+        pick: usize,
+        dx: f32,
+        dy: f32,
+    },
+    Rotate {
+        pick: usize,
+        angle: f32,
+    },
+    Recolour {
+        pick: usize,
+        r: f32,
+    },
+    Reshape {
+        pick: usize,
+        dx: f32,
+    },
+    Rename {
+        pick: usize,
+        name: String,
+    },
+    Delete {
+        pick: usize,
+    },
+}
+
+fn edit() -> impl Strategy<Value = Edit> {
+    let coord = -500.0f32..500.0;
+    prop_oneof![
+        (
+            coord.clone(),
+            coord.clone(),
+            1.0f32..300.0,
+            1.0f32..300.0,
+            any::<bool>()
+        )
+            .prop_map(|(x, y, w, h, ellipse)| Edit::Create {
+                x,
+                y,
+                w,
+                h,
+                ellipse
+            }),
+        (any::<usize>(), coord.clone(), coord.clone()).prop_map(|(pick, dx, dy)| Edit::Move {
+            pick,
+            dx,
+            dy
+        }),
+        (any::<usize>(), -7.0f32..7.0).prop_map(|(pick, angle)| Edit::Rotate { pick, angle }),
+        (any::<usize>(), 0.0f32..1.0).prop_map(|(pick, r)| Edit::Recolour { pick, r }),
+        (any::<usize>(), -50.0f32..50.0).prop_map(|(pick, dx)| Edit::Reshape { pick, dx }),
+        (any::<usize>(), "[a-z]{1,8}").prop_map(|(pick, name)| Edit::Rename { pick, name }),
+        any::<usize>().prop_map(|pick| Edit::Delete { pick }),
+    ]
+}
+
+fn world() -> World {
+    let mut world = World::new();
+    world.init_resource::<ShapeIndex>();
+    world.init_resource::<Selection>();
+    world.init_resource::<History>();
+    world
+}
+
+fn snapshot(world: &mut World) -> Vec<ShapeData> {
+    let mut ids: Vec<ShapeId> = world.query::<&ShapeId>().iter(world).copied().collect();
+    ids.sort();
+    ids.into_iter()
+        .filter_map(|id| collect_shape(world, id))
+        .collect()
+}
+
+fn command(world: &mut World, edit: &Edit) -> Option<EditorCommand> {
+    let shapes = snapshot(world);
+    let pick = |i: usize| (!shapes.is_empty()).then(|| shapes[i % shapes.len()].clone());
+    Some(match edit {
+        Edit::Create {
+            x,
+            y,
+            w,
+            h,
+            ellipse,
+        } => {
+            let id = world.resource_mut::<ShapeIndex>().allocate();
+            let size = Vec2::new(*w, *h);
+            EditorCommand::CreateShape(ShapeData {
+                id,
+                name: format!("shape {}", id.0),
+                transform: Transform::from_xyz(*x, *y, id.0 as f32),
+                shape: if *ellipse {
+                    Shape::ellipse(size)
+                } else {
+                    Shape::rectangle(size)
+                },
+                fill: Color::WHITE,
+            })
+        }
+        Edit::Move { pick: i, dx, dy } => {
+            let s = pick(*i)?;
+            let mut after = s.transform;
+            after.translation += Vec3::new(*dx, *dy, 0.0);
+            EditorCommand::SetTransforms(vec![Change {
+                id: s.id,
+                before: s.transform,
+                after,
+            }])
+        }
+        Edit::Rotate { pick: i, angle } => {
+            let s = pick(*i)?;
+            let mut after = s.transform;
+            after.rotation = Quat::from_rotation_z(*angle);
+            EditorCommand::SetTransforms(vec![Change {
+                id: s.id,
+                before: s.transform,
+                after,
+            }])
+        }
+        Edit::Recolour { pick: i, r } => {
+            let s = pick(*i)?;
+            EditorCommand::SetFills(vec![Change {
+                id: s.id,
+                before: s.fill,
+                after: Color::srgb(*r, 0.5, 0.5),
+            }])
+        }
+        Edit::Reshape { pick: i, dx } => {
+            let s = pick(*i)?;
+            let after = s.shape.translated(Vec2::new(*dx, 0.0));
+            EditorCommand::Group {
+                label: "Move Pivot".into(),
+                commands: vec![EditorCommand::SetShapes(vec![Change {
+                    id: s.id,
+                    before: s.shape.clone(),
+                    after,
+                }])],
+            }
+        }
+        Edit::Rename { pick: i, name } => {
+            let s = pick(*i)?;
+            EditorCommand::Rename(Change {
+                id: s.id,
+                before: s.name.clone(),
+                after: name.clone(),
+            })
+        }
+        Edit::Delete { pick: i } => {
+            let s = pick(*i)?;
+            EditorCommand::DeleteShapes {
+                ids: vec![s.id],
+                deleted: Vec::new(),
+            }
+        }
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn undo_all_and_redo_all(edits in proptest::collection::vec(edit(), 1..40)) {
+        let mut world = world();
+        let first = snapshot(&mut world);
+        for e in &edits {
+            if let Some(c) = command(&mut world, e) {
+                history::execute(&mut world, c).expect("a valid edit applies");
+            }
+        }
+        let last = snapshot(&mut world);
+        let steps = world.resource::<History>().len();
+        for _ in 0..steps {
+            prop_assert!(history::undo(&mut world));
+        }
+        prop_assert!(!history::undo(&mut world));
+        prop_assert_eq!(snapshot(&mut world), first);
+        for _ in 0..steps {
+            prop_assert!(history::redo(&mut world));
+        }
+        prop_assert_eq!(snapshot(&mut world), last);
+    }
+}
+
+#[test]
+fn the_history_is_capped() {
+    let mut world = world();
+    world.resource_mut::<History>().cap = 10;
+    for _ in 0..25 {
+        let c = command(
+            &mut world,
+            &Edit::Create {
+                x: 0.0,
+                y: 0.0,
+                w: 5.0,
+                h: 5.0,
+                ellipse: false,
+            },
+        )
+        .expect("create");
+        history::execute(&mut world, c).expect("applies");
+    }
+    assert_eq!(world.resource::<History>().len(), 10);
+    let mut undone = 0;
+    while history::undo(&mut world) {
+        undone += 1;
+    }
+    assert_eq!(undone, 10);
+    assert_eq!(
+        snapshot(&mut world).len(),
+        15,
+        "the oldest entries are kept in the document, not the history"
+    );
+    assert!(world.resource::<History>().is_dirty());
+}

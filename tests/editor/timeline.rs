@@ -1,0 +1,318 @@
+//! The timeline, driven like a user: keys recorded with K, the playhead moved with the arrow keys
+//! and the ruler, keys clicked, dragged, deleted, copied and pasted, and the pose checked.
+
+use bevy::prelude::*;
+use inbetween::actions::EditorAction;
+use inbetween::animation::{Channel, KeySelection, TrackSet, tracks_of};
+use inbetween::document::ShapeIndex;
+use inbetween::tools::Tool;
+use inbetween::ui::Panels;
+use inbetween::ui::timeline::TimelineLayout;
+use inbetween_keyframes::{KeyframeClock, Timing};
+use inbetween_shapes::ShapeId;
+
+use crate::harness::Editor;
+
+fn act(editor: &mut Editor, action: EditorAction) {
+    editor.app.world_mut().write_message(action);
+    editor.frames(2);
+}
+
+fn frame(editor: &Editor) -> u32 {
+    editor.app.world().resource::<KeyframeClock>().frame()
+}
+
+fn tracks(editor: &Editor, id: ShapeId) -> TrackSet {
+    let world = editor.app.world();
+    let entity = world.resource::<ShapeIndex>().get(id).expect("shape");
+    tracks_of(world, entity)
+}
+
+fn layout(editor: &Editor) -> TimelineLayout {
+    editor
+        .app
+        .world()
+        .resource::<Panels>()
+        .timeline
+        .layout
+        .clone()
+}
+
+fn x(editor: &mut Editor, id: ShapeId) -> f32 {
+    editor
+        .shapes()
+        .iter()
+        .find(|s| s.id == id)
+        .map(|s| s.transform.translation.x)
+        .expect("shape")
+}
+
+fn go_to(editor: &mut Editor, target: u32) {
+    while frame(editor) < target {
+        editor.tap(KeyCode::ArrowRight);
+    }
+    while frame(editor) > target {
+        editor.tap(KeyCode::ArrowLeft);
+    }
+    editor.frames(1);
+}
+
+/// A rectangle at the origin keyed at frame 0, moved 240 units right and keyed at frame 12.
+fn animated_rectangle() -> (Editor, ShapeId) {
+    let mut editor = Editor::new();
+    let shape = editor.draw_rectangle(Vec2::new(-50.0, -25.0), Vec2::new(50.0, 25.0));
+    editor.use_tool(KeyCode::KeyV, Tool::Select);
+    editor.tap(KeyCode::KeyK);
+    assert_eq!(
+        tracks(&editor, shape.id).frames(Channel::Translation),
+        vec![0]
+    );
+    go_to(&mut editor, 12);
+    // The position channel is animated, so the move keys it at frame 12.
+    editor.drag_world(Vec2::new(10.0, 10.0), Vec2::new(250.0, 10.0));
+    assert_eq!(
+        tracks(&editor, shape.id).frames(Channel::Translation),
+        vec![0, 12]
+    );
+    (editor, shape.id)
+}
+
+fn key_screen(editor: &Editor, id: ShapeId, channel: Option<Channel>, frame: u32) -> Vec2 {
+    let l = layout(editor);
+    let (_, _, y) = l
+        .rows
+        .iter()
+        .find(|(i, c, _)| *i == id && *c == channel)
+        .copied()
+        .expect("the shape's row");
+    Vec2::new(l.x_of(frame), y)
+}
+
+#[test]
+fn scrubbing_shows_the_in_between_pose_whichever_way_the_frame_is_reached() {
+    let (mut editor, id) = animated_rectangle();
+    go_to(&mut editor, 6);
+    let by_arrows = x(&mut editor, id);
+    assert!(
+        (by_arrows - 120.0).abs() < 1e-3,
+        "linear in-between: {by_arrows}"
+    );
+
+    // The ruler.
+    go_to(&mut editor, 0);
+    let l = layout(&editor);
+    editor.click(Vec2::new(l.x_of(6), (l.ruler[1] + l.ruler[3]) / 2.0));
+    editor.frames(1);
+    assert_eq!(frame(&editor), 6);
+    assert_eq!(x(&mut editor, id), by_arrows);
+
+    // Playing: the clock reaches the same time.
+    let fps = editor.app.world().resource::<KeyframeClock>().fps() as f64;
+    let _ = editor
+        .app
+        .world_mut()
+        .resource_mut::<KeyframeClock>()
+        .seek_time(6.0 / fps);
+    editor.frames(1);
+    assert_eq!(x(&mut editor, id), by_arrows);
+}
+
+#[test]
+fn dragging_a_key_retimes_it_in_one_undo_step() {
+    let (mut editor, id) = animated_rectangle();
+    editor.frames(2);
+    let from = key_screen(&editor, id, None, 12);
+    let to = Vec2::new(layout(&editor).x_of(20), from.y);
+    editor.drag(from, to);
+    assert_eq!(
+        tracks(&editor, id).frames(Channel::Translation),
+        vec![0, 20]
+    );
+    assert_eq!(
+        tracks(&editor, id).frames(Channel::Rotation),
+        vec![0],
+        "keys not dragged stay"
+    );
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    assert_eq!(
+        tracks(&editor, id).frames(Channel::Translation),
+        vec![0, 12]
+    );
+}
+
+#[test]
+fn clicked_keys_are_deleted_copied_and_pasted() {
+    let (mut editor, id) = animated_rectangle();
+    editor.frames(2);
+    // Click the key at 12, Shift-click the one at 0: both selected.
+    editor.click(key_screen(&editor, id, None, 12));
+    editor.key_down(KeyCode::ShiftLeft);
+    editor.click(key_screen(&editor, id, None, 0));
+    editor.key_up(KeyCode::ShiftLeft);
+    let selected = editor.app.world().resource::<KeySelection>().0.clone();
+    // Frame 0 keys position, rotation and scale (K); frame 12 only the moved position.
+    assert_eq!(selected.len(), 4, "{selected:?}");
+
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyC);
+    go_to(&mut editor, 30);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyV);
+    assert_eq!(
+        tracks(&editor, id).frames(Channel::Translation),
+        vec![0, 12, 30, 42]
+    );
+
+    // Select only the key at 42 and delete it; the shape stays.
+    editor.frames(1);
+    editor.click(key_screen(&editor, id, None, 42));
+    editor.tap(KeyCode::Delete);
+    assert_eq!(
+        tracks(&editor, id).frames(Channel::Translation),
+        vec![0, 12, 30]
+    );
+    assert_eq!(
+        editor.shapes().len(),
+        1,
+        "Delete with keys selected deletes keys, not shapes"
+    );
+}
+
+#[test]
+fn interpolation_set_on_a_key_changes_the_in_betweens() {
+    let (mut editor, id) = animated_rectangle();
+    editor.frames(2);
+    // The shape's summary row: a click selects the keys of every channel at that frame.
+    editor.click(key_screen(&editor, id, None, 0));
+    assert_eq!(editor.app.world().resource::<KeySelection>().len(), 3);
+    act(&mut editor, EditorAction::SetKeyTiming(Timing::Step));
+    assert_eq!(
+        tracks(&editor, id).timing(Channel::Translation, 0),
+        Some(Timing::Step)
+    );
+    go_to(&mut editor, 6);
+    assert!(
+        (x(&mut editor, id) - 0.0).abs() < 1e-3,
+        "a step key holds its value"
+    );
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    editor.frames(1);
+    assert_eq!(
+        tracks(&editor, id).timing(Channel::Translation, 0),
+        Some(Timing::Linear)
+    );
+}
+
+#[test]
+fn editing_between_keys_keys_that_frame_and_leaves_the_neighbours() {
+    let (mut editor, id) = animated_rectangle();
+    let before = tracks(&editor, id);
+    go_to(&mut editor, 6);
+    let here = x(&mut editor, id);
+    editor.drag_world(Vec2::new(here, 0.0), Vec2::new(here, 80.0));
+    let after = tracks(&editor, id);
+    assert_eq!(after.frames(Channel::Translation), vec![0, 6, 12]);
+    let t0 = before.translation.as_ref().and_then(|t| t.sample(0.0));
+    let t12 = before.translation.as_ref().and_then(|t| t.sample(12.0));
+    assert_eq!(after.translation.as_ref().and_then(|t| t.sample(0.0)), t0);
+    assert_eq!(after.translation.as_ref().and_then(|t| t.sample(12.0)), t12);
+    go_to(&mut editor, 0);
+    go_to(&mut editor, 6);
+    let y = editor.shapes()[0].transform.translation.y;
+    assert!(
+        (y - 80.0).abs() < 1e-2,
+        "scrubbing back shows the edit: {y}"
+    );
+}
+
+#[test]
+fn auto_key_records_edits_of_still_shapes() {
+    let mut editor = Editor::new();
+    let shape = editor.draw_rectangle(Vec2::new(-50.0, -25.0), Vec2::new(50.0, 25.0));
+    editor.use_tool(KeyCode::KeyV, Tool::Select);
+    editor.drag_world(Vec2::new(10.0, 0.0), Vec2::new(60.0, 0.0));
+    assert!(
+        tracks(&editor, shape.id).is_empty(),
+        "without auto-key an edit is just an edit"
+    );
+    act(&mut editor, EditorAction::ToggleAutoKey);
+    go_to(&mut editor, 5);
+    editor.drag_world(Vec2::new(60.0, 0.0), Vec2::new(90.0, 0.0));
+    assert_eq!(
+        tracks(&editor, shape.id).frames(Channel::Translation),
+        vec![5]
+    );
+}
+
+#[test]
+fn a_deleted_shape_takes_its_keys_and_undo_brings_them_back() {
+    let (mut editor, id) = animated_rectangle();
+    let keys = tracks(&editor, id);
+    editor.tap(KeyCode::Escape);
+    let at = Vec2::new(x(&mut editor, id) + 20.0, 0.0);
+    editor.click(editor.screen_of(at));
+    assert_eq!(editor.selection(), vec![id]);
+    editor.tap(KeyCode::Delete);
+    assert!(editor.shapes().is_empty());
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    assert_eq!(tracks(&editor, id), keys);
+}
+
+#[test]
+fn space_plays_and_pauses_but_not_after_a_space_pan() {
+    let mut editor = Editor::new();
+    editor.move_to(Vec2::new(500.0, 300.0));
+    editor.tap(KeyCode::Space);
+    assert!(editor.app.world().resource::<KeyframeClock>().is_playing());
+    editor.tap(KeyCode::Space);
+    assert!(!editor.app.world().resource::<KeyframeClock>().is_playing());
+    editor.key_down(KeyCode::Space);
+    editor.drag(Vec2::new(500.0, 300.0), Vec2::new(560.0, 330.0));
+    editor.key_up(KeyCode::Space);
+    assert!(!editor.app.world().resource::<KeyframeClock>().is_playing());
+}
+
+#[test]
+fn bad_frame_rates_and_lengths_are_clamped_or_refused() {
+    let mut editor = Editor::new();
+    let settings = || inbetween::document::DocumentSettings::default();
+    act(
+        &mut editor,
+        EditorAction::SetTiming {
+            fps: 0.0,
+            frames: 0,
+        },
+    );
+    let s = editor
+        .app
+        .world()
+        .resource::<inbetween::document::DocumentSettings>()
+        .clone();
+    assert_eq!((s.fps, s.frames), (1.0, 1));
+    act(
+        &mut editor,
+        EditorAction::SetTiming {
+            fps: f32::NAN,
+            frames: 96,
+        },
+    );
+    let s = editor
+        .app
+        .world()
+        .resource::<inbetween::document::DocumentSettings>()
+        .clone();
+    assert_eq!((s.fps, s.frames), (1.0, 96), "NaN keeps the old rate");
+    act(
+        &mut editor,
+        EditorAction::SetTiming {
+            fps: 1.0e9,
+            frames: 96,
+        },
+    );
+    let s = editor
+        .app
+        .world()
+        .resource::<inbetween::document::DocumentSettings>()
+        .clone();
+    assert_eq!(s.fps, 240.0);
+    assert_eq!(editor.app.world().resource::<KeyframeClock>().fps(), 240);
+    let _ = settings;
+}
