@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Duration;
 
 use bevy::prelude::*;
 use bevy::window::WindowResolution;
@@ -10,6 +11,7 @@ use clap::{Args, Parser, Subcommand};
 use inbetween::EditorPlugin;
 use inbetween::actions::EditorAction;
 use inbetween::capture::{CapturePlugin, CaptureRequest, CaptureTarget};
+use inbetween::document::session::Autosave;
 
 /// Inbetween: a 2D keyframe animation editor.
 #[derive(Parser, Debug)]
@@ -44,6 +46,9 @@ struct OpenArgs {
     /// Start with a few example shapes on the page.
     #[arg(long, conflicts_with = "file")]
     demo: bool,
+    /// Seconds between autosaves of unsaved work (0 turns autosave off).
+    #[arg(long, default_value_t = 30)]
+    autosave_seconds: u64,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -95,6 +100,11 @@ fn main() -> ExitCode {
         close_when_requested: false,
         ..default()
     }))
+    .insert_resource(if args.autosave_seconds == 0 {
+        Autosave::in_folder(None, Duration::MAX)
+    } else {
+        Autosave::default().every(Duration::from_secs(args.autosave_seconds))
+    })
     .add_plugins((EditorPlugin, CapturePlugin));
     if args.demo {
         app.add_systems(Startup, inbetween::document::spawn_demo_shapes);

@@ -221,6 +221,12 @@ impl Autosave {
         }
     }
 
+    /// This autosave with another interval.
+    pub fn every(mut self, interval: Duration) -> Self {
+        self.interval = interval;
+        self
+    }
+
     /// The autosave file.
     pub fn file(&self) -> Option<PathBuf> {
         self.dir.as_ref().map(|d| d.join("autosave.inb.ron"))

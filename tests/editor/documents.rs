@@ -309,3 +309,38 @@ fn a_save_killed_halfway_leaves_the_old_file_or_the_new_one() {
         );
     }
 }
+
+#[test]
+fn inbetween_check_reports_bad_files_and_passes_good_ones() {
+    let dir = fresh_dir("check");
+    let good = dir.join("good.inb.ron");
+    let mut editor = Editor::new();
+    editor.draw_rectangle(Vec2::ZERO, Vec2::new(30.0, 30.0));
+    act(&mut editor, EditorAction::SaveTo(good.clone()));
+    let bad = dir.join("bad.inb.ron");
+    let text = std::fs::read_to_string(&good)
+        .expect("saved")
+        .replace("format: 1", "format: 999");
+    std::fs::write(&bad, text).expect("written");
+
+    let run = |files: &[&Path]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_inbetween"))
+            .arg("check")
+            .args(files)
+            .output()
+            .expect("inbetween check runs")
+    };
+    let ok = run(&[&good]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stdout)
+    );
+    let out = run(&[&good, &bad]);
+    assert!(!out.status.success(), "a bad file fails the check");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("bad.inb.ron") && stdout.contains("999"),
+        "{stdout}"
+    );
+}
