@@ -20,10 +20,10 @@
 //! use inbetween_scene::prelude::*;
 //!
 //! let text = r#"(
-//!   format: 1, page_size: [640.0, 480.0], fps: 24, frames: 24,
+//!   format: 1, page_size: (640.0, 480.0), fps: 24, frames: 24,
 //!   shapes: [(id: 1, name: "ball", parent: None, joint: None,
-//!     transform: (translation: [0.0, 0.0], z: 1.0, rotation: 0.0, scale: [1.0, 1.0]),
-//!     geometry: Ellipse(center: [0.0, 0.0], radii: [20.0, 20.0]), fill: [1.0, 0.5, 0.0, 1.0])],
+//!     transform: (translation: (0.0, 0.0), z: 1.0, rotation: 0.0, scale: (1.0, 1.0)),
+//!     geometry: Ellipse(center: (0.0, 0.0), radii: (20.0, 20.0)), fill: (1.0, 0.5, 0.0, 1.0))],
 //! )"#;
 //! let doc = parse(text).unwrap();
 //! assert_eq!(doc.shapes[0].name, "ball");

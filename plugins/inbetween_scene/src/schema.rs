@@ -293,15 +293,66 @@ impl TrackRecord {
 
 /// A key: a whole frame number, a value, and how the value leaves for the next key (the same
 /// fields as `inbetween_keyframes::Key`).
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+///
+/// Written as a tuple, `(frame, value)` for a linear key and `(frame, value, timing)` otherwise,
+/// one key per line: keys are most of a document, so they are kept short.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Key<T> {
     /// Frame number at the document's frame rate.
     pub frame: u32,
     /// The channel's value at that frame.
     pub value: T,
-    /// Timing of the segment to the next key; omitted in the file when linear.
-    #[serde(default, skip_serializing_if = "is_linear")]
+    /// Timing of the segment to the next key (ignored on the last key).
     pub timing: Timing,
+}
+
+impl<T: Serialize> Serialize for Key<T> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeTuple;
+        let linear = is_linear(&self.timing);
+        let mut tuple = serializer.serialize_tuple(if linear { 2 } else { 3 })?;
+        tuple.serialize_element(&self.frame)?;
+        tuple.serialize_element(&self.value)?;
+        if !linear {
+            tuple.serialize_element(&self.timing)?;
+        }
+        tuple.end()
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Key<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct KeyVisitor<T>(std::marker::PhantomData<T>);
+
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for KeyVisitor<T> {
+            type Value = Key<T>;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a key: (frame, value) or (frame, value, timing)")
+            }
+
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Key<T>, A::Error> {
+                use serde::de::Error;
+                let frame = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(0, &self))?;
+                let value = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(1, &self))?;
+                let timing = seq.next_element()?.unwrap_or(Timing::Linear);
+                Ok(Key {
+                    frame,
+                    value,
+                    timing,
+                })
+            }
+        }
+
+        deserializer.deserialize_tuple(3, KeyVisitor(std::marker::PhantomData))
+    }
 }
 
 impl<T> Key<T> {

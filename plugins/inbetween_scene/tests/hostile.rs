@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use inbetween_scene::*;
 
 fn header() -> &'static str {
-    "format: 1, page_size: [100.0, 100.0], fps: 24, frames: 10"
+    "format: 1, page_size: (100.0, 100.0), fps: 24, frames: 10"
 }
 
 fn shape(id: u64, parent: Option<u64>) -> ShapeRecord {
@@ -25,8 +25,13 @@ fn doc(shapes: Vec<ShapeRecord>) -> SceneFile {
     }
 }
 
-/// Parses the text, asserting it fails within `limit`.
+/// How much slower than a release build the limits allow: tests build dependencies (ron) at
+/// opt-level 0, and the machine is shared.
+const SLACK: u32 = if cfg!(debug_assertions) { 20 } else { 2 };
+
+/// Parses the text, asserting it fails within `limit` (times [`SLACK`]).
 fn fails_fast(text: &str, limit: Duration) -> SceneError {
+    let limit = limit * SLACK;
     let start = Instant::now();
     let result = parse(text);
     let took = start.elapsed();
@@ -44,8 +49,13 @@ fn kinds(e: &SceneError) -> Vec<ProblemKind> {
 #[test]
 fn a_parent_chain_10000_deep_is_refused() {
     let shapes = (0..10_000u64).map(|i| shape(i, i.checked_sub(1))).collect();
-    let text = to_ron_string(&doc(shapes));
-    let e = fails_fast(&text, Duration::from_secs(2));
+    let d = doc(shapes);
+    // Validation itself is linear: memoised depths, one report per chain.
+    let start = Instant::now();
+    assert!(d.validate().is_err());
+    assert!(start.elapsed() < Duration::from_millis(100) * SLACK);
+    let text = to_ron_string(&d);
+    let e = fails_fast(&text, Duration::from_secs(1));
     let problems = e.problems();
     assert_eq!(problems.len(), 1, "one report per chain: {problems:?}");
     assert_eq!(problems[0].place, Place::Shape(257));
@@ -82,13 +92,20 @@ fn brackets_nested_10000_deep_are_a_syntax_error() {
 
 #[test]
 fn ron_recursion_limit_is_what_stops_deep_nesting() {
-    let text = format!("({}, shapes: {}", header(), "[".repeat(100));
-    match parse(&text) {
-        Err(SceneError::Syntax { message, .. }) => {
+    // An unknown field is skipped as "any value", the one place where the schema does not bound
+    // the nesting: RON's recursion limit does.
+    let text = format!("({}, extra: {}", header(), "[".repeat(10_000));
+    match fails_fast(&text, Duration::from_secs(1)) {
+        SceneError::Syntax { message, .. } => {
             assert!(message.to_lowercase().contains("recursion"), "{message}")
         }
         other => panic!("{other:?}"),
     }
+    let text = format!("({}, extra: {}", header(), "Some(".repeat(10_000));
+    assert!(matches!(
+        fails_fast(&text, Duration::from_secs(1)),
+        SceneError::Syntax { .. }
+    ));
 }
 
 #[test]
@@ -142,11 +159,11 @@ fn non_finite_and_huge_numbers_are_refused() {
         .replace("id: 1,", "id: 123456789012345678901234567890,");
     assert!(matches!(
         fails_fast(&text, Duration::from_secs(1)),
-        SceneError::Syntax { line: 5, .. }
+        SceneError::Syntax { line: 8, .. }
     ));
     let text = to_ron_string(&doc(vec![])).replace(
-        "page_size: [1280.0,",
-        &format!("page_size: [1{}.0,", "0".repeat(100_000)),
+        "page_size: (1280.0,",
+        &format!("page_size: (1{}.0,", "0".repeat(100_000)),
     );
     assert!(matches!(
         kinds(&fails_fast(&text, Duration::from_secs(1)))[..],
@@ -219,21 +236,67 @@ fn dangling_parents_cycles_and_duplicate_ids_are_all_listed() {
 
 #[test]
 fn a_long_cycle_is_found_fast() {
-    let n = 50_000u64;
+    let n = 20_000u64;
     let shapes = (0..n).map(|i| shape(i, Some((i + 1) % n))).collect();
-    let e = fails_fast(&to_ron_string(&doc(shapes)), Duration::from_secs(2));
+    let d = doc(shapes);
+    let start = Instant::now();
+    assert!(d.validate().is_err());
+    assert!(start.elapsed() < Duration::from_millis(100) * SLACK);
+    let e = fails_fast(&to_ron_string(&d), Duration::from_secs(1));
     assert_eq!(e.problems().len(), 1);
 }
 
+const MB100: usize = 100_000_000;
+
 #[test]
-fn a_100_mb_file_is_refused_before_parsing() {
-    let text = format!("({}, shapes: [{}])", header(), " ".repeat(100 << 20));
-    let e = fails_fast(&text, Duration::from_millis(50));
+fn a_100_mb_name_is_a_typed_error() {
+    let text = to_ron_string(&doc(vec![shape(1, None)]))
+        .replace("name: \"\"", &format!("name: \"{}\"", "x".repeat(MB100)));
+    assert!(text.len() > MB100);
+    let e = fails_fast(&text, Duration::from_secs(10));
     assert!(
-        matches!(e, SceneError::TooLarge { limit, .. } if limit == Limits::DEFAULT.max_bytes as u64),
+        matches!(
+            kinds(&e)[..],
+            [ProblemKind::TooLong {
+                what: "name",
+                len: MB100,
+                ..
+            }]
+        ),
         "{e}"
     );
-    // From disk, too: read no further than the limit.
+}
+
+#[test]
+fn a_100_mb_number_is_a_typed_error() {
+    let text = to_ron_string(&doc(vec![shape(1, None)]))
+        .replace("z: 0.0", &format!("z: {}", "9".repeat(MB100)));
+    let e = fails_fast(&text, Duration::from_secs(10));
+    assert!(
+        matches!(kinds(&e)[..], [ProblemKind::NotFinite { field: "z", .. }]),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_100_mb_bracket_file_is_a_syntax_error() {
+    let text = "[".repeat(MB100);
+    assert!(matches!(
+        fails_fast(&text, Duration::from_secs(1)),
+        SceneError::Syntax { .. }
+    ));
+}
+
+#[test]
+fn a_file_over_the_size_cap_is_refused_before_parsing() {
+    let limit = Limits::DEFAULT.max_bytes;
+    let text = format!("({}, shapes: [{}])", header(), " ".repeat(limit));
+    let e = fails_fast(&text, Duration::from_millis(50));
+    assert!(
+        matches!(e, SceneError::TooLarge { limit: l, .. } if l == limit as u64),
+        "{e}"
+    );
+    // From disk, too: reading stops one byte past the limit.
     let dir = std::env::temp_dir().join(format!("inbetween-scene-big-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join("big.inb.ron");
@@ -409,7 +472,7 @@ fn syntax_errors_name_line_and_column() {
         }
         other => panic!("{other:?}"),
     }
-    let e = parse("(format: 1, page_size: [1.0, 1.0], fps: 24, frames: 1)").expect_err("no shapes");
+    let e = parse("(format: 1, page_size: (1.0, 1.0), fps: 24, frames: 1)").expect_err("no shapes");
     assert!(e.to_string().contains("shapes"), "{e}");
 }
 

@@ -85,7 +85,7 @@ fn a_bad_file_sends_the_failed_event_and_the_app_keeps_running() {
     let dir = TempAssets::new("bad");
     dir.write(
         "bad.inb.ron",
-        "(format: 1, page_size: [1.0, 1.0], fps: 24, frames: 1, shapes: [(id: 1, parent: Some(1)",
+        "(format: 1, page_size: (1.0, 1.0), fps: 24, frames: 1, shapes: [(id: 1, parent: Some(1)",
     );
     dir.write(
         "cycle.inb.ron",
@@ -149,7 +149,7 @@ fn hot_reload_respawns_and_a_broken_save_keeps_the_last_good_version() {
     // A broken save: the failed event, the asset and the entities unchanged.
     dir.write(
         "scene.inb.ron",
-        "(format: 1, page_size: [1.0, 1.0], fps: 0, frames: 1, shapes: [])",
+        "(format: 1, page_size: (1.0, 1.0), fps: 0, frames: 1, shapes: [])",
     );
     server.reload("scene.inb.ron");
     run_until(&mut app, "the failed reload", |app| {

@@ -23,14 +23,14 @@ fn sample_is_valid_and_round_trips_to_the_same_bytes() {
 fn text_is_readable_and_diff_friendly() {
     let text = to_ron_string(&common::sample());
     // Floats in shortest round-trip form.
-    assert!(text.contains("translation: [0.1, -20.5]"), "{text}");
+    assert!(text.contains("translation: (0.1, -20.5),"), "{text}");
     assert!(text.contains("tolerance: 0.001"), "{text}");
     // One key per line, linear keys without an interpolation.
+    assert!(text.contains("\n        (0, (0.0, 0.0)),\n"), "{text}");
     assert!(
-        text.contains("\n        (frame: 0, value: [0.0, 0.0]),\n"),
+        text.contains("(12, (100.0, 50.0), Ease(CubicInOut))"),
         "{text}"
     );
-    assert!(text.contains("timing: Ease(CubicInOut)"), "{text}");
     // Fields in declaration order, one per line.
     let order = [
         "format:",
@@ -78,9 +78,9 @@ fn bundled_examples_round_trip_to_the_same_bytes() {
 fn migrates_format_0() {
     let v0 = r#"(
         format: 0, width: 320.0, height: 200.0, fps: 12.0, frames: 10,
-        shapes: [(id: 5, name: "old", parent: None, position: [1.0, 2.0], depth: 3.0,
-                  angle_degrees: 90.0, scale: [1.0, 1.0],
-                  geometry: Ellipse(center: [0.0, 0.0], radii: [1.0, 2.0]), color: [1.0, 0.0, 0.0, 1.0])],
+        shapes: [(id: 5, name: "old", parent: None, position: (1.0, 2.0), depth: 3.0,
+                  angle_degrees: 90.0, scale: (1.0, 1.0),
+                  geometry: Ellipse(center: (0.0, 0.0), radii: (1.0, 2.0)), color: (1.0, 0.0, 0.0, 1.0))],
     )"#;
     let doc = parse(v0).expect("format 0 migrates");
     assert_eq!(doc.format, FORMAT);
@@ -96,22 +96,20 @@ fn migrates_format_0() {
 
 #[test]
 fn missing_optional_sections_default() {
-    let text = r#"(format: 1, page_size: [10.0, 10.0], fps: 24, frames: 1, shapes: [])"#;
+    let text = r#"(format: 1, page_size: (10.0, 10.0), fps: 24, frames: 1, shapes: [])"#;
     let doc = parse(text).expect("tracks and ik may be left out");
     assert!(doc.tracks.is_empty() && doc.ik.is_empty());
 }
 
 #[test]
 fn comments_and_whitespace_are_accepted() {
-    let text = "// made by hand\n(format: 1, /* page */ page_size: [10.0, 10.0], fps: 24, frames: 1, shapes: [],)\n";
+    let text = "// made by hand\n(format: 1, /* page */ page_size: (10.0, 10.0), fps: 24, frames: 1, shapes: [],)\n";
     assert!(parse(text).is_ok());
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
-
-    #[test]
-    fn load_of_save_is_identity(doc in common::scene_file()) {
+#[test]
+fn load_of_save_is_identity() {
+    common::check(256, |doc| {
         prop_assert_eq!(doc.validate(), Ok(()));
         let text = to_ron_string(&doc);
         let back = parse(&text);
@@ -119,5 +117,6 @@ proptest! {
         let back = back.unwrap();
         prop_assert_eq!(&back, &doc);
         prop_assert_eq!(to_ron_string(&back), text);
-    }
+        Ok(())
+    });
 }

@@ -45,14 +45,24 @@ fn spawn_makes_the_components() {
         world.get::<Fill>(arm),
         Some(&Fill(Color::srgba(0.9, 0.3, 0.2, 1.0)))
     );
-    assert_eq!(world.get::<ShapeTracks>(arm).map(|t| t.0.len()), Some(2));
+    assert!(
+        world
+            .get::<inbetween_keyframes::TranslationTrack>(arm)
+            .is_some()
+    );
+    assert_eq!(
+        world
+            .get::<inbetween_keyframes::RotationTrack>(arm)
+            .map(|t| t.len()),
+        Some(2)
+    );
     assert_eq!(spawned.ik_chains.len(), 1);
     let chain = world.get::<IkChain>(spawned.ik_chains[0]).expect("chain");
     assert_eq!(
         (chain.root, chain.effector, chain.target),
         (arm, hand, spawned.shapes[&7])
     );
-    assert_eq!(world.get::<SceneInfo>(root).map(|i| i.fps), Some(24.0));
+    assert_eq!(world.get::<SceneInfo>(root).map(|i| i.fps), Some(24));
 }
 
 #[test]
@@ -104,17 +114,19 @@ fn spawn_refuses_an_invalid_document() {
         spawn_scene(&mut world, &doc, None),
         Err(SceneError::Invalid(_))
     ));
-    assert_eq!(world.entities().len(), 0);
+    assert_eq!(world.query::<&ShapeId>().iter(&world).count(), 0);
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
-
-    #[test]
-    fn collect_of_spawn_is_identity(doc in common::scene_file()) {
+#[test]
+fn collect_of_spawn_is_identity() {
+    common::check(128, |doc| {
         let mut world = World::new();
         let root = world.spawn_empty().id();
         spawn_scene(&mut world, &doc, Some(root)).expect("valid");
-        prop_assert_eq!(collect_scene(&mut world, &CollectSettings::like(&doc).below(root)), doc);
-    }
+        prop_assert_eq!(
+            collect_scene(&mut world, &CollectSettings::like(&doc).below(root)),
+            doc
+        );
+        Ok(())
+    });
 }

@@ -5,6 +5,28 @@ use bevy::math::curve::EaseFunction;
 use inbetween_scene::*;
 use proptest::prelude::*;
 
+/// Runs a property over `cases` generated documents on a thread with a large stack (the
+/// nested strategies need more than the test thread's 2 MiB in debug builds).
+pub fn check(
+    cases: u32,
+    property: impl Fn(SceneFile) -> Result<(), proptest::test_runner::TestCaseError> + Send + 'static,
+) {
+    std::thread::Builder::new()
+        .stack_size(64 << 20)
+        .spawn(move || {
+            let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
+                cases,
+                ..ProptestConfig::default()
+            });
+            if let Err(e) = runner.run(&scene_file(), property) {
+                panic!("{e}");
+            }
+        })
+        .expect("spawn the property thread")
+        .join()
+        .expect("the property holds");
+}
+
 /// A small document using every feature: hierarchy, both joints, both geometries, every track
 /// kind, an IK chain.
 pub fn sample() -> SceneFile {
@@ -204,7 +226,7 @@ fn timing() -> impl Strategy<Value = Timing> {
 }
 
 fn keys<T: std::fmt::Debug + Clone>(
-    value: impl Strategy<Value = T> + Clone,
+    value: impl Strategy<Value = T>,
 ) -> impl Strategy<Value = Vec<Key<T>>> {
     proptest::collection::vec((1u32..100, value, timing()), 0..6).prop_map(|raw| {
         let mut frame = 0u32;

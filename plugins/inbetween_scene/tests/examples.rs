@@ -1,0 +1,223 @@
+//! The bundled example documents in `assets/examples/`, defined here in code.
+//!
+//! The test checks that each file is exactly what `to_ron_string` writes for its document (so
+//! load-then-save gives the same bytes); `INBETWEEN_WRITE_EXAMPLES=1 cargo test -p
+//! inbetween_scene --test examples` rewrites the files after a change here or in the format.
+
+use bevy::math::curve::EaseFunction;
+use inbetween_scene::*;
+
+fn ellipse(radius: [f32; 2]) -> Geometry {
+    Geometry::Ellipse {
+        center: [0.0, 0.0],
+        radii: radius,
+    }
+}
+
+fn quad(min: [f32; 2], max: [f32; 2]) -> Geometry {
+    Geometry::Quad {
+        vertices: [
+            [min[0], min[1]],
+            [max[0], min[1]],
+            [max[0], max[1]],
+            [min[0], max[1]],
+        ],
+    }
+}
+
+fn at(x: f32, y: f32, z: f32) -> TransformRecord {
+    TransformRecord {
+        translation: [x, y],
+        z,
+        ..TransformRecord::default()
+    }
+}
+
+/// A ball falls, squashes on the ground, stretches as it leaves and rises again; its shadow
+/// grows and darkens as it nears the ground. One second at 24 fps, looping.
+pub fn bouncing_ball() -> SceneFile {
+    let ease_in = Timing::Ease(EaseFunction::QuadraticIn);
+    let ease_out = Timing::Ease(EaseFunction::QuadraticOut);
+    SceneFile {
+        format: FORMAT,
+        page_size: [800.0, 600.0],
+        fps: 24,
+        frames: 24,
+        shapes: vec![
+            ShapeRecord {
+                id: 1,
+                name: "ground".into(),
+                transform: at(0.0, 0.0, 0.0),
+                geometry: quad([-400.0, -300.0], [400.0, -180.0]),
+                fill: [0.36, 0.55, 0.3, 1.0],
+                ..ShapeRecord::default()
+            },
+            ShapeRecord {
+                id: 2,
+                name: "shadow".into(),
+                transform: at(0.0, -182.0, 1.0),
+                geometry: ellipse([40.0, 8.0]),
+                fill: [0.0, 0.0, 0.0, 0.2],
+                ..ShapeRecord::default()
+            },
+            ShapeRecord {
+                id: 3,
+                name: "ball".into(),
+                transform: at(0.0, 200.0, 2.0),
+                geometry: ellipse([40.0, 40.0]),
+                fill: [0.9, 0.25, 0.2, 1.0],
+                ..ShapeRecord::default()
+            },
+        ],
+        tracks: vec![
+            TrackRecord::Translation {
+                shape: 3,
+                path: PathKind::Linear,
+                timing: TimingMode::ByKeyTimes,
+                keys: vec![
+                    Key::new(0, [0.0, 200.0], ease_in),
+                    Key::linear(10, [0.0, -125.0]),
+                    Key::linear(12, [0.0, -154.0]),
+                    Key::new(14, [0.0, -125.0], ease_out),
+                    Key::linear(24, [0.0, 200.0]),
+                ],
+                handles: vec![],
+            },
+            TrackRecord::Scale {
+                shape: 3,
+                keys: vec![
+                    Key::new(0, [1.0, 1.0], ease_in),
+                    Key::linear(10, [0.85, 1.2]),
+                    Key::linear(12, [1.35, 0.65]),
+                    Key::new(14, [0.9, 1.15], ease_out),
+                    Key::linear(20, [1.0, 1.0]),
+                ],
+            },
+            TrackRecord::Scale {
+                shape: 2,
+                keys: vec![
+                    Key::new(0, [0.5, 0.5], ease_in),
+                    Key::new(12, [1.3, 1.0], ease_out),
+                    Key::linear(24, [0.5, 0.5]),
+                ],
+            },
+            TrackRecord::Fill {
+                shape: 2,
+                keys: vec![
+                    Key::new(0, [0.0, 0.0, 0.0, 0.1], ease_in),
+                    Key::new(12, [0.0, 0.0, 0.0, 0.35], ease_out),
+                    Key::linear(24, [0.0, 0.0, 0.0, 0.1]),
+                ],
+            },
+        ],
+        ik: vec![],
+    }
+    .canonical()
+}
+
+/// A two-link arm (upper arm and forearm on revolute joints, the elbow limited) whose hand
+/// follows a target moving on a closed Catmull-Rom loop, solved by FABRIK every frame.
+pub fn two_link_arm() -> SceneFile {
+    let limb = |length: f32| quad([0.0, -12.0], [length, 12.0]);
+    SceneFile {
+        format: FORMAT,
+        page_size: [800.0, 600.0],
+        fps: 24,
+        frames: 96,
+        shapes: vec![
+            ShapeRecord {
+                id: 1,
+                name: "shoulder".into(),
+                transform: at(-120.0, -40.0, 0.0),
+                geometry: quad([-30.0, -30.0], [30.0, 30.0]),
+                fill: [0.3, 0.3, 0.35, 1.0],
+                ..ShapeRecord::default()
+            },
+            ShapeRecord {
+                id: 2,
+                name: "upper arm".into(),
+                parent: Some(1),
+                joint: Some(JointRecord::Revolute { limits: None }),
+                transform: at(0.0, 0.0, 1.0),
+                geometry: limb(140.0),
+                fill: [0.25, 0.5, 0.85, 1.0],
+                ..ShapeRecord::default()
+            },
+            ShapeRecord {
+                id: 3,
+                name: "forearm".into(),
+                parent: Some(2),
+                joint: Some(JointRecord::Revolute {
+                    limits: Some([-2.6, 0.0]),
+                }),
+                transform: at(140.0, 0.0, 1.0),
+                geometry: limb(120.0),
+                fill: [0.35, 0.65, 0.95, 1.0],
+                ..ShapeRecord::default()
+            },
+            ShapeRecord {
+                id: 4,
+                name: "hand".into(),
+                parent: Some(3),
+                transform: at(120.0, 0.0, 1.0),
+                geometry: ellipse([16.0, 16.0]),
+                fill: [0.95, 0.8, 0.6, 1.0],
+                ..ShapeRecord::default()
+            },
+            ShapeRecord {
+                id: 5,
+                name: "target".into(),
+                transform: at(100.0, 120.0, 3.0),
+                geometry: ellipse([6.0, 6.0]),
+                fill: [0.9, 0.2, 0.2, 1.0],
+                ..ShapeRecord::default()
+            },
+        ],
+        tracks: vec![TrackRecord::Translation {
+            shape: 5,
+            path: PathKind::CatmullRom(CatmullRomParam::Centripetal),
+            timing: TimingMode::ConstantSpeed,
+            keys: vec![
+                Key::linear(0, [100.0, 120.0]),
+                Key::linear(24, [160.0, -40.0]),
+                Key::linear(48, [20.0, -140.0]),
+                Key::linear(72, [-40.0, 60.0]),
+                Key::linear(95, [100.0, 120.0]),
+            ],
+            handles: vec![],
+        }],
+        ik: vec![IkRecord {
+            root: 2,
+            effector: 4,
+            target: 5,
+            solver: SolverRecord::Fabrik,
+            tolerance: 0.5,
+            max_iterations: 20,
+            pinned_root: true,
+        }],
+    }
+    .canonical()
+}
+
+#[test]
+fn bundled_examples_are_in_saved_form() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/examples");
+    let write = std::env::var_os("INBETWEEN_WRITE_EXAMPLES").is_some();
+    for (name, doc) in [
+        ("bouncing_ball.inb.ron", bouncing_ball()),
+        ("two_link_arm.inb.ron", two_link_arm()),
+    ] {
+        doc.validate().expect("valid");
+        let text = to_ron_string(&doc);
+        let path = dir.join(name);
+        if write {
+            std::fs::write(&path, &text).expect("write example");
+        }
+        let on_disk = std::fs::read_to_string(&path).expect("bundled example exists");
+        assert_eq!(
+            on_disk, text,
+            "{name} differs; rerun with INBETWEEN_WRITE_EXAMPLES=1"
+        );
+        assert_eq!(parse(&on_disk).expect("parses"), doc);
+    }
+}
