@@ -308,7 +308,7 @@ impl KeyframeClock {
     /// Advances the playhead by `dt` seconds of real time if playing, following the loop mode. A non-finite or
     /// negative `dt` is ignored.
     pub fn advance(&mut self, dt: f64) {
-        if !self.playing || !(dt.is_finite() && dt > 0.0) {
+        if !(self.playing && dt.is_finite() && dt > 0.0) {
             return;
         }
         let start = self.start_time();

@@ -512,6 +512,14 @@ fn key_sizes_are_small() {
     assert!(size_of::<Key<f32>>() <= 32);
     assert!(size_of::<Key<Vec2>>() <= 40);
     assert!(size_of::<Key<PathKey>>() <= 56);
+    // Components stay small: sampling streams through them every frame.
+    assert!(
+        size_of::<TranslationTrack>() <= 160,
+        "{}",
+        size_of::<TranslationTrack>()
+    );
+    assert!(size_of::<RotationTrack>() <= 88);
+    assert!(size_of::<ScaleTrack>() <= 96);
     let t = Track::from_keys((0..30).map(|i| Key::linear(i, i as f32))).expect("finite");
     assert_eq!(t.heap_bytes(), 30 * size_of::<Key<f32>>());
 }
@@ -930,22 +938,5 @@ fn shapes_get_vertices_and_fill() {
     assert_eq!(
         app.world().get::<Shape>(ellipse),
         Some(&Shape::ellipse(Vec2::splat(4.0)))
-    );
-}
-
-#[test]
-fn print_sizes() {
-    use core::mem::size_of;
-    eprintln!(
-        "SIZES tr {} rot {} scale {} track<f32> {} track<vec2> {} track<pathkey> {} timing {} pathkind {} trtiming {}",
-        size_of::<TranslationTrack>(),
-        size_of::<RotationTrack>(),
-        size_of::<ScaleTrack>(),
-        size_of::<Track<f32>>(),
-        size_of::<Track<Vec2>>(),
-        size_of::<Track<PathKey>>(),
-        size_of::<Timing>(),
-        size_of::<PathKind>(),
-        size_of::<TranslationTiming>()
     );
 }
