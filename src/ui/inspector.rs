@@ -366,6 +366,7 @@ impl InspectorPanel {
                 if let Some(info) = self.rig.joint.clone().filter(|j| j.id == one.id) {
                     ui.separator();
                     ui.label("Joint");
+                    ui.weak("Position, rotation and scale above are in the parent's space.");
                     if let Some(joint) = joint_fields(ui, &info) {
                         let (_, _, after) = self
                             .joint_session

@@ -418,6 +418,87 @@ fn deleting_a_linked_shape_is_refused_until_it_is_unlinked() {
     assert_eq!(editor.parent_of(child), Some(parent));
 }
 
+#[test]
+fn a_vertex_of_a_child_follows_the_cursor_in_the_world() {
+    let (mut editor, parent, child) = two_shapes();
+    link(&mut editor, Vec2::new(-150.0, 0.0), Vec2::new(160.0, 0.0));
+    let p = editor.local(parent);
+    editor.execute(EditorCommand::SetTransforms(vec![Change {
+        id: parent,
+        before: p,
+        after: Transform {
+            rotation: turn(-0.5),
+            scale: Vec3::new(0.9, 1.2, 1.0),
+            ..p
+        },
+    }]));
+    let corners = editor.global_corners(child);
+    editor.use_tool(KeyCode::KeyA, Tool::Vertex);
+    let centre = editor.screen_of((corners[0] + corners[2]) * 0.5);
+    editor.click(centre);
+    assert_eq!(editor.selection(), vec![child]);
+    let target = corners[2] + Vec2::new(25.0, 10.0);
+    editor.drag_world(corners[2], target);
+    editor.frames(1);
+    let g = editor.global(child);
+    let world_vertices: Vec<Vec2> = match editor.shapes().iter().find(|s| s.id == child) {
+        Some(data) => match &data.shape {
+            inbetween_shapes::Shape::Quad { vertices } => vertices
+                .iter()
+                .map(|v| g.transform_point(v.extend(0.0)).truncate())
+                .collect(),
+            other => panic!("a quad, not {other:?}"),
+        },
+        None => panic!("the child exists"),
+    };
+    assert!(
+        world_vertices.iter().any(|v| v.distance(target) < 0.05),
+        "{world_vertices:?}"
+    );
+    assert!(world_vertices.iter().any(|v| v.distance(corners[0]) < 0.05));
+}
+
+#[test]
+fn a_rig_survives_save_and_open() {
+    use inbetween::actions::EditorAction;
+    let (mut editor, parent, child) = two_shapes();
+    link(&mut editor, Vec2::new(-150.0, 0.0), Vec2::new(160.0, 0.0));
+    let p = editor.local(parent);
+    editor.execute(EditorCommand::SetTransforms(vec![Change {
+        id: parent,
+        before: p,
+        after: Transform {
+            rotation: turn(0.3),
+            ..p
+        },
+    }]));
+    let limits = Some(inbetween_ik::Joint::Revolute {
+        limits: Some((-0.5, 1.0)),
+    });
+    editor.execute(EditorCommand::SetJoint(Change {
+        id: child,
+        before: editor.joint_of(child),
+        after: limits,
+    }));
+    let world = editor.global(child);
+    let path = crate::harness::fresh_dir("rig").join("arm.inb.ron");
+    editor
+        .app
+        .world_mut()
+        .write_message(EditorAction::SaveTo(path.clone()));
+    editor.frames(1);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyN);
+    assert!(editor.shapes().is_empty());
+    editor
+        .app
+        .world_mut()
+        .write_message(EditorAction::OpenPath(path));
+    editor.frames(2);
+    assert_eq!(editor.parent_of(child), Some(parent));
+    assert_eq!(editor.joint_of(child), limits);
+    assert_same_pose(&editor.global(child), &world, EPS);
+}
+
 mod inspector_joint {
     use bevy::prelude::*;
     use bevy_egui::egui;
