@@ -99,7 +99,26 @@ pub struct TranslationTrack {
     path: PathKind,
     /// Boxed, like the cache: rarely used, and it keeps the component small (sampling streams through them).
     timing: Box<TranslationTiming>,
+    /// Linear path timed by key times (the common case, sampled without a path); kept inline so that checking
+    /// it reads no heap memory.
+    plain: Plain,
     cache: Cache,
+}
+
+/// Derived from the path kind and timing mode; ignored by `PartialEq`.
+#[derive(Debug, Clone, Copy)]
+struct Plain(bool);
+
+impl Default for Plain {
+    fn default() -> Self {
+        Plain(true)
+    }
+}
+
+impl PartialEq for Plain {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// The serialised form of a [`TranslationTrack`] (validated on the way in).
@@ -195,6 +214,10 @@ impl TranslationTrack {
 
     fn invalidate(&mut self) {
         self.cache = Cache::default();
+        self.plain = Plain(matches!(
+            (&self.path, &*self.timing),
+            (PathKind::Linear, TranslationTiming::ByKeyTimes)
+        ));
     }
 
     /// Sets the path kind; returns the old one. Errors: a non-finite tension.
@@ -202,14 +225,16 @@ impl TranslationTrack {
         if !path_kind_is_finite(&kind) {
             return Err(KeyframeError::NonFinitePathKind);
         }
+        let old = core::mem::replace(&mut self.path, kind);
         self.invalidate();
-        Ok(core::mem::replace(&mut self.path, kind))
+        Ok(old)
     }
 
     /// Sets the timing mode; returns the old one. (A [`SpeedProfile`] is validated when it is built.)
     pub fn set_timing_mode(&mut self, timing: TranslationTiming) -> TranslationTiming {
+        let old = core::mem::replace(&mut *self.timing, timing);
         self.invalidate();
-        core::mem::replace(&mut *self.timing, timing)
+        old
     }
 
     /// See [`Track::insert`].
@@ -264,11 +289,9 @@ impl TranslationTrack {
     }
 
     /// True when sampling needs no path (linear by key times): the fast path.
+    #[inline]
     fn is_plain(&self) -> bool {
-        matches!(
-            (&self.path, &*self.timing),
-            (PathKind::Linear, TranslationTiming::ByKeyTimes)
-        )
+        self.plain.0
     }
 
     fn cache(&self) -> Option<&PathCache> {
