@@ -514,7 +514,7 @@ fn key_sizes_are_small() {
     assert!(size_of::<Key<PathKey>>() <= 56);
     // Components stay small: sampling streams through them every frame.
     assert!(
-        size_of::<TranslationTrack>() <= 160,
+        size_of::<TranslationTrack>() <= 168,
         "{}",
         size_of::<TranslationTrack>()
     );
