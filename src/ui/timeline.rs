@@ -269,9 +269,9 @@ impl TimelinePanel {
                         let arrow = if row.tracks.is_empty() {
                             "  "
                         } else if self.expanded.contains(&row.id) {
-                            "▾ "
+                            "▼ "
                         } else {
-                            "▸ "
+                            "▶ "
                         };
                         format!("{arrow}{}", row.name)
                     }
