@@ -12,6 +12,7 @@ use inbetween_ik::Joint;
 use inbetween_shapes::ShapeId;
 
 use super::{ActiveTool, ShapeQuery, Tool, entity_of, topmost_at, world_affine, world_z};
+use crate::actions::EditorAction;
 use crate::history::{EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::selection::Selection;
@@ -122,12 +123,17 @@ pub fn link_command(
 pub fn run_joint_tool(
     mut state: ResMut<JointTool>,
     mut events: MessageReader<PointerEvent>,
+    mut actions: MessageReader<EditorAction>,
     shapes: ShapeQuery,
     joints: Query<&Joint>,
     mut selection: ResMut<Selection>,
     active: Res<ActiveTool>,
     mut submit: MessageWriter<SubmitCommand>,
 ) {
+    // Escape forgets the picked parent.
+    if actions.read().any(|a| *a == EditorAction::Cancel) && *state != JointTool::Ready {
+        *state = JointTool::Ready;
+    }
     if active.0 != Tool::Joint {
         events.clear();
         if *state != JointTool::Ready {

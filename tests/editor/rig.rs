@@ -97,6 +97,22 @@ fn a_cycle_or_a_self_link_is_refused_with_a_message() {
     link(&mut editor, Vec2::new(-150.0, 0.0), Vec2::new(-150.0, 0.0));
     assert_eq!(editor.parent_of(parent), None);
     assert!(editor.last_error().is_some_and(|e| e.contains("itself")));
+    // Escape forgets a picked parent: the next click picks a parent again.
+    let (a, b) = (
+        editor.screen_of(Vec2::new(160.0, 0.0)),
+        editor.screen_of(Vec2::new(-150.0, 0.0)),
+    );
+    editor.click(a);
+    editor.tap(KeyCode::Escape);
+    editor.click(b);
+    assert_eq!(editor.parent_of(parent), None);
+    assert_eq!(
+        *editor
+            .app
+            .world()
+            .resource::<inbetween::tools::joint::JointTool>(),
+        inbetween::tools::joint::JointTool::ParentPicked { parent }
+    );
     assert_eq!(
         editor
             .app
