@@ -361,6 +361,10 @@ pub fn cancel_drags(world: &mut World) -> bool {
     let mut restore = Vec::new();
     let mut any = select::cancel(&mut world.resource_mut::<SelectTool>(), &mut restore);
     any |= vertex::cancel(&mut world.resource_mut::<VertexTool>(), &mut restore);
+    any |= crate::tools::ik_handle::cancel(
+        &mut world.resource_mut::<crate::tools::ik_handle::IkHandleTool>(),
+        &mut restore,
+    );
     if *world.resource::<DrawTool>() != DrawTool::Ready {
         *world.resource_mut::<DrawTool>() = DrawTool::Ready;
         any = true;
