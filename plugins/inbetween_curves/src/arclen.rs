@@ -25,13 +25,18 @@
 //! `[1e-12, 0.1]`; NaN means `1e-6`. (kurbo's `accuracy` is absolute; for curves of length about 1 they agree.)
 //! The per-accuracy thresholds are cached per thread for the last accuracy used.
 //!
-//! **Inverse.** [`inv_arclen`] finds `t` with `L(0, t) = s`: it walks the pieces left to right until the one that
-//! contains `s`, keeping the quadrature's node contributions; these give a starting guess (the weights partition the
-//! piece into cells, each with its node's contribution). `L(a, t)` at the guess is integrated once, from whichever
-//! end of the piece is nearer; then Halley's method (Newton with `d|B'|/dt = B'.B'' / |B'|`) integrates only the
-//! increments between iterates (with 4 nodes when the step is within a tenth of the distance to the nearest
-//! singularity), takes its last step unchecked when its own error term is below the tolerance, and bisects
-//! whenever a step would leave the bracket or the speed vanishes.
+//! **Inverse.** [`inv_arclen`] finds `t` with `L(0, t) = s` without the total length: `s` is a distance from
+//! the start, so only `[0, t]` needs integrating. A rough profile (the 4-point rule on `[0, 1]`, whose weights
+//! partition it into four cells, each holding its node's share of the length) gives a starting guess `t0`;
+//! `L(0, t0)` is integrated once as above (the pieces and rules of `[0, t0]` alone, usually one piece with fewer
+//! nodes than the whole curve needs). Then Halley's method (Newton with `d|B'|/dt = B'.B'' / |B'|`) on
+//! `L(0, t) - s` integrates only the increments between iterates (4 or 8 nodes when the step is short against
+//! the distance to the nearest singularity, else the adaptive rule), accepts its last step unchecked when its
+//! leading error term, computed exactly (with a bound on the higher terms), is below the tolerance, and bisects
+//! inside a bracket whenever a step would leave it or the speed vanishes. The bracket starts as `[0, 1]` with
+//! the end 1 unconfirmed: a step beyond it goes to 1, and if `L(0, 1) <= s` there the answer is 1, so the
+//! length is integrated (in increments) only for queries at or beyond it. The tolerance is `0.4 accuracy` of
+//! the larger of `s` and half the rough length.
 //!
 //! **Tables.** [`ArcLengthTable`] stores, for a whole [`Path2`], the pieces with their cumulative lengths, and on
 //! each piece a monotone cubic Hermite approximation of `t(s)` (end slopes `dt/ds = 1/|B'|`, limited to three times
@@ -197,6 +202,38 @@ impl Deriv {
     /// symmetric pair of nodes shares most of the work.
     #[inline(always)]
     fn gl(&self, rule: Rule, a: f64, b: f64) -> f64 {
+        // Dispatch to a fixed-size copy of the loop (unrolled: no data-dependent loop exit to mispredict).
+        match rule.len() {
+            2 => self.gl_fixed(&GL4, a, b),
+            3 => self.gl_fixed(&GL6, a, b),
+            4 => self.gl_fixed(&GL8, a, b),
+            6 => self.gl_fixed(&GL12, a, b),
+            8 => self.gl_fixed(&GL16, a, b),
+            12 => self.gl_fixed(&GL24, a, b),
+            16 => self.gl_fixed(&GL32, a, b),
+            _ => self.gl_slice(rule, a, b),
+        }
+    }
+
+    /// [`Deriv::gl`] for a rule of known size.
+    #[inline(always)]
+    fn gl_fixed<const K: usize>(&self, rule: &[(f64, f64); K], a: f64, b: f64) -> f64 {
+        let h = 0.5 * (b - a);
+        let m = 0.5 * (a + b);
+        let p0 = (self.a * m + self.b) * m + self.c;
+        let p1 = (2.0 * m * self.a + self.b) * h;
+        let p2 = self.a * (h * h);
+        let mut sum = 0.0;
+        for &(x, w) in rule {
+            let base = p0 + p2 * (x * x);
+            let off = p1 * x;
+            sum += w * ((base - off).length() + (base + off).length());
+        }
+        sum * h
+    }
+
+    #[inline(always)]
+    fn gl_slice(&self, rule: &[(f64, f64)], a: f64, b: f64) -> f64 {
         let h = 0.5 * (b - a);
         let m = 0.5 * (a + b);
         let p0 = (self.a * m + self.b) * m + self.c;
@@ -294,7 +331,11 @@ impl Budget {
 
 impl Curve {
     fn new(c: &CubicBez) -> Self {
-        let dv = Deriv::new(c);
+        Self::from_deriv(Deriv::new(c))
+    }
+
+    #[inline]
+    fn from_deriv(dv: Deriv) -> Self {
         let (ca, cb, cc) = (dv.a, dv.b, dv.c);
         let disc = cmul(cb, cb) - 4.0 * cmul(ca, cc);
         let mut sq = csqrt(disc);
@@ -497,120 +538,103 @@ pub fn inv_arclen(c: &CubicBez, s: f64, accuracy: f64) -> f32 {
     if !(s > 0.0) || !c.is_finite() {
         return 0.0;
     }
-    let cv = Curve::new(c);
-    let acc = sanitize_accuracy(accuracy);
-    let bud = Budget::new(acc);
+    let dv = Deriv::new(c);
+    // The rough profile first: it does not need the roots, so the two overlap.
     let mut nodes = [0.0f64; 32];
-    let mut base = 0.0;
-    let mut found = None;
-    cv.walk(0.0, 1.0, &bud, &mut |a, b, rule| {
-        let len = cv.dv.gl_nodes(rule, a, b, &mut nodes);
-        if base + len >= s {
-            found = Some((a, b, len, rule));
-            false
-        } else {
-            base += len;
-            true
-        }
-    });
-    let Some((a, b, len, rule)) = found else {
-        return 1.0;
-    };
-    let r = s - base;
-    let tol = 0.25 * acc * (base + len);
-    cv.solve(a, b, len, rule, &nodes, r, tol, &bud) as f32
+    let est = dv.gl_nodes(&GL4, 0.0, 1.0, &mut nodes);
+    let guess = [nodes[2], nodes[0], nodes[1], nodes[3]];
+    let cv = Curve::from_deriv(dv);
+    let bud = Budget::new(sanitize_accuracy(accuracy));
+    cv.inv_from_start(s, guess, est, &bud) as f32
 }
 
 impl Curve {
-    /// Solves `L(a, t) = r` for `t` in `[a, b]`, an accepted piece integrated by `rule` to length `len`
-    /// (`0 <= r <= len`) with node contributions `nodes`.
-    #[allow(clippy::too_many_arguments)]
+    /// Signed `L(a, b)` (`b < a` gives minus the length), walking pieces as [`arclen_range`] does.
     #[inline]
-    fn solve(
-        &self,
-        a: f64,
-        b: f64,
-        len: f64,
-        rule: Rule,
-        nodes: &[f64; 32],
-        r: f64,
-        tol: f64,
-        bud: &Budget,
-    ) -> f64 {
-        let k = rule.len();
-        let h = 0.5 * (b - a);
-        // Starting guess: the weights partition [a, b] into cells, cell j holding node j's contribution.
-        let mut cum = 0.0;
-        let mut start = a;
-        let mut t = b;
-        for j in 0..2 * k {
-            let (i, side) = if j < k { (k - 1 - j, 0) } else { (j - k, 1) };
-            let w = rule[i].1 * h;
-            let c = nodes[2 * i + side];
-            if cum + c >= r {
-                let frac = if c > 0.0 {
-                    ((r - cum) / c).clamp(0.0, 1.0)
-                } else {
-                    0.5
-                };
-                t = start + frac * w;
-                break;
-            }
-            cum += c;
-            start += w;
+    fn integrate(&self, a: f64, b: f64, bud: &Budget) -> f64 {
+        let (lo, hi, sign) = if a <= b { (a, b, 1.0) } else { (b, a, -1.0) };
+        // The usual case, one piece, without the walk's recursion.
+        if let Step::Rule(i) = self.choose(lo, hi, bud) {
+            return sign * self.dv.gl(RULES[i], lo, hi);
         }
-        let t = t.clamp(a, b);
-        // L(a, t), from the shorter side (fewer nodes).
-        let st = if t - a <= b - t {
-            self.dv.gl(self.rule_within(a, t, bud, rule), a, t)
-        } else {
-            len - self.dv.gl(self.rule_within(t, b, bud, rule), t, b)
-        };
-        self.newton(a, b, rule, t, st, r, tol, bud)
+        let mut sum = 0.0;
+        self.walk(lo, hi, bud, &mut |x, y, rule| {
+            sum += self.dv.gl(rule, x, y);
+            true
+        });
+        sign * sum
     }
 
-    /// Halley's method (Newton with the second derivative, `d|B'|/dt = B'.B'' / |B'|`) on `L(a, t) - r` from `t`
-    /// (where `L(a, t) = st`), with a bisection fallback inside `[a, b]`. Each step integrates only the
-    /// increment between iterates. The last step is taken unchecked when Halley's error term,
-    /// `(f'^2 / (4 f) + |f''| / 6) |dt|^3` with `f = |B'|`, `|f'| <= |B''|` and
-    /// `|f''| <= (2 |B''|^2 + f |B'''|) / f`, is below `tol` and the step is within a tenth of the distance to
-    /// the nearest singularity.
-    #[allow(clippy::too_many_arguments)]
+    /// Solves `L(0, t) = s` (`s > 0`) without the total length (see the module docs). `guess` holds the
+    /// 4-point rule's node contributions on `[0, 1]`, ascending in `t`, and `est` their sum.
     #[inline]
-    fn newton(
-        &self,
-        a: f64,
-        b: f64,
-        rule: Rule,
-        mut t: f64,
-        mut st: f64,
-        r: f64,
-        tol: f64,
-        bud: &Budget,
-    ) -> f64 {
-        let (mut lo, mut hi) = (a, b);
-        let d3 = 2.0 * self.dv.a.length();
-        for _ in 0..40 {
-            let f = st - r;
+    fn inv_from_start(&self, s: f64, guess: [f64; 4], est: f64, bud: &Budget) -> f64 {
+        let acc = bud.acc;
+        if !(est > 0.0) {
+            // B' vanishes at four distinct points: it is identically zero (a point), or (measure zero) the
+            // nodes hit its roots; the integral decides.
+            let len = self.integrate(0.0, 1.0, bud);
+            if !(len > s) {
+                return 1.0;
+            }
+            let st = self.integrate(0.0, 0.5, bud);
+            return self.newton_open(0.5, st, s, 0.25 * acc * len, bud);
+        }
+        // The starting guess: the weights partition [0, 1] into four cells, each holding its node's share,
+        // spread evenly over it. Located without branches (the cell is data-dependent).
+        let (w1, w0) = (0.5 * GL4[1].1, 0.5 * GL4[0].1);
+        // (w0 + w1 = 1/2: the half-weights sum to 1.)
+        let start = [0.0, w1, 0.5, 0.5 + w0];
+        let width = [w1, w0, w0, w1];
+        let c1 = guess[0];
+        let c2 = c1 + guess[1];
+        let c3 = c2 + guess[2];
+        let cum = [0.0, c1, c2, c3];
+        let i = (s > c1) as usize + (s > c2) as usize + (s > c3) as usize;
+        let c = guess[i];
+        let frac = if c > 0.0 {
+            ((s - cum[i]) / c).clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
+        let t = clamp01_f64(start[i] + frac * width[i]);
+        // The tolerance is relative to the length, of which s and (roughly) est are estimates.
+        let tol = 0.4 * acc * s.max(0.5 * est);
+        let st = self.integrate(0.0, t, bud);
+        self.newton_open(t, st, s, tol, bud)
+    }
+
+    /// Halley's method on `L(0, t) - s` over all of `[0, 1]` from `t` (where `L(0, t) = st`), bracketed, with a
+    /// bisection fallback; 1 when `L(0, 1) <= s`.
+    #[inline]
+    fn newton_open(&self, mut t: f64, mut st: f64, s: f64, tol: f64, bud: &Budget) -> f64 {
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        // Whether f(1) > 0 is known (then 1 is a proper upper end of the bracket).
+        let mut hi_known = false;
+        // |B'''| = 2 |a|, bounded above without a square root.
+        let d3 = 2.0 * (self.dv.a.x.abs() + self.dv.a.y.abs());
+        for _ in 0..60 {
+            let f = st - s;
             if f.abs() <= tol {
                 break;
             }
-            if f < 0.0 {
-                lo = t;
-            } else {
-                hi = t;
+            let below = f < 0.0;
+            if below && t >= 1.0 {
+                return 1.0;
             }
+            // The side is data-dependent: selects rather than branches.
+            lo = if below { t } else { lo };
+            hi = if below { hi } else { t };
+            hi_known |= !below;
             let dv = &self.dv;
-            // How far Taylor (and a 4-node increment) can be trusted: a tenth of the distance to the nearest
-            // singularity, including the near-real roots that the pieces ignore at their ends.
-            let reach = 0.1 * self.sing_dist(t);
+            let sd = self.sing_dist(t);
+            let reach = 0.1 * sd;
             let d1 = (dv.a * t + dv.b) * t + dv.c;
             let d2 = (2.0 * t) * dv.a + dv.b;
             let q = d1.length_squared();
             let sp = q.sqrt();
-            let mut next = 0.5 * (lo + hi);
+            let mut next = if hi_known { 0.5 * (lo + hi) } else { 1.0 };
             if sp > 0.0 {
-                // Halley: dt = f / (|B'| - f f' / (2 |B'|)) with f' = B'.B'' / |B'|, over the common factor |B'|^2.
                 let g = d1.dot(d2);
                 let den = sp * q - 0.5 * f * g;
                 let dt = if den > 0.5 * sp * q {
@@ -618,26 +642,42 @@ impl Curve {
                 } else {
                     f / sp
                 };
-                if t - dt > lo && t - dt < hi {
-                    next = t - dt;
+                let cand = t - dt;
+                if cand > lo && cand < hi {
+                    next = cand;
                     let adt = dt.abs();
-                    // The error term times |B'|: (0.6 |B''|^2 + |B'| |B'''| / 6) |dt|^3 <= tol |B'|.
-                    let k = 0.6 * d2.length_squared() + sp * d3 * (1.0 / 6.0);
-                    if adt <= reach && k * adt * adt * adt <= tol * sp {
+                    // Halley's leading error term in length, (F''^2 / (4 F') - F''' / 6) dt^3 with F' = |B'|,
+                    // F'' = g / |B'| and F''' = (|B''|^2 + B'.B''') / |B'| - g^2 / |B'|^3, taken twice, plus a
+                    // bound on that coefficient (|F''| <= |B''|, |F'''| <= (2 |B''|^2 + |B'| |B'''|) / |B'|)
+                    // scaled by dt / R for the higher terms.
+                    let d2q = d2.length_squared();
+                    let lead =
+                        (5.0 / 12.0) * g * g / (q * sp) - (d2q + 2.0 * d1.dot(dv.a)) / (6.0 * sp);
+                    let bound = (0.6 * d2q + sp * d3 * (1.0 / 6.0)) / sp;
+                    let accept = adt <= 2.0 * reach
+                        && (2.0 * lead.abs() + bound * adt / sd) * adt * adt * adt <= tol;
+                    if accept {
                         return next;
                     }
+                } else if !hi_known && cand >= hi {
+                    next = 1.0;
                 }
             }
             if next == t {
                 break;
             }
-            // A step well inside the singularity-free zone needs only 4 nodes (rho > 30: error below 1e-12).
-            let inc_rule = if (next - t).abs() <= reach {
-                &GL4
+            // An increment within a fraction of the distance `sd` to the nearest singularity needs few nodes:
+            // the Bernstein ellipse through it has rho > 11 within 0.3 sd (4 nodes: below 1e-8 of the
+            // increment) and rho > 4.4 within 0.6 sd (8 nodes: below 1e-10).
+            let step = (next - t).abs();
+            let inc = if step <= 3.0 * reach {
+                dv.gl(&GL4, t, next)
+            } else if step <= 6.0 * reach {
+                dv.gl(&GL8, t, next)
             } else {
-                self.rule_within(t, next, bud, rule)
+                self.integrate(t, next, bud)
             };
-            st += dv.gl(inc_rule, t, next);
+            st += inc;
             t = next;
         }
         t

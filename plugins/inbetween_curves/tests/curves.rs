@@ -151,6 +151,72 @@ fn inverse_arclen_accuracy_and_monotone() {
     }
 }
 
+#[test]
+fn inverse_arclen_accuracies_ends_and_degenerate_curves() {
+    // Other accuracies (the answer is an f32, so below about 1e-7 of the length its rounding dominates).
+    let mut rng = Rng(23);
+    for _ in 0..200 {
+        let c = rng.cubic();
+        let len = c.arclen(1e-12);
+        for acc in [1e-2, 1e-4, 1e-9] {
+            for i in 0..=8 {
+                let s = len * i as f64 / 8.0;
+                let t = c.inv_arclen(s, acc);
+                let back = arclen_range(&c, 0.0, t as f64, 1e-12);
+                assert!(
+                    (back - s).abs() <= acc.max(2e-7) * len,
+                    "{c:?} acc {acc}: s {s} back {back} len {len}"
+                );
+            }
+        }
+        // At, beyond and before the ends.
+        assert_eq!(c.inv_arclen(len * (1.0 + 1e-3), 1e-6), 1.0);
+        assert_eq!(c.inv_arclen(f64::INFINITY, 1e-6), 1.0);
+        assert_eq!(c.inv_arclen(1e300, 1e-6), 1.0);
+        assert_eq!(c.inv_arclen(-1.0, 1e-6), 0.0);
+        assert_eq!(c.inv_arclen(f64::NAN, 1e-6), 0.0);
+        assert!(c.inv_arclen(len, 1e-6) >= 1.0 - 1e-3);
+    }
+    // A point: 0 for s <= 0, 1 otherwise.
+    let p = Vec2::new(0.3, 0.7);
+    let point = CubicBez::new(p, p, p, p);
+    assert_eq!(point.inv_arclen(0.0, 1e-6), 0.0);
+    assert_eq!(point.inv_arclen(1e-3, 1e-6), 1.0);
+    // Coincident handles (zero speed at both ends), a line traversed back and forth (two exact cusps), a
+    // line with its handles on the ends, and a tiny curve.
+    let (a, b) = (Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.5));
+    for c in [
+        CubicBez::new(a, a, b, b),
+        CubicBez::new(
+            a,
+            Vec2::new(2.0, 0.0),
+            Vec2::new(-1.0, 0.0),
+            Vec2::new(1.0, 0.0),
+        ),
+        CubicBez::new(a, a, a, b),
+        CubicBez::new(
+            a,
+            Vec2::new(1e-6, 0.0),
+            Vec2::new(0.0, 1e-6),
+            Vec2::new(1e-6, 1e-6),
+        ),
+    ] {
+        let len = c.arclen(1e-12);
+        let mut prev = 0.0f32;
+        for i in 0..=32 {
+            let s = len * i as f64 / 32.0;
+            let t = c.inv_arclen(s, 1e-6);
+            let back = arclen_range(&c, 0.0, t as f64, 1e-12);
+            assert!(
+                (back - s).abs() <= 1e-6 * len,
+                "{c:?}: s {s} back {back} len {len}"
+            );
+            assert!(t >= prev - 1e-6, "{c:?}: t {t} after {prev}");
+            prev = t;
+        }
+    }
+}
+
 // ---- Bezier basics ----
 
 #[test]
