@@ -79,6 +79,36 @@ impl Rng {
     }
 }
 
+/// Key `k` of a track: every other frame; one key in five eases, one in five steps.
+fn key<T>(k: usize, value: T) -> Key<T> {
+    let timing = match k % 5 {
+        0 => Timing::Ease(bevy::math::curve::EaseFunction::CubicInOut),
+        1 => Timing::Step,
+        _ => Timing::Linear,
+    };
+    Key::new((k * 2) as u32, value, timing)
+}
+
+/// User CPU time of this process in seconds, from `/proc/self/stat` (10 ms resolution); the
+/// machine is shared, so wall time alone overstates our cost.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let after = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = after.split_whitespace().collect();
+    let utime: f64 = fields.get(11)?.parse().ok()?;
+    let stime: f64 = fields.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
+}
+
+/// Wall and CPU seconds of `f`.
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64, f64) {
+    let cpu = cpu_seconds().unwrap_or(0.0);
+    let start = std::time::Instant::now();
+    let out = f();
+    let wall = start.elapsed().as_secs_f64();
+    (out, wall, cpu_seconds().unwrap_or(0.0) - cpu)
+}
+
 /// The benchmark document.
 pub fn big_document(shapes: u64, keys: usize) -> SceneFile {
     let mut rng = Rng(42);
@@ -105,22 +135,11 @@ pub fn big_document(shapes: u64, keys: usize) -> SceneFile {
             },
             fill: [rng.unit(), rng.unit(), rng.unit(), 1.0],
         });
-        let frames: Vec<f32> = (0..keys).map(|k| (k * 2) as f32).collect();
-        let out = |k: usize| match k % 5 {
-            0 => Interpolation::Ease(Ease::CubicInOut),
-            1 => Interpolation::Step,
-            _ => Interpolation::Linear,
-        };
-        let mut key = |k: usize, value| Key {
-            frame: frames[k],
-            value,
-            out: out(k),
-        };
-        let mut v2 = |rng: &mut Rng, lo, hi| [rng.value(lo, hi), rng.value(lo, hi)];
+        let v2 = |rng: &mut Rng, lo, hi| [rng.value(lo, hi), rng.value(lo, hi)];
         doc.tracks.push(TrackRecord::Translation {
             shape: id,
-            path: PathRecord::CatmullRom(KnotSpacing::Centripetal),
-            motion: MotionRecord::ByKeys,
+            path: PathKind::CatmullRom(CatmullRomParam::Centripetal),
+            timing: TimingMode::ByKeyTimes,
             keys: (0..keys)
                 .map(|k| key(k, v2(&mut rng, -500.0, 500.0)))
                 .collect(),
@@ -155,8 +174,11 @@ pub fn big_document(shapes: u64, keys: usize) -> SceneFile {
 
 fn bench(c: &mut Criterion) {
     let doc = big_document(10_000, 50);
-    let (text, save_peak) = peak_of(|| to_ron_string(&doc));
-    let (parsed, load_peak) = peak_of(|| parse(&text));
+    let ((text, save_peak), save_wall, save_cpu) = timed(|| peak_of(|| to_ron_string(&doc)));
+    let ((parsed, load_peak), load_wall, load_cpu) = timed(|| peak_of(|| parse(&text)));
+    println!(
+        "one run: load {load_wall:.3} s wall / {load_cpu:.2} s CPU, save {save_wall:.3} s wall / {save_cpu:.2} s CPU"
+    );
     let parsed = parsed.expect("the benchmark document is valid");
     assert_eq!(parsed, doc);
     let mb = |b: usize| b as f64 / (1 << 20) as f64;

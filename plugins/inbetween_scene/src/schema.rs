@@ -4,8 +4,9 @@
 //! of a struct, with `#[serde(default)]`, and bump [`FORMAT`] (with a migration in
 //! [`crate::migrate`]) when a change is not backwards compatible.
 //!
-//! Every vector is a plain array (`[x, y]`), every colour sRGBA `[r, g, b, a]` in `0..=1`, every
-//! angle radians. A document is *canonical* when its lists are in the order [`SceneFile::canonicalize`]
+//! Every vector is a `[f32; N]` array, written as a RON tuple `(x, y)`; every colour is sRGBA
+//! `(r, g, b, a)` in `0..=1`; every angle is radians. Keys are tuples too: `(frame, value)` or
+//! `(frame, value, timing)`, one per line. A document is *canonical* when its lists are in the order [`SceneFile::canonicalize`]
 //! puts them in (shapes by id, tracks by shape then channel, IK chains by root, effector, target);
 //! [`crate::collect_scene`] produces canonical documents, and a canonical document survives
 //! spawn-then-collect and save-then-load unchanged.
@@ -61,10 +62,10 @@ impl SceneFile {
     /// Also drops all-zero translation handles (the same as none).
     pub fn canonicalize(&mut self) {
         for track in &mut self.tracks {
-            if let TrackRecord::Translation { handles, .. } = track {
-                if handles.iter().flatten().flatten().all(|&h| h == 0.0) {
-                    handles.clear();
-                }
+            if let TrackRecord::Translation { handles, .. } = track
+                && handles.iter().flatten().flatten().all(|&h| h == 0.0)
+            {
+                handles.clear();
             }
         }
         self.shapes.sort_by_key(|s| s.id);

@@ -571,16 +571,16 @@ impl Validator<'_> {
                     },
                 );
             }
-            if let Some(prev) = previous {
-                if key.frame <= prev {
-                    self.push(
-                        at,
-                        ProblemKind::UnsortedKey {
-                            frame: key.frame,
-                            previous: prev,
-                        },
-                    );
-                }
+            if let Some(prev) = previous
+                && key.frame <= prev
+            {
+                self.push(
+                    at,
+                    ProblemKind::UnsortedKey {
+                        frame: key.frame,
+                        previous: prev,
+                    },
+                );
             }
             previous = Some(key.frame);
         }

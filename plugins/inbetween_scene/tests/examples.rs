@@ -141,7 +141,6 @@ pub fn two_link_arm() -> SceneFile {
                 transform: at(0.0, 0.0, 1.0),
                 geometry: limb(140.0),
                 fill: [0.25, 0.5, 0.85, 1.0],
-                ..ShapeRecord::default()
             },
             ShapeRecord {
                 id: 3,
@@ -153,7 +152,6 @@ pub fn two_link_arm() -> SceneFile {
                 transform: at(140.0, 0.0, 1.0),
                 geometry: limb(120.0),
                 fill: [0.35, 0.65, 0.95, 1.0],
-                ..ShapeRecord::default()
             },
             ShapeRecord {
                 id: 4,
