@@ -276,6 +276,19 @@ fn bench(c: &mut Criterion) {
         .sample_size(10)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3));
+    if std::env::var("KF_FRAMES").is_ok() {
+        let mut app = warm(ours(sizes[0], false));
+        for _ in 0..3 {
+            let mut v = vec![];
+            for _ in 0..8 {
+                let t = cpu_time::ThreadTime::now();
+                app.update();
+                v.push(t.elapsed().as_secs_f64() * 1e3);
+            }
+            println!("frames ms: {v:.2?}");
+        }
+        return;
+    }
     for &n in &sizes {
         let mut app = warm(ours(n, false));
         group.bench_with_input(BenchmarkId::new("keyframes", n), &n, |b, _| {

@@ -97,11 +97,18 @@ impl PartialEq for Cache {
 pub struct TranslationTrack {
     keys: Track<PathKey>,
     path: PathKind,
-    /// Boxed, like the cache: rarely used, and it keeps the component small (sampling streams through them).
-    timing: Box<TranslationTiming>,
+    /// The timing mode and the cached path, boxed together: rarely used, and it keeps the component small
+    /// (sampling streams through them).
+    cold: Box<Cold>,
     /// Linear path timed by key times (the common case, sampled without a path); kept inline so that checking
     /// it reads no heap memory.
     plain: Plain,
+}
+
+/// The rarely read part of a [`TranslationTrack`].
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Cold {
+    timing: TranslationTiming,
     cache: Cache,
 }
 
@@ -149,7 +156,7 @@ impl From<TranslationTrack> for TranslationTrackData {
         Self {
             keys: t.keys,
             path: t.path,
-            timing: *t.timing,
+            timing: t.cold.timing,
         }
     }
 }
@@ -209,13 +216,13 @@ impl TranslationTrack {
 
     /// The timing mode.
     pub fn timing_mode(&self) -> &TranslationTiming {
-        &self.timing
+        &self.cold.timing
     }
 
     fn invalidate(&mut self) {
-        self.cache = Cache::default();
+        self.cold.cache = Cache::default();
         self.plain = Plain(matches!(
-            (&self.path, &*self.timing),
+            (&self.path, &self.cold.timing),
             (PathKind::Linear, TranslationTiming::ByKeyTimes)
         ));
     }
@@ -232,7 +239,7 @@ impl TranslationTrack {
 
     /// Sets the timing mode; returns the old one. (A [`SpeedProfile`] is validated when it is built.)
     pub fn set_timing_mode(&mut self, timing: TranslationTiming) -> TranslationTiming {
-        let old = core::mem::replace(&mut *self.timing, timing);
+        let old = core::mem::replace(&mut self.cold.timing, timing);
         self.invalidate();
         old
     }
@@ -295,12 +302,13 @@ impl TranslationTrack {
     }
 
     fn cache(&self) -> Option<&PathCache> {
-        self.cache
+        self.cold
+            .cache
             .0
             .get_or_init(|| {
                 let keys: Vec<PathKey> = self.keys.keys().iter().map(|k| k.value).collect();
                 let path = Path2::from_keys(self.path, &keys).ok()?;
-                Some(Box::new(match *self.timing {
+                Some(Box::new(match self.cold.timing {
                     TranslationTiming::ByKeyTimes => PathCache::Path(path),
                     _ => PathCache::Even(Box::new(ConstantSpeed::new(path, ARC_LENGTH_ACCURACY))),
                 }))
@@ -338,7 +346,7 @@ impl TranslationTrack {
         if keys.len() == 1 {
             return Some(first.value.position);
         }
-        match (&*self.timing, self.cache()) {
+        match (&self.cold.timing, self.cache()) {
             (TranslationTiming::ByKeyTimes, Some(PathCache::Path(path))) => {
                 Some(match self.keys.segment(frame)? {
                     Segment::Hold(i) => keys[i].value.position,
@@ -375,9 +383,17 @@ impl TranslationTrack {
         }
     }
 
+    /// See [`Track::warm_refs`].
+    #[inline]
+    pub(crate) fn warm_refs<'a>(&'a self, frame: f32, out: &mut [&'a u32], len: &mut usize) {
+        if self.is_plain() {
+            self.keys.warm_refs(frame, out, len);
+        }
+    }
+
     /// The same position as [`sample`](Self::sample), bit for bit, using the track's playback copy of its
     /// current segment on a linear path (see [`Track::sample_mut`]).
-    #[inline]
+    #[inline(always)]
     pub fn sample_mut(&mut self, frame: f32) -> Option<Vec2> {
         if self.is_plain() {
             return self.keys.sample_mut(frame).map(|k| k.position);
@@ -388,9 +404,9 @@ impl TranslationTrack {
     /// Heap bytes: key storage plus the cached path and arc-length table, if built (an estimate for the table:
     /// 48 bytes per piece plus per-segment data).
     pub fn heap_bytes(&self) -> usize {
-        let boxed = core::mem::size_of::<TranslationTiming>();
+        let boxed = core::mem::size_of::<Cold>();
         let cache = boxed
-            + match self.cache.0.get().and_then(|c| c.as_deref()) {
+            + match self.cold.cache.0.get().and_then(|c| c.as_deref()) {
                 Some(PathCache::Path(p)) => {
                     core::mem::size_of::<PathCache>() + p.segment_count() * 32
                 }

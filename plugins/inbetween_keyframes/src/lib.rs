@@ -101,6 +101,7 @@ pub mod prelude {
     pub use bevy_math::curve::EaseFunction;
 }
 
+use bevy::ecs::change_detection::ContiguousMut;
 use bevy::prelude::*;
 use bevy::time::Real;
 
@@ -241,7 +242,7 @@ fn sample_transforms(
     >,
 ) {
     let (frame, all) = stamp(&clock, &settings, &mut last);
-    let write = |(mut transform, translation, rotation, scale): (
+    let write = |(mut transform, mut translation, mut rotation, mut scale): (
         Mut<Transform>,
         Option<Mut<TranslationTrack>>,
         Option<Mut<RotationTrack>>,
@@ -249,24 +250,13 @@ fn sample_transforms(
     )| {
         // Sampling updates each track's playback copy of its segment; that is not an edit, so it bypasses
         // change detection (the editor watches tracks for edits).
-        let mut next = *transform;
-        if let Some(mut t) = translation
-            && let Some(p) = t.bypass_change_detection().sample_mut(frame)
-        {
-            next.translation.x = p.x;
-            next.translation.y = p.y;
-        }
-        if let Some(mut t) = rotation
-            && let Some(a) = t.bypass_change_detection().sample_mut(frame)
-        {
-            next.rotation = Quat::from_rotation_z(a);
-        }
-        if let Some(mut t) = scale
-            && let Some(s) = t.bypass_change_detection().sample_mut(frame)
-        {
-            next.scale.x = s.x;
-            next.scale.y = s.y;
-        }
+        let next = pose(
+            &transform,
+            frame,
+            translation.as_mut().map(|t| t.bypass_change_detection()),
+            rotation.as_mut().map(|t| t.bypass_change_detection()),
+            scale.as_mut().map(|t| t.bypass_change_detection()),
+        );
         transform.set_if_neq(next);
     };
     if !all {
@@ -283,7 +273,64 @@ fn sample_transforms(
     }
     // Each track's keys are a heap block of their own, read when the playhead enters a new segment: touching
     // a batch's keys first lets those cache misses overlap (about 2x faster at 100k entities). Sequential on
-    // purpose: the batching needs one iterator (bevy's `par_iter` hands out one item at a time).
+    // purpose: the batching needs the table's rows in order.
+    if let Ok(tables) = query.contiguous_iter_mut() {
+        // Whole table columns as slices: no per-entity `Mut` to build, and the columns stream in order.
+        for (transforms, translation, rotation, scale) in tables {
+            let (transforms, mut ticks) = ContiguousMut::bypass_change_detection_split(transforms);
+            let this_run = ticks.this_run();
+            let mut translation =
+                translation.map(|c| ContiguousMut::bypass_change_detection_split(c).0);
+            let mut rotation = rotation.map(|c| ContiguousMut::bypass_change_detection_split(c).0);
+            let mut scale = scale.map(|c| ContiguousMut::bypass_change_detection_split(c).0);
+            let n = transforms.len();
+            let mut start = 0;
+            while start < n {
+                let end = (start + BATCH).min(n);
+                {
+                    // First where the batch's misses are, then only the loads, back to back.
+                    static ZERO: u32 = 0;
+                    let mut refs = [&ZERO; BATCH * 9];
+                    let mut len = 0;
+                    for i in start..end {
+                        if let Some(t) = translation.as_deref() {
+                            t[i].warm_refs(frame, &mut refs, &mut len);
+                        }
+                        if let Some(t) = rotation.as_deref() {
+                            t[i].warm_refs(frame, &mut refs, &mut len);
+                        }
+                        if let Some(t) = scale.as_deref() {
+                            t[i].warm_refs(frame, &mut refs, &mut len);
+                        }
+                    }
+                    let mut touched = 0u32;
+                    for r in &refs[..len] {
+                        touched ^= **r;
+                    }
+                    core::hint::black_box(touched);
+                }
+                for i in start..end {
+                    let next = pose(
+                        &transforms[i],
+                        frame,
+                        translation.as_deref_mut().map(|t| &mut t[i]),
+                        rotation.as_deref_mut().map(|t| &mut t[i]),
+                        scale.as_deref_mut().map(|t| &mut t[i]),
+                    );
+                    // As `Mut::set_if_neq`: write and mark changed only when different.
+                    if transforms[i] != next {
+                        transforms[i] = next;
+                        ticks.changed_mut()[i] = this_run;
+                        ticks
+                            .changed_by_mut()
+                            .map(|by| by[i] = core::panic::Location::caller());
+                    }
+                }
+                start = end;
+            }
+        }
+        return;
+    }
     let mut batch = Vec::with_capacity(BATCH);
     let mut iter = query.iter_mut();
     loop {
@@ -300,6 +347,36 @@ fn sample_transforms(
         core::hint::black_box(touched);
         batch.drain(..).for_each(write);
     }
+}
+
+/// The transform with the tracks sampled at `frame` written into it (one path for every iteration above).
+#[inline(always)]
+fn pose(
+    transform: &Transform,
+    frame: f32,
+    translation: Option<&mut TranslationTrack>,
+    rotation: Option<&mut RotationTrack>,
+    scale: Option<&mut ScaleTrack>,
+) -> Transform {
+    let mut next = *transform;
+    if let Some(t) = translation
+        && let Some(p) = t.sample_mut(frame)
+    {
+        next.translation.x = p.x;
+        next.translation.y = p.y;
+    }
+    if let Some(t) = rotation
+        && let Some(a) = t.sample_mut(frame)
+    {
+        next.rotation = Quat::from_rotation_z(a);
+    }
+    if let Some(t) = scale
+        && let Some(s) = t.sample_mut(frame)
+    {
+        next.scale.x = s.x;
+        next.scale.y = s.y;
+    }
+    next
 }
 
 #[cfg(feature = "shapes")]

@@ -513,13 +513,14 @@ fn key_sizes_are_small() {
     assert!(size_of::<Key<Vec2>>() <= 40);
     assert!(size_of::<Key<PathKey>>() <= 56);
     // Components stay small: sampling streams through them every frame.
+    // (The playback copy keeps a one-byte timing shape, not the 24-byte `Timing`.)
     assert!(
-        size_of::<TranslationTrack>() <= 168,
+        size_of::<TranslationTrack>() <= 112,
         "{}",
         size_of::<TranslationTrack>()
     );
-    assert!(size_of::<RotationTrack>() <= 88);
-    assert!(size_of::<ScaleTrack>() <= 96);
+    assert!(size_of::<RotationTrack>() <= 48, "{}", size_of::<RotationTrack>());
+    assert!(size_of::<ScaleTrack>() <= 56, "{}", size_of::<ScaleTrack>());
     let t = Track::from_keys((0..30).map(|i| Key::linear(i, i as f32))).expect("finite");
     assert_eq!(t.heap_bytes(), 30 * size_of::<Key<f32>>());
 }

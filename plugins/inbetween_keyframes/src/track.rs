@@ -203,10 +203,10 @@ pub enum Segment {
     )
 )]
 pub struct Track<T> {
-    keys: Vec<Key<T>>,
-    /// First and last key frames, kept beside the `Vec` so that holding before the first key or after the last,
-    /// the common case of a finished channel, reads no key memory (the keys live on the heap: one cache miss each).
-    span: (u32, u32),
+    /// A boxed slice, not a `Vec`: 8 bytes less in every component (sampling streams through them), and edits
+    /// rebuild the storage anyway. Holding before the first key or after the last (a finished channel) reads
+    /// no key memory through the playback copy.
+    keys: Box<[Key<T>]>,
     cursor: Cursor,
     play: PlayCache<T>,
 }
@@ -214,8 +214,7 @@ pub struct Track<T> {
 impl<T> Default for Track<T> {
     fn default() -> Self {
         Self {
-            keys: Vec::new(),
-            span: (0, 0),
+            keys: Box::default(),
             cursor: Cursor::default(),
             play: PlayCache::default(),
         }
@@ -231,7 +230,7 @@ impl<T: TrackValue> TryFrom<Vec<Key<T>>> for Track<T> {
 
 impl<T> From<Track<T>> for Vec<Key<T>> {
     fn from(track: Track<T>) -> Self {
-        track.keys
+        track.keys.into_vec()
     }
 }
 
@@ -257,10 +256,8 @@ impl<T: TrackValue> Track<T> {
                 _ => merged.push(k),
             }
         }
-        merged.shrink_to_fit();
         let mut track = Self {
-            keys: merged,
-            span: (0, 0),
+            keys: merged.into_boxed_slice(),
             cursor: Cursor::default(),
             play: PlayCache::default(),
         };
@@ -268,13 +265,18 @@ impl<T: TrackValue> Track<T> {
         Ok(track)
     }
 
-    /// Recomputes the cached first/last frames and drops the playback copy after an edit.
+    /// Drops the playback copy after an edit.
     fn refresh(&mut self) {
         self.play = PlayCache::default();
-        self.span = match (self.keys.first(), self.keys.last()) {
-            (Some(a), Some(b)) => (a.frame, b.frame),
-            _ => (0, 0),
-        };
+    }
+
+    /// Edits the keys as a `Vec`, then stores them back (exact size) and drops the playback copy.
+    fn edit<R>(&mut self, f: impl FnOnce(&mut Vec<Key<T>>) -> R) -> R {
+        let mut keys = core::mem::take(&mut self.keys).into_vec();
+        let r = f(&mut keys);
+        self.keys = keys.into_boxed_slice();
+        self.refresh();
+        r
     }
 
     /// The keys, sorted by frame, at most one per frame.
@@ -317,7 +319,10 @@ impl<T: TrackValue> Track<T> {
 
     /// First and last key frames, or `None` when empty.
     pub fn frame_span(&self) -> Option<(u32, u32)> {
-        (!self.keys.is_empty()).then_some(self.span)
+        match (self.keys.first(), self.keys.last()) {
+            (Some(a), Some(b)) => Some((a.frame, b.frame)),
+            _ => None,
+        }
     }
 
     /// Inserts `key`; a key already at its frame is replaced (duplicates merge) and returned, so an undo can put
@@ -331,8 +336,7 @@ impl<T: TrackValue> Track<T> {
                 Ok(Some(old))
             }
             Err(i) => {
-                self.keys.insert(i, key);
-                self.refresh();
+                self.edit(|keys| keys.insert(i, key));
                 Ok(None)
             }
         }
@@ -341,11 +345,7 @@ impl<T: TrackValue> Track<T> {
     /// Removes and returns the key at `frame`. Errors: no key there.
     pub fn remove(&mut self, frame: u32) -> Result<Key<T>, KeyframeError> {
         match self.search(frame) {
-            Ok(i) => {
-                let key = self.keys.remove(i);
-                self.refresh();
-                Ok(key)
-            }
+            Ok(i) => Ok(self.edit(|keys| keys.remove(i))),
             Err(_) => Err(KeyframeError::NoKeyAt { frame }),
         }
     }
@@ -360,17 +360,17 @@ impl<T: TrackValue> Track<T> {
         if from == to {
             return Ok(None);
         }
-        let mut key = self.keys.remove(i);
-        key.frame = to;
-        let replaced = match self.search(to) {
-            Ok(j) => Some(core::mem::replace(&mut self.keys[j], key)),
-            Err(j) => {
-                self.keys.insert(j, key);
-                None
+        Ok(self.edit(|keys| {
+            let mut key = keys.remove(i);
+            key.frame = to;
+            match keys.binary_search_by_key(&to, |k| k.frame) {
+                Ok(j) => Some(core::mem::replace(&mut keys[j], key)),
+                Err(j) => {
+                    keys.insert(j, key);
+                    None
+                }
             }
-        };
-        self.refresh();
-        Ok(replaced)
+        }))
     }
 
     /// Sets how the key at `frame` leaves for the next one; returns the old timing. Errors: no key there, or a
@@ -402,13 +402,13 @@ impl<T: TrackValue> Track<T> {
 
     /// Removes every key.
     pub fn clear(&mut self) {
-        self.keys.clear();
+        self.keys = Box::default();
         self.refresh();
     }
 
     /// Heap bytes held by the key storage (capacity, not length).
     pub fn heap_bytes(&self) -> usize {
-        self.keys.capacity() * core::mem::size_of::<Key<T>>()
+        self.keys.len() * core::mem::size_of::<Key<T>>()
     }
 
     /// Where `frame` falls (see the module docs), or `None` on an empty track. Updates the playback cursor.
@@ -419,24 +419,36 @@ impl<T: TrackValue> Track<T> {
         if n == 0 {
             return None;
         }
-        if !(frame > self.span.0 as f32) {
-            return Some(Segment::Hold(0));
-        }
-        if frame >= self.span.1 as f32 {
-            return Some(Segment::Hold(n - 1));
-        }
-        // Here n >= 2 and first < frame < last.
         let inside = |i: usize| keys[i].frame as f32 <= frame && frame < keys[i + 1].frame as f32;
-        let c = self.cursor.get().min(n - 2);
-        let index = if inside(c) {
-            c
-        } else if c + 1 < n - 1 && inside(c + 1) {
-            c + 1
+        // The cursor's segment and the next one first: during playback that reads only the keys the segment
+        // needs (the first and last keys are other cache lines). Inside a segment, `first <= frame < last`, so
+        // the holds below could only differ exactly at the first key, which `frame == a` below holds too.
+        let near = if n >= 2 {
+            let c = self.cursor.get().min(n - 2);
+            if inside(c) {
+                Some(c)
+            } else if c + 1 < n - 1 && inside(c + 1) {
+                Some(c + 1)
+            } else {
+                None
+            }
         } else {
-            // First key after `frame` is in 1..n because first < frame < last.
-            keys.partition_point(|k| k.frame as f32 <= frame)
-                .saturating_sub(1)
-                .min(n - 2)
+            None
+        };
+        let index = match near {
+            Some(i) => i,
+            None => {
+                if !(frame > keys[0].frame as f32) {
+                    return Some(Segment::Hold(0));
+                }
+                if frame >= keys[n - 1].frame as f32 {
+                    return Some(Segment::Hold(n - 1));
+                }
+                // Here n >= 2 and first < frame < last: the first key after `frame` is in 1..n.
+                keys.partition_point(|k| k.frame as f32 <= frame)
+                    .saturating_sub(1)
+                    .min(n - 2)
+            }
         };
         self.cursor.set(index);
         let (a, b) = (keys[index].frame as f32, keys[index + 1].frame as f32);
@@ -473,20 +485,72 @@ impl<T: TrackValue> Track<T> {
     /// the segment it is in beside its keys, so while the frame stays in that segment (or keeps holding before
     /// the first key or after the last) no key memory is read. This is what the plugin's systems call, through
     /// `Mut::bypass_change_detection` so that sampling does not mark the track changed.
-    #[inline]
+    #[inline(always)]
     pub fn sample_mut(&mut self, frame: f32) -> Option<T> {
         if let Some(p) = &self.play.0
             && p.lo <= frame
             && frame < p.hi
         {
-            return Some(if p.hold {
-                p.a
-            } else {
-                between(p.lo, p.hi, p.a, p.b, &p.timing, frame)
+            return Some(match p.shape {
+                Shape::Hold => p.a,
+                Shape::Linear => between(p.lo, p.hi, p.a, p.b, &Timing::Linear, frame),
+                Shape::Step => between(p.lo, p.hi, p.a, p.b, &Timing::Step, frame),
+                Shape::SineBlend => between(p.lo, p.hi, p.a, p.b, &Timing::SineBlend, frame),
+                Shape::Cubic => between(p.lo, p.hi, p.a, p.b, &Timing::Cubic, frame),
+                // Eases and Bezier timings stay with their key (24 bytes each would double the copy).
+                Shape::Other => between(
+                    p.lo,
+                    p.hi,
+                    p.a,
+                    p.b,
+                    &self.keys[p.index as usize].timing,
+                    frame,
+                ),
             });
         }
-        let segment = self.segment(frame)?;
+        self.sample_moved(frame)
+    }
+
+    /// [`sample_mut`](Self::sample_mut) once the frame left the copied segment: out of line, so that the
+    /// in-segment path stays small where it is inlined.
+    #[inline(never)]
+    fn sample_moved(&mut self, frame: f32) -> Option<T> {
         let n = self.keys.len();
+        // Playing forward into the next segment: its first key's frame and value are the copy's end, so only the
+        // key after it is read (the same segment and value as `segment` would give: the frame is past the first
+        // key and before the last).
+        if let Some(p) = &self.play.0
+            && p.shape != Shape::Hold
+            && frame >= p.hi
+        {
+            let i = p.index as usize + 1;
+            if i + 1 < n {
+                let k = &self.keys[i + 1];
+                let hi = k.frame as f32;
+                if frame < hi {
+                    let play = Playhead {
+                        lo: p.hi,
+                        hi,
+                        a: p.b,
+                        b: k.value,
+                        index: i as u32,
+                        shape: p.next,
+                        next: Shape::of(&k.timing),
+                    };
+                    self.cursor.set(i);
+                    let timing = match play.shape {
+                        Shape::Linear => &Timing::Linear,
+                        Shape::Step => &Timing::Step,
+                        Shape::SineBlend => &Timing::SineBlend,
+                        Shape::Cubic => &Timing::Cubic,
+                        Shape::Hold | Shape::Other => &self.keys[i].timing,
+                    };
+                    let v = between(play.lo, play.hi, play.a, play.b, timing, frame);
+                    return self.keep(v, play);
+                }
+            }
+        }
+        let segment = self.segment(frame)?;
         let (value, play) = match segment {
             Segment::Hold(i) => {
                 let k = &self.keys[i];
@@ -502,8 +566,9 @@ impl<T: TrackValue> Track<T> {
                         hi: b.frame as f32,
                         a: k.value,
                         b: b.value,
-                        timing: k.timing,
-                        hold: false,
+                        index: i as u32,
+                        shape: Shape::of(&k.timing),
+                        next: Shape::of(&b.timing),
                     };
                     return self.keep(k.value, play);
                 };
@@ -512,8 +577,9 @@ impl<T: TrackValue> Track<T> {
                     hi,
                     a: k.value,
                     b: k.value,
-                    timing: Timing::Step,
-                    hold: true,
+                    index: i as u32,
+                    shape: Shape::Hold,
+                    next: Shape::Hold,
                 };
                 (k.value, play)
             }
@@ -524,10 +590,11 @@ impl<T: TrackValue> Track<T> {
                     hi: b.frame as f32,
                     a: a.value,
                     b: b.value,
-                    timing: a.timing,
-                    hold: false,
+                    index: index as u32,
+                    shape: Shape::of(&a.timing),
+                    next: Shape::of(&b.timing),
                 };
-                let v = between(play.lo, play.hi, play.a, play.b, &play.timing, frame);
+                let v = between(play.lo, play.hi, play.a, play.b, &a.timing, frame);
                 (v, play)
             }
         };
@@ -544,11 +611,38 @@ impl<T: TrackValue> Track<T> {
             && p.lo <= frame
             && frame < p.hi
         {
-            return 0;
+            return match p.shape {
+                Shape::Other => self.keys[p.index as usize].frame,
+                _ => 0,
+            };
         }
         let c = self.cursor.get();
         let f = |i: usize| self.keys.get(i).map_or(0, |k| k.frame);
         f(c) ^ f(c + 1) ^ f(c + 2)
+    }
+
+    /// The key frames [`warm`](Self::warm) would read, pushed to `out` at `*len` (room for 3): a system collects
+    /// them for a batch of tracks and then reads them in one tight loop, so that many more of their cache misses
+    /// are in flight at once than when the reads are spread among the checks.
+    #[inline]
+    pub(crate) fn warm_refs<'a>(&'a self, frame: f32, out: &mut [&'a u32], len: &mut usize) {
+        if let Some(p) = &self.play.0
+            && p.lo <= frame
+            && frame < p.hi
+        {
+            if p.shape == Shape::Other
+                && let Some(k) = self.keys.get(p.index as usize)
+            {
+                out[*len] = &k.frame;
+                *len += 1;
+            }
+            return;
+        }
+        let c = self.cursor.get();
+        for k in self.keys.iter().skip(c).take(3) {
+            out[*len] = &k.frame;
+            *len += 1;
+        }
     }
 
     #[inline]
@@ -568,16 +662,44 @@ fn between<T: TrackValue>(lo: f32, hi: f32, a: T, b: T, timing: &Timing, frame: 
     T::lerp(a, b, timing.apply((frame - lo) / (hi - lo)))
 }
 
-/// A copy of the segment last sampled by [`Track::sample_mut`]: frames `[lo, hi)`, its two values and timing,
-/// or a held value.
+/// A copy of the segment last sampled by [`Track::sample_mut`]: frames `[lo, hi)`, its two values and the shape
+/// of its timing (the leaving key `index` holds an ease or Bezier timing), or a held value.
 #[derive(Debug, Clone, Copy)]
 struct Playhead<T> {
     lo: f32,
     hi: f32,
     a: T,
     b: T,
-    timing: Timing,
-    hold: bool,
+    index: u32,
+    shape: Shape,
+    /// The shape of key `index + 1`'s timing (the next segment's), unless holding.
+    next: Shape,
+}
+
+/// The timing of a [`Playhead`] in one byte: the parameterless timings inline, the others read from the key.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Shape {
+    /// Holds `a`.
+    Hold,
+    Linear,
+    Step,
+    SineBlend,
+    Cubic,
+    /// `Timing::Ease` or `Timing::CubicBezier`: the timing of key `index`.
+    Other,
+}
+
+impl Shape {
+    #[inline]
+    fn of(timing: &Timing) -> Self {
+        match timing {
+            Timing::Linear => Shape::Linear,
+            Timing::Step => Shape::Step,
+            Timing::SineBlend => Shape::SineBlend,
+            Timing::Cubic => Shape::Cubic,
+            Timing::Ease(_) | Timing::CubicBezier(_) => Shape::Other,
+        }
+    }
 }
 
 /// Derived playback state: ignored by `PartialEq` and serde, dropped by every edit.
