@@ -140,7 +140,18 @@ pub fn read_document(path: &Path) -> Result<inbetween_scene::SceneFile, Document
 /// Saves the document to `path` atomically (the previous file is kept as `NAME.bak`) and marks
 /// it saved. On error the document stays open and unsaved and the old file is intact.
 pub fn save_document(world: &mut World, path: &Path) -> Result<(), DocumentError> {
-    let text = document_text(world);
+    let file = document_file(world);
+    // Never write a file that would not open again; the document stays open and unsaved.
+    if let Err(problems) = file.validate() {
+        let message = inbetween_scene::SceneError::Invalid(problems)
+            .messages()
+            .join("\n");
+        return Err(DocumentError::Invalid {
+            path: path.into(),
+            message,
+        });
+    }
+    let text = inbetween_scene::to_ron_string(&file);
     write_atomic(path, text.as_bytes()).map_err(|source| DocumentError::Write {
         path: path.into(),
         source,
