@@ -519,7 +519,11 @@ fn key_sizes_are_small() {
         "{}",
         size_of::<TranslationTrack>()
     );
-    assert!(size_of::<RotationTrack>() <= 48, "{}", size_of::<RotationTrack>());
+    assert!(
+        size_of::<RotationTrack>() <= 48,
+        "{}",
+        size_of::<RotationTrack>()
+    );
     assert!(size_of::<ScaleTrack>() <= 56, "{}", size_of::<ScaleTrack>());
     let t = Track::from_keys((0..30).map(|i| Key::linear(i, i as f32))).expect("finite");
     assert_eq!(t.heap_bytes(), 30 * size_of::<Key<f32>>());
