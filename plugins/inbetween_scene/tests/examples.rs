@@ -197,6 +197,183 @@ pub fn two_link_arm() -> SceneFile {
     .canonical()
 }
 
+/// A cut-out character walks in place: torso, head, two arms and two legs of two parts each,
+/// linked by revolute joints; the limbs swing in opposite phase, the knees and elbows bend on
+/// the passing pose, and the torso bobs twice per cycle. One second at 24 fps, looping.
+pub fn walk_cycle() -> SceneFile {
+    let limb = |width: f32, length: f32| quad([-width / 2.0, -length], [width / 2.0, 0.0]);
+    let sine = Timing::SineBlend;
+    let swing = |shape: u64, amplitude: f32, phase: f32| TrackRecord::Rotation {
+        shape,
+        keys: (0..=4)
+            .map(|i| {
+                // Extremes (contact poses) on frames 0 and 12, passing poses on 6 and 18.
+                let a = phase + i as f32 * std::f32::consts::FRAC_PI_2;
+                Key::new(i * 6, amplitude * a.cos(), sine)
+            })
+            .collect(),
+    };
+    // A knee or elbow bends on one passing pose (frame 6 or 18) and straightens to `rest` between.
+    let bend = |shape: u64, rest: f32, bent: f32, passing: u32| TrackRecord::Rotation {
+        shape,
+        keys: [0, 6, 12, 18, 24]
+            .into_iter()
+            .map(|f| Key::new(f, if f == passing { bent } else { rest }, sine))
+            .collect(),
+    };
+    let part = |id: u64,
+                name: &str,
+                parent: u64,
+                x: f32,
+                y: f32,
+                z: f32,
+                geometry: Geometry,
+                fill: [f32; 4]| ShapeRecord {
+        id,
+        name: name.into(),
+        parent: Some(parent),
+        joint: Some(JointRecord::Revolute { limits: None }),
+        transform: at(x, y, z),
+        geometry,
+        fill,
+    };
+    let skin = [0.96, 0.8, 0.64, 1.0];
+    let shirt = [0.2, 0.45, 0.8, 1.0];
+    let shirt_back = [0.14, 0.32, 0.6, 1.0];
+    let trousers = [0.25, 0.25, 0.3, 1.0];
+    let trousers_back = [0.17, 0.17, 0.21, 1.0];
+    SceneFile {
+        format: FORMAT,
+        page_size: [800.0, 600.0],
+        fps: 24,
+        frames: 24,
+        shapes: vec![
+            ShapeRecord {
+                id: 1,
+                name: "torso".into(),
+                transform: at(0.0, 40.0, 10.0),
+                geometry: quad([-40.0, -70.0], [40.0, 70.0]),
+                fill: shirt,
+                ..ShapeRecord::default()
+            },
+            part(
+                2,
+                "head",
+                1,
+                0.0,
+                70.0,
+                1.0,
+                Geometry::Ellipse {
+                    center: [0.0, 42.0],
+                    radii: [34.0, 40.0],
+                },
+                skin,
+            ),
+            part(
+                3,
+                "back upper arm",
+                1,
+                0.0,
+                60.0,
+                -2.0,
+                limb(22.0, 80.0),
+                shirt_back,
+            ),
+            part(
+                4,
+                "back forearm",
+                3,
+                0.0,
+                -80.0,
+                0.1,
+                limb(18.0, 75.0),
+                skin,
+            ),
+            part(
+                5,
+                "back thigh",
+                1,
+                0.0,
+                -65.0,
+                -3.0,
+                limb(30.0, 95.0),
+                trousers_back,
+            ),
+            part(
+                6,
+                "back shin",
+                5,
+                0.0,
+                -95.0,
+                0.1,
+                limb(26.0, 95.0),
+                trousers_back,
+            ),
+            part(
+                7,
+                "front thigh",
+                1,
+                0.0,
+                -65.0,
+                3.0,
+                limb(30.0, 95.0),
+                trousers,
+            ),
+            part(
+                8,
+                "front shin",
+                7,
+                0.0,
+                -95.0,
+                0.1,
+                limb(26.0, 95.0),
+                trousers,
+            ),
+            part(
+                9,
+                "front upper arm",
+                1,
+                0.0,
+                60.0,
+                4.0,
+                limb(22.0, 80.0),
+                [0.3, 0.58, 0.95, 1.0],
+            ),
+            part(
+                10,
+                "front forearm",
+                9,
+                0.0,
+                -80.0,
+                0.1,
+                limb(18.0, 75.0),
+                skin,
+            ),
+        ],
+        tracks: vec![
+            TrackRecord::Translation {
+                shape: 1,
+                path: PathKind::Linear,
+                timing: TimingMode::ByKeyTimes,
+                keys: (0..=4)
+                    .map(|i| Key::new(i * 6, [0.0, if i % 2 == 0 { 40.0 } else { 52.0 }], sine))
+                    .collect(),
+                handles: vec![],
+            },
+            swing(3, 0.45, 0.0),
+            swing(9, 0.45, std::f32::consts::PI),
+            bend(4, 0.25, 0.7, 6),
+            bend(10, 0.25, 0.7, 18),
+            swing(5, 0.5, std::f32::consts::PI),
+            swing(7, 0.5, 0.0),
+            bend(6, -0.1, -0.9, 18),
+            bend(8, -0.1, -0.9, 6),
+        ],
+        ik: vec![],
+    }
+    .canonical()
+}
+
 #[test]
 fn bundled_examples_are_in_saved_form() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/examples");
@@ -204,6 +381,7 @@ fn bundled_examples_are_in_saved_form() {
     for (name, doc) in [
         ("bouncing_ball.inb.ron", bouncing_ball()),
         ("two_link_arm.inb.ron", two_link_arm()),
+        ("walk_cycle.inb.ron", walk_cycle()),
     ] {
         doc.validate().expect("valid");
         let text = to_ron_string(&doc);
