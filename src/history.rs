@@ -35,8 +35,9 @@ pub enum EditorCommand {
     DeleteShapes {
         /// The shapes to delete.
         ids: Vec<ShapeId>,
-        /// What was deleted, with its keyframe tracks (captured on apply).
-        deleted: Vec<(ShapeData, crate::animation::TrackSet)>,
+        /// What was deleted (the shapes and every shape hanging from them, parents first), with
+        /// keyframe tracks and links (captured on apply).
+        deleted: Vec<DeletedShape>,
     },
     /// Set the `Transform` of shapes.
     SetTransforms(Vec<Change<Transform>>),
@@ -96,6 +97,38 @@ pub enum EditorCommand {
     },
 }
 
+/// A deleted shape as undo restores it: its data, its keys, and its link to a parent.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeletedShape {
+    /// The shape.
+    pub data: ShapeData,
+    /// Its keyframe tracks.
+    pub tracks: crate::animation::TrackSet,
+    /// The shape it hung from, and how.
+    pub parent: Option<(ShapeId, Option<inbetween_ik::Joint>)>,
+}
+
+/// `ids` and every shape below them in the hierarchy, parents before children, each once.
+fn with_descendants(world: &World, ids: &[ShapeId]) -> Vec<ShapeId> {
+    let index = world.resource::<ShapeIndex>();
+    let mut out: Vec<ShapeId> = Vec::new();
+    let mut queue: std::collections::VecDeque<ShapeId> = ids.iter().copied().collect();
+    while let Some(id) = queue.pop_front() {
+        if out.contains(&id) {
+            continue;
+        }
+        out.push(id);
+        if let Some(children) = index.get(id).and_then(|e| world.get::<Children>(e)) {
+            queue.extend(
+                children
+                    .iter()
+                    .filter_map(|c| world.get::<ShapeId>(c).copied()),
+            );
+        }
+    }
+    out
+}
+
 /// Why a command could not apply. The document is left as it was.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CommandError {
@@ -128,9 +161,6 @@ pub enum CommandError {
     /// The shape is not a child of the named parent.
     #[error("shape {0:?} is not linked to that parent")]
     NotLinked(ShapeId),
-    /// Deleting linked shapes would lose their joints (unlink them first).
-    #[error("shape {0:?} has joints; unlink it first")]
-    HasJoints(ShapeId),
 }
 
 impl EditorCommand {
@@ -172,18 +202,7 @@ impl EditorCommand {
                 }
                 Ok(())
             }
-            EditorCommand::DeleteShapes { ids, .. } => ids.iter().try_for_each(|id| {
-                exists(*id)?;
-                // Shape data does not carry links yet, so a deleted parent or child could not be
-                // restored with its joints (and despawning a parent would take its children).
-                if let Some(e) = index.get(*id).and_then(|e| world.get_entity(e).ok())
-                    && (e.contains::<ChildOf>()
-                        || e.get::<Children>().is_some_and(|c| !c.is_empty()))
-                {
-                    return Err(CommandError::HasJoints(*id));
-                }
-                Ok(())
-            }),
+            EditorCommand::DeleteShapes { ids, .. } => ids.iter().try_for_each(|id| exists(*id)),
             EditorCommand::LinkJoint {
                 child,
                 parent,
@@ -297,18 +316,31 @@ impl EditorCommand {
                 spawn_shape(world, data);
             }
             EditorCommand::DeleteShapes { ids, deleted } => {
-                *deleted = ids
+                // A deleted parent takes the shapes hanging from it; keys and links go with each
+                // shape and come back with it on undo.
+                let all = with_descendants(world, ids);
+                *deleted = all
                     .iter()
                     .filter_map(|id| {
                         let entity = world.resource::<ShapeIndex>().get(*id)?;
-                        // A shape's keys go with it, and come back with it on undo.
-                        let tracks = crate::animation::tracks_of(world, entity);
-                        despawn_shape(world, *id).map(|data| (data, tracks))
+                        let parent = world
+                            .get::<ChildOf>(entity)
+                            .and_then(|c| world.get::<ShapeId>(c.parent()).copied())
+                            .map(|p| (p, world.get::<inbetween_ik::Joint>(entity).copied()));
+                        Some(DeletedShape {
+                            data: collect_shape(world, *id)?,
+                            tracks: crate::animation::tracks_of(world, entity),
+                            parent,
+                        })
                     })
                     .collect();
+                // Children first, so no despawn takes a shape the index still lists.
+                for d in deleted.iter().rev() {
+                    despawn_shape(world, d.data.id);
+                }
                 world
                     .resource_mut::<Selection>()
-                    .retain(|id| !ids.contains(id));
+                    .retain(|id| !all.contains(id));
             }
             EditorCommand::SetTransforms(changes) => {
                 for c in changes.iter() {
@@ -362,10 +394,21 @@ impl EditorCommand {
                     .retain(|id| *id != data.id);
             }
             EditorCommand::DeleteShapes { deleted, .. } => {
-                for (data, tracks) in deleted.iter() {
-                    if world.resource::<ShapeIndex>().get(data.id).is_none() {
-                        let entity = spawn_shape(world, data);
-                        crate::animation::set_tracks(world, entity, tracks);
+                for d in deleted.iter() {
+                    if world.resource::<ShapeIndex>().get(d.data.id).is_some() {
+                        continue;
+                    }
+                    let entity = spawn_shape(world, &d.data);
+                    crate::animation::set_tracks(world, entity, &d.tracks);
+                    // Parents come first in `deleted`, so the parent is back already.
+                    if let Some((parent, joint)) = d.parent
+                        && let Some(p) = world.resource::<ShapeIndex>().get(parent)
+                    {
+                        let mut e = world.entity_mut(entity);
+                        e.insert(ChildOf(p));
+                        if let Some(joint) = joint {
+                            e.insert(joint);
+                        }
                     }
                 }
             }

@@ -422,16 +422,25 @@ fn moving_a_parents_pivot_keeps_its_children_in_place() {
 }
 
 #[test]
-fn deleting_a_linked_shape_is_refused_until_it_is_unlinked() {
+fn deleting_a_parent_takes_its_child_and_undo_relinks_both() {
     let (mut editor, parent, child) = two_shapes();
     link(&mut editor, Vec2::new(-150.0, 0.0), Vec2::new(160.0, 0.0));
+    let child_world = editor.global(child);
     editor.use_tool(KeyCode::KeyV, Tool::Select);
     let at = editor.screen_of(Vec2::new(-150.0, 0.0));
     editor.click(at);
     editor.tap(KeyCode::Delete);
+    assert!(
+        editor.shapes().is_empty(),
+        "the child hangs from the parent and goes with it"
+    );
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    editor.frames(1);
     assert_eq!(editor.shapes().len(), 2);
-    assert!(editor.last_error().is_some());
-    assert_eq!(editor.parent_of(child), Some(parent));
+    assert_eq!(editor.parent_of(child), Some(parent), "the link comes back");
+    assert_same_pose(&editor.global(child), &child_world, EPS);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyY);
+    assert!(editor.shapes().is_empty());
 }
 
 #[test]
