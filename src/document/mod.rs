@@ -131,15 +131,6 @@ pub fn despawn_shape(world: &mut World, id: ShapeId) -> Option<ShapeData> {
     Some(data)
 }
 
-/// The stacking z for a new shape: above every existing one.
-pub fn next_layer(world: &mut World) -> f32 {
-    let mut q = world.query_filtered::<&Transform, With<ShapeId>>();
-    q.iter(world)
-        .map(|t| t.translation.z)
-        .fold(0.0_f32, f32::max)
-        + 1.0
-}
-
 /// True when a transform is safe to store: finite, non-degenerate scale, coordinates in range.
 pub fn transform_is_valid(t: &Transform) -> bool {
     t.is_finite()

@@ -45,7 +45,8 @@ pub fn run_draw_tool(
     settings: Res<ToolSettings>,
     view: Res<CanvasView>,
     mut index: ResMut<ShapeIndex>,
-    layers: Query<&Transform, With<inbetween_shapes::ShapeId>>,
+    // World z: a child's stacking adds to its parent's, and a new shape goes above all of them.
+    layers: Query<&GlobalTransform, With<inbetween_shapes::ShapeId>>,
     mut selection: ResMut<Selection>,
     mut submit: MessageWriter<SubmitCommand>,
 ) {
@@ -79,7 +80,7 @@ pub fn run_draw_tool(
                     continue;
                 }
                 let center = (start + end) * 0.5;
-                let z = layers.iter().map(|t| t.translation.z).fold(0.0, f32::max) + 1.0;
+                let z = layers.iter().map(|t| t.translation().z).fold(0.0, f32::max) + 1.0;
                 let id = index.allocate();
                 let (shape, kind) = match active.0 {
                     Tool::Ellipse => (Shape::ellipse(size), "Ellipse"),

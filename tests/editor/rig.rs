@@ -625,3 +625,17 @@ mod inspector_joint {
         );
     }
 }
+
+#[test]
+fn a_new_shape_stacks_above_linked_children() {
+    let (mut editor, _parent, child) = two_shapes();
+    link(&mut editor, Vec2::new(-150.0, 0.0), Vec2::new(160.0, 0.0));
+    editor.frames(1);
+    let child_z = editor.global(child).translation().z;
+    let new = editor.draw_rectangle(Vec2::new(300.0, 200.0), Vec2::new(340.0, 240.0));
+    assert!(
+        new.transform.translation.z > child_z,
+        "{} <= {child_z}",
+        new.transform.translation.z
+    );
+}
