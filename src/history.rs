@@ -342,22 +342,10 @@ impl EditorCommand {
                     .resource_mut::<Selection>()
                     .retain(|id| !all.contains(id));
             }
-            EditorCommand::SetTransforms(changes) => {
-                for c in changes.iter() {
-                    set_component(world, c.id, c.after);
-                }
-            }
-            EditorCommand::SetShapes(changes) => {
-                for c in changes.iter() {
-                    set_component(world, c.id, c.after.clone());
-                }
-            }
-            EditorCommand::SetFills(changes) => {
-                for c in changes.iter() {
-                    set_component(world, c.id, Fill(c.after));
-                }
-            }
-            EditorCommand::Rename(c) => set_component(world, c.id, Name::new(c.after.clone())),
+            EditorCommand::SetTransforms(changes) => set_all(world, changes, true, |t| t),
+            EditorCommand::SetShapes(changes) => set_all(world, changes, true, |s| s),
+            EditorCommand::SetFills(changes) => set_all(world, changes, true, Fill),
+            EditorCommand::Rename(c) => set_all(world, std::slice::from_ref(c), true, Name::new),
             EditorCommand::LinkJoint {
                 child,
                 parent,
@@ -412,22 +400,10 @@ impl EditorCommand {
                     }
                 }
             }
-            EditorCommand::SetTransforms(changes) => {
-                for c in changes.iter() {
-                    set_component(world, c.id, c.before);
-                }
-            }
-            EditorCommand::SetShapes(changes) => {
-                for c in changes.iter() {
-                    set_component(world, c.id, c.before.clone());
-                }
-            }
-            EditorCommand::SetFills(changes) => {
-                for c in changes.iter() {
-                    set_component(world, c.id, Fill(c.before));
-                }
-            }
-            EditorCommand::Rename(c) => set_component(world, c.id, Name::new(c.before.clone())),
+            EditorCommand::SetTransforms(changes) => set_all(world, changes, false, |t| t),
+            EditorCommand::SetShapes(changes) => set_all(world, changes, false, |s| s),
+            EditorCommand::SetFills(changes) => set_all(world, changes, false, Fill),
+            EditorCommand::Rename(c) => set_all(world, std::slice::from_ref(c), false, Name::new),
             EditorCommand::LinkJoint { child, before, .. } => link(world, *child, None, *before),
             EditorCommand::UnlinkJoint {
                 child,
@@ -527,6 +503,25 @@ fn set_joint(world: &mut World, id: ShapeId, joint: Option<Joint>) {
             Some(j) => e.insert(j),
             None => e.remove::<Joint>(),
         };
+    }
+}
+
+impl<T> Change<T> {
+    /// The value applying (`forward`) or reverting writes.
+    pub fn value(&self, forward: bool) -> &T {
+        if forward { &self.after } else { &self.before }
+    }
+}
+
+/// Writes each change's value (after, or before when reverting) into its shape's component.
+fn set_all<T: Clone, C: Component<Mutability = bevy::ecs::component::Mutable>>(
+    world: &mut World,
+    changes: &[Change<T>],
+    forward: bool,
+    wrap: impl Fn(T) -> C,
+) {
+    for c in changes {
+        set_component(world, c.id, wrap(c.value(forward).clone()));
     }
 }
 
