@@ -156,17 +156,7 @@ pub fn solve_points_with(
         let dist = d.length();
         place_tip(points, d, dist, last);
         let err = points[1].distance(target);
-        return if err <= tol {
-            IkOutcome::Converged {
-                iterations: 1,
-                error: err,
-            }
-        } else {
-            IkOutcome::IterationCap {
-                iterations: 1,
-                error: err,
-            }
-        };
+        return IkOutcome::classify(1, err, tol, false);
     }
     // After a backward pass the tip lies on the ray from p_{n-1} towards the target (the target was
     // its previous position), so with `d = t - p_{n-1}` its error is `| |d| - d_{n-1} |`, and the
@@ -263,17 +253,7 @@ pub fn solve_points_with(
         place_tip(points, d, dist, last);
         err = points[tip].distance(target);
     }
-    if err <= tol {
-        IkOutcome::Converged {
-            iterations: it,
-            error: err,
-        }
-    } else {
-        IkOutcome::IterationCap {
-            iterations: it,
-            error: err,
-        }
-    }
+    IkOutcome::classify(it, err, tol, false)
 }
 
 /// The point at distance `l` from `from` towards `p` (straight up if they coincide).
@@ -415,22 +395,7 @@ pub fn solve_skeleton(
         }
     }
     ws.write_back(sk, pinned, false);
-    if err <= tol {
-        IkOutcome::Converged {
-            iterations: it,
-            error: err,
-        }
-    } else if unreachable {
-        IkOutcome::Unreachable {
-            iterations: it,
-            error: err,
-        }
-    } else {
-        IkOutcome::IterationCap {
-            iterations: it,
-            error: err,
-        }
-    }
+    IkOutcome::classify(it, err, tol, unreachable)
 }
 
 /// The common case as points: one target, a pinned root, and free revolute joints all the way

@@ -197,22 +197,7 @@ pub fn solve_skeleton(
         it += 1;
     }
     ws.write_back(sk, true, true);
-    if err <= tol {
-        IkOutcome::Converged {
-            iterations: it,
-            error: err,
-        }
-    } else if unreachable {
-        IkOutcome::Unreachable {
-            iterations: it,
-            error: err,
-        }
-    } else {
-        IkOutcome::IterationCap {
-            iterations: it,
-            error: err,
-        }
-    }
+    IkOutcome::classify(it, err, tol, unreachable)
 }
 
 /// Component `row % 2` of `v` (x for even rows, y for odd).

@@ -91,6 +91,18 @@ pub enum IkOutcome {
 }
 
 impl IkOutcome {
+    /// The outcome of a solve that stopped after `iterations` with `error`: converged when within
+    /// `tolerance`, else unreachable when the targets were out of reach, else stopped at the cap.
+    pub fn classify(iterations: u32, error: f32, tolerance: f32, unreachable: bool) -> Self {
+        if error <= tolerance {
+            IkOutcome::Converged { iterations, error }
+        } else if unreachable {
+            IkOutcome::Unreachable { iterations, error }
+        } else {
+            IkOutcome::IterationCap { iterations, error }
+        }
+    }
+
     /// Whether the solve converged.
     pub fn is_converged(&self) -> bool {
         matches!(self, IkOutcome::Converged { .. })
