@@ -39,6 +39,20 @@ pub enum Timing {
 }
 
 impl Timing {
+    /// True when the timing's parameters are finite, so it shapes `t` as written with no silent
+    /// fallback to linear (files and editors refuse a timing for which this is false).
+    pub fn is_finite(&self) -> bool {
+        match self {
+            Timing::CubicBezier(c) => {
+                c.x1.is_finite() && c.y1.is_finite() && c.x2.is_finite() && c.y2.is_finite()
+            }
+            Timing::Ease(f) => [0.25f32, 0.5, 0.75]
+                .iter()
+                .all(|&t| f.sample_clamped(t).is_finite()),
+            _ => true,
+        }
+    }
+
     /// Reshapes `t`. `t` is clamped to `[0, 1]` first (NaN counts as 0), and `apply(0) = 0`, `apply(1) = 1` exactly
     /// for every variant (so a key's value is hit exactly); overshooting eases may leave `[0, 1]` in between. The result is always
     /// finite: an ease that produced a non-finite value (e.g. `Elastic(NaN)`) falls back to linear.

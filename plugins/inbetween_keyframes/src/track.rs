@@ -116,17 +116,10 @@ impl<T> Key<T> {
     }
 }
 
-/// True when the timing's parameters are finite (so it shapes `t` as written, with no silent fallback).
+/// True when the timing's parameters are finite (so it shapes `t` as written, with no silent fallback):
+/// [`Timing::is_finite`].
 pub fn timing_is_finite(timing: &Timing) -> bool {
-    match timing {
-        Timing::CubicBezier(c) => {
-            c.x1.is_finite() && c.y1.is_finite() && c.x2.is_finite() && c.y2.is_finite()
-        }
-        Timing::Ease(f) => [0.25f32, 0.5, 0.75]
-            .iter()
-            .all(|&t| f.sample_clamped(t).is_finite()),
-        _ => true,
-    }
+    timing.is_finite()
 }
 
 fn validate<T: TrackValue>(key: &Key<T>) -> Result<(), KeyframeError> {
