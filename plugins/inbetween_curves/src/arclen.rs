@@ -13,8 +13,8 @@
 //! `C_n rho^(-2n) <= accuracy` for its nearest singularity, where `C_n = 0.4 (4 / n)^1.5`: on 100,000 random
 //! cubics `max(relative error x rho^(2n))` is `0.2 (4 / n)^1.5` to within 15% for every rule and every `rho`
 //! from 1 to 10, and the factor 2 is the margin. (`rho` comes from the distances to the ends:
-//! `|r - a| + |r - b| = (rho + 1/rho) (b - a) / 2`, compared with per-rule thresholds, so a piece costs two square
-//! roots to classify.) If even 32 nodes are not enough the piece is split at the singularity's real part (both
+//! `|r - a| + |r - b| = (rho + 1/rho) (b - a) / 2`, compared with per-rule thresholds; equivalently `r` lies
+//! outside an ellipse with foci `a` and `b`, a quadratic test, so a piece costs no square root to classify.) If even 32 nodes are not enough the piece is split at the singularity's real part (both
 //! halves then see it at an end, where it costs far less), or, when that is within a twentieth of the piece from
 //! an end or beyond it, a quarter of the piece from that end (a geometric grading towards it). A root within
 //! `0.01 sqrt(accuracy)` half-widths of the real axis is taken as real: an exact cusp (`B' = 0`) is a kink of
@@ -29,14 +29,19 @@
 //! the start, so only `[0, t]` needs integrating. A rough profile (the 4-point rule on `[0, 1]`, whose weights
 //! partition it into four cells, each holding its node's share of the length) gives a starting guess `t0`;
 //! `L(0, t0)` is integrated once as above (the pieces and rules of `[0, t0]` alone, usually one piece with fewer
-//! nodes than the whole curve needs). Then Halley's method (Newton with `d|B'|/dt = B'.B'' / |B'|`) on
-//! `L(0, t) - s` integrates only the increments between iterates (4 or 8 nodes when the step is short against
-//! the distance to the nearest singularity, else the adaptive rule), accepts its last step unchecked when its
-//! leading error term, computed exactly (with a bound on the higher terms), is below the tolerance, and bisects
-//! inside a bracket whenever a step would leave it or the speed vanishes. The bracket starts as `[0, 1]` with
-//! the end 1 unconfirmed: a step beyond it goes to 1, and if `L(0, 1) <= s` there the answer is 1, so the
-//! length is integrated (in increments) only for queries at or beyond it. The tolerance is `0.4 accuracy` of
-//! the larger of `s` and half the rough length.
+//! nodes than the whole curve needs). The rest, `L(t0, t) = s - L(0, t0)`, is solved with the Taylor series of
+//! the length at `t0`: the speed is the square root of a quartic, so its series to order 6 follows from a
+//! recurrence, is inverted by series reversion plus one Newton step on the polynomial, and the truncation and
+//! Newton errors are bounded by Cauchy's estimate in the disc out to the nearest singularity (formulas on
+//! `Curve::taylor_solve`). About 90% of queries end there, with one quadrature and no second evaluation of the
+//! length. Otherwise up to two safe steps (0.4 of that radius, integrated by the 8-point rule) and new Taylor
+//! steps follow, and as a last resort Halley's method (Newton with `d|B'|/dt = B'.B'' / |B'|`) on
+//! `L(0, t) - s`, which integrates only the increments between iterates, accepts its last step unchecked when
+//! its leading error term, computed exactly (with a bound on the higher terms), is below the tolerance, and
+//! bisects inside a bracket whenever a step would leave it or the speed vanishes. The bracket starts as
+//! `[0, 1]` with the end 1 unconfirmed: a step beyond it goes to 1, and if `L(0, 1) <= s` there the answer is
+//! 1, so the length is integrated (in increments) only for queries at or beyond it. The tolerance is
+//! `0.4 accuracy` of the larger of `s` and half the rough length.
 //!
 //! **Tables.** [`ArcLengthTable`] stores, for a whole [`Path2`], the pieces with their cumulative lengths, and on
 //! each piece a monotone cubic Hermite approximation of `t(s)` (end slopes `dt/ds = 1/|B'|`, limited to three times
@@ -294,8 +299,11 @@ struct Budget {
     acc: f64,
     /// `RULES[i]` is enough on a piece `[a, b]` where every singularity `r` has
     /// `|r - a| + |r - b| >= thr[i] (b - a)`: that sum is `(rho + 1/rho) (b - a) / 2` for the Bernstein ellipse
-    /// through `r`, so this is `C_n rho^(-2n) <= accuracy`.
-    thr: [f64; 7],
+    /// through `r`, so this is `C_n rho^(-2n) <= accuracy`. Stored as `1 / thr[i]^2` and `1 / (thr[i]^2 - 1)`
+    /// (the ellipse's squared semi-axes in half-widths, inverted; the second capped at 1e300), so the test
+    /// needs no square roots.
+    ia: [f64; 7],
+    ib: [f64; 7],
     /// A root this close to the real axis (relative to the piece's half-width) is taken as real.
     tiny: f64,
 }
@@ -319,9 +327,12 @@ impl Budget {
             let need = (LN_ERR_C[i] + ln_inv_acc) / (2.0 * RULE_N[i]);
             thr[i] = need.max(0.0).cosh();
         }
+        let ia = thr.map(|t| 1.0 / (t * t));
+        let ib = thr.map(|t| (1.0 / (t * t - 1.0)).min(1e300));
         let b = Self {
             acc,
-            thr,
+            ia,
+            ib,
             tiny: 0.01 * acc.sqrt(),
         };
         LAST_BUDGET.with(|c| c.set(Some(b)));
@@ -338,10 +349,8 @@ impl Curve {
     fn from_deriv(dv: Deriv) -> Self {
         let (ca, cb, cc) = (dv.a, dv.b, dv.c);
         let disc = cmul(cb, cb) - 4.0 * cmul(ca, cc);
-        let mut sq = csqrt(disc);
-        if cb.dot(sq) < 0.0 {
-            sq = -sq;
-        }
+        let sq = csqrt(disc);
+        let sq = sq * (1.0 - 2.0 * ((cb.dot(sq) < 0.0) as u8 as f64));
         // Stable quadratic formula: q = -(B + sqrt(D)) / 2 with the sign that avoids cancellation.
         let q = -0.5 * (cb + sq);
         let mut roots = [DVec2::ZERO; 2];
@@ -387,7 +396,25 @@ impl Curve {
             };
             return Step::Split(r.x);
         }
-        // The sum of distances to the ends, for each singularity (both square roots in one instruction).
+        // Rule i is enough iff every singularity lies outside the Bernstein ellipse of [a, b] whose
+        // distance sum is thr[i] w: with centre m and half-width h, `(re - m)^2 / thr^2 + im^2 / (thr^2 - 1) >= h^2`
+        // (no square roots). The thresholds decrease, so count the rules that are not enough.
+        let (m, h) = (0.5 * (a + b), 0.5 * w);
+        let h2 = h * h;
+        let (x0, y0) = ((r0.x - m) * (r0.x - m), r0.y * r0.y);
+        let (x1, y1) = ((r1.x - m) * (r1.x - m), r1.y * r1.y);
+        let (k0, k1) = (r0.y.abs() > tiny, r1.y.abs() > tiny);
+        let mut short = 0usize;
+        for i in 0..RULES.len() {
+            let (ia, ib) = (bud.ia[i], bud.ib[i]);
+            let in0 = k0 & (x0 * ia + y0 * ib < h2);
+            let in1 = k1 & (x1 * ia + y1 * ib < h2);
+            short += (in0 | in1) as usize;
+        }
+        if short < RULES.len() {
+            return Step::Rule(short);
+        }
+        // The sum of distances to the ends, for each singularity (only to pick where to split).
         let dist = |r: DVec2| {
             let (da, db, y2) = (r.x - a, r.x - b, r.y * r.y);
             let (sa, sb) = ((da * da + y2).sqrt(), (db * db + y2).sqrt());
@@ -398,18 +425,7 @@ impl Curve {
             }
         };
         let (s0, s1) = (dist(r0), dist(r1));
-        let best = s0.min(s1);
-        // Rule i is enough iff best >= thr[i] w; the thresholds decrease, so count the rules that are not.
-        let short = bud
-            .thr
-            .iter()
-            .map(|&th| (best < th * w) as usize)
-            .sum::<usize>();
-        if short < RULES.len() {
-            return Step::Rule(short);
-        }
         let best_re = if s0 <= s1 { r0.x } else { r1.x };
-        let (m, h) = (0.5 * (a + b), 0.5 * w);
         let x = (best_re - m) / h;
         let x = if x.abs() < 0.9 { x } else { 0.5f64.copysign(x) };
         Step::Split(m + h * x)
@@ -600,8 +616,98 @@ impl Curve {
         let t = clamp01_f64(start[i] + frac * width[i]);
         // The tolerance is relative to the length, of which s and (roughly) est are estimates.
         let tol = 0.4 * acc * s.max(0.5 * est);
-        let st = self.integrate(0.0, t, bud);
+        let mut st = self.integrate(0.0, t, bud);
+        let mut t = t;
+        // The Taylor step at t; when it is not certified, a step of at most 0.4 of the convergence radius
+        // towards the answer (an increment the 8-point rule integrates to better than 1e-14 of itself: the
+        // Bernstein ellipse through the nearest singularity has rho > 7.8) and another Taylor step from there.
+        for _ in 0..3 {
+            let (x, step) = self.taylor_solve(t, s - st, tol);
+            if (0.0..=1.0).contains(&x) {
+                return x;
+            }
+            if !(step.abs() > 0.0) {
+                break;
+            }
+            let next = clamp01_f64(t + step);
+            if next == t {
+                break;
+            }
+            st += self.dv.gl(&GL8, t, next);
+            t = next;
+        }
         self.newton_open(t, st, s, tol, bud)
+    }
+
+    /// Solves `L(t, t + h) = r` for `h` by the Taylor series of the length at `t` (see the module docs) and
+    /// returns `(t + h, step)`, or `(NaN, step)` when the error bound does not certify `t + h` within `tol`;
+    /// `step` is `h` clamped to 0.4 of the convergence radius (NaN when the speed vanishes at `t`).
+    ///
+    /// The speed is `F = sqrt(Q)` with the quartic `Q(t + h) = |B'(t) + B''(t) h + a h^2|^2 = sum q_k h^k`, so
+    /// its Taylor coefficients follow from `F^2 = Q`: `f_0 = sqrt(q_0)`, `f_k = (q_k - sum_{j=1}^{k-1} f_j f_{k-j})
+    /// / (2 f_0)` (Knuth, *TAOCP* vol. 2, 4.7, powers of power series), and `L(t, t + h) = G(h) + tail` with
+    /// `G(h) = sum_{k<=6} f_k h^{k+1} / (k + 1)`. `G(h) = r` starts from the third-order series reversion
+    /// `h0 = y - (g_1 / f_0) y^2 + (2 (g_1 / f_0)^2 - g_2 / f_0) y^3`, `y = r / f_0` (Abramowitz & Stegun 3.6.25),
+    /// and takes one Newton step on `G`. Error bounds: `F` is analytic in the disc of radius `R` (the distance
+    /// to the nearest root of `x' + i y'` or its conjugate, capped at 8) and there
+    /// `|F| <= M = |B'(t)| + |B''(t)| R + |a| R^2`, so `|f_k| <= M / R^k` (Cauchy's estimate). With `x = |h| / R`
+    /// the tail is at most `M |h| x^7 / (8 (1 - x))` and the residual of the Newton step `delta` at most
+    /// `|G''| delta^2 / 2 <= M delta^2 / (2 R (1 - x_max)^2)`; the step is accepted when `x_max < 1/2` and
+    /// their sum is within `tol`.
+    #[inline(always)]
+    fn taylor_solve(&self, t: f64, r: f64, tol: f64) -> (f64, f64) {
+        let dv = &self.dv;
+        let a = dv.a;
+        let d1 = (a * t + dv.b) * t + dv.c;
+        let d2 = (2.0 * t) * a + dv.b;
+        let q0 = d1.length_squared();
+        let q1 = 2.0 * d1.dot(d2);
+        let q2 = d2.length_squared() + 2.0 * d1.dot(a);
+        let q3 = 2.0 * d2.dot(a);
+        let q4 = a.length_squared();
+        let f0 = q0.sqrt();
+        // f0 = 0 (t at a cusp) makes everything below NaN: rejected, and no step.
+        let inv = 0.5 / f0;
+        let f1 = q1 * inv;
+        let f2 = (q2 - f1 * f1) * inv;
+        let f3 = (q3 - 2.0 * f1 * f2) * inv;
+        let f4 = (q4 - 2.0 * f1 * f3 - f2 * f2) * inv;
+        let f5 = -2.0 * (f1 * f4 + f2 * f3) * inv;
+        let f6 = -(2.0 * (f1 * f5 + f2 * f4) + f3 * f3) * inv;
+        let (g1, g2, g3, g4, g5, g6) = (
+            0.5 * f1,
+            f2 * (1.0 / 3.0),
+            0.25 * f3,
+            0.2 * f4,
+            f5 * (1.0 / 6.0),
+            f6 * (1.0 / 7.0),
+        );
+        let i0 = 2.0 * inv;
+        let y = r * i0;
+        let (b2, b3) = (g1 * i0, g2 * i0);
+        let h0 = y * (1.0 - b2 * y + (2.0 * b2 * b2 - b3) * (y * y));
+        // G(h0) - r and G'(h0) by Estrin's scheme (short dependency chains).
+        let (p2, p4) = (h0 * h0, (h0 * h0) * (h0 * h0));
+        let gv = h0 * ((f0 + g1 * h0) + p2 * (g2 + g3 * h0) + p4 * ((g4 + g5 * h0) + p2 * g6)) - r;
+        let der = (f0 + f1 * h0) + p2 * (f2 + f3 * h0) + p4 * ((f4 + f5 * h0) + p2 * f6);
+        let h1 = h0 - gv / der;
+        let delta = h1 - h0;
+        let rad = self.sing_dist(t).min(8.0);
+        let ah = h1.abs();
+        let x = ah / rad;
+        let xm = ah.max(h0.abs()) / rad;
+        let l1 = |v: DVec2| v.x.abs() + v.y.abs();
+        let m = f0 + rad * (l1(d2) + rad * l1(a));
+        let x2 = x * x;
+        let tail = m * ah * (x2 * x2 * x2 * x) / (8.0 * (1.0 - x));
+        let newton = 0.5 * delta * delta * m / (rad * (1.0 - xm) * (1.0 - xm));
+        let safe = 0.4 * rad;
+        let step = h1.clamp(-safe, safe);
+        if xm < 0.5 && tail + newton <= tol {
+            (t + h1, step)
+        } else {
+            (f64::NAN, step)
+        }
     }
 
     /// Halley's method on `L(0, t) - s` over all of `[0, 1]` from `t` (where `L(0, t) = st`), bracketed, with a

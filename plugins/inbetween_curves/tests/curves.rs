@@ -131,6 +131,28 @@ fn arclen_accuracy_near_cusps() {
 }
 
 #[test]
+fn inverse_arclen_error_distribution_against_reference() {
+    // The benchmark's measure on 4,000 random cubics and fractions: error |L(0, t) - s| / L against the
+    // high-order reference (8-point rule on 1,024 pieces). At 1e-6: p99 below 5e-7 (measured 1.1e-7) and
+    // max below 1e-6 (measured 3.3e-7), so a weaker rule choice or Taylor bound fails here.
+    let mut rng = Rng(42);
+    let mut errs: Vec<f64> = (0..4000)
+        .map(|_| {
+            let c = rng.cubic();
+            let f = rng.next_f32() as f64;
+            let len = arclen_reference(&c, 1024);
+            let s = f * len;
+            let t = c.inv_arclen(s, 1e-6);
+            (arclen_range(&c, 0.0, t as f64, 1e-12) - s).abs() / len
+        })
+        .collect();
+    errs.sort_by(f64::total_cmp);
+    let (p99, max) = (errs[errs.len() * 99 / 100], errs[errs.len() - 1]);
+    assert!(p99 <= 5e-7, "p99 {p99}");
+    assert!(max <= 1e-6, "max {max}");
+}
+
+#[test]
 fn inverse_arclen_accuracy_and_monotone() {
     let mut rng = Rng(11);
     for _ in 0..100 {
