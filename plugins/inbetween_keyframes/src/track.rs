@@ -17,7 +17,6 @@
 use core::sync::atomic::{AtomicU32, Ordering};
 
 use bevy_math::Vec2;
-use bevy_math::curve::Curve;
 use inbetween_curves::{Interpolate, PathKey, Srgba, Timing};
 use serde::{Deserialize, Serialize};
 

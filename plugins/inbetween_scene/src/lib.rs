@@ -2,14 +2,9 @@
 //!
 //! Inbetween's document format and the runtime that plays documents in a game.
 //!
-//! * **The schema** ([`schema`]): serde types for `*.inb.ron`, versioned by [`FORMAT`]: page
-//!   size, frame rate, shapes (id, name, parent, joint, transform, geometry, fill), keyframe
-//!   tracks and IK chains.
-//! * **Text** ([`file`]): [`parse`] = deserialize (with RON's nesting limit and a size cap) +
-//!   migrate older formats ([`migrate`]) + [`SceneFile::validate`]; [`to_ron_string`] writes the
-//!   stable, diff-friendly form (shortest round-trip floats, one field per line); [`check_file`]
-//!   is `inbetween check`. Every bad input is a typed [`SceneError`] with a line and column or a
-//!   list of [`Problem`]s naming the shape, track and key, never a panic.
+//! * **The format** ([`inbetween_format`], re-exported here whole): the schema of `*.inb.ron`,
+//!   [`parse`] (deserialize, migrate, validate) and [`to_ron_string`]. It needs no Bevy, so tools
+//!   and fuzzers depend on it alone.
 //! * **World** ([`world`]): [`spawn_scene`] makes entities (`ShapeId`, `Name`, `Shape`, `Fill`,
 //!   `Transform`, `ChildOf`, `Joint`, `IkChain`, the keyframe track components); [`collect_scene`] reads them
 //!   back, so `collect(spawn(doc)) == doc` for canonical documents.
@@ -45,25 +40,23 @@
 //!     .run();
 //! ```
 
-pub mod file;
-pub mod migrate;
 pub mod plugin;
-pub mod schema;
-pub mod validate;
 pub mod world;
+
+pub use inbetween_format::{self as format, file, migrate, schema, validate};
 
 use bevy::app::{PluginGroup, PluginGroupBuilder};
 
-pub use file::{
+pub use inbetween_format::file::{
     Limits, SceneError, check_file, parse, parse_bytes, parse_unvalidated, parse_with,
     pretty_config, read_file, read_file_with, to_ron_string,
 };
+pub use inbetween_format::schema::*;
+pub use inbetween_format::validate::{Place, Problem, ProblemKind};
 pub use plugin::{
     InbetweenScene, InbetweenSceneLoader, InbetweenScenePlugin, InbetweenSceneRoot, SceneInstance,
     SceneSystems,
 };
-pub use schema::*;
-pub use validate::{Place, Problem, ProblemKind};
 pub use world::{
     CollectSettings, RotationAngle, SceneInfo, SpawnedScene, collect_scene, spawn_scene,
     spawn_scene_commands,
@@ -93,3 +86,9 @@ impl PluginGroup for InbetweenPlugins {
             .add(InbetweenScenePlugin)
     }
 }
+
+// A document's frame rate must be one the clock can play.
+const _: () = assert!(
+    *FPS_RANGE.start() == *inbetween_keyframes::FPS_RANGE.start()
+        && *FPS_RANGE.end() == *inbetween_keyframes::FPS_RANGE.end()
+);

@@ -1,6 +1,7 @@
 //! The asset loader in an App: good files spawn, bad files send `AssetLoadFailedEvent` and the
 //! app keeps running, hot reload re-spawns and a broken save keeps the last good version.
 
+#[path = "../../inbetween_format/tests/format/common.rs"]
 mod common;
 
 use std::path::PathBuf;

@@ -1,5 +1,6 @@
 //! Spawning documents into a `World` and collecting them back.
 
+#[path = "../../inbetween_format/tests/format/common.rs"]
 mod common;
 
 use bevy::prelude::*;

@@ -1,7 +1,7 @@
 //! Every input kept under `fuzz/seeds` and `fuzz/regressions` (crashers found by the fuzzer go
 //! there) must parse or fail without panicking, and what parses must survive save-then-load.
 
-use inbetween_scene::*;
+use inbetween_format::*;
 
 #[test]
 fn fuzz_inputs_never_panic_and_round_trip() {
@@ -27,7 +27,7 @@ fn fuzz_inputs_never_panic_and_round_trip() {
 }
 
 /// A bounded mutation fuzzer over the seeds, for machines where `cargo fuzz` cannot run:
-/// `INBETWEEN_FUZZ_SECS=300 cargo test -p inbetween_scene --test fuzz_regressions -- --ignored`.
+/// `INBETWEEN_FUZZ_SECS=300 cargo test -p inbetween_format --test format fuzz -- --ignored`.
 /// Not coverage-guided (that is `fuzz/`'s job); inputs that panic are written to
 /// `fuzz/regressions/` and fail the test.
 #[test]

@@ -9,9 +9,9 @@ use ron::ser::PrettyConfig;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::migrate;
 use crate::schema::{FORMAT, SceneFile};
 use crate::validate::Problem;
+use crate::{migrate, ron_reader, ron_writer};
 
 /// Caps applied while loading. A file over any of them is an error, not a slow load.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -169,6 +169,15 @@ pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, Scene
             limit: limits.max_bytes as u64,
         });
     }
+    // The fast reader takes the plain RON this crate writes; anything else, and every error, is
+    // read again by `ron` (which gives the line and column). Under a smaller nesting cap than the
+    // default, `ron` alone decides, as it counts nesting its own way.
+    if limits.max_ron_depth >= Limits::DEFAULT.max_ron_depth
+        && let Ok(doc) = ron_reader::document(text, limits.max_ron_depth)
+        && doc.format == FORMAT
+    {
+        return Ok(doc);
+    }
     let options = ron_options(limits);
     match options.from_str::<SceneFile>(text) {
         Ok(doc) if doc.format == FORMAT => Ok(doc),
@@ -210,7 +219,22 @@ pub fn pretty_config() -> PrettyConfig {
 /// The document as `*.inb.ron` text. Deterministic: the same document always gives the same
 /// bytes, and [`parse`] of the result gives the document back (floats are written in their
 /// shortest round-trip form, so `0.1` is written `0.1`).
+///
+/// Written by [`crate::ron_writer`], which gives the same bytes as `ron`'s own pretty printer
+/// ([`to_ron_string_with_ron`]) several times faster.
 pub fn to_ron_string(doc: &SceneFile) -> String {
+    match ron_writer::document(doc) {
+        Ok(mut text) => {
+            text.push('\n');
+            text
+        }
+        Err(_) => to_ron_string_with_ron(doc),
+    }
+}
+
+/// [`to_ron_string`] through `ron`'s serializer with [`pretty_config`]: the reference the fast
+/// writer is tested against.
+pub fn to_ron_string_with_ron(doc: &SceneFile) -> String {
     let mut text = ron::Options::default()
         .without_recursion_limit()
         .to_string_pretty(doc, pretty_config())

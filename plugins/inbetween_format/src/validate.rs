@@ -250,6 +250,39 @@ impl KeyFloats for [[f32; 2]; 4] {
     }
 }
 
+/// Tracks from which [`content_problems`] uses two threads.
+const PARALLEL_TRACKS: usize = 1024;
+
+/// The problems inside each track (not the references between tracks and shapes), with the
+/// track's index, in track order.
+fn content_problems(limits: &Limits, tracks: &[TrackRecord]) -> Vec<(usize, Problem)> {
+    let check = |first: usize, tracks: &[TrackRecord]| {
+        let mut out = Vec::new();
+        let mut v = Validator {
+            limits,
+            problems: Vec::new(),
+        };
+        for (i, track) in tracks.iter().enumerate() {
+            v.track_content(first + i, track);
+            out.extend(v.problems.drain(..).map(|p| (first + i, p)));
+        }
+        out
+    };
+    if tracks.len() < PARALLEL_TRACKS {
+        return check(0, tracks);
+    }
+    let (a, b) = tracks.split_at(tracks.len() / 2);
+    std::thread::scope(|scope| {
+        let second = scope.spawn(|| check(a.len(), b));
+        let mut out = check(0, a);
+        match second.join() {
+            Ok(rest) => out.extend(rest),
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+        out
+    })
+}
+
 struct Validator<'a> {
     limits: &'a Limits,
     problems: Vec<Problem>,
@@ -310,7 +343,7 @@ impl Validator<'_> {
                 );
             }
         }
-        if !inbetween_keyframes::FPS_RANGE.contains(&doc.fps) {
+        if !FPS_RANGE.contains(&doc.fps) {
             self.push(
                 d,
                 ProblemKind::OutOfRange {
@@ -546,6 +579,8 @@ impl Validator<'_> {
             return;
         }
         let mut previous: Option<u32> = None;
+        // Keys mostly repeat a timing; an ease is checked by sampling it, so check each one once.
+        let mut finite_timing = Timing::Linear;
         for (k, key) in keys.iter().enumerate() {
             let at = match *place {
                 Place::Track {
@@ -562,7 +597,10 @@ impl Validator<'_> {
                 other => other,
             };
             self.nums(&at, "value", key.value.floats());
-            if !inbetween_keyframes::timing_is_finite(&key.timing) {
+            if key.timing == finite_timing {
+            } else if key.timing.is_finite() {
+                finite_timing = key.timing;
+            } else {
                 self.push(
                     at,
                     ProblemKind::NotFinite {
@@ -629,6 +667,11 @@ impl Validator<'_> {
     }
 
     fn tracks(&mut self, doc: &SceneFile, index: &HashMap<u64, usize>) {
+        // What a track holds is checked on two threads for long documents (keys are most of
+        // the work); the problems are then listed in track order as one pass would.
+        let mut content = content_problems(self.limits, &doc.tracks)
+            .into_iter()
+            .peekable();
         let mut seen: HashMap<(u64, Channel), usize> = HashMap::with_capacity(doc.tracks.len());
         for (i, track) in doc.tracks.iter().enumerate() {
             let (shape, channel) = (track.shape(), track.channel());
@@ -650,66 +693,80 @@ impl Validator<'_> {
             if seen.insert((shape, channel), i).is_some() {
                 self.push(place, ProblemKind::DuplicateTrack);
             }
-            match track {
-                TrackRecord::Translation {
-                    path,
-                    timing,
-                    keys,
-                    handles,
-                    ..
-                } => {
-                    self.keys(&place, keys);
-                    if let PathKind::Cardinal { tension } = path {
-                        self.num(&place, "tension", *tension);
-                    }
-                    if let TimingMode::SpeedGraph(speed) = timing {
-                        self.speed_graph(&place, speed);
-                    }
-                    if !handles.is_empty() && handles.len() != keys.len() {
-                        self.push(
-                            place,
-                            ProblemKind::HandleCount {
-                                count: handles.len(),
-                                keys: keys.len(),
-                            },
-                        );
-                    }
-                    for pair in handles {
-                        for h in pair {
-                            self.nums(&place, "handle", h);
-                        }
+            while let Some((_, problem)) = content.next_if(|(t, _)| *t == i) {
+                self.problems.push(problem);
+            }
+        }
+    }
+
+    /// The keys, path, timing and handles of track `i`.
+    fn track_content(&mut self, i: usize, track: &TrackRecord) {
+        let (shape, channel) = (track.shape(), track.channel());
+        let place = Place::Track {
+            index: i,
+            shape,
+            channel,
+            key: None,
+        };
+        match track {
+            TrackRecord::Translation {
+                path,
+                timing,
+                keys,
+                handles,
+                ..
+            } => {
+                self.keys(&place, keys);
+                if let PathKind::Cardinal { tension } = path {
+                    self.num(&place, "tension", *tension);
+                }
+                if let TimingMode::SpeedGraph(speed) = timing {
+                    self.speed_graph(&place, speed);
+                }
+                if !handles.is_empty() && handles.len() != keys.len() {
+                    self.push(
+                        place,
+                        ProblemKind::HandleCount {
+                            count: handles.len(),
+                            keys: keys.len(),
+                        },
+                    );
+                }
+                for pair in handles {
+                    for h in pair {
+                        self.nums(&place, "handle", h);
                     }
                 }
-                TrackRecord::Rotation { keys, .. } => self.keys(&place, keys),
-                TrackRecord::Scale { keys, .. } => self.keys(&place, keys),
-                TrackRecord::Vertices { keys, .. } => self.keys(&place, keys),
-                TrackRecord::Fill { keys, .. } => {
-                    self.keys(&place, keys);
-                    for (k, key) in keys.iter().enumerate() {
-                        if key
-                            .value
-                            .iter()
-                            .any(|c| c.is_finite() && !(0.0..=1.0).contains(c))
-                        {
-                            self.push(
-                                Place::Track {
-                                    index: i,
-                                    shape,
-                                    channel,
-                                    key: Some(k),
-                                },
-                                ProblemKind::OutOfRange {
-                                    field: "fill",
-                                    value: key
-                                        .value
-                                        .iter()
-                                        .copied()
-                                        .find(|c| !(0.0..=1.0).contains(c))
-                                        .unwrap_or(0.0),
-                                    rule: "colour components are in [0, 1]",
-                                },
-                            );
-                        }
+            }
+            TrackRecord::Rotation { keys, .. } => self.keys(&place, keys),
+            TrackRecord::Scale { keys, .. } => self.keys(&place, keys),
+            TrackRecord::Vertices { keys, .. } => self.keys(&place, keys),
+            TrackRecord::Fill { keys, .. } => {
+                self.keys(&place, keys);
+                for (k, key) in keys.iter().enumerate() {
+                    if key
+                        .value
+                        .iter()
+                        .any(|c| c.is_finite() && !(0.0..=1.0).contains(c))
+                    {
+                        self.push(
+                            Place::Track {
+                                index: i,
+                                shape,
+                                channel,
+                                key: Some(k),
+                            },
+                            ProblemKind::OutOfRange {
+                                field: "fill",
+                                value: key
+                                    .value
+                                    .iter()
+                                    .copied()
+                                    .find(|c| !(0.0..=1.0).contains(c))
+                                    .unwrap_or(0.0),
+                                rule: "colour components are in [0, 1]",
+                            },
+                        );
                     }
                 }
             }

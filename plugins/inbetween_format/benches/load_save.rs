@@ -2,7 +2,7 @@
 //! channel: translation, rotation, scale, vertices, fill) and 50 keys a track; plus the peak
 //! heap memory of each, measured with a counting global allocator.
 //!
-//! `cargo bench -p inbetween_scene --bench scene`
+//! `cargo bench -p inbetween_format --bench load_save`
 
 // A counting allocator needs `unsafe impl GlobalAlloc`; it only forwards to the system allocator.
 #![allow(unsafe_code)]
@@ -12,7 +12,7 @@ use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use inbetween_scene::*;
+use inbetween_format::*;
 
 struct Counting;
 
@@ -82,7 +82,7 @@ impl Rng {
 /// Key `k` of a track: every other frame; one key in five eases, one in five steps.
 fn key<T>(k: usize, value: T) -> Key<T> {
     let timing = match k % 5 {
-        0 => Timing::Ease(bevy::math::curve::EaseFunction::CubicInOut),
+        0 => Timing::Ease(bevy_math::curve::EaseFunction::CubicInOut),
         1 => Timing::Step,
         _ => Timing::Linear,
     };
@@ -181,6 +181,11 @@ fn bench(c: &mut Criterion) {
     );
     let parsed = parsed.expect("the benchmark document is valid");
     assert_eq!(parsed, doc);
+    assert_eq!(
+        text,
+        to_ron_string_with_ron(&doc),
+        "the fast writer writes ron's bytes"
+    );
     let mb = |b: usize| b as f64 / (1 << 20) as f64;
     println!(
         "document: {} shapes, {} tracks, {} keys; file {:.1} MiB ({} bytes)",
@@ -204,11 +209,22 @@ fn bench(c: &mut Criterion) {
     group.bench_function("load (parse + validate)", |b| {
         b.iter(|| parse(black_box(&text)).map(|d| d.shapes.len()))
     });
+    group.bench_function("load with ron (reference: ron::from_str + validate)", |b| {
+        b.iter(|| {
+            ron::Options::default()
+                .with_recursion_limit(Limits::DEFAULT.max_ron_depth)
+                .from_str::<SceneFile>(black_box(&text))
+                .map(|d| d.validate().is_ok())
+        })
+    });
     group.bench_function("validate only", |b| {
         b.iter(|| black_box(&doc).validate().is_ok())
     });
     group.bench_function("save (to_ron_string)", |b| {
         b.iter(|| to_ron_string(black_box(&doc)).len())
+    });
+    group.bench_function("save with ron (reference: to_ron_string_with_ron)", |b| {
+        b.iter(|| to_ron_string_with_ron(black_box(&doc)).len())
     });
     group.finish();
 }

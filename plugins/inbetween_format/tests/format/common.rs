@@ -1,8 +1,8 @@
 //! Documents and proptest strategies shared by the tests.
 #![allow(dead_code)]
 
-use bevy::math::curve::EaseFunction;
-use inbetween_scene::*;
+use bevy_math::curve::EaseFunction;
+use inbetween_format::*;
 use proptest::prelude::*;
 
 /// Runs a property over `cases` generated documents on a thread with a large stack (the
@@ -220,7 +220,7 @@ fn timing() -> impl Strategy<Value = Timing> {
         1 => Just(Timing::SineBlend),
         1 => Just(Timing::Cubic),
         1 => Just(Timing::Ease(EaseFunction::BounceOut)),
-        1 => (1usize..5).prop_map(|n| Timing::Ease(EaseFunction::Steps(n, bevy::math::curve::JumpAt::End))),
+        1 => (1usize..5).prop_map(|n| Timing::Ease(EaseFunction::Steps(n, bevy_math::curve::JumpAt::End))),
         1 => (unit(), num(), unit(), num()).prop_map(|(x1, y1, x2, y2)| Timing::CubicBezier(CubicBezierTiming { x1, y1, x2, y2 })),
     ]
 }

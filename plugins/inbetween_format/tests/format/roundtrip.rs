@@ -1,8 +1,8 @@
 //! Save-then-load and load-then-save round trips, and the shape of the written text.
 
-mod common;
+use inbetween_format::*;
 
-use inbetween_scene::*;
+use crate::common;
 use proptest::prelude::*;
 
 #[test]

@@ -1,10 +1,10 @@
 //! Hostile and broken files: each is a typed error, found quickly, never a panic.
 
-mod common;
-
 use std::time::{Duration, Instant};
 
-use inbetween_scene::*;
+use inbetween_format::*;
+
+use crate::common;
 
 fn header() -> &'static str {
     "format: 1, page_size: (100.0, 100.0), fps: 24, frames: 10"
@@ -495,7 +495,7 @@ fn bad_timings_and_speed_graphs_are_listed() {
         keys: vec![Key::new(
             0,
             [0.0, 0.0],
-            Timing::Ease(bevy::math::curve::EaseFunction::Elastic(f32::NAN)),
+            Timing::Ease(bevy_math::curve::EaseFunction::Elastic(f32::NAN)),
         )],
         handles: vec![[[0.0, 0.0], [1.0, 1.0]]; 2],
     });

@@ -18,6 +18,10 @@ use serde::{Deserialize, Serialize};
 /// with a higher one are refused ([`crate::SceneError::TooNew`]).
 pub const FORMAT: u32 = 1;
 
+/// The frame rates a document may have: whole frames per second in `1..=240`, the range of
+/// `inbetween_keyframes::KeyframeClock` (the runtime checks that the two agree at compile time).
+pub const FPS_RANGE: core::ops::RangeInclusive<u32> = 1..=240;
+
 /// A whole document: page, timing, shapes, keyframe tracks and IK chains.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(rename = "SceneFile")]

@@ -2,10 +2,10 @@
 //!
 //! The test checks that each file is exactly what `to_ron_string` writes for its document (so
 //! load-then-save gives the same bytes); `INBETWEEN_WRITE_EXAMPLES=1 cargo test -p
-//! inbetween_scene --test examples` rewrites the files after a change here or in the format.
+//! inbetween_format --test format examples` rewrites the files after a change here or in the format.
 
-use bevy::math::curve::EaseFunction;
-use inbetween_scene::*;
+use bevy_math::curve::EaseFunction;
+use inbetween_format::*;
 
 fn ellipse(radius: [f32; 2]) -> Geometry {
     Geometry::Ellipse {

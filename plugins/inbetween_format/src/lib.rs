@@ -1,0 +1,43 @@
+//! # inbetween_format
+//!
+//! Inbetween's document format, `*.inb.ron`, with no Bevy in it: what the editor writes, what a
+//! game's loader ([`inbetween_scene`](https://docs.rs/inbetween_scene)) reads, and what a tool,
+//! a fuzzer or a benchmark can build in seconds.
+//!
+//! * **The schema** ([`schema`]): serde types for `*.inb.ron`, versioned by [`FORMAT`]: page
+//!   size, frame rate, shapes (id, name, parent, joint, transform, geometry, fill), keyframe
+//!   tracks and IK chains. The files keep their own record types, not the runtime's components,
+//!   so the format stays stable while the crates move.
+//! * **Text** ([`file`]): [`parse`] = deserialize (with RON's nesting limit and a size cap) +
+//!   migrate older formats ([`migrate`]) + [`SceneFile::validate`]; [`to_ron_string`] writes the
+//!   stable, diff-friendly form (shortest round-trip floats, one field per line); [`check_file`]
+//!   is `inbetween check`. Every bad input is a typed [`SceneError`] with a line and column or a
+//!   list of [`Problem`]s naming the shape, track and key, never a panic.
+//!
+//! ```
+//! use inbetween_format::*;
+//!
+//! let text = r#"(
+//!   format: 1, page_size: (640.0, 480.0), fps: 24, frames: 24,
+//!   shapes: [(id: 1, name: "ball", parent: None, joint: None,
+//!     transform: (translation: (0.0, 0.0), z: 1.0, rotation: 0.0, scale: (1.0, 1.0)),
+//!     geometry: Ellipse(center: (0.0, 0.0), radii: (20.0, 20.0)), fill: (1.0, 0.5, 0.0, 1.0))],
+//! )"#;
+//! let doc = parse(text).unwrap();
+//! assert_eq!(doc.shapes[0].name, "ball");
+//! assert_eq!(parse(&to_ron_string(&doc)).unwrap(), doc);
+//! ```
+
+pub mod file;
+pub mod migrate;
+pub mod ron_reader;
+pub mod ron_writer;
+pub mod schema;
+pub mod validate;
+
+pub use file::{
+    Limits, SceneError, check_file, parse, parse_bytes, parse_unvalidated, parse_with,
+    pretty_config, read_file, read_file_with, to_ron_string, to_ron_string_with_ron,
+};
+pub use schema::*;
+pub use validate::{Place, Problem, ProblemKind};

@@ -1,0 +1,999 @@
+//! A fast reader for the RON that [`crate::to_ron_string`] writes, and for hand-written files
+//! that keep to the same plain subset.
+//!
+//! `ron`'s parser copies every number into a `String` and tries six literals (`inf`, `NaN`, ...)
+//! before it; it reads about 45 MB/s, and documents with millions of keys are a hundred MB. This
+//! is a serde `Deserializer` over bytes that reads the subset this crate writes (structs with or
+//! without their name, tuples, lists, enums, `Some`/`None`, decimal numbers, strings with the
+//! common escapes, `//` and `/* */` comments) and nothing else. Anything outside it, and any
+//! error at all, is [`Bail`]: the caller parses the text again with `ron`, which accepts all of
+//! RON and gives its exact error with line and column. So this reader never decides what a file
+//! means where `ron` would decide differently: it accepts a subset of `ron`'s language and gives
+//! the same value for it (the tests compare both on random documents and on the bundled files).
+//!
+//! Numbers: a float is parsed exactly (correctly rounded, as `f32::from_str` which `ron` uses):
+//! when its decimal mantissa `m < 2^24` and its exponent `|k| <= 10`, `m` and `10^k` are exact
+//! `f32`s and one IEEE multiplication or division rounds correctly (Clinger 1990, "How to read
+//! floating point numbers accurately", the fast path); otherwise `f32::from_str` parses it.
+
+use serde::de::{self, Deserialize, DeserializeSeed, IntoDeserializer, Visitor};
+
+use crate::schema::SceneFile;
+
+/// Not read here: not in the subset, or not valid. The caller asks `ron`, which says why; so
+/// this carries nothing (and a `Result` of it fits in registers, which the hot path feels).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Bail;
+
+impl std::fmt::Display for Bail {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("not in the fast reader's subset of RON")
+    }
+}
+
+impl std::error::Error for Bail {}
+
+impl de::Error for Bail {
+    fn custom<T: std::fmt::Display>(_: T) -> Self {
+        Bail
+    }
+}
+
+type Result<T> = std::result::Result<T, Bail>;
+
+/// `Err(Bail)`; `_why` says what was found, for a reader of this code.
+#[inline]
+fn bail<T>(_why: &str) -> Result<T> {
+    Err(Bail)
+}
+
+/// Longest number read here (a longer one goes to `ron`).
+const MAX_NUMBER_BYTES: usize = 64;
+
+/// Reads a whole `T` from `text`, with at most `max_depth` nested brackets.
+pub fn from_str<'de, T: Deserialize<'de>>(text: &'de str, max_depth: usize) -> Result<T> {
+    let mut reader = Reader::new(text, max_depth);
+    let value = T::deserialize(&mut reader)?;
+    reader.end()?;
+    Ok(value)
+}
+
+/// Lists longer than this many bytes are read on two threads.
+const PARALLEL_BYTES: usize = 1 << 20;
+
+/// Reads a whole document, as [`from_str`] does, but with long lists (the shapes, the tracks) read
+/// on two threads.
+///
+/// The second thread guesses where an item starts in the second half of the rest of the text
+/// (a line indented as the list's items are, as the writer lays them out) and reads items from
+/// there to the end of the list. The guess is only used when this thread, reading from the
+/// start, finishes an item exactly there: then the two halves are what one reader would have
+/// read. Otherwise (a hand-written file, or the guess inside a string) this thread reads on
+/// alone, so a wrong guess costs time, never a wrong document.
+pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
+    let mut r = Reader::new(text, max_depth);
+    r.struct_name("SceneFile")?;
+    r.open(b'(')?;
+    let mut format = None;
+    let mut page_size = None;
+    let mut fps = None;
+    let mut frames = None;
+    let mut shapes = None;
+    let mut tracks = None;
+    let mut ik = None;
+    let mut fields = Items::new(&mut r, b')');
+    while fields.more()? {
+        let r = &mut *fields.reader;
+        let Some(key) = r.identifier()? else {
+            return bail("expected a field name");
+        };
+        r.expect(b':')?;
+        match key {
+            "format" => once(&mut format, u32::deserialize(&mut *r)?)?,
+            "page_size" => once(&mut page_size, <[f32; 2]>::deserialize(&mut *r)?)?,
+            "fps" => once(&mut fps, u32::deserialize(&mut *r)?)?,
+            "frames" => once(&mut frames, u32::deserialize(&mut *r)?)?,
+            "shapes" => once(&mut shapes, r.list()?)?,
+            "tracks" => once(&mut tracks, r.list()?)?,
+            "ik" => once(&mut ik, r.list()?)?,
+            _ => return bail("unknown field"),
+        }
+    }
+    fields.finish()?;
+    r.close(b')')?;
+    r.end()?;
+    Ok(SceneFile {
+        format: format.ok_or(Bail)?,
+        page_size: page_size.ok_or(Bail)?,
+        fps: fps.ok_or(Bail)?,
+        frames: frames.ok_or(Bail)?,
+        shapes: shapes.ok_or(Bail)?,
+        tracks: tracks.unwrap_or_default(),
+        ik: ik.unwrap_or_default(),
+    })
+}
+
+/// Sets a field read once (a second one is `ron`'s error to report).
+fn once<T>(slot: &mut Option<T>, value: T) -> Result<()> {
+    if slot.replace(value).is_some() {
+        return bail("duplicate field");
+    }
+    Ok(())
+}
+
+/// The deserializer: a cursor over the text.
+#[derive(Clone)]
+pub struct Reader<'de> {
+    src: &'de str,
+    text: &'de [u8],
+    pos: usize,
+    depth: usize,
+    max_depth: usize,
+}
+
+fn is_ident_start(b: u8) -> bool {
+    b.is_ascii_alphabetic() || b == b'_'
+}
+
+fn is_ident_char(b: u8) -> bool {
+    b.is_ascii_alphanumeric() || b == b'_'
+}
+
+/// 10^k for k in 0..=10, exact in f32.
+const POW10_F32: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+
+impl<'de> Reader<'de> {
+    fn new(src: &'de str, max_depth: usize) -> Self {
+        Reader {
+            src,
+            text: src.as_bytes(),
+            pos: 0,
+            depth: 0,
+            max_depth,
+        }
+    }
+
+    /// Only whitespace and comments left.
+    fn end(&mut self) -> Result<()> {
+        self.skip_ws()?;
+        if self.pos != self.text.len() {
+            return bail("trailing characters");
+        }
+        Ok(())
+    }
+
+    /// A list, `[item, ...]`, read on two threads when long (see [`document`]).
+    fn list<T: Deserialize<'de> + Send>(&mut self) -> Result<Vec<T>> {
+        self.open(b'[')?;
+        let guess = self.guess_item_start();
+        let mut other = self.clone();
+        let (mine, theirs) = std::thread::scope(|scope| {
+            let theirs = guess.map(|at| {
+                other.pos = at;
+                scope.spawn(move || {
+                    let mut items = Items::new(&mut other, b']');
+                    let mut out = Vec::new();
+                    while items.more()? {
+                        out.push(T::deserialize(&mut *items.reader)?);
+                    }
+                    Ok::<_, Bail>((out, other.pos))
+                })
+            });
+            let mut items = Items::new(self, b']');
+            let mut out = Vec::new();
+            let mut stop = guess;
+            let mut met = false;
+            let mine = (|| {
+                while items.more()? {
+                    match stop {
+                        Some(at) if items.reader.pos == at => {
+                            met = true;
+                            break;
+                        }
+                        Some(at) if items.reader.pos > at => stop = None,
+                        _ => {}
+                    }
+                    out.push(T::deserialize(&mut *items.reader)?);
+                }
+                if !met {
+                    items.finish()?;
+                }
+                Ok::<_, Bail>(())
+            })();
+            let theirs = theirs.map(|handle| handle.join());
+            (mine.map(|()| (out, met)), theirs)
+        });
+        let (mut out, met) = mine?;
+        if met {
+            // The guess was an item boundary: the rest is the other thread's.
+            let (rest, end) = match theirs {
+                Some(Ok(result)) => result?,
+                _ => return bail("reader thread"),
+            };
+            out.extend(rest);
+            self.pos = end;
+        }
+        self.close(b']')?;
+        Ok(out)
+    }
+
+    /// Where an item of the list just opened might start, half-way through the rest of a long
+    /// text: the first line indented as the list's items are (two spaces a level) that opens one.
+    fn guess_item_start(&self) -> Option<usize> {
+        let rest = self.text.len() - self.pos;
+        if rest < PARALLEL_BYTES {
+            return None;
+        }
+        let indent = 2 * self.depth;
+        let mut i = self.pos + rest / 2;
+        // A few lines ahead at most: a guess, not a scan.
+        for _ in 0..64 {
+            i += self.text[i..].iter().position(|&b| b == b'\n')? + 1;
+            let line = &self.text[i..];
+            let spaces = line.iter().take_while(|&&b| b == b' ').count();
+            // An item opens with a name or a bracket (a line of `)` closes the previous one).
+            if spaces == indent
+                && line
+                    .get(indent)
+                    .is_some_and(|&b| is_ident_start(b) || b == b'(' || b == b'[')
+            {
+                return Some(i + indent);
+            }
+        }
+        None
+    }
+
+    #[inline]
+    fn peek(&self) -> Option<u8> {
+        self.text.get(self.pos).copied()
+    }
+
+    /// Skips whitespace and comments.
+    #[inline(always)]
+    fn skip_ws(&mut self) -> Result<()> {
+        match self.text.get(self.pos) {
+            Some(&b) if b > b' ' && b != b'/' => Ok(()),
+            None => Ok(()),
+            _ => self.skip_ws_slow(),
+        }
+    }
+
+    fn skip_ws_slow(&mut self) -> Result<()> {
+        while let Some(&b) = self.text.get(self.pos) {
+            match b {
+                b' ' | b'\n' | b'\t' | b'\r' => self.pos += 1,
+                b'/' => match self.text.get(self.pos + 1) {
+                    Some(b'/') => {
+                        while self.peek().is_some_and(|b| b != b'\n') {
+                            self.pos += 1;
+                        }
+                    }
+                    Some(b'*') => self.skip_block_comment()?,
+                    _ => return Ok(()),
+                },
+                _ => return Ok(()),
+            }
+        }
+        Ok(())
+    }
+
+    /// `/* ... */`, nested as RON's are.
+    fn skip_block_comment(&mut self) -> Result<()> {
+        let mut level = 0usize;
+        while self.pos + 1 < self.text.len() {
+            match (self.text[self.pos], self.text[self.pos + 1]) {
+                (b'/', b'*') => {
+                    level += 1;
+                    self.pos += 2;
+                }
+                (b'*', b'/') => {
+                    level -= 1;
+                    self.pos += 2;
+                    if level == 0 {
+                        return Ok(());
+                    }
+                }
+                _ => self.pos += 1,
+            }
+        }
+        bail("unclosed comment")
+    }
+
+    #[inline]
+    fn expect(&mut self, byte: u8) -> Result<()> {
+        self.skip_ws()?;
+        if self.peek() == Some(byte) {
+            self.pos += 1;
+            Ok(())
+        } else {
+            Err(Bail)
+        }
+    }
+
+    #[inline]
+    fn open(&mut self, byte: u8) -> Result<()> {
+        self.expect(byte)?;
+        self.depth += 1;
+        if self.depth > self.max_depth {
+            return bail("nested too deep");
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn close(&mut self, byte: u8) -> Result<()> {
+        self.expect(byte)?;
+        self.depth -= 1;
+        Ok(())
+    }
+
+    /// An identifier at the cursor (after whitespace), or `None` if there is none.
+    #[inline]
+    fn identifier(&mut self) -> Result<Option<&'de str>> {
+        self.skip_ws()?;
+        let start = self.pos;
+        if !self.peek().is_some_and(is_ident_start) {
+            return Ok(None);
+        }
+        while self.peek().is_some_and(is_ident_char) {
+            self.pos += 1;
+        }
+        // Raw identifiers (`r#name`) and non-ASCII ones are ron's.
+        if matches!(self.peek(), Some(b'#') | Some(0x80..)) {
+            return bail("raw or non-ASCII identifier");
+        }
+        // ASCII bytes only: the slice is on char boundaries.
+        Ok(self.src.get(start..self.pos))
+    }
+
+    /// An optional struct name before `(`; must be `name` when present.
+    fn struct_name(&mut self, name: &str) -> Result<()> {
+        self.skip_ws()?;
+        if self.peek().is_some_and(is_ident_start) {
+            match self.identifier()? {
+                Some(found) if found == name => {}
+                _ => return bail("struct name"),
+            }
+            // ron wants the `(` right after the name.
+            if self.peek() != Some(b'(') {
+                return bail("space after struct name");
+            }
+        }
+        Ok(())
+    }
+
+    /// The bytes of a decimal number: `-?[0-9]+(\.[0-9]+)?([eE][+-]?[0-9]+)?`, followed by
+    /// something that cannot continue a number or an identifier.
+    #[inline]
+    fn number(&mut self, allow_fraction: bool) -> Result<&'de [u8]> {
+        self.skip_ws()?;
+        let text = self.text;
+        let start = self.pos;
+        let mut i = start;
+        if text.get(i) == Some(&b'-') {
+            i += 1;
+        }
+        let digits = |mut i: usize| {
+            while text.get(i).is_some_and(u8::is_ascii_digit) {
+                i += 1;
+            }
+            i
+        };
+        let int_start = i;
+        i = digits(i);
+        if i == int_start {
+            return bail("expected a number");
+        }
+        // `007` and `0_1` are ron's business.
+        if text[int_start] == b'0' && i - int_start > 1 {
+            return bail("leading zero");
+        }
+        if allow_fraction {
+            if text.get(i) == Some(&b'.') {
+                let frac = i + 1;
+                i = digits(frac);
+                if i == frac {
+                    return bail("no digits after the point");
+                }
+            }
+            if matches!(text.get(i), Some(b'e') | Some(b'E')) {
+                let mut e = i + 1;
+                if matches!(text.get(e), Some(b'+') | Some(b'-')) {
+                    e += 1;
+                }
+                i = digits(e);
+                if i == e {
+                    return bail("no exponent digits");
+                }
+            }
+        }
+        if text
+            .get(i)
+            .is_some_and(|&b| is_ident_char(b) || matches!(b, b'.' | b'+' | b'-'))
+        {
+            return bail("not a plain number");
+        }
+        if i - start > MAX_NUMBER_BYTES {
+            return bail("long number");
+        }
+        self.pos = i;
+        Ok(&text[start..i])
+    }
+
+    fn unsigned(&mut self) -> Result<u64> {
+        let bytes = self.number(false)?;
+        let mut value = 0u64;
+        for &b in bytes {
+            if b == b'-' {
+                return bail("negative unsigned");
+            }
+            value = value
+                .checked_mul(10)
+                .and_then(|v| v.checked_add(u64::from(b - b'0')))
+                .ok_or(Bail)?;
+        }
+        Ok(value)
+    }
+
+    fn signed(&mut self) -> Result<i64> {
+        let bytes = self.number(false)?;
+        let (negative, digits) = match bytes.split_first() {
+            Some((b'-', rest)) => (true, rest),
+            _ => (false, bytes),
+        };
+        let mut value = 0i64;
+        for &b in digits {
+            let d = i64::from(b - b'0');
+            value = value
+                .checked_mul(10)
+                .and_then(|v| {
+                    if negative {
+                        v.checked_sub(d)
+                    } else {
+                        v.checked_add(d)
+                    }
+                })
+                .ok_or(Bail)?;
+        }
+        Ok(value)
+    }
+
+    /// A float: Clinger's fast path as the digits are read, `f32::from_str` for the rest.
+    #[inline]
+    fn float32(&mut self) -> Result<f32> {
+        self.skip_ws()?;
+        let text = self.text;
+        let start = self.pos;
+        let mut i = start;
+        let negative = text.get(i) == Some(&b'-');
+        i += usize::from(negative);
+        let mut mantissa = 0u64;
+        let int_start = i;
+        while let Some(&b) = text.get(i).filter(|b| b.is_ascii_digit()) {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
+            i += 1;
+        }
+        let int_digits = i - int_start;
+        let mut fraction_digits = 0;
+        if text.get(i) == Some(&b'.') {
+            i += 1;
+            let frac_start = i;
+            while let Some(&b) = text.get(i).filter(|b| b.is_ascii_digit()) {
+                mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
+                i += 1;
+            }
+            fraction_digits = i - frac_start;
+            if fraction_digits == 0 {
+                return bail("no digits after the point");
+            }
+        }
+        let plain = int_digits > 0
+            && !(text[int_start] == b'0' && int_digits > 1)
+            && !text
+                .get(i)
+                .is_some_and(|&b| is_ident_char(b) || matches!(b, b'.' | b'+' | b'-'));
+        // Up to 19 digits the mantissa is exact; under 2^24 and 10 places it is Clinger's case.
+        if plain
+            && int_digits + fraction_digits <= 19
+            && mantissa < 1 << 24
+            && fraction_digits <= 10
+        {
+            self.pos = i;
+            let value = mantissa as f32 / POW10_F32[fraction_digits];
+            return Ok(if negative { -value } else { value });
+        }
+        // Exponents, long mantissas, and everything that is not a plain number.
+        self.pos = start;
+        let bytes = self.number(true)?;
+        std::str::from_utf8(bytes)
+            .ok()
+            .and_then(|s| s.parse::<f32>().ok())
+            .ok_or(Bail)
+    }
+
+    fn float64(&mut self) -> Result<f64> {
+        let bytes = self.number(true)?;
+        std::str::from_utf8(bytes)
+            .ok()
+            .and_then(|s| s.parse::<f64>().ok())
+            .ok_or(Bail)
+    }
+
+    /// A string literal: borrowed when it has no escapes.
+    fn string(&mut self) -> Result<std::borrow::Cow<'de, str>> {
+        self.expect(b'"')?;
+        let start = self.pos;
+        while let Some(b) = self.peek() {
+            match b {
+                b'"' => {
+                    // Between two ASCII quotes: on char boundaries.
+                    let s = self.src.get(start..self.pos).ok_or(Bail)?;
+                    self.pos += 1;
+                    return Ok(s.into());
+                }
+                b'\\' => return self.escaped_string(start).map(Into::into),
+                _ => self.pos += 1,
+            }
+        }
+        bail("unclosed string")
+    }
+
+    fn escaped_string(&mut self, start: usize) -> Result<String> {
+        let mut out = String::from_utf8(self.text[start..self.pos].to_vec()).map_err(|_| Bail)?;
+        loop {
+            let run = self.pos;
+            while self.peek().is_some_and(|b| b != b'"' && b != b'\\') {
+                self.pos += 1;
+            }
+            out.push_str(std::str::from_utf8(&self.text[run..self.pos]).map_err(|_| Bail)?);
+            match self.peek() {
+                Some(b'"') => {
+                    self.pos += 1;
+                    return Ok(out);
+                }
+                Some(b'\\') => {
+                    let escaped = self.text.get(self.pos + 1).copied();
+                    self.pos += 2;
+                    match escaped {
+                        Some(b'"') => out.push('"'),
+                        Some(b'\'') => out.push('\''),
+                        Some(b'\\') => out.push('\\'),
+                        Some(b'n') => out.push('\n'),
+                        Some(b'r') => out.push('\r'),
+                        Some(b't') => out.push('\t'),
+                        Some(b'0') => out.push('\0'),
+                        Some(b'u') => out.push(self.unicode_escape()?),
+                        _ => return bail("escape"),
+                    }
+                }
+                _ => return bail("unclosed string"),
+            }
+        }
+    }
+
+    /// `\u{XXXX}` after the `u`.
+    fn unicode_escape(&mut self) -> Result<char> {
+        if self.peek() != Some(b'{') {
+            return bail("unicode escape");
+        }
+        self.pos += 1;
+        let start = self.pos;
+        while self.peek().is_some_and(|b| b.is_ascii_hexdigit()) && self.pos - start < 6 {
+            self.pos += 1;
+        }
+        let hex = std::str::from_utf8(&self.text[start..self.pos]).unwrap_or("");
+        if hex.is_empty() || self.peek() != Some(b'}') {
+            return bail("unicode escape");
+        }
+        self.pos += 1;
+        u32::from_str_radix(hex, 16)
+            .ok()
+            .and_then(char::from_u32)
+            .ok_or(Bail)
+    }
+}
+
+struct Items<'a, 'de> {
+    reader: &'a mut Reader<'de>,
+    first: bool,
+    close: u8,
+}
+
+impl<'a, 'de> Items<'a, 'de> {
+    fn new(reader: &'a mut Reader<'de>, close: u8) -> Self {
+        Items {
+            reader,
+            first: true,
+            close,
+        }
+    }
+
+    /// Before an item: `false` at the closing bracket (after an optional trailing comma).
+    #[inline]
+    fn more(&mut self) -> Result<bool> {
+        self.reader.skip_ws()?;
+        if self.reader.peek() == Some(self.close) {
+            return Ok(false);
+        }
+        if !self.first {
+            if self.reader.peek() != Some(b',') {
+                return bail("expected `,`");
+            }
+            self.reader.pos += 1;
+            self.reader.skip_ws()?;
+            if self.reader.peek() == Some(self.close) {
+                return Ok(false);
+            }
+        }
+        self.first = false;
+        Ok(true)
+    }
+
+    /// After the visitor: skip a trailing comma the visitor did not ask about.
+    #[inline]
+    fn finish(self) -> Result<()> {
+        self.reader.skip_ws()?;
+        if !self.first && self.reader.peek() == Some(b',') {
+            self.reader.pos += 1;
+        }
+        Ok(())
+    }
+}
+
+impl<'de> de::SeqAccess<'de> for Items<'_, 'de> {
+    type Error = Bail;
+
+    #[inline]
+    fn next_element_seed<T: DeserializeSeed<'de>>(&mut self, seed: T) -> Result<Option<T::Value>> {
+        if !self.more()? {
+            return Ok(None);
+        }
+        seed.deserialize(&mut *self.reader).map(Some)
+    }
+}
+
+impl<'de> de::MapAccess<'de> for Items<'_, 'de> {
+    type Error = Bail;
+
+    fn next_key_seed<K: DeserializeSeed<'de>>(&mut self, seed: K) -> Result<Option<K::Value>> {
+        if !self.more()? {
+            return Ok(None);
+        }
+        let key = match self.reader.identifier()? {
+            Some(name) => seed.deserialize(name.into_deserializer())?,
+            None => return bail("expected a field name"),
+        };
+        self.reader.expect(b':')?;
+        Ok(Some(key))
+    }
+
+    fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value> {
+        seed.deserialize(&mut *self.reader)
+    }
+}
+
+/// An enum's variant, read as an identifier.
+struct Variant<'a, 'de> {
+    reader: &'a mut Reader<'de>,
+    name: &'de str,
+}
+
+impl<'a, 'de> de::EnumAccess<'de> for Variant<'a, 'de> {
+    type Error = Bail;
+    type Variant = &'a mut Reader<'de>;
+
+    fn variant_seed<V: DeserializeSeed<'de>>(self, seed: V) -> Result<(V::Value, Self::Variant)> {
+        let value = seed.deserialize(self.name.into_deserializer())?;
+        Ok((value, self.reader))
+    }
+}
+
+impl<'de> de::VariantAccess<'de> for &mut Reader<'de> {
+    type Error = Bail;
+
+    fn unit_variant(self) -> Result<()> {
+        if self.peek() == Some(b'(') {
+            return bail("unit variant with brackets");
+        }
+        Ok(())
+    }
+
+    fn newtype_variant_seed<T: DeserializeSeed<'de>>(self, seed: T) -> Result<T::Value> {
+        if self.peek() != Some(b'(') {
+            return bail("expected `(` after the variant");
+        }
+        self.open(b'(')?;
+        let value = seed.deserialize(&mut *self)?;
+        self.close(b')')?;
+        Ok(value)
+    }
+
+    fn tuple_variant<V: Visitor<'de>>(self, _len: usize, visitor: V) -> Result<V::Value> {
+        if self.peek() != Some(b'(') {
+            return bail("expected `(` after the variant");
+        }
+        self.bracketed(b'(', b')', |items| visitor.visit_seq(items))
+    }
+
+    fn struct_variant<V: Visitor<'de>>(
+        self,
+        _fields: &'static [&'static str],
+        visitor: V,
+    ) -> Result<V::Value> {
+        if self.peek() != Some(b'(') {
+            return bail("expected `(` after the variant");
+        }
+        self.bracketed(b'(', b')', |items| visitor.visit_map(items))
+    }
+}
+
+impl<'de> Reader<'de> {
+    /// `open items close`, the items read by `f`.
+    #[inline]
+    fn bracketed<T>(
+        &mut self,
+        open: u8,
+        close: u8,
+        f: impl FnOnce(&mut Items<'_, 'de>) -> Result<T>,
+    ) -> Result<T> {
+        self.open(open)?;
+        let mut items = Items::new(self, close);
+        let value = f(&mut items)?;
+        items.finish()?;
+        self.close(close)?;
+        Ok(value)
+    }
+}
+
+macro_rules! unsigned {
+    ($($method:ident => $visit:ident: $ty:ty),*) => {$(
+        fn $method<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+            let v = <$ty>::try_from(self.unsigned()?).map_err(|_| Bail)?;
+            visitor.$visit(v)
+        }
+    )*};
+}
+
+macro_rules! signed {
+    ($($method:ident => $visit:ident: $ty:ty),*) => {$(
+        fn $method<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+            let v = <$ty>::try_from(self.signed()?).map_err(|_| Bail)?;
+            visitor.$visit(v)
+        }
+    )*};
+}
+
+macro_rules! not_here {
+    ($($method:ident),*) => {$(
+        fn $method<V: Visitor<'de>>(self, _visitor: V) -> Result<V::Value> {
+            bail(stringify!($method))
+        }
+    )*};
+}
+
+impl<'de> de::Deserializer<'de> for &mut Reader<'de> {
+    type Error = Bail;
+
+    unsigned!(deserialize_u8 => visit_u8: u8, deserialize_u16 => visit_u16: u16,
+        deserialize_u32 => visit_u32: u32, deserialize_u64 => visit_u64: u64);
+    signed!(deserialize_i8 => visit_i8: i8, deserialize_i16 => visit_i16: i16,
+        deserialize_i32 => visit_i32: i32, deserialize_i64 => visit_i64: i64);
+    not_here!(
+        deserialize_any,
+        deserialize_char,
+        deserialize_bytes,
+        deserialize_byte_buf,
+        deserialize_map,
+        deserialize_ignored_any
+    );
+
+    fn deserialize_bool<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+        match self.identifier()? {
+            Some("true") => visitor.visit_bool(true),
+            Some("false") => visitor.visit_bool(false),
+            _ => bail("expected a bool"),
+        }
+    }
+
+    #[inline]
+    fn deserialize_f32<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+        visitor.visit_f32(self.float32()?)
+    }
+
+    fn deserialize_f64<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+        visitor.visit_f64(self.float64()?)
+    }
+
+    fn deserialize_str<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+        match self.string()? {
+            std::borrow::Cow::Borrowed(s) => visitor.visit_borrowed_str(s),
+            std::borrow::Cow::Owned(s) => visitor.visit_string(s),
+        }
+    }
+
+    fn deserialize_string<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+        self.deserialize_str(visitor)
+    }
+
+    fn deserialize_option<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+        match self.identifier()? {
+            Some("None") => visitor.visit_none(),
+            Some("Some") if self.peek() == Some(b'(') => {
+                self.open(b'(')?;
+                let value = visitor.visit_some(&mut *self)?;
+                self.close(b')')?;
+                Ok(value)
+            }
+            _ => bail("expected an option"),
+        }
+    }
+
+    fn deserialize_unit<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+        self.expect(b'(')?;
+        if self.peek() != Some(b')') {
+            return bail("expected `()`");
+        }
+        self.pos += 1;
+        visitor.visit_unit()
+    }
+
+    fn deserialize_unit_struct<V: Visitor<'de>>(
+        self,
+        _name: &'static str,
+        visitor: V,
+    ) -> Result<V::Value> {
+        self.deserialize_unit(visitor)
+    }
+
+    fn deserialize_newtype_struct<V: Visitor<'de>>(
+        self,
+        name: &'static str,
+        visitor: V,
+    ) -> Result<V::Value> {
+        self.struct_name(name)?;
+        self.open(b'(')?;
+        let value = visitor.visit_newtype_struct(&mut *self)?;
+        self.close(b')')?;
+        Ok(value)
+    }
+
+    #[inline]
+    fn deserialize_seq<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+        self.bracketed(b'[', b']', |items| visitor.visit_seq(items))
+    }
+
+    #[inline]
+    fn deserialize_tuple<V: Visitor<'de>>(self, _len: usize, visitor: V) -> Result<V::Value> {
+        self.bracketed(b'(', b')', |items| visitor.visit_seq(items))
+    }
+
+    fn deserialize_tuple_struct<V: Visitor<'de>>(
+        self,
+        name: &'static str,
+        _len: usize,
+        visitor: V,
+    ) -> Result<V::Value> {
+        self.struct_name(name)?;
+        self.bracketed(b'(', b')', |items| visitor.visit_seq(items))
+    }
+
+    fn deserialize_struct<V: Visitor<'de>>(
+        self,
+        name: &'static str,
+        _fields: &'static [&'static str],
+        visitor: V,
+    ) -> Result<V::Value> {
+        self.struct_name(name)?;
+        self.bracketed(b'(', b')', |items| visitor.visit_map(items))
+    }
+
+    #[inline]
+    fn deserialize_enum<V: Visitor<'de>>(
+        self,
+        _name: &'static str,
+        _variants: &'static [&'static str],
+        visitor: V,
+    ) -> Result<V::Value> {
+        match self.identifier()? {
+            Some(name) => visitor.visit_enum(Variant { reader: self, name }),
+            None => bail("expected a variant"),
+        }
+    }
+
+    fn deserialize_identifier<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+        match self.identifier()? {
+            Some(name) => visitor.visit_borrowed_str(name),
+            None => bail("expected an identifier"),
+        }
+    }
+
+    fn is_human_readable(&self) -> bool {
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_floats_are_correctly_rounded() {
+        for text in [
+            "0.0",
+            "-0.0",
+            "1.0",
+            "0.1",
+            "123.45",
+            "-2.25",
+            "16777215.0",
+            "0.0000000001",
+            "3.4",
+            "1.9670125",
+            "0.3",
+            "7.0e-3",
+        ] {
+            let expected: f32 = text.parse().unwrap();
+            let got = from_str::<f32>(text, 8).unwrap();
+            assert_eq!(got.to_bits(), expected.to_bits(), "{text}");
+        }
+        // Every decimal with up to 7 digits and up to 10 after the point, sampled.
+        let mut x = 12345u64;
+        for _ in 0..200_000 {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let m = (x >> 40) % 16_777_216;
+            let k = (x >> 20) % 11;
+            let s = m.to_string();
+            let text = if k == 0 {
+                format!("{s}.0")
+            } else if (k as usize) < s.len() {
+                format!(
+                    "{}.{}",
+                    &s[..s.len() - k as usize],
+                    &s[s.len() - k as usize..]
+                )
+            } else {
+                format!("0.{}{s}", "0".repeat(k as usize - s.len()))
+            };
+            let expected: f32 = text.parse().unwrap();
+            assert_eq!(
+                from_str::<f32>(&text, 8).unwrap().to_bits(),
+                expected.to_bits(),
+                "{text}"
+            );
+        }
+    }
+
+    #[test]
+    fn numbers_outside_the_subset_bail() {
+        for text in [
+            "+1.0", "1.", ".5", "1_0.0", "0x10", "inf", "NaN", "1.0f32", "007.0",
+        ] {
+            assert!(from_str::<f32>(text, 8).is_err(), "{text}");
+        }
+        assert!(from_str::<u32>("-1", 8).is_err());
+        assert!(from_str::<u32>("4294967296", 8).is_err());
+        assert_eq!(from_str::<u32>("4294967295", 8).unwrap(), u32::MAX);
+        assert_eq!(from_str::<i32>("-2147483648", 8).unwrap(), i32::MIN);
+    }
+
+    #[test]
+    fn strings_with_escapes() {
+        let text = r#""Bob\'s \"arm\"\n\u{301}é""#;
+        assert_eq!(
+            from_str::<String>(text, 8).unwrap(),
+            "Bob's \"arm\"\n\u{301}é"
+        );
+        assert!(from_str::<String>(r#""\q""#, 8).is_err());
+        assert!(from_str::<String>(r#""open"#, 8).is_err());
+    }
+
+    #[test]
+    fn comments_and_trailing_commas() {
+        let text = "( // a\n 1, /* b /* nested */ */ 2.5, )";
+        assert_eq!(from_str::<(u32, f32)>(text, 8).unwrap(), (1, 2.5));
+        assert!(from_str::<(u32, f32)>("(1, 2.5, 3)", 8).is_err());
+        assert!(from_str::<Vec<u32>>("[[[1]]]", 2).is_err());
+    }
+}

@@ -1,0 +1,8 @@
+//! The file format's tests: one binary, a module per area.
+
+mod common;
+mod examples;
+mod fast_text;
+mod fuzz_regressions;
+mod hostile;
+mod roundtrip;
