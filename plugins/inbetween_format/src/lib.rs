@@ -30,6 +30,7 @@
 
 pub mod file;
 pub mod migrate;
+mod parallel;
 pub mod ron_reader;
 pub mod ron_writer;
 pub mod schema;

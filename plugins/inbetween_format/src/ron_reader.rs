@@ -165,56 +165,54 @@ impl<'de> Reader<'de> {
     /// A list, `[item, ...]`, read on two threads when long (see [`document`]).
     fn list<T: Deserialize<'de> + Send>(&mut self) -> Result<Vec<T>> {
         self.open(b'[')?;
-        let guess = self.guess_item_start();
-        let mut other = self.clone();
-        let (mine, theirs) = std::thread::scope(|scope| {
-            let theirs = guess.map(|at| {
+        let mut out = Vec::new();
+        match self.guess_item_start() {
+            None => {
+                self.items_until(&mut out, None)?;
+            }
+            Some(at) => {
+                let mut other = self.clone();
                 other.pos = at;
-                scope.spawn(move || {
-                    let mut items = Items::new(&mut other, b']');
-                    let mut out = Vec::new();
-                    while items.more()? {
-                        out.push(T::deserialize(&mut *items.reader)?);
-                    }
-                    Ok::<_, Bail>((out, other.pos))
-                })
-            });
-            let mut items = Items::new(self, b']');
-            let mut out = Vec::new();
-            let mut stop = guess;
-            let mut met = false;
-            let mine = (|| {
-                while items.more()? {
-                    match stop {
-                        Some(at) if items.reader.pos == at => {
-                            met = true;
-                            break;
-                        }
-                        Some(at) if items.reader.pos > at => stop = None,
-                        _ => {}
-                    }
-                    out.push(T::deserialize(&mut *items.reader)?);
+                let (met, theirs) = crate::parallel::join(
+                    || self.items_until(&mut out, Some(at)),
+                    move || {
+                        let mut rest = Vec::new();
+                        other
+                            .items_until(&mut rest, None)
+                            .map(|_| (rest, other.pos))
+                    },
+                );
+                if met? {
+                    // The guess was an item boundary: the rest is the other thread's.
+                    let (rest, end) = theirs?;
+                    out.extend(rest);
+                    self.pos = end;
                 }
-                if !met {
-                    items.finish()?;
-                }
-                Ok::<_, Bail>(())
-            })();
-            let theirs = theirs.map(|handle| handle.join());
-            (mine.map(|()| (out, met)), theirs)
-        });
-        let (mut out, met) = mine?;
-        if met {
-            // The guess was an item boundary: the rest is the other thread's.
-            let (rest, end) = match theirs {
-                Some(Ok(result)) => result?,
-                _ => return bail("reader thread"),
-            };
-            out.extend(rest);
-            self.pos = end;
+            }
         }
         self.close(b']')?;
         Ok(out)
+    }
+
+    /// Reads items into `out` up to the closing bracket, or until an item starts exactly at
+    /// `stop` (then returns `true`, with the cursor there). Passing `stop` inside an item means
+    /// it was no boundary: reading goes on to the end.
+    fn items_until<T: Deserialize<'de>>(
+        &mut self,
+        out: &mut Vec<T>,
+        mut stop: Option<usize>,
+    ) -> Result<bool> {
+        let mut items = Items::new(self, b']');
+        while items.more()? {
+            match stop {
+                Some(at) if items.reader.pos == at => return Ok(true),
+                Some(at) if items.reader.pos > at => stop = None,
+                _ => {}
+            }
+            out.push(T::deserialize(&mut *items.reader)?);
+        }
+        items.finish()?;
+        Ok(false)
     }
 
     /// Where an item of the list just opened might start, half-way through the rest of a long

@@ -90,6 +90,8 @@ pub struct Writer {
     indent: usize,
     /// Whether the container being opened is empty (`ron`'s `is_empty`).
     is_empty: Option<bool>,
+    /// `(address, length, needs r#)` of names seen (see [`Writer::identifier`]).
+    raw_names: [(usize, usize, bool); RAW_NAME_SLOTS],
 }
 
 impl Writer {
@@ -98,6 +100,7 @@ impl Writer {
             out: String::with_capacity(bytes),
             indent: 0,
             is_empty: None,
+            raw_names: [(0, 0, false); RAW_NAME_SLOTS],
         }
     }
 
@@ -172,45 +175,36 @@ impl Writer {
             Ok(())
         };
         let capacity = second.iter().map(&bytes).sum();
-        let (mine, theirs) = std::thread::scope(|scope| {
-            let theirs = scope.spawn(|| {
+        let (mine, theirs) = crate::parallel::join(
+            || items_only(self, first),
+            || {
                 let mut w = Writer::with_capacity(capacity);
                 w.indent = indent;
                 items_only(&mut w, second).map(|()| w.out)
-            });
-            let mine = items_only(self, first);
-            (mine, theirs.join())
-        });
+            },
+        );
         mine?;
-        let theirs = theirs.map_err(|_| Unsupported)??;
+        let theirs = theirs?;
         self.out.push_str(&theirs);
         self.end_indent();
         self.out.push(']');
         Ok(())
     }
 
-    fn identifier(&mut self, name: &str) {
-        let bytes = name.as_bytes();
-        let plain = bytes
-            .first()
-            .is_some_and(|&c| c.is_ascii_alphabetic() || c == b'_')
-            && bytes
-                .iter()
-                .all(|&c| c.is_ascii_alphanumeric() || c == b'_')
-            && !matches!(
-                name,
-                "true"
-                    | "false"
-                    | "Some"
-                    | "None"
-                    | "inf"
-                    | "inff32"
-                    | "inff64"
-                    | "NaN"
-                    | "NaNf32"
-                    | "NaNf64"
-            );
-        if !plain {
+    /// A field or variant name; `r#name` when RON would not read it bare. Names are serde's
+    /// `&'static str`s and a document repeats a few dozen of them, so the answer is kept per
+    /// address in a small table.
+    fn identifier(&mut self, name: &'static str) {
+        let address = name.as_ptr() as usize;
+        let slot = &mut self.raw_names[(address >> 3) % RAW_NAME_SLOTS];
+        let raw = if slot.0 == address && slot.1 == name.len() {
+            slot.2
+        } else {
+            let raw = needs_raw(name);
+            *slot = (address, name.len(), raw);
+            raw
+        };
+        if raw {
             self.out.push_str("r#");
         }
         self.out.push_str(name);
@@ -230,6 +224,33 @@ impl Writer {
         }
         self.out.push('"');
     }
+}
+
+const RAW_NAME_SLOTS: usize = 32;
+
+/// Whether RON needs `r#` before `name`: not an identifier, or a word RON reserves.
+fn needs_raw(name: &str) -> bool {
+    let bytes = name.as_bytes();
+    let plain = bytes
+        .first()
+        .is_some_and(|&c| c.is_ascii_alphabetic() || c == b'_')
+        && bytes
+            .iter()
+            .all(|&c| c.is_ascii_alphanumeric() || c == b'_');
+    !plain
+        || matches!(
+            name,
+            "true"
+                | "false"
+                | "Some"
+                | "None"
+                | "inf"
+                | "inff32"
+                | "inff64"
+                | "NaN"
+                | "NaNf32"
+                | "NaNf64"
+        )
 }
 
 /// Appends `value` as Rust's `{:?}` writes it (shortest round-trip digits; exponent notation below

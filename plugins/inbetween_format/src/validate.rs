@@ -272,15 +272,9 @@ fn content_problems(limits: &Limits, tracks: &[TrackRecord]) -> Vec<(usize, Prob
         return check(0, tracks);
     }
     let (a, b) = tracks.split_at(tracks.len() / 2);
-    std::thread::scope(|scope| {
-        let second = scope.spawn(|| check(a.len(), b));
-        let mut out = check(0, a);
-        match second.join() {
-            Ok(rest) => out.extend(rest),
-            Err(panic) => std::panic::resume_unwind(panic),
-        }
-        out
-    })
+    let (mut out, rest) = crate::parallel::join(|| check(0, a), || check(a.len(), b));
+    out.extend(rest);
+    out
 }
 
 struct Validator<'a> {

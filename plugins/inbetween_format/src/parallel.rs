@@ -1,0 +1,46 @@
+//! Two pieces of work on two threads where the machine has them, one after the other where it
+//! has one core or none to spare (a `wasm32` game has no threads) or a thread cannot start.
+
+use std::sync::Mutex;
+
+/// Runs `a` on this thread and `b` on a scoped one, and returns both results. A panic in `b`
+/// is resumed here, as if `b` had run on this thread.
+pub(crate) fn join<A, B: Send>(a: impl FnOnce() -> A, b: impl FnOnce() -> B + Send) -> (A, B) {
+    if !std::thread::available_parallelism().is_ok_and(|n| n.get() > 1) {
+        let a = a();
+        return (a, b());
+    }
+    // `b` waits here until the thread takes it; if no thread starts, this thread runs it.
+    let slot = Mutex::new(Some(b));
+    let (a, from_thread) = std::thread::scope(|scope| {
+        let spawned = std::thread::Builder::new().spawn_scoped(scope, || {
+            let b = slot.lock().ok().and_then(|mut b| b.take());
+            b.map(|b| b())
+        });
+        let a = a();
+        let from_thread = match spawned {
+            Ok(handle) => handle
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+            Err(_) => None,
+        };
+        (a, from_thread)
+    });
+    let b = match (from_thread, slot.into_inner().ok().flatten()) {
+        (Some(b), _) => b,
+        (None, Some(b)) => b(),
+        (None, None) => unreachable!("`b` is either taken by the thread or still here"),
+    };
+    (a, b)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn both_run_and_panics_propagate() {
+        let (a, b) = super::join(|| 1 + 1, || "two".len());
+        assert_eq!((a, b), (2, 3));
+        let caught = std::panic::catch_unwind(|| super::join(|| 0, || panic!("in b")));
+        assert!(caught.is_err());
+    }
+}
