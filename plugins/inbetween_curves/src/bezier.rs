@@ -10,7 +10,7 @@
 //! extrapolates. Control points are plain data and are not validated: with finite control points every result is
 //! finite; with non-finite ones results are non-finite too (use [`crate::path::Path2`]'s constructors, which check).
 
-use bevy_math::{Rect, Vec2};
+use bevy_math::{Rect, Vec2, Vec4, Vec4Swizzles};
 
 use crate::util::clamp01;
 
@@ -63,9 +63,12 @@ pub struct CubicBez {
     pub p3: Vec2,
 }
 
-/// A cubic in power form `a + b t + c t^2 + d t^3`, evaluated by Horner's rule: the fastest way to sample one
-/// segment many times (the same form as bevy_math's `CubicSegment`). Build it with [`CubicBez::to_poly`].
+/// A cubic in power form `a + b t + c t^2 + d t^3`: the fastest way to sample one segment many times (the same
+/// form as bevy_math's `CubicSegment`). Build it with [`CubicBez::to_poly`].
+///
+/// Aligned to 16 bytes so that [`CubicPoly::eval`] can read `[a, b]` and `[c, d]` as two aligned four-lane vectors.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C, align(16))]
 pub struct CubicPoly {
     /// Coefficients `[a, b, c, d]` of `a + b t + c t^2 + d t^3`.
     pub coeff: [Vec2; 4],
@@ -73,11 +76,18 @@ pub struct CubicPoly {
 
 impl CubicPoly {
     /// Position at `t` (clamped to `[0, 1]`, NaN counts as 0).
+    ///
+    /// Evaluated as `p(t) = (a + c t^2) + (b + d t^2) t`, the even/odd split of Estrin's scheme (Knuth, *TAOCP*
+    /// vol. 2, 4.6.4): `[a + c t^2, b + d t^2]` is one four-lane multiply-add of `[c, d]` and `[a, b]`, then one
+    /// two-lane multiply-add. With the clamp this is as many instructions per sample as Horner's rule without it
+    /// (six two-lane operations), which is why it is used: Horner's rule plus the clamp measured 1.21-1.26x
+    /// bevy_math's unclamped Horner (`CubicSegment::position`), this form 1.06-1.08x (BENCHMARKS.md).
     #[inline(always)]
     pub fn eval(&self, t: f32) -> Vec2 {
         let t = clamp01(t);
         let [a, b, c, d] = self.coeff;
-        a + (b + (c + d * t) * t) * t
+        let even_odd = Vec4::new(a.x, a.y, b.x, b.y) + Vec4::new(c.x, c.y, d.x, d.y) * (t * t);
+        even_odd.xy() + even_odd.zw() * t
     }
 
     /// Derivative at `t` (clamped): `b + 2ct + 3dt^2`.

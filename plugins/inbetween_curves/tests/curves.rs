@@ -271,6 +271,42 @@ fn bernstein_matches_de_casteljau_and_general_degree() {
 }
 
 #[test]
+fn cubic_poly_eval_accuracy_and_clamp() {
+    // The power form (even/odd Estrin split in f32) against the Bernstein form in f64, and its clamp: t outside
+    // [0, 1] is clamped, NaN counts as 0.
+    let mut rng = Rng(11);
+    let mut worst = 0.0f64;
+    for _ in 0..200 {
+        let c = rng.cubic();
+        let p = c.to_poly();
+        for i in 0..=64 {
+            let t = i as f64 / 64.0;
+            let u = 1.0 - t;
+            let [p0, p1, p2, p3] = c.points().map(|v| (v.x as f64, v.y as f64));
+            let bx = u * u * u * p0.0
+                + 3.0 * u * u * t * p1.0
+                + 3.0 * u * t * t * p2.0
+                + t * t * t * p3.0;
+            let by = u * u * u * p0.1
+                + 3.0 * u * u * t * p1.1
+                + 3.0 * u * t * t * p2.1
+                + t * t * t * p3.1;
+            let e = p.eval(t as f32);
+            worst = worst.max((e.x as f64 - bx).abs().max((e.y as f64 - by).abs()));
+        }
+        assert_eq!(p.eval(f32::NAN), p.eval(0.0));
+        assert_eq!(p.eval(-3.0), p.eval(0.0));
+        assert_eq!(p.eval(f32::NEG_INFINITY), p.eval(0.0));
+        assert_eq!(p.eval(7.0), p.eval(1.0));
+        assert_eq!(p.eval(f32::INFINITY), p.eval(1.0));
+        assert!(close(p.eval(0.0), c.p0, 1e-6));
+        assert!(close(p.eval(1.0), c.p3, 1e-5));
+    }
+    // Control points in the unit square: f32 rounding of a few ulps of 1.
+    assert!(worst < 2e-6, "worst {worst:e}");
+}
+
+#[test]
 fn derivatives_match_finite_differences() {
     let mut rng = Rng(5);
     let h = 1e-3f32;
