@@ -308,6 +308,10 @@ struct Budget {
     tiny: f64,
 }
 
+/// The budget of [`DEFAULT_ACCURACY`], shared by all threads (read without copying it).
+static DEFAULT_BUDGET: std::sync::LazyLock<Budget> =
+    std::sync::LazyLock::new(|| Budget::compute(DEFAULT_ACCURACY));
+
 thread_local! {
     /// The last budget computed on this thread (most callers use one accuracy throughout).
     static LAST_BUDGET: core::cell::Cell<Option<Budget>> = const { core::cell::Cell::new(None) };
@@ -321,6 +325,13 @@ impl Budget {
         {
             return b;
         }
+        let b = Self::compute(acc);
+        LAST_BUDGET.with(|c| c.set(Some(b)));
+        b
+    }
+
+    /// The budget for a sanitised accuracy, computed.
+    fn compute(acc: f64) -> Self {
         let ln_inv_acc = (1.0 / acc).ln();
         let mut thr = [1.0; 7];
         for i in 0..7 {
@@ -329,14 +340,12 @@ impl Budget {
         }
         let ia = thr.map(|t| 1.0 / (t * t));
         let ib = thr.map(|t| (1.0 / (t * t - 1.0)).min(1e300));
-        let b = Self {
+        Self {
             acc,
             ia,
             ib,
             tiny: 0.01 * acc.sqrt(),
-        };
-        LAST_BUDGET.with(|c| c.set(Some(b)));
-        b
+        }
     }
 }
 
@@ -560,8 +569,15 @@ pub fn inv_arclen(c: &CubicBez, s: f64, accuracy: f64) -> f32 {
     let est = dv.gl_nodes(&GL4, 0.0, 1.0, &mut nodes);
     let guess = [nodes[2], nodes[0], nodes[1], nodes[3]];
     let cv = Curve::from_deriv(dv);
-    let bud = Budget::new(sanitize_accuracy(accuracy));
-    cv.inv_from_start(s, guess, est, &bud) as f32
+    let acc = sanitize_accuracy(accuracy);
+    let local;
+    let bud: &Budget = if acc == DEFAULT_ACCURACY {
+        &DEFAULT_BUDGET
+    } else {
+        local = Budget::new(acc);
+        &local
+    };
+    cv.inv_from_start(s, guess, est, bud) as f32
 }
 
 impl Curve {
@@ -606,14 +622,12 @@ impl Curve {
         let c2 = c1 + guess[1];
         let c3 = c2 + guess[2];
         let cum = [0.0, c1, c2, c3];
+        // Each cell's width over its share (infinite for an empty cell, which then maps to its right end),
+        // divided while the cell is being located.
+        let slope = [0, 1, 2, 3].map(|k| width[k] / guess[k]);
         let i = (s > c1) as usize + (s > c2) as usize + (s > c3) as usize;
-        let c = guess[i];
-        let frac = if c > 0.0 {
-            ((s - cum[i]) / c).clamp(0.0, 1.0)
-        } else {
-            0.5
-        };
-        let t = clamp01_f64(start[i] + frac * width[i]);
+        // s > cum[i] here, so the product is positive (never 0 x inf).
+        let t = clamp01_f64(start[i] + ((s - cum[i]) * slope[i]).min(width[i]));
         // The tolerance is relative to the length, of which s and (roughly) est are estimates.
         let tol = 0.4 * acc * s.max(0.5 * est);
         let mut st = self.integrate(0.0, t, bud);
@@ -653,7 +667,10 @@ impl Curve {
     /// `|F| <= M = |B'(t)| + |B''(t)| R + |a| R^2`, so `|f_k| <= M / R^k` (Cauchy's estimate). With `x = |h| / R`
     /// the tail is at most `M |h| x^7 / (8 (1 - x))` and the residual of the Newton step `delta` at most
     /// `|G''| delta^2 / 2 <= M delta^2 / (2 R (1 - x_max)^2)`; the step is accepted when `x_max < 1/2` and
-    /// their sum is within `tol`.
+    /// their sum is within `tol`, tested as `M |h| x^7 (1 - x_max) / 8 + M delta^2 / (2 R) <= tol (1 - x_max)^2`
+    /// (multiplied through by `(1 - x_max)^2`, with `1 - x >= 1 - x_max` in the tail: slightly stronger, and no
+    /// division follows the Newton step's). `1 / (2 f_0)` is computed as `f_0 / (2 q_0)`, so that division
+    /// runs beside the square root rather than after it.
     #[inline(always)]
     fn taylor_solve(&self, t: f64, r: f64, tol: f64) -> (f64, f64) {
         let dv = &self.dv;
@@ -666,8 +683,9 @@ impl Curve {
         let q3 = 2.0 * d2.dot(a);
         let q4 = a.length_squared();
         let f0 = q0.sqrt();
-        // f0 = 0 (t at a cusp) makes everything below NaN: rejected, and no step.
-        let inv = 0.5 / f0;
+        // 1 / (2 f0) as f0 / (2 q0): the division runs beside the square root instead of after it. f0 = 0 (t at
+        // a cusp) makes it and everything below NaN: rejected, and no step.
+        let inv = f0 * (0.5 / q0);
         let f1 = q1 * inv;
         let f2 = (q2 - f1 * f1) * inv;
         let f3 = (q3 - 2.0 * f1 * f2) * inv;
@@ -690,20 +708,25 @@ impl Curve {
         let (p2, p4) = (h0 * h0, (h0 * h0) * (h0 * h0));
         let gv = h0 * ((f0 + g1 * h0) + p2 * (g2 + g3 * h0) + p4 * ((g4 + g5 * h0) + p2 * g6)) - r;
         let der = (f0 + f1 * h0) + p2 * (f2 + f3 * h0) + p4 * ((f4 + f5 * h0) + p2 * f6);
-        let h1 = h0 - gv / der;
-        let delta = h1 - h0;
+        let delta = -gv / der;
+        let h1 = h0 + delta;
+        // The radius and the bound's constant depend on t alone: computed beside the series.
         let rad = self.sing_dist(t).min(8.0);
-        let ah = h1.abs();
-        let x = ah / rad;
-        let xm = ah.max(h0.abs()) / rad;
+        let irad = 1.0 / rad;
         let l1 = |v: DVec2| v.x.abs() + v.y.abs();
         let m = f0 + rad * (l1(d2) + rad * l1(a));
-        let x2 = x * x;
-        let tail = m * ah * (x2 * x2 * x2 * x) / (8.0 * (1.0 - x));
-        let newton = 0.5 * delta * delta * m / (rad * (1.0 - xm) * (1.0 - xm));
+        let ah = h1.abs();
+        let x = ah * irad;
+        let xm = ah.max(h0.abs()) * irad;
+        // tail + newton <= tol multiplied through by (1 - xm)^2 > 0, with 1 - x >= 1 - xm in the tail: no
+        // division after the Newton step's.
+        let (x2, x3) = (x * x, x * x * x);
+        let om = 1.0 - xm;
+        let tail = (0.125 * m * ah) * (x3 * (x2 * x2)) * om;
+        let newton = (0.5 * m * irad) * (delta * delta);
         let safe = 0.4 * rad;
         let step = h1.clamp(-safe, safe);
-        if xm < 0.5 && tail + newton <= tol {
+        if (xm < 0.5) & (tail + newton <= tol * (om * om)) {
             (t + h1, step)
         } else {
             (f64::NAN, step)
