@@ -354,7 +354,7 @@ impl Curve {
         Self::from_deriv(Deriv::new(c))
     }
 
-    #[inline]
+    #[inline(always)]
     fn from_deriv(dv: Deriv) -> Self {
         let (ca, cb, cc) = (dv.a, dv.b, dv.c);
         let disc = cmul(cb, cb) - 4.0 * cmul(ca, cc);

@@ -78,10 +78,11 @@ impl CubicPoly {
     /// Position at `t` (clamped to `[0, 1]`, NaN counts as 0).
     ///
     /// Evaluated as `p(t) = (a + c t^2) + (b + d t^2) t`, the even/odd split of Estrin's scheme (Knuth, *TAOCP*
-    /// vol. 2, 4.6.4): `[a + c t^2, b + d t^2]` is one four-lane multiply-add of `[c, d]` and `[a, b]`, then one
-    /// two-lane multiply-add. With the clamp this is as many instructions per sample as Horner's rule without it
-    /// (six two-lane operations), which is why it is used: Horner's rule plus the clamp measured 1.21-1.26x
-    /// bevy_math's unclamped Horner (`CubicSegment::position`), this form 1.06-1.08x (BENCHMARKS.md).
+    /// vol. 2, 4.6.4): `[a + c t^2, b + d t^2]` is one four-lane multiply-add of `[c, d]` and `[a, b]` (read
+    /// straight from memory, the struct being 16-byte aligned), then one two-lane multiply-add. In the benchmark
+    /// loop this compiles to as many instructions per sample as bevy_math's Horner form without a clamp (20 on
+    /// x86-64, the loads folded into the multiply and the add paying for the clamp's `maxss`/`minss`); Horner's
+    /// form with the clamp took 1.21-1.32x bevy_math's time, this form about 1x (BENCHMARKS.md).
     #[inline(always)]
     pub fn eval(&self, t: f32) -> Vec2 {
         let t = clamp01(t);
