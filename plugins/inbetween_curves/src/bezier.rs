@@ -78,17 +78,24 @@ impl CubicPoly {
     /// Position at `t` (clamped to `[0, 1]`, NaN counts as 0).
     ///
     /// Evaluated as `p(t) = (a + c t^2) + (b + d t^2) t`, the even/odd split of Estrin's scheme (Knuth, *TAOCP*
-    /// vol. 2, 4.6.4): `[a + c t^2, b + d t^2]` is one four-lane multiply-add of `[c, d]` and `[a, b]` (read
-    /// straight from memory, the struct being 16-byte aligned), then one two-lane multiply-add. In the benchmark
-    /// loop this compiles to as many instructions per sample as bevy_math's Horner form without a clamp (20 on
-    /// x86-64, the loads folded into the multiply and the add paying for the clamp's `maxss`/`minss`); Horner's
-    /// form with the clamp took 1.21-1.32x bevy_math's time, this form about 1x (BENCHMARKS.md).
+    /// vol. 2, 4.6.4), on four lanes: `t` is broadcast and clamped in all lanes, `[a + c t^2, b + d t^2]` is one
+    /// four-lane multiply-add of `[c, d]` and `[a, b]` (read straight from memory, the struct being 16-byte
+    /// aligned), and the odd half times `t` is added to the even half. In the benchmark loop this compiles to 18
+    /// instructions per sample on x86-64 against 20 for bevy_math's unclamped Horner form (`CubicSegment::position`);
+    /// Horner's form with a scalar clamp took 1.21-1.32x bevy_math's time, this form about 1.0x (BENCHMARKS.md).
+    ///
+    /// The lane-wise clamp relies on SSE's `maxps` returning its second operand (0) when the first is NaN, as
+    /// glam's `Vec4::max` does on x86 (and its scalar and `core::simd` back ends do too); elsewhere (NEON's
+    /// `vmaxq_f32` propagates NaN) `t` is clamped as a scalar first. The result is the same either way.
     #[inline(always)]
     pub fn eval(&self, t: f32) -> Vec2 {
-        let t = clamp01(t);
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        let tv = Vec4::splat(t).max(Vec4::ZERO).min(Vec4::ONE);
+        #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+        let tv = Vec4::splat(clamp01(t));
         let [a, b, c, d] = self.coeff;
-        let even_odd = Vec4::new(a.x, a.y, b.x, b.y) + Vec4::new(c.x, c.y, d.x, d.y) * (t * t);
-        even_odd.xy() + even_odd.zw() * t
+        let even_odd = Vec4::new(a.x, a.y, b.x, b.y) + Vec4::new(c.x, c.y, d.x, d.y) * (tv * tv);
+        even_odd.xy() + (even_odd * tv).zw()
     }
 
     /// Derivative at `t` (clamped): `b + 2ct + 3dt^2`.
