@@ -622,12 +622,9 @@ impl Curve {
         let c2 = c1 + guess[1];
         let c3 = c2 + guess[2];
         let cum = [0.0, c1, c2, c3];
-        // Each cell's width over its share (infinite for an empty cell, which then maps to its right end),
-        // divided while the cell is being located.
-        let slope = [0, 1, 2, 3].map(|k| width[k] / guess[k]);
+        // s > cum[i], so the quotient is positive; an empty cell (share 0) gives +inf, i.e. its right end.
         let i = (s > c1) as usize + (s > c2) as usize + (s > c3) as usize;
-        // s > cum[i] here, so the product is positive (never 0 x inf).
-        let t = clamp01_f64(start[i] + ((s - cum[i]) * slope[i]).min(width[i]));
+        let t = clamp01_f64(start[i] + ((s - cum[i]) * width[i] / guess[i]).min(width[i]));
         // The tolerance is relative to the length, of which s and (roughly) est are estimates.
         let tol = 0.4 * acc * s.max(0.5 * est);
         let mut st = self.integrate(0.0, t, bud);
