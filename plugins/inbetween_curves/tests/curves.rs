@@ -695,6 +695,15 @@ proptest! {
     }
 
     #[test]
+    fn cubic_poly_clamps_like_scalar(pts in prop::collection::vec(finite_point(), 4), t in any_f32()) {
+        // The lane-wise clamp of CubicPoly::eval gives the documented scalar clamp (NaN counts as 0).
+        let p = CubicBez::new(pts[0], pts[1], pts[2], pts[3]).to_poly();
+        let tc = if t > 0.0 { t.min(1.0) } else { 0.0 };
+        prop_assert_eq!(p.eval(t), p.eval(tc));
+        prop_assert!(p.eval(t).is_finite());
+    }
+
+    #[test]
     fn finite_input_gives_finite_output(pts in prop::collection::vec(finite_point(), 1..12), t in any_f32(), s in any_f32()) {
         for kind in [
             PathKind::Linear,
