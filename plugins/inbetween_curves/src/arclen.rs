@@ -23,7 +23,8 @@
 //!
 //! **Accuracy** is *relative*: `accuracy = 1e-6` asks for an error below about `1e-6 x length`. It is clamped to
 //! `[1e-12, 0.1]`; NaN means `1e-6`. (kurbo's `accuracy` is absolute; for curves of length about 1 they agree.)
-//! The per-accuracy thresholds are cached per thread for the last accuracy used.
+//! The per-accuracy thresholds are cached per thread for the last accuracy used (those of the default accuracy are
+//! computed once and shared; the one-shot inverse reads them without copying).
 //!
 //! **Inverse.** [`inv_arclen`] finds `t` with `L(0, t) = s` without the total length: `s` is a distance from
 //! the start, so only `[0, t]` needs integrating. A rough profile (the 4-point rule on `[0, 1]`, whose weights
