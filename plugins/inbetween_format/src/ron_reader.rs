@@ -595,6 +595,8 @@ struct Items<'a, 'de> {
     reader: &'a mut Reader<'de>,
     first: bool,
     close: u8,
+    /// A guess at the number of items, for the list's first allocation.
+    hint: Option<usize>,
 }
 
 impl<'a, 'de> Items<'a, 'de> {
@@ -603,6 +605,7 @@ impl<'a, 'de> Items<'a, 'de> {
             reader,
             first: true,
             close,
+            hint: None,
         }
     }
 
@@ -640,6 +643,10 @@ impl<'a, 'de> Items<'a, 'de> {
 
 impl<'de> de::SeqAccess<'de> for Items<'_, 'de> {
     type Error = Bail;
+
+    fn size_hint(&self) -> Option<usize> {
+        self.hint
+    }
 
     #[inline]
     fn next_element_seed<T: DeserializeSeed<'de>>(&mut self, seed: T) -> Result<Option<T::Value>> {
@@ -857,7 +864,15 @@ impl<'de> de::Deserializer<'de> for &mut Reader<'de> {
 
     #[inline]
     fn deserialize_seq<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
-        self.bracketed(b'[', b']', |items| visitor.visit_seq(items))
+        // Keys are one a line up to the list's `]`: counting the lines sizes the vector once
+        // instead of growing it five times (serde caps the hint at a MiB of items).
+        let rest = self.text.get(self.pos..).unwrap_or_default();
+        let hint =
+            memchr::memchr(b']', rest).map(|end| memchr::memchr_iter(b'\n', &rest[..end]).count());
+        self.bracketed(b'[', b']', |items| {
+            items.hint = hint;
+            visitor.visit_seq(items)
+        })
     }
 
     #[inline]
