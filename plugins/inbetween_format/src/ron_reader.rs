@@ -18,7 +18,7 @@
 
 use serde::de::{self, Deserialize, DeserializeSeed, IntoDeserializer, Visitor};
 
-use crate::schema::SceneFile;
+use crate::schema::{Key, PathKind, SceneFile, Timing, TimingMode, TrackRecord};
 
 /// Not read here: not in the subset, or not valid. The caller asks `ron`, which says why; so
 /// this carries nothing (and a `Result` of it fits in registers, which the hot path feels).
@@ -93,9 +93,9 @@ pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
             "page_size" => once(&mut page_size, <[f32; 2]>::deserialize(&mut *r)?)?,
             "fps" => once(&mut fps, u32::deserialize(&mut *r)?)?,
             "frames" => once(&mut frames, u32::deserialize(&mut *r)?)?,
-            "shapes" => once(&mut shapes, r.list()?)?,
-            "tracks" => once(&mut tracks, r.list()?)?,
-            "ik" => once(&mut ik, r.list()?)?,
+            "shapes" => once(&mut shapes, r.list(|r| Deserialize::deserialize(r))?)?,
+            "tracks" => once(&mut tracks, r.list(Reader::track)?)?,
+            "ik" => once(&mut ik, r.list(|r| Deserialize::deserialize(r))?)?,
             _ => return bail("unknown field"),
         }
     }
@@ -163,22 +163,25 @@ impl<'de> Reader<'de> {
     }
 
     /// A list, `[item, ...]`, read on two threads when long (see [`document`]).
-    fn list<T: Deserialize<'de> + Send>(&mut self) -> Result<Vec<T>> {
+    fn list<T: Send>(
+        &mut self,
+        item: impl Fn(&mut Reader<'de>) -> Result<T> + Copy + Send,
+    ) -> Result<Vec<T>> {
         self.open(b'[')?;
         let mut out = Vec::new();
         match self.guess_item_start() {
             None => {
-                self.items_until(&mut out, None)?;
+                self.items_until(&mut out, None, item)?;
             }
             Some(at) => {
                 let mut other = self.clone();
                 other.pos = at;
                 let (met, theirs) = crate::parallel::join(
-                    || self.items_until(&mut out, Some(at)),
+                    || self.items_until(&mut out, Some(at), item),
                     move || {
                         let mut rest = Vec::new();
                         other
-                            .items_until(&mut rest, None)
+                            .items_until(&mut rest, None, item)
                             .map(|_| (rest, other.pos))
                     },
                 );
@@ -197,10 +200,11 @@ impl<'de> Reader<'de> {
     /// Reads items into `out` up to the closing bracket, or until an item starts exactly at
     /// `stop` (then returns `true`, with the cursor there). Passing `stop` inside an item means
     /// it was no boundary: reading goes on to the end.
-    fn items_until<T: Deserialize<'de>>(
+    fn items_until<T>(
         &mut self,
         out: &mut Vec<T>,
         mut stop: Option<usize>,
+        item: impl Fn(&mut Reader<'de>) -> Result<T>,
     ) -> Result<bool> {
         let mut items = Items::new(self, b']');
         while items.more()? {
@@ -209,10 +213,145 @@ impl<'de> Reader<'de> {
                 Some(at) if items.reader.pos > at => stop = None,
                 _ => {}
             }
-            out.push(T::deserialize(&mut *items.reader)?);
+            out.push(item(&mut *items.reader)?);
         }
         items.finish()?;
         Ok(false)
+    }
+
+    /// A track, read by hand: keys are most of a document, and reading them without serde's
+    /// calls per number is most of the speed. The fields are the schema's (`TrackRecord`);
+    /// anything else, a duplicate or a missing field is ron's to report.
+    fn track(&mut self) -> Result<TrackRecord> {
+        let Some(variant) = self.identifier()? else {
+            return bail("expected a track");
+        };
+        if self.peek() != Some(b'(') {
+            return bail("expected `(` after the variant");
+        }
+        self.open(b'(')?;
+        let mut shape = None;
+        let mut path: Option<PathKind> = None;
+        let mut timing: Option<TimingMode> = None;
+        let mut handles = None;
+        let mut scalar = None;
+        let mut pair = None;
+        let mut quad = None;
+        let mut colour = None;
+        let mut fields = Items::new(self, b')');
+        while fields.more()? {
+            let r = &mut *fields.reader;
+            let Some(key) = r.identifier()? else {
+                return bail("expected a field name");
+            };
+            r.expect(b':')?;
+            match (variant, key) {
+                (_, "shape") => once(&mut shape, u64::deserialize(&mut *r)?)?,
+                ("Translation", "path") => once(&mut path, Deserialize::deserialize(&mut *r)?)?,
+                ("Translation", "timing") => once(&mut timing, Deserialize::deserialize(&mut *r)?)?,
+                ("Translation", "handles") => {
+                    once(&mut handles, Deserialize::deserialize(&mut *r)?)?
+                }
+                ("Translation" | "Scale", "keys") => once(&mut pair, r.keys()?)?,
+                ("Rotation", "keys") => once(&mut scalar, r.keys()?)?,
+                ("Vertices", "keys") => once(&mut quad, r.keys()?)?,
+                ("Fill", "keys") => once(&mut colour, r.keys()?)?,
+                _ => return bail("unknown field"),
+            }
+        }
+        fields.finish()?;
+        self.close(b')')?;
+        let shape = shape.ok_or(Bail)?;
+        Ok(match variant {
+            "Translation" => TrackRecord::Translation {
+                shape,
+                path: path.ok_or(Bail)?,
+                timing: timing.ok_or(Bail)?,
+                keys: pair.ok_or(Bail)?,
+                handles: handles.unwrap_or_default(),
+            },
+            "Rotation" => TrackRecord::Rotation {
+                shape,
+                keys: scalar.ok_or(Bail)?,
+            },
+            "Scale" => TrackRecord::Scale {
+                shape,
+                keys: pair.ok_or(Bail)?,
+            },
+            "Vertices" => TrackRecord::Vertices {
+                shape,
+                keys: quad.ok_or(Bail)?,
+            },
+            "Fill" => TrackRecord::Fill {
+                shape,
+                keys: colour.ok_or(Bail)?,
+            },
+            _ => return bail("unknown track"),
+        })
+    }
+
+    /// `[key, ...]`, sized from its line count.
+    fn keys<T: KeyValue>(&mut self) -> Result<Vec<Key<T>>> {
+        let hint = self.line_count_hint();
+        self.open(b'[')?;
+        let mut out = Vec::with_capacity(hint.min(MAX_KEYS_HINT));
+        let mut items = Items::new(self, b']');
+        while items.more()? {
+            out.push(items.reader.key()?);
+        }
+        items.finish()?;
+        self.close(b']')?;
+        Ok(out)
+    }
+
+    /// `(frame, value)` or `(frame, value, timing)`, as `Key`'s `Deserialize` reads them.
+    #[inline]
+    fn key<T: KeyValue>(&mut self) -> Result<Key<T>> {
+        self.open(b'(')?;
+        let frame = u32::try_from(self.unsigned()?).map_err(|_| Bail)?;
+        self.expect(b',')?;
+        let value = T::read(self)?;
+        self.skip_ws()?;
+        let mut timing = Timing::Linear;
+        if self.peek() == Some(b',') {
+            self.pos += 1;
+            self.skip_ws()?;
+            if self.peek() != Some(b')') {
+                timing = self.timing()?;
+                self.skip_ws()?;
+                if self.peek() == Some(b',') {
+                    self.pos += 1;
+                }
+            }
+        }
+        self.close(b')')?;
+        Ok(Key::new(frame, value, timing))
+    }
+
+    /// A timing: the unit variants directly, the others through serde.
+    #[inline]
+    fn timing(&mut self) -> Result<Timing> {
+        let start = self.pos;
+        let unit = match self.identifier()? {
+            Some("Step") => Some(Timing::Step),
+            Some("Linear") => Some(Timing::Linear),
+            Some("SineBlend") => Some(Timing::SineBlend),
+            Some("Cubic") => Some(Timing::Cubic),
+            _ => None,
+        };
+        match unit {
+            Some(timing) if self.peek() != Some(b'(') => Ok(timing),
+            _ => {
+                self.pos = start;
+                Timing::deserialize(&mut *self)
+            }
+        }
+    }
+
+    /// The number of lines up to the next `]`: the number of keys of a key list as we write it.
+    fn line_count_hint(&self) -> usize {
+        let rest = self.text.get(self.pos..).unwrap_or_default();
+        memchr::memchr(b']', rest).map_or(0, |end| memchr::memchr_iter(b'\n', &rest[..end]).count())
     }
 
     /// Where an item of the list just opened might start, half-way through the rest of a long
@@ -588,6 +727,42 @@ impl<'de> Reader<'de> {
             .ok()
             .and_then(char::from_u32)
             .ok_or(Bail)
+    }
+}
+
+/// Most keys allocated ahead from a line count (a hint, not a limit).
+const MAX_KEYS_HINT: usize = 1 << 16;
+
+/// A key's value, read without serde: a float, or a tuple of them.
+trait KeyValue: Sized {
+    fn read(r: &mut Reader<'_>) -> Result<Self>;
+}
+
+impl KeyValue for f32 {
+    #[inline]
+    fn read(r: &mut Reader<'_>) -> Result<Self> {
+        r.float32()
+    }
+}
+
+impl<T: KeyValue + Copy + Default, const N: usize> KeyValue for [T; N] {
+    /// `(a, b, ...)` with exactly `N` items and an optional trailing comma, as serde's arrays.
+    #[inline]
+    fn read(r: &mut Reader<'_>) -> Result<Self> {
+        r.open(b'(')?;
+        let mut out = [T::default(); N];
+        for (i, v) in out.iter_mut().enumerate() {
+            if i > 0 {
+                r.expect(b',')?;
+            }
+            *v = T::read(r)?;
+        }
+        r.skip_ws()?;
+        if r.peek() == Some(b',') {
+            r.pos += 1;
+        }
+        r.close(b')')?;
+        Ok(out)
     }
 }
 

@@ -142,6 +142,54 @@ fn hand_written_variants_mean_what_ron_says() {
         (base.replace("fps: 24", "fps: 99999999999"), false),
         (base.replace("frames: ", "frames:"), true),
         (base.replacen("\n", "\r\n", 3), true),
+        // Tracks and keys, which the fast reader reads by hand.
+        (
+            base.replacen("(0, (0.0, 0.0))", "(0, (0.0, 0.0),)", 1),
+            true,
+        ),
+        (
+            base.replacen("(0, (0.0, 0.0))", "(0, (0.0, 0.0, ))", 1),
+            true,
+        ),
+        (
+            base.replacen("(0, (0.0, 0.0))", "( 0 , ( 0.0 , 0.0 ) , Linear )", 1),
+            true,
+        ),
+        (
+            base.replacen("(0, (0.0, 0.0))", "(0, (0.0, 0.0), Linear, 5)", 1),
+            false,
+        ),
+        (
+            base.replacen("(0, (0.0, 0.0))", "(0, (0.0, 0.0, 1.0))", 1),
+            false,
+        ),
+        (base.replacen("(0, (0.0, 0.0))", "(0, (0.0))", 1), false),
+        (base.replacen("(0, (0.0, 0.0))", "(0)", 1), false),
+        (
+            base.replacen("Ease(CubicInOut)", "Ease (CubicInOut)", 1),
+            false,
+        ),
+        (base.replacen("Ease(CubicInOut)", "Step", 1), true),
+        (base.replacen("Ease(CubicInOut)", "Step()", 1), false),
+        (base.replacen("Ease(CubicInOut)", "Stepped", 1), false),
+        (base.replacen("Translation(", "Translation (", 1), false),
+        (base.replacen("Translation(", "Shift(", 1), false),
+        (
+            base.replacen("      path: ", "      colour: 1,\n      path: ", 1),
+            false,
+        ),
+        (
+            base.replacen("      path: ", "      shape: 1,\n      path: ", 1),
+            false,
+        ),
+        (
+            base.replacen(
+                "Rotation(\n      shape: ",
+                "Rotation(\n      path: Linear,\n      shape: ",
+                1,
+            ),
+            false,
+        ),
     ];
     for (text, in_subset) in variants {
         let fast = fast_reads(&text);
