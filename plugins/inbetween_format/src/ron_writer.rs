@@ -18,7 +18,7 @@ use std::fmt::Write as _;
 
 use serde::ser::{self, Serialize};
 
-use crate::schema::SceneFile;
+use crate::schema::{Key, SceneFile, Timing, TrackRecord};
 
 /// Levels of nesting written one item per line ([`crate::pretty_config`]'s `depth_limit`).
 pub const DEPTH_LIMIT: usize = 4;
@@ -74,9 +74,9 @@ pub fn document(doc: &SceneFile) -> Result<String> {
     w.field("page_size", page_size)?;
     w.field("fps", fps)?;
     w.field("frames", frames)?;
-    w.list_field("shapes", shapes, |_| 400)?;
-    w.list_field("tracks", tracks, |t| 100 + 50 * t.key_count())?;
-    w.list_field("ik", ik, |_| 200)?;
+    w.list_field("shapes", shapes, |_| 400, |w, s| s.serialize(w))?;
+    w.list_field("tracks", tracks, |t| 100 + 50 * t.key_count(), track)?;
+    w.list_field("ik", ik, |_| 200, |w, c| c.serialize(w))?;
     w.out.push_str(",\n");
     w.end_indent();
     w.out.push(')');
@@ -146,48 +146,72 @@ impl Writer {
         value.serialize(&mut *self)
     }
 
-    /// A list field of the top-level struct, its items written on two threads when long:
-    /// this thread writes the first half in place while a second one writes the rest.
-    fn list_field<T: Serialize + Sync>(
+    /// A list field of the top-level struct (what `serialize_seq` writes), its items written by
+    /// `item`, on two threads when long: this thread writes the first half in place while a
+    /// second one writes the rest.
+    fn list_field<T: Sync>(
         &mut self,
         key: &'static str,
         items: &[T],
         bytes: impl Fn(&T) -> usize,
+        item: impl Fn(&mut Writer, &T) -> Result + Sync,
     ) -> Result {
-        if items.len() < PARALLEL_ITEMS {
-            return self.field(key, items);
-        }
         self.separate();
         self.write_indent();
         self.identifier(key);
         self.out.push_str(": [");
-        // What `serialize_seq` does for a non-empty list.
-        self.is_empty = Some(false);
+        self.is_empty = Some(items.is_empty());
         self.start_indent();
-        let (first, second) = items.split_at(items.len() / 2);
         let indent = self.indent;
         let items_only = |w: &mut Writer, items: &[T]| -> Result {
-            for item in items {
+            for it in items {
                 w.write_indent();
-                item.serialize(&mut *w)?;
+                item(w, it)?;
                 w.out.push_str(",\n");
             }
             Ok(())
         };
-        let capacity = second.iter().map(&bytes).sum();
-        let (mine, theirs) = crate::parallel::join(
-            || items_only(self, first),
-            || {
-                let mut w = Writer::with_capacity(capacity);
-                w.indent = indent;
-                items_only(&mut w, second).map(|()| w.out)
-            },
-        );
-        mine?;
-        let theirs = theirs?;
-        self.out.push_str(&theirs);
+        if items.len() < PARALLEL_ITEMS {
+            items_only(self, items)?;
+        } else {
+            let (first, second) = items.split_at(items.len() / 2);
+            let capacity = second.iter().map(&bytes).sum();
+            let (mine, theirs) = crate::parallel::join(
+                || items_only(self, first),
+                || {
+                    let mut w = Writer::with_capacity(capacity);
+                    w.indent = indent;
+                    items_only(&mut w, second).map(|()| w.out)
+                },
+            );
+            mine?;
+            self.out.push_str(&theirs?);
+        }
         self.end_indent();
         self.out.push(']');
+        Ok(())
+    }
+
+    /// One key, as `Key`'s `Serialize` writes it: `(frame, value)` when it leaves linearly,
+    /// else `(frame, value, timing)`.
+    #[inline]
+    fn key<T: KeyText>(&mut self, key: &Key<T>) -> Result {
+        self.out.push('(');
+        let mut digits = itoa::Buffer::new();
+        self.out.push_str(digits.format(key.frame));
+        self.out.push_str(", ");
+        key.value.write(self);
+        match key.timing {
+            Timing::Linear => {}
+            Timing::Step => self.out.push_str(", Step"),
+            Timing::SineBlend => self.out.push_str(", SineBlend"),
+            Timing::Cubic => self.out.push_str(", Cubic"),
+            ref other => {
+                self.out.push_str(", ");
+                other.serialize(&mut *self)?;
+            }
+        }
+        self.out.push(')');
         Ok(())
     }
 
@@ -472,6 +496,81 @@ fn lay_out(out: &mut String, digits: &DigitBuf, point: i32, exponential: bool) {
     }
 }
 
+/// A track, as the derived `Serialize` writes it, with the keys written by hand: they are most
+/// of a document, and serde's calls per number were a quarter of the time.
+fn track(w: &mut Writer, track: &TrackRecord) -> Result {
+    use ser::{SerializeStructVariant as _, Serializer as _};
+    let variant = match track {
+        TrackRecord::Translation { .. } => "Translation",
+        TrackRecord::Rotation { .. } => "Rotation",
+        TrackRecord::Scale { .. } => "Scale",
+        TrackRecord::Vertices { .. } => "Vertices",
+        TrackRecord::Fill { .. } => "Fill",
+    };
+    let mut fields = w.serialize_struct_variant("TrackRecord", 0, variant, 2)?;
+    // Every field named, so that a new one fails to compile here rather than go missing.
+    match track {
+        TrackRecord::Translation {
+            shape,
+            path,
+            timing,
+            keys,
+            handles,
+        } => {
+            fields.serialize_field("shape", shape)?;
+            fields.serialize_field("path", path)?;
+            fields.serialize_field("timing", timing)?;
+            fields.keys(keys)?;
+            if !handles.is_empty() {
+                fields.serialize_field("handles", handles)?;
+            }
+        }
+        TrackRecord::Rotation { shape, keys } => {
+            fields.serialize_field("shape", shape)?;
+            fields.keys(keys)?;
+        }
+        TrackRecord::Scale { shape, keys } => {
+            fields.serialize_field("shape", shape)?;
+            fields.keys(keys)?;
+        }
+        TrackRecord::Vertices { shape, keys } => {
+            fields.serialize_field("shape", shape)?;
+            fields.keys(keys)?;
+        }
+        TrackRecord::Fill { shape, keys } => {
+            fields.serialize_field("shape", shape)?;
+            fields.keys(keys)?;
+        }
+    }
+    fields.end()
+}
+
+/// A key's value, written without serde: a float, or a tuple of them.
+trait KeyText {
+    fn write(&self, w: &mut Writer);
+}
+
+impl KeyText for f32 {
+    #[inline]
+    fn write(&self, w: &mut Writer) {
+        push_f32(&mut w.out, *self);
+    }
+}
+
+impl<T: KeyText, const N: usize> KeyText for [T; N] {
+    #[inline]
+    fn write(&self, w: &mut Writer) {
+        w.out.push('(');
+        for (i, v) in self.iter().enumerate() {
+            if i > 0 {
+                w.out.push_str(", ");
+            }
+            v.write(w);
+        }
+        w.out.push(')');
+    }
+}
+
 /// Compound state: whether an item has been written.
 pub struct Compound<'a> {
     w: &'a mut Writer,
@@ -479,6 +578,29 @@ pub struct Compound<'a> {
 }
 
 impl Compound<'_> {
+    /// The field `keys: [...]` of a track, as a `Vec<Key<T>>` field serializes.
+    fn keys<T: KeyText>(&mut self, keys: &[Key<T>]) -> Result {
+        self.line_item();
+        let w = &mut *self.w;
+        w.identifier("keys");
+        w.out.push_str(": [");
+        w.is_empty = Some(keys.is_empty());
+        w.start_indent();
+        for (i, key) in keys.iter().enumerate() {
+            if i > 0 {
+                w.separate();
+            }
+            w.write_indent();
+            w.key(key)?;
+        }
+        if !keys.is_empty() && w.pretty_line() {
+            w.out.push_str(",\n");
+        }
+        w.end_indent();
+        w.out.push(']');
+        Ok(())
+    }
+
     fn line_item(&mut self) {
         if !self.first {
             self.w.separate();
