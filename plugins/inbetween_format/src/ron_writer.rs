@@ -952,6 +952,45 @@ mod tests {
         });
     }
 
+    /// Short decimals `m / 10^k` (typed and snapped values, where ties are likeliest) and their
+    /// neighbours one and two ulps away, against `{:?}`.
+    fn check_short_decimals(stride: usize) {
+        let mut s = String::new();
+        for k in 0..=6 {
+            let p = 10f32.powi(k);
+            for m in (0..1u32 << 24).step_by(stride) {
+                let v = m as f32 / p;
+                let mut bits = [v.to_bits(); 5];
+                bits[1] = bits[0].wrapping_add(1);
+                bits[2] = bits[0].wrapping_sub(1);
+                bits[3] = bits[0].wrapping_add(2);
+                bits[4] = bits[0].wrapping_sub(2);
+                for b in bits {
+                    for v in [f32::from_bits(b), -f32::from_bits(b)] {
+                        if v.is_finite() {
+                            s.clear();
+                            push_f32(&mut s, v);
+                            assert_eq!(s, format!("{v:?}"), "bits {:#x}", v.to_bits());
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn short_decimals_are_written_as_debug_writes_them() {
+        check_short_decimals(4093);
+    }
+
+    /// [`check_short_decimals`] on every 7th mantissa: `cargo test --release -p
+    /// inbetween_format --lib -- --ignored`.
+    #[test]
+    #[ignore = "a minute in release"]
+    fn short_decimals_sweep() {
+        check_short_decimals(7);
+    }
+
     #[test]
     fn non_finite_floats_are_written_as_ron_writes_them() {
         assert_eq!(debug(f32::NAN), "NaN");
