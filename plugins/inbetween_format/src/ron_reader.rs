@@ -2,19 +2,23 @@
 //! that keep to the same plain subset.
 //!
 //! `ron`'s parser copies every number into a `String` and tries six literals (`inf`, `NaN`, ...)
-//! before it; it reads about 45 MB/s, and documents with millions of keys are a hundred MB. This
+//! before it; it reads 30-45 MB/s, and documents with millions of keys are a hundred MB. This
 //! is a serde `Deserializer` over bytes that reads the subset this crate writes (structs with or
 //! without their name, tuples, lists, enums, `Some`/`None`, decimal numbers, strings with the
 //! common escapes, `//` and `/* */` comments) and nothing else. Anything outside it, and any
 //! error at all, is [`Bail`]: the caller parses the text again with `ron`, which accepts all of
 //! RON and gives its exact error with line and column. So this reader never decides what a file
 //! means where `ron` would decide differently: it accepts a subset of `ron`'s language and gives
-//! the same value for it (the tests compare both on random documents and on the bundled files).
+//! the same value for it (the tests and the fuzz target compare both on random documents, on
+//! hand-written variants and on the bundled files). [`document`] reads a whole file with the
+//! tracks and their keys parsed by hand (no serde call per number) and long lists on two threads;
+//! [`from_str`] reads any serde type the plain way.
 //!
 //! Numbers: a float is parsed exactly (correctly rounded, as `f32::from_str` which `ron` uses):
-//! when its decimal mantissa `m < 2^24` and its exponent `|k| <= 10`, `m` and `10^k` are exact
-//! `f32`s and one IEEE multiplication or division rounds correctly (Clinger 1990, "How to read
-//! floating point numbers accurately", the fast path); otherwise `f32::from_str` parses it.
+//! when its digits form an integer `m < 2^24` with at most ten of them after the point and no
+//! exponent, `m` and `10^k` are exact `f32`s and one IEEE division rounds correctly (Clinger 1990,
+//! "How to read floating point numbers accurately", the fast path); otherwise `f32::from_str`
+//! parses it.
 
 use serde::de::{self, Deserialize, DeserializeSeed, IntoDeserializer, Visitor};
 
