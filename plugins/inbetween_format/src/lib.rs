@@ -8,7 +8,7 @@
 //!   size, frame rate, shapes (id, name, parent, joint, transform, geometry, fill), keyframe
 //!   tracks and IK chains. The files keep their own record types, not the runtime's components,
 //!   so the format stays stable while the crates move.
-//! * **Text** ([`file`]): [`parse`] = deserialize (with RON's nesting limit and a size cap) +
+//! * **Text** ([`file`](mod@file)): [`parse`] = deserialize (with RON's nesting limit and a size cap) +
 //!   migrate older formats ([`migrate`]) + [`SceneFile::validate`]; [`to_ron_string`] writes the
 //!   stable, diff-friendly form (shortest round-trip floats, one field per line); [`check_file`]
 //!   is `inbetween check`. Every bad input is a typed [`SceneError`] with a line and column or a

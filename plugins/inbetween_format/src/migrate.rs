@@ -2,7 +2,7 @@
 //! a time until it is [`FORMAT`].
 //!
 //! To change the format: freeze the current types into a `vN` module here (a copy of the schema
-//! types as they were), bump [`FORMAT`], add a `VN` arm to [`Versioned`] with an `upgrade` from
+//! types as they were), bump [`FORMAT`], add a `VN` arm to `Versioned` with an `upgrade` from
 //! `vN` to `vN+1`, and add a test that a file of the old format loads.
 //!
 //! Format 0 is the pre-release draft layout (separate `width`/`height`, rotation in degrees,

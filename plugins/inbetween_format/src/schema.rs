@@ -8,7 +8,7 @@
 //! `(r, g, b, a)` in `0..=1`; every angle is radians. Keys are tuples too: `(frame, value)` or
 //! `(frame, value, timing)`, one per line. A document is *canonical* when its lists are in the order [`SceneFile::canonicalize`]
 //! puts them in (shapes by id, tracks by shape then channel, IK chains by root, effector, target);
-//! [`crate::collect_scene`] produces canonical documents, and a canonical document survives
+//! `inbetween_scene::collect_scene` produces canonical documents, and a canonical document survives
 //! spawn-then-collect and save-then-load unchanged.
 
 pub use inbetween_curves::{CatmullRomParam, CubicBezierTiming, PathKind, SpeedKey, Timing};
