@@ -221,21 +221,11 @@ impl Deriv {
         }
     }
 
-    /// [`Deriv::gl`] for a rule of known size.
+    /// [`Deriv::gl`] for a rule of known size: the same sum, with the length a constant for the
+    /// compiler to unroll once inlined.
     #[inline(always)]
     fn gl_fixed<const K: usize>(&self, rule: &[(f64, f64); K], a: f64, b: f64) -> f64 {
-        let h = 0.5 * (b - a);
-        let m = 0.5 * (a + b);
-        let p0 = (self.a * m + self.b) * m + self.c;
-        let p1 = (2.0 * m * self.a + self.b) * h;
-        let p2 = self.a * (h * h);
-        let mut sum = 0.0;
-        for &(x, w) in rule {
-            let base = p0 + p2 * (x * x);
-            let off = p1 * x;
-            sum += w * ((base - off).length() + (base + off).length());
-        }
-        sum * h
+        self.gl_slice(rule, a, b)
     }
 
     #[inline(always)]
