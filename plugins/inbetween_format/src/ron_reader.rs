@@ -88,10 +88,7 @@ pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
     let mut fields = Items::new(&mut r, b')');
     while fields.more()? {
         let r = &mut *fields.reader;
-        let Some(key) = r.identifier()? else {
-            return bail("expected a field name");
-        };
-        r.expect(b':')?;
+        let key = r.field_name()?;
         match key {
             "format" => once(&mut format, u32::deserialize(&mut *r)?)?,
             "page_size" => once(&mut page_size, <[f32; 2]>::deserialize(&mut *r)?)?,
@@ -245,10 +242,7 @@ impl<'de> Reader<'de> {
         let mut fields = Items::new(self, b')');
         while fields.more()? {
             let r = &mut *fields.reader;
-            let Some(key) = r.identifier()? else {
-                return bail("expected a field name");
-            };
-            r.expect(b':')?;
+            let key = r.field_name()?;
             match (variant, key) {
                 (_, "shape") => once(&mut shape, u64::deserialize(&mut *r)?)?,
                 ("Translation", "path") => once(&mut path, Deserialize::deserialize(&mut *r)?)?,
@@ -485,6 +479,15 @@ impl<'de> Reader<'de> {
         }
         // ASCII bytes only: the slice is on char boundaries.
         Ok(self.src.get(start..self.pos))
+    }
+
+    /// `name:` of a struct field.
+    fn field_name(&mut self) -> Result<&'de str> {
+        let Some(name) = self.identifier()? else {
+            return bail("expected a field name");
+        };
+        self.expect(b':')?;
+        Ok(name)
     }
 
     /// An optional struct name before `(`; must be `name` when present.
@@ -843,11 +846,8 @@ impl<'de> de::MapAccess<'de> for Items<'_, 'de> {
         if !self.more()? {
             return Ok(None);
         }
-        let key = match self.reader.identifier()? {
-            Some(name) => seed.deserialize(name.into_deserializer())?,
-            None => return bail("expected a field name"),
-        };
-        self.reader.expect(b':')?;
+        let name = self.reader.field_name()?;
+        let key = seed.deserialize(name.into_deserializer())?;
         Ok(Some(key))
     }
 
