@@ -35,7 +35,8 @@
 //! recurrence, is inverted by series reversion plus one Newton step on the polynomial, and the truncation and
 //! Newton errors are bounded by Cauchy's estimate in the disc out to the nearest singularity (formulas on
 //! `Curve::taylor_solve`). About 90% of queries end there, with one quadrature and no second evaluation of the
-//! length. Otherwise up to two safe steps (0.4 of that radius, integrated by the 8-point rule) and new Taylor
+//! length. A step within half that radius that the bound does not certify (7%; the bound is pessimistic) is
+//! checked instead by the 8-point rule over it, which is exact to 1e-13 there. Otherwise up to two safe steps (0.4 of that radius, integrated by the 8-point rule) and new Taylor
 //! steps follow, and as a last resort Halley's method (Newton with `d|B'|/dt = B'.B'' / |B'|`) on
 //! `L(0, t) - s`, which integrates only the increments between iterates, accepts its last step unchecked when
 //! its leading error term, computed exactly (with a bound on the higher terms), is below the tolerance, and
@@ -385,16 +386,14 @@ impl Curve {
         }
         let tiny = 0.5 * w * bud.tiny;
         let [r0, r1] = self.roots;
-        if (r0.y.abs() <= tiny && r0.x > a && r0.x < b)
-            || (r1.y.abs() <= tiny && r1.x > a && r1.x < b)
-        {
+        // Non-short-circuit `&`: one rarely taken branch instead of several data-dependent ones.
+        let (real0, real1) = (
+            (r0.y.abs() <= tiny) & (r0.x > a) & (r0.x < b),
+            (r1.y.abs() <= tiny) & (r1.x > a) & (r1.x < b),
+        );
+        if real0 | real1 {
             // (Nearly) a real root inside: a kink of |B'|; split there. At or beyond an end it is harmless.
-            let r = if r0.y.abs() <= tiny && r0.x > a && r0.x < b {
-                r0
-            } else {
-                r1
-            };
-            return Step::Split(r.x);
+            return Step::Split(if real0 { r0.x } else { r1.x });
         }
         // Rule i is enough iff every singularity lies outside the Bernstein ellipse of [a, b] whose
         // distance sum is thr[i] w: with centre m and half-width h, `(re - m)^2 / thr^2 + im^2 / (thr^2 - 1) >= h^2`
@@ -577,8 +576,18 @@ impl Curve {
     fn integrate(&self, a: f64, b: f64, bud: &Budget) -> f64 {
         let (lo, hi, sign) = if a <= b { (a, b, 1.0) } else { (b, a, -1.0) };
         // The usual case, one piece, without the walk's recursion.
-        if let Step::Rule(i) = self.choose(lo, hi, bud) {
-            return sign * self.dv.gl(RULES[i], lo, hi);
+        let x = match self.choose(lo, hi, bud) {
+            Step::Rule(i) => return sign * self.dv.gl(RULES[i], lo, hi),
+            Step::Split(x) => x,
+        };
+        // Next most usual (a near-cusp inside): two pieces, each seeing it at an end, without the walk (which
+        // would choose for the whole again).
+        if x > lo
+            && x < hi
+            && let (Step::Rule(i), Step::Rule(j)) =
+                (self.choose(lo, x, bud), self.choose(x, hi, bud))
+        {
+            return sign * (self.dv.gl(RULES[i], lo, x) + self.dv.gl(RULES[j], x, hi));
         }
         let mut sum = 0.0;
         self.walk(lo, hi, bud, &mut |x, y, rule| {
@@ -624,9 +633,21 @@ impl Curve {
         // towards the answer (an increment the 8-point rule integrates to better than 1e-14 of itself: the
         // Bernstein ellipse through the nearest singularity has rho > 7.8) and another Taylor step from there.
         for _ in 0..3 {
-            let (x, step) = self.taylor_solve(t, s - st, tol);
+            let (x, step, near) = self.taylor_solve(t, s - st, tol);
             if (0.0..=1.0).contains(&x) {
                 return x;
+            }
+            if (0.0..=1.0).contains(&near) {
+                // Within half the radius but not certified (the Cauchy bound is pessimistic): the 8-point rule
+                // checks it. The increment's Bernstein ellipse through the nearest singularity has rho >= 5.8
+                // (it is at least 3 half-widths from the increment's centre), so the rule's error is below
+                // 1e-13 of the increment.
+                st += self.dv.gl(&GL8, t, near);
+                t = near;
+                if (s - st).abs() <= tol {
+                    return t;
+                }
+                continue;
             }
             if !(step.abs() > 0.0) {
                 break;
@@ -642,8 +663,9 @@ impl Curve {
     }
 
     /// Solves `L(t, t + h) = r` for `h` by the Taylor series of the length at `t` (see the module docs) and
-    /// returns `(t + h, step)`, or `(NaN, step)` when the error bound does not certify `t + h` within `tol`;
-    /// `step` is `h` clamped to 0.4 of the convergence radius (NaN when the speed vanishes at `t`).
+    /// returns `(t + h, step, near)`, with NaN for `t + h` when the error bound does not certify it within `tol`;
+    /// `step` is `h` clamped to 0.4 of the convergence radius (NaN when the speed vanishes at `t`) and `near` is
+    /// `t + h` when `|h|` is within half that radius, certified or not (else NaN).
     ///
     /// The speed is `F = sqrt(Q)` with the quartic `Q(t + h) = |B'(t) + B''(t) h + a h^2|^2 = sum q_k h^k`, so
     /// its Taylor coefficients follow from `F^2 = Q`: `f_0 = sqrt(q_0)`, `f_k = (q_k - sum_{j=1}^{k-1} f_j f_{k-j})
@@ -660,7 +682,7 @@ impl Curve {
     /// division follows the Newton step's). `1 / (2 f_0)` is computed as `f_0 / (2 q_0)`, so that division
     /// runs beside the square root rather than after it.
     #[inline(always)]
-    fn taylor_solve(&self, t: f64, r: f64, tol: f64) -> (f64, f64) {
+    fn taylor_solve(&self, t: f64, r: f64, tol: f64) -> (f64, f64, f64) {
         let dv = &self.dv;
         let a = dv.a;
         let d1 = (a * t + dv.b) * t + dv.c;
@@ -714,10 +736,11 @@ impl Curve {
         let newton = (0.5 * m * irad) * (delta * delta);
         let safe = 0.4 * rad;
         let step = h1.clamp(-safe, safe);
+        let near = if xm < 0.5 { t + h1 } else { f64::NAN };
         if (xm < 0.5) & (tail + newton <= tol * (om * om)) {
-            (t + h1, step)
+            (t + h1, step, near)
         } else {
-            (f64::NAN, step)
+            (f64::NAN, step, near)
         }
     }
 
