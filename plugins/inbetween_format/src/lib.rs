@@ -36,10 +36,12 @@
 
 pub mod file;
 pub mod migrate;
+pub mod number_text;
 mod parallel;
 pub mod ron_reader;
 pub mod ron_writer;
 pub mod schema;
+mod text_buf;
 pub mod validate;
 
 pub use file::{

@@ -14,11 +14,10 @@
 //! tests compare the two on the bundled examples, on random documents and on the benchmark
 //! document.
 
-use std::fmt::Write as _;
-
 use serde::ser::{self, Serialize};
 
 use crate::schema::{Key, SceneFile, Timing, TrackRecord};
+use crate::text_buf::TextBuf;
 
 /// Levels of nesting written one item per line ([`crate::pretty_config`]'s `depth_limit`).
 pub const DEPTH_LIMIT: usize = 4;
@@ -51,6 +50,12 @@ const PARALLEL_ITEMS: usize = 256;
 
 /// The document as [`crate::to_ron_string`] writes it (without the final newline).
 pub fn document(doc: &SceneFile) -> Result<String> {
+    document_in(doc, 1.0)
+}
+
+/// [`document`] with `room` times the usual buffer, so that tests can make every part outgrow
+/// its room.
+fn document_in(doc: &SceneFile, room: f64) -> Result<String> {
     // Destructured so that a new field fails to compile here rather than go missing from files.
     let SceneFile {
         format,
@@ -61,10 +66,14 @@ pub fn document(doc: &SceneFile) -> Result<String> {
         tracks,
         ik,
     } = doc;
-    // About 50 bytes a key, 400 a shape: one allocation for most documents.
-    let keys: usize = tracks.iter().map(|t| t.key_count()).sum();
-    let bytes = 64 + 400 * shapes.len() + 100 * tracks.len() + 50 * keys + 200 * ik.len();
-    let mut w = Writer::with_capacity(bytes);
+    let bytes = 64
+        + shapes.len() * SHAPE_BYTES
+        + tracks.iter().map(track_bytes).sum::<usize>()
+        + ik.len() * IK_BYTES;
+    // Zeroed by the allocator (fresh pages from the system for a large document), so only the
+    // pages the text reaches are ever touched.
+    let mut buf = vec![0u8; (bytes as f64 * room) as usize];
+    let mut w = Writer::new(TextBuf::new(&mut buf));
     w.out.push('(');
     w.is_empty = Some(false);
     w.start_indent();
@@ -74,18 +83,39 @@ pub fn document(doc: &SceneFile) -> Result<String> {
     w.field("page_size", page_size)?;
     w.field("fps", fps)?;
     w.field("frames", frames)?;
-    w.list_field("shapes", shapes, |_| 400, |w, s| s.serialize(w))?;
-    w.list_field("tracks", tracks, |t| 100 + 50 * t.key_count(), track)?;
-    w.list_field("ik", ik, |_| 200, |w, c| c.serialize(w))?;
+    w.list_field("shapes", shapes, |_| SHAPE_BYTES, |w, s| s.serialize(w))?;
+    w.list_field("tracks", tracks, track_bytes, track)?;
+    w.list_field("ik", ik, |_| IK_BYTES, |w, c| c.serialize(w))?;
     w.out.push_str(",\n");
     w.end_indent();
     w.out.push(')');
-    Ok(w.out)
+    let (len, spill) = w.out.into_parts();
+    buf.truncate(len);
+    buf.extend_from_slice(&spill);
+    String::from_utf8(buf).map_err(|_| Unsupported)
+}
+
+/// Room set aside for a shape's text (most are 300 to 450 bytes).
+const SHAPE_BYTES: usize = 512;
+/// Room set aside for an IK chain's text.
+const IK_BYTES: usize = 200;
+
+/// Room set aside for a track's text: a little more than its keys need when their numbers have
+/// a few digits (a key is about 20 bytes and 9 a number), so that a half rarely outgrows its
+/// part of the buffer (it would continue in a `Vec` of its own, then be copied).
+fn track_bytes(track: &TrackRecord) -> usize {
+    let numbers = match track {
+        TrackRecord::Translation { .. } | TrackRecord::Scale { .. } => 2,
+        TrackRecord::Rotation { .. } => 1,
+        TrackRecord::Vertices { .. } => 8,
+        TrackRecord::Fill { .. } => 4,
+    };
+    100 + track.key_count() * (24 + 11 * numbers)
 }
 
 /// The serializer: `ron::ser::Serializer`'s state for one pretty configuration.
-pub struct Writer {
-    out: String,
+pub struct Writer<'a> {
+    out: TextBuf<'a>,
     /// Nesting level (structs and lists).
     indent: usize,
     /// Whether the container being opened is empty (`ron`'s `is_empty`).
@@ -94,10 +124,10 @@ pub struct Writer {
     raw_names: [(usize, usize, bool); RAW_NAME_SLOTS],
 }
 
-impl Writer {
-    fn with_capacity(bytes: usize) -> Self {
+impl<'a> Writer<'a> {
+    fn new(out: TextBuf<'a>) -> Self {
         Writer {
-            out: String::with_capacity(bytes),
+            out,
             indent: 0,
             is_empty: None,
             raw_names: [(0, 0, false); RAW_NAME_SLOTS],
@@ -147,14 +177,15 @@ impl Writer {
     }
 
     /// A list field of the top-level struct (what `serialize_seq` writes), its items written by
-    /// `item`, on two threads when long: this thread writes the first half in place while a
-    /// second one writes the rest.
+    /// `item`. A long list is written on two threads, each half into its own part of the
+    /// buffer (`bytes` says how much room an item may need); the second half is then moved down
+    /// to follow the first.
     fn list_field<T: Sync>(
         &mut self,
         key: &'static str,
         items: &[T],
         bytes: impl Fn(&T) -> usize,
-        item: impl Fn(&mut Writer, &T) -> Result + Sync,
+        item: impl Fn(&mut Writer<'_>, &T) -> Result + Sync,
     ) -> Result {
         self.separate();
         self.write_indent();
@@ -163,7 +194,7 @@ impl Writer {
         self.is_empty = Some(items.is_empty());
         self.start_indent();
         let indent = self.indent;
-        let items_only = |w: &mut Writer, items: &[T]| -> Result {
+        let items_only = |w: &mut Writer<'_>, items: &[T]| -> Result {
             for it in items {
                 w.write_indent();
                 item(w, it)?;
@@ -171,21 +202,55 @@ impl Writer {
             }
             Ok(())
         };
+        // One half's text: `(bytes in `region`, the bytes after them)`.
+        let half = |region: &mut [u8], items: &[T]| -> Result<(usize, Vec<u8>)> {
+            let mut w = Writer::new(TextBuf::new(region));
+            w.indent = indent;
+            items_only(&mut w, items)?;
+            Ok(w.out.into_parts())
+        };
         if items.len() < PARALLEL_ITEMS {
             items_only(self, items)?;
         } else {
             let (first, second) = items.split_at(items.len() / 2);
-            let capacity = second.iter().map(&bytes).sum();
-            let (mine, theirs) = crate::parallel::join(
-                || items_only(self, first),
-                || {
-                    let mut w = Writer::with_capacity(capacity);
-                    w.indent = indent;
-                    items_only(&mut w, second).map(|()| w.out)
-                },
-            );
-            mine?;
-            self.out.push_str(&theirs?);
+            let first_bytes: usize = first.iter().map(&bytes).sum();
+            let needed = first_bytes + second.iter().map(&bytes).sum::<usize>();
+            if let Some(rest) = self.out.unwritten() {
+                // Short of room (an earlier part took more than its share), the parts shrink in
+                // proportion and what does not fit spills.
+                let room = if rest.len() >= needed {
+                    first_bytes
+                } else {
+                    (rest.len() as f64 * first_bytes as f64 / needed as f64) as usize
+                };
+                let (mine, theirs) = rest.split_at_mut(room);
+                let (mine, theirs) =
+                    crate::parallel::join(|| half(mine, first), || half(theirs, second));
+                let ((a, a_spill), (b, b_spill)) = (mine?, theirs?);
+                if a_spill.is_empty() {
+                    rest.copy_within(room..room + b, a);
+                    self.out.advance(a + b);
+                } else {
+                    // The first half outgrew its part: rare, so simply copied.
+                    let second_text = rest[room..room + b].to_vec();
+                    self.out.advance(a);
+                    self.out.push_bytes(&a_spill);
+                    self.out.push_bytes(&second_text);
+                }
+                self.out.push_bytes(&b_spill);
+            } else {
+                // The buffer is full (an earlier part outgrew it): halves of their own.
+                let mut first_buf = vec![0u8; first_bytes];
+                let mut second_buf = vec![0u8; needed - first_bytes];
+                let (mine, theirs) = crate::parallel::join(
+                    || half(&mut first_buf, first),
+                    || half(&mut second_buf, second),
+                );
+                for (buf, (len, spill)) in [(&first_buf, mine?), (&second_buf, theirs?)] {
+                    self.out.push_bytes(&buf[..len]);
+                    self.out.push_bytes(&spill);
+                }
+            }
         }
         self.end_indent();
         self.out.push(']');
@@ -196,9 +261,8 @@ impl Writer {
     /// else `(frame, value, timing)`.
     #[inline]
     fn key<T: KeyText>(&mut self, key: &Key<T>) -> Result {
-        self.out.push('(');
-        let mut digits = itoa::Buffer::new();
-        self.out.push_str(digits.format(key.frame));
+        self.out.push_str("(");
+        self.out.push_u32(key.frame);
         self.out.push_str(", ");
         key.value.write(self);
         match key.timing {
@@ -211,7 +275,7 @@ impl Writer {
                 other.serialize(&mut *self)?;
             }
         }
-        self.out.push(')');
+        self.out.push_str(")");
         Ok(())
     }
 
@@ -277,228 +341,9 @@ fn needs_raw(name: &str) -> bool {
         )
 }
 
-/// Appends `value` as Rust's `{:?}` writes it (shortest round-trip digits; exponent notation below
-/// `1e-4` and from `1e16`), with `ron`'s `-` before a negative NaN.
-pub fn push_f32(out: &mut String, value: f32) {
-    if !value.is_finite() {
-        if value.is_nan() && value.is_sign_negative() {
-            out.push('-');
-        }
-        let _ = write!(out, "{value:?}");
-        return;
-    }
-    if value == 0.0 {
-        out.push_str(if value.is_sign_negative() {
-            "-0.0"
-        } else {
-            "0.0"
-        });
-        return;
-    }
-    let mut buffer = zmij::Buffer::new();
-    let text = buffer.format_finite(value);
-    let abs = value.abs();
-    // Where both write plain decimals (`zmij` from 1e-6 to 1e13, `{:?}` from 1e-4 to 1e16) the
-    // text is the same, unless the value is a tie (below), which is rare and cheap to rule out.
-    if (1e-4..1e13).contains(&abs) && !could_be_tie(abs) {
-        out.push_str(text);
-        return;
-    }
-    let (negative, mut digits, mut point) = decimal_digits(text);
-    // Both pick the shortest digits that read back as `value`, and of those the closest; when
-    // two are equally close, zmij takes the even one and Rust's `{:?}` the larger.
-    if digits.last_is_even() && is_midpoint(abs, &digits, point) {
-        point += digits.increment();
-    }
-    if negative {
-        out.push('-');
-    }
-    lay_out(out, &digits, point, !(1e-4..1e16).contains(&abs));
-}
-
-/// Whether `abs` could be half-way between two shortest candidates: cheap, from the bits.
-///
-/// A tie is `(10 D + 5) * 10^e` with `D` the (at most nine) shortest digits and `e` one place
-/// below the last. That is an odd multiple of `2^e`, so `e` is the exponent of the lowest set
-/// bit, and with `abs = odd * 2^e`: for `e >= 0`, `odd = (10 D + 5) * 5^e` is a multiple of 5;
-/// for `e < 0`, `odd * 5^-e = 10 D + 5 < 10^10`.
-fn could_be_tie(abs: f32) -> bool {
-    let bits = abs.to_bits();
-    let biased = ((bits >> 23) & 0xff) as i32;
-    let fraction = bits & 0x7f_ffff;
-    let (m2, e2) = if biased == 0 {
-        (fraction, -149)
-    } else {
-        (fraction | 0x80_0000, biased - 150)
-    };
-    let zeros = m2.trailing_zeros();
-    let odd = u64::from(m2 >> zeros);
-    let e = e2 + zeros as i32;
-    if e >= 0 {
-        odd.is_multiple_of(5)
-    } else {
-        let q = (-e) as u32;
-        q <= 14 && odd * 5u64.pow(q) < 10_000_000_000
-    }
-}
-
-/// The significant digits of `zmij`'s output and the decimal point's place:
-/// the value is `0.DIGITS * 10^point`.
-fn decimal_digits(text: &str) -> (bool, DigitBuf, i32) {
-    let bytes = text.as_bytes();
-    let negative = bytes.first() == Some(&b'-');
-    let body = if negative { &bytes[1..] } else { bytes };
-    let (mantissa, exponent) = match body.iter().position(|&b| b == b'e' || b == b'E') {
-        Some(e) => (&body[..e], parse_exponent(&body[e + 1..])),
-        None => (body, 0),
-    };
-    let mut digits = DigitBuf::default();
-    let mut point = 0i32;
-    let mut seen_point = false;
-    for &b in mantissa {
-        match b {
-            b'.' => seen_point = true,
-            // A leading zero: before the point it moves nothing, after it it shifts the point.
-            b'0' if digits.len == 0 && seen_point => point -= 1,
-            b'0' if digits.len == 0 => {}
-            b'0'..=b'9' => {
-                digits.push(b);
-                if !seen_point {
-                    point += 1;
-                }
-            }
-            _ => {}
-        }
-    }
-    digits.trim_trailing_zeros();
-    (negative, digits, point + exponent)
-}
-
-fn parse_exponent(bytes: &[u8]) -> i32 {
-    let (sign, digits) = match bytes.first() {
-        Some(b'-') => (-1, &bytes[1..]),
-        Some(b'+') => (1, &bytes[1..]),
-        _ => (1, bytes),
-    };
-    sign * digits
-        .iter()
-        .fold(0i32, |acc, &d| acc * 10 + i32::from(d - b'0'))
-}
-
-/// Whether `value` (positive, finite) is exactly halfway between `0.DIGITS * 10^point` and the
-/// next decimal of as many digits: `value == (10 * DIGITS + 5) * 10^(point - len - 1)`, decided in
-/// integers. Ties need a value whose exact decimal has at most ten significant digits, so
-/// magnitudes far from 1 (where the integers below overflow) are never ties.
-fn is_midpoint(value: f32, digits: &DigitBuf, point: i32) -> bool {
-    let bits = value.to_bits();
-    let biased = ((bits >> 23) & 0xff) as i32;
-    let fraction = u128::from(bits & 0x7f_ffff);
-    let (m2, e2) = if biased == 0 {
-        (fraction, -149)
-    } else {
-        (fraction | 0x80_0000, biased - 150)
-    };
-    let mid = digits
-        .as_str()
-        .bytes()
-        .fold(0u128, |acc, d| acc * 10 + u128::from(d - b'0'))
-        * 10
-        + 5;
-    let e10 = point - digits.len as i32 - 1;
-    let pow = |base: u128, e: i32| base.checked_pow(e.max(0) as u32);
-    // value * 2^-e2 * 10^-e10 on both sides, whichever exponents are negative.
-    let lhs = pow(2, e2)
-        .and_then(|p| m2.checked_mul(p))
-        .and_then(|v| pow(10, -e10).and_then(|p| v.checked_mul(p)));
-    let rhs = pow(10, e10)
-        .and_then(|p| mid.checked_mul(p))
-        .and_then(|v| pow(2, -e2).and_then(|p| v.checked_mul(p)));
-    matches!((lhs, rhs), (Some(a), Some(b)) if a == b)
-}
-
-/// Up to 24 digits (f32 needs 9 significant ones).
-#[derive(Default)]
-struct DigitBuf {
-    bytes: [u8; 24],
-    len: usize,
-}
-
-impl DigitBuf {
-    fn push(&mut self, b: u8) {
-        if self.len < self.bytes.len() {
-            self.bytes[self.len] = b;
-            self.len += 1;
-        }
-    }
-    fn last_is_even(&self) -> bool {
-        self.len > 0 && (self.bytes[self.len - 1] - b'0').is_multiple_of(2)
-    }
-
-    /// Adds one in the last place; returns 1 when a carry adds a digit in front (`99` -> `1`,
-    /// one place further), else 0.
-    fn increment(&mut self) -> i32 {
-        let mut i = self.len;
-        while i > 0 {
-            i -= 1;
-            if self.bytes[i] == b'9' {
-                self.bytes[i] = b'0';
-            } else {
-                self.bytes[i] += 1;
-                self.trim_trailing_zeros();
-                return 0;
-            }
-        }
-        self.bytes[0] = b'1';
-        self.len = 1;
-        1
-    }
-
-    fn trim_trailing_zeros(&mut self) {
-        while self.len > 1 && self.bytes[self.len - 1] == b'0' {
-            self.len -= 1;
-        }
-    }
-    fn as_str(&self) -> &str {
-        // Only ASCII digits are pushed.
-        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or("0")
-    }
-}
-
-/// `0.DIGITS * 10^point` as `{:?}` lays it out.
-fn lay_out(out: &mut String, digits: &DigitBuf, point: i32, exponential: bool) {
-    let d = digits.as_str();
-    if exponential {
-        out.push_str(&d[..1]);
-        if d.len() > 1 {
-            out.push('.');
-            out.push_str(&d[1..]);
-        }
-        out.push('e');
-        let mut itoa = itoa::Buffer::new();
-        out.push_str(itoa.format(point - 1));
-    } else if point <= 0 {
-        out.push_str("0.");
-        for _ in 0..-point {
-            out.push('0');
-        }
-        out.push_str(d);
-    } else if point as usize >= d.len() {
-        out.push_str(d);
-        for _ in d.len()..point as usize {
-            out.push('0');
-        }
-        out.push_str(".0");
-    } else {
-        let (int, frac) = d.split_at(point as usize);
-        out.push_str(int);
-        out.push('.');
-        out.push_str(frac);
-    }
-}
-
 /// A track, as the derived `Serialize` writes it, with the keys written by hand: they are most
 /// of a document, and serde's calls per number were a quarter of the time.
-fn track(w: &mut Writer, track: &TrackRecord) -> Result {
+fn track(w: &mut Writer<'_>, track: &TrackRecord) -> Result {
     use ser::{SerializeStructVariant as _, Serializer as _};
     let variant = match track {
         TrackRecord::Translation { .. } => "Translation",
@@ -547,19 +392,19 @@ fn track(w: &mut Writer, track: &TrackRecord) -> Result {
 
 /// A key's value, written without serde: a float, or a tuple of them.
 trait KeyText {
-    fn write(&self, w: &mut Writer);
+    fn write(&self, w: &mut Writer<'_>);
 }
 
 impl KeyText for f32 {
     #[inline]
-    fn write(&self, w: &mut Writer) {
-        push_f32(&mut w.out, *self);
+    fn write(&self, w: &mut Writer<'_>) {
+        w.out.push_f32(*self);
     }
 }
 
 impl<T: KeyText, const N: usize> KeyText for [T; N] {
     #[inline]
-    fn write(&self, w: &mut Writer) {
+    fn write(&self, w: &mut Writer<'_>) {
         w.out.push('(');
         for (i, v) in self.iter().enumerate() {
             if i > 0 {
@@ -572,12 +417,12 @@ impl<T: KeyText, const N: usize> KeyText for [T; N] {
 }
 
 /// Compound state: whether an item has been written.
-pub struct Compound<'a> {
-    w: &'a mut Writer,
+pub struct Compound<'a, 'b> {
+    w: &'a mut Writer<'b>,
     first: bool,
 }
 
-impl Compound<'_> {
+impl Compound<'_, '_> {
     /// The field `keys: [...]` of a track, as a `Vec<Key<T>>` field serializes.
     fn keys<T: KeyText>(&mut self, keys: &[Key<T>]) -> Result {
         self.line_item();
@@ -586,11 +431,21 @@ impl Compound<'_> {
         w.out.push_str(": [");
         w.is_empty = Some(keys.is_empty());
         w.start_indent();
+        // What `separate` and `write_indent` write before every key but the first, as one array.
+        let mut before = [b' '; 16];
+        before[0] = b',';
+        let before_len = if w.pretty_line() {
+            before[1] = b'\n';
+            2 + INDENT.len() * w.indent
+        } else {
+            2
+        };
         for (i, key) in keys.iter().enumerate() {
-            if i > 0 {
-                w.separate();
+            if i == 0 {
+                w.write_indent();
+            } else {
+                w.out.push_prefix(&before, before_len);
             }
-            w.write_indent();
             w.key(key)?;
         }
         if !keys.is_empty() && w.pretty_line() {
@@ -635,16 +490,16 @@ macro_rules! integer {
     )*};
 }
 
-impl<'a> ser::Serializer for &'a mut Writer {
+impl<'a, 'b> ser::Serializer for &'a mut Writer<'b> {
     type Ok = ();
     type Error = Unsupported;
-    type SerializeSeq = Compound<'a>;
-    type SerializeTuple = Compound<'a>;
-    type SerializeTupleStruct = Compound<'a>;
-    type SerializeTupleVariant = Compound<'a>;
+    type SerializeSeq = Compound<'a, 'b>;
+    type SerializeTuple = Compound<'a, 'b>;
+    type SerializeTupleStruct = Compound<'a, 'b>;
+    type SerializeTupleVariant = Compound<'a, 'b>;
     type SerializeMap = ser::Impossible<(), Unsupported>;
-    type SerializeStruct = Compound<'a>;
-    type SerializeStructVariant = Compound<'a>;
+    type SerializeStruct = Compound<'a, 'b>;
+    type SerializeStructVariant = Compound<'a, 'b>;
 
     fn serialize_bool(self, v: bool) -> Result {
         self.out.push_str(if v { "true" } else { "false" });
@@ -655,7 +510,7 @@ impl<'a> ser::Serializer for &'a mut Writer {
         serialize_u8: u8, serialize_u16: u16, serialize_u32: u32, serialize_u64: u64);
 
     fn serialize_f32(self, v: f32) -> Result {
-        push_f32(&mut self.out, v);
+        self.out.push_f32(v);
         Ok(())
     }
 
@@ -663,7 +518,7 @@ impl<'a> ser::Serializer for &'a mut Writer {
         if v.is_nan() && v.is_sign_negative() {
             self.out.push('-');
         }
-        let _ = write!(self.out, "{v:?}");
+        self.out.push_str(&format!("{v:?}"));
         Ok(())
     }
 
@@ -727,7 +582,7 @@ impl<'a> ser::Serializer for &'a mut Writer {
         Ok(())
     }
 
-    fn serialize_seq(self, len: Option<usize>) -> Result<Compound<'a>> {
+    fn serialize_seq(self, len: Option<usize>) -> Result<Compound<'a, 'b>> {
         self.out.push('[');
         if let Some(len) = len {
             self.is_empty = Some(len == 0);
@@ -739,7 +594,7 @@ impl<'a> ser::Serializer for &'a mut Writer {
         })
     }
 
-    fn serialize_tuple(self, _: usize) -> Result<Compound<'a>> {
+    fn serialize_tuple(self, _: usize) -> Result<Compound<'a, 'b>> {
         self.out.push('(');
         Ok(Compound {
             w: self,
@@ -747,7 +602,7 @@ impl<'a> ser::Serializer for &'a mut Writer {
         })
     }
 
-    fn serialize_tuple_struct(self, _: &'static str, len: usize) -> Result<Compound<'a>> {
+    fn serialize_tuple_struct(self, _: &'static str, len: usize) -> Result<Compound<'a, 'b>> {
         self.serialize_tuple(len)
     }
 
@@ -757,7 +612,7 @@ impl<'a> ser::Serializer for &'a mut Writer {
         _: u32,
         variant: &'static str,
         len: usize,
-    ) -> Result<Compound<'a>> {
+    ) -> Result<Compound<'a, 'b>> {
         self.identifier(variant);
         self.serialize_tuple(len)
     }
@@ -766,7 +621,7 @@ impl<'a> ser::Serializer for &'a mut Writer {
         Err(Unsupported)
     }
 
-    fn serialize_struct(self, _: &'static str, len: usize) -> Result<Compound<'a>> {
+    fn serialize_struct(self, _: &'static str, len: usize) -> Result<Compound<'a, 'b>> {
         self.out.push('(');
         self.is_empty = Some(len == 0);
         self.start_indent();
@@ -782,13 +637,13 @@ impl<'a> ser::Serializer for &'a mut Writer {
         _: u32,
         variant: &'static str,
         len: usize,
-    ) -> Result<Compound<'a>> {
+    ) -> Result<Compound<'a, 'b>> {
         self.identifier(variant);
         self.serialize_struct("", len)
     }
 }
 
-impl ser::SerializeSeq for Compound<'_> {
+impl ser::SerializeSeq for Compound<'_, '_> {
     type Ok = ();
     type Error = Unsupported;
 
@@ -803,7 +658,7 @@ impl ser::SerializeSeq for Compound<'_> {
     }
 }
 
-impl ser::SerializeTuple for Compound<'_> {
+impl ser::SerializeTuple for Compound<'_, '_> {
     type Ok = ();
     type Error = Unsupported;
 
@@ -818,7 +673,7 @@ impl ser::SerializeTuple for Compound<'_> {
     }
 }
 
-impl ser::SerializeTupleStruct for Compound<'_> {
+impl ser::SerializeTupleStruct for Compound<'_, '_> {
     type Ok = ();
     type Error = Unsupported;
 
@@ -831,7 +686,7 @@ impl ser::SerializeTupleStruct for Compound<'_> {
     }
 }
 
-impl ser::SerializeTupleVariant for Compound<'_> {
+impl ser::SerializeTupleVariant for Compound<'_, '_> {
     type Ok = ();
     type Error = Unsupported;
 
@@ -844,7 +699,7 @@ impl ser::SerializeTupleVariant for Compound<'_> {
     }
 }
 
-impl ser::SerializeStruct for Compound<'_> {
+impl ser::SerializeStruct for Compound<'_, '_> {
     type Ok = ();
     type Error = Unsupported;
 
@@ -861,7 +716,7 @@ impl ser::SerializeStruct for Compound<'_> {
     }
 }
 
-impl ser::SerializeStructVariant for Compound<'_> {
+impl ser::SerializeStructVariant for Compound<'_, '_> {
     type Ok = ();
     type Error = Unsupported;
 
@@ -877,125 +732,69 @@ impl ser::SerializeStructVariant for Compound<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::schema::*;
 
-    fn debug(v: f32) -> String {
-        let mut s = String::new();
-        push_f32(&mut s, v);
-        s
-    }
-
-    #[test]
-    fn floats_are_written_as_debug_writes_them() {
-        let specials = [
-            0.0f32,
-            -0.0,
-            1.0,
-            -1.0,
-            0.1,
-            1e-4,
-            9.999e-5,
-            1e16,
-            9.999999e15,
-            1e15,
-            123.45,
-            -1.9670125e-8,
-            f32::MIN_POSITIVE,
-            f32::MAX,
-            f32::MIN,
-            1e-45,
-            f32::EPSILON,
-            100.0,
-            1234567.0,
-            0.001234,
-            10.5,
-            1.0e7,
-        ];
-        for v in specials {
-            assert_eq!(debug(v), format!("{v:?}"), "{v:e}");
+    /// 600 shapes and 1,800 tracks: long enough for two threads; numbers both full-precision
+    /// (longer than the room set aside for them) and short.
+    fn document_of(n: u64) -> SceneFile {
+        let mut doc = SceneFile::default();
+        let x = |i: u64| (i as f32 * 0.618_034).sin() * 321.0;
+        for id in 0..n {
+            doc.shapes.push(ShapeRecord {
+                id,
+                name: format!("shape \"{id}\" é"),
+                parent: id.checked_sub(1).filter(|_| id % 3 != 0),
+                joint: None,
+                transform: TransformRecord {
+                    translation: [x(id), (id % 7) as f32 * 0.25],
+                    z: 1.0,
+                    rotation: x(id + 1) * 1e-3,
+                    scale: [1.0, 1.5],
+                },
+                geometry: Geometry::Quad {
+                    vertices: [[-1.0, -1.0], [x(id), -1.0], [1.0, 1.0], [-1.0, 1.0]],
+                },
+                fill: [0.25, x(id).abs().fract(), 0.5, 1.0],
+            });
+            let keys = (0..(id % 40) as u32).map(|k| {
+                let timing = if k % 3 == 0 {
+                    Timing::Step
+                } else {
+                    Timing::Linear
+                };
+                Key::new(k * 3, x(id * 100 + u64::from(k)), timing)
+            });
+            doc.tracks.push(TrackRecord::Rotation {
+                shape: id,
+                keys: keys.clone().collect(),
+            });
+            doc.tracks.push(TrackRecord::Vertices {
+                shape: id,
+                keys: keys
+                    .clone()
+                    .map(|k| Key::new(k.frame, [[k.value; 2]; 4], k.timing))
+                    .collect(),
+            });
+            doc.tracks.push(TrackRecord::Fill {
+                shape: id,
+                keys: keys
+                    .map(|k| Key::new(k.frame, [k.value.fract().abs(), 0.5, 0.1, 1.0], k.timing))
+                    .collect(),
+            });
         }
-        // Every exponent, and a spread of mantissas.
-        let mut bits = 0x9E37_79B9u32;
-        for i in 0..200_000u32 {
-            bits = bits.wrapping_mul(0x0100_0193).wrapping_add(i) ^ (bits >> 13);
-            let v = f32::from_bits(bits);
-            if v.is_finite() {
-                assert_eq!(debug(v), format!("{v:?}"), "bits {bits:#x}");
-            }
+        doc
+    }
+
+    /// However short of room the buffer is, wherever each half of a list spills, the text is
+    /// `ron`'s.
+    #[test]
+    fn parts_that_outgrow_their_room_still_give_rons_bytes() {
+        let doc = document_of(600);
+        let mut expected = crate::to_ron_string_with_ron(&doc);
+        expected.pop(); // the final newline
+        for room in [0.0, 0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 1.0, 1.5, 4.0] {
+            let text = document_in(&doc, room).expect("plain data");
+            assert!(text == expected, "room {room}: not ron's text");
         }
-    }
-
-    /// Every f32 with a stride (`INBETWEEN_F32_STRIDE`, default 101), against `{:?}`: run with
-    /// `cargo test --release -p inbetween_format --lib -- --ignored`; stride 1 is all 2^32.
-    #[test]
-    #[ignore = "minutes in release; run when the float writer changes"]
-    fn floats_sweep() {
-        let stride: u32 = std::env::var("INBETWEEN_F32_STRIDE")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(101);
-        std::thread::scope(|scope| {
-            for part in 0..2u32 {
-                scope.spawn(move || {
-                    let mut s = String::new();
-                    let mut bits = part * stride;
-                    while let Some(next) = bits.checked_add(2 * stride) {
-                        let v = f32::from_bits(bits);
-                        if v.is_finite() {
-                            s.clear();
-                            push_f32(&mut s, v);
-                            assert_eq!(s, format!("{v:?}"), "bits {bits:#x}");
-                        }
-                        bits = next;
-                    }
-                });
-            }
-        });
-    }
-
-    /// Short decimals `m / 10^k` (typed and snapped values, where ties are likeliest) and their
-    /// neighbours one and two ulps away, against `{:?}`.
-    fn check_short_decimals(stride: usize) {
-        let mut s = String::new();
-        for k in 0..=6 {
-            let p = 10f32.powi(k);
-            for m in (0..1u32 << 24).step_by(stride) {
-                let v = m as f32 / p;
-                let mut bits = [v.to_bits(); 5];
-                bits[1] = bits[0].wrapping_add(1);
-                bits[2] = bits[0].wrapping_sub(1);
-                bits[3] = bits[0].wrapping_add(2);
-                bits[4] = bits[0].wrapping_sub(2);
-                for b in bits {
-                    for v in [f32::from_bits(b), -f32::from_bits(b)] {
-                        if v.is_finite() {
-                            s.clear();
-                            push_f32(&mut s, v);
-                            assert_eq!(s, format!("{v:?}"), "bits {:#x}", v.to_bits());
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn short_decimals_are_written_as_debug_writes_them() {
-        check_short_decimals(4093);
-    }
-
-    /// [`check_short_decimals`] on every 7th mantissa: `cargo test --release -p
-    /// inbetween_format --lib -- --ignored`.
-    #[test]
-    #[ignore = "a minute in release"]
-    fn short_decimals_sweep() {
-        check_short_decimals(7);
-    }
-
-    #[test]
-    fn non_finite_floats_are_written_as_ron_writes_them() {
-        assert_eq!(debug(f32::NAN), "NaN");
-        assert_eq!(debug(-f32::NAN), "-NaN");
-        assert_eq!(debug(f32::INFINITY), "inf");
-        assert_eq!(debug(f32::NEG_INFINITY), "-inf");
     }
 }
