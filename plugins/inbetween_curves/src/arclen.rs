@@ -27,15 +27,15 @@
 //! computed once and shared; the one-shot inverse reads them without copying).
 //!
 //! **Inverse.** [`inv_arclen`] finds `t` with `L(0, t) = s` without the total length: `s` is a distance from
-//! the start, so only `[0, t]` needs integrating. A rough profile (the 4-point rule on `[0, 1]`, whose weights
-//! partition it into four cells, each holding its node's share of the length) gives a starting guess `t0`;
+//! the start, so only `[0, t]` needs integrating. A rough profile (the 8-point rule on `[0, 1]`, whose weights
+//! partition it into eight cells, each holding its node's share of the length) gives a starting guess `t0`;
 //! `L(0, t0)` is integrated once as above (the pieces and rules of `[0, t0]` alone, usually one piece with fewer
 //! nodes than the whole curve needs). The rest, `L(t0, t) = s - L(0, t0)`, is solved with the Taylor series of
-//! the length at `t0`: the speed is the square root of a quartic, so its series to order 6 follows from a
+//! the length at `t0`: the speed is the square root of a quartic, so its series to order 4 follows from a
 //! recurrence, is inverted by series reversion plus one Newton step on the polynomial, and the truncation and
 //! Newton errors are bounded by Cauchy's estimate in the disc out to the nearest singularity (formulas on
-//! `Curve::taylor_solve`). About 90% of queries end there, with one quadrature and no second evaluation of the
-//! length. A step within half that radius that the bound does not certify (7%; the bound is pessimistic) is
+//! `Curve::taylor_solve`). About 97% of queries end there, with one quadrature and no second evaluation of the
+//! length. A step within half that radius that the bound does not certify (2%; the bound is pessimistic) is
 //! checked instead by the 8-point rule over it, which is exact to 1e-13 there. Otherwise up to two safe steps (0.4 of that radius, integrated by the 8-point rule) and new Taylor
 //! steps follow, and as a last resort Halley's method (Newton with `d|B'|/dt = B'.B'' / |B'|`) on
 //! `L(0, t) - s`, which integrates only the increments between iterates, accepts its last step unchecked when
@@ -354,26 +354,16 @@ impl Curve {
         let sq = sq * (1.0 - 2.0 * ((cb.dot(sq) < 0.0) as u8 as f64));
         // Stable quadratic formula: q = -(B + sqrt(D)) / 2 with the sign that avoids cancellation.
         let q = -0.5 * (cb + sq);
-        let mut roots = [DVec2::ZERO; 2];
-        let mut n_roots = 0;
-        if ca.length_squared() > 0.0 {
-            let r = cdiv(q, ca);
+        // Both quotients, without branches: a zero divisor (a quadratic or linear `z`, or none) gives a
+        // non-finite root, which is parked far away (harmless: no piece is near it).
+        let park = |r: DVec2| {
             if r.is_finite() {
-                roots[n_roots] = r;
-                n_roots += 1;
+                r
+            } else {
+                DVec2::new(0.0, 1e150)
             }
-        }
-        if q.length_squared() > 0.0 {
-            let r = cdiv(cc, q);
-            if r.is_finite() {
-                roots[n_roots] = r;
-                n_roots += 1;
-            }
-        }
-        // Absent roots are parked far away (harmless: no piece is near them).
-        for r in &mut roots[n_roots..] {
-            *r = DVec2::new(0.0, 1e150);
-        }
+        };
+        let roots = [park(cdiv(q, ca)), park(cdiv(cc, q))];
         Self { dv, roots }
     }
 
@@ -550,14 +540,22 @@ pub fn arclen_reference(c: &CubicBez, pieces: usize) -> f64 {
 /// `s <= 0` (or NaN) gives 0; `s` at or beyond the length gives 1; a zero-length curve gives 0 for `s <= 0` and 1
 /// otherwise; non-finite control points give 0. Monotone in `s` up to the accuracy.
 pub fn inv_arclen(c: &CubicBez, s: f64, accuracy: f64) -> f32 {
-    if !(s > 0.0) || !c.is_finite() {
+    if !(s > 0.0) {
         return 0.0;
     }
     let dv = Deriv::new(c);
     // The rough profile first: it does not need the roots, so the two overlap.
     let mut nodes = [0.0f64; 32];
-    let est = dv.gl_nodes(&GL4, 0.0, 1.0, &mut nodes);
-    let guess = [nodes[2], nodes[0], nodes[1], nodes[3]];
+    let est = dv.gl_nodes(&GL8, 0.0, 1.0, &mut nodes);
+    // Non-finite control points, and only they (f32 coordinates cannot overflow the f64 speed), make `B'` at
+    // the nodes, and so `est`, NaN or infinite: this test replaces a check of the eight coordinates.
+    if !(est < f64::INFINITY) {
+        return 0.0;
+    }
+    // Ascending in t: the nodes at -x_4, ..., -x_1, x_1, ..., x_4.
+    let guess = [
+        nodes[6], nodes[4], nodes[2], nodes[0], nodes[1], nodes[3], nodes[5], nodes[7],
+    ];
     let cv = Curve::from_deriv(dv);
     let acc = sanitize_accuracy(accuracy);
     let local;
@@ -598,12 +596,12 @@ impl Curve {
     }
 
     /// Solves `L(0, t) = s` (`s > 0`) without the total length (see the module docs). `guess` holds the
-    /// 4-point rule's node contributions on `[0, 1]`, ascending in `t`, and `est` their sum.
+    /// 8-point rule's node contributions on `[0, 1]`, ascending in `t`, and `est` their sum.
     #[inline]
-    fn inv_from_start(&self, s: f64, guess: [f64; 4], est: f64, bud: &Budget) -> f64 {
+    fn inv_from_start(&self, s: f64, guess: [f64; 8], est: f64, bud: &Budget) -> f64 {
         let acc = bud.acc;
         if !(est > 0.0) {
-            // B' vanishes at four distinct points: it is identically zero (a point), or (measure zero) the
+            // B' vanishes at eight distinct points: it is identically zero (a point), or (measure zero) the
             // nodes hit its roots; the integral decides.
             let len = self.integrate(0.0, 1.0, bud);
             if !(len > s) {
@@ -612,18 +610,19 @@ impl Curve {
             let st = self.integrate(0.0, 0.5, bud);
             return self.newton_open(0.5, st, s, 0.25 * acc * len, bud);
         }
-        // The starting guess: the weights partition [0, 1] into four cells, each holding its node's share,
-        // spread evenly over it. Located without branches (the cell is data-dependent).
-        let (w1, w0) = (0.5 * GL4[1].1, 0.5 * GL4[0].1);
-        // (w0 + w1 = 1/2: the half-weights sum to 1.)
-        let start = [0.0, w1, 0.5, 0.5 + w0];
-        let width = [w1, w0, w0, w1];
-        let c1 = guess[0];
-        let c2 = c1 + guess[1];
-        let c3 = c2 + guess[2];
-        let cum = [0.0, c1, c2, c3];
+        // The starting guess: the weights partition [0, 1] into eight cells, each holding its node's share,
+        // spread evenly over it. Located without branches (the cell is data-dependent). Eight cells rather than
+        // four put the guess close enough for the order-4 Taylor step in 97% of queries (four cells and order 6:
+        // 89%).
+        let w = [GL8[3].1, GL8[2].1, GL8[1].1, GL8[0].1].map(|w| 0.5 * w);
+        let width = [w[0], w[1], w[2], w[3], w[3], w[2], w[1], w[0]];
+        let (mut start, mut cum) = ([0.0; 8], [0.0; 8]);
+        for k in 1..8 {
+            start[k] = start[k - 1] + width[k - 1];
+            cum[k] = cum[k - 1] + guess[k - 1];
+        }
+        let i = (1..8).map(|k| (s > cum[k]) as usize).sum::<usize>();
         // s > cum[i], so the quotient is positive; an empty cell (share 0) gives +inf, i.e. its right end.
-        let i = (s > c1) as usize + (s > c2) as usize + (s > c3) as usize;
         let t = clamp01_f64(start[i] + ((s - cum[i]) * width[i] / guess[i]).min(width[i]));
         // The tolerance is relative to the length, of which s and (roughly) est are estimates.
         let tol = 0.4 * acc * s.max(0.5 * est);
@@ -670,14 +669,14 @@ impl Curve {
     /// The speed is `F = sqrt(Q)` with the quartic `Q(t + h) = |B'(t) + B''(t) h + a h^2|^2 = sum q_k h^k`, so
     /// its Taylor coefficients follow from `F^2 = Q`: `f_0 = sqrt(q_0)`, `f_k = (q_k - sum_{j=1}^{k-1} f_j f_{k-j})
     /// / (2 f_0)` (Knuth, *TAOCP* vol. 2, 4.7, powers of power series), and `L(t, t + h) = G(h) + tail` with
-    /// `G(h) = sum_{k<=6} f_k h^{k+1} / (k + 1)`. `G(h) = r` starts from the third-order series reversion
+    /// `G(h) = sum_{k<=4} f_k h^{k+1} / (k + 1)`. `G(h) = r` starts from the third-order series reversion
     /// `h0 = y - (g_1 / f_0) y^2 + (2 (g_1 / f_0)^2 - g_2 / f_0) y^3`, `y = r / f_0` (Abramowitz & Stegun 3.6.25),
     /// and takes one Newton step on `G`. Error bounds: `F` is analytic in the disc of radius `R` (the distance
     /// to the nearest root of `x' + i y'` or its conjugate, capped at 8) and there
     /// `|F| <= M = |B'(t)| + |B''(t)| R + |a| R^2`, so `|f_k| <= M / R^k` (Cauchy's estimate). With `x = |h| / R`
-    /// the tail is at most `M |h| x^7 / (8 (1 - x))` and the residual of the Newton step `delta` at most
+    /// the tail is at most `M |h| x^5 / (6 (1 - x))` and the residual of the Newton step `delta` at most
     /// `|G''| delta^2 / 2 <= M delta^2 / (2 R (1 - x_max)^2)`; the step is accepted when `x_max < 1/2` and
-    /// their sum is within `tol`, tested as `M |h| x^7 (1 - x_max) / 8 + M delta^2 / (2 R) <= tol (1 - x_max)^2`
+    /// their sum is within `tol`, tested as `M |h| x^5 (1 - x_max) / 6 + M delta^2 / (2 R) <= tol (1 - x_max)^2`
     /// (multiplied through by `(1 - x_max)^2`, with `1 - x >= 1 - x_max` in the tail: slightly stronger, and no
     /// division follows the Newton step's). `1 / (2 f_0)` is computed as `f_0 / (2 q_0)`, so that division
     /// runs beside the square root rather than after it.
@@ -700,24 +699,15 @@ impl Curve {
         let f2 = (q2 - f1 * f1) * inv;
         let f3 = (q3 - 2.0 * f1 * f2) * inv;
         let f4 = (q4 - 2.0 * f1 * f3 - f2 * f2) * inv;
-        let f5 = -2.0 * (f1 * f4 + f2 * f3) * inv;
-        let f6 = -(2.0 * (f1 * f5 + f2 * f4) + f3 * f3) * inv;
-        let (g1, g2, g3, g4, g5, g6) = (
-            0.5 * f1,
-            f2 * (1.0 / 3.0),
-            0.25 * f3,
-            0.2 * f4,
-            f5 * (1.0 / 6.0),
-            f6 * (1.0 / 7.0),
-        );
+        let (g1, g2, g3, g4) = (0.5 * f1, f2 * (1.0 / 3.0), 0.25 * f3, 0.2 * f4);
         let i0 = 2.0 * inv;
         let y = r * i0;
         let (b2, b3) = (g1 * i0, g2 * i0);
         let h0 = y * (1.0 - b2 * y + (2.0 * b2 * b2 - b3) * (y * y));
         // G(h0) - r and G'(h0) by Estrin's scheme (short dependency chains).
         let (p2, p4) = (h0 * h0, (h0 * h0) * (h0 * h0));
-        let gv = h0 * ((f0 + g1 * h0) + p2 * (g2 + g3 * h0) + p4 * ((g4 + g5 * h0) + p2 * g6)) - r;
-        let der = (f0 + f1 * h0) + p2 * (f2 + f3 * h0) + p4 * ((f4 + f5 * h0) + p2 * f6);
+        let gv = h0 * ((f0 + g1 * h0) + p2 * (g2 + g3 * h0) + p4 * g4) - r;
+        let der = (f0 + f1 * h0) + p2 * (f2 + f3 * h0) + p4 * f4;
         let delta = -gv / der;
         let h1 = h0 + delta;
         // The radius and the bound's constant depend on t alone: computed beside the series.
@@ -732,7 +722,7 @@ impl Curve {
         // division after the Newton step's.
         let (x2, x3) = (x * x, x * x * x);
         let om = 1.0 - xm;
-        let tail = (0.125 * m * ah) * (x3 * (x2 * x2)) * om;
+        let tail = (m * ah * (1.0 / 6.0)) * (x3 * x2) * om;
         let newton = (0.5 * m * irad) * (delta * delta);
         let safe = 0.4 * rad;
         let step = h1.clamp(-safe, safe);
