@@ -29,8 +29,9 @@
 //! **Inverse.** [`inv_arclen`] finds `t` with `L(0, t) = s` without the total length: `s` is a distance from
 //! the start, so only `[0, t]` needs integrating. A rough profile (the 8-point rule on `[0, 1]`, whose weights
 //! partition it into eight cells, each holding its node's share of the length) gives a starting guess `t0`;
-//! `L(0, t0)` is integrated once as above (the pieces and rules of `[0, t0]` alone, usually one piece with fewer
-//! nodes than the whole curve needs). The rest, `L(t0, t) = s - L(0, t0)`, is solved with the Taylor series of
+//! `L(0, t0)` is integrated once: by the 16-point rule when the error model says it is enough for `[0, t0]`
+//! (68% of random queries; a fixed first choice is cheaper than the smallest rule, whose data-dependent pick
+//! the processor mostly mispredicts), else as above (the pieces and rules of `[0, t0]` alone). The rest, `L(t0, t) = s - L(0, t0)`, is solved with the Taylor series of
 //! the length at `t0`: the speed is the square root of a quartic, so its series to order 4 follows from a
 //! recurrence, is inverted by series reversion plus one Newton step on the polynomial, and the truncation and
 //! Newton errors are bounded by Cauchy's estimate in the disc out to the nearest singularity (formulas on
@@ -154,6 +155,10 @@ const GL32: [(f64, f64); 16] = [
     (0.99726386184948156354, 0.0070186100094700966004),
 ];
 
+/// The rule the one-shot inverse tries first on `[0, t0]` (16 points, enough for 68% of random queries): one
+/// test of one rule, whose outcome the branch predictor mostly guesses, instead of a choice among seven whose
+/// jump it mostly misses (measured: about 10% of the query's time).
+const FIRST_RULE: usize = 4;
 /// The rules by size.
 const RULES: [&[(f64, f64)]; 7] = [&GL4, &GL6, &GL8, &GL12, &GL16, &GL24, &GL32];
 /// Node counts of [`RULES`].
@@ -420,6 +425,25 @@ impl Curve {
         Step::Split(m + h * x)
     }
 
+    /// Whether `RULES[i]` integrates `[a, b]` (`a < b`) to the budget: [`Curve::choose`] for one rule.
+    #[inline(always)]
+    fn enough(&self, a: f64, b: f64, i: usize, bud: &Budget) -> bool {
+        let w = b - a;
+        let tiny = 0.5 * w * bud.tiny;
+        let [r0, r1] = self.roots;
+        let (k0, k1) = (r0.y.abs() > tiny, r1.y.abs() > tiny);
+        let inside = |r: DVec2| (r.x > a) & (r.x < b);
+        let real = (!k0 & inside(r0)) | (!k1 & inside(r1));
+        let (m, h) = (0.5 * (a + b), 0.5 * w);
+        let h2 = h * h;
+        let (x0, y0) = ((r0.x - m) * (r0.x - m), r0.y * r0.y);
+        let (x1, y1) = ((r1.x - m) * (r1.x - m), r1.y * r1.y);
+        let (ia, ib) = (bud.ia[i], bud.ib[i]);
+        let in0 = k0 & (x0 * ia + y0 * ib < h2);
+        let in1 = k1 & (x1 * ia + y1 * ib < h2);
+        !(real | in0 | in1)
+    }
+
     /// Distance from the real parameter `t` to the nearest singularity of the speed.
     #[inline(always)]
     fn sing_dist(&self, t: f64) -> f64 {
@@ -626,7 +650,12 @@ impl Curve {
         let t = clamp01_f64(start[i] + ((s - cum[i]) * width[i] / guess[i]).min(width[i]));
         // The tolerance is relative to the length, of which s and (roughly) est are estimates.
         let tol = 0.4 * acc * s.max(0.5 * est);
-        let mut st = self.integrate(0.0, t, bud);
+        // A larger rule than needed is only more accurate (the thresholds decrease with the rule's size).
+        let mut st = if self.enough(0.0, t, FIRST_RULE, bud) {
+            self.dv.gl(RULES[FIRST_RULE], 0.0, t)
+        } else {
+            self.integrate(0.0, t, bud)
+        };
         let mut t = t;
         // The Taylor step at t; when it is not certified, a step of at most 0.4 of the convergence radius
         // towards the answer (an increment the 8-point rule integrates to better than 1e-14 of itself: the
