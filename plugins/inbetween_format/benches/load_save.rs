@@ -75,20 +75,30 @@ fn peak_of<T>(f: impl FnOnce() -> T) -> (T, usize) {
 }
 
 /// splitmix64: a deterministic value stream.
-struct Rng(u64);
+struct Rng {
+    state: u64,
+    /// Round values to 0.01 (as typed, or as an editor that snaps writes them), or keep all
+    /// of f32's digits (as a free drag leaves them).
+    round: bool,
+}
 
 impl Rng {
     fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         z ^ (z >> 31)
     }
-    /// Uniform in `[lo, hi)`, rounded to 0.01 (values as typed or snapped in the editor).
+    /// Uniform in `[lo, hi)`.
     fn value(&mut self, lo: f32, hi: f32) -> f32 {
         let u = (self.next() >> 40) as f32 / (1u64 << 24) as f32;
-        ((lo + (hi - lo) * u) * 100.0).round() / 100.0
+        let v = lo + (hi - lo) * u;
+        if self.round {
+            (v * 100.0).round() / 100.0
+        } else {
+            v
+        }
     }
     fn unit(&mut self) -> f32 {
         self.value(0.0, 1.0)
@@ -125,9 +135,18 @@ fn timed<T>(f: impl FnOnce() -> T) -> (T, f64, f64) {
     (out, wall, cpu_seconds().unwrap_or(0.0) - cpu)
 }
 
-/// The benchmark document.
+/// The benchmark document: values rounded to 0.01.
 pub fn big_document(shapes: u64, keys: usize) -> SceneFile {
-    let mut rng = Rng(42);
+    document_of(shapes, keys, true)
+}
+
+/// The benchmark document with every value at f32's full precision.
+pub fn big_precise_document(shapes: u64, keys: usize) -> SceneFile {
+    document_of(shapes, keys, false)
+}
+
+fn document_of(shapes: u64, keys: usize, round: bool) -> SceneFile {
+    let mut rng = Rng { state: 42, round };
     let mut doc = SceneFile::default();
     for id in 0..shapes {
         let w = rng.value(5.0, 200.0);
@@ -241,6 +260,25 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("save with ron (reference: to_ron_string_with_ron)", |b| {
         b.iter(|| to_ron_string_with_ron(black_box(&doc)).len())
+    });
+    group.finish();
+
+    // Not the target's document: the same one with unrounded values (9 significant digits), the
+    // writer's slow case.
+    let precise = big_precise_document(10_000, 50);
+    let text = to_ron_string(&precise);
+    assert_eq!(parse(&text).ok().as_ref(), Some(&precise));
+    println!("full-precision document: file {:.1} MiB", mb(text.len()));
+    let mut group = c.benchmark_group("scene_10k_shapes_full_precision_values");
+    group.sample_size(10);
+    group.bench_function("load (parse + validate)", |b| {
+        b.iter(|| parse(black_box(&text)).map(|d| d.shapes.len()))
+    });
+    group.bench_function("save (to_ron_string)", |b| {
+        b.iter(|| to_ron_string(black_box(&precise)).len())
+    });
+    group.bench_function("save with ron (reference: to_ron_string_with_ron)", |b| {
+        b.iter(|| to_ron_string_with_ron(black_box(&precise)).len())
     });
     group.finish();
 }

@@ -14,10 +14,10 @@
 //!   is `inbetween check`. Every bad input is a typed [`SceneError`] with a line and column or a
 //!   list of [`Problem`]s naming the shape, track and key, never a panic.
 //! * **Speed** ([`ron_writer`], [`ron_reader`]): the text is exactly what `ron`'s pretty printer
-//!   writes, but written by our own serializer (shortest floats by `zmij`, two threads) and read
+//!   writes, but written by our own serializer ([`number_text`], two threads) and read
 //!   by our own deserializer for the plain subset we write (two threads, verified split), with
 //!   `ron` itself as the fallback for everything else and for every error message. A document of
-//!   10,000 shapes and 2.5 million keys (119 MB) loads about 13x and saves about 5x faster than
+//!   10,000 shapes and 2.5 million keys (119 MB) loads about 13x and saves about 6x faster than
 //!   through `ron` (BENCHMARKS.md).
 //!
 //! ```

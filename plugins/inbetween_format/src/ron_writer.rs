@@ -4,8 +4,9 @@
 //! `ron`'s serializer formats every float through `{:?}` and checks its configuration at every
 //! element; a 10,000-shape document with 2.5 million keys took it about a second. This
 //! serializer hard-codes that one configuration (two-space indentation to depth 4, tuples on one
-//! line, no struct names, escaped strings), formats floats with `zmij` (Schubfach) laid out as
-//! Rust's `{:?}` does, and writes the shape and track lists on two threads.
+//! line, no struct names, escaped strings), writes numbers as [`crate::number_text`] does
+//! (`{:?}`'s text, short decimals without a digit search), and writes the shape and track lists
+//! on two threads, side by side into one buffer (`text_buf.rs`).
 //!
 //! The rules are `ron` 0.12's (`ron::ser`): a struct or a list opens a level; down to
 //! [`DEPTH_LIMIT`] levels each field or element goes on its own line, indented, with a trailing
