@@ -241,13 +241,24 @@ impl Deriv {
         let p0 = (self.a * m + self.b) * m + self.c;
         let p1 = (2.0 * m * self.a + self.b) * h;
         let p2 = self.a * (h * h);
-        let mut sum = 0.0;
-        for &(x, w) in rule {
-            let base = p0 + p2 * (x * x);
-            let off = p1 * x;
-            sum += w * ((base - off).length() + (base + off).length());
+        // Two pairs of nodes at a time, in plain f64 lanes (the compiler packs each line of the pair into one
+        // SIMD instruction, and the two running sums halve the dependency chain of the sum).
+        let pair = |x: f64, w: f64| {
+            let x2 = x * x;
+            let (bx, by) = (p0.x + p2.x * x2, p0.y + p2.y * x2);
+            let (ox, oy) = (p1.x * x, p1.y * x);
+            let (mx, my, px, py) = (bx - ox, by - oy, bx + ox, by + oy);
+            w * ((mx * mx + my * my).sqrt() + (px * px + py * py).sqrt())
+        };
+        let mut sum = [0.0f64; 2];
+        let mut chunks = rule.chunks_exact(2);
+        for c in &mut chunks {
+            let (u, v) = (pair(c[0].0, c[0].1), pair(c[1].0, c[1].1));
+            sum[0] += u;
+            sum[1] += v;
         }
-        sum * h
+        let rest: f64 = chunks.remainder().iter().map(|&(x, w)| pair(x, w)).sum();
+        (sum[0] + sum[1] + rest) * h
     }
 
     /// Like [`Deriv::gl`] (for `a < b`), also storing each node's contribution: `out[2i]` and `out[2i + 1]` are
@@ -705,7 +716,7 @@ impl Curve {
     /// `|F| <= M = |B'(t)| + |B''(t)| R + |a| R^2`, so `|f_k| <= M / R^k` (Cauchy's estimate). With `x = |h| / R`
     /// the tail `L(t, t + h) - G(h)` is at most `M |h| x^5 / (6 (1 - x))`. `h0` is accepted when `x < 1/2` and
     /// its residual `|G(h0) - r|`, computed, plus the tail is within `tol` (tested multiplied through by
-    /// `1 - x`); so are 95% of queries, with no division after the quadrature. Otherwise one Newton step on `G`,
+    /// `1 - x`); so are 96% of queries, with no division after the quadrature. Otherwise one Newton step on `G`,
     /// `h1 = h0 + delta`, whose residual is at most `|G''| delta^2 / 2 <= M delta^2 / (2 R (1 - x_max)^2)`;
     /// accepted when `x_max < 1/2` and the sum is within `tol`, tested as
     /// `M |h| x^5 (1 - x_max) / 6 + M delta^2 / (2 R) <= tol (1 - x_max)^2` (multiplied through by
