@@ -267,12 +267,22 @@ fn bench(c: &mut Criterion) {
     // writer's slow case.
     let precise = big_precise_document(10_000, 50);
     let text = to_ron_string(&precise);
-    assert_eq!(parse(&text).ok().as_ref(), Some(&precise));
+    // Longer than the default cap on file size.
+    let limits = Limits {
+        max_bytes: 256 << 20,
+        ..Limits::DEFAULT
+    };
+    let read_back = parse_with(&text, &limits);
+    assert!(
+        read_back.as_ref().is_ok_and(|d| *d == precise),
+        "the full-precision document reads back"
+    );
+    drop(read_back);
     println!("full-precision document: file {:.1} MiB", mb(text.len()));
     let mut group = c.benchmark_group("scene_10k_shapes_full_precision_values");
     group.sample_size(10);
     group.bench_function("load (parse + validate)", |b| {
-        b.iter(|| parse(black_box(&text)).map(|d| d.shapes.len()))
+        b.iter(|| parse_with(black_box(&text), &limits).map(|d| d.shapes.len()))
     });
     group.bench_function("save (to_ron_string)", |b| {
         b.iter(|| to_ron_string(black_box(&precise)).len())
