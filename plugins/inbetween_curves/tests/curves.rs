@@ -133,7 +133,7 @@ fn arclen_accuracy_near_cusps() {
 #[test]
 fn inverse_arclen_error_distribution_against_reference() {
     // The benchmark's measure on 4,000 random cubics and fractions: error |L(0, t) - s| / L against the
-    // high-order reference (8-point rule on 1,024 pieces). At 1e-6: p99 below 5e-7 (measured 1.1e-7) and
+    // high-order reference (8-point rule on 1,024 pieces). At 1e-6: p99 below 5e-7 (measured 1.5e-7) and
     // max below 1e-6 (measured 3.3e-7), so a weaker rule choice or Taylor bound fails here.
     let mut rng = Rng(42);
     let mut errs: Vec<f64> = (0..4000)
@@ -148,6 +148,7 @@ fn inverse_arclen_error_distribution_against_reference() {
         .collect();
     errs.sort_by(f64::total_cmp);
     let (p99, max) = (errs[errs.len() * 99 / 100], errs[errs.len() - 1]);
+    println!("inverse error / length: p99 {p99:.2e} max {max:.2e}");
     assert!(p99 <= 5e-7, "p99 {p99}");
     assert!(max <= 1e-6, "max {max}");
 }
@@ -198,6 +199,22 @@ fn inverse_arclen_accuracies_ends_and_degenerate_curves() {
         assert_eq!(c.inv_arclen(-1.0, 1e-6), 0.0);
         assert_eq!(c.inv_arclen(f64::NAN, 1e-6), 0.0);
         assert!(c.inv_arclen(len, 1e-6) >= 1.0 - 1e-3);
+    }
+    // Scale invariance down to tiny and up to huge finite coordinates (the profile, whose non-finite sum
+    // flags non-finite points, cannot overflow for finite f32 ones).
+    for _ in 0..20 {
+        let c = rng.cubic();
+        let len = c.arclen(1e-12);
+        for scale in [1e-30f32, 1e-15, 1e15, 1e30, 3e37] {
+            let big = CubicBez::new(c.p0 * scale, c.p1 * scale, c.p2 * scale, c.p3 * scale);
+            for f in [0.1, 0.5, 0.9] {
+                let (t, u) = (
+                    c.inv_arclen(f * len, 1e-6),
+                    big.inv_arclen(f * len * scale as f64, 1e-6),
+                );
+                assert!((t - u).abs() <= 1e-5, "{c:?} x {scale}: {t} vs {u}");
+            }
+        }
     }
     // A point: 0 for s <= 0, 1 otherwise.
     let p = Vec2::new(0.3, 0.7);
@@ -680,7 +697,12 @@ proptest! {
         let c = CubicBez::new(pts[0], pts[1], pts[2], pts[3]);
         let _ = c.eval(t);
         let _ = c.arclen(acc as f64);
-        let _ = c.inv_arclen(t as f64, acc as f64);
+        let u = c.inv_arclen(t as f64, acc as f64);
+        prop_assert!((0.0..=1.0).contains(&u));
+        // Non-finite control points give 0 (detected from the rough profile, not the coordinates).
+        if !c.is_finite() {
+            prop_assert_eq!(u, 0.0);
+        }
         let _ = c.bounds();
         let _ = c.nearest(pts[0]);
         let _ = c.split(t);
