@@ -31,20 +31,23 @@
 //! partition it into eight cells, each holding its node's share of the length) gives a starting guess `t0`;
 //! `L(0, t0)` is integrated once: by the 16-point rule when the error model says it is enough for `[0, t0]`
 //! (68% of random queries; a fixed first choice is cheaper than the smallest rule, whose data-dependent pick
-//! the processor mostly mispredicts), else as above (the pieces and rules of `[0, t0]` alone). The rest, `L(t0, t) = s - L(0, t0)`, is solved with the Taylor series of
-//! the length at `t0`: the speed is the square root of a quartic, so its series to order 4 follows from a
-//! recurrence, is inverted by series reversion plus one Newton step on the polynomial, and the truncation and
-//! Newton errors are bounded by Cauchy's estimate in the disc out to the nearest singularity (formulas on
-//! `Curve::taylor_solve`). About 97% of queries end there, with one quadrature and no second evaluation of the
-//! length. A step within half that radius that the bound does not certify (2%; the bound is pessimistic) is
-//! checked instead by the 8-point rule over it, which is exact to 1e-13 there. Otherwise up to two safe steps (0.4 of that radius, integrated by the 8-point rule) and new Taylor
-//! steps follow, and as a last resort Halley's method (Newton with `d|B'|/dt = B'.B'' / |B'|`) on
-//! `L(0, t) - s`, which integrates only the increments between iterates, accepts its last step unchecked when
-//! its leading error term, computed exactly (with a bound on the higher terms), is below the tolerance, and
-//! bisects inside a bracket whenever a step would leave it or the speed vanishes. The bracket starts as
-//! `[0, 1]` with the end 1 unconfirmed: a step beyond it goes to 1, and if `L(0, 1) <= s` there the answer is
-//! 1, so the length is integrated (in increments) only for queries at or beyond it. The tolerance is
-//! `0.4 accuracy` of the larger of `s` and half the rough length.
+//! the processor mostly mispredicts), else as above (the pieces and rules of `[0, t0]` alone). The rest,
+//! `L(t0, t) = s - L(0, t0)`, is solved with the Taylor series of the length at `t0`: the speed is the square
+//! root of a quartic, so its series to order 4 follows from a recurrence; it is inverted by series reversion,
+//! whose computed residual plus Cauchy's bound on the truncation (in the disc out to the nearest singularity)
+//! certifies it in 96% of queries, else by one Newton step more, whose error is bounded the same way (formulas
+//! on `Curve::taylor_solve`). About 97% of queries end there, with one quadrature and no second evaluation of
+//! the length. A step within half that radius that the bound does not certify (2%; the bound is pessimistic)
+//! is checked instead by the 8-point rule over it, which is exact to 1e-13 there. Otherwise up to two safe
+//! steps (0.4 of that radius, integrated by the 8-point rule) and new Taylor steps follow, and as a last resort
+//! Halley's method (Newton with `d|B'|/dt = B'.B'' / |B'|`) on `L(0, t) - s`, which integrates only the
+//! increments between iterates, accepts its last step unchecked when its leading error term, computed exactly
+//! (with a bound on the higher terms), is below the tolerance, and bisects inside a bracket whenever a step
+//! would leave it or the speed vanishes. The bracket starts as `[0, 1]` with the end 1 unconfirmed: a step
+//! beyond it goes to 1, and if `L(0, 1) <= s` there the answer is 1, so the length is integrated (in
+//! increments) only for queries at or beyond it. The tolerance is `0.4 accuracy` of the larger of `s` and half
+//! the rough length. Measured on 20,000 random cubics at `1e-6`: error / length p99 1.3e-7, max 3.3e-7 (the
+//! answer is an f32, whose rounding is part of that).
 //!
 //! **Tables.** [`ArcLengthTable`] stores, for a whole [`Path2`], the pieces with their cumulative lengths, and on
 //! each piece a monotone cubic Hermite approximation of `t(s)` (end slopes `dt/ds = 1/|B'|`, limited to three times
