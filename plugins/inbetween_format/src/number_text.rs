@@ -4,7 +4,7 @@
 //! The window is larger than any text, so the fast paths store whole words without measuring
 //! first; the bytes past the returned length are scratch.
 //!
-//! * **Short decimals** ([`short_decimal`]): a value with at most two decimal places (typed, or
+//! * **Short decimals** (`short_decimal`): a value with at most two decimal places (typed, or
 //!   rounded in the editor) and magnitude below 2^22 / 100 (41,943) is `n / 100` for an integer
 //!   `n`, checked by dividing back in f32 (Clinger's exact case: `n` and 100 are exact, the
 //!   division correctly rounded). Its text is `n`'s digits with the point two places from the
