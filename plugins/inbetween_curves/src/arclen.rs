@@ -162,6 +162,30 @@ const GL32: [(f64, f64); 16] = [
 /// test of one rule, whose outcome the branch predictor mostly guesses, instead of a choice among seven whose
 /// jump it mostly misses (measured: about 10% of the query's time).
 const FIRST_RULE: usize = 4;
+/// The cells of the rough profile: the 8-point rule's weights (halved, for `[0, 1]`) in the order of its nodes.
+const CELL_WIDTH: [f64; 8] = {
+    let w = [GL8[3].1, GL8[2].1, GL8[1].1, GL8[0].1];
+    [
+        0.5 * w[0],
+        0.5 * w[1],
+        0.5 * w[2],
+        0.5 * w[3],
+        0.5 * w[3],
+        0.5 * w[2],
+        0.5 * w[1],
+        0.5 * w[0],
+    ]
+};
+/// Left ends of [`CELL_WIDTH`]'s cells.
+const CELL_START: [f64; 8] = {
+    let mut s = [0.0; 8];
+    let mut k = 1;
+    while k < 8 {
+        s[k] = s[k - 1] + CELL_WIDTH[k - 1];
+        k += 1;
+    }
+    s
+};
 /// The rules by size.
 const RULES: [&[(f64, f64)]; 7] = [&GL4, &GL6, &GL8, &GL12, &GL16, &GL24, &GL32];
 /// Node counts of [`RULES`].
@@ -498,7 +522,20 @@ impl Curve {
         bud: &Budget,
         f: &mut impl FnMut(f64, f64, Rule) -> bool,
     ) -> bool {
-        let rule = match self.choose(a, b, bud) {
+        self.walk_step(a, b, self.choose(a, b, bud), depth, bud, f)
+    }
+
+    /// [`Curve::walk_rec`] with [`Curve::choose`]'s `step` for `[a, b]` known.
+    fn walk_step(
+        &self,
+        a: f64,
+        b: f64,
+        step: Step,
+        depth: u32,
+        bud: &Budget,
+        f: &mut impl FnMut(f64, f64, Rule) -> bool,
+    ) -> bool {
+        let rule = match step {
             Step::Rule(i) => RULES[i],
             Step::Split(t) if depth < MAX_DEPTH && t > a && t < b => {
                 return self.walk_rec(a, t, depth + 1, bud, f)
@@ -617,20 +654,27 @@ impl Curve {
             Step::Split(x) => x,
         };
         // Next most usual (a near-cusp inside): two pieces, each seeing it at an end, without the walk (which
-        // would choose for the whole again).
-        if x > lo
-            && x < hi
-            && let (Step::Rule(i), Step::Rule(j)) =
-                (self.choose(lo, x, bud), self.choose(x, hi, bud))
-        {
-            return sign * (self.dv.gl(RULES[i], lo, x) + self.dv.gl(RULES[j], x, hi));
+        // would choose for the whole again); a piece that still needs splitting is walked from its own choice.
+        if x > lo && x < hi {
+            let (l, r) = (self.choose(lo, x, bud), self.choose(x, hi, bud));
+            return sign * (self.piece(lo, x, l, 1, bud) + self.piece(x, hi, r, 1, bud));
+        }
+        sign * self.piece(lo, hi, Step::Split(x), 0, bud)
+    }
+
+    /// `L(a, b)` (`a < b`, `depth` levels below the whole) given [`Curve::choose`]'s `step` for it:
+    /// [`Curve::walk`] without choosing again.
+    #[inline(always)]
+    fn piece(&self, a: f64, b: f64, step: Step, depth: u32, bud: &Budget) -> f64 {
+        if let Step::Rule(i) = step {
+            return self.dv.gl(RULES[i], a, b);
         }
         let mut sum = 0.0;
-        self.walk(lo, hi, bud, &mut |x, y, rule| {
+        self.walk_step(a, b, step, depth, bud, &mut |x, y, rule| {
             sum += self.dv.gl(rule, x, y);
             true
         });
-        sign * sum
+        sum
     }
 
     /// Solves `L(0, t) = s` (`s > 0`) without the total length (see the module docs). `guess` holds the
@@ -652,13 +696,14 @@ impl Curve {
         // spread evenly over it. Located without branches (the cell is data-dependent). Eight cells rather than
         // four put the guess close enough for the order-4 Taylor step in 97% of queries (four cells and order 6:
         // 89%).
-        let w = [GL8[3].1, GL8[2].1, GL8[1].1, GL8[0].1].map(|w| 0.5 * w);
-        let width = [w[0], w[1], w[2], w[3], w[3], w[2], w[1], w[0]];
-        let (mut start, mut cum) = ([0.0; 8], [0.0; 8]);
-        for k in 1..8 {
-            start[k] = start[k - 1] + width[k - 1];
-            cum[k] = cum[k - 1] + guess[k - 1];
-        }
+        let (start, width) = (&CELL_START, &CELL_WIDTH);
+        // The cumulative shares by a parallel prefix (at most four additions deep instead of seven).
+        let g = guess;
+        let (s01, s23, s45) = (g[0] + g[1], g[2] + g[3], g[4] + g[5]);
+        let c2 = s01;
+        let c4 = s01 + s23;
+        let (c3, c5, c6) = (c2 + g[2], c4 + g[4], c4 + s45);
+        let cum = [0.0, g[0], c2, c3, c4, c5, c6, c6 + g[6]];
         let i = (1..8).map(|k| (s > cum[k]) as usize).sum::<usize>();
         // s > cum[i], so the quotient is positive; an empty cell (share 0) gives +inf, i.e. its right end.
         let t = clamp01_f64(start[i] + ((s - cum[i]) * width[i] / guess[i]).min(width[i]));
