@@ -141,6 +141,31 @@ fn is_ident_char(b: u8) -> bool {
 }
 
 /// 10^k for k in 0..=10, exact in f32.
+/// `mantissa / 10^k` correctly rounded to f32 by way of f64, or `None` where that could be off
+/// (the caller then parses the text the slow way). Longer mantissas than Clinger's f32 case, as
+/// unrounded values have.
+///
+/// `mantissa < 2^53` and `10^k` are exact in f64 and the division is correctly rounded there
+/// (Clinger's fast path, in f64). Rounding that again to f32 gives the f32 nearest the exact
+/// quotient unless the f64 quotient is itself halfway between two f32s: every f32 and every
+/// halfway point between two neighbours is an f64 (in f32's normal range), so the exact
+/// quotient and its f64 rounding are never on opposite sides of one, and can only differ in
+/// which way a tie breaks. Halfway shows in the 29 low bits of the f64 significand. (Within
+/// these limits, at most 10 places and `mantissa < 2^53`, the f64 quotient can only be halfway
+/// when the decimal itself is, where f32's ties-to-even is right anyway; the test is three
+/// instructions and keeps the argument local.)
+fn through_f64(mantissa: u64, k: usize) -> Option<f32> {
+    if mantissa >= 1 << 53 {
+        return None;
+    }
+    let q = mantissa as f64 / POW10_F64[k];
+    let halfway = q.to_bits() & ((1 << 29) - 1) == 1 << 28;
+    let normal = (f64::from(f32::MIN_POSITIVE)..=f64::from(f32::MAX)).contains(&q);
+    (normal && !halfway).then_some(q as f32)
+}
+
+const POW10_F64: [f64; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+
 const POW10_F32: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
 
 impl<'de> Reader<'de> {
@@ -637,14 +662,16 @@ impl<'de> Reader<'de> {
                 .get(i)
                 .is_some_and(|&b| is_ident_char(b) || matches!(b, b'.' | b'+' | b'-'));
         // Up to 19 digits the mantissa is exact; under 2^24 and 10 places it is Clinger's case.
-        if plain
-            && int_digits + fraction_digits <= 19
-            && mantissa < 1 << 24
-            && fraction_digits <= 10
-        {
-            self.pos = i;
-            let value = mantissa as f32 / POW10_F32[fraction_digits];
-            return Ok(if negative { -value } else { value });
+        if plain && int_digits + fraction_digits <= 19 && fraction_digits <= 10 {
+            let value = if mantissa < 1 << 24 {
+                Some(mantissa as f32 / POW10_F32[fraction_digits])
+            } else {
+                through_f64(mantissa, fraction_digits)
+            };
+            if let Some(value) = value {
+                self.pos = i;
+                return Ok(if negative { -value } else { value });
+            }
         }
         // Exponents, long mantissas, and everything that is not a plain number.
         self.pos = start;
@@ -1154,6 +1181,47 @@ mod tests {
                 expected.to_bits(),
                 "{text}"
             );
+        }
+    }
+
+    /// Mantissas too long for f32's fast path (unrounded values), and decimals a hair either side
+    /// of the points halfway between two f32s, where rounding twice goes wrong if anywhere.
+    #[test]
+    fn long_mantissas_are_correctly_rounded() {
+        let check = |text: &str| {
+            let expected: f32 = text.parse().unwrap();
+            let got = from_str::<f32>(text, 8).unwrap_or_else(|_| panic!("{text} bails"));
+            assert_eq!(got.to_bits(), expected.to_bits(), "{text}");
+        };
+        let mut x = 987_654_321u64;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            x
+        };
+        for _ in 0..100_000 {
+            let m = next() % 10_000_000_000_000_000_000;
+            let k = (next() >> 33) % 11;
+            let s = format!("{m:0>width$}", width = k as usize + 1);
+            let (int, frac) = s.split_at(s.len() - k as usize);
+            let int = int.trim_start_matches('0');
+            let int = if int.is_empty() { "0" } else { int };
+            check(&if k == 0 {
+                format!("{int}.0")
+            } else {
+                format!("{int}.{frac}")
+            });
+        }
+        for _ in 0..100_000 {
+            let v = f32::from_bits((next() >> 33) as u32 % 0x1700_0000 + 0x3800_0000);
+            let halfway = (f64::from(v) + f64::from(v.next_up())) / 2.0;
+            for digits in [6, 8, 9, 10] {
+                let text = format!("{halfway:.digits$}");
+                if text.len() <= 20 {
+                    check(&text);
+                }
+            }
         }
     }
 
