@@ -29,9 +29,15 @@
 //! **Inverse.** [`inv_arclen`] finds `t` with `L(0, t) = s` without the total length: `s` is a distance from
 //! the start, so only `[0, t]` needs integrating. A rough profile (the 8-point rule on `[0, 1]`, whose weights
 //! partition it into eight cells, each holding its node's share of the length) gives a starting guess `t0`;
-//! `L(0, t0)` is integrated once: by the 16-point rule when the error model says it is enough for `[0, t0]`
-//! (68% of random queries; a fixed first choice is cheaper than the smallest rule, whose data-dependent pick
-//! the processor mostly mispredicts), else as above (the pieces and rules of `[0, t0]` alone). The rest,
+//! `L(0, t0)` is integrated once: by the 12-point rule when the error model says it is enough for `[0, t0]`
+//! (60% of random queries), else by the 32-point rule when that is enough (23%; two fixed choices are cheaper
+//! than the smallest rule, whose data-dependent pick the processor mostly mispredicts), else as above (the
+//! pieces and rules of `[0, t0]` alone, 17%). At accuracies of `1e-6` and coarser these quadratures take their
+//! square roots in f32 (a third of the f64 ones' cost), whose relative error, with the rounding of the
+//! argument, is below `1e-7` at each node, so at most a tenth of the budget; the sums stay in f64. That needs
+//! `|B'|^2` well inside f32's range, which holds when the profile's length is within `2^-30` to `2^30` (the
+//! speed, a quadratic's modulus, is bounded by its values at three of the profile's nodes); other curves keep
+//! f64 throughout. The rest,
 //! `L(t0, t) = s - L(0, t0)`, is solved with the Taylor series of the length at `t0`: the speed is the square
 //! root of a quartic, so its series to order 4 follows from a recurrence; it is inverted by series reversion,
 //! whose computed residual plus Cauchy's bound on the truncation (in the disc out to the nearest singularity)
@@ -47,7 +53,7 @@
 //! beyond it goes to 1, and if `L(0, 1) <= s` there the answer is 1, so the length is integrated (in
 //! increments) only for queries at or beyond it. The tolerance is `0.4 accuracy` of the larger of `s` and half
 //! the rough length. Measured on 20,000 random cubics at `1e-6`: error / length p99 1.3e-7, max 3.3e-7 (the
-//! answer is an f32, whose rounding is part of that).
+//! answer is an f32, whose rounding is part of that; the f32 square roots moved neither figure).
 //!
 //! **Tables.** [`ArcLengthTable`] stores, for a whole [`Path2`], the pieces with their cumulative lengths, and on
 //! each piece a monotone cubic Hermite approximation of `t(s)` (end slopes `dt/ds = 1/|B'|`, limited to three times
@@ -67,6 +73,10 @@ use crate::util::{clamp01_f64, d};
 
 /// Default relative accuracy used where none is given: `1e-6`.
 pub const DEFAULT_ACCURACY: f64 = 1e-6;
+
+/// At this accuracy and coarser the one-shot inverse takes its quadratures' square roots in f32: their error,
+/// below `1e-7` of each node's value, is then at most a tenth of the budget.
+const FAST_ACCURACY: f64 = 1e-6;
 
 /// Deepest subdivision (the geometric grading towards a near-cusp shrinks the piece next to it 4x per level).
 const MAX_DEPTH: u32 = 48;
@@ -158,10 +168,12 @@ const GL32: [(f64, f64); 16] = [
     (0.99726386184948156354, 0.0070186100094700966004),
 ];
 
-/// The rule the one-shot inverse tries first on `[0, t0]` (16 points, enough for 68% of random queries): one
-/// test of one rule, whose outcome the branch predictor mostly guesses, instead of a choice among seven whose
-/// jump it mostly misses (measured: about 10% of the query's time).
-const FIRST_RULE: usize = 4;
+/// The rules the one-shot inverse tries on `[0, t0]`, in turn, before choosing: 12 points (enough for 60% of
+/// random queries), then 32 (a further 23%). Two tests whose outcomes the branch predictor mostly guesses,
+/// instead of a choice among seven whose jump it mostly misses; the second is the largest rule, so the choice
+/// that follows it is left with the pieces that must be split (17%). (Measured against 16 points then the
+/// choice: about 2% less time, 20 fewer instructions per query.)
+const FIRST_RULES: [usize; 2] = [3, 6];
 /// The cells of the rough profile: the 8-point rule's weights (halved, for `[0, 1]`) in the order of its nodes.
 const CELL_WIDTH: [f64; 8] = {
     let w = [GL8[3].1, GL8[2].1, GL8[1].1, GL8[0].1];
@@ -238,31 +250,37 @@ impl Deriv {
     }
 
     /// `rule` over `[a, b]` (signed: `b < a` gives minus the length). `B'` is expanded about the midpoint so each
-    /// symmetric pair of nodes shares most of the work.
+    /// symmetric pair of nodes shares most of the work. `F32`: square roots in f32 (for the one-shot inverse at
+    /// coarse accuracies, on curves of moderate scale; see the module docs).
     #[inline(always)]
-    fn gl(&self, rule: Rule, a: f64, b: f64) -> f64 {
+    fn gl<const F32: bool>(&self, rule: Rule, a: f64, b: f64) -> f64 {
         // Dispatch to a fixed-size copy of the loop (unrolled: no data-dependent loop exit to mispredict).
         match rule.len() {
-            2 => self.gl_fixed(&GL4, a, b),
-            3 => self.gl_fixed(&GL6, a, b),
-            4 => self.gl_fixed(&GL8, a, b),
-            6 => self.gl_fixed(&GL12, a, b),
-            8 => self.gl_fixed(&GL16, a, b),
-            12 => self.gl_fixed(&GL24, a, b),
-            16 => self.gl_fixed(&GL32, a, b),
-            _ => self.gl_slice(rule, a, b),
+            2 => self.gl_fixed::<F32, _>(&GL4, a, b),
+            3 => self.gl_fixed::<F32, _>(&GL6, a, b),
+            4 => self.gl_fixed::<F32, _>(&GL8, a, b),
+            6 => self.gl_fixed::<F32, _>(&GL12, a, b),
+            8 => self.gl_fixed::<F32, _>(&GL16, a, b),
+            12 => self.gl_fixed::<F32, _>(&GL24, a, b),
+            16 => self.gl_fixed::<F32, _>(&GL32, a, b),
+            _ => self.gl_slice::<F32>(rule, a, b),
         }
     }
 
     /// [`Deriv::gl`] for a rule of known size: the same sum, with the length a constant for the
     /// compiler to unroll once inlined.
     #[inline(always)]
-    fn gl_fixed<const K: usize>(&self, rule: &[(f64, f64); K], a: f64, b: f64) -> f64 {
-        self.gl_slice(rule, a, b)
+    fn gl_fixed<const F32: bool, const K: usize>(
+        &self,
+        rule: &[(f64, f64); K],
+        a: f64,
+        b: f64,
+    ) -> f64 {
+        self.gl_slice::<F32>(rule, a, b)
     }
 
     #[inline(always)]
-    fn gl_slice(&self, rule: &[(f64, f64)], a: f64, b: f64) -> f64 {
+    fn gl_slice<const F32: bool>(&self, rule: &[(f64, f64)], a: f64, b: f64) -> f64 {
         let h = 0.5 * (b - a);
         let m = 0.5 * (a + b);
         let p0 = (self.a * m + self.b) * m + self.c;
@@ -277,8 +295,37 @@ impl Deriv {
             let (mx, my, px, py) = (bx - ox, by - oy, bx + ox, by + oy);
             w * ((mx * mx + my * my).sqrt() + (px * px + py * py).sqrt())
         };
-        let mut sum = [0.0f64; 2];
         let mut chunks = rule.chunks_exact(2);
+        if F32 {
+            // The same sum with the square roots in f32 (a fraction of the f64 one's cost; with the rounding
+            // of the argument, relative error below 1e-7 at each node).
+            let sq = |x: f64| {
+                let x2 = x * x;
+                let (bx, by) = (p0.x + p2.x * x2, p0.y + p2.y * x2);
+                let (ox, oy) = (p1.x * x, p1.y * x);
+                let (mx, my, px, py) = (bx - ox, by - oy, bx + ox, by + oy);
+                [(mx * mx + my * my) as f32, (px * px + py * py) as f32]
+            };
+            let mut sum = [0.0f64; 4];
+            for c in &mut chunks {
+                let (u, v) = (sq(c[0].0), sq(c[1].0));
+                let r = [u[0], u[1], v[0], v[1]].map(f32::sqrt);
+                sum[0] += c[0].1 * r[0] as f64;
+                sum[1] += c[0].1 * r[1] as f64;
+                sum[2] += c[1].1 * r[2] as f64;
+                sum[3] += c[1].1 * r[3] as f64;
+            }
+            let rest: f64 = chunks
+                .remainder()
+                .iter()
+                .map(|&(x, w)| {
+                    let r = sq(x).map(f32::sqrt);
+                    w * (r[0] as f64 + r[1] as f64)
+                })
+                .sum();
+            return ((sum[0] + sum[1]) + (sum[2] + sum[3]) + rest) * h;
+        }
+        let mut sum = [0.0f64; 2];
         for c in &mut chunks {
             let (u, v) = (pair(c[0].0, c[0].1), pair(c[1].0, c[1].1));
             sum[0] += u;
@@ -589,7 +636,7 @@ pub fn arclen_range(c: &CubicBez, t0: f64, t1: f64, accuracy: f64) -> f64 {
         t1,
         &Budget::new(sanitize_accuracy(accuracy)),
         &mut |a, b, rule| {
-            sum += cv.dv.gl(rule, a, b);
+            sum += cv.dv.gl::<false>(rule, a, b);
             true
         },
     );
@@ -606,7 +653,7 @@ pub fn arclen_reference(c: &CubicBez, pieces: usize) -> f64 {
     let dv = Deriv::new(c);
     let h = 1.0 / n as f64;
     (0..n)
-        .map(|i| dv.gl(&GL8, i as f64 * h, (i + 1) as f64 * h))
+        .map(|i| dv.gl::<false>(&GL8, i as f64 * h, (i + 1) as f64 * h))
         .sum()
 }
 
@@ -640,38 +687,47 @@ pub fn inv_arclen(c: &CubicBez, s: f64, accuracy: f64) -> f32 {
         local = Budget::new(acc);
         &local
     };
-    cv.inv_from_start(s, guess, est, bud) as f32
+    // Square roots in f32 where their error is at most a tenth of the budget and `|B'|^2` stays far inside
+    // f32's range: the rough length within 2^-30 to 2^30 bounds the speed on all of [0, 1] to within a
+    // factor of about 40 of it (other curves keep f64).
+    let range = (est >= 1.0 / (1u64 << 30) as f64) & (est <= (1u64 << 30) as f64);
+    if (acc >= FAST_ACCURACY) & range {
+        cv.inv_from_start::<true>(s, guess, est, bud) as f32
+    } else {
+        cv.inv_from_start::<false>(s, guess, est, bud) as f32
+    }
 }
 
 impl Curve {
     /// Signed `L(a, b)` (`b < a` gives minus the length), walking pieces as [`arclen_range`] does.
     #[inline]
-    fn integrate(&self, a: f64, b: f64, bud: &Budget) -> f64 {
+    fn integrate<const F32: bool>(&self, a: f64, b: f64, bud: &Budget) -> f64 {
         let (lo, hi, sign) = if a <= b { (a, b, 1.0) } else { (b, a, -1.0) };
         // The usual case, one piece, without the walk's recursion.
         let x = match self.choose(lo, hi, bud) {
-            Step::Rule(i) => return sign * self.dv.gl(RULES[i], lo, hi),
+            Step::Rule(i) => return sign * self.dv.gl::<F32>(RULES[i], lo, hi),
             Step::Split(x) => x,
         };
         // Next most usual (a near-cusp inside): two pieces, each seeing it at an end, without the walk (which
         // would choose for the whole again); a piece that still needs splitting is walked from its own choice.
         if x > lo && x < hi {
             let (l, r) = (self.choose(lo, x, bud), self.choose(x, hi, bud));
-            return sign * (self.piece(lo, x, l, 1, bud) + self.piece(x, hi, r, 1, bud));
+            return sign
+                * (self.piece::<F32>(lo, x, l, 1, bud) + self.piece::<F32>(x, hi, r, 1, bud));
         }
-        sign * self.piece(lo, hi, Step::Split(x), 0, bud)
+        sign * self.piece::<F32>(lo, hi, Step::Split(x), 0, bud)
     }
 
     /// `L(a, b)` (`a < b`, `depth` levels below the whole) given [`Curve::choose`]'s `step` for it:
     /// [`Curve::walk`] without choosing again.
     #[inline(always)]
-    fn piece(&self, a: f64, b: f64, step: Step, depth: u32, bud: &Budget) -> f64 {
+    fn piece<const F32: bool>(&self, a: f64, b: f64, step: Step, depth: u32, bud: &Budget) -> f64 {
         if let Step::Rule(i) = step {
-            return self.dv.gl(RULES[i], a, b);
+            return self.dv.gl::<F32>(RULES[i], a, b);
         }
         let mut sum = 0.0;
         self.walk_step(a, b, step, depth, bud, &mut |x, y, rule| {
-            sum += self.dv.gl(rule, x, y);
+            sum += self.dv.gl::<F32>(rule, x, y);
             true
         });
         sum
@@ -680,17 +736,23 @@ impl Curve {
     /// Solves `L(0, t) = s` (`s > 0`) without the total length (see the module docs). `guess` holds the
     /// 8-point rule's node contributions on `[0, 1]`, ascending in `t`, and `est` their sum.
     #[inline]
-    fn inv_from_start(&self, s: f64, guess: [f64; 8], est: f64, bud: &Budget) -> f64 {
+    fn inv_from_start<const F32: bool>(
+        &self,
+        s: f64,
+        guess: [f64; 8],
+        est: f64,
+        bud: &Budget,
+    ) -> f64 {
         let acc = bud.acc;
         if !(est > 0.0) {
             // B' vanishes at eight distinct points: it is identically zero (a point), or (measure zero) the
             // nodes hit its roots; the integral decides.
-            let len = self.integrate(0.0, 1.0, bud);
+            let len = self.integrate::<F32>(0.0, 1.0, bud);
             if !(len > s) {
                 return 1.0;
             }
-            let st = self.integrate(0.0, 0.5, bud);
-            return self.newton_open(0.5, st, s, 0.25 * acc * len, bud);
+            let st = self.integrate::<F32>(0.0, 0.5, bud);
+            return self.newton_open::<F32>(0.5, st, s, 0.25 * acc * len, bud);
         }
         // The starting guess: the weights partition [0, 1] into eight cells, each holding its node's share,
         // spread evenly over it. Located without branches (the cell is data-dependent). Eight cells rather than
@@ -710,10 +772,13 @@ impl Curve {
         // The tolerance is relative to the length, of which s and (roughly) est are estimates.
         let tol = 0.4 * acc * s.max(0.5 * est);
         // A larger rule than needed is only more accurate (the thresholds decrease with the rule's size).
-        let mut st = if self.enough(0.0, t, FIRST_RULE, bud) {
-            self.dv.gl(RULES[FIRST_RULE], 0.0, t)
+        let [r1, r2] = FIRST_RULES;
+        let mut st = if self.enough(0.0, t, r1, bud) {
+            self.dv.gl::<F32>(RULES[r1], 0.0, t)
+        } else if self.enough(0.0, t, r2, bud) {
+            self.dv.gl::<F32>(RULES[r2], 0.0, t)
         } else {
-            self.integrate(0.0, t, bud)
+            self.integrate::<F32>(0.0, t, bud)
         };
         let mut t = t;
         // The Taylor step at t; when it is not certified, a step of at most 0.4 of the convergence radius
@@ -729,7 +794,7 @@ impl Curve {
                 // checks it. The increment's Bernstein ellipse through the nearest singularity has rho >= 5.8
                 // (it is at least 3 half-widths from the increment's centre), so the rule's error is below
                 // 1e-13 of the increment.
-                st += self.dv.gl(&GL8, t, near);
+                st += self.dv.gl::<F32>(&GL8, t, near);
                 t = near;
                 if (s - st).abs() <= tol {
                     return t;
@@ -743,10 +808,10 @@ impl Curve {
             if next == t {
                 break;
             }
-            st += self.dv.gl(&GL8, t, next);
+            st += self.dv.gl::<F32>(&GL8, t, next);
             t = next;
         }
-        self.newton_open(t, st, s, tol, bud)
+        self.newton_open::<F32>(t, st, s, tol, bud)
     }
 
     /// Solves `L(t, t + h) = r` for `h` by the Taylor series of the length at `t` (see the module docs) and
@@ -838,7 +903,14 @@ impl Curve {
     /// Halley's method on `L(0, t) - s` over all of `[0, 1]` from `t` (where `L(0, t) = st`), bracketed, with a
     /// bisection fallback; 1 when `L(0, 1) <= s`.
     #[inline]
-    fn newton_open(&self, mut t: f64, mut st: f64, s: f64, tol: f64, bud: &Budget) -> f64 {
+    fn newton_open<const F32: bool>(
+        &self,
+        mut t: f64,
+        mut st: f64,
+        s: f64,
+        tol: f64,
+        bud: &Budget,
+    ) -> f64 {
         let (mut lo, mut hi) = (0.0f64, 1.0f64);
         // Whether f(1) > 0 is known (then 1 is a proper upper end of the bracket).
         let mut hi_known = false;
@@ -902,11 +974,11 @@ impl Curve {
             // increment) and rho > 4.4 within 0.6 sd (8 nodes: below 1e-10).
             let step = (next - t).abs();
             let inc = if step <= 3.0 * reach {
-                dv.gl(&GL4, t, next)
+                dv.gl::<F32>(&GL4, t, next)
             } else if step <= 6.0 * reach {
-                dv.gl(&GL8, t, next)
+                dv.gl::<F32>(&GL8, t, next)
             } else {
-                self.integrate(t, next, bud)
+                self.integrate::<F32>(t, next, bud)
             };
             st += inc;
             t = next;
@@ -960,7 +1032,7 @@ impl ArcLengthTable {
             let bud = Budget::new(acc);
             let mut raw: Vec<(f64, f64, f64, Rule)> = Vec::new();
             cv.walk(0.0, 1.0, &bud, &mut |a, b, rule| {
-                raw.push((a, b, cv.dv.gl(rule, a, b), rule));
+                raw.push((a, b, cv.dv.gl::<false>(rule, a, b), rule));
                 true
             });
             let whole: f64 = raw.iter().map(|p| p.2).sum();
@@ -1097,11 +1169,11 @@ fn fit_piece(
         for frac in [0.25, 0.5, 0.75] {
             let x = frac * len;
             let t = (piece.t0 + x * (piece.c1 + x * (piece.c2 + x * piece.c3))).clamp(a, b);
-            worst = worst.max((dv.gl(rule, a, t) - x).abs());
+            worst = worst.max((dv.gl::<false>(rule, a, t) - x).abs());
         }
         if worst > tol {
             let m = 0.5 * (a + b);
-            let l = dv.gl(rule, a, m);
+            let l = dv.gl::<false>(rule, a, m);
             let r = (len - l).max(0.0);
             fit_piece(cv, bud, rule, a, m, l, s0, tol, depth + 1, seg, out);
             fit_piece(cv, bud, rule, m, b, r, s0 + l, tol, depth + 1, seg, out);

@@ -201,18 +201,32 @@ fn inverse_arclen_accuracies_ends_and_degenerate_curves() {
         assert!(c.inv_arclen(len, 1e-6) >= 1.0 - 1e-3);
     }
     // Scale invariance down to tiny and up to huge finite coordinates (the profile, whose non-finite sum
-    // flags non-finite points, cannot overflow for finite f32 ones).
+    // flags non-finite points, cannot overflow for finite f32 ones). At unit scale the quadratures take f32
+    // square roots, at the others (length outside 2^-30 to 2^30) f64 ones: both meet the accuracy.
     for _ in 0..20 {
         let c = rng.cubic();
         let len = c.arclen(1e-12);
         for scale in [1e-30f32, 1e-15, 1e15, 1e30, 3e37] {
             let big = CubicBez::new(c.p0 * scale, c.p1 * scale, c.p2 * scale, c.p3 * scale);
+            let big_len = big.arclen(1e-12);
             for f in [0.1, 0.5, 0.9] {
                 let (t, u) = (
                     c.inv_arclen(f * len, 1e-6),
-                    big.inv_arclen(f * len * scale as f64, 1e-6),
+                    big.inv_arclen(f * big_len, 1e-6),
                 );
                 assert!((t - u).abs() <= 1e-5, "{c:?} x {scale}: {t} vs {u}");
+                let back = arclen_range(&c, 0.0, t as f64, 1e-12);
+                assert!(
+                    (back - f * len).abs() <= 1e-6 * len,
+                    "{c:?}: {back} vs {}",
+                    f * len
+                );
+                let back = arclen_range(&big, 0.0, u as f64, 1e-12);
+                assert!(
+                    (back - f * big_len).abs() <= 1e-6 * big_len,
+                    "{c:?} x {scale}: {back} vs {}",
+                    f * big_len
+                );
             }
         }
     }
