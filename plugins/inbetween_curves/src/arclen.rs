@@ -31,8 +31,10 @@
 //! partition it into eight cells, each holding its node's share of the length) gives a starting guess `t0`;
 //! `L(0, t0)` is integrated once: by the 12-point rule when the error model says it is enough for `[0, t0]`
 //! (60% of random queries), else by the 32-point rule when that is enough (23%; two fixed choices are cheaper
-//! than the smallest rule, whose data-dependent pick the processor mostly mispredicts), else as above (the
-//! pieces and rules of `[0, t0]` alone, 17%). At accuracies of `1e-6` and coarser these quadratures take their
+//! than the smallest rule, whose data-dependent pick the processor mostly mispredicts), else, split where
+//! [`arclen`] would split `[0, t0]`, by the 32-point rule on both halves when it is enough for each (15%; again
+//! a fixed choice rather than each half's smallest rule), else as above (the pieces and rules of `[0, t0]`
+//! alone, 2%). At accuracies of `1e-6` and coarser these quadratures take their
 //! square roots in f32 (a third of the f64 ones' cost), whose relative error, with the rounding of the
 //! argument, is below `1e-7` at each node, so at most a tenth of the budget; the sums stay in f64. That needs
 //! `|B'|^2` well inside f32's range, which holds when the profile's length is within `2^-30` to `2^30` (the
@@ -171,7 +173,7 @@ const GL32: [(f64, f64); 16] = [
 /// The rules the one-shot inverse tries on `[0, t0]`, in turn, before choosing: 12 points (enough for 60% of
 /// random queries), then 32 (a further 23%). Two tests whose outcomes the branch predictor mostly guesses,
 /// instead of a choice among seven whose jump it mostly misses; the second is the largest rule, so the choice
-/// that follows it is left with the pieces that must be split (17%). (Measured against 16 points then the
+/// that follows it is left with the pieces that must be split (17%; see [`Curve::split_start`]). (Measured against 16 points then the
 /// choice, both with f64 square roots: about 2% less time, 20 fewer instructions per query. With f32 square
 /// roots 16 then 32, 12 then 24 and 8 then 32 measured the same to within the noise, 2%.)
 const FIRST_RULES: [usize; 2] = [3, 6];
@@ -719,6 +721,23 @@ impl Curve {
         sign * self.piece::<F32>(lo, hi, Step::Split(x), 0, bud)
     }
 
+    /// `L(0, t)` where the 32-point rule is not enough for `[0, t]` (17% of random queries): split where
+    /// [`Curve::choose`] says, each half by the 32-point rule when that is enough for both (15%), else
+    /// [`Curve::integrate`] (2%). The fixed rule costs more nodes than each half's smallest one but no
+    /// data-dependent pick among seven: measured about 0.6 fewer mispredicted branches per query (of 1.5) and 2%
+    /// less time, the same instruction count.
+    #[inline]
+    fn split_start<const F32: bool>(&self, t: f64, bud: &Budget) -> f64 {
+        if let Step::Split(x) = self.choose(0.0, t, bud)
+            && x > 0.0
+            && x < t
+            && self.enough(0.0, x, 6, bud) & self.enough(x, t, 6, bud)
+        {
+            return self.dv.gl::<F32>(&GL32, 0.0, x) + self.dv.gl::<F32>(&GL32, x, t);
+        }
+        self.integrate::<F32>(0.0, t, bud)
+    }
+
     /// `L(a, b)` (`a < b`, `depth` levels below the whole) given [`Curve::choose`]'s `step` for it:
     /// [`Curve::walk`] without choosing again.
     #[inline(always)]
@@ -779,7 +798,7 @@ impl Curve {
         } else if self.enough(0.0, t, r2, bud) {
             self.dv.gl::<F32>(RULES[r2], 0.0, t)
         } else {
-            self.integrate::<F32>(0.0, t, bud)
+            self.split_start::<F32>(t, bud)
         };
         let mut t = t;
         // The Taylor step at t; when it is not certified, a step of at most 0.4 of the convergence radius
