@@ -83,24 +83,24 @@ impl<'a> TextBuf<'a> {
     /// Appends `value` as `{:?}` writes it ([`write_f32`]).
     #[inline]
     pub fn push_f32(&mut self, value: f32) {
-        match self.window::<F32_WINDOW>() {
-            Some(dst) => self.len += write_f32(dst, value),
-            None => {
-                let mut dst = [0; F32_WINDOW];
-                let len = write_f32(&mut dst, value);
-                self.push_bytes(&dst[..len]);
-            }
-        }
+        self.push_written(|dst: &mut [u8; F32_WINDOW]| write_f32(dst, value));
     }
 
     /// Appends `value` in decimal.
     #[inline]
     pub fn push_u32(&mut self, value: u32) {
-        match self.window::<U32_WINDOW>() {
-            Some(dst) => self.len += write_u32(dst, value),
+        self.push_written(|dst: &mut [u8; U32_WINDOW]| write_u32(dst, value));
+    }
+
+    /// Appends what `write` writes into a window of `N` bytes (returning its length): in place
+    /// where the region has the room, else through a copy.
+    #[inline]
+    fn push_written<const N: usize>(&mut self, write: impl Fn(&mut [u8; N]) -> usize) {
+        match self.window::<N>() {
+            Some(dst) => self.len += write(dst).min(N),
             None => {
-                let mut dst = [0; U32_WINDOW];
-                let len = write_u32(&mut dst, value);
+                let mut dst = [0; N];
+                let len = write(&mut dst).min(N);
                 self.push_bytes(&dst[..len]);
             }
         }
