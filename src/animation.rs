@@ -16,40 +16,18 @@ use inbetween_shapes::{Fill, Shape, ShapeId};
 use crate::document::ShapeIndex;
 use crate::tools::frame::angle_of;
 
-/// An animated channel of a shape.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Channel {
-    /// Position of the pivot.
-    Translation,
-    /// Rotation angle (unwrapped, so turns past 180 degrees work).
-    Rotation,
-    /// Scale.
-    Scale,
-    /// The quad's four vertices.
-    Vertices,
-    /// Fill colour.
-    Fill,
-}
+/// An animated channel of a shape: the file format's, so the timeline's rows and a file's tracks
+/// are one list in one order.
+pub use inbetween_scene::schema::Channel;
 
-impl Channel {
-    /// Every channel, in timeline order.
-    pub const ALL: [Channel; 5] = [
-        Channel::Translation,
-        Channel::Rotation,
-        Channel::Scale,
-        Channel::Vertices,
-        Channel::Fill,
-    ];
-
-    /// The row label.
-    pub fn name(self) -> &'static str {
-        match self {
-            Channel::Translation => "Position",
-            Channel::Rotation => "Rotation",
-            Channel::Scale => "Scale",
-            Channel::Vertices => "Vertices",
-            Channel::Fill => "Fill",
-        }
+/// A channel's row label on the timeline.
+pub fn channel_label(channel: Channel) -> &'static str {
+    match channel {
+        Channel::Translation => "Position",
+        Channel::Rotation => "Rotation",
+        Channel::Scale => "Scale",
+        Channel::Vertices => "Vertices",
+        Channel::Fill => "Fill",
     }
 }
 

@@ -14,7 +14,7 @@ use inbetween_shapes::ShapeId;
 
 use super::UiIntent;
 use crate::actions::EditorAction;
-use crate::animation::{Channel, KeyRef, TrackSet};
+use crate::animation::{Channel, KeyRef, TrackSet, channel_label};
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::tools::Tool;
 
@@ -264,7 +264,7 @@ impl TimelinePanel {
                 let indent =
                     8.0 + row.depth as f32 * 12.0 + if channel.is_some() { 16.0 } else { 0.0 };
                 let label = match channel {
-                    Some(c) => c.name().to_string(),
+                    Some(c) => channel_label(c).to_string(),
                     None => {
                         let arrow = if row.tracks.is_empty() {
                             "  "

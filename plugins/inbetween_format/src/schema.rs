@@ -200,6 +200,17 @@ pub enum Channel {
     Fill,
 }
 
+impl Channel {
+    /// Every channel, in the canonical order.
+    pub const ALL: [Channel; 5] = [
+        Channel::Translation,
+        Channel::Rotation,
+        Channel::Scale,
+        Channel::Vertices,
+        Channel::Fill,
+    ];
+}
+
 /// One keyframe track: the keys of one channel of one shape, sorted by frame (at most one key
 /// per frame). Spawned as the `inbetween_keyframes` component of the channel
 /// (`TranslationTrack`, `RotationTrack`, `ScaleTrack`, `VerticesTrack`, `FillTrack`).
