@@ -164,6 +164,7 @@ pub fn handle_actions(world: &mut World) {
                             EditorCommand::DeleteShapes {
                                 ids,
                                 deleted: Vec::new(),
+                                chains: Vec::new(),
                             },
                         );
                     }
@@ -285,8 +286,9 @@ pub fn handle_actions(world: &mut World) {
             }
             EditorAction::SetTiming { fps, frames } => {
                 let current = world.resource::<DocumentSettings>().clone();
+                // A typed rate is rounded to the whole number the clock and the format take.
                 let fps = if fps.is_finite() {
-                    fps.round().clamp(1.0, 240.0)
+                    fps.round().clamp(1.0, 240.0) as u32
                 } else {
                     current.fps
                 };

@@ -562,13 +562,9 @@ pub fn sync_clock_to_document(
     if !settings.is_changed() && !clock.is_added() {
         return;
     }
-    let fps = inbetween_keyframes::fps_from_f64(settings.fps as f64).unwrap_or(24);
-    if clock.fps() != fps {
-        let _ = clock.set_fps(fps);
-    }
-    let end = settings.frames.max(1);
-    if clock.range().end != end || clock.range().start != 0 {
-        let _ = clock.set_range(0, end);
+    // The one set-up games use too: frames `0..=frames-1`.
+    if let Err(e) = clock.set_document_timing(settings.fps, settings.frames) {
+        warn!("the playback clock kept its timing: {e}");
     }
 }
 

@@ -14,6 +14,7 @@ use crate::document::{
     ShapeData, ShapeIndex, collect_shape, despawn_shape, spawn_shape, transform_is_valid,
 };
 use crate::selection::Selection;
+use inbetween_scene::schema::IkRecord;
 
 /// One property of one shape, before and after a change.
 #[derive(Clone, Debug, PartialEq)]
@@ -38,6 +39,9 @@ pub enum EditorCommand {
         /// What was deleted (the shapes and every shape hanging from them, parents first), with
         /// keyframe tracks and links (captured on apply).
         deleted: Vec<DeletedShape>,
+        /// The document's IK chains before the delete (captured on apply): chains that use a
+        /// deleted shape go with it, and come back on undo.
+        chains: Vec<IkRecord>,
     },
     /// Set the `Transform` of shapes.
     SetTransforms(Vec<Change<Transform>>),
@@ -81,12 +85,19 @@ pub enum EditorCommand {
     SetJoint(Change<Option<Joint>>),
     /// Set the keyframe tracks of shapes (record, delete, retime, paste keys, set interpolation).
     SetTracks(Vec<Change<crate::animation::TrackSet>>),
+    /// Replace the document's IK chains (add, edit or remove chains), as the file's records.
+    SetIkChains {
+        /// The chains before.
+        before: Vec<IkRecord>,
+        /// The chains after.
+        after: Vec<IkRecord>,
+    },
     /// Set the document's frame rate and length in frames.
     SetTiming {
         /// Before.
-        before: (f32, u32),
+        before: (u32, u32),
         /// After.
-        after: (f32, u32),
+        after: (u32, u32),
     },
     /// Several commands as one history entry; reverts in reverse order.
     Group {
@@ -158,6 +169,12 @@ pub enum CommandError {
     /// The shape already has a parent (unlink it first).
     #[error("shape {0:?} is linked already")]
     AlreadyLinked(ShapeId),
+    /// An IK chain whose effector does not hang from its root, whose target is one of its joints,
+    /// or whose tolerance or iteration cap is unusable.
+    #[error(
+        "the IK chain of effector {0:?} is not valid: the effector must hang from the root, the target must not be one of its joints, the tolerance must be above 0 and the iteration cap 1 to 10000"
+    )]
+    InvalidChain(ShapeId),
     /// The shape is not a child of the named parent.
     #[error("shape {0:?} is not linked to that parent")]
     NotLinked(ShapeId),
@@ -178,6 +195,13 @@ impl EditorCommand {
             EditorCommand::UnlinkJoint { .. } => "Unlink Joint".into(),
             EditorCommand::SetJoint(_) => "Set Joint".into(),
             EditorCommand::SetTracks(_) => "Edit Keys".into(),
+            EditorCommand::SetIkChains { before, after } if after.len() > before.len() => {
+                "Add IK Chain".into()
+            }
+            EditorCommand::SetIkChains { before, after } if after.len() < before.len() => {
+                "Remove IK Chain".into()
+            }
+            EditorCommand::SetIkChains { .. } => "Edit IK Chain".into(),
             EditorCommand::SetTiming { .. } => "Set Frame Rate and Length".into(),
             EditorCommand::Group { label, .. } => label.clone(),
         }
@@ -293,8 +317,11 @@ impl EditorCommand {
             }),
             EditorCommand::Rename(c) => exists(c.id),
             EditorCommand::SetTracks(changes) => changes.iter().try_for_each(|c| exists(c.id)),
+            EditorCommand::SetIkChains { after, .. } => after
+                .iter()
+                .try_for_each(|c| crate::chains::validate_chain(world, c)),
             EditorCommand::SetTiming { after, .. } => {
-                if after.0.is_finite() && (1.0..=240.0).contains(&after.0) && after.1 >= 1 {
+                if inbetween_keyframes::FPS_RANGE.contains(&after.0) && after.1 >= 1 {
                     Ok(())
                 } else {
                     Err(CommandError::InvalidTiming)
@@ -315,7 +342,11 @@ impl EditorCommand {
             EditorCommand::CreateShape(data) => {
                 spawn_shape(world, data);
             }
-            EditorCommand::DeleteShapes { ids, deleted } => {
+            EditorCommand::DeleteShapes {
+                ids,
+                deleted,
+                chains,
+            } => {
                 // A deleted parent takes the shapes hanging from it; keys and links go with each
                 // shape and come back with it on undo.
                 let all = with_descendants(world, ids);
@@ -334,6 +365,11 @@ impl EditorCommand {
                         })
                     })
                     .collect();
+                *chains = crate::chains::chain_records(world);
+                let kept = crate::chains::without_shapes(chains, &all);
+                if kept != *chains {
+                    crate::chains::set_chain_records(world, &kept);
+                }
                 // Children first, so no despawn takes a shape the index still lists.
                 for d in deleted.iter().rev() {
                     despawn_shape(world, d.data.id);
@@ -356,6 +392,9 @@ impl EditorCommand {
             EditorCommand::UnlinkJoint { child, after, .. } => link(world, *child, None, *after),
             EditorCommand::SetJoint(c) => set_joint(world, c.id, c.after),
             EditorCommand::SetTracks(changes) => set_tracks(world, changes, true),
+            EditorCommand::SetIkChains { after, .. } => {
+                crate::chains::set_chain_records(world, after)
+            }
             EditorCommand::SetTiming { after, .. } => set_timing(world, *after),
             EditorCommand::Group { commands, .. } => {
                 for i in 0..commands.len() {
@@ -381,7 +420,9 @@ impl EditorCommand {
                     .resource_mut::<Selection>()
                     .retain(|id| *id != data.id);
             }
-            EditorCommand::DeleteShapes { deleted, .. } => {
+            EditorCommand::DeleteShapes {
+                deleted, chains, ..
+            } => {
                 for d in deleted.iter() {
                     if world.resource::<ShapeIndex>().get(d.data.id).is_some() {
                         continue;
@@ -399,6 +440,10 @@ impl EditorCommand {
                         }
                     }
                 }
+                // The shapes are back: so are the chains that used them.
+                if crate::chains::chain_records(world) != *chains {
+                    crate::chains::set_chain_records(world, chains);
+                }
             }
             EditorCommand::SetTransforms(changes) => set_all(world, changes, false, |t| t),
             EditorCommand::SetShapes(changes) => set_all(world, changes, false, |s| s),
@@ -414,6 +459,9 @@ impl EditorCommand {
             } => link(world, *child, Some((*parent, *joint)), *before),
             EditorCommand::SetJoint(c) => set_joint(world, c.id, c.before),
             EditorCommand::SetTracks(changes) => set_tracks(world, changes, false),
+            EditorCommand::SetIkChains { before, .. } => {
+                crate::chains::set_chain_records(world, before)
+            }
             EditorCommand::SetTiming { before, .. } => set_timing(world, *before),
             EditorCommand::Group { commands, .. } => {
                 for c in commands.iter_mut().rev() {
@@ -425,7 +473,7 @@ impl EditorCommand {
     }
 }
 
-fn set_timing(world: &mut World, (fps, frames): (f32, u32)) {
+fn set_timing(world: &mut World, (fps, frames): (u32, u32)) {
     let mut settings = world.resource_mut::<crate::document::DocumentSettings>();
     settings.fps = fps;
     settings.frames = frames;
@@ -652,6 +700,20 @@ impl History {
 /// Applies a command and records it. Errors are kept in [`History::last_error`] and logged.
 pub fn execute(world: &mut World, mut command: EditorCommand) -> Result<(), CommandError> {
     let mut result = command.apply(world);
+    // A hierarchy edit that breaks an IK chain removes the chain: one history entry for both.
+    if result.is_ok()
+        && let Some(mut repair) = crate::chains::repair_after(world, &command)
+    {
+        result = repair.apply(world);
+        if result.is_ok() {
+            command = EditorCommand::Group {
+                label: command.label(),
+                commands: vec![command, repair],
+            };
+        } else {
+            let _ = command.revert(world);
+        }
+    }
     // An edit of an animated channel also keys it at the playhead: one history entry for both.
     if result.is_ok()
         && let Some(mut keys) = crate::animation::keys_for_edit(world, &command)

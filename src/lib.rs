@@ -13,6 +13,7 @@
 pub mod actions;
 pub mod animation;
 pub mod capture;
+pub mod chains;
 pub mod document;
 pub mod export;
 pub mod history;
@@ -141,14 +142,12 @@ impl Plugin for EditorPlugin {
                 )
                     .in_set(EditorSystems::View),
             );
-        // Rigging: joints are Bevy's hierarchy, and the IK handle solves on demand. The editor's
-        // commands own the transforms, so IkPlugin is registered (for its sets and settings) but
-        // disabled: chains loaded with a document are not re-solved over the user's edits.
+        // Rigging: joints are Bevy's hierarchy; the document's IK chains are solved by IkPlugin
+        // every frame after sampling, exactly as in a game, and the IK handle solves on demand.
         if !app.is_plugin_added::<inbetween_ik::IkPlugin>() {
             app.add_plugins(inbetween_ik::IkPlugin);
         }
-        app.insert_resource(inbetween_ik::IkSettings { enabled: false })
-            .init_resource::<tools::joint::JointTool>()
+        app.init_resource::<tools::joint::JointTool>()
             .init_resource::<tools::ik_handle::IkHandleTool>()
             .init_resource::<tools::ik_handle::IkToolSettings>()
             .add_systems(

@@ -20,9 +20,9 @@ pub struct DocumentSettings {
     pub page_size: Vec2,
     /// Background colour of the page.
     pub page_color: Color,
-    /// Frames per second of playback.
-    pub fps: f32,
-    /// Length of the animation in frames.
+    /// Frames per second of playback, 1 to 240 (the format's and the clock's rule).
+    pub fps: u32,
+    /// Length of the animation in frames (a count: playback covers `0..=frames-1`).
     pub frames: u32,
 }
 
@@ -31,7 +31,7 @@ impl Default for DocumentSettings {
         Self {
             page_size: Vec2::new(1280.0, 720.0),
             page_color: Color::WHITE,
-            fps: 24.0,
+            fps: 24,
             frames: 48,
         }
     }
@@ -116,7 +116,11 @@ pub fn collect_shape(world: &World, id: ShapeId) -> Option<ShapeData> {
     Some(ShapeData {
         id,
         name: e.get::<Name>().map(|n| n.to_string()).unwrap_or_default(),
-        transform: *e.get::<Transform>()?,
+        // The authored pose, not what an IK chain solved it to this frame.
+        transform: inbetween_ik::authored_transform(
+            e.get::<Transform>()?,
+            e.get::<inbetween_ik::IkRestPose>(),
+        ),
         shape: e.get::<Shape>()?.clone(),
         fill: e.get::<Fill>().map(|f| f.0).unwrap_or(Color::WHITE),
     })

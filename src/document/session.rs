@@ -68,7 +68,7 @@ pub fn document_file(world: &mut World) -> inbetween_scene::SceneFile {
     let collect = inbetween_scene::CollectSettings {
         root: None,
         page_size: settings.page_size.to_array(),
-        fps: settings.fps.round().clamp(1.0, 240.0) as u32,
+        fps: settings.fps,
         frames: settings.frames,
     };
     inbetween_scene::collect_scene(world, &collect)
@@ -79,10 +79,11 @@ pub fn document_text(world: &mut World) -> String {
     inbetween_scene::to_ron_string(&document_file(world))
 }
 
-/// Replaces the open document with `file` (despawning every shape first). History, selection and
-/// tool drags are reset; the result is clean.
+/// Replaces the open document with `file` (despawning every entity of the old one first: shapes
+/// and IK chains). History, selection and tool drags are reset; the result is clean.
 pub fn replace_document(world: &mut World, file: &inbetween_scene::SceneFile) {
-    let mut shapes = world.query_filtered::<Entity, With<ShapeId>>();
+    let mut shapes =
+        world.query_filtered::<Entity, Or<(With<ShapeId>, With<inbetween_ik::IkChain>)>>();
     let old: Vec<Entity> = shapes.iter(world).collect();
     for entity in old {
         if let Ok(e) = world.get_entity_mut(entity) {
@@ -100,7 +101,7 @@ pub fn replace_document(world: &mut World, file: &inbetween_scene::SceneFile) {
     {
         let mut settings = world.resource_mut::<DocumentSettings>();
         settings.page_size = Vec2::from_array(file.page_size);
-        settings.fps = file.fps as f32;
+        settings.fps = file.fps;
         settings.frames = file.frames;
     }
     world.resource_mut::<History>().reset();

@@ -4,20 +4,17 @@
 //!
 //! The tool solves on demand with the pure solvers of `inbetween_ik` ([`inbetween_ik::solve`]),
 //! warm-started from the last previewed pose, previews the joints' local transforms live and
-//! records one `SetTransforms` of every joint on release; Escape puts the chain back. The editor
-//! never adds `IkChain` components, so nothing re-solves chains behind the commands' back.
+//! records one `SetTransforms` of every joint on release; Escape puts the chain back. The
+//! document's own chains (`IkChain`s) are solved by `IkPlugin` every frame, in the editor as in
+//! a game.
 //!
-//! The skeleton is read from the local transforms exactly as `IkPlugin` reads it: node `i` sits at
-//! `S_parent * t_i` in its parent's frame, where `S_parent` is the accumulated scale (joints are
-//! assumed to have uniform scale), and turns by the local angle about z.
+//! The skeleton is read from the local transforms, and the solved pose written back, by
+//! `inbetween_ik::Rig`, the conversion `IkPlugin` uses.
 
 use bevy::prelude::*;
-use inbetween_ik::{
-    IkOutcome, IkSolver, IkWorkspace, Joint, JointKind, Skeleton, SolveParams, Target,
-};
+use inbetween_ik::{IkOutcome, IkSolver, IkWorkspace, Joint, Rig, SolveParams, Target};
 use inbetween_shapes::ShapeId;
 
-use super::frame::angle_of;
 use super::{ActiveTool, ShapeQuery, Tool, ancestors, entity_of, topmost_at, world_affine};
 use crate::actions::EditorAction;
 use crate::history::{Change, EditorCommand, SubmitCommand};
@@ -87,24 +84,6 @@ pub enum IkHandleTool {
     },
 }
 
-/// The solver's joint kind for `joint` under a parent of world scale `parent_scale` (prismatic
-/// axes and limits taken to world units, as `IkPlugin` does).
-fn joint_kind(joint: Option<&Joint>, parent_scale: Vec2) -> JointKind {
-    match joint.copied().unwrap_or_default() {
-        Joint::Revolute { limits } => JointKind::Revolute { limits },
-        Joint::Prismatic { axis, limits } => {
-            let axis = axis.try_normalize().unwrap_or(Vec2::X);
-            let world = parent_scale * axis;
-            let k = world.length();
-            let k = if k.is_finite() && k > 0.0 { k } else { 1.0 };
-            JointKind::Prismatic {
-                axis: world / k,
-                limits: (limits.0 * k, limits.1 * k),
-            }
-        }
-    }
-}
-
 /// Solves a top-level chain (`pose[0]` the root's transform, each next one the local transform of
 /// the child of the previous) so that the last pivot reaches `target`, and returns the new local
 /// transforms. Only rotations (and prismatic slides, and the root's position when unpinned)
@@ -120,54 +99,31 @@ pub fn solve_chain(
     if chain.len() != pose.len() || rest.is_empty() || !target.is_finite() {
         return None;
     }
-    let mut scales = vec![root.scale.truncate()];
-    let mut sk = Skeleton::new(
-        root.translation.truncate(),
-        0.0,
-        angle_of(root),
-        joint_kind(chain[0].joint.as_ref(), Vec2::ONE),
-    );
+    // The plugin's own conversion, so the tool and a game pose a chain alike.
+    let mut rig = Rig::new(GlobalTransform::IDENTITY, root, chain[0].joint.as_ref());
     for (i, t) in rest.iter().enumerate() {
-        let ps = scales[i];
-        let kind = joint_kind(chain[i + 1].joint.as_ref(), ps);
-        sk.add(i, ps * t.translation.truncate(), angle_of(t), kind)?;
-        scales.push(ps * t.scale.truncate());
+        rig.add(i, t, chain[i + 1].joint.as_ref())?;
     }
-    let before = sk.clone();
     let params = SolveParams {
         tolerance: settings.tolerance,
         max_iterations: settings.max_iterations,
         pinned_root: settings.pinned_root,
         ..SolveParams::default()
     };
-    let effector = sk.last();
+    let effector = rig.skeleton.last();
     let outcome = inbetween_ik::solve(
-        &mut sk,
+        &mut rig.skeleton,
         &[Target::new(effector, target)],
         settings.solver,
         &params,
         workspace,
     );
-    if outcome == IkOutcome::InvalidInput || !sk.is_finite() {
+    if outcome == IkOutcome::InvalidInput || !rig.skeleton.is_finite() {
         return None;
     }
     let mut out = pose.to_vec();
-    for (i, (new, old)) in sk.nodes().iter().zip(before.nodes()).enumerate() {
-        let t = &mut out[i];
-        if new.angle != old.angle {
-            t.rotation = Quat::from_rotation_z(new.angle);
-        }
-        if i > 0 && new.offset != old.offset && new.joint.slides() {
-            let local = new.offset / scales[new.parent()];
-            if local.is_finite() {
-                t.translation.x = local.x;
-                t.translation.y = local.y;
-            }
-        }
-    }
-    if sk.base != before.base && sk.base.is_finite() {
-        out[0].translation.x = sk.base.x;
-        out[0].translation.y = sk.base.y;
+    for (i, t) in out.iter_mut().enumerate() {
+        rig.write_back(i, t);
     }
     Some((out, outcome))
 }

@@ -14,11 +14,13 @@ use bevy_egui::egui;
 use inbetween_shapes::Shape;
 
 use super::UiIntent;
+use super::chains::{ChainEdit, ChainsInfo, chain_section};
 use crate::document::{MAX_COORDINATE, ShapeData, sanitize};
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::tools::frame::angle_of;
 use crate::tools::ik_handle::{IkToolSettings, SOLVERS};
 use inbetween_ik::Joint;
+use inbetween_scene::schema::IkRecord;
 use inbetween_shapes::ShapeId;
 
 /// Largest scale factor the inspector accepts.
@@ -43,6 +45,8 @@ pub struct InspectorPanel {
     pub ik_request: Option<IkToolSettings>,
     /// The joint edit in progress: the shape, its joint before and now.
     joint_session: Option<(ShapeId, Option<Joint>, Option<Joint>)>,
+    /// The chain edit in progress: the document's chains before and now.
+    chain_session: Option<(Vec<IkRecord>, Vec<IkRecord>)>,
 }
 
 /// The joint of the selected shape, as the inspector shows it.
@@ -69,6 +73,8 @@ pub struct RigInfo {
     pub ik: IkToolSettings,
     /// Show the IK settings (the IK handle is active).
     pub show_ik: bool,
+    /// The document's IK chains, those of the selection, and the one it could make.
+    pub chains: ChainsInfo,
 }
 
 /// Largest prismatic extension the inspector accepts.
@@ -405,6 +411,30 @@ impl InspectorPanel {
                 self.ik_request = Some(settings);
             }
         }
+        match chain_section(ui, &self.rig.chains) {
+            Some(ChainEdit::Edit(after)) => {
+                let (before, now) = self
+                    .chain_session
+                    .get_or_insert_with(|| (self.rig.chains.all.clone(), Vec::new()));
+                *now = after.clone();
+                out.push(UiIntent::Submit(SubmitCommand::preview(
+                    EditorCommand::SetIkChains {
+                        before: before.clone(),
+                        after,
+                    },
+                )));
+            }
+            Some(ChainEdit::Commit(after)) => {
+                self.flush_chains(&mut out);
+                out.push(UiIntent::Submit(SubmitCommand::record(
+                    EditorCommand::SetIkChains {
+                        before: self.rig.chains.all.clone(),
+                        after,
+                    },
+                )));
+            }
+            None => {}
+        }
         if changed {
             let (before, after) = self
                 .session
@@ -419,8 +449,20 @@ impl InspectorPanel {
         if !interacting {
             self.flush(&mut out);
             self.flush_joint(&mut out);
+            self.flush_chains(&mut out);
         }
         out
+    }
+
+    /// Records the chain edit in progress as one command.
+    fn flush_chains(&mut self, out: &mut Vec<UiIntent>) {
+        if let Some((before, after)) = self.chain_session.take()
+            && before != after
+        {
+            out.push(UiIntent::Submit(SubmitCommand::record(
+                EditorCommand::SetIkChains { before, after },
+            )));
+        }
     }
 
     /// Records the joint edit in progress as one command.
@@ -455,6 +497,8 @@ pub fn sync_rig_inspector(
     joints: Query<&Joint>,
     active: Res<crate::tools::ActiveTool>,
     mut ik: ResMut<IkToolSettings>,
+    chains: Query<&inbetween_ik::IkChain>,
+    ids: Query<&ShapeId>,
 ) {
     let panel = &mut panels.inspector;
     if let Some(settings) = panel.ik_request.take() {
@@ -478,9 +522,75 @@ pub fn sync_rig_inspector(
         joint,
         ik: *ik,
         show_ik: active.0 == crate::tools::Tool::IkHandle,
+        chains: chains_info(&selection, &shapes, &names, &chains, &ids),
     };
     if panel.rig != rig {
         panel.rig = rig;
+    }
+}
+
+/// The chains the inspector shows for `selection`.
+fn chains_info(
+    selection: &crate::selection::Selection,
+    shapes: &crate::tools::ShapeQuery,
+    names: &Query<&Name>,
+    chains: &Query<&inbetween_ik::IkChain>,
+    ids: &Query<&ShapeId>,
+) -> ChainsInfo {
+    let mut all: Vec<IkRecord> = chains
+        .iter()
+        .filter_map(|c| inbetween_scene::ik_record_of(c, |e| ids.get(e).ok().map(|id| id.0)))
+        .collect();
+    all.sort_by_key(|c| (c.root, c.effector, c.target));
+    let name_of = |id: u64| {
+        crate::tools::entity_of(shapes, ShapeId(id))
+            .and_then(|e| names.get(e).ok())
+            .map(|n| n.to_string())
+            .unwrap_or_default()
+    };
+    let shown: Vec<usize> = match selection.as_slice() {
+        [one] => (0..all.len())
+            .filter(|&i| {
+                let c = &all[i];
+                [c.root, c.effector, c.target].contains(&one.0)
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
+    let proposal = match selection.as_slice() {
+        [effector, target] if effector != target => {
+            // The effector's top-level ancestor is the chain's root.
+            crate::tools::entity_of(shapes, *effector).and_then(|e| {
+                let top = crate::tools::ancestors(shapes, e).last().copied()?;
+                let root = *ids.get(top).ok()?;
+                Some((
+                    IkRecord {
+                        root: root.0,
+                        effector: effector.0,
+                        target: target.0,
+                        solver: Default::default(),
+                        tolerance: 1e-2,
+                        max_iterations: 50,
+                        pinned_root: true,
+                    },
+                    name_of(effector.0),
+                    name_of(target.0),
+                ))
+            })
+        }
+        _ => None,
+    };
+    let mut names_out = Vec::new();
+    for &i in &shown {
+        for id in [all[i].root, all[i].effector, all[i].target] {
+            names_out.push((id, name_of(id)));
+        }
+    }
+    ChainsInfo {
+        all,
+        shown,
+        proposal,
+        names: names_out,
     }
 }
 

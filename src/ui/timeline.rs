@@ -49,7 +49,7 @@ pub struct Transport {
     /// Frame under the playhead.
     pub frame: u32,
     /// Frames per second.
-    pub fps: f32,
+    pub fps: u32,
     /// Length in frames.
     pub frames: u32,
     /// Playing.
@@ -184,7 +184,9 @@ impl TimelinePanel {
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         let painter = ui.painter_at(area);
         let visuals = ui.visuals().clone();
+        // `frames` is a count: the frames shown and played are `0..=last`.
         let frames = transport.frames.max(1);
+        let last = frames - 1;
         let keys_left = area.min.x + NAME_WIDTH + 8.0;
         let px_per_frame = ((area.max.x - keys_left - 10.0) / frames as f32).max(0.5);
         let ruler = egui::Rect::from_min_max(
@@ -204,7 +206,7 @@ impl TimelinePanel {
             .unwrap_or(1000);
         let tick_every = if px_per_frame >= 4.0 { 1 } else { label_every };
         let mut f = 0;
-        while f <= frames {
+        while f <= last {
             let x = self.layout.x_of(f);
             let tall = f % label_every == 0;
             painter.line_segment(
@@ -336,7 +338,7 @@ impl TimelinePanel {
                 };
                 if ruler.contains(p) {
                     out.push(UiIntent::Action(EditorAction::SeekFrame(
-                        self.layout.frame_at(p.x).min(frames),
+                        self.layout.frame_at(p.x).min(last),
                     )));
                 } else if let Some((_, i, channel, frame)) = hit_at(p) {
                     let refs = refs_of(&rows[i], channel, frame);
@@ -387,7 +389,7 @@ impl TimelinePanel {
             if response.dragged() {
                 if ruler.contains(p) && self.retime.is_none() && self.box_start.is_none() {
                     out.push(UiIntent::Action(EditorAction::SeekFrame(
-                        self.layout.frame_at(p.x).min(frames),
+                        self.layout.frame_at(p.x).min(last),
                     )));
                 }
                 if let Some(retime) = &mut self.retime {
@@ -522,7 +524,7 @@ impl TimelinePanel {
             ui.separator();
             ui.label(format!("Frame {}", t.frame));
             ui.separator();
-            let mut fps = t.fps as f64;
+            let mut fps = f64::from(t.fps);
             ui.label("FPS");
             let fps_changed = ui
                 .add(egui::DragValue::new(&mut fps).range(1.0..=240.0).speed(0.2))

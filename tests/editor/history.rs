@@ -168,6 +168,7 @@ fn command(world: &mut World, edit: &Edit) -> Option<EditorCommand> {
             EditorCommand::DeleteShapes {
                 ids: vec![s.id],
                 deleted: Vec::new(),
+                chains: Vec::new(),
             }
         }
     })

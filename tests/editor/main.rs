@@ -5,6 +5,7 @@ mod harness;
 
 mod documents;
 mod drawing;
+mod equals_game;
 mod history;
 mod panels;
 mod render;

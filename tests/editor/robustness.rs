@@ -79,6 +79,7 @@ fn a_command_on_a_deleted_shape_is_an_error_not_a_panic() {
         EditorCommand::DeleteShapes {
             ids: vec![ShapeId(999)],
             deleted: Vec::new(),
+            chains: Vec::new(),
         },
     );
     assert!(editor.shapes().is_empty());

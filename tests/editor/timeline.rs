@@ -286,7 +286,7 @@ fn bad_frame_rates_and_lengths_are_clamped_or_refused() {
         .world()
         .resource::<inbetween::document::DocumentSettings>()
         .clone();
-    assert_eq!((s.fps, s.frames), (1.0, 1));
+    assert_eq!((s.fps, s.frames), (1, 1));
     act(
         &mut editor,
         EditorAction::SetTiming {
@@ -299,7 +299,7 @@ fn bad_frame_rates_and_lengths_are_clamped_or_refused() {
         .world()
         .resource::<inbetween::document::DocumentSettings>()
         .clone();
-    assert_eq!((s.fps, s.frames), (1.0, 96), "NaN keeps the old rate");
+    assert_eq!((s.fps, s.frames), (1, 96), "NaN keeps the old rate");
     act(
         &mut editor,
         EditorAction::SetTiming {
@@ -312,7 +312,7 @@ fn bad_frame_rates_and_lengths_are_clamped_or_refused() {
         .world()
         .resource::<inbetween::document::DocumentSettings>()
         .clone();
-    assert_eq!(s.fps, 240.0);
+    assert_eq!(s.fps, 240);
     assert_eq!(editor.app.world().resource::<KeyframeClock>().fps(), 240);
     let _ = settings;
 }

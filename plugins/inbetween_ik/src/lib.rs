@@ -65,12 +65,16 @@
 //! tolerance, iteration cap, pinned root) is solved from the local transforms of its hierarchy,
 //! [`Joint`] components give joint kinds and limits, and the result is written to the local
 //! transforms. Chains sharing a root are solved together as a tree. Tools that need the pose at
-//! once call [`plugin::solve_chains_now`]. See [`plugin`].
+//! once call [`plugin::solve_chains_now`]. Each solve starts from the joints' authored pose
+//! ([`IkRestPose`]), so a frame's pose never depends on the frames before it. [`rig`] is the one
+//! conversion between local transforms and a [`Skeleton`], for the plugin and for tools. See
+//! [`plugin`].
 
 pub mod fabrik;
 pub mod jacobian;
 pub mod limits;
 pub mod plugin;
+pub mod rig;
 pub mod skeleton;
 pub mod solve;
 
@@ -82,8 +86,11 @@ pub mod prelude {
     pub use crate::limits::JointKind;
     #[doc(hidden)]
     pub use crate::plugin::{
-        IkChain, IkPlugin, IkSettings, IkStatus, IkSystems, Joint, solve_chains_now,
+        IkChain, IkPlugin, IkRestPose, IkSettings, IkStatus, IkSystems, Joint, authored_transform,
+        solve_chains_now,
     };
+    #[doc(hidden)]
+    pub use crate::rig::Rig;
     #[doc(hidden)]
     pub use crate::skeleton::{Node, Skeleton};
     #[doc(hidden)]
@@ -91,6 +98,9 @@ pub mod prelude {
 }
 
 pub use limits::JointKind;
-pub use plugin::{IkChain, IkPlugin, IkSettings, IkStatus, IkSystems, Joint};
+pub use plugin::{
+    IkChain, IkPlugin, IkRestPose, IkSettings, IkStatus, IkSystems, Joint, authored_transform,
+};
+pub use rig::Rig;
 pub use skeleton::Skeleton;
 pub use solve::{IkOutcome, IkSolver, IkWorkspace, SolveParams, Target, solve};

@@ -13,13 +13,12 @@
 //! entity. Joints are assumed to have uniform scale; rotations other than about `z` are dropped
 //! on the joints the solver writes.
 
-use crate::limits::JointKind;
-use crate::skeleton::Skeleton;
+use crate::rig::Rig;
 use crate::solve::{IkOutcome, IkSolver, IkWorkspace, SolveParams, Target, solve};
 use bevy::app::{App, Plugin, PostUpdate};
 use bevy::ecs::prelude::*;
 use bevy::ecs::system::SystemState;
-use bevy::math::{EulerRot, Quat, Vec2, Vec3};
+use bevy::math::Vec2;
 use bevy::transform::TransformSystems;
 use bevy::transform::components::{GlobalTransform, Transform};
 
@@ -29,8 +28,9 @@ const MAX_DEPTH: usize = 4096;
 /// System sets of the IK plugin.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum IkSystems {
-    /// Solves every [`IkChain`] and writes joint transforms. Runs in `PostUpdate`, before
-    /// `TransformSystems::Propagate`; order keyframe sampling before it.
+    /// Solves every [`IkChain`] and writes joint transforms. Runs in `PostUpdate`, after Bevy's
+    /// `AnimationSystems` (where `inbetween_keyframes` samples) and before
+    /// `TransformSystems::Propagate`.
     Solve,
 }
 
@@ -165,7 +165,11 @@ impl Plugin for IkPlugin {
         app.init_resource::<IkSettings>()
             .configure_sets(
                 PostUpdate,
-                IkSystems::Solve.before(TransformSystems::Propagate),
+                // After Bevy's animation set, where keyframe sampling runs: chains solve from this
+                // frame's sampled pose (and keyframed targets), then propagation.
+                IkSystems::Solve
+                    .after(bevy::app::AnimationSystems)
+                    .before(TransformSystems::Propagate),
             )
             .add_systems(
                 PostUpdate,
@@ -176,28 +180,72 @@ impl Plugin for IkPlugin {
     }
 }
 
+/// The authored local transform of a joint that an [`IkChain`] poses (`rest`), and the transform
+/// the solver last wrote (`solved`); added by the solve system to every joint it writes.
+///
+/// Each solve starts from `rest`, unless something else wrote the joint's `Transform` since the
+/// last solve (keyframe sampling, an editor command): that value is then the new rest. So the pose
+/// solved at a frame depends only on the authored pose and the targets at that frame, never on
+/// the frames played before it: seeking to a frame gives what playing to it gives. Savers read the
+/// authored pose with [`authored_transform`]. A joint that no chain uses any more goes back to
+/// its rest pose and loses this component.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct IkRestPose {
+    /// The local transform before the solver moved it.
+    pub rest: Transform,
+    /// The local transform the solver wrote.
+    pub solved: Transform,
+}
+
+/// The authored local transform of an entity: its rest pose while its `Transform` is the one the
+/// IK solver wrote, else its `Transform`.
+pub fn authored_transform(transform: &Transform, pose: Option<&IkRestPose>) -> Transform {
+    match pose {
+        Some(p) if p.solved == *transform => p.rest,
+        _ => *transform,
+    }
+}
+
+/// The joints' transforms as the solver reads and writes them.
+type JointQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        &'static mut Transform,
+        Option<&'static Joint>,
+        Option<&'static mut IkRestPose>,
+    ),
+>;
+
 /// Buffers kept between frames.
 #[derive(Default)]
 pub struct IkScratch {
     chains: Vec<(Entity, IkChain)>,
-    nodes: Vec<Entity>,
-    node_scale: Vec<Vec2>,
+    /// Entities of the current group's nodes, in skeleton order, with the pose each started from.
+    nodes: Vec<(Entity, Transform)>,
     targets: Vec<Target>,
     members: Vec<(Entity, bool)>,
     path: Vec<Entity>,
+    /// Every joint written this frame (to tell which rest poses are stale).
+    posed: Vec<Entity>,
+    /// Rest poses to add to joints that have none yet.
+    new_poses: Vec<(Entity, IkRestPose)>,
     workspace: IkWorkspace,
 }
 
 /// The solve system of [`IkSystems::Solve`]; public so that tools can run it on demand
 /// (`world.run_system_once(solve_ik_chains)`).
 pub fn solve_ik_chains(
+    mut commands: Commands,
     mut chains: Query<(Entity, &IkChain, &mut IkStatus)>,
-    mut transforms: Query<(&mut Transform, Option<&Joint>)>,
+    mut transforms: JointQuery,
+    rested: Query<Entity, With<IkRestPose>>,
     parents: Query<&ChildOf>,
     mut scratch: Local<IkScratch>,
 ) {
     let scratch = &mut *scratch;
     scratch.chains.clear();
+    scratch.posed.clear();
     scratch
         .chains
         .extend(chains.iter().map(|(e, c, _)| (e, *c)));
@@ -225,6 +273,23 @@ pub fn solve_ik_chains(
         }
         start = end;
     }
+    for (e, pose) in scratch.new_poses.drain(..) {
+        commands.entity(e).try_insert(pose);
+    }
+    // Joints no chain posed this frame go back to their authored pose.
+    scratch.posed.sort_unstable();
+    for e in &rested {
+        if scratch.posed.binary_search(&e).is_ok() {
+            continue;
+        }
+        if let Ok((mut tf, _, pose)) = transforms.get_mut(e) {
+            let rest = authored_transform(&tf, pose.as_deref());
+            if *tf != rest {
+                *tf = rest;
+            }
+        }
+        commands.entity(e).try_remove::<IkRestPose>();
+    }
 }
 
 /// Solves `chains` (which must share one `root`) right now, on `world`'s local transforms, the same
@@ -239,8 +304,7 @@ pub fn solve_chains_now(world: &mut World, chains: &[IkChain]) -> IkOutcome {
     if chains.iter().any(|c| c.root != first.root) {
         return IkOutcome::InvalidInput;
     }
-    let mut state: SystemState<(Query<(&mut Transform, Option<&Joint>)>, Query<&ChildOf>)> =
-        SystemState::new(world);
+    let mut state: SystemState<(JointQuery, Query<&ChildOf>)> = SystemState::new(world);
     let Ok((mut transforms, parents)) = state.get_mut(world) else {
         return IkOutcome::InvalidInput;
     };
@@ -249,6 +313,11 @@ pub fn solve_chains_now(world: &mut World, chains: &[IkChain]) -> IkOutcome {
         .chains
         .extend(chains.iter().map(|c| (Entity::PLACEHOLDER, *c)));
     let outcome = solve_group(&mut scratch, 0, chains.len(), &mut transforms, &parents);
+    for (e, pose) in scratch.new_poses.drain(..) {
+        if let Ok(mut e) = world.get_entity_mut(e) {
+            e.insert(pose);
+        }
+    }
     if scratch.members.iter().any(|(_, valid)| !valid) {
         IkOutcome::InvalidInput
     } else {
@@ -259,7 +328,7 @@ pub fn solve_chains_now(world: &mut World, chains: &[IkChain]) -> IkOutcome {
 /// World transform of `entity` composed from local transforms up the hierarchy.
 fn world_of(
     entity: Entity,
-    transforms: &Query<(&mut Transform, Option<&Joint>)>,
+    transforms: &JointQuery,
     parents: &Query<&ChildOf>,
 ) -> Option<GlobalTransform> {
     let mut world = GlobalTransform::IDENTITY;
@@ -270,15 +339,17 @@ fn world_of(
         if depth > MAX_DEPTH {
             return None;
         }
-        let (t, _) = transforms.get(e).ok()?;
+        let (t, _, _) = transforms.get(e).ok()?;
         world = GlobalTransform::from(*t) * world;
         current = parents.get(e).ok().map(ChildOf::parent);
     }
     Some(world)
 }
 
-fn z_angle(rotation: Quat) -> f32 {
-    rotation.to_euler(EulerRot::ZYX).0
+/// The pose a joint starts this frame's solve from, and its joint.
+fn start_pose(transforms: &JointQuery, e: Entity) -> Option<(Transform, Option<Joint>)> {
+    let (tf, joint, pose) = transforms.get(e).ok()?;
+    Some((authored_transform(tf, pose), joint.copied()))
 }
 
 /// Solves chains `start..end` of `scratch.chains` (same root) together. Fills `scratch.members`.
@@ -286,12 +357,11 @@ fn solve_group(
     scratch: &mut IkScratch,
     start: usize,
     end: usize,
-    transforms: &mut Query<(&mut Transform, Option<&Joint>)>,
+    transforms: &mut JointQuery,
     parents: &Query<&ChildOf>,
 ) -> IkOutcome {
     scratch.members.clear();
     scratch.nodes.clear();
-    scratch.node_scale.clear();
     scratch.targets.clear();
     let (root, first) = (scratch.chains[start].1.root, scratch.chains[start].1);
     let params = first.params();
@@ -299,24 +369,16 @@ fn solve_group(
         Ok(p) => world_of(p.parent(), transforms, parents),
         Err(_) => Some(GlobalTransform::IDENTITY),
     };
-    let (Some(parent_world), Ok((root_tf, root_joint))) = (parent_world, transforms.get(root))
+    let (Some(parent_world), Some((root_tf, root_joint))) =
+        (parent_world, start_pose(transforms, root))
     else {
         for (e, _) in &scratch.chains[start..end] {
             scratch.members.push((*e, false));
         }
         return IkOutcome::InvalidInput;
     };
-    let (pscale, prot, _) = parent_world.to_scale_rotation_translation();
-    let base = parent_world.transform_point(root_tf.translation).truncate();
-    let root_scale = pscale.truncate() * root_tf.scale.truncate();
-    let mut sk = Skeleton::new(
-        base,
-        z_angle(prot),
-        z_angle(root_tf.rotation),
-        root_joint.map_or(JointKind::default(), |j| joint_kind(j, pscale.truncate())),
-    );
-    scratch.nodes.push(root);
-    scratch.node_scale.push(root_scale);
+    let mut rig = Rig::new(parent_world, &root_tf, root_joint.as_ref());
+    scratch.nodes.push((root, root_tf));
     for ci in start..end {
         let (chain_entity, chain) = scratch.chains[ci];
         // Path from the effector up to the root.
@@ -343,23 +405,19 @@ fn solve_group(
         let mut valid = true;
         for k in (0..scratch.path.len()).rev() {
             let e = scratch.path[k];
-            if let Some(i) = scratch.nodes.iter().position(|n| *n == e) {
+            if let Some(i) = scratch.nodes.iter().position(|(n, _)| *n == e) {
                 parent_index = i;
                 continue;
             }
-            let Ok((tf, joint)) = transforms.get(e) else {
+            let Some((tf, joint)) = start_pose(transforms, e) else {
                 valid = false;
                 break;
             };
-            let ps = scratch.node_scale[parent_index];
-            let kind = joint.map_or(JointKind::default(), |j| joint_kind(j, ps));
-            let offset = ps * tf.translation.truncate();
-            let Some(i) = sk.add(parent_index, offset, z_angle(tf.rotation), kind) else {
+            let Some(i) = rig.add(parent_index, &tf, joint.as_ref()) else {
                 valid = false;
                 break;
             };
-            scratch.nodes.push(e);
-            scratch.node_scale.push(ps * tf.scale.truncate());
+            scratch.nodes.push((e, tf));
             parent_index = i;
         }
         if !valid {
@@ -376,12 +434,12 @@ fn solve_group(
             .push(Target::new(node, target.translation().truncate()));
         scratch.members.push((chain_entity, true));
     }
+    scratch.posed.extend(scratch.nodes.iter().map(|(e, _)| *e));
     if scratch.targets.is_empty() {
         return IkOutcome::InvalidInput;
     }
-    let before = sk.clone();
     let outcome = solve(
-        &mut sk,
+        &mut rig.skeleton,
         &scratch.targets,
         first.solver,
         &params,
@@ -390,52 +448,24 @@ fn solve_group(
     if outcome == IkOutcome::InvalidInput {
         return outcome;
     }
-    // Write back what changed.
-    for (i, (new, old)) in sk.nodes().iter().zip(before.nodes()).enumerate() {
-        let Ok((mut tf, _)) = transforms.get_mut(scratch.nodes[i]) else {
+    for (i, &(e, rest)) in scratch.nodes.iter().enumerate() {
+        let mut solved = rest;
+        rig.write_back(i, &mut solved);
+        let Ok((mut tf, _, pose)) = transforms.get_mut(e) else {
             continue;
         };
-        if new.angle != old.angle {
-            tf.rotation = Quat::from_rotation_z(new.angle);
+        if *tf != solved {
+            *tf = solved;
         }
-        if i > 0 && new.offset != old.offset && new.joint.slides() {
-            let ps = scratch.node_scale[new.parent()];
-            let local = new.offset / ps;
-            if local.is_finite() {
-                tf.translation.x = local.x;
-                tf.translation.y = local.y;
+        let new = IkRestPose { rest, solved };
+        match pose {
+            Some(mut p) => {
+                if *p != new {
+                    *p = new;
+                }
             }
-        }
-    }
-    if sk.base != before.base {
-        let local = parent_world
-            .affine()
-            .inverse()
-            .transform_point3(Vec3::new(sk.base.x, sk.base.y, 0.0));
-        if let Ok((mut tf, _)) = transforms.get_mut(root)
-            && local.is_finite()
-        {
-            tf.translation.x = local.x;
-            tf.translation.y = local.y;
+            None => scratch.new_poses.push((e, new)),
         }
     }
     outcome
-}
-
-/// The solver's joint kind for `joint` under a parent of world scale `parent_scale` (prismatic
-/// axes and limits are taken to world units).
-fn joint_kind(joint: &Joint, parent_scale: Vec2) -> JointKind {
-    match *joint {
-        Joint::Revolute { limits } => JointKind::Revolute { limits },
-        Joint::Prismatic { axis, limits } => {
-            let axis = axis.try_normalize().unwrap_or(Vec2::X);
-            let world = parent_scale * axis;
-            let k = world.length();
-            let k = if k.is_finite() && k > 0.0 { k } else { 1.0 };
-            JointKind::Prismatic {
-                axis: world / k,
-                limits: (limits.0 * k, limits.1 * k),
-            }
-        }
-    }
 }

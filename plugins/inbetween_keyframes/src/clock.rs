@@ -239,6 +239,29 @@ impl KeyframeClock {
         self.range
     }
 
+    /// Sets the clock up for a document of `frames` frames at `fps`, the one set-up the editor and
+    /// games share: `frames` is a count, so playback covers `0..=frames-1` and a loop wraps from
+    /// `frames - 1` to `0` (a document of 0 frames plays frame 0). The loop mode and whether the
+    /// clock plays are left as they are. Errors: fps outside `1..=240` (the clock is unchanged).
+    pub fn set_document_timing(&mut self, fps: u32, frames: u32) -> Result<(), KeyframeError> {
+        if !FPS_RANGE.contains(&fps) {
+            return Err(KeyframeError::InvalidFps { fps: fps as f64 });
+        }
+        let last = frames.saturating_sub(1);
+        if self.fps != fps {
+            self.set_fps(fps)?;
+        }
+        if self.range
+            != (FrameRange {
+                start: 0,
+                end: last,
+            })
+        {
+            self.set_range(0, last)?;
+        }
+        Ok(())
+    }
+
     /// Sets the frame range (the playhead is clamped into it). Errors: `start > end`.
     pub fn set_range(&mut self, start: u32, end: u32) -> Result<(), KeyframeError> {
         self.range = FrameRange::new(start, end)?;
@@ -325,7 +348,12 @@ impl KeyframeClock {
                 // Period includes the last frame's duration.
                 let period = (self.range.end - self.range.start) as f64 / self.fps as f64
                     + 1.0 / self.fps as f64;
-                let u = (self.time - start + dt).rem_euclid(period);
+                let mut u = (self.time - start + dt).rem_euclid(period);
+                // A sum of frame durations that rounds to just below the period is the wrap, not
+                // the last frame again (stepping one frame at a time must reach frame `start`).
+                if period - u <= FRAME_EPSILON / self.fps as f64 {
+                    u = 0.0;
+                }
                 self.time = start + u;
                 self.clamp_to_range();
             }

@@ -20,7 +20,8 @@
 //! In `PostUpdate`: [`KeyframeSystems::Advance`] (the clock) then [`KeyframeSystems::Sample`] (tracks write the
 //! local `Transform`, and with the `shapes` feature `Shape::Quad` vertices and `Fill`), before Bevy's
 //! `TransformSystems::Propagate` (so tracks on children compose through the hierarchy) and before
-//! `inbetween_shapes::ShapesSystems::Sync`. IK orders itself after `Sample`.
+//! `inbetween_shapes::ShapesSystems::Sync`. Both sets are in Bevy's `AnimationSystems`;
+//! `inbetween_ik` solves after that set, so IK always sees this frame's sampled pose.
 //!
 //! A track writes its channel only when the sampled frame changed, the track changed, or
 //! [`KeyframeClock::request_resample`] was called, so while the clock is paused the editor (or a game) can move
@@ -111,7 +112,8 @@ pub enum KeyframeSystems {
     /// Runs in `PostUpdate`: advances [`KeyframeClock`] by the frame's time (if
     /// [`KeyframeSettings::auto_advance`] and playing).
     Advance,
-    /// Runs in `PostUpdate` after `Advance`, before `TransformSystems::Propagate` and
+    /// Runs in `PostUpdate` after `Advance`, inside Bevy's `AnimationSystems` (so before IK, which
+    /// runs after that set), before `TransformSystems::Propagate` and
     /// `ShapesSystems::Sync`: tracks write local `Transform`s (and shapes' vertices and fills). The systems
     /// iterate on one thread.
     Sample,
@@ -168,6 +170,9 @@ impl Plugin for KeyframePlugin {
                 PostUpdate,
                 (KeyframeSystems::Advance, KeyframeSystems::Sample)
                     .chain()
+                    // Bevy's animation set, so IK (and anything else posing joints) orders itself
+                    // after sampling without depending on this crate.
+                    .in_set(bevy::app::AnimationSystems)
                     .before(bevy::transform::TransformSystems::Propagate),
             )
             .add_systems(

@@ -58,8 +58,8 @@ pub use plugin::{
     SceneSystems,
 };
 pub use world::{
-    CollectSettings, RotationAngle, SceneInfo, SpawnedScene, collect_scene, spawn_scene,
-    spawn_scene_commands,
+    CollectSettings, RotationAngle, SceneInfo, SpawnedScene, collect_scene, ik_chain_of,
+    ik_record_of, spawn_scene, spawn_scene_commands,
 };
 
 /// `use inbetween_scene::prelude::*;` brings the document types, the functions and the plugins.

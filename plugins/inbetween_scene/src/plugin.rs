@@ -86,7 +86,7 @@ pub enum SceneSystems {
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct SceneSettings {
     /// When a scene root is spawned, set the `KeyframeClock` (if the app has one) to the
-    /// document's frame rate and its frames `0..frames`, playing. Default true; turn it off when
+    /// document's frame rate and its frames `0..frames` ([`KeyframeClock::set_document_timing`]), playing. Default true; turn it off when
     /// the game drives the clock itself (the clock is one resource for the whole app).
     pub drive_clock: bool,
 }
@@ -164,10 +164,7 @@ fn spawn_scene_roots(
             Ok(spawned) => {
                 if let (true, Some(clock)) = (settings.drive_clock, clock.as_deref_mut()) {
                     let doc = &scene.0;
-                    let configured = clock
-                        .set_fps(doc.fps)
-                        .and_then(|()| clock.set_range(0, doc.frames.saturating_sub(1)));
-                    if let Err(e) = configured {
+                    if let Err(e) = clock.set_document_timing(doc.fps, doc.frames) {
                         error!("keyframe clock not set for the scene under {root}: {e}");
                     }
                     clock.play();

@@ -15,7 +15,7 @@ use bevy::ecs::system::Commands;
 use bevy::math::{EulerRot, Quat, Vec2, Vec3};
 use bevy::prelude::{ChildOf, Children, Name};
 use bevy::transform::components::Transform;
-use inbetween_ik::{IkChain, IkSolver, Joint};
+use inbetween_ik::{IkChain, IkRestPose, IkSolver, Joint, authored_transform};
 use inbetween_keyframes::{
     FillTrack, KeyframeError, PathKey, RotationTrack, ScaleTrack, SpeedProfile, Srgba, Track,
     TranslationTiming, TranslationTrack, VerticesTrack,
@@ -151,6 +151,39 @@ pub fn joint_record(joint: &Joint) -> JointRecord {
     }
 }
 
+/// The IK component of a chain record, its shapes' entities found by `entity_of`; `None` when one
+/// of them is missing.
+pub fn ik_chain_of(
+    record: &IkRecord,
+    entity_of: impl Fn(u64) -> Option<Entity>,
+) -> Option<IkChain> {
+    Some(
+        IkChain::new(
+            entity_of(record.root)?,
+            entity_of(record.effector)?,
+            entity_of(record.target)?,
+        )
+        .with_solver(solver_of(record.solver))
+        .with_tolerance(record.tolerance)
+        .with_max_iterations(record.max_iterations)
+        .with_pinned_root(record.pinned_root),
+    )
+}
+
+/// The record of an IK component, its entities' shape ids found by `id_of`; `None` when one of
+/// them is not a shape.
+pub fn ik_record_of(chain: &IkChain, id_of: impl Fn(Entity) -> Option<u64>) -> Option<IkRecord> {
+    Some(IkRecord {
+        root: id_of(chain.root)?,
+        effector: id_of(chain.effector)?,
+        target: id_of(chain.target)?,
+        solver: solver_record(chain.solver),
+        tolerance: chain.tolerance,
+        max_iterations: chain.max_iterations,
+        pinned_root: chain.pinned_root,
+    })
+}
+
 fn solver_of(s: SolverRecord) -> IkSolver {
     match s {
         SolverRecord::Fabrik => IkSolver::Fabrik,
@@ -230,18 +263,9 @@ pub fn spawn_scene_commands(
         }
     }
     for chain in &file.ik {
-        let (Some(&r), Some(&e), Some(&t)) = (
-            spawned.shapes.get(&chain.root),
-            spawned.shapes.get(&chain.effector),
-            spawned.shapes.get(&chain.target),
-        ) else {
+        let Some(component) = ik_chain_of(chain, |id| spawned.shapes.get(&id).copied()) else {
             continue;
         };
-        let component = IkChain::new(r, e, t)
-            .with_solver(solver_of(chain.solver))
-            .with_tolerance(chain.tolerance)
-            .with_max_iterations(chain.max_iterations)
-            .with_pinned_root(chain.pinned_root);
         let mut entity = commands.spawn((Name::new("IK chain"), component));
         if let Some(root) = root {
             entity.insert(ChildOf(root));
@@ -341,6 +365,7 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         Option<&Fill>,
         Option<&Joint>,
         Option<&ChildOf>,
+        Option<&IkRestPose>,
     )>();
     let mut tracks_q = world.query::<(
         Option<&TranslationTrack>,
@@ -365,7 +390,8 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         ik: Vec::new(),
     };
     for &e in &entities {
-        let Ok((id, shape, name, transform, angle, fill, joint, child_of)) = shapes_q.get(world, e)
+        let Ok((id, shape, name, transform, angle, fill, joint, child_of, rest)) =
+            shapes_q.get(world, e)
         else {
             continue;
         };
@@ -380,8 +406,9 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
             name: name.map(|n| n.as_str().to_owned()).unwrap_or_default(),
             parent: child_of.and_then(|c| ids.get(&c.parent()).copied()),
             joint: joint.map(joint_record),
+            // The authored pose, not what an IK chain solved it to.
             transform: transform_record(
-                &transform.copied().unwrap_or_default(),
+                &authored_transform(&transform.copied().unwrap_or_default(), rest),
                 angle.map(|a| a.0),
             ),
             geometry: geometry_of(shape),
@@ -392,24 +419,11 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         }
     }
     let mut chains = world.query::<&IkChain>();
-    for chain in chains.iter(world) {
-        let (Some(&root), Some(&effector), Some(&target)) = (
-            ids.get(&chain.root),
-            ids.get(&chain.effector),
-            ids.get(&chain.target),
-        ) else {
-            continue;
-        };
-        file.ik.push(IkRecord {
-            root,
-            effector,
-            target,
-            solver: solver_record(chain.solver),
-            tolerance: chain.tolerance,
-            max_iterations: chain.max_iterations,
-            pinned_root: chain.pinned_root,
-        });
-    }
+    file.ik.extend(
+        chains
+            .iter(world)
+            .filter_map(|chain| ik_record_of(chain, |e| ids.get(&e).copied())),
+    );
     file.canonicalize();
     file
 }
