@@ -389,7 +389,20 @@ impl EditorCommand {
                 after,
                 ..
             } => link(world, *child, Some((*parent, Some(*joint))), *after),
-            EditorCommand::UnlinkJoint { child, after, .. } => link(world, *child, None, *after),
+            EditorCommand::UnlinkJoint {
+                child,
+                before,
+                after,
+                ..
+            } => {
+                // Undo puts back the authored pose, not what an IK chain had solved it to.
+                if let Some(e) = world.resource::<ShapeIndex>().get(*child)
+                    && let Some(t) = world.get::<Transform>(e)
+                {
+                    *before = inbetween_ik::authored_transform(t, world.get(e));
+                }
+                link(world, *child, None, *after)
+            }
             EditorCommand::SetJoint(c) => set_joint(world, c.id, c.after),
             EditorCommand::SetTracks(changes) => set_tracks(world, changes, true),
             EditorCommand::SetIkChains { after, .. } => {

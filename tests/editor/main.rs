@@ -3,6 +3,7 @@
 
 mod harness;
 
+mod chains;
 mod documents;
 mod drawing;
 mod equals_game;
