@@ -300,7 +300,8 @@ fn shape_fields(ui: &mut egui::Ui, data: &mut ShapeData) -> bool {
     changed
 }
 
-/// RGBA sliders and a colour picker; returns the new colour if it changed.
+/// sRGB sliders and a colour picker (showing what the canvas draws); returns the new colour if it
+/// changed.
 fn fill_fields(ui: &mut egui::Ui, fill: Color) -> Option<Color> {
     let mut rgba = fill.to_srgba().to_f32_array();
     let mut changed = false;
@@ -309,7 +310,9 @@ fn fill_fields(ui: &mut egui::Ui, fill: Color) -> Option<Color> {
             .add(egui::Slider::new(&mut rgba[i], 0.0..=1.0).text(*label))
             .changed();
     }
-    changed |= ui.color_edit_button_rgba_unmultiplied(&mut rgba).changed();
+    if let Some(picked) = super::colour::colour_button(ui, fill, None) {
+        return Some(picked);
+    }
     (changed && rgba.iter().all(|c| c.is_finite())).then(|| {
         let c = rgba.map(|c| c.clamp(0.0, 1.0));
         Color::srgba(c[0], c[1], c[2], c[3])

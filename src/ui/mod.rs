@@ -2,6 +2,7 @@
 //! what the user asked for as [`UiIntent`]s. Panels never touch the document; [`editor_ui`] turns
 //! their intents into actions and commands, and gives the canvas the space the panels leave.
 
+pub mod colour;
 pub mod files;
 pub mod inspector;
 pub mod menu;

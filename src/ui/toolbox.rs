@@ -1,6 +1,5 @@
 //! The tool box: one icon button per tool (tooltip with its shortcut) and the current fill colour.
 
-use bevy::color::ColorToComponents;
 use bevy::prelude::Color;
 use bevy_egui::egui;
 
@@ -38,16 +37,12 @@ impl ToolBox {
                 }
             }
             ui.separator();
-            let mut rgba = fill.to_srgba().to_f32_array();
-            if ui
-                .color_edit_button_rgba_unmultiplied(&mut rgba)
-                .on_hover_text("Fill for new shapes and the fill tool")
-                .changed()
-                && rgba.iter().all(|c| c.is_finite())
-            {
-                out.push(UiIntent::SetToolFill(Color::srgba(
-                    rgba[0], rgba[1], rgba[2], rgba[3],
-                )));
+            if let Some(c) = super::colour::colour_button(
+                ui,
+                fill,
+                Some("Fill for new shapes and the fill tool"),
+            ) {
+                out.push(UiIntent::SetToolFill(c));
             }
         });
         out

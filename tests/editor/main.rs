@@ -10,6 +10,7 @@ mod panels;
 mod render;
 mod rig;
 mod robustness;
+mod swatches;
 mod timeline;
 mod transform;
 mod viewport;
