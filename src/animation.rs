@@ -444,6 +444,33 @@ pub fn tracks_of(world: &World, entity: Entity) -> TrackSet {
     }
 }
 
+/// The tracks of shapes as a system reads them (see [`tracks_in`]).
+pub type TrackQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Option<&'static TranslationTrack>,
+        Option<&'static RotationTrack>,
+        Option<&'static ScaleTrack>,
+        Option<&'static VerticesTrack>,
+        Option<&'static FillTrack>,
+    ),
+>;
+
+/// Reads a shape's tracks through a [`TrackQuery`] (empty for an entity it does not match).
+pub fn tracks_in(query: &TrackQuery, entity: Entity) -> TrackSet {
+    match query.get(entity) {
+        Ok((translation, rotation, scale, vertices, fill)) => TrackSet {
+            translation: translation.cloned(),
+            rotation: rotation.cloned(),
+            scale: scale.cloned(),
+            vertices: vertices.cloned(),
+            fill: fill.cloned(),
+        },
+        Err(_) => TrackSet::default(),
+    }
+}
+
 /// Writes a shape's tracks (inserting and removing components) and asks for a resample, so the
 /// shape shows its pose at the playhead.
 pub fn set_tracks(world: &mut World, entity: Entity, tracks: &TrackSet) {
@@ -596,9 +623,20 @@ fn edited_channels(command: &crate::history::EditorCommand, out: &mut Vec<(Shape
     }
 }
 
+/// The shapes whose tracks a command sets.
+fn tracks_set_by(command: &crate::history::EditorCommand, out: &mut Vec<ShapeId>) {
+    use crate::history::EditorCommand as C;
+    match command {
+        C::SetTracks(changes) => out.extend(changes.iter().map(|c| c.id)),
+        C::Group { commands, .. } => commands.iter().for_each(|c| tracks_set_by(c, out)),
+        _ => {}
+    }
+}
+
 /// The keys an edit makes: an edit of an animated channel (or of any channel with auto-key on)
 /// sets that channel's key at the playhead, so scrubbing back shows the edit and the neighbouring
-/// keys stay as they were. Call after the edit applied; `None` when nothing is keyed.
+/// keys stay as they were. A shape whose tracks the command itself sets is left to the command.
+/// Call after the edit applied; `None` when nothing is keyed.
 pub fn keys_for_edit(
     world: &World,
     command: &crate::history::EditorCommand,
@@ -608,6 +646,11 @@ pub fn keys_for_edit(
     let auto = world.get_resource::<AutoKey>().is_some_and(|a| a.0);
     let mut edited = Vec::new();
     edited_channels(command, &mut edited);
+    // A command that sets a shape's tracks has keyed that shape as it means to (a pivot move
+    // rewrites every key so the drawing stays put): no key at the playhead on top.
+    let mut keyed = Vec::new();
+    tracks_set_by(command, &mut keyed);
+    edited.retain(|(id, _)| !keyed.contains(id));
     let mut ids: Vec<ShapeId> = edited.iter().map(|(id, _)| *id).collect();
     ids.sort();
     ids.dedup();

@@ -17,6 +17,7 @@ pub mod document;
 pub mod export;
 pub mod history;
 pub mod input;
+pub mod pivot;
 pub mod selection;
 pub mod tools;
 pub mod ui;

@@ -197,9 +197,17 @@ impl SelectionFrame {
             .unwrap_or([Vec2::ZERO; 4])
     }
 
-    /// The handle within `radius` world units of `p`, if any (rotate and pivot first).
-    pub fn handle_at(&self, p: Vec2, radius: f32, rotate_offset: f32) -> Option<HandleKind> {
-        if self.single && self.pivot.distance(p) <= radius {
+    /// The handle within `radius` world units of `p`, if any (rotate and pivot first). The pivot
+    /// counts only when `pivot` is true (the select tool moves it with Alt held, so a plain drag
+    /// on the pivot marker, which sits in the middle of a shape, moves the shape).
+    pub fn handle_at(
+        &self,
+        p: Vec2,
+        radius: f32,
+        rotate_offset: f32,
+        pivot: bool,
+    ) -> Option<HandleKind> {
+        if pivot && self.single && self.pivot.distance(p) <= radius {
             return Some(HandleKind::Pivot);
         }
         if self.rotate_handle(rotate_offset).distance(p) <= radius {

@@ -27,7 +27,7 @@ pub const DRAG_THRESHOLD_PX: f32 = 3.0;
 /// The tools in the tool box.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Tool {
-    /// Select, move, scale, rotate, move the pivot.
+    /// Select, move, scale, rotate; Alt+drag the pivot marker to move the pivot.
     #[default]
     Select,
     /// Draw rectangles (quads).
@@ -66,6 +66,21 @@ impl Tool {
             Tool::Fill => "Fill colour",
             Tool::Joint => "Link joints",
             Tool::IkHandle => "IK handle",
+        }
+    }
+
+    /// How to use the tool, for the status line.
+    pub fn hint(self) -> &'static str {
+        match self {
+            Tool::Select => {
+                "Drag a shape to move it; handles scale (Shift: aspect, Alt: from centre) and \
+                 rotate (Shift: 15°); Alt+drag the pivot marker to move the pivot"
+            }
+            Tool::Rectangle | Tool::Ellipse => "Drag to draw",
+            Tool::Vertex => "Drag a vertex of the selected quad",
+            Tool::Fill => "Click a shape to give it the fill colour",
+            Tool::Joint => "Click a parent, then a child; Alt-click a child to unlink it",
+            Tool::IkHandle => "Drag an end effector; its chain follows",
         }
     }
 }

@@ -1,11 +1,14 @@
 //! Select tool: click to select (Shift adds), drag on empty canvas to box-select, drag a shape to
-//! move the selection, drag a handle to scale (Shift keeps aspect, Alt scales from the centre) or
-//! rotate (Shift snaps to 15 degrees), drag the pivot to move it. Each drag previews live and
-//! records one command on release; Escape during a drag puts everything back.
+//! move the selection (anywhere on its body, the pivot marker included), drag a handle to scale
+//! (Shift keeps aspect, Alt scales from the centre) or rotate (Shift snaps to 15 degrees),
+//! Alt+drag the pivot marker to move the pivot. Each drag previews live and records one command on
+//! release; Escape during a drag puts everything back.
 //!
 //! Shapes may be children of other shapes: handles sit on their world outline, and the new pivots
 //! are taken back into each parent's space. A selected child of a selected parent is carried by the
 //! parent rather than moved twice; moving a parent's pivot keeps its children where they are.
+//! Moving the pivot of an animated shape rewrites its keys (and its children's) so the drawing
+//! stays put at every frame, not only at the playhead (see [`crate::pivot`]).
 
 use bevy::prelude::*;
 use inbetween_shapes::{Shape, ShapeId};
@@ -15,6 +18,8 @@ use super::{
     ActiveTool, DRAG_THRESHOLD_PX, HANDLE_RADIUS_PX, ROTATE_OFFSET_PX, ShapeQuery, Tool, entity_of,
     frame_shape, frame_shapes, topmost_at, transform_roots,
 };
+use crate::animation::{TrackQuery, TrackSet, tracks_in};
+use crate::document::DocumentSettings;
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::selection::Selection;
@@ -82,13 +87,15 @@ pub enum SelectTool {
         /// The last previewed transforms.
         current: Vec<Transform>,
     },
-    /// Dragging the pivot of a single shape.
+    /// Dragging the pivot of a single shape (Alt+drag on the pivot marker).
     MovingPivot {
         /// The shape as it was.
         original: FrameShape,
-        /// Its children and their local transforms as they were (they move the other way in
-        /// its space, so they stay put in the world).
-        children: Vec<(ShapeId, Transform)>,
+        /// Its keys as they were (boxed: the other states are small).
+        tracks: Box<TrackSet>,
+        /// Its children, their local transforms and keys as they were (they move the other way
+        /// in its space, so they stay put in the world).
+        children: Vec<PivotChild>,
         /// The last previewed transform and geometry.
         current: Option<(Transform, Shape)>,
     },
@@ -121,29 +128,46 @@ fn transform_changes(
     )
 }
 
-fn pivot_command(
-    original: &FrameShape,
-    children: &[(ShapeId, Transform)],
-    transform: Transform,
-    shape: Shape,
-) -> EditorCommand {
-    // The new pivot in the shape's old local space: children shift by minus it.
-    let d = original.world().inverse().transform_point2(
+/// A child of a shape whose pivot moves, as it was.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PivotChild {
+    /// The child.
+    pub id: ShapeId,
+    /// Its local transform.
+    pub transform: Transform,
+    /// Its keys.
+    pub tracks: TrackSet,
+}
+
+/// The new pivot in the shape's old local space (children shift by minus it).
+fn pivot_delta(original: &FrameShape, transform: &Transform) -> Vec2 {
+    original.world().inverse().transform_point2(
         original
             .parent
             .transform_point2(transform.translation.truncate()),
-    );
+    )
+}
+
+/// The pivot move at the playhead: the geometry, the shape's transform and its children's (what a
+/// drag previews).
+fn pivot_command(
+    original: &FrameShape,
+    children: &[PivotChild],
+    transform: Transform,
+    shape: Shape,
+) -> EditorCommand {
+    let d = pivot_delta(original, &transform);
     let mut transforms = vec![Change {
         id: original.id,
         before: original.transform,
         after: transform,
     }];
-    transforms.extend(children.iter().map(|(id, t)| {
-        let mut after = *t;
+    transforms.extend(children.iter().map(|c| {
+        let mut after = c.transform;
         after.translation -= d.extend(0.0);
         Change {
-            id: *id,
-            before: *t,
+            id: c.id,
+            before: c.transform,
             after,
         }
     }));
@@ -160,15 +184,48 @@ fn pivot_command(
     }
 }
 
-/// The children of a shape with their local transforms.
-fn children_of(shapes: &ShapeQuery, id: ShapeId) -> Vec<(ShapeId, Transform)> {
+/// The recorded pivot move: [`pivot_command`] plus the keys of the shape and its children,
+/// rewritten so the drawing stays put at every frame of a `frames` long document. The tracks of
+/// every shape it moves are in it (changed or not), so the edit is not also keyed at the playhead.
+fn pivot_record(
+    original: &FrameShape,
+    tracks: &TrackSet,
+    children: &[PivotChild],
+    transform: Transform,
+    shape: Shape,
+    frames: u32,
+) -> EditorCommand {
+    let d = pivot_delta(original, &transform);
+    let mut keys = vec![Change {
+        id: original.id,
+        before: tracks.clone(),
+        after: crate::pivot::pivot_tracks(tracks, &original.transform, d, frames),
+    }];
+    keys.extend(children.iter().map(|c| Change {
+        id: c.id,
+        before: c.tracks.clone(),
+        after: crate::pivot::child_tracks(&c.tracks, d),
+    }));
+    let mut command = pivot_command(original, children, transform, shape);
+    if let EditorCommand::Group { commands, .. } = &mut command {
+        commands.push(EditorCommand::SetTracks(keys));
+    }
+    command
+}
+
+/// The children of a shape with their local transforms and keys.
+fn children_of(shapes: &ShapeQuery, tracks: &TrackQuery, id: ShapeId) -> Vec<PivotChild> {
     let Some(parent) = entity_of(shapes, id) else {
         return Vec::new();
     };
     shapes
         .iter()
         .filter(|(.., c)| c.is_some_and(|c| c.parent() == parent))
-        .map(|(_, id, _, t, _)| (*id, *t))
+        .map(|(e, id, _, t, _)| PivotChild {
+            id: *id,
+            transform: *t,
+            tracks: tracks_in(tracks, e),
+        })
         .collect()
 }
 
@@ -186,10 +243,13 @@ fn world_bounds(s: &FrameShape) -> Rect {
 }
 
 /// Runs the select tool.
+#[allow(clippy::too_many_arguments)]
 pub fn run_select_tool(
     mut state: ResMut<SelectTool>,
     mut events: MessageReader<PointerEvent>,
     shapes: ShapeQuery,
+    tracks: TrackQuery,
+    settings: Res<DocumentSettings>,
     view: Res<CanvasView>,
     mut selection: ResMut<Selection>,
     active: Res<ActiveTool>,
@@ -207,8 +267,14 @@ pub fn run_select_tool(
                 let all = frame_shapes(&shapes, &selection);
                 let frame = SelectionFrame::around(&all);
                 let current = transform_roots(&shapes, &selection);
-                let handle = frame
-                    .and_then(|f| f.handle_at(p, HANDLE_RADIUS_PX * px, ROTATE_OFFSET_PX * px));
+                let handle = frame.and_then(|f| {
+                    f.handle_at(
+                        p,
+                        HANDLE_RADIUS_PX * px,
+                        ROTATE_OFFSET_PX * px,
+                        event.modifiers.alt,
+                    )
+                });
                 match (handle, frame) {
                     (Some(HandleKind::Scale(dir)), Some(frame)) => SelectTool::Scaling {
                         handle: dir,
@@ -224,7 +290,12 @@ pub fn run_select_tool(
                     },
                     (Some(HandleKind::Pivot), Some(_)) if all.len() == 1 => {
                         SelectTool::MovingPivot {
-                            children: children_of(&shapes, all[0].id),
+                            children: children_of(&shapes, &tracks, all[0].id),
+                            tracks: Box::new(
+                                entity_of(&shapes, all[0].id)
+                                    .map(|e| tracks_in(&tracks, e))
+                                    .unwrap_or_default(),
+                            ),
                             original: all[0].clone(),
                             current: None,
                         }
@@ -359,6 +430,7 @@ pub fn run_select_tool(
                 PointerKind::Move,
                 SelectTool::MovingPivot {
                     original,
+                    tracks,
                     children,
                     current,
                 },
@@ -374,6 +446,7 @@ pub fn run_select_tool(
                 }
                 SelectTool::MovingPivot {
                     original,
+                    tracks,
                     children,
                     current,
                 }
@@ -427,13 +500,19 @@ pub fn run_select_tool(
                 PointerKind::Release,
                 SelectTool::MovingPivot {
                     original,
+                    tracks,
                     children,
                     current,
                 },
             ) => {
                 if let Some((t, s)) = current {
-                    submit.write(SubmitCommand::record(pivot_command(
-                        &original, &children, t, s,
+                    submit.write(SubmitCommand::record(pivot_record(
+                        &original,
+                        &tracks,
+                        &children,
+                        t,
+                        s,
+                        settings.frames,
                     )));
                 }
                 SelectTool::Ready
@@ -490,6 +569,7 @@ pub fn cancel(state: &mut SelectTool, submit: &mut Vec<SubmitCommand>) -> bool {
             original,
             children,
             current,
+            ..
         } => {
             if let Some((t, s)) = current {
                 let mut back = pivot_command(&original, &children, t, s);

@@ -175,6 +175,9 @@ impl TimelinePanel {
                     ui.separator();
                     ui.colored_label(egui::Color32::from_rgb(230, 120, 80), e);
                 }
+                // Last, so a narrow window cuts the hint rather than the numbers.
+                ui.separator();
+                ui.weak(status.tool.hint());
             });
         });
         self.transport(ui, transport, &mut out);

@@ -7,6 +7,7 @@ mod documents;
 mod drawing;
 mod history;
 mod panels;
+mod pivot;
 mod render;
 mod rig;
 mod robustness;

@@ -134,7 +134,7 @@ fn moving_the_parent_carries_the_child() {
     let parent_screen = editor.screen_of(Vec2::new(-150.0, 0.0));
     editor.click(parent_screen);
     assert_eq!(editor.selection(), vec![parent]);
-    // Away from the pivot handle, which would move the pivot.
+    // Away from the pivot marker (a plain drag there moves the shape too).
     editor.drag_world(Vec2::new(-120.0, 20.0), Vec2::new(-70.0, 100.0));
     editor.frames(1);
     assert_eq!(
@@ -390,7 +390,9 @@ fn a_child_of_a_turned_scaled_parent_hit_tests_and_scales_in_the_world() {
     // Moving the child's pivot keeps its outline.
     let outline = editor.global_corners(child);
     let pivot = editor.global(child).translation().truncate();
+    editor.key_down(KeyCode::AltLeft);
     editor.drag_world(pivot, pivot + Vec2::new(10.0, -15.0));
+    editor.key_up(KeyCode::AltLeft);
     editor.frames(1);
     for (a, b) in editor.global_corners(child).iter().zip(&outline) {
         assert_near(*a, *b, 0.05);
@@ -411,7 +413,9 @@ fn moving_a_parents_pivot_keeps_its_children_in_place() {
     let at = editor.screen_of(Vec2::new(-150.0, 0.0));
     editor.click(at);
     assert_eq!(editor.selection(), vec![parent]);
+    editor.key_down(KeyCode::AltLeft);
     editor.drag_world(Vec2::new(-150.0, 0.0), Vec2::new(-200.0, 30.0));
+    editor.key_up(KeyCode::AltLeft);
     editor.frames(1);
     assert_near(
         editor.global(parent).translation().truncate(),

@@ -161,7 +161,9 @@ fn shift_rotation_snaps_to_15_degrees() {
 fn moving_the_pivot_keeps_the_shape_in_place() {
     let (mut editor, shape) = editor_with_rectangle();
     let before = world_corners(&shape);
+    editor.key_down(KeyCode::AltLeft);
     editor.drag_world(Vec2::ZERO, Vec2::new(-60.0, 20.0));
+    editor.key_up(KeyCode::AltLeft);
     let moved = editor.only_shape();
     assert_near(
         moved.transform.translation.truncate(),
