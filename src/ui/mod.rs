@@ -3,6 +3,7 @@
 //! their intents into actions and commands, and gives the canvas the space the panels leave.
 
 pub mod chains;
+pub mod colour;
 pub mod files;
 pub mod inspector;
 pub mod menu;
