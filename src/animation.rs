@@ -7,10 +7,7 @@
 //! `KeyframePlugin` plays, in the editor and in a game.
 
 use bevy::prelude::*;
-use inbetween_keyframes::{
-    FillTrack, Key, KeyframeClock, PathKey, RotationTrack, ScaleTrack, Srgba, Timing, Track,
-    TranslationTrack, VerticesTrack,
-};
+use inbetween_keyframes::{KeyframeClock, Srgba, Timing};
 use inbetween_shapes::{Fill, Shape, ShapeId};
 
 use crate::document::ShapeIndex;
@@ -31,444 +28,35 @@ pub fn channel_label(channel: Channel) -> &'static str {
     }
 }
 
-/// All tracks of one shape. `None`: the channel is not animated.
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct TrackSet {
-    /// Position keys.
-    pub translation: Option<TranslationTrack>,
-    /// Rotation keys.
-    pub rotation: Option<RotationTrack>,
-    /// Scale keys.
-    pub scale: Option<ScaleTrack>,
-    /// Vertex keys (quads).
-    pub vertices: Option<VerticesTrack>,
-    /// Fill keys.
-    pub fill: Option<FillTrack>,
-}
+/// A shape's tracks as one value, and what a key records: `inbetween_keyframes`' own types, whose
+/// key edits are written once for every channel.
+pub use inbetween_keyframes::{Pose, TrackQuery, TrackSet, tracks_in, unwrap_near};
 
-/// What a shape looks like at one moment: the values a key records.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Pose {
-    /// Pivot position.
-    pub translation: Vec2,
-    /// Rotation angle.
-    pub rotation: f32,
-    /// Scale.
-    pub scale: Vec2,
-    /// Quad vertices (ellipses have none).
-    pub vertices: Option<[Vec2; 4]>,
-    /// Fill.
-    pub fill: Srgba,
-}
-
-impl Pose {
-    /// The pose of a shape from its components.
-    pub fn of(transform: &Transform, shape: &Shape, fill: Color) -> Self {
-        let c = fill.to_srgba();
-        Pose {
-            translation: transform.translation.truncate(),
-            rotation: angle_of(transform),
-            scale: transform.scale.truncate(),
-            vertices: match shape {
-                Shape::Quad { vertices } => Some(*vertices),
-                Shape::Ellipse { .. } => None,
-            },
-            fill: Srgba {
-                r: c.red,
-                g: c.green,
-                b: c.blue,
-                a: c.alpha,
-            },
-        }
-    }
-}
-
-/// The angle equal to `angle` modulo a full turn that is nearest `reference`, so recording after a
-/// key at 350 degrees a rotation shown as 10 degrees keys 370, a short turn, not a long one back.
-pub fn unwrap_near(angle: f32, reference: f32) -> f32 {
-    let tau = std::f32::consts::TAU;
-    angle + ((reference - angle) / tau).round() * tau
-}
-
-fn upsert<T: inbetween_keyframes::TrackValue + Clone>(track: &mut Track<T>, frame: u32, value: T) {
-    // Keep the key's interpolation when it is replaced.
-    let timing = track.get(frame).map(|k| k.timing).unwrap_or(Timing::Linear);
-    let _ = track.insert(Key::new(frame, value, timing));
-}
-
-impl TrackSet {
-    /// True when no channel is animated.
-    pub fn is_empty(&self) -> bool {
-        self.channels().is_empty()
-    }
-
-    /// The animated channels.
-    pub fn channels(&self) -> Vec<Channel> {
-        let mut out = Vec::new();
-        if self.translation.is_some() {
-            out.push(Channel::Translation);
-        }
-        if self.rotation.is_some() {
-            out.push(Channel::Rotation);
-        }
-        if self.scale.is_some() {
-            out.push(Channel::Scale);
-        }
-        if self.vertices.is_some() {
-            out.push(Channel::Vertices);
-        }
-        if self.fill.is_some() {
-            out.push(Channel::Fill);
-        }
-        out
-    }
-
-    /// The frames that have a key in `channel`.
-    pub fn frames(&self, channel: Channel) -> Vec<u32> {
-        fn f<T: inbetween_keyframes::TrackValue>(t: &Track<T>) -> Vec<u32> {
-            t.keys().iter().map(|k| k.frame).collect()
-        }
-        match channel {
-            Channel::Translation => self
-                .translation
-                .as_ref()
-                .map(|t| t.keys().keys().iter().map(|k| k.frame).collect()),
-            Channel::Rotation => self.rotation.as_ref().map(|t| f(&t.0)),
-            Channel::Scale => self.scale.as_ref().map(|t| f(&t.0)),
-            Channel::Vertices => self.vertices.as_ref().map(|t| f(&t.0)),
-            Channel::Fill => self.fill.as_ref().map(|t| f(&t.0)),
-        }
-        .unwrap_or_default()
-    }
-
-    /// Every frame with a key in any channel, sorted, once each.
-    pub fn all_frames(&self) -> Vec<u32> {
-        let mut frames: Vec<u32> = Channel::ALL.iter().flat_map(|c| self.frames(*c)).collect();
-        frames.sort_unstable();
-        frames.dedup();
-        frames
-    }
-
-    /// Records `pose` at `frame` in `channels` (creating tracks as needed); a key already at that
-    /// frame is replaced, keeping its interpolation.
-    pub fn record(&mut self, frame: u32, pose: &Pose, channels: &[Channel]) {
-        for channel in channels {
-            match channel {
-                Channel::Translation => {
-                    let track = self.translation.get_or_insert_with(TranslationTrack::new);
-                    let timing = track
-                        .keys()
-                        .get(frame)
-                        .map(|k| k.timing)
-                        .unwrap_or(Timing::Linear);
-                    let _ = track.insert(Key::new(frame, PathKey::at(pose.translation), timing));
-                }
-                Channel::Rotation => {
-                    let track = self.rotation.get_or_insert_with(RotationTrack::default);
-                    let reference = track
-                        .prev_key(frame)
-                        .or(track.next_key(frame))
-                        .map(|k| k.value);
-                    let angle = reference.map_or(pose.rotation, |r| unwrap_near(pose.rotation, r));
-                    upsert(&mut track.0, frame, angle);
-                }
-                Channel::Scale => upsert(
-                    &mut self.scale.get_or_insert_with(ScaleTrack::default).0,
-                    frame,
-                    pose.scale,
-                ),
-                Channel::Vertices => {
-                    if let Some(v) = pose.vertices {
-                        upsert(
-                            &mut self.vertices.get_or_insert_with(VerticesTrack::default).0,
-                            frame,
-                            v,
-                        );
-                    }
-                }
-                Channel::Fill => upsert(
-                    &mut self.fill.get_or_insert_with(FillTrack::default).0,
-                    frame,
-                    pose.fill,
-                ),
-            }
-        }
-    }
-
-    /// Applies `f` to the key frames of one channel: `f` gets the track's keys and returns the new
-    /// keys. Keys that land on one frame merge (the last wins); a track left empty is removed.
-    fn edit_channel(&mut self, channel: Channel, f: &mut dyn FnMut(u32) -> Option<u32>) {
-        fn retime<T: inbetween_keyframes::TrackValue + Clone>(
-            track: &Track<T>,
-            f: &mut dyn FnMut(u32) -> Option<u32>,
-        ) -> Option<Track<T>> {
-            let keys: Vec<Key<T>> = track
-                .keys()
-                .iter()
-                .filter_map(|k| f(k.frame).map(|frame| Key { frame, ..*k }))
-                .collect();
-            let mut out = Track::new();
-            for k in keys {
-                let _ = out.insert(k);
-            }
-            (!out.is_empty()).then_some(out)
-        }
-        match channel {
-            Channel::Translation => {
-                if let Some(t) = &self.translation {
-                    self.translation = retime(t.keys(), f).map(|keys| {
-                        TranslationTrack::from_track(keys)
-                            .with_path_kind(t.path_kind())
-                            .unwrap_or_else(|_| t.clone())
-                            .with_timing_mode(t.timing_mode().clone())
-                    });
-                }
-            }
-            Channel::Rotation => {
-                self.rotation = self
-                    .rotation
-                    .as_ref()
-                    .and_then(|t| retime(&t.0, f))
-                    .map(RotationTrack)
-            }
-            Channel::Scale => {
-                self.scale = self
-                    .scale
-                    .as_ref()
-                    .and_then(|t| retime(&t.0, f))
-                    .map(ScaleTrack)
-            }
-            Channel::Vertices => {
-                self.vertices = self
-                    .vertices
-                    .as_ref()
-                    .and_then(|t| retime(&t.0, f))
-                    .map(VerticesTrack)
-            }
-            Channel::Fill => {
-                self.fill = self
-                    .fill
-                    .as_ref()
-                    .and_then(|t| retime(&t.0, f))
-                    .map(FillTrack)
-            }
-        }
-    }
-
-    /// Deletes the keys at `frames` in `channel`.
-    pub fn delete(&mut self, channel: Channel, frames: &[u32]) {
-        self.edit_channel(channel, &mut |f| (!frames.contains(&f)).then_some(f));
-    }
-
-    /// Moves the keys at `frames` in `channel` by `delta` frames (clamped at frame 0); a moved key
-    /// landing on a key that stays replaces it.
-    pub fn shift(&mut self, channel: Channel, frames: &[u32], delta: i64) {
-        // Keys that stay go first, so moved keys win where they land.
-        let moved: Vec<u32> = frames.to_vec();
-        let mut staying = self.clone();
-        staying.edit_channel(channel, &mut |f| (!moved.contains(&f)).then_some(f));
-        let mut moving = self.clone();
-        moving.edit_channel(channel, &mut |f| {
-            moved
-                .contains(&f)
-                .then(|| (f as i64 + delta).clamp(0, u32::MAX as i64) as u32)
-        });
-        *self = staying.merged(channel, &moving);
-    }
-
-    /// This set with `other`'s keys of `channel` inserted over its own.
-    fn merged(mut self, channel: Channel, other: &TrackSet) -> TrackSet {
-        fn merge<T: inbetween_keyframes::TrackValue + Clone>(
-            a: Option<&Track<T>>,
-            b: Option<&Track<T>>,
-        ) -> Option<Track<T>> {
-            let mut out = a.cloned().unwrap_or_default();
-            for k in b.map(|t| t.keys().to_vec()).unwrap_or_default() {
-                let _ = out.insert(k);
-            }
-            (!out.is_empty()).then_some(out)
-        }
-        match channel {
-            Channel::Translation => {
-                let base = self
-                    .translation
-                    .clone()
-                    .or_else(|| other.translation.clone());
-                let keys = merge(
-                    self.translation.as_ref().map(|t| t.keys()),
-                    other.translation.as_ref().map(|t| t.keys()),
-                );
-                self.translation = match (base, keys) {
-                    (Some(b), Some(k)) => Some(
-                        TranslationTrack::from_track(k)
-                            .with_path_kind(b.path_kind())
-                            .unwrap_or_else(|_| b.clone())
-                            .with_timing_mode(b.timing_mode().clone()),
-                    ),
-                    _ => None,
-                };
-            }
-            Channel::Rotation => {
-                self.rotation = merge(
-                    self.rotation.as_ref().map(|t| &t.0),
-                    other.rotation.as_ref().map(|t| &t.0),
-                )
-                .map(RotationTrack)
-            }
-            Channel::Scale => {
-                self.scale = merge(
-                    self.scale.as_ref().map(|t| &t.0),
-                    other.scale.as_ref().map(|t| &t.0),
-                )
-                .map(ScaleTrack)
-            }
-            Channel::Vertices => {
-                self.vertices = merge(
-                    self.vertices.as_ref().map(|t| &t.0),
-                    other.vertices.as_ref().map(|t| &t.0),
-                )
-                .map(VerticesTrack)
-            }
-            Channel::Fill => {
-                self.fill = merge(
-                    self.fill.as_ref().map(|t| &t.0),
-                    other.fill.as_ref().map(|t| &t.0),
-                )
-                .map(FillTrack)
-            }
-        }
-        self
-    }
-
-    /// The keys at `frames` of every channel, as a set of their own (for copy).
-    pub fn extract(&self, frames: &[(Channel, u32)]) -> TrackSet {
-        let mut out = self.clone();
-        for channel in Channel::ALL {
-            let keep: Vec<u32> = frames
-                .iter()
-                .filter(|(c, _)| *c == channel)
-                .map(|(_, f)| *f)
-                .collect();
-            out.edit_channel(channel, &mut |f| keep.contains(&f).then_some(f));
-        }
-        out
-    }
-
-    /// Pastes `clip` with its first key at `frame`, over this set's keys.
-    pub fn paste(&mut self, clip: &TrackSet, frame: u32) {
-        let Some(first) = clip.all_frames().first().copied() else {
-            return;
-        };
-        let delta = frame as i64 - first as i64;
-        let mut moved = clip.clone();
-        for channel in Channel::ALL {
-            moved.edit_channel(channel, &mut |f| {
-                Some((f as i64 + delta).clamp(0, u32::MAX as i64) as u32)
-            });
-            *self = std::mem::take(self).merged(channel, &moved);
-        }
-    }
-
-    /// Sets how the keys at `frames` of `channel` leave for the next key.
-    pub fn set_timing(&mut self, channel: Channel, frames: &[u32], timing: Timing) {
-        for frame in frames {
-            let _ = match channel {
-                Channel::Translation => self
-                    .translation
-                    .as_mut()
-                    .map(|t| t.set_timing(*frame, timing).map(|_| ())),
-                Channel::Rotation => self
-                    .rotation
-                    .as_mut()
-                    .map(|t| t.set_timing(*frame, timing).map(|_| ())),
-                Channel::Scale => self
-                    .scale
-                    .as_mut()
-                    .map(|t| t.set_timing(*frame, timing).map(|_| ())),
-                Channel::Vertices => self
-                    .vertices
-                    .as_mut()
-                    .map(|t| t.set_timing(*frame, timing).map(|_| ())),
-                Channel::Fill => self
-                    .fill
-                    .as_mut()
-                    .map(|t| t.set_timing(*frame, timing).map(|_| ())),
-            };
-        }
-    }
-
-    /// The timing of the key at `frame` in `channel`.
-    pub fn timing(&self, channel: Channel, frame: u32) -> Option<Timing> {
-        match channel {
-            Channel::Translation => self
-                .translation
-                .as_ref()
-                .and_then(|t| t.keys().get(frame))
-                .map(|k| k.timing),
-            Channel::Rotation => self
-                .rotation
-                .as_ref()
-                .and_then(|t| t.get(frame))
-                .map(|k| k.timing),
-            Channel::Scale => self
-                .scale
-                .as_ref()
-                .and_then(|t| t.get(frame))
-                .map(|k| k.timing),
-            Channel::Vertices => self
-                .vertices
-                .as_ref()
-                .and_then(|t| t.get(frame))
-                .map(|k| k.timing),
-            Channel::Fill => self
-                .fill
-                .as_ref()
-                .and_then(|t| t.get(frame))
-                .map(|k| k.timing),
-        }
+/// The pose of a shape from its components.
+pub fn pose_from(transform: &Transform, shape: &Shape, fill: Color) -> Pose {
+    let c = fill.to_srgba();
+    Pose {
+        translation: transform.translation.truncate(),
+        rotation: angle_of(transform),
+        scale: transform.scale.truncate(),
+        vertices: match shape {
+            Shape::Quad { vertices } => Some(*vertices),
+            Shape::Ellipse { .. } => None,
+        },
+        fill: Srgba {
+            r: c.red,
+            g: c.green,
+            b: c.blue,
+            a: c.alpha,
+        },
     }
 }
 
 /// Reads a shape's tracks.
 pub fn tracks_of(world: &World, entity: Entity) -> TrackSet {
-    let e = match world.get_entity(entity) {
-        Ok(e) => e,
-        Err(_) => return TrackSet::default(),
-    };
-    TrackSet {
-        translation: e.get::<TranslationTrack>().cloned(),
-        rotation: e.get::<RotationTrack>().cloned(),
-        scale: e.get::<ScaleTrack>().cloned(),
-        vertices: e.get::<VerticesTrack>().cloned(),
-        fill: e.get::<FillTrack>().cloned(),
-    }
-}
-
-/// The tracks of shapes as a system reads them (see [`tracks_in`]).
-pub type TrackQuery<'w, 's> = Query<
-    'w,
-    's,
-    (
-        Option<&'static TranslationTrack>,
-        Option<&'static RotationTrack>,
-        Option<&'static ScaleTrack>,
-        Option<&'static VerticesTrack>,
-        Option<&'static FillTrack>,
-    ),
->;
-
-/// Reads a shape's tracks through a [`TrackQuery`] (empty for an entity it does not match).
-pub fn tracks_in(query: &TrackQuery, entity: Entity) -> TrackSet {
-    match query.get(entity) {
-        Ok((translation, rotation, scale, vertices, fill)) => TrackSet {
-            translation: translation.cloned(),
-            rotation: rotation.cloned(),
-            scale: scale.cloned(),
-            vertices: vertices.cloned(),
-            fill: fill.cloned(),
-        },
-        Err(_) => TrackSet::default(),
-    }
+    world
+        .get_entity(entity)
+        .map_or_else(|_| TrackSet::default(), |e| TrackSet::of(&e))
 }
 
 /// Writes a shape's tracks (inserting and removing components) and asks for a resample, so the
@@ -477,21 +65,7 @@ pub fn set_tracks(world: &mut World, entity: Entity, tracks: &TrackSet) {
     let Ok(mut e) = world.get_entity_mut(entity) else {
         return;
     };
-    fn put<C: Component + Clone>(e: &mut EntityWorldMut, c: &Option<C>) {
-        match c {
-            Some(c) => {
-                e.insert(c.clone());
-            }
-            None => {
-                e.remove::<C>();
-            }
-        }
-    }
-    put(&mut e, &tracks.translation);
-    put(&mut e, &tracks.rotation);
-    put(&mut e, &tracks.scale);
-    put(&mut e, &tracks.vertices);
-    put(&mut e, &tracks.fill);
+    tracks.write_to(&mut e);
     if let Some(mut clock) = world.get_resource_mut::<KeyframeClock>() {
         clock.request_resample();
     }
@@ -501,7 +75,7 @@ pub fn set_tracks(world: &mut World, entity: Entity, tracks: &TrackSet) {
 pub fn pose_of(world: &World, id: ShapeId) -> Option<Pose> {
     let entity = world.resource::<ShapeIndex>().get(id)?;
     let e = world.get_entity(entity).ok()?;
-    Some(Pose::of(
+    Some(pose_from(
         e.get::<Transform>()?,
         e.get::<Shape>()?,
         e.get::<Fill>().map_or(Color::WHITE, |f| f.0),

@@ -47,20 +47,6 @@ pub struct Panels {
     pub timeline: timeline::TimelinePanel,
 }
 
-/// A shape's tracks and parent, for the timeline.
-type AnimatedQuery<'w, 's> = Query<
-    'w,
-    's,
-    (
-        Option<&'static inbetween_keyframes::TranslationTrack>,
-        Option<&'static inbetween_keyframes::RotationTrack>,
-        Option<&'static inbetween_keyframes::ScaleTrack>,
-        Option<&'static inbetween_keyframes::VerticesTrack>,
-        Option<&'static inbetween_keyframes::FillTrack>,
-        Option<&'static ChildOf>,
-    ),
->;
-
 /// What the panels read.
 #[derive(SystemParam)]
 pub struct UiData<'w, 's> {
@@ -84,7 +70,8 @@ pub struct UiData<'w, 's> {
     recent: Res<'w, crate::document::session::RecentFiles>,
     recovery: Option<Res<'w, crate::document::session::Recovery>>,
     entities: Query<'w, 's, (Entity, &'static ShapeId)>,
-    animated: AnimatedQuery<'w, 's>,
+    tracks: crate::animation::TrackQuery<'w, 's>,
+    parents: Query<'w, 's, &'static ChildOf>,
     clock: Option<Res<'w, inbetween_keyframes::KeyframeClock>>,
     auto_key: Res<'w, crate::animation::AutoKey>,
 }
@@ -99,10 +86,9 @@ impl UiData<'_, '_> {
             .iter()
             .map(|(e, id)| {
                 let parent = self
-                    .animated
+                    .parents
                     .get(e)
                     .ok()
-                    .and_then(|a| a.5)
                     .map(|c| c.parent())
                     .filter(|p| ids.contains_key(p));
                 let z = self
@@ -135,16 +121,7 @@ impl UiData<'_, '_> {
                 .find(|s| *s.0 == id)
                 .map(|s| s.1.to_string())
                 .unwrap_or_default();
-            let tracks = match self.animated.get(entity) {
-                Ok((t, r, s, v, f, _)) => crate::animation::TrackSet {
-                    translation: t.cloned(),
-                    rotation: r.cloned(),
-                    scale: s.cloned(),
-                    vertices: v.cloned(),
-                    fill: f.cloned(),
-                },
-                Err(_) => Default::default(),
-            };
+            let tracks = crate::animation::tracks_in(&self.tracks, entity);
             rows.push(timeline::Row {
                 id,
                 name,

@@ -59,6 +59,7 @@
 
 pub mod arclen;
 pub mod bezier;
+pub mod channel;
 pub mod error;
 pub mod hermite;
 pub mod path;
@@ -70,6 +71,7 @@ pub mod value;
 
 pub use arclen::{ArcLengthTable, ConstantSpeed, PathParam};
 pub use bezier::{CubicBez, CubicPoly, LineBez, Nearest, ParamCurve, QuadBez, de_casteljau};
+pub use channel::Channel;
 pub use error::CurveError;
 pub use hermite::Hermite;
 pub use path::{BezierKnot, BezierPath, Continuity, Path2, PathKey, PathKind};

@@ -184,32 +184,8 @@ pub enum JointRecord {
     },
 }
 
-/// The channel a track animates. The order of the variants is the canonical order of a shape's
-/// tracks.
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Channel {
-    /// [`TrackRecord::Translation`].
-    Translation,
-    /// [`TrackRecord::Rotation`].
-    Rotation,
-    /// [`TrackRecord::Scale`].
-    Scale,
-    /// [`TrackRecord::Vertices`].
-    Vertices,
-    /// [`TrackRecord::Fill`].
-    Fill,
-}
-
-impl Channel {
-    /// Every channel, in the canonical order.
-    pub const ALL: [Channel; 5] = [
-        Channel::Translation,
-        Channel::Rotation,
-        Channel::Scale,
-        Channel::Vertices,
-        Channel::Fill,
-    ];
-}
+/// The channel a track animates (shared with `inbetween_keyframes`, so both name channels alike).
+pub use inbetween_curves::Channel;
 
 /// One keyframe track: the keys of one channel of one shape, sorted by frame (at most one key
 /// per frame). Spawned as the `inbetween_keyframes` component of the channel

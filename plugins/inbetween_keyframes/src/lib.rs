@@ -76,6 +76,7 @@ pub mod channels;
 pub mod clock;
 pub mod error;
 pub mod track;
+pub mod track_set;
 
 pub use channels::{
     ARC_LENGTH_ACCURACY, FillTrack, RotationTrack, ScaleTrack, TranslationTiming, TranslationTrack,
@@ -84,9 +85,14 @@ pub use channels::{
 pub use clock::{FPS_RANGE, FrameRange, KeyframeClock, KeyframeClockData, LoopMode, fps_from_f64};
 pub use error::KeyframeError;
 pub use track::{Key, Segment, Track, TrackValue, timing_is_finite};
+pub use track_set::{
+    ChannelTrack, ChannelVisitor, Pose, TrackData, TrackQuery, TrackSet, dispatch, tracks_in,
+    unwrap_near,
+};
 
 pub use inbetween_curves::{
-    CatmullRomParam, CubicBezierTiming, PathKey, PathKind, SpeedKey, SpeedProfile, Srgba, Timing,
+    CatmullRomParam, Channel, CubicBezierTiming, PathKey, PathKind, SpeedKey, SpeedProfile, Srgba,
+    Timing,
 };
 
 /// `use inbetween_keyframes::prelude::*;`: the components, the clock, the plugin, and the curve types keys use.

@@ -18,7 +18,7 @@ use bevy::transform::components::Transform;
 use inbetween_ik::{IkChain, IkRestPose, IkSolver, Joint, authored_transform};
 use inbetween_keyframes::{
     FillTrack, KeyframeError, PathKey, RotationTrack, ScaleTrack, SpeedProfile, Srgba, Track,
-    TranslationTiming, TranslationTrack, VerticesTrack,
+    TrackData, TrackSet, TranslationTiming, TranslationTrack, VerticesTrack,
 };
 use inbetween_shapes::{Fill, Shape, ShapeId};
 
@@ -226,12 +226,15 @@ pub fn spawn_scene_commands(
         }
         spawned.shapes.insert(s.id, e.id());
     }
+    // Each shape's tracks gathered into one set, then put on its entity at once.
+    let mut sets: HashMap<u64, TrackSet> = HashMap::new();
     for (index, track) in file.tracks.iter().enumerate() {
-        let Some(&entity) = spawned.shapes.get(&track.shape()) else {
+        if !spawned.shapes.contains_key(&track.shape()) {
             continue;
-        };
-        let rejected = |e: KeyframeError| {
-            SceneError::Invalid(vec![Problem {
+        }
+        let set = sets.entry(track.shape()).or_default();
+        if let Err(e) = put_track(set, track) {
+            return Err(SceneError::Invalid(vec![Problem {
                 place: Place::Track {
                     index,
                     shape: track.shape(),
@@ -241,17 +244,13 @@ pub fn spawn_scene_commands(
                 kind: ProblemKind::Rejected {
                     reason: e.to_string(),
                 },
-            }])
-        };
-        let mut e = commands.entity(entity);
-        match track_component(track) {
-            Ok(TrackComponent::Translation(t)) => e.insert(t),
-            Ok(TrackComponent::Rotation(t)) => e.insert(t),
-            Ok(TrackComponent::Scale(t)) => e.insert(t),
-            Ok(TrackComponent::Vertices(t)) => e.insert(t),
-            Ok(TrackComponent::Fill(t)) => e.insert(t),
-            Err(err) => return Err(rejected(err)),
-        };
+            }]));
+        }
+    }
+    for (id, set) in sets {
+        if let Some(&entity) = spawned.shapes.get(&id) {
+            set.insert_with(&mut commands.entity(entity));
+        }
     }
     for s in &file.shapes {
         let parent = match s.parent {
@@ -367,13 +366,7 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         Option<&ChildOf>,
         Option<&IkRestPose>,
     )>();
-    let mut tracks_q = world.query::<(
-        Option<&TranslationTrack>,
-        Option<&RotationTrack>,
-        Option<&ScaleTrack>,
-        Option<&VerticesTrack>,
-        Option<&FillTrack>,
-    )>();
+    let mut tracks_q = world.query::<TrackData>();
     let mut ids: HashMap<Entity, u64> = HashMap::with_capacity(entities.len());
     for &e in &entities {
         if let Ok((id, ..)) = shapes_q.get(world, e) {
@@ -415,7 +408,7 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
             fill,
         });
         if let Ok(tracks) = tracks_q.get(world, e) {
-            push_track_records(&mut file.tracks, id.0, tracks);
+            push_track_records(&mut file.tracks, id.0, &TrackSet::from_item(tracks));
         }
     }
     let mut chains = world.query::<&IkChain>();
@@ -426,15 +419,6 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
     );
     file.canonicalize();
     file
-}
-
-/// A keyframe component made from a track record.
-enum TrackComponent {
-    Translation(TranslationTrack),
-    Rotation(RotationTrack),
-    Scale(ScaleTrack),
-    Vertices(VerticesTrack),
-    Fill(FillTrack),
 }
 
 fn keys_of<T: Copy, U: inbetween_keyframes::TrackValue>(
@@ -462,8 +446,10 @@ fn srgba([r, g, b, a]: [f32; 4]) -> Srgba {
     Srgba { r, g, b, a }
 }
 
-fn track_component(track: &TrackRecord) -> Result<TrackComponent, KeyframeError> {
-    Ok(match track {
+/// Puts the keyframe component a track record makes into `set` (the format's conversion, one arm
+/// per record kind).
+fn put_track(set: &mut TrackSet, track: &TrackRecord) -> Result<(), KeyframeError> {
+    match track {
         TrackRecord::Translation {
             path,
             timing,
@@ -494,39 +480,35 @@ fn track_component(track: &TrackRecord) -> Result<TrackComponent, KeyframeError>
                     )?)
                 }
             };
-            TrackComponent::Translation(
+            set.translation = Some(
                 TranslationTrack::from_track(keyed)
                     .with_path_kind(*path)?
                     .with_timing_mode(mode),
-            )
+            );
         }
         TrackRecord::Rotation { keys, .. } => {
-            TrackComponent::Rotation(RotationTrack(keys_of(keys, |v| v)?))
+            set.rotation = Some(RotationTrack(keys_of(keys, |v| v)?));
         }
-        TrackRecord::Scale { keys, .. } => {
-            TrackComponent::Scale(ScaleTrack(keys_of(keys, Vec2::from)?))
-        }
+        TrackRecord::Scale { keys, .. } => set.scale = Some(ScaleTrack(keys_of(keys, Vec2::from)?)),
         TrackRecord::Vertices { keys, .. } => {
-            TrackComponent::Vertices(VerticesTrack(keys_of(keys, |v: [[f32; 2]; 4]| {
+            set.vertices = Some(VerticesTrack(keys_of(keys, |v: [[f32; 2]; 4]| {
                 v.map(Vec2::from)
-            })?))
+            })?));
         }
-        TrackRecord::Fill { keys, .. } => TrackComponent::Fill(FillTrack(keys_of(keys, srgba)?)),
-    })
+        TrackRecord::Fill { keys, .. } => set.fill = Some(FillTrack(keys_of(keys, srgba)?)),
+    }
+    Ok(())
 }
 
 /// Appends the records of a shape's keyframe components, in channel order.
-fn push_track_records(
-    out: &mut Vec<TrackRecord>,
-    shape: u64,
-    (translation, rotation, scale, vertices, fill): (
-        Option<&TranslationTrack>,
-        Option<&RotationTrack>,
-        Option<&ScaleTrack>,
-        Option<&VerticesTrack>,
-        Option<&FillTrack>,
-    ),
-) {
+fn push_track_records(out: &mut Vec<TrackRecord>, shape: u64, set: &TrackSet) {
+    let TrackSet {
+        translation,
+        rotation,
+        scale,
+        vertices,
+        fill,
+    } = set;
     if let Some(t) = translation {
         let keys = t.keys();
         let mut handles: Vec<[[f32; 2]; 2]> = keys
