@@ -12,9 +12,6 @@ use crate::document::{DocumentSettings, ShapeIndex};
 use crate::history::{self, EditorCommand, History};
 use crate::input::PointerState;
 use crate::selection::Selection;
-use crate::tools::draw::DrawTool;
-use crate::tools::select::{self, SelectTool};
-use crate::tools::vertex::{self, VertexTool};
 use crate::tools::{ActiveTool, Tool};
 use crate::viewport::CanvasView;
 use inbetween_keyframes::{KeyframeClock, LoopMode};
@@ -361,16 +358,7 @@ fn save_to(world: &mut World, path: &std::path::Path) -> bool {
 /// Abandons any tool drag, applying the previews that restore the document. True if there was one.
 pub fn cancel_drags(world: &mut World) -> bool {
     let mut restore = Vec::new();
-    let mut any = select::cancel(&mut world.resource_mut::<SelectTool>(), &mut restore);
-    any |= vertex::cancel(&mut world.resource_mut::<VertexTool>(), &mut restore);
-    any |= crate::tools::ik_handle::cancel(
-        &mut world.resource_mut::<crate::tools::ik_handle::IkHandleTool>(),
-        &mut restore,
-    );
-    if *world.resource::<DrawTool>() != DrawTool::Ready {
-        *world.resource_mut::<DrawTool>() = DrawTool::Ready;
-        any = true;
-    }
+    let any = crate::tools::cancel_all(world, &mut restore);
     for mut s in restore {
         let _ = s.command.apply(world);
     }

@@ -27,6 +27,7 @@ pub mod viewport;
 use bevy::prelude::*;
 use bevy_egui::{EguiPlugin, EguiPostUpdateSet, EguiPrimaryContextPass};
 use inbetween_shapes::ShapesPlugin;
+use tools::AddTool;
 
 /// The editor's system sets, in frame order.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -72,9 +73,6 @@ impl Plugin for EditorPlugin {
             .init_resource::<input::Keymap>()
             .init_resource::<tools::ActiveTool>()
             .init_resource::<tools::ToolSettings>()
-            .init_resource::<tools::select::SelectTool>()
-            .init_resource::<tools::draw::DrawTool>()
-            .init_resource::<tools::vertex::VertexTool>()
             .init_resource::<viewport::CanvasView>()
             .init_resource::<ui::Panels>()
             .add_message::<input::PointerEvent>()
@@ -115,16 +113,6 @@ impl Plugin for EditorPlugin {
             )
             .add_systems(
                 Update,
-                (
-                    tools::select::run_select_tool,
-                    tools::draw::run_draw_tool,
-                    tools::vertex::run_vertex_tool,
-                    tools::fill::run_fill_tool,
-                )
-                    .in_set(EditorSystems::Tools),
-            )
-            .add_systems(
-                Update,
                 (actions::handle_actions, history::apply_submitted_commands)
                     .chain()
                     .in_set(EditorSystems::Apply),
@@ -143,19 +131,19 @@ impl Plugin for EditorPlugin {
                 )
                     .in_set(EditorSystems::View),
             );
+        // The tools: one line each (state, system; cancelled together by Escape and undo).
+        app.add_tool::<tools::select::SelectTool, _>(tools::select::run_select_tool)
+            .add_tool::<tools::draw::DrawTool, _>(tools::draw::run_draw_tool)
+            .add_tool::<tools::vertex::VertexTool, _>(tools::vertex::run_vertex_tool)
+            .add_tool::<tools::fill::FillTool, _>(tools::fill::run_fill_tool)
+            .add_tool::<tools::joint::JointTool, _>(tools::joint::run_joint_tool)
+            .add_tool::<tools::ik_handle::IkHandleTool, _>(tools::ik_handle::run_ik_tool);
         // Rigging: joints are Bevy's hierarchy; the document's IK chains are solved by IkPlugin
         // every frame after sampling, exactly as in a game, and the IK handle solves on demand.
         if !app.is_plugin_added::<inbetween_ik::IkPlugin>() {
             app.add_plugins(inbetween_ik::IkPlugin);
         }
-        app.init_resource::<tools::joint::JointTool>()
-            .init_resource::<tools::ik_handle::IkHandleTool>()
-            .init_resource::<tools::ik_handle::IkToolSettings>()
-            .add_systems(
-                Update,
-                (tools::joint::run_joint_tool, tools::ik_handle::run_ik_tool)
-                    .in_set(EditorSystems::Tools),
-            )
+        app.init_resource::<tools::ik_handle::IkToolSettings>()
             .add_systems(
                 Update,
                 (

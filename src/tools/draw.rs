@@ -26,6 +26,13 @@ pub enum DrawTool {
     },
 }
 
+impl super::ToolState for DrawTool {
+    /// A shape being dragged out is only previewed by the overlay: dropping it is the cancel.
+    fn cancel(&mut self, _restore: &mut Vec<SubmitCommand>) -> bool {
+        std::mem::take(self) != DrawTool::Ready
+    }
+}
+
 /// The corner opposite `start`, squared up when `square` is set (the larger side wins).
 pub fn constrained_corner(start: Vec2, p: Vec2, square: bool) -> Vec2 {
     if !square {

@@ -8,6 +8,16 @@ use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::selection::Selection;
 
+/// The fill tool has no state between clicks.
+#[derive(Resource, Default, Debug, Clone, Copy, PartialEq)]
+pub struct FillTool;
+
+impl super::ToolState for FillTool {
+    fn cancel(&mut self, _restore: &mut Vec<SubmitCommand>) -> bool {
+        false
+    }
+}
+
 /// Runs the fill tool.
 pub fn run_fill_tool(
     mut events: MessageReader<PointerEvent>,

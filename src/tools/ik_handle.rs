@@ -273,6 +273,12 @@ pub fn run_ik_tool(
     }
 }
 
+impl super::ToolState for IkHandleTool {
+    fn cancel(&mut self, restore: &mut Vec<SubmitCommand>) -> bool {
+        cancel(self, restore)
+    }
+}
+
 /// Escape: puts the chain back as it was before the drag. Returns true if a drag was in progress.
 pub fn cancel(state: &mut IkHandleTool, submit: &mut Vec<SubmitCommand>) -> bool {
     match std::mem::take(state) {

@@ -30,6 +30,13 @@ pub enum JointTool {
     },
 }
 
+impl super::ToolState for JointTool {
+    /// A picked parent is not a drag: it stays picked (the tool's own Escape handling drops it).
+    fn cancel(&mut self, _restore: &mut Vec<SubmitCommand>) -> bool {
+        false
+    }
+}
+
 /// A 2D affine map as a `Transform` at depth `z` (scale z 1). Exact when `a` has no shear.
 pub fn transform_from_affine(a: Affine2, z: f32) -> Transform {
     let (scale, angle, translation) = a.to_scale_angle_translation();

@@ -1,6 +1,10 @@
 //! The tool box: one file per tool, each a small state machine fed with [`PointerEvent`]s in world
 //! space. Tools never change the document themselves; they submit commands.
 //!
+//! A tool's state is a resource implementing [`ToolState`] (how to abandon its drag), and the tool
+//! is registered by one call, [`AddTool::add_tool`], with the system that runs it; Escape, undo
+//! and opening a document cancel every registered tool through [`cancel_all`] without naming any.
+//!
 //! [`PointerEvent`]: crate::input::PointerEvent
 
 pub mod draw;
@@ -88,6 +92,67 @@ impl Tool {
 /// The active tool.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ActiveTool(pub Tool);
+
+/// The state machine of a tool, kept as a resource.
+pub trait ToolState:
+    Resource + Component<Mutability = bevy::ecs::component::Mutable> + Default
+{
+    /// Abandons the drag in progress (Escape, undo, another document): pushes the previews that
+    /// put the document back as it was before the drag. True when there was a drag.
+    fn cancel(&mut self, restore: &mut Vec<crate::history::SubmitCommand>) -> bool;
+}
+
+/// The registered tools' cancel functions.
+#[derive(Resource, Default)]
+pub struct ToolRegistry {
+    cancels: Vec<fn(&mut World, &mut Vec<crate::history::SubmitCommand>) -> bool>,
+}
+
+fn cancel_state<S: ToolState>(
+    world: &mut World,
+    restore: &mut Vec<crate::history::SubmitCommand>,
+) -> bool {
+    world
+        .get_resource_mut::<S>()
+        .is_some_and(|mut s| s.cancel(restore))
+}
+
+/// Abandons the drag of every registered tool; true when any had one.
+pub fn cancel_all(world: &mut World, restore: &mut Vec<crate::history::SubmitCommand>) -> bool {
+    let cancels = world
+        .get_resource::<ToolRegistry>()
+        .map(|r| r.cancels.clone())
+        .unwrap_or_default();
+    let mut any = false;
+    for cancel in cancels {
+        any |= cancel(world, restore);
+    }
+    any
+}
+
+/// Registers a tool on the editor's `App`.
+pub trait AddTool {
+    /// Adds tool state `S` (initialised, cancelled with the others) and the system that runs it
+    /// (in `EditorSystems::Tools`).
+    fn add_tool<S: ToolState, M>(
+        &mut self,
+        system: impl bevy::ecs::schedule::IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
+    ) -> &mut Self;
+}
+
+impl AddTool for App {
+    fn add_tool<S: ToolState, M>(
+        &mut self,
+        system: impl bevy::ecs::schedule::IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
+    ) -> &mut Self {
+        self.init_resource::<S>().init_resource::<ToolRegistry>();
+        self.world_mut()
+            .resource_mut::<ToolRegistry>()
+            .cancels
+            .push(cancel_state::<S>);
+        self.add_systems(Update, system.in_set(crate::EditorSystems::Tools))
+    }
+}
 
 /// A run condition: the given tool is active.
 pub fn tool_active(tool: Tool) -> impl Fn(Res<ActiveTool>) -> bool + Clone {

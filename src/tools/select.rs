@@ -547,6 +547,12 @@ pub fn run_select_tool(
     }
 }
 
+impl super::ToolState for SelectTool {
+    fn cancel(&mut self, restore: &mut Vec<SubmitCommand>) -> bool {
+        cancel(self, restore)
+    }
+}
+
 /// Escape: abandons a drag in progress, restoring what it previewed. Returns true if there was one.
 pub fn cancel(state: &mut SelectTool, submit: &mut Vec<SubmitCommand>) -> bool {
     let was = std::mem::take(state);

@@ -145,6 +145,12 @@ pub fn run_vertex_tool(
     }
 }
 
+impl super::ToolState for VertexTool {
+    fn cancel(&mut self, restore: &mut Vec<SubmitCommand>) -> bool {
+        cancel(self, restore)
+    }
+}
+
 /// Escape: puts the dragged vertex back. Returns true if a drag was in progress.
 pub fn cancel(state: &mut VertexTool, submit: &mut Vec<SubmitCommand>) -> bool {
     match std::mem::take(state) {

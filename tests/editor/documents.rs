@@ -282,6 +282,12 @@ fn a_save_killed_halfway_leaves_the_old_file_or_the_new_one() {
     inbetween::document::files::write_atomic(&path, "A".repeat(1 << 20).as_bytes())
         .expect("first save");
     let exe = std::env::current_exe().expect("test binary");
+    let is_whole = |bytes: &[u8]| {
+        let whole_a = bytes.len() == 1 << 20 && bytes.iter().all(|b| *b == b'A');
+        let whole_b = bytes.len() == 8 << 20 && bytes.iter().all(|b| *b == b'B');
+        (whole_a || whole_b, whole_b)
+    };
+    let mut saw_new = 0;
     for round in 0..8 {
         let mut child = std::process::Command::new(&exe)
             .args([
@@ -296,18 +302,40 @@ fn a_save_killed_halfway_leaves_the_old_file_or_the_new_one() {
             .stderr(std::process::Stdio::null())
             .spawn()
             .expect("child");
+        // Wait until the child has saved the new content once (so the kill below lands in a
+        // running save loop, not before the child got going), checking every read on the way.
+        let started = std::time::Instant::now();
+        loop {
+            let bytes = std::fs::read(&path).expect("the file is always there");
+            let (whole, new) = is_whole(&bytes);
+            assert!(
+                whole,
+                "round {round}: a partial file of {} bytes",
+                bytes.len()
+            );
+            if new {
+                saw_new += 1;
+                break;
+            }
+            if started.elapsed() > Duration::from_secs(30) {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("round {round}: the child never saved the new content");
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
         std::thread::sleep(Duration::from_millis(40 + 37 * round));
         child.kill().expect("killed");
         let _ = child.wait();
         let bytes = std::fs::read(&path).expect("the file is always there");
-        let whole_a = bytes.len() == 1 << 20 && bytes.iter().all(|b| *b == b'A');
-        let whole_b = bytes.len() == 8 << 20 && bytes.iter().all(|b| *b == b'B');
+        let (whole, _) = is_whole(&bytes);
         assert!(
-            whole_a || whole_b,
+            whole,
             "round {round}: a partial file of {} bytes",
             bytes.len()
         );
     }
+    assert_eq!(saw_new, 8, "every round saw the child's new content");
 }
 
 #[test]

@@ -1,8 +1,17 @@
 //! Undo and redo over random command sequences: undo all returns the first document, redo all
-//! the last one.
+//! the last one, compared as the whole file (shapes, links, keys, IK chains, settings).
 
+use bevy::ecs::system::SystemState;
 use bevy::prelude::*;
-use inbetween::document::{ShapeData, ShapeIndex, collect_shape};
+use inbetween::animation::{Channel, pose_from, tracks_of};
+use inbetween::chains::chain_records;
+use inbetween::document::session::document_file;
+use inbetween::document::{DocumentSettings, ShapeData, ShapeIndex, collect_shape};
+use inbetween::tools::ShapeQuery;
+use inbetween::tools::joint::link_command;
+use inbetween_ik::Joint;
+use inbetween_scene::SceneFile;
+use inbetween_scene::schema::IkRecord;
 use inbetween::history::{self, Change, EditorCommand, History};
 use inbetween::selection::Selection;
 use inbetween_shapes::{Shape, ShapeId};
@@ -42,6 +51,22 @@ enum Edit {
     Delete {
         pick: usize,
     },
+    Link {
+        child: usize,
+        parent: usize,
+    },
+    Key {
+        pick: usize,
+        frame: u32,
+    },
+    Chain {
+        effector: usize,
+        target: usize,
+    },
+    Timing {
+        fps: u32,
+        frames: u32,
+    },
 }
 
 fn edit() -> impl Strategy<Value = Edit> {
@@ -71,6 +96,11 @@ fn edit() -> impl Strategy<Value = Edit> {
         (any::<usize>(), -50.0f32..50.0).prop_map(|(pick, dx)| Edit::Reshape { pick, dx }),
         (any::<usize>(), "[a-z]{1,8}").prop_map(|(pick, name)| Edit::Rename { pick, name }),
         any::<usize>().prop_map(|pick| Edit::Delete { pick }),
+        (any::<usize>(), any::<usize>()).prop_map(|(child, parent)| Edit::Link { child, parent }),
+        (any::<usize>(), 0u32..48).prop_map(|(pick, frame)| Edit::Key { pick, frame }),
+        (any::<usize>(), any::<usize>())
+            .prop_map(|(effector, target)| Edit::Chain { effector, target }),
+        (1u32..=240, 1u32..500).prop_map(|(fps, frames)| Edit::Timing { fps, frames }),
     ]
 }
 
@@ -79,10 +109,16 @@ fn world() -> World {
     world.init_resource::<ShapeIndex>();
     world.init_resource::<Selection>();
     world.init_resource::<History>();
+    world.init_resource::<DocumentSettings>();
     world
 }
 
-fn snapshot(world: &mut World) -> Vec<ShapeData> {
+/// The whole document as the file's records.
+fn document(world: &mut World) -> SceneFile {
+    document_file(world)
+}
+
+fn shapes(world: &mut World) -> Vec<ShapeData> {
     let mut ids: Vec<ShapeId> = world.query::<&ShapeId>().iter(world).copied().collect();
     ids.sort();
     ids.into_iter()
@@ -90,8 +126,12 @@ fn snapshot(world: &mut World) -> Vec<ShapeData> {
         .collect()
 }
 
+fn entity(world: &World, id: ShapeId) -> Option<Entity> {
+    world.resource::<ShapeIndex>().get(id)
+}
+
 fn command(world: &mut World, edit: &Edit) -> Option<EditorCommand> {
-    let shapes = snapshot(world);
+    let shapes = shapes(world);
     let pick = |i: usize| (!shapes.is_empty()).then(|| shapes[i % shapes.len()].clone());
     Some(match edit {
         Edit::Create {
@@ -171,6 +211,64 @@ fn command(world: &mut World, edit: &Edit) -> Option<EditorCommand> {
                 chains: Vec::new(),
             }
         }
+        Edit::Link { child, parent } => {
+            let (c, p) = (pick(*child)?, pick(*parent)?);
+            let (c, p) = (entity(world, c.id)?, entity(world, p.id)?);
+            // The joint tool's own command (it may be refused: a cycle or a self-link).
+            let mut state: SystemState<(ShapeQuery, Query<&Joint>)> = SystemState::new(world);
+            let (shapes, joints) = state.get(world).ok()?;
+            let command = link_command(&shapes, &joints, c, p)?;
+            let mut probe = command.clone();
+            // Only edits that apply are recorded; a refused one leaves the world as it was.
+            probe.apply(world).ok()?;
+            probe.revert(world).ok()?;
+            command
+        }
+        Edit::Key { pick: i, frame } => {
+            let s = pick(*i)?;
+            let e = entity(world, s.id)?;
+            let before = tracks_of(world, e);
+            let mut after = before.clone();
+            let pose = pose_from(&s.transform, &s.shape, s.fill);
+            after.record(*frame, &pose, &Channel::ALL);
+            (after != before).then_some(EditorCommand::SetTracks(vec![Change {
+                id: s.id,
+                before,
+                after,
+            }]))?
+        }
+        Edit::Chain { effector, target } => {
+            let (eff, target) = (pick(*effector)?, pick(*target)?);
+            // The effector's top-level ancestor is the root.
+            let mut root = entity(world, eff.id)?;
+            while let Some(p) = world.get::<ChildOf>(root).map(ChildOf::parent) {
+                root = p;
+            }
+            let root = *world.get::<ShapeId>(root)?;
+            let before = chain_records(world);
+            let mut after = before.clone();
+            after.push(IkRecord {
+                root: root.0,
+                effector: eff.id.0,
+                target: target.id.0,
+                solver: Default::default(),
+                tolerance: 0.5,
+                max_iterations: 20,
+                pinned_root: true,
+            });
+            let command = EditorCommand::SetIkChains { before, after };
+            let mut probe = command.clone();
+            probe.apply(world).ok()?;
+            probe.revert(world).ok()?;
+            command
+        }
+        Edit::Timing { fps, frames } => {
+            let s = world.resource::<DocumentSettings>();
+            EditorCommand::SetTiming {
+                before: (s.fps, s.frames),
+                after: (*fps, *frames),
+            }
+        }
     })
 }
 
@@ -180,23 +278,23 @@ proptest! {
     #[test]
     fn undo_all_and_redo_all(edits in proptest::collection::vec(edit(), 1..40)) {
         let mut world = world();
-        let first = snapshot(&mut world);
+        let first = document(&mut world);
         for e in &edits {
             if let Some(c) = command(&mut world, e) {
                 history::execute(&mut world, c).expect("a valid edit applies");
             }
         }
-        let last = snapshot(&mut world);
+        let last = document(&mut world);
         let steps = world.resource::<History>().len();
         for _ in 0..steps {
             prop_assert!(history::undo(&mut world));
         }
         prop_assert!(!history::undo(&mut world));
-        prop_assert_eq!(snapshot(&mut world), first);
+        prop_assert_eq!(document(&mut world), first);
         for _ in 0..steps {
             prop_assert!(history::redo(&mut world));
         }
-        prop_assert_eq!(snapshot(&mut world), last);
+        prop_assert_eq!(document(&mut world), last);
     }
 }
 
@@ -225,7 +323,7 @@ fn the_history_is_capped() {
     }
     assert_eq!(undone, 10);
     assert_eq!(
-        snapshot(&mut world).len(),
+        shapes(&mut world).len(),
         15,
         "the oldest entries are kept in the document, not the history"
     );

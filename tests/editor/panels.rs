@@ -94,7 +94,8 @@ mod inspector_fields {
             )
     }
 
-    /// Types `text` into the X field and presses Enter; returns the recorded commands.
+    /// Types `text` into the X field and presses Enter; returns the recorded commands. Panics
+    /// unless the field showed `text` before Enter (so the text really reached the field).
     fn type_into_x(harness: &mut Harness<'static, State>, text: &str) -> Vec<EditorCommand> {
         harness.state_mut().2.clear();
         let x = harness
@@ -111,6 +112,15 @@ mod inspector_fields {
         harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
         field.type_text(text);
         harness.run();
+        let shown = harness
+            .get_all_by_role(egui::accesskit::Role::SpinButton)
+            .find(|n| n.is_focused())
+            .and_then(|n| n.value());
+        assert_eq!(
+            shown.as_deref(),
+            Some(text),
+            "the X field shows what was typed"
+        );
         harness.key_press(egui::Key::Enter);
         harness.run();
         harness
@@ -141,11 +151,13 @@ mod inspector_fields {
                 assert!(changes.iter().all(|c| c.after.is_finite()), "{changes:?}");
             }
         }
-        assert_eq!(
-            recorded_x(&commands).unwrap_or(12.0),
-            12.0,
-            "NaN keeps the old value"
+        assert!(
+            recorded_x(&commands).is_none_or(|x| x == 12.0),
+            "NaN keeps the old value: {commands:?}"
         );
+        // The same field takes a valid number (so typing did reach it).
+        let commands = type_into_x(&mut harness, "3.5");
+        assert_eq!(recorded_x(&commands), Some(3.5));
     }
 
     #[test]

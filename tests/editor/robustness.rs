@@ -148,7 +148,19 @@ fn clicks_and_drags_far_outside_the_page_are_harmless() {
     editor.drag(canvas.min + Vec2::splat(2.0), canvas.max - Vec2::splat(2.0));
     editor.tap(KeyCode::KeyR);
     editor.drag(canvas.min + Vec2::splat(2.0), canvas.max - Vec2::splat(2.0));
-    for s in editor.shapes() {
-        assert!(s.transform.is_finite() && s.shape.is_finite());
-    }
+    let zoom = editor.view().zoom;
+    let shapes = editor.shapes();
+    assert_eq!(
+        shapes.len(),
+        1,
+        "the marquee drew nothing, the rectangle tool one shape"
+    );
+    let s = &shapes[0];
+    assert!(s.transform.is_finite() && s.shape.is_finite(), "{s:?}");
+    let size = s.shape.local_bounds().size() * s.transform.scale.truncate();
+    let expected = (canvas.size() - Vec2::splat(4.0)) / zoom;
+    assert!(
+        (size - expected).abs().max_element() <= expected.max_element() * 1e-3,
+        "the rectangle spans the drag: {size} vs {expected}"
+    );
 }

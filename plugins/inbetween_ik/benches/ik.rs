@@ -11,6 +11,11 @@
 //! 3. `methods`: FABRIK, Jacobian transpose and damped least squares on 3, 10 and 50 links and a
 //!    5-effector tree, cold from the rest pose, 1,000 seeded targets, same tolerance and cap.
 //! 4. `crowd`: 100,000 ten-link chains, each frame every chain solved once towards a moving target.
+//! 5. `rates` (statistics only, not timed): random chains of 2 to 50 links (lengths 0.1..2.0, one
+//!    in five with a link longer than all the others together), tolerance 1e-3 of the reach, cap
+//!    100, cold from the generated pose; targets uniform in the reachable annulus, and within 0.01%
+//!    of full reach (half just inside, half just outside). Converged share and mean iterations,
+//!    ours and rebirth-ik's.
 //!
 //! Times are the benchmark thread's CPU time (`/proc/thread-self/schedstat`), not wall time, because
 //! other builds run on this 2-core machine at the same time.
@@ -464,6 +469,67 @@ fn bench_crowd(c: &mut Criterion) {
     g.finish();
 }
 
+/// A random chain for `rates`: its start pose and lengths (see the module docs).
+fn random_chain(rng: &mut Rng) -> (Vec<Vec2>, Vec<f32>) {
+    let links = (2 + (rng.next() * 49.0) as usize).min(50);
+    let mut lengths: Vec<f32> = (0..links).map(|_| 0.1 + 1.9 * rng.next()).collect();
+    if rng.next() < 0.2 {
+        let k = ((rng.next() * links as f32) as usize).min(links - 1);
+        let others: f32 = lengths.iter().sum::<f32>() - lengths[k];
+        lengths[k] = others * (1.05 + 0.95 * rng.next());
+    }
+    let bent = rng.next() < 0.5;
+    let mut points = vec![Vec2::ZERO];
+    let mut angle = 0.0f32;
+    let mut p = Vec2::ZERO;
+    for &l in &lengths {
+        if bent {
+            angle += (rng.next() - 0.5) * 2.0;
+        }
+        p += Vec2::new(angle.cos(), angle.sin()) * l;
+        points.push(p);
+    }
+    (points, lengths)
+}
+
+fn bench_rates(_c: &mut Criterion) {
+    const CHAINS: usize = 2000;
+    const PER_CHAIN: usize = 5;
+    let mut rng = Rng(0x2a7e_2026);
+    let mut stats: [(Stats, Stats); 2] = Default::default();
+    for _ in 0..CHAINS {
+        let (rest, lengths) = random_chain(&mut rng);
+        let reach: f32 = lengths.iter().sum();
+        let longest = lengths.iter().copied().fold(0.0, f32::max);
+        let inner = (2.0 * longest - reach).max(0.0);
+        let tol = 1e-3 * reach;
+        let rest3: Vec<RVec3> = rest.iter().map(|p| r3(*p)).collect();
+        for j in 0..PER_CHAIN {
+            for (case, st) in stats.iter_mut().enumerate() {
+                let rho = if case == 0 {
+                    (inner * inner + rng.next() * (reach * reach - inner * inner)).sqrt()
+                } else {
+                    let s = if j % 2 == 0 { -1.0 } else { 1.0 };
+                    reach * (1.0 + s * 1e-4 * rng.next())
+                };
+                let a = rng.next() * 2.0 * PI;
+                let t = Vec2::new(a.cos(), a.sin()) * rho;
+                let mut p = rest.clone();
+                let o = solve_points(&mut p, &lengths, t, tol, MAX_IT);
+                st.0.add(o.iterations(), o.is_converged());
+                let mut p3 = rest3.clone();
+                let r = rebirth_ik::solve_chain(&mut p3, &lengths, r3(t), MAX_IT, tol);
+                st.1.add(r.iterations, r.error <= tol);
+            }
+        }
+    }
+    let [(ours_a, theirs_a), (ours_b, theirs_b)] = &stats;
+    ours_a.report("rates/annulus/inbetween_ik::solve_points");
+    theirs_a.report("rates/annulus/rebirth_ik::solve_chain");
+    ours_b.report("rates/near_full_reach/inbetween_ik::solve_points");
+    theirs_b.report("rates/near_full_reach/rebirth_ik::solve_chain");
+}
+
 fn criterion() -> Criterion {
     Criterion::default()
         .sample_size(10)
@@ -474,6 +540,6 @@ fn criterion() -> Criterion {
 criterion_group! {
     name = benches;
     config = criterion();
-    targets = bench_cold, bench_warm, bench_methods, bench_crowd
+    targets = bench_rates, bench_cold, bench_warm, bench_methods, bench_crowd
 }
 criterion_main!(benches);

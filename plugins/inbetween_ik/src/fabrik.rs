@@ -3,8 +3,13 @@
 //!
 //! For joints `p_0..p_n` with link lengths `d_i = |p_{i+1} - p_i|` and target `t`:
 //!
-//! * reachability: if `|t - p_0| > sum d_i` the target is out of reach; the chain is laid straight
-//!   along `t - p_0` and the solve reports [`IkOutcome::Unreachable`];
+//! * reachability: the tip can reach the distances `r_in <= |t - p_0| <= sum d_i` from the root,
+//!   with `r_in = max(0, d_max - (sum d_i - d_max))` (a link longer than all the others together
+//!   leaves a hole). Beyond reach the chain is laid straight along `t - p_0`; in the hole the
+//!   longest link points at the target and the others fold back along it, so the tip is at
+//!   `p_0 + r_in (t - p_0) / |t - p_0|`. Both are the closest poses, reported as
+//!   [`IkOutcome::Unreachable`]. Within the tolerance of either edge these same poses are within
+//!   the tolerance of the target and are returned at once as converged;
 //! * forward reaching: `p_n = t`, then for `i = n-1..0`:
 //!   `p_i = p_{i+1} + d_i (p_i - p_{i+1}) / |p_i - p_{i+1}|`;
 //! * backward reaching: `p_0 = b` (the original root), then for `i = 0..n-1`:
@@ -12,7 +17,10 @@
 //! * repeat until `|p_n - t| <= tolerance` or the iteration cap.
 //!
 //! [`solve_points`] is that loop over a plain slice of points (no joint limits, no allocation; the
-//! crowd and benchmark path). [`solve_skeleton`] solves a [`Skeleton`] tree with joint kinds:
+//! crowd and benchmark path). It closes the last two links by the law of cosines once the tip is
+//! close, and when the error shrinks too slowly for the iterations left (linear convergence near
+//! the edges of the annulus, where the chain is nearly straight or nearly folded) it closes the
+//! gap by scaling the bends of the pose reached (see `scale_bend` in the source). [`solve_skeleton`] solves a [`Skeleton`] tree with joint kinds:
 //!
 //! * several end effectors (paper, section 4.2): in the forward pass each node's new position is
 //!   the **centroid** of the positions proposed by its active children (and its own target, if it
@@ -44,6 +52,14 @@ const BEND: f32 = 0.3;
 /// two links are closed analytically (see [`solve_points_with`]): only `p_{n-1}` moves, by about
 /// that distance at most, from the pose FABRIK had reached (plain FABRIK would go on iterating
 /// from there, so the two final poses can differ by more).
+///
+/// Targets outside the reachable annulus (see the module docs) get the closest pose in closed form
+/// and [`IkOutcome::Unreachable`]; targets within `tolerance` of its edges get the same poses,
+/// converged in one iteration. When the error falls too slowly for the iterations left, the pose
+/// is finished by scaling its bends: a one-parameter family of poses with the same lengths, from
+/// the straight pose through the current one (or from the current pose to a folded one), is
+/// searched by safeguarded Newton steps for the one whose tip is `|t - p_0|` from the root, then
+/// turned about the root onto the target.
 ///
 /// Invalid input (non-finite target or points, negative or non-finite lengths, too few lengths)
 /// returns [`IkOutcome::InvalidInput`] and leaves the points unchanged.
@@ -77,8 +93,10 @@ pub const DEFAULT_FINISH: f32 = 0.1;
 /// p_{n-1} = p_{n-2} + x v/|v| +- h perp(v/|v|)
 /// ```
 ///
-/// which puts the tip on the target. FABRIK converges linearly, and this removes its slow tail of
-/// small corrections. `finish = 0.0` is plain FABRIK.
+/// which puts the tip on the target (for two links it is applied after the first pass, being the
+/// whole solution). FABRIK converges linearly, and this removes its slow tail of small
+/// corrections. `finish = 0.0` is plain FABRIK (no law-of-cosines step and no bend scaling; the
+/// closed-form reachability cases above still apply).
 pub fn solve_points_with(
     points: &mut [Vec2],
     lengths: &[f32],
@@ -93,12 +111,15 @@ pub fn solve_points_with(
     }
     let tip = n - 1;
     let lengths = &lengths[..tip];
-    let mut total = 0.0f32;
-    for &l in lengths {
+    let (mut total, mut longest, mut k) = (0.0f32, 0.0f32, 0);
+    for (i, &l) in lengths.iter().enumerate() {
         if !(0.0..=crate::solve::MAX_COORDINATE).contains(&l) {
             return IkOutcome::InvalidInput;
         }
         total += l;
+        if l > longest {
+            (longest, k) = (l, i);
+        }
     }
     if !points.iter().all(|p| usable(*p)) {
         return IkOutcome::InvalidInput;
@@ -110,29 +131,43 @@ pub fn solve_points_with(
     };
     let base = points[0];
     let to_target = target - base;
-    let dist2 = to_target.length_squared();
-    if dist2 > total * total * (1.0 + 2e-6) {
-        // Out of reach: the chain lies straight towards the target (the FABRIK optimum).
-        let dir = to_target / dist2.sqrt();
-        let mut p = base;
-        for (i, &l) in lengths.iter().enumerate() {
-            p += dir * l;
-            points[i + 1] = p;
-        }
-        return IkOutcome::Unreachable {
-            iterations: 1,
-            error: p.distance(target),
-        };
-    }
-    if tip == 0 {
-        // A single point: its target is the root itself (within rounding).
-        return IkOutcome::Converged {
-            iterations: 0,
-            error: dist2.sqrt(),
-        };
-    }
+    let dist = to_target.length();
     let tol2 = tol * tol;
     let mut err2 = (points[tip] - target).length_squared();
+    if err2 <= tol2 {
+        return IkOutcome::Converged {
+            iterations: 0,
+            error: err2.sqrt(),
+        };
+    }
+    // Reachable distances from the root: the annulus `inner..=total`, `inner` = longest link
+    // minus the sum of the others (when positive).
+    let inner = (longest - (total - longest)).max(0.0);
+    let dir = || {
+        to_target
+            .try_normalize()
+            .or_else(|| (points[tip] - base).try_normalize())
+            .unwrap_or(Vec2::X)
+    };
+    if dist >= total - tol {
+        // Beyond reach, or within the tolerance of it: the straight pose towards the target (the
+        // FABRIK optimum beyond reach; within `tol` of the target otherwise).
+        lay_out(points, lengths, dir(), None);
+        let err = points[tip].distance(target);
+        if err <= tol || dist > total {
+            return IkOutcome::classify(1, err, tol, true);
+        }
+    } else if inner > 0.0 && dist <= inner + tol {
+        // In the inner hole, or within the tolerance of its edge: the longest link points at the
+        // target and the others fold back along it, the tip at `base + dir * inner`, the closest
+        // reachable point.
+        lay_out(points, lengths, dir(), Some(k));
+        let err = points[tip].distance(target);
+        if err <= tol || dist < inner {
+            return IkOutcome::classify(1, err, tol, true);
+        }
+    }
+    err2 = (points[tip] - target).length_squared();
     if err2 > tol2 && collinear_start(points[tip] - base, to_target) && collinear(points, target) {
         // A straight chain on the target's line would fold onto the line; bend it first.
         bend(points, lengths);
@@ -146,10 +181,16 @@ pub fn solve_points_with(
     }
     let last = lengths[tip - 1];
     let finish_radius = if finish.is_finite() && finish > 0.0 {
-        finish * last
+        if tip == 2 {
+            // Two links: the law of cosines is the whole solution.
+            f32::INFINITY
+        } else {
+            finish * last
+        }
     } else {
         0.0
     };
+    let scaling = finish.is_finite() && finish > 0.0 && tol > 0.0;
     if tip == 1 {
         // One link reaches only the circle of its length: point it at the target.
         let d = target - base;
@@ -164,10 +205,11 @@ pub fn solve_points_with(
     // backward pass's last step, the convergence test and the forward pass's first step, and the
     // tip itself is written only once, at the end.
     let mut d = target - points[tip - 1];
-    let mut dist = d.length();
+    let mut dist_last = d.length();
     let mut err = err2.sqrt();
     let mut first = true;
     let mut bends = 0;
+    let mut rescues = 0;
     let mut it = 0;
     while it < max_iterations {
         // Forward reaching: the tip goes to the target and drags the rest; the root's own new
@@ -181,8 +223,8 @@ pub fn solve_points_with(
             } else {
                 target + Vec2::new(0.0, last)
             }
-        } else if dist > 1e-15 {
-            target - d * (last / dist)
+        } else if dist_last > 1e-15 {
+            target - d * (last / dist_last)
         } else {
             target + Vec2::new(0.0, last)
         };
@@ -204,9 +246,9 @@ pub fn solve_points_with(
         }
         it += 1;
         d = target - prev;
-        dist = d.length();
-        let mut e = (dist - last).abs();
-        if e > tol && e <= finish_radius && tip >= 2 {
+        dist_last = d.length();
+        let mut e = (dist_last - last).abs();
+        if e > tol && e <= finish_radius {
             let a = points[tip - 2];
             let l1 = lengths[tip - 2];
             let v = target - a;
@@ -220,14 +262,14 @@ pub fn solve_points_with(
                 if elbow.is_finite() {
                     points[tip - 1] = elbow;
                     d = target - elbow;
-                    dist = d.length();
-                    e = (dist - last).abs();
+                    dist_last = d.length();
+                    e = (dist_last - last).abs();
                 }
             }
         }
         if e <= tol {
             // Confirm on the placed tip (rounding may differ from the formula by an ulp or two).
-            place_tip(points, d, dist, last);
+            place_tip(points, d, dist_last, last);
             let actual = points[tip].distance(target);
             if actual <= tol {
                 return IkOutcome::Converged {
@@ -238,7 +280,7 @@ pub fn solve_points_with(
         }
         if e >= err && bends < 4 {
             // No progress: a collinear pose is a fixed point. Bend it and go on.
-            place_tip(points, d, dist, last);
+            place_tip(points, d, dist_last, last);
             if collinear(points, target) {
                 bend(points, lengths);
                 bends += 1;
@@ -247,13 +289,246 @@ pub fn solve_points_with(
                 continue;
             }
         }
+        if scaling && rescues < 2 && it >= 3 && too_slow(e, err, tol, max_iterations - it) {
+            // Linear convergence too slow for the iterations left: close the gap by scaling the
+            // pose's bend instead (see `scale_bend`).
+            rescues += 1;
+            place_tip(points, d, dist_last, last);
+            if scale_bend(points, lengths, target, dist, tol) {
+                let actual = points[tip].distance(target);
+                if actual <= tol {
+                    return IkOutcome::Converged {
+                        iterations: it,
+                        error: actual,
+                    };
+                }
+            }
+            first = true;
+            err = points[tip].distance(target);
+            continue;
+        }
         err = e;
     }
     if !first {
-        place_tip(points, d, dist, last);
+        place_tip(points, d, dist_last, last);
         err = points[tip].distance(target);
     }
     IkOutcome::classify(it, err, tol, false)
+}
+
+/// Whether an error going from `prev` to `e` per iteration, linearly, needs more than `left`
+/// iterations to reach `tol`.
+#[inline]
+fn too_slow(e: f32, prev: f32, tol: f32, left: u32) -> bool {
+    if e <= tol {
+        return false;
+    }
+    if e >= prev {
+        return true;
+    }
+    // e * (e / prev)^left > tol
+    (left as f32) * (e / prev).ln() > (tol / e).ln()
+}
+
+/// Writes the collinear pose along `dir` from `points[0]`: every link along `dir`, or, with
+/// `Some(k)`, link `k` along `dir` and every other link against it.
+fn lay_out(points: &mut [Vec2], lengths: &[f32], dir: Vec2, fold: Option<usize>) {
+    let mut p = points[0];
+    for (i, &l) in lengths.iter().enumerate() {
+        let s = match fold {
+            Some(k) if k != i => -l,
+            _ => l,
+        };
+        p += dir * s;
+        points[i + 1] = p;
+    }
+}
+
+/// The bend-scaling finish. With the link directions `u_i` of the current pose, the bends
+/// `phi_i = angle(u_i conj(u_{i-1}))` and `Phi_i = phi_1 + .. + phi_i` (so `u_i = u_0 rot(Phi_i)`),
+/// a one-parameter family of poses with the same link lengths
+///
+/// ```text
+/// u_i(s) = u_0 rot(a_i + s b_i),   T(s) = sum_i d_i u_i(s),   f(s) = |T(s)|
+/// ```
+///
+/// is searched for `f(s) = |t - p_0|`. When the tip is no farther from the root than the target,
+/// `a_i = 0, b_i = Phi_i`: straight at `s = 0` (`f = sum d_i`), the current pose at `s = 1`, the
+/// bends scaled by `s`. Otherwise `a_i = Phi_i` and `b_i = F_i - Phi_i`, from the current pose to a
+/// folded one at `s = 1`: the longest link `k` keeps its direction (`F_k = Phi_k`) and every other
+/// link lies along or against it (`F_i = Phi_k` or `Phi_k + pi`, the representative nearest
+/// `Phi_i`), against it while the running sum `d_k +- ..` is positive, so the folded tip is at
+/// most `max(inner radius, longest link)` from the root. Either way `f - |t - p_0|` changes sign on
+/// `[0, 1]`, and a root is found by Newton steps (`f' = T . sum_i d_i b_i perp(u_i(s)) / f`)
+/// safeguarded by bisection. The pose is then turned about the root so that `T(s)` points at the
+/// target: the tip lands on it up to `|f(s) - |t - p_0||`, and the lengths are kept. Returns
+/// whether the points were rewritten (they are unchanged otherwise).
+fn scale_bend(points: &mut [Vec2], lengths: &[f32], target: Vec2, dist: f32, tol: f32) -> bool {
+    let base = points[0];
+    let tip = points.len() - 1;
+    let goal = 0.5 * tol;
+    let folding = points[tip].distance(base) > dist;
+    let (mut longest, mut k) = (0.0f32, 0);
+    for (i, &l) in lengths.iter().enumerate() {
+        if l > longest {
+            (longest, k) = (l, i);
+        }
+    }
+    let phi_k = if folding {
+        directions(points).take(k + 1).map(|(_, phi)| phi).sum()
+    } else {
+        0.0
+    };
+    let fam = Family {
+        folding,
+        k,
+        phi_k,
+        longest,
+    };
+    let g = |s: f32| -> (f32, f32, Vec2) {
+        let (t, dt) = fam.sum(points, lengths, s);
+        let f = t.length();
+        let df = if f > 1e-20 { t.dot(dt) / f } else { 0.0 };
+        (f - dist, df, t)
+    };
+    let (mut lo, mut hi) = (0.0f32, 1.0f32);
+    let (g0, g1) = (g(lo).0, g(hi).0);
+    // g falls from positive (straight, or the current pose) to non-positive along the family.
+    let (glo, ghi) = (g0, g1);
+    if !(glo > 0.0 && ghi <= 0.0) {
+        return false;
+    }
+    let mut s = lo + (hi - lo) * glo / (glo - ghi);
+    for _ in 0..40 {
+        let (gs, dgs, t) = g(s);
+        if !gs.is_finite() {
+            return false;
+        }
+        if gs.abs() <= goal {
+            // Turn the pose so that T(s) points at the target, and write it.
+            let (Some(want), Some(have)) = ((target - base).try_normalize(), t.try_normalize())
+            else {
+                return false;
+            };
+            fam.write(points, lengths, s, cmul_conj(want, have));
+            return true;
+        }
+        if gs > 0.0 {
+            lo = s;
+        } else {
+            hi = s;
+        }
+        let newton = if dgs != 0.0 { s - gs / dgs } else { f32::NAN };
+        s = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if hi - lo <= 1e-7 {
+            break;
+        }
+    }
+    false
+}
+
+/// The family of poses of [`scale_bend`].
+struct Family {
+    folding: bool,
+    k: usize,
+    phi_k: f32,
+    longest: f32,
+}
+
+/// Walks the links of the current pose for a [`Family`]: fed each old link vector in order, gives
+/// `rot(a_i + s b_i)` (the direction relative to `u_0`) and `b_i`.
+struct Walk<'a> {
+    fam: &'a Family,
+    s: f32,
+    i: usize,
+    prev: Option<Vec2>,
+    cum: f32,
+    run: f32,
+}
+
+impl Walk<'_> {
+    fn new(fam: &Family, s: f32) -> Walk<'_> {
+        Walk {
+            fam,
+            s,
+            i: 0,
+            prev: None,
+            cum: 0.0,
+            run: fam.longest,
+        }
+    }
+
+    #[inline]
+    fn step(&mut self, link: Vec2, l: f32) -> (Vec2, f32) {
+        let u = link.try_normalize().or(self.prev).unwrap_or(Vec2::X);
+        if let Some(p) = self.prev {
+            self.cum += crate::limits::angle_of(cmul_conj(u, p));
+        }
+        self.prev = Some(u);
+        let fam = self.fam;
+        let (a, b) = if !fam.folding {
+            (0.0, self.cum)
+        } else if self.i == fam.k {
+            (self.cum, 0.0)
+        } else {
+            let against = self.run > 0.0;
+            self.run += if against { -l } else { l };
+            let want = if against {
+                fam.phi_k + core::f32::consts::PI
+            } else {
+                fam.phi_k
+            };
+            let tau = core::f32::consts::TAU;
+            let fold = want + tau * ((self.cum - want) / tau).round();
+            (self.cum, fold - self.cum)
+        };
+        self.i += 1;
+        (rotor(a + self.s * b), b)
+    }
+}
+
+impl Family {
+    /// `T(s)` and `T'(s)`, relative to the first link's direction.
+    fn sum(&self, points: &[Vec2], lengths: &[f32], s: f32) -> (Vec2, Vec2) {
+        let (mut t, mut dt) = (Vec2::ZERO, Vec2::ZERO);
+        let mut walk = Walk::new(self, s);
+        for (w, &l) in points.windows(2).zip(lengths) {
+            let (v, b) = walk.step(w[1] - w[0], l);
+            t += v * l;
+            dt += v.perp() * (l * b);
+        }
+        (t, dt)
+    }
+
+    /// Rewrites the points as the pose at `s`, turned by `turn` relative to the first link.
+    fn write(&self, points: &mut [Vec2], lengths: &[f32], s: f32, turn: Vec2) {
+        let rot = turn;
+        let mut walk = Walk::new(self, s);
+        let mut old = points[0];
+        for (i, &l) in lengths.iter().enumerate().take(points.len() - 1) {
+            let old_next = points[i + 1];
+            let (v, _) = walk.step(old_next - old, l);
+            points[i + 1] = points[i] + cmul(rot, v).normalize_or(Vec2::X) * l;
+            old = old_next;
+        }
+    }
+}
+
+/// The unit direction of every link of the current pose, in order, with the bend angle from the
+/// previous link (0 for the first link and for links of no length, which keep the previous
+/// direction).
+fn directions(points: &[Vec2]) -> impl Iterator<Item = (Vec2, f32)> + '_ {
+    let mut prev: Option<Vec2> = None;
+    points.windows(2).map(move |w| {
+        let u = (w[1] - w[0]).try_normalize().or(prev).unwrap_or(Vec2::X);
+        let phi = prev.map_or(0.0, |p| crate::limits::angle_of(cmul_conj(u, p)));
+        prev = Some(u);
+        (u, phi)
+    })
 }
 
 /// The point at distance `l` from `from` towards `p` (straight up if they coincide).
@@ -407,10 +682,35 @@ fn solve_free_chain(
     params: &SolveParams,
     ws: &mut IkWorkspace,
 ) -> Option<IkOutcome> {
+    let target = free_chain_points(sk, targets, params.pinned_root, ws)?;
+    let out = solve_points(
+        &mut ws.pts,
+        &ws.lens,
+        target,
+        params.tolerance(),
+        params.max_iterations,
+    );
+    if out == IkOutcome::InvalidInput {
+        return Some(out);
+    }
+    points_to_angles(sk, ws);
+    ws.write_back(sk, true, false);
+    Some(out)
+}
+
+/// For one target on a chain of free revolute joints from a pinned root (the effector's own joint
+/// aside, unless it slides): fills `ws.path` (root to effector), `ws.pts` (their world positions)
+/// and `ws.lens` (the link lengths) and returns the target's position; `None` otherwise.
+pub(crate) fn free_chain_points(
+    sk: &Skeleton,
+    targets: &[Target],
+    pinned_root: bool,
+    ws: &mut IkWorkspace,
+) -> Option<Vec2> {
     let [target] = targets else {
         return None;
     };
-    if !params.pinned_root || target.node == 0 {
+    if !pinned_root || target.node == 0 {
         return None;
     }
     let nodes = sk.nodes();
@@ -436,29 +736,24 @@ fn solve_free_chain(
             ws.lens.push(ws.s[n]);
         }
     }
-    let out = solve_points(
-        &mut ws.pts,
-        &ws.lens,
-        target.position,
-        params.tolerance(),
-        params.max_iterations,
-    );
-    if out == IkOutcome::InvalidInput {
-        return Some(out);
-    }
+    Some(target.position)
+}
+
+/// Sets the local rotations (`ws.q`, and `ws.angle` for the Jacobian write-back) of the nodes on
+/// `ws.path` so that each link points along the solved `ws.pts`.
+pub(crate) fn points_to_angles(sk: &Skeleton, ws: &mut IkWorkspace) {
     // World rotation of each path node: the one that turns its child's offset onto the solved link.
     let mut parent_rot = rotor(sk.base_angle);
-    for k in 0..ws.path.len() - 1 {
+    for k in 0..ws.path.len().saturating_sub(1) {
         let (n, c) = (ws.path[k], ws.path[k + 1]);
         let r = match (ws.pts[k + 1] - ws.pts[k]).try_normalize() {
             Some(dir) if ws.s[c] > 0.0 => cmul_conj(dir, ws.u[c]),
             _ => ws.rot[n],
         };
         ws.q[n] = cmul_conj(r, parent_rot).normalize_or(Vec2::X);
+        ws.angle[n] = crate::limits::angle_of(ws.q[n]);
         parent_rot = r;
     }
-    ws.write_back(sk, true, false);
-    Some(out)
 }
 
 /// Forward reaching over the active nodes, leaves first (reverse topological order). A node's
@@ -673,8 +968,11 @@ mod tests {
         let mut z = vec![Vec2::ZERO; 4];
         let out = solve_points(&mut z, &[0.0, 1.0, 0.0], Vec2::new(0.6, 0.8), 1e-3, 50);
         assert!(out.is_converged(), "{out:?}");
+        // inside the unit circle: the inner hole, unreachable, closest pose 0.5 away
         let out = solve_points(&mut z, &[0.0, 1.0, 0.0], Vec2::new(0.3, 0.4), 1e-3, 50);
-        assert!(matches!(out, IkOutcome::IterationCap { .. }), "{out:?}");
+        assert!(matches!(out, IkOutcome::Unreachable { .. }), "{out:?}");
+        assert!((out.error().unwrap_or(0.0) - 0.5).abs() < 1e-5, "{out:?}");
+        assert!(z[3].distance(Vec2::new(0.6, 0.8)) < 1e-5, "{z:?}");
         let out = solve_points(&mut z, &[0.0, 1.0, 0.0], Vec2::new(0.0, 0.0), 1e-3, 50);
         assert!(out.error().is_some_and(f32::is_finite), "{out:?}");
         assert!(z.iter().all(|p| p.is_finite()));

@@ -19,6 +19,12 @@
 //!
 //! The step is scaled down so that no angle changes by more than `max_angle_step`, then every value
 //! is clamped to its joint's limits, and the forward kinematics are redone.
+//!
+//! A target outside the annulus its links reach (farther than their sum, or nearer than the longest
+//! link minus the others) is reported unreachable. On a chain of free joints its closest pose is
+//! known in closed form and taken directly (straight towards the target, or the longest link
+//! towards it and the others folded back, as in [`crate::fabrik::solve_points`]): there `J` is
+//! singular along the chain and the iteration would only creep towards it.
 
 use crate::limits::{JointKind, cmul, rotor};
 use crate::skeleton::Skeleton;
@@ -73,6 +79,19 @@ pub fn solve_skeleton(
         }
     }
     let unreachable = ws.any_unreachable(sk, targets);
+    if unreachable && let Some(t) = crate::fabrik::free_chain_points(sk, targets, true, ws) {
+        // A chain of free joints and a target outside its annulus: the minimiser of the error is
+        // known in closed form (straight towards a target beyond reach; the longest link towards
+        // one in the inner hole, the others folded back along it), see
+        // [`crate::fabrik::solve_points`]. Iterating would approach it only slowly, the Jacobian
+        // being singular there.
+        let out = crate::fabrik::solve_points(&mut ws.pts, &ws.lens, t, tol, 1);
+        if out != IkOutcome::InvalidInput {
+            crate::fabrik::points_to_angles(sk, ws);
+            ws.write_back(sk, true, true);
+            return out;
+        }
+    }
     let mut err = ws.error(targets);
     let m = ws.dofs.len();
     let d_max = (0.25 * reach).max(1e-6);

@@ -19,6 +19,7 @@ use bevy::app::{App, Plugin, PostUpdate};
 use bevy::ecs::prelude::*;
 use bevy::ecs::system::SystemState;
 use bevy::math::Vec2;
+use bevy::reflect::{Reflect, std_traits::ReflectDefault};
 use bevy::transform::TransformSystems;
 use bevy::transform::components::{GlobalTransform, Transform};
 
@@ -35,7 +36,8 @@ pub enum IkSystems {
 }
 
 /// Global switches of the IK plugin.
-#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Resource, Default, Debug, PartialEq, Clone)]
 pub struct IkSettings {
     /// When false, no chain is solved (joints keep whatever their keyframes or tools set).
     pub enabled: bool,
@@ -56,7 +58,8 @@ impl IkSettings {
 
 /// How a joint entity may move when a chain through it is solved. Entities in a chain without a
 /// `Joint` are free revolute joints.
-#[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
 pub enum Joint {
     /// Rotates about the entity's own origin (its pivot), turning its children. `limits` bound the
     /// local rotation angle about `z`, radians in `[-pi, pi]`.
@@ -82,14 +85,18 @@ impl Default for Joint {
 
 /// An IK chain from `root` down to `effector` (a descendant of `root` through `ChildOf`),
 /// which should reach the world position of `target`.
-#[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Component, Debug, PartialEq, Clone)]
 #[require(IkStatus)]
 pub struct IkChain {
     /// The first joint of the chain; its parent's frame stays put.
+    #[entities]
     pub root: Entity,
     /// The end effector.
+    #[entities]
     pub effector: Entity,
     /// Entity whose world position is the goal (it can carry keyframes).
+    #[entities]
     pub target: Entity,
     /// Algorithm.
     pub solver: IkSolver,
@@ -150,7 +157,8 @@ impl IkChain {
 }
 
 /// What the last solve of a chain did (`None` before the first solve).
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
 pub struct IkStatus {
     /// Outcome of the most recent solve of the chain's group.
     pub outcome: Option<IkOutcome>,
@@ -163,6 +171,11 @@ pub struct IkPlugin;
 impl Plugin for IkPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<IkSettings>()
+            .register_type::<IkSettings>()
+            .register_type::<Joint>()
+            .register_type::<IkChain>()
+            .register_type::<IkStatus>()
+            .register_type::<IkRestPose>()
             .configure_sets(
                 PostUpdate,
                 // After Bevy's animation set, where keyframe sampling runs: chains solve from this
@@ -189,7 +202,8 @@ impl Plugin for IkPlugin {
 /// the frames played before it: seeking to a frame gives what playing to it gives. Savers read the
 /// authored pose with [`authored_transform`]. A joint that no chain uses any more goes back to
 /// its rest pose and loses this component.
-#[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Component, Debug, PartialEq)]
 pub struct IkRestPose {
     /// The local transform before the solver moved it.
     pub rest: Transform,

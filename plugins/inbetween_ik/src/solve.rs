@@ -4,12 +4,14 @@
 use crate::limits::{JointKind, angle_of, cmul, cmul_conj, rotor, wrap_angle};
 use crate::skeleton::Skeleton;
 use bevy::math::Vec2;
+use bevy::reflect::{Reflect, std_traits::ReflectDefault};
 
 /// Largest coordinate a solver accepts; beyond it squared distances could overflow `f32`.
 pub const MAX_COORDINATE: f32 = 1.0e15;
 
 /// Which algorithm solves a chain or tree.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Reflect)]
+#[reflect(Default, Debug, PartialEq, Hash, Clone)]
 pub enum IkSolver {
     /// FABRIK (Aristidou & Lasenby 2011): forward and backward reaching over positions.
     #[default]
@@ -61,7 +63,8 @@ impl SolveParams {
 }
 
 /// What a solve did. The pose is always finite afterwards.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Debug, PartialEq, Clone)]
 pub enum IkOutcome {
     /// Every end effector is within the tolerance of its target.
     Converged {
@@ -283,11 +286,25 @@ impl IkWorkspace {
             .fold(0.0, f32::max)
     }
 
-    /// Whether some target is farther from the root than its links reach.
+    /// Whether some target lies outside the annulus its links can reach from the root: farther
+    /// than the sum of their longest lengths, or nearer than the inner radius
+    /// `max_i (min_i + max_i) - sum_j max_j` (a link whose shortest length exceeds the longest
+    /// lengths of all the others together; the reachable distances of free links with length
+    /// ranges `[min_i, max_i]` form that annulus, and joint limits only shrink it).
     pub(crate) fn any_unreachable(&self, sk: &Skeleton, targets: &[Target]) -> bool {
         targets.iter().any(|t| {
-            let reach = sk.reach_of(t.node);
-            self.pos[0].distance(t.position) > reach * (1.0 + 1e-6) + 1e-9
+            let (mut total, mut widest) = (0.0f32, 0.0f32);
+            let mut i = t.node;
+            while i != 0 && i < sk.len() {
+                let n = &sk.nodes()[i];
+                let (lo, hi) = n.joint.length_range(n.offset.length());
+                total += hi;
+                widest = widest.max(lo + hi);
+                i = n.parent();
+            }
+            let inner = widest - total;
+            let dist = self.pos[0].distance(t.position);
+            dist > total * (1.0 + 1e-6) + 1e-9 || dist < inner * (1.0 - 1e-6) - 1e-9
         })
     }
 

@@ -128,9 +128,9 @@ fn unreachable_target_gives_straight_chain_towards_it() {
             &mut IkWorkspace::new(),
         );
         assert!(matches!(out, IkOutcome::Unreachable { .. }), "{out:?}");
-        // Slower to straighten fully near the singular pose; the error is close to the optimum.
+        // A chain of free joints is laid straight in closed form: the error is the optimum.
         let err = out.error().unwrap_or(f32::INFINITY);
-        assert!(err < 45.0 + 0.25, "{solver:?}: {err}");
+        assert!((err - 45.0).abs() < 1e-3, "{solver:?}: {err}");
     }
 }
 
@@ -496,9 +496,21 @@ fn finish_and_plain_fabrik_agree_on_reach_and_lengths() {
 
 #[test]
 fn general_path_matches_on_a_free_chain() {
-    // A Fixed effector joint keeps the free-chain fast path; an unpinned root forces the general
-    // path; both reach.
+    // A free chain takes the fast path (`solve_points`, FABRIK with the closed-form finish); the
+    // same chain with inactive limits (+-pi) everywhere goes through the general skeleton path
+    // (plain FABRIK passes). The two land on different poses (up to 0.19 apart: the finish
+    // changes the trajectory), so each is compared joint by joint with its point-based
+    // reference on the same chain and target, and their effectors with each other.
     let mut rng = Rng(6);
+    let same = |what: &str, got: &[Vec2], want: &[Vec2], t: Vec2| {
+        assert_eq!(got.len(), want.len(), "{what}");
+        for (i, (a, b)) in got.iter().zip(want).enumerate() {
+            assert!(
+                a.distance(*b) <= 1e-4,
+                "{what}, joint {i}: {a} vs reference {b} (target {t})"
+            );
+        }
+    };
     for _ in 0..50 {
         let t = rng.in_disk(4.0) + Vec2::new(1.0, 0.0);
         let mut sk = Skeleton::straight_chain(Vec2::ZERO, 5, 1.0);
@@ -510,7 +522,11 @@ fn general_path_matches_on_a_free_chain() {
             &mut IkWorkspace::new(),
         );
         assert!(out.is_converged(), "{out:?}");
-        // Same chain with tiny (inactive) limits everywhere goes through the general path.
+        let mut fast = Skeleton::straight_chain(Vec2::ZERO, 5, 1.0).positions();
+        let reference = solve_points(&mut fast, &[1.0; 5], t, 1e-3, 200);
+        assert!(reference.is_converged(), "{reference:?}");
+        same("fast path", &sk.positions(), &fast, t);
+
         let mut lim = limited_chain(5, PI);
         let out = solve(
             &mut lim,
@@ -520,7 +536,482 @@ fn general_path_matches_on_a_free_chain() {
             &mut IkWorkspace::new(),
         );
         assert!(out.is_converged(), "{out:?}");
-        assert!(lim.positions()[5].distance(t) <= 1e-3 + 1e-5);
         link_lengths_kept(&[1.0; 5], &lim);
+        let mut plain = limited_chain(5, PI).positions();
+        let reference = solve_points_with(&mut plain, &[1.0; 5], t, 1e-3, 200, 0.0);
+        assert!(reference.is_converged(), "{reference:?}");
+        same("general path", &lim.positions(), &plain, t);
+
+        // Both reach the same place.
+        assert!(
+            sk.positions()[5].distance(lim.positions()[5]) <= 2e-3 + 1e-5,
+            "effectors {} vs {} (target {t})",
+            sk.positions()[5],
+            lim.positions()[5]
+        );
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// "IK that finishes": random chains of 2 to 50 links, targets in the reachable annulus, within
+// 0.01% of full reach (both sides), and in the inner hole left when one link is longer than all
+// the others together.
+
+/// A generated chain: its start pose (root first) and link lengths.
+struct RandomChain {
+    points: Vec<Vec2>,
+    lengths: Vec<f32>,
+}
+
+impl RandomChain {
+    fn reach(&self) -> f32 {
+        self.lengths.iter().sum()
+    }
+    /// `longest - sum(others)`, or 0 when there is no hole.
+    fn inner(&self) -> f32 {
+        let longest = self.lengths.iter().copied().fold(0.0, f32::max);
+        (2.0 * longest - self.reach()).max(0.0)
+    }
+    fn base(&self) -> Vec2 {
+        self.points[0]
+    }
+    /// The tolerance of these tests: 1e-3 of the reach.
+    fn tol(&self) -> f32 {
+        1e-3 * self.reach()
+    }
+}
+
+/// 2..=50 links of 0.1..2.0; with `dominant`, one link (anywhere in the chain) is 1.05 to 2 times
+/// the sum of the others. Half the chains start straight along +x, half in a random bent pose.
+fn random_chain(rng: &mut Rng, dominant: bool) -> RandomChain {
+    let links = (2 + (rng.next() * 49.0) as usize).min(50);
+    let mut lengths: Vec<f32> = (0..links).map(|_| 0.1 + 1.9 * rng.next()).collect();
+    if dominant {
+        let k = ((rng.next() * links as f32) as usize).min(links - 1);
+        let others: f32 = lengths.iter().sum::<f32>() - lengths[k];
+        lengths[k] = others * (1.05 + 0.95 * rng.next());
+    }
+    let base = Vec2::new(0.5, -1.0);
+    let bent = rng.next() < 0.5;
+    let mut points = vec![base];
+    let mut angle = 0.0f32;
+    for &l in &lengths {
+        if bent {
+            angle += (rng.next() - 0.5) * 2.0;
+        }
+        let p = *points.last().unwrap_or(&base);
+        points.push(p + Vec2::new(angle.cos(), angle.sin()) * l);
+    }
+    RandomChain { points, lengths }
+}
+
+/// A point at distance `rho` from `base`, in a random direction.
+fn at_distance(rng: &mut Rng, base: Vec2, rho: f32) -> Vec2 {
+    let a = rng.next() * 2.0 * PI;
+    base + Vec2::new(a.cos(), a.sin()) * rho
+}
+
+/// Uniform (by area) in the annulus `inner..reach` around the base.
+fn in_annulus(rng: &mut Rng, c: &RandomChain) -> Vec2 {
+    let (r0, r1) = (c.inner(), c.reach());
+    let rho = (r0 * r0 + rng.next() * (r1 * r1 - r0 * r0)).sqrt();
+    at_distance(rng, c.base(), rho)
+}
+
+/// Within 0.01% of the full reach: `reach * (1 +- 1e-4 u)`, inside and outside in turn.
+fn near_full_reach(rng: &mut Rng, c: &RandomChain, outside: bool) -> Vec2 {
+    let s = if outside { 1.0 } else { -1.0 };
+    let rho = c.reach() * (1.0 + s * 1e-4 * rng.next());
+    at_distance(rng, c.base(), rho)
+}
+
+/// Largest relative change of a link length between `lengths` and the `points`.
+fn worst_length_change(points: &[Vec2], lengths: &[f32]) -> f32 {
+    points
+        .windows(2)
+        .zip(lengths)
+        .map(|(w, &l)| (w[0].distance(w[1]) - l).abs() / l.max(1e-6))
+        .fold(0.0, f32::max)
+}
+
+/// Converged share of solves, in percent.
+#[derive(Default)]
+struct Rate {
+    solves: u32,
+    converged: u32,
+    iterations: u64,
+    worst_length: f32,
+    failures: Vec<String>,
+}
+
+impl Rate {
+    fn add(&mut self, out: IkOutcome, what: impl FnOnce() -> String) {
+        self.solves += 1;
+        self.iterations += out.iterations() as u64;
+        if out.is_converged() {
+            self.converged += 1;
+        } else if self.failures.len() < 5 {
+            self.failures.push(format!("{}: {out:?}", what()));
+        }
+    }
+    fn percent(&self) -> f64 {
+        100.0 * self.converged as f64 / self.solves.max(1) as f64
+    }
+    fn summary(&self) -> String {
+        format!(
+            "{:.2}% converged ({}/{}), mean iterations {:.2}, worst relative length change {:.2e}; first failures: {:?}",
+            self.percent(),
+            self.converged,
+            self.solves,
+            self.iterations as f64 / self.solves.max(1) as f64,
+            self.worst_length,
+            self.failures
+        )
+    }
+}
+
+const CAP: u32 = 100;
+
+/// Solves `c` towards `t` through the points path; returns the outcome and the solved points.
+fn solve_chain_points(c: &RandomChain, t: Vec2) -> (IkOutcome, Vec<Vec2>) {
+    let mut p = c.points.clone();
+    let out = solve_points(&mut p, &c.lengths, t, c.tol(), CAP);
+    (out, p)
+}
+
+/// Solves `c` towards `t` as a [`Skeleton`] with `solver`; returns the outcome and the positions.
+fn solve_chain_skeleton(
+    c: &RandomChain,
+    t: Vec2,
+    solver: IkSolver,
+    ws: &mut IkWorkspace,
+) -> (IkOutcome, Vec<Vec2>) {
+    let mut sk = Skeleton::chain_from_points(&c.points);
+    let n = sk.last();
+    let out = solve(
+        &mut sk,
+        &[Target::new(n, t)],
+        solver,
+        &params(c.tol(), CAP),
+        ws,
+    );
+    (out, sk.positions())
+}
+
+#[test]
+fn fabrik_converges_on_random_chains_in_the_annulus() {
+    assert_eq!(SolveParams::default().max_iterations, CAP);
+    let mut rng = Rng(0xf1_2026);
+    let (mut points, mut skel) = (Rate::default(), Rate::default());
+    let mut ws = IkWorkspace::new();
+    for k in 0..500 {
+        let c = random_chain(&mut rng, k % 5 == 4);
+        for _ in 0..4 {
+            let t = in_annulus(&mut rng, &c);
+            let (out, p) = solve_chain_points(&c, t);
+            let what = || {
+                format!(
+                    "{} links, |t - base| {} of {}",
+                    c.lengths.len(),
+                    t.distance(c.base()),
+                    c.reach()
+                )
+            };
+            points.add(out, what);
+            points.worst_length = points.worst_length.max(worst_length_change(&p, &c.lengths));
+            if out.is_converged() {
+                assert!(p[p.len() - 1].distance(t) <= c.tol(), "{out:?}");
+            }
+        }
+        let t = in_annulus(&mut rng, &c);
+        let (out, p) = solve_chain_skeleton(&c, t, IkSolver::Fabrik, &mut ws);
+        skel.add(out, || {
+            format!(
+                "skeleton, {} links, |t - base| {} of {}",
+                c.lengths.len(),
+                t.distance(c.base()),
+                c.reach()
+            )
+        });
+        skel.worst_length = skel.worst_length.max(worst_length_change(&p, &c.lengths));
+    }
+    println!("annulus, solve_points: {}", points.summary());
+    println!("annulus, solve(Skeleton, Fabrik): {}", skel.summary());
+    assert!(
+        points.percent() >= 99.5,
+        "solve_points: {}",
+        points.summary()
+    );
+    assert!(
+        points.worst_length <= 1e-4,
+        "solve_points: {}",
+        points.summary()
+    );
+    assert!(
+        skel.percent() >= 99.5,
+        "solve(Skeleton): {}",
+        skel.summary()
+    );
+    assert!(
+        skel.worst_length <= 1e-4,
+        "solve(Skeleton): {}",
+        skel.summary()
+    );
+}
+
+#[test]
+fn fabrik_converges_at_once_within_tolerance_of_full_reach() {
+    let mut rng = Rng(0xf2_2026);
+    let (mut points, mut skel) = (Rate::default(), Rate::default());
+    let mut slow = 0;
+    let mut ws = IkWorkspace::new();
+    for k in 0..500 {
+        let c = random_chain(&mut rng, k % 5 == 4);
+        for side in 0..4 {
+            let t = near_full_reach(&mut rng, &c, side % 2 == 1);
+            let (out, p) = solve_chain_points(&c, t);
+            let what = || {
+                format!(
+                    "{} links, |t - base| / reach - 1 = {:e}",
+                    c.lengths.len(),
+                    t.distance(c.base()) / c.reach() - 1.0
+                )
+            };
+            points.add(out, what);
+            points.worst_length = points.worst_length.max(worst_length_change(&p, &c.lengths));
+            if out.iterations() > 1 {
+                slow += 1;
+            }
+        }
+        let t = near_full_reach(&mut rng, &c, k % 2 == 1);
+        let (out, p) = solve_chain_skeleton(&c, t, IkSolver::Fabrik, &mut ws);
+        skel.add(out, || format!("skeleton, {} links", c.lengths.len()));
+        skel.worst_length = skel.worst_length.max(worst_length_change(&p, &c.lengths));
+    }
+    println!(
+        "near full reach, solve_points: {}; more than 1 iteration: {slow}",
+        points.summary()
+    );
+    println!(
+        "near full reach, solve(Skeleton, Fabrik): {}",
+        skel.summary()
+    );
+    assert!(
+        points.percent() >= 99.5,
+        "solve_points: {}",
+        points.summary()
+    );
+    assert!(
+        points.worst_length <= 1e-4,
+        "solve_points: {}",
+        points.summary()
+    );
+    // The straight pose is within the tolerance: it should be found at once.
+    assert!(
+        slow == 0,
+        "{slow} solves took more than 1 iteration: {}",
+        points.summary()
+    );
+    assert!(
+        skel.percent() >= 99.5,
+        "solve(Skeleton): {}",
+        skel.summary()
+    );
+    assert!(
+        skel.worst_length <= 1e-4,
+        "solve(Skeleton): {}",
+        skel.summary()
+    );
+}
+
+/// Whether `p` is the closest pose for a target in the inner hole: the tip at distance
+/// `inner - |t - base|` from the target (within `slack`), every joint on the line through the
+/// base towards the target.
+fn closest_inner_pose(c: &RandomChain, p: &[Vec2], t: Vec2, slack: f32) -> Result<(), String> {
+    let base = c.base();
+    let d = t.distance(base);
+    let want = c.inner() - d;
+    let got = p[p.len() - 1].distance(t);
+    if (got - want).abs() > slack {
+        return Err(format!("tip {got} from the target, closest is {want}"));
+    }
+    if let Some(dir) = (t - base).try_normalize() {
+        let tip_side = (p[p.len() - 1] - base).dot(dir);
+        if tip_side < 0.0 {
+            return Err(format!("tip on the far side of the base ({tip_side})"));
+        }
+        for (i, q) in p.iter().enumerate() {
+            let off = (*q - base).perp_dot(dir).abs();
+            if off > slack {
+                return Err(format!(
+                    "joint {i} is {off} off the line towards the target"
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn inner_hole_targets_are_unreachable_with_the_closest_pose() {
+    let mut rng = Rng(0xf3_2026);
+    let mut ws = IkWorkspace::new();
+    let (mut checked, mut wrong, mut bad) = (0, 0, Vec::new());
+    for k in 0..300 {
+        let c = random_chain(&mut rng, true);
+        let inner = c.inner();
+        assert!(inner > 0.0);
+        // Outside the tolerance band around the inner circle; one in ten at the base itself.
+        let rho = if k % 10 == 0 {
+            0.0
+        } else {
+            (inner - 2.0 * c.tol()).max(0.0) * rng.next().sqrt()
+        };
+        let t = at_distance(&mut rng, c.base(), rho);
+        let slack = 1e-4 * c.reach();
+        let (out, p) = solve_chain_points(&c, t);
+        checked += 4;
+        let unreachable = matches!(out, IkOutcome::Unreachable { .. });
+        let pose = closest_inner_pose(&c, &p, t, slack);
+        let lengths_ok = worst_length_change(&p, &c.lengths) <= 1e-4;
+        let error_ok = out
+            .error()
+            .is_some_and(|e| (e - (inner - rho)).abs() <= slack);
+        if !(unreachable && pose.is_ok() && lengths_ok && error_ok) {
+            wrong += 1;
+        }
+        if !(unreachable && pose.is_ok() && lengths_ok && error_ok) && bad.len() < 5 {
+            bad.push(format!("points, {} links, inner {inner}, |t - base| {rho}: {out:?}, {pose:?}, lengths kept {lengths_ok}", c.lengths.len()));
+        }
+        for solver in [
+            IkSolver::Fabrik,
+            IkSolver::JacobianTranspose,
+            IkSolver::DampedLeastSquares,
+        ] {
+            let (out, p) = solve_chain_skeleton(&c, t, solver, &mut ws);
+            let unreachable = matches!(out, IkOutcome::Unreachable { .. });
+            let pose = closest_inner_pose(&c, &p, t, slack);
+            // Every method: a chain of free joints gets the closed-form closest pose.
+            if !(unreachable && pose.is_ok()) {
+                wrong += 1;
+                if bad.len() < 5 {
+                    bad.push(format!(
+                        "{solver:?} on a Skeleton, {} links: {out:?}, {pose:?}",
+                        c.lengths.len()
+                    ));
+                }
+            }
+        }
+    }
+    assert!(
+        wrong == 0,
+        "{wrong} of {checked} inner-hole solves (points, and 3 methods on a Skeleton) wrong, first: {bad:?}"
+    );
+    // Just inside the inner circle, within the tolerance: the folded pose is within it, converged.
+    let mut rng = Rng(0xf4_2026);
+    let mut rate = Rate::default();
+    for _ in 0..200 {
+        let c = random_chain(&mut rng, true);
+        let rho = c.inner() - 0.5 * c.tol() * rng.next();
+        let t = at_distance(&mut rng, c.base(), rho);
+        let (out, _) = solve_chain_points(&c, t);
+        rate.add(out, || format!("{} links", c.lengths.len()));
+    }
+    assert!(
+        rate.percent() >= 99.5,
+        "within tolerance of the inner circle: {}",
+        rate.summary()
+    );
+}
+
+/// Whether every joint lies on the ray from the base towards `t`, in order, at the summed link
+/// lengths (the straight pose), within `slack`.
+fn straight_towards(c: &RandomChain, p: &[Vec2], t: Vec2, slack: f32) -> Result<(), String> {
+    let dir = (t - c.base()).normalize_or(Vec2::X);
+    let mut along = 0.0;
+    for (i, q) in p.iter().enumerate() {
+        let want = c.base() + dir * along;
+        if q.distance(want) > slack {
+            return Err(format!("joint {i} at {q}, straight pose has {want}"));
+        }
+        if let Some(l) = c.lengths.get(i) {
+            along += l;
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn beyond_reach_every_method_ends_straight() {
+    let mut rng = Rng(0xf5_2026);
+    let mut ws = IkWorkspace::new();
+    for solver in [
+        IkSolver::Fabrik,
+        IkSolver::JacobianTranspose,
+        IkSolver::DampedLeastSquares,
+    ] {
+        let mut bad = Vec::new();
+        let mut count = 0;
+        for k in 0..100 {
+            let c = random_chain(&mut rng, k % 5 == 4);
+            let rho = c.reach() * (1.01 + 2.0 * rng.next());
+            let t = at_distance(&mut rng, c.base(), rho);
+            let (out, p) = solve_chain_skeleton(&c, t, solver, &mut ws);
+            count += 1;
+            let straight = straight_towards(&c, &p, t, 1e-3 * c.reach());
+            let error_ok = out
+                .error()
+                .is_some_and(|e| (e - (rho - c.reach())).abs() <= 1e-3 * c.reach());
+            if !(matches!(out, IkOutcome::Unreachable { .. }) && straight.is_ok() && error_ok)
+                && bad.len() < 5
+            {
+                bad.push(format!("{} links: {out:?}, {straight:?}", c.lengths.len()));
+            }
+        }
+        assert!(
+            bad.is_empty(),
+            "{solver:?}: {} of {count} not straight, first: {bad:?}",
+            bad.len()
+        );
+    }
+}
+
+#[test]
+fn inner_hole_is_unreachable_on_the_general_paths_too() {
+    // Limits of +-pi restrict nothing but take FABRIK off the free-chain fast path; the long
+    // middle link (5 against 1 + 1) leaves a hole of radius 3.
+    let joint = JointKind::Revolute {
+        limits: Some((-PI, PI)),
+    };
+    let mut results = Vec::new();
+    for solver in [
+        IkSolver::Fabrik,
+        IkSolver::JacobianTranspose,
+        IkSolver::DampedLeastSquares,
+    ] {
+        for t in [Vec2::new(1.0, 1.0), Vec2::ZERO, Vec2::new(0.0, -2.5)] {
+            let mut sk = Skeleton::new(Vec2::ZERO, 0.0, 0.0, joint);
+            for (i, l) in [1.0, 5.0, 1.0].into_iter().enumerate() {
+                sk.add(i, Vec2::new(l, 0.0), 0.3, joint).unwrap();
+            }
+            let out = solve(
+                &mut sk,
+                &[Target::new(3, t)],
+                solver,
+                &params(1e-3, 100),
+                &mut IkWorkspace::new(),
+            );
+            results.push((solver, t, out));
+        }
+    }
+    let wrong: Vec<_> = results
+        .iter()
+        .filter(|(_, _, o)| !matches!(o, IkOutcome::Unreachable { .. }))
+        .collect();
+    assert!(
+        wrong.is_empty(),
+        "{} of {} not unreachable: {wrong:?}",
+        wrong.len(),
+        results.len()
+    );
 }

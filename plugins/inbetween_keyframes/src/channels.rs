@@ -18,7 +18,10 @@
 
 use std::sync::OnceLock;
 
-use bevy::prelude::{Component, Deref, DerefMut};
+use bevy::prelude::{
+    Component, Deref, DerefMut, Reflect, ReflectComponent, ReflectDefault, ReflectDeserialize,
+    ReflectSerialize,
+};
 use bevy_math::Vec2;
 use inbetween_curves::{ConstantSpeed, Path2, PathKey, PathKind, SpeedProfile, Srgba, Timing};
 use serde::{Deserialize, Serialize};
@@ -30,22 +33,38 @@ use crate::track::{Key, Segment, Track};
 pub const ARC_LENGTH_ACCURACY: f64 = 1e-6;
 
 /// Rotation about z in radians, not wrapped: keys of 0 and `2 pi` make one full turn.
-#[derive(Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut)]
+#[derive(
+    Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut, Reflect,
+)]
+#[reflect(opaque)]
+#[reflect(Component, Default, Debug, PartialEq, Clone, Serialize, Deserialize)]
 #[serde(transparent)]
 pub struct RotationTrack(pub Track<f32>);
 
 /// Scale in x and y.
-#[derive(Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut)]
+#[derive(
+    Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut, Reflect,
+)]
+#[reflect(opaque)]
+#[reflect(Component, Default, Debug, PartialEq, Clone, Serialize, Deserialize)]
 #[serde(transparent)]
 pub struct ScaleTrack(pub Track<Vec2>);
 
 /// The four vertices of a quad shape, in its local space.
-#[derive(Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut)]
+#[derive(
+    Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut, Reflect,
+)]
+#[reflect(opaque)]
+#[reflect(Component, Default, Debug, PartialEq, Clone, Serialize, Deserialize)]
 #[serde(transparent)]
 pub struct VerticesTrack(pub Track<[Vec2; 4]>);
 
 /// Fill colour, sRGB-encoded with straight alpha, interpolated in Oklab.
-#[derive(Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut)]
+#[derive(
+    Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Deref, DerefMut, Reflect,
+)]
+#[reflect(opaque)]
+#[reflect(Component, Default, Debug, PartialEq, Clone, Serialize, Deserialize)]
 #[serde(transparent)]
 pub struct FillTrack(pub Track<Srgba>);
 
@@ -92,7 +111,9 @@ impl PartialEq for Cache {
 /// overshoot). On a curved path the timed local `t` is clamped to `[0, 1]` and evaluates the cubic segment
 /// between the two keys. The path (and, for constant speed or a speed graph, its arc-length table) is built on the
 /// first sample after an edit and cached; every edit method drops the cache.
-#[derive(Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Component, Debug, Clone, PartialEq, Default, Serialize, Deserialize, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Default, Debug, PartialEq, Clone, Serialize, Deserialize)]
 #[serde(try_from = "TranslationTrackData", into = "TranslationTrackData")]
 pub struct TranslationTrack {
     keys: Track<PathKey>,

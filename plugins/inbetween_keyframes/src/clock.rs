@@ -9,7 +9,9 @@
 //! how it got there: seeking, stepping, playing and looping to the same time sample the same values. (Ping-pong's
 //! direction is playback state that decides where the playhead goes next, not what a time samples.)
 
-use bevy::prelude::Resource;
+use bevy::prelude::{
+    Reflect, ReflectDefault, ReflectDeserialize, ReflectResource, ReflectSerialize, Resource,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::error::KeyframeError;
@@ -64,7 +66,9 @@ pub fn fps_from_f64(fps: f64) -> Result<u32, KeyframeError> {
 /// The playback clock resource (see the module docs). Defaults: 24 fps, frames 0..=239, looping, playing.
 ///
 /// Serialises its settings and playhead; deserialising validates them like the setters do.
-#[derive(Resource, Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Resource, Debug, Clone, PartialEq, Serialize, Deserialize, Reflect)]
+#[reflect(opaque)]
+#[reflect(Resource, Default, Debug, PartialEq, Clone, Serialize, Deserialize)]
 #[serde(try_from = "KeyframeClockData", into = "KeyframeClockData")]
 pub struct KeyframeClock {
     fps: u32,

@@ -126,7 +126,8 @@ pub enum KeyframeSystems {
 }
 
 /// Which Bevy clock drives playback.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
+#[reflect(Default, Debug, PartialEq, Clone)]
 pub enum TimeSource {
     /// `Time<Real>`: wall-clock time, never clamped, so a slow frame skips ahead.
     #[default]
@@ -136,7 +137,8 @@ pub enum TimeSource {
 }
 
 /// Settings of [`KeyframePlugin`].
-#[derive(Resource, Debug, Clone, PartialEq)]
+#[derive(Resource, Debug, Clone, PartialEq, Reflect)]
+#[reflect(Resource, Default, Debug, PartialEq, Clone)]
 pub struct KeyframeSettings {
     /// Advance the clock from Bevy's time each update (default true). The editor may turn it off and drive the
     /// clock itself (seek, step, `advance`).
@@ -172,6 +174,13 @@ impl Plugin for KeyframePlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<KeyframeClock>()
             .init_resource::<KeyframeSettings>()
+            .register_type::<KeyframeClock>()
+            .register_type::<KeyframeSettings>()
+            .register_type::<TranslationTrack>()
+            .register_type::<RotationTrack>()
+            .register_type::<ScaleTrack>()
+            .register_type::<VerticesTrack>()
+            .register_type::<FillTrack>()
             .configure_sets(
                 PostUpdate,
                 (KeyframeSystems::Advance, KeyframeSystems::Sample)

@@ -17,13 +17,14 @@ use bevy::asset::{
 use bevy::camera::visibility::Visibility;
 use bevy::ecs::prelude::*;
 use bevy::log::{error, info};
-use bevy::reflect::TypePath;
+use bevy::prelude::ReflectDefault;
+use bevy::reflect::{Reflect, TypePath};
 use bevy::transform::components::Transform;
 use inbetween_keyframes::KeyframeClock;
 
 use crate::file::{Limits, SceneError, parse_bytes};
 use crate::schema::SceneFile;
-use crate::world::{SpawnedScene, spawn_scene_commands};
+use crate::world::{RotationAngle, SceneInfo, SpawnedScene, spawn_scene_commands};
 
 /// A loaded `*.inb.ron` document (validated).
 #[derive(Asset, TypePath, Clone, Debug, PartialEq)]
@@ -61,12 +62,14 @@ impl AssetLoader for InbetweenSceneLoader {
 
 /// Spawns the document of its handle under this entity once it is loaded, and again whenever
 /// the asset changes (hot reload); the shapes become children of this entity.
-#[derive(Component, Clone, Debug, Default)]
+#[derive(Component, Clone, Debug, Default, Reflect)]
+#[reflect(Component, Default, Debug, Clone)]
 #[require(Transform, Visibility)]
 pub struct InbetweenSceneRoot(pub Handle<InbetweenScene>);
 
 /// What is currently spawned under an [`InbetweenSceneRoot`] (added by the plugin).
-#[derive(Component, Clone, Debug)]
+#[derive(Component, Clone, Debug, Reflect)]
+#[reflect(Component, Debug, Clone)]
 pub struct SceneInstance {
     /// The asset it was spawned from.
     pub asset: AssetId<InbetweenScene>,
@@ -83,7 +86,8 @@ pub enum SceneSystems {
 }
 
 /// Settings of [`InbetweenScenePlugin`].
-#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Resource, Default, Debug, PartialEq, Clone)]
 pub struct SceneSettings {
     /// When a scene root is spawned, set the `KeyframeClock` (if the app has one) to the
     /// document's frame rate and its frames `0..frames` ([`KeyframeClock::set_document_timing`]), playing. Default true; turn it off when
@@ -105,6 +109,11 @@ pub struct InbetweenScenePlugin;
 impl Plugin for InbetweenScenePlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<SceneSettings>()
+            .register_type::<SceneSettings>()
+            .register_type::<InbetweenSceneRoot>()
+            .register_type::<SceneInstance>()
+            .register_type::<SceneInfo>()
+            .register_type::<RotationAngle>()
             .init_asset::<InbetweenScene>()
             .register_asset_loader(InbetweenSceneLoader::default())
             .add_systems(

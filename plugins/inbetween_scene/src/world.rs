@@ -13,7 +13,8 @@ use bevy::color::{Color, ColorToComponents};
 use bevy::ecs::prelude::*;
 use bevy::ecs::system::Commands;
 use bevy::math::{EulerRot, Quat, Vec2, Vec3};
-use bevy::prelude::{ChildOf, Children, Name};
+use bevy::prelude::{ChildOf, Children, Name, ReflectDefault};
+use bevy::reflect::Reflect;
 use bevy::transform::components::Transform;
 use inbetween_ik::{IkChain, IkRestPose, IkSolver, Joint, authored_transform};
 use inbetween_keyframes::{
@@ -30,12 +31,14 @@ use crate::validate::{Place, Problem, ProblemKind};
 /// cannot tell 0 from a full turn). [`collect_scene`] writes this angle when the `Transform`'s
 /// rotation is still exactly `Quat::from_rotation_z(angle)`, and the quaternion's angle
 /// otherwise; editors that rotate a shape should update both.
-#[derive(Component, Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Component, Clone, Copy, Debug, PartialEq, Default, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
 pub struct RotationAngle(pub f32);
 
 /// Document-level settings, on the scene root entity after [`spawn_scene`] (and as a field of
 /// the [`crate::InbetweenScene`] asset).
-#[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Component, Debug, PartialEq, Clone)]
 pub struct SceneInfo {
     /// Page width and height.
     pub page_size: Vec2,
@@ -57,7 +60,8 @@ impl SceneInfo {
 }
 
 /// What [`spawn_scene`] made: the entity of each shape id and of each IK chain.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Reflect)]
+#[reflect(Default, Debug, PartialEq, Clone)]
 pub struct SpawnedScene {
     /// Shape id to entity.
     pub shapes: HashMap<u64, Entity>,

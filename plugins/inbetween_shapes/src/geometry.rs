@@ -3,8 +3,9 @@
 //! Everything here takes and returns plain values, so it tests without an `App`.
 
 use bevy::ecs::component::Component;
+use bevy::ecs::reflect::ReflectComponent;
 use bevy::math::{Rect, Vec2};
-use bevy::reflect::Reflect;
+use bevy::reflect::{Reflect, std_traits::ReflectDefault};
 use bevy::transform::components::Transform;
 
 /// Number of segments used to flatten an ellipse into a polygon (mesh and outline).
@@ -15,6 +16,7 @@ pub const ELLIPSE_SEGMENTS: usize = 64;
 /// The local origin is the shape's pivot: rotation and scale happen about it. Moving the pivot
 /// means moving the geometry the other way and the `Transform` by the same amount in the world.
 #[derive(Component, Clone, Debug, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
 #[require(Transform, crate::Fill)]
 pub enum Shape {
     /// A quadrilateral with four editable vertices, in order around the outline. A rectangle is a

@@ -7,6 +7,7 @@ use crate::{Shape, mesh::shape_mesh};
 
 /// The fill colour of a shape.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
 pub struct Fill(pub Color);
 
 impl Default for Fill {
@@ -18,6 +19,7 @@ impl Default for Fill {
 /// A stable identifier for a shape, used by files and by the editor's history (an `Entity` is only
 /// valid while the app runs).
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
+#[reflect(Component, Debug, PartialEq, Hash, Clone)]
 pub struct ShapeId(pub u64);
 
 /// System sets of [`ShapesPlugin`].
