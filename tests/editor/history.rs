@@ -7,13 +7,13 @@ use inbetween::animation::{Channel, pose_from, tracks_of};
 use inbetween::chains::chain_records;
 use inbetween::document::session::document_file;
 use inbetween::document::{DocumentSettings, ShapeData, ShapeIndex, collect_shape};
+use inbetween::history::{self, Change, EditorCommand, History};
+use inbetween::selection::Selection;
 use inbetween::tools::ShapeQuery;
 use inbetween::tools::joint::link_command;
 use inbetween_ik::Joint;
 use inbetween_scene::SceneFile;
 use inbetween_scene::schema::IkRecord;
-use inbetween::history::{self, Change, EditorCommand, History};
-use inbetween::selection::Selection;
 use inbetween_shapes::{Shape, ShapeId};
 use proptest::prelude::*;
 
@@ -72,7 +72,7 @@ enum Edit {
 fn edit() -> impl Strategy<Value = Edit> {
     let coord = -500.0f32..500.0;
     prop_oneof![
-        (
+        1 => (
             coord.clone(),
             coord.clone(),
             1.0f32..300.0,
@@ -86,21 +86,21 @@ fn edit() -> impl Strategy<Value = Edit> {
                 h,
                 ellipse
             }),
-        (any::<usize>(), coord.clone(), coord.clone()).prop_map(|(pick, dx, dy)| Edit::Move {
+        1 => (any::<usize>(), coord.clone(), coord.clone()).prop_map(|(pick, dx, dy)| Edit::Move {
             pick,
             dx,
             dy
         }),
-        (any::<usize>(), -7.0f32..7.0).prop_map(|(pick, angle)| Edit::Rotate { pick, angle }),
-        (any::<usize>(), 0.0f32..1.0).prop_map(|(pick, r)| Edit::Recolour { pick, r }),
-        (any::<usize>(), -50.0f32..50.0).prop_map(|(pick, dx)| Edit::Reshape { pick, dx }),
-        (any::<usize>(), "[a-z]{1,8}").prop_map(|(pick, name)| Edit::Rename { pick, name }),
-        any::<usize>().prop_map(|pick| Edit::Delete { pick }),
-        (any::<usize>(), any::<usize>()).prop_map(|(child, parent)| Edit::Link { child, parent }),
-        (any::<usize>(), 0u32..48).prop_map(|(pick, frame)| Edit::Key { pick, frame }),
-        (any::<usize>(), any::<usize>())
+        1 => (any::<usize>(), -7.0f32..7.0).prop_map(|(pick, angle)| Edit::Rotate { pick, angle }),
+        1 => (any::<usize>(), 0.0f32..1.0).prop_map(|(pick, r)| Edit::Recolour { pick, r }),
+        1 => (any::<usize>(), -50.0f32..50.0).prop_map(|(pick, dx)| Edit::Reshape { pick, dx }),
+        1 => (any::<usize>(), "[a-z]{1,8}").prop_map(|(pick, name)| Edit::Rename { pick, name }),
+        1 => any::<usize>().prop_map(|pick| Edit::Delete { pick }),
+        3 => (any::<usize>(), any::<usize>()).prop_map(|(child, parent)| Edit::Link { child, parent }),
+        1 => (any::<usize>(), 0u32..48).prop_map(|(pick, frame)| Edit::Key { pick, frame }),
+        3 => (any::<usize>(), any::<usize>())
             .prop_map(|(effector, target)| Edit::Chain { effector, target }),
-        (1u32..=240, 1u32..500).prop_map(|(fps, frames)| Edit::Timing { fps, frames }),
+        1 => (1u32..=240, 1u32..500).prop_map(|(fps, frames)| Edit::Timing { fps, frames }),
     ]
 }
 
@@ -238,7 +238,13 @@ fn command(world: &mut World, edit: &Edit) -> Option<EditorCommand> {
             }]))?
         }
         Edit::Chain { effector, target } => {
-            let (eff, target) = (pick(*effector)?, pick(*target)?);
+            // The effector is one of the shapes that hang from a parent.
+            let linked: Vec<&ShapeData> = shapes
+                .iter()
+                .filter(|s| entity(world, s.id).is_some_and(|e| world.get::<ChildOf>(e).is_some()))
+                .collect();
+            let eff = (*linked.get(effector % linked.len().max(1))?).clone();
+            let target = pick(*target)?;
             // The effector's top-level ancestor is the root.
             let mut root = entity(world, eff.id)?;
             while let Some(p) = world.get::<ChildOf>(root).map(ChildOf::parent) {
@@ -272,29 +278,38 @@ fn command(world: &mut World, edit: &Edit) -> Option<EditorCommand> {
     })
 }
 
+thread_local! {
+    /// The kinds of edit that applied, across the cases of the property test.
+    static APPLIED: std::cell::RefCell<Vec<std::mem::Discriminant<Edit>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
     #[test]
     fn undo_all_and_redo_all(edits in proptest::collection::vec(edit(), 1..40)) {
         let mut world = world();
-        let first = document(&mut world);
+        // The document after each recorded edit, the first one before any.
+        let mut documents = vec![document(&mut world)];
         for e in &edits {
             if let Some(c) = command(&mut world, e) {
                 history::execute(&mut world, c).expect("a valid edit applies");
+                APPLIED.with(|a| a.borrow_mut().push(std::mem::discriminant(e)));
+                documents.push(document(&mut world));
             }
         }
-        let last = document(&mut world);
         let steps = world.resource::<History>().len();
-        for _ in 0..steps {
+        prop_assert_eq!(steps + 1, documents.len());
+        // Each undo goes back exactly one document, each redo forward one.
+        for k in (0..steps).rev() {
             prop_assert!(history::undo(&mut world));
+            prop_assert_eq!(&document(&mut world), &documents[k], "undo to step {}", k);
         }
         prop_assert!(!history::undo(&mut world));
-        prop_assert_eq!(document(&mut world), first);
-        for _ in 0..steps {
+        for k in 1..=steps {
             prop_assert!(history::redo(&mut world));
+            prop_assert_eq!(&document(&mut world), &documents[k], "redo to step {}", k);
         }
-        prop_assert_eq!(document(&mut world), last);
     }
 }
 
@@ -328,4 +343,44 @@ fn the_history_is_capped() {
         "the oldest entries are kept in the document, not the history"
     );
     assert!(world.resource::<History>().is_dirty());
+}
+
+#[test]
+fn the_property_test_exercises_every_kind_of_edit() {
+    // The property holds only if the edits it makes apply; run it and check they did.
+    APPLIED.with(|a| a.borrow_mut().clear());
+    undo_all_and_redo_all();
+    let applied = APPLIED.with(|a| a.borrow().clone());
+    let kinds = [
+        Edit::Create {
+            x: 0.0,
+            y: 0.0,
+            w: 1.0,
+            h: 1.0,
+            ellipse: false,
+        },
+        Edit::Move {
+            pick: 0,
+            dx: 0.0,
+            dy: 0.0,
+        },
+        Edit::Delete { pick: 0 },
+        Edit::Link {
+            child: 0,
+            parent: 0,
+        },
+        Edit::Key { pick: 0, frame: 0 },
+        Edit::Chain {
+            effector: 0,
+            target: 0,
+        },
+        Edit::Timing { fps: 1, frames: 1 },
+    ];
+    for kind in &kinds {
+        let n = applied
+            .iter()
+            .filter(|d| **d == std::mem::discriminant(kind))
+            .count();
+        assert!(n >= 3, "{kind:?} applied {n} times in the property test");
+    }
 }
