@@ -14,6 +14,7 @@ use crate::document::{
     ShapeData, ShapeIndex, collect_shape, despawn_shape, spawn_shape, transform_is_valid,
 };
 use crate::selection::Selection;
+use inbetween_scene::ShapeRecord;
 use inbetween_scene::schema::IkRecord;
 
 /// One property of one shape, before and after a change.
@@ -30,8 +31,8 @@ pub struct Change<T> {
 /// A change to the document, as data.
 #[derive(Clone, Debug, PartialEq)]
 pub enum EditorCommand {
-    /// Spawn a new shape.
-    CreateShape(ShapeData),
+    /// Spawn a new shape, from the file format's record.
+    CreateShape(ShapeRecord),
     /// Delete shapes; `deleted` is filled in when the command applies, so revert can restore them.
     DeleteShapes {
         /// The shapes to delete.
@@ -108,15 +109,13 @@ pub enum EditorCommand {
     },
 }
 
-/// A deleted shape as undo restores it: its data, its keys, and its link to a parent.
+/// A deleted shape as undo restores it: its record (parent and joint included) and its keys.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DeletedShape {
-    /// The shape.
-    pub data: ShapeData,
+    /// The shape, as the file stores it.
+    pub record: ShapeRecord,
     /// Its keyframe tracks.
     pub tracks: crate::animation::TrackSet,
-    /// The shape it hung from, and how.
-    pub parent: Option<(ShapeId, Option<inbetween_ik::Joint>)>,
 }
 
 /// `ids` and every shape below them in the hierarchy, parents before children, each once.
@@ -217,12 +216,18 @@ impl EditorCommand {
                 .ok_or(CommandError::MissingShape(id))
         };
         match self {
-            EditorCommand::CreateShape(data) => {
-                if index.get(data.id).is_some() {
-                    return Err(CommandError::DuplicateShape(data.id));
+            EditorCommand::CreateShape(record) => {
+                let id = ShapeId(record.id);
+                if index.get(id).is_some() {
+                    return Err(CommandError::DuplicateShape(id));
                 }
-                if !transform_is_valid(&data.transform) || !data.shape.is_finite() {
-                    return Err(CommandError::InvalidValue(data.id));
+                let transform = inbetween_scene::world::transform_of(&record.transform);
+                let shape = inbetween_scene::world::shape_of(&record.geometry);
+                if !transform_is_valid(&transform)
+                    || !shape.is_finite()
+                    || !record.fill.iter().all(|c| c.is_finite())
+                {
+                    return Err(CommandError::InvalidValue(id));
                 }
                 Ok(())
             }
@@ -339,8 +344,8 @@ impl EditorCommand {
     pub fn apply(&mut self, world: &mut World) -> Result<(), CommandError> {
         self.validate(world)?;
         match self {
-            EditorCommand::CreateShape(data) => {
-                spawn_shape(world, data);
+            EditorCommand::CreateShape(record) => {
+                spawn_shape(world, record);
             }
             EditorCommand::DeleteShapes {
                 ids,
@@ -354,14 +359,9 @@ impl EditorCommand {
                     .iter()
                     .filter_map(|id| {
                         let entity = world.resource::<ShapeIndex>().get(*id)?;
-                        let parent = world
-                            .get::<ChildOf>(entity)
-                            .and_then(|c| world.get::<ShapeId>(c.parent()).copied())
-                            .map(|p| (p, world.get::<inbetween_ik::Joint>(entity).copied()));
                         Some(DeletedShape {
-                            data: collect_shape(world, *id)?,
+                            record: collect_shape(world, *id)?,
                             tracks: crate::animation::tracks_of(world, entity),
-                            parent,
                         })
                     })
                     .collect();
@@ -372,7 +372,7 @@ impl EditorCommand {
                 }
                 // Children first, so no despawn takes a shape the index still lists.
                 for d in deleted.iter().rev() {
-                    despawn_shape(world, d.data.id);
+                    despawn_shape(world, ShapeId(d.record.id));
                 }
                 world
                     .resource_mut::<Selection>()
@@ -427,31 +427,25 @@ impl EditorCommand {
     /// Undoes what [`EditorCommand::apply`] did.
     pub fn revert(&mut self, world: &mut World) -> Result<(), CommandError> {
         match self {
-            EditorCommand::CreateShape(data) => {
-                despawn_shape(world, data.id).ok_or(CommandError::MissingShape(data.id))?;
-                world
-                    .resource_mut::<Selection>()
-                    .retain(|id| *id != data.id);
+            EditorCommand::CreateShape(record) => {
+                let id = ShapeId(record.id);
+                despawn_shape(world, id).ok_or(CommandError::MissingShape(id))?;
+                world.resource_mut::<Selection>().retain(|s| *s != id);
             }
             EditorCommand::DeleteShapes {
                 deleted, chains, ..
             } => {
+                // Parents come first in `deleted`, so each parent is back before its children.
                 for d in deleted.iter() {
-                    if world.resource::<ShapeIndex>().get(d.data.id).is_some() {
+                    if world
+                        .resource::<ShapeIndex>()
+                        .get(ShapeId(d.record.id))
+                        .is_some()
+                    {
                         continue;
                     }
-                    let entity = spawn_shape(world, &d.data);
+                    let entity = spawn_shape(world, &d.record);
                     crate::animation::set_tracks(world, entity, &d.tracks);
-                    // Parents come first in `deleted`, so the parent is back already.
-                    if let Some((parent, joint)) = d.parent
-                        && let Some(p) = world.resource::<ShapeIndex>().get(parent)
-                    {
-                        let mut e = world.entity_mut(entity);
-                        e.insert(ChildOf(p));
-                        if let Some(joint) = joint {
-                            e.insert(joint);
-                        }
-                    }
                 }
                 // The shapes are back: so are the chains that used them.
                 if crate::chains::chain_records(world) != *chains {
@@ -823,5 +817,5 @@ pub fn current<T: Component + Clone>(world: &World, id: ShapeId) -> Option<T> {
 
 /// Convenience for tests and tools: the data of a live shape.
 pub fn shape_data(world: &World, id: ShapeId) -> Option<ShapeData> {
-    collect_shape(world, id)
+    crate::document::shape_view(world, id)
 }

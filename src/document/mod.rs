@@ -7,6 +7,7 @@ pub mod session;
 use std::collections::HashMap;
 
 use bevy::prelude::*;
+use inbetween_scene::ShapeRecord;
 use inbetween_shapes::{Fill, Shape, ShapeId};
 
 /// Largest coordinate a stored position may have; anything larger is clamped. Far inside f32's
@@ -37,8 +38,9 @@ impl Default for DocumentSettings {
     }
 }
 
-/// Everything that defines one shape, as plain data: what a create command spawns, what a delete
-/// command keeps to undo itself, and what files store.
+/// What the inspector and the drawing tools edit of one shape: its id, name, local transform,
+/// geometry and fill as components hold them. Commands and undo snapshots store the file
+/// format's [`ShapeRecord`] instead ([`ShapeData::to_record`]), so a shape has one stored form.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ShapeData {
     /// Stable identifier.
@@ -51,6 +53,21 @@ pub struct ShapeData {
     pub shape: Shape,
     /// Fill colour.
     pub fill: Color,
+}
+
+impl ShapeData {
+    /// The record of a new top-level shape with this data.
+    pub fn to_record(&self) -> ShapeRecord {
+        ShapeRecord {
+            id: self.id.0,
+            name: self.name.clone(),
+            parent: None,
+            joint: None,
+            transform: inbetween_scene::world::transform_record(&self.transform, None),
+            geometry: inbetween_scene::world::geometry_of(&self.shape),
+            fill: self.fill.to_srgba().to_f32_array(),
+        }
+    }
 }
 
 /// Maps stable ids to live entities; kept up to date by [`spawn_shape`] and [`despawn_shape`].
@@ -92,25 +109,35 @@ impl ShapeIndex {
     }
 }
 
-/// Spawns a shape from its data and records it in the [`ShapeIndex`].
-pub fn spawn_shape(world: &mut World, data: &ShapeData) -> Entity {
-    let entity = world
-        .spawn((
-            data.id,
-            Name::new(data.name.clone()),
-            data.transform,
-            data.shape.clone(),
-            Fill(data.fill),
-        ))
-        .id();
+/// Spawns a shape from its record (under its parent, with its joint, when the record names a
+/// live parent) and records it in the [`ShapeIndex`].
+pub fn spawn_shape(world: &mut World, record: &ShapeRecord) -> Entity {
+    let parent = record
+        .parent
+        .and_then(|p| world.resource::<ShapeIndex>().get(ShapeId(p)));
+    let mut e = world.spawn(inbetween_scene::shape_components(record));
+    if let Some(joint) = &record.joint {
+        e.insert(inbetween_scene::world::joint_of(joint));
+    }
+    if let Some(parent) = parent {
+        e.insert(ChildOf(parent));
+    }
+    let entity = e.id();
     let mut index = world.resource_mut::<ShapeIndex>();
-    index.entities.insert(data.id, entity);
-    index.next_id = index.next_id.max(data.id.0);
+    index.entities.insert(ShapeId(record.id), entity);
+    index.next_id = index.next_id.max(record.id);
     entity
 }
 
-/// Reads a live shape back into plain data.
-pub fn collect_shape(world: &World, id: ShapeId) -> Option<ShapeData> {
+/// Reads a live shape back into its record (the authored pose, not an IK-solved one).
+pub fn collect_shape(world: &World, id: ShapeId) -> Option<ShapeRecord> {
+    let entity = world.resource::<ShapeIndex>().get(id)?;
+    let e = world.get_entity(entity).ok()?;
+    inbetween_scene::shape_record_of(&e, |p| world.get::<ShapeId>(p).map(|id| id.0))
+}
+
+/// What the inspector shows of a live shape.
+pub fn shape_view(world: &World, id: ShapeId) -> Option<ShapeData> {
     let entity = world.resource::<ShapeIndex>().get(id)?;
     let e = world.get_entity(entity).ok()?;
     Some(ShapeData {
@@ -126,13 +153,13 @@ pub fn collect_shape(world: &World, id: ShapeId) -> Option<ShapeData> {
     })
 }
 
-/// Despawns a shape and forgets its id. Returns its data, or `None` if it did not exist.
-pub fn despawn_shape(world: &mut World, id: ShapeId) -> Option<ShapeData> {
-    let data = collect_shape(world, id)?;
+/// Despawns a shape and forgets its id. Returns its record, or `None` if it did not exist.
+pub fn despawn_shape(world: &mut World, id: ShapeId) -> Option<ShapeRecord> {
+    let record = collect_shape(world, id)?;
     if let Some(entity) = world.resource_mut::<ShapeIndex>().entities.remove(&id) {
         world.despawn(entity);
     }
-    Some(data)
+    Some(record)
 }
 
 /// True when a transform is safe to store: finite, non-degenerate scale, coordinates in range.
@@ -189,7 +216,7 @@ pub fn spawn_demo_shapes(world: &mut World) {
         },
     ];
     for s in &shapes {
-        spawn_shape(world, s);
+        spawn_shape(world, &s.to_record());
     }
     // Selected, so the handles show.
     if let Some(mut selection) = world.get_resource_mut::<crate::selection::Selection>() {

@@ -76,7 +76,7 @@ pub fn render_page(
         }),
     ));
     for shape in shapes {
-        spawn_shape(app.world_mut(), shape);
+        spawn_shape(app.world_mut(), &shape.to_record());
     }
     app.insert_resource(CaptureRequest::new(
         CaptureTarget::Image(handle),

@@ -105,7 +105,9 @@ pub fn run_draw_tool(
                     fill: settings.fill,
                 };
                 selection.set_single(id);
-                submit.write(SubmitCommand::record(EditorCommand::CreateShape(data)));
+                submit.write(SubmitCommand::record(EditorCommand::CreateShape(
+                    data.to_record(),
+                )));
             }
             _ => {}
         }

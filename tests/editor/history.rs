@@ -6,7 +6,7 @@ use bevy::prelude::*;
 use inbetween::animation::{Channel, pose_from, tracks_of};
 use inbetween::chains::chain_records;
 use inbetween::document::session::document_file;
-use inbetween::document::{DocumentSettings, ShapeData, ShapeIndex, collect_shape};
+use inbetween::document::{DocumentSettings, ShapeData, ShapeIndex, shape_view};
 use inbetween::history::{self, Change, EditorCommand, History};
 use inbetween::selection::Selection;
 use inbetween::tools::ShapeQuery;
@@ -122,7 +122,7 @@ fn shapes(world: &mut World) -> Vec<ShapeData> {
     let mut ids: Vec<ShapeId> = world.query::<&ShapeId>().iter(world).copied().collect();
     ids.sort();
     ids.into_iter()
-        .filter_map(|id| collect_shape(world, id))
+        .filter_map(|id| shape_view(world, id))
         .collect()
 }
 
@@ -143,17 +143,20 @@ fn command(world: &mut World, edit: &Edit) -> Option<EditorCommand> {
         } => {
             let id = world.resource_mut::<ShapeIndex>().allocate();
             let size = Vec2::new(*w, *h);
-            EditorCommand::CreateShape(ShapeData {
-                id,
-                name: format!("shape {}", id.0),
-                transform: Transform::from_xyz(*x, *y, id.0 as f32),
-                shape: if *ellipse {
-                    Shape::ellipse(size)
-                } else {
-                    Shape::rectangle(size)
-                },
-                fill: Color::WHITE,
-            })
+            EditorCommand::CreateShape(
+                ShapeData {
+                    id,
+                    name: format!("shape {}", id.0),
+                    transform: Transform::from_xyz(*x, *y, id.0 as f32),
+                    shape: if *ellipse {
+                        Shape::ellipse(size)
+                    } else {
+                        Shape::rectangle(size)
+                    },
+                    fill: Color::WHITE,
+                }
+                .to_record(),
+            )
         }
         Edit::Move { pick: i, dx, dy } => {
             let s = pick(*i)?;
@@ -244,12 +247,16 @@ fn command(world: &mut World, edit: &Edit) -> Option<EditorCommand> {
                 .filter(|s| entity(world, s.id).is_some_and(|e| world.get::<ChildOf>(e).is_some()))
                 .collect();
             let eff = (*linked.get(effector % linked.len().max(1))?).clone();
-            let target = pick(*target)?;
-            // The effector's top-level ancestor is the root.
+            // The effector's top-level ancestor is the root; the target is none of its joints.
             let mut root = entity(world, eff.id)?;
+            let mut joints = vec![eff.id];
             while let Some(p) = world.get::<ChildOf>(root).map(ChildOf::parent) {
                 root = p;
+                joints.extend(world.get::<ShapeId>(p).copied());
             }
+            let targets: Vec<&ShapeData> =
+                shapes.iter().filter(|s| !joints.contains(&s.id)).collect();
+            let target = (*targets.get(target % targets.len().max(1))?).clone();
             let root = *world.get::<ShapeId>(root)?;
             let before = chain_records(world);
             let mut after = before.clone();
@@ -284,7 +291,13 @@ thread_local! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    // A fixed seed: the same cases every run, so the coverage check below is not left to chance.
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(2026),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn undo_all_and_redo_all(edits in proptest::collection::vec(edit(), 1..40)) {
@@ -306,9 +319,9 @@ proptest! {
             prop_assert_eq!(&document(&mut world), &documents[k], "undo to step {}", k);
         }
         prop_assert!(!history::undo(&mut world));
-        for k in 1..=steps {
+        for (k, expected) in documents.iter().enumerate().skip(1) {
             prop_assert!(history::redo(&mut world));
-            prop_assert_eq!(&document(&mut world), &documents[k], "redo to step {}", k);
+            prop_assert_eq!(&document(&mut world), expected, "redo to step {}", k);
         }
     }
 }

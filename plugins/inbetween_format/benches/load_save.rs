@@ -2,16 +2,24 @@
 //! channel: translation, rotation, scale, vertices, fill) and 50 keys a track; plus the peak
 //! heap memory of each, measured with a counting global allocator.
 //!
+//! Our load and save run long lists on two threads and ron's on one, so each of ours is timed
+//! twice, as the machine has it and with `INBETWEEN_THREADS=1` (both halves in turn on this
+//! thread, as on `wasm32`), and every measurement also sums the process's CPU time (all threads)
+//! over the same iterations; a table of both follows each group.
+//!
 //! `cargo bench -p inbetween_format --bench load_save`
 
 // A counting allocator needs `unsafe impl GlobalAlloc`; it only forwards to the system allocator.
+// The process CPU clock is read through libc, and the thread switch is an environment variable.
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicBool, AtomicIsize, Ordering};
+use std::time::{Duration, Instant};
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 use inbetween_format::*;
 
 struct Counting;
@@ -115,24 +123,145 @@ fn key<T>(k: usize, value: T) -> Key<T> {
     Key::new((k * 2) as u32, value, timing)
 }
 
-/// User CPU time of this process in seconds, from `/proc/self/stat` (10 ms resolution); the
-/// machine is shared, so wall time alone overstates our cost.
-fn cpu_seconds() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    let after = stat.rsplit_once(')')?.1;
-    let fields: Vec<&str> = after.split_whitespace().collect();
-    let utime: f64 = fields.get(11)?.parse().ok()?;
-    let stime: f64 = fields.get(12)?.parse().ok()?;
-    Some((utime + stime) / 100.0)
+/// CPU time of this process so far, user and system, all its threads (those that have ended
+/// too): `clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`, in nanoseconds. The machine is shared and our
+/// code uses two threads, so wall time alone can overstate or understate our cost.
+#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
+fn process_cpu() -> Option<Duration> {
+    /// `struct timespec` where `time_t` and `long` are 64 bits.
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    unsafe extern "C" {
+        fn clock_gettime(clock: i32, out: *mut Timespec) -> i32;
+    }
+    const CLOCK_PROCESS_CPUTIME_ID: i32 = 2;
+    let mut t = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a writable `struct timespec` of this target's layout.
+    if unsafe { clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &mut t) } != 0 {
+        return None;
+    }
+    Some(Duration::new(
+        u64::try_from(t.tv_sec).ok()?,
+        u32::try_from(t.tv_nsec).ok()?,
+    ))
 }
 
-/// Wall and CPU seconds of `f`.
+/// Elsewhere the CPU columns read "n/a".
+#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
+fn process_cpu() -> Option<Duration> {
+    None
+}
+
+/// Wall and process CPU seconds of `f` (CPU `NaN` where the clock is missing).
 fn timed<T>(f: impl FnOnce() -> T) -> (T, f64, f64) {
-    let cpu = cpu_seconds().unwrap_or(0.0);
-    let start = std::time::Instant::now();
+    let cpu = process_cpu();
+    let start = Instant::now();
     let out = f();
     let wall = start.elapsed().as_secs_f64();
-    (out, wall, cpu_seconds().unwrap_or(0.0) - cpu)
+    let cpu = match (cpu, process_cpu()) {
+        (Some(before), Some(after)) => after.saturating_sub(before).as_secs_f64(),
+        _ => f64::NAN,
+    };
+    (out, wall, cpu)
+}
+
+/// How many threads our code may use: what the machine has (two here), or one.
+#[derive(Clone, Copy, PartialEq)]
+enum Threads {
+    Machine,
+    One,
+}
+
+/// Sets `INBETWEEN_THREADS`, which the library reads at every parallel step: `1` keeps both
+/// halves on the calling thread; unset, the machine decides.
+fn use_threads(threads: Threads) {
+    // SAFETY: called between measurements, on the only thread of this process: criterion, built
+    // without rayon, runs everything here, and the library's threads are scoped, so they have
+    // ended; nothing reads the environment concurrently.
+    unsafe {
+        match threads {
+            Threads::One => std::env::set_var("INBETWEEN_THREADS", "1"),
+            Threads::Machine => std::env::remove_var("INBETWEEN_THREADS"),
+        }
+    }
+}
+
+/// One measurement's totals over every iteration criterion ran (warm-up included).
+struct Row {
+    name: &'static str,
+    iters: u64,
+    wall: Duration,
+    /// `None` where the process CPU clock is missing.
+    cpu: Option<Duration>,
+}
+
+/// Benchmarks `f` in `group` with `threads`, timing wall (criterion's figure) and, over the same
+/// iterations, the process's CPU time; appends the totals to `rows`.
+fn measure<O>(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    rows: &mut Vec<Row>,
+    name: &'static str,
+    threads: Threads,
+    mut f: impl FnMut() -> O,
+) {
+    use_threads(threads);
+    let mut row = Row {
+        name,
+        iters: 0,
+        wall: Duration::ZERO,
+        cpu: Some(Duration::ZERO),
+    };
+    group.bench_function(name, |b| {
+        b.iter_custom(|iters| {
+            let cpu = process_cpu();
+            let start = Instant::now();
+            for _ in 0..iters {
+                black_box(f());
+            }
+            let wall = start.elapsed();
+            let spent = cpu
+                .zip(process_cpu())
+                .map(|(before, after)| after.saturating_sub(before));
+            row.iters += iters;
+            row.wall += wall;
+            row.cpu = row.cpu.zip(spent).map(|(sum, more)| sum + more);
+            wall
+        })
+    });
+    use_threads(Threads::Machine);
+    rows.push(row);
+}
+
+/// The rows as a table: mean wall and mean process CPU per iteration, and their ratio (about 1
+/// on one thread, up to 2 on two).
+fn print_rows(group: &str, rows: &[Row]) {
+    println!("\n{group}: means over every iteration run (warm-up included), wall and process CPU");
+    println!(
+        "{:<62} {:>6} {:>10} {:>10} {:>9}",
+        "measurement", "iters", "wall ms", "CPU ms", "CPU/wall"
+    );
+    for row in rows {
+        let per = |d: Duration| d.as_secs_f64() * 1e3 / row.iters.max(1) as f64;
+        let wall = per(row.wall);
+        let (cpu, ratio) = match row.cpu {
+            Some(cpu) => (
+                format!("{:.1}", per(cpu)),
+                format!("{:.2}", per(cpu) / wall),
+            ),
+            None => ("n/a".to_owned(), "n/a".to_owned()),
+        };
+        println!(
+            "{:<62} {:>6} {:>10.1} {:>10} {:>9}",
+            row.name, row.iters, wall, cpu, ratio
+        );
+    }
+    println!();
 }
 
 /// The benchmark document: values rounded to 0.01.
@@ -208,6 +337,7 @@ fn document_of(shapes: u64, keys: usize, round: bool) -> SceneFile {
 }
 
 fn bench(c: &mut Criterion) {
+    use_threads(Threads::Machine);
     let doc = big_document(10_000, 50);
     let ((text, save_peak), save_wall, save_cpu) = timed(|| peak_of(|| to_ron_string(&doc)));
     let ((parsed, load_peak), load_wall, load_cpu) = timed(|| peak_of(|| parse(&text)));
@@ -221,6 +351,20 @@ fn bench(c: &mut Criterion) {
         to_ron_string_with_ron(&doc),
         "the fast writer writes ron's bytes"
     );
+    // The one-thread path writes and reads the same.
+    use_threads(Threads::One);
+    let (one_text, one_save_wall, one_save_cpu) = timed(|| to_ron_string(&doc));
+    let (one_parsed, one_load_wall, one_load_cpu) = timed(|| parse(&text));
+    use_threads(Threads::Machine);
+    println!(
+        "one run, one thread: load {one_load_wall:.3} s wall / {one_load_cpu:.2} s CPU, save {one_save_wall:.3} s wall / {one_save_cpu:.2} s CPU"
+    );
+    assert!(one_text == text, "one thread writes the same bytes");
+    assert!(
+        one_parsed.is_ok_and(|d| d == doc),
+        "one thread reads the same document"
+    );
+    drop(one_text);
     let mb = |b: usize| b as f64 / (1 << 20) as f64;
     println!(
         "document: {} shapes, {} tracks, {} keys; file {:.1} MiB ({} bytes)",
@@ -239,29 +383,68 @@ fn bench(c: &mut Criterion) {
     );
     drop(parsed);
 
-    let mut group = c.benchmark_group("scene_10k_shapes_5_tracks_50_keys");
+    let name = "scene_10k_shapes_5_tracks_50_keys";
+    let mut group = c.benchmark_group(name);
     group.sample_size(10);
-    group.bench_function("load (parse + validate)", |b| {
-        b.iter(|| parse(black_box(&text)).map(|d| d.shapes.len()))
-    });
-    group.bench_function("load with ron (reference: ron::from_str + validate)", |b| {
-        b.iter(|| {
+    let mut rows = Vec::new();
+    let load = || parse(black_box(&text)).map(|d| d.shapes.len());
+    let save = || to_ron_string(black_box(&doc)).len();
+    measure(
+        &mut group,
+        &mut rows,
+        "load (parse + validate)",
+        Threads::Machine,
+        load,
+    );
+    measure(
+        &mut group,
+        &mut rows,
+        "load (parse + validate), one thread",
+        Threads::One,
+        load,
+    );
+    measure(
+        &mut group,
+        &mut rows,
+        "load with ron (reference: ron::from_str + validate)",
+        Threads::Machine,
+        || {
             ron::Options::default()
                 .with_recursion_limit(Limits::DEFAULT.max_ron_depth)
                 .from_str::<SceneFile>(black_box(&text))
                 .map(|d| d.validate().is_ok())
-        })
-    });
-    group.bench_function("validate only", |b| {
-        b.iter(|| black_box(&doc).validate().is_ok())
-    });
-    group.bench_function("save (to_ron_string)", |b| {
-        b.iter(|| to_ron_string(black_box(&doc)).len())
-    });
-    group.bench_function("save with ron (reference: to_ron_string_with_ron)", |b| {
-        b.iter(|| to_ron_string_with_ron(black_box(&doc)).len())
-    });
+        },
+    );
+    measure(
+        &mut group,
+        &mut rows,
+        "validate only",
+        Threads::Machine,
+        || black_box(&doc).validate().is_ok(),
+    );
+    measure(
+        &mut group,
+        &mut rows,
+        "save (to_ron_string)",
+        Threads::Machine,
+        save,
+    );
+    measure(
+        &mut group,
+        &mut rows,
+        "save (to_ron_string), one thread",
+        Threads::One,
+        save,
+    );
+    measure(
+        &mut group,
+        &mut rows,
+        "save with ron (reference: to_ron_string_with_ron)",
+        Threads::Machine,
+        || to_ron_string_with_ron(black_box(&doc)).len(),
+    );
     group.finish();
+    print_rows(name, &rows);
 
     // Not the target's document: the same one with unrounded values (9 significant digits), the
     // writer's slow case.
@@ -279,18 +462,49 @@ fn bench(c: &mut Criterion) {
     );
     drop(read_back);
     println!("full-precision document: file {:.1} MiB", mb(text.len()));
-    let mut group = c.benchmark_group("scene_10k_shapes_full_precision_values");
+    let name = "scene_10k_shapes_full_precision_values";
+    let mut group = c.benchmark_group(name);
     group.sample_size(10);
-    group.bench_function("load (parse + validate)", |b| {
-        b.iter(|| parse_with(black_box(&text), &limits).map(|d| d.shapes.len()))
-    });
-    group.bench_function("save (to_ron_string)", |b| {
-        b.iter(|| to_ron_string(black_box(&precise)).len())
-    });
-    group.bench_function("save with ron (reference: to_ron_string_with_ron)", |b| {
-        b.iter(|| to_ron_string_with_ron(black_box(&precise)).len())
-    });
+    let mut rows = Vec::new();
+    let load = || parse_with(black_box(&text), &limits).map(|d| d.shapes.len());
+    let save = || to_ron_string(black_box(&precise)).len();
+    measure(
+        &mut group,
+        &mut rows,
+        "load (parse + validate)",
+        Threads::Machine,
+        load,
+    );
+    measure(
+        &mut group,
+        &mut rows,
+        "load (parse + validate), one thread",
+        Threads::One,
+        load,
+    );
+    measure(
+        &mut group,
+        &mut rows,
+        "save (to_ron_string)",
+        Threads::Machine,
+        save,
+    );
+    measure(
+        &mut group,
+        &mut rows,
+        "save (to_ron_string), one thread",
+        Threads::One,
+        save,
+    );
+    measure(
+        &mut group,
+        &mut rows,
+        "save with ron (reference: to_ron_string_with_ron)",
+        Threads::Machine,
+        || to_ron_string_with_ron(black_box(&precise)).len(),
+    );
     group.finish();
+    print_rows(name, &rows);
 }
 
 criterion_group!(benches, bench);

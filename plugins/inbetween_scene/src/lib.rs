@@ -59,7 +59,7 @@ pub use plugin::{
 };
 pub use world::{
     CollectSettings, RotationAngle, SceneInfo, SpawnedScene, collect_scene, ik_chain_of,
-    ik_record_of, spawn_scene, spawn_scene_commands,
+    ik_record_of, shape_components, shape_record_of, spawn_scene, spawn_scene_commands,
 };
 
 /// `use inbetween_scene::prelude::*;` brings the document types, the functions and the plugins.

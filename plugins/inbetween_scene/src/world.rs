@@ -12,6 +12,7 @@ use std::collections::HashMap;
 use bevy::color::{Color, ColorToComponents};
 use bevy::ecs::prelude::*;
 use bevy::ecs::system::Commands;
+use bevy::ecs::world::EntityRef;
 use bevy::math::{EulerRot, Quat, Vec2, Vec3};
 use bevy::prelude::{ChildOf, Children, Name, ReflectDefault};
 use bevy::reflect::Reflect;
@@ -204,6 +205,70 @@ fn solver_record(s: IkSolver) -> SolverRecord {
     }
 }
 
+/// The components a shape record puts on its entity (its joint and parent link apart): what
+/// spawning a document, and an editor's undo of a delete, insert.
+pub fn shape_components(s: &ShapeRecord) -> (ShapeId, Name, Shape, Fill, Transform, RotationAngle) {
+    (
+        ShapeId(s.id),
+        Name::new(s.name.clone()),
+        shape_of(&s.geometry),
+        Fill(Color::srgba(s.fill[0], s.fill[1], s.fill[2], s.fill[3])),
+        transform_of(&s.transform),
+        RotationAngle(s.transform.rotation),
+    )
+}
+
+/// The record of a live shape: its authored pose (not what an IK chain solved it to), its
+/// joint, and its parent's shape id as `parent_id` finds it. `None` for an entity that is not a
+/// shape.
+pub fn shape_record_of(
+    entity: &EntityRef,
+    parent_id: impl Fn(Entity) -> Option<u64>,
+) -> Option<ShapeRecord> {
+    Some(shape_record(
+        entity.get::<ShapeId>()?,
+        entity.get::<Shape>()?,
+        entity.get::<Name>(),
+        entity.get::<Transform>(),
+        entity.get::<RotationAngle>(),
+        entity.get::<Fill>(),
+        entity.get::<Joint>(),
+        entity.get::<ChildOf>().and_then(|c| parent_id(c.parent())),
+        entity.get::<IkRestPose>(),
+    ))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn shape_record(
+    id: &ShapeId,
+    shape: &Shape,
+    name: Option<&Name>,
+    transform: Option<&Transform>,
+    angle: Option<&RotationAngle>,
+    fill: Option<&Fill>,
+    joint: Option<&Joint>,
+    parent: Option<u64>,
+    rest: Option<&IkRestPose>,
+) -> ShapeRecord {
+    ShapeRecord {
+        id: id.0,
+        name: name.map(|n| n.as_str().to_owned()).unwrap_or_default(),
+        parent,
+        joint: joint.map(joint_record),
+        transform: transform_record(
+            &authored_transform(&transform.copied().unwrap_or_default(), rest),
+            angle.map(|a| a.0),
+        ),
+        geometry: geometry_of(shape),
+        fill: fill
+            .copied()
+            .unwrap_or_default()
+            .0
+            .to_srgba()
+            .to_f32_array(),
+    }
+}
+
 /// Spawns a document with `commands`: one entity per shape (top-level shapes become children of
 /// `root` when given, which also gets [`SceneInfo`]), one per IK chain. Validates first (an
 /// invalid document, say with a parent cycle, would make a broken hierarchy), so a document
@@ -217,14 +282,7 @@ pub fn spawn_scene_commands(
     let mut spawned = SpawnedScene::default();
     spawned.shapes.reserve(file.shapes.len());
     for s in &file.shapes {
-        let mut e = commands.spawn((
-            ShapeId(s.id),
-            Name::new(s.name.clone()),
-            shape_of(&s.geometry),
-            Fill(Color::srgba(s.fill[0], s.fill[1], s.fill[2], s.fill[3])),
-            transform_of(&s.transform),
-            RotationAngle(s.transform.rotation),
-        ));
+        let mut e = commands.spawn(shape_components(s));
         if let Some(joint) = &s.joint {
             e.insert(joint_of(joint));
         }
@@ -392,25 +450,17 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         else {
             continue;
         };
-        let fill = fill
-            .copied()
-            .unwrap_or_default()
-            .0
-            .to_srgba()
-            .to_f32_array();
-        file.shapes.push(ShapeRecord {
-            id: id.0,
-            name: name.map(|n| n.as_str().to_owned()).unwrap_or_default(),
-            parent: child_of.and_then(|c| ids.get(&c.parent()).copied()),
-            joint: joint.map(joint_record),
-            // The authored pose, not what an IK chain solved it to.
-            transform: transform_record(
-                &authored_transform(&transform.copied().unwrap_or_default(), rest),
-                angle.map(|a| a.0),
-            ),
-            geometry: geometry_of(shape),
+        file.shapes.push(shape_record(
+            id,
+            shape,
+            name,
+            transform,
+            angle,
             fill,
-        });
+            joint,
+            child_of.and_then(|c| ids.get(&c.parent()).copied()),
+            rest,
+        ));
         if let Ok(tracks) = tracks_q.get(world, e) {
             push_track_records(&mut file.tracks, id.0, &TrackSet::from_item(tracks));
         }
