@@ -107,6 +107,15 @@ pub fn replace_document(world: &mut World, file: &inbetween_scene::SceneFile) {
     world.resource_mut::<History>().reset();
     world.resource_mut::<Selection>().clear();
     crate::actions::cancel_drags(world);
+    // Another document starts at its first frame, with its page in view.
+    if let Some(mut clock) = world.get_resource_mut::<inbetween_keyframes::KeyframeClock>() {
+        clock.pause();
+        clock.seek_frame(0);
+        clock.request_resample();
+    }
+    if let Some(mut view) = world.get_resource_mut::<crate::viewport::CanvasView>() {
+        view.fit(Vec2::from_array(file.page_size));
+    }
 }
 
 /// Starts a new, empty document.

@@ -68,7 +68,7 @@ pub fn chain_section(ui: &mut egui::Ui, info: &ChainsInfo) -> Option<ChainEdit> 
         let mut edited = *chain;
         ui.separator();
         ui.label(format!(
-            "IK chain: {} → {}, reaching for {}",
+            "IK chain: {} to {}, reaching for {}",
             info.name(chain.root),
             info.name(chain.effector),
             info.name(chain.target)

@@ -550,7 +550,7 @@ impl TimelinePanel {
             ui.separator();
             act(
                 ui,
-                "◆ Key",
+                "Key",
                 "Record a key for the selected shapes (K)",
                 EditorAction::RecordKey,
                 out,

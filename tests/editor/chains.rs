@@ -278,3 +278,47 @@ fn new_leaves_no_entity_of_the_old_document() {
         "New leaves what a fresh editor has"
     );
 }
+
+#[test]
+fn the_arm_reaches_its_target_at_every_frame_it_can() {
+    let mut editor = Editor::new();
+    open(&mut editor, &example("two_link_arm.inb.ron"));
+    let upper_arm = ShapeId(2);
+    // Upper arm 140, forearm 120, elbow bending at most 2.6 rad: the hand reaches from
+    // |(140, 0) + 120 (cos 2.6, sin 2.6)| to 260 from the shoulder.
+    let nearest = (140.0f32.powi(2) + 120.0f32.powi(2) + 2.0 * 140.0 * 120.0 * 2.6f32.cos()).sqrt();
+    let mut reachable = 0;
+    for frame in 0..96 {
+        {
+            let mut clock = editor
+                .app
+                .world_mut()
+                .resource_mut::<inbetween_keyframes::KeyframeClock>();
+            clock.pause();
+            clock.seek_frame(frame);
+        }
+        editor.frames(1);
+        let shoulder = editor.global(upper_arm).translation().truncate();
+        let target = editor.global(TARGET).translation().truncate();
+        let d = shoulder.distance(target);
+        let gap = hand_to_target(&mut editor);
+        if d > nearest + 1.0 && d < 259.0 {
+            reachable += 1;
+            // The chain's tolerance is 0.5.
+            assert!(
+                gap <= 0.5 + 1e-3,
+                "frame {frame}: the hand is {gap} from a target {d} away"
+            );
+        } else {
+            let closest = if d >= 259.0 { d - 260.0 } else { nearest - d };
+            assert!(
+                gap <= closest.max(0.0) + 1.5,
+                "frame {frame}: {gap} from an out-of-reach target"
+            );
+        }
+    }
+    assert!(
+        reachable > 48,
+        "most of the loop is in reach: {reachable} frames"
+    );
+}

@@ -380,10 +380,65 @@ pub fn solve(
     params: &SolveParams,
     workspace: &mut IkWorkspace,
 ) -> IkOutcome {
-    match solver {
-        IkSolver::Fabrik => crate::fabrik::solve_skeleton(skeleton, targets, params, workspace),
+    let run_with = |solver: IkSolver, sk: &mut Skeleton, ws: &mut IkWorkspace| match solver {
+        IkSolver::Fabrik => crate::fabrik::solve_skeleton(sk, targets, params, ws),
         IkSolver::JacobianTranspose | IkSolver::DampedLeastSquares => {
-            crate::jacobian::solve_skeleton(skeleton, targets, solver, params, workspace)
+            crate::jacobian::solve_skeleton(sk, targets, solver, params, ws)
+        }
+    };
+    let limited = skeleton
+        .nodes()
+        .iter()
+        .any(|n| matches!(n.joint, JointKind::Revolute { limits: Some(_) }));
+    if !limited {
+        return run_with(solver, skeleton, workspace);
+    }
+    // A limit can hold a solver at the end of its range: a one-way elbow that starts straight
+    // (at its limit) is pushed the wrong way by every pass and clamped back, and FABRIK's
+    // clamped backward pass can stall far from a reachable target. When the first solve does
+    // not converge, solve again from every limited joint at the middle of its range, then at its
+    // far end (with damped least squares, which steps in joint space where the limits live, when
+    // FABRIK stalled), and keep the best pose. The starts depend only on the input, so the result
+    // does too.
+    let start = skeleton.clone();
+    let first = run_with(solver, skeleton, workspace);
+    if first.is_converged() || first == IkOutcome::InvalidInput {
+        return first;
+    }
+    let retry = match solver {
+        IkSolver::Fabrik => IkSolver::DampedLeastSquares,
+        other => other,
+    };
+    let mut best = first;
+    // Every limited joint at the middle of its range, then at the end of its range farthest from
+    // where it started.
+    for far in [false, true] {
+        let mut sk = start.clone();
+        for node in sk.nodes_mut() {
+            if let JointKind::Revolute {
+                limits: Some((lo, hi)),
+            } = node.joint
+            {
+                node.angle = match far {
+                    false => 0.5 * (lo + hi),
+                    true if (node.angle - lo).abs() > (node.angle - hi).abs() => lo,
+                    true => hi,
+                };
+            }
+        }
+        let out = run_with(retry, &mut sk, workspace);
+        let better = match (out.error(), best.error()) {
+            _ if out.is_converged() => true,
+            (Some(b), Some(a)) => b < a,
+            _ => false,
+        };
+        if better {
+            *skeleton = sk;
+            best = out;
+            if out.is_converged() {
+                break;
+            }
         }
     }
+    best
 }

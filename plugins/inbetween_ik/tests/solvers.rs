@@ -1015,3 +1015,84 @@ fn inner_hole_is_unreachable_on_the_general_paths_too() {
         results.len()
     );
 }
+
+/// The bundled two-link arm: a free shoulder, an elbow that bends one way only (limits -2.6..0),
+/// solved every frame from its straight rest pose (as `IkPlugin` does). Every target in the
+/// reachable annulus must be reached, whatever side of the arm it is on.
+#[test]
+fn a_one_way_elbow_reaches_every_target_from_the_straight_rest_pose() {
+    let mut rng = Rng(11);
+    let (upper, fore) = (140.0, 120.0);
+    let mut missed = Vec::new();
+    let n = 400;
+    for solver in [
+        IkSolver::Fabrik,
+        IkSolver::JacobianTranspose,
+        IkSolver::DampedLeastSquares,
+    ] {
+        for _ in 0..n {
+            // The elbow bends at most 2.6 rad, so the closest the hand comes to the shoulder is
+            // |(upper, 0) + fore (cos 2.6, sin 2.6)|.
+            let nearest = (upper * upper + fore * fore + 2.0 * upper * fore * 2.6f32.cos()).sqrt();
+            let t = rng.in_disk(upper + fore - 1.0);
+            if t.length() < nearest + 1.0 {
+                continue;
+            }
+            let mut sk = Skeleton::new(Vec2::ZERO, 0.0, 0.0, JointKind::Revolute { limits: None });
+            let elbow = sk
+                .add(
+                    0,
+                    Vec2::new(upper, 0.0),
+                    0.0,
+                    JointKind::Revolute {
+                        limits: Some((-2.6, 0.0)),
+                    },
+                )
+                .expect("elbow");
+            let hand = sk
+                .add(elbow, Vec2::new(fore, 0.0), 0.0, JointKind::default())
+                .expect("hand");
+            let out = solve(
+                &mut sk,
+                &[Target::new(hand, t)],
+                solver,
+                // The example's cap; the Jacobian transpose converges linearly and gets more.
+                &params(
+                    0.5,
+                    if solver == IkSolver::JacobianTranspose {
+                        200
+                    } else {
+                        20
+                    },
+                ),
+                &mut IkWorkspace::new(),
+            );
+            if !out.is_converged() {
+                missed.push((solver, t, sk.positions()[hand].distance(t), out));
+            }
+        }
+    }
+    // FABRIK and damped least squares reach every target; the Jacobian transpose slows down
+    // near full reach (its Jacobian goes singular), so a few end a little outside the tolerance.
+    let jt: Vec<_> = missed
+        .iter()
+        .filter(|m| m.0 == IkSolver::JacobianTranspose)
+        .collect();
+    let others = missed.len() - jt.len();
+    assert!(
+        others == 0 && jt.len() * 50 <= n && jt.iter().all(|m| m.2 <= 2.5),
+        "{} of {} targets missed ({} FABRIK, {} JT, {} DLS), e.g. {:?}",
+        missed.len(),
+        3 * n,
+        missed.iter().filter(|m| m.0 == IkSolver::Fabrik).count(),
+        missed
+            .iter()
+            .filter(|m| m.0 == IkSolver::JacobianTranspose)
+            .count(),
+        missed
+            .iter()
+            .filter(|m| m.0 == IkSolver::DampedLeastSquares)
+            .count(),
+        &missed[..missed.len().min(5)]
+    );
+}
