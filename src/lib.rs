@@ -132,12 +132,23 @@ impl Plugin for EditorPlugin {
                     .in_set(EditorSystems::View),
             );
         // The tools: one line each (state, system; cancelled together by Escape and undo).
-        app.add_tool::<tools::select::SelectTool, _>(tools::select::run_select_tool)
-            .add_tool::<tools::draw::DrawTool, _>(tools::draw::run_draw_tool)
-            .add_tool::<tools::vertex::VertexTool, _>(tools::vertex::run_vertex_tool)
-            .add_tool::<tools::fill::FillTool, _>(tools::fill::run_fill_tool)
-            .add_tool::<tools::joint::JointTool, _>(tools::joint::run_joint_tool)
-            .add_tool::<tools::ik_handle::IkHandleTool, _>(tools::ik_handle::run_ik_tool);
+        // Joints and the IK handle share the bones overlay (viewport::bones), drawn for both.
+        use viewport::overlay as o;
+        app.add_tool::<tools::select::SelectTool, _, _>(
+            tools::select::run_select_tool,
+            o::select_overlay,
+        )
+        .add_tool::<tools::draw::DrawTool, _, _>(tools::draw::run_draw_tool, o::draw_tool_overlay)
+        .add_tool::<tools::vertex::VertexTool, _, _>(
+            tools::vertex::run_vertex_tool,
+            o::vertex_overlay,
+        )
+        .add_tool::<tools::fill::FillTool, _, _>(tools::fill::run_fill_tool, o::no_overlay)
+        .add_tool::<tools::joint::JointTool, _, _>(tools::joint::run_joint_tool, o::no_overlay)
+        .add_tool::<tools::ik_handle::IkHandleTool, _, _>(
+            tools::ik_handle::run_ik_tool,
+            o::no_overlay,
+        );
         // Rigging: joints are Bevy's hierarchy; the document's IK chains are solved by IkPlugin
         // every frame after sampling, exactly as in a game, and the IK handle solves on demand.
         if !app.is_plugin_added::<inbetween_ik::IkPlugin>() {

@@ -2,7 +2,8 @@
 //! space. Tools never change the document themselves; they submit commands.
 //!
 //! A tool's state is a resource implementing [`ToolState`] (how to abandon its drag), and the tool
-//! is registered by one call, [`AddTool::add_tool`], with the system that runs it; Escape, undo
+//! is registered by one call, [`AddTool::add_tool`], with the system that runs it and the one
+//! that draws its overlay; Escape, undo
 //! and opening a document cancel every registered tool through [`cancel_all`] without naming any.
 //!
 //! [`PointerEvent`]: crate::input::PointerEvent
@@ -130,27 +131,42 @@ pub fn cancel_all(world: &mut World, restore: &mut Vec<crate::history::SubmitCom
     any
 }
 
+/// A system, as `add_tool` takes them.
+pub trait ToolSystem<M>:
+    bevy::ecs::schedule::IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>
+{
+}
+
+impl<M, T> ToolSystem<M> for T where
+    T: bevy::ecs::schedule::IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>
+{
+}
+
 /// Registers a tool on the editor's `App`.
 pub trait AddTool {
-    /// Adds tool state `S` (initialised, cancelled with the others) and the system that runs it
-    /// (in `EditorSystems::Tools`).
-    fn add_tool<S: ToolState, M>(
+    /// Adds tool state `S` (initialised, cancelled with the others), the system that turns
+    /// pointer events into commands (in `EditorSystems::Tools`) and the one that draws its
+    /// overlay (in `EditorSystems::Overlay`; `viewport::overlay::no_overlay` for none).
+    fn add_tool<S: ToolState, M1, M2>(
         &mut self,
-        system: impl bevy::ecs::schedule::IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
+        run: impl ToolSystem<M1>,
+        overlay: impl ToolSystem<M2>,
     ) -> &mut Self;
 }
 
 impl AddTool for App {
-    fn add_tool<S: ToolState, M>(
+    fn add_tool<S: ToolState, M1, M2>(
         &mut self,
-        system: impl bevy::ecs::schedule::IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
+        run: impl ToolSystem<M1>,
+        overlay: impl ToolSystem<M2>,
     ) -> &mut Self {
         self.init_resource::<S>().init_resource::<ToolRegistry>();
         self.world_mut()
             .resource_mut::<ToolRegistry>()
             .cancels
             .push(cancel_state::<S>);
-        self.add_systems(Update, system.in_set(crate::EditorSystems::Tools))
+        self.add_systems(Update, run.in_set(crate::EditorSystems::Tools))
+            .add_systems(Update, overlay.in_set(crate::EditorSystems::Overlay))
     }
 }
 

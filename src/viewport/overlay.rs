@@ -21,19 +21,9 @@ fn closed(points: &[Vec2]) -> impl Iterator<Item = Vec2> + '_ {
     points.iter().copied().chain(points.first().copied())
 }
 
-/// Draws the overlays for the active tool.
-pub fn draw_overlays(
-    mut gizmos: Gizmos,
-    view: Res<CanvasView>,
-    active: Res<ActiveTool>,
-    selection: Res<Selection>,
-    shapes: ShapeQuery,
-    select: Res<SelectTool>,
-    draw: Res<DrawTool>,
-) {
-    let px = view.pixel();
-    let selected = frame_shapes(&shapes, &selection);
-    for s in &selected {
+/// Outlines the selected shapes, whatever the tool (each tool adds its own overlay).
+pub fn draw_overlays(mut gizmos: Gizmos, selection: Res<Selection>, shapes: ShapeQuery) {
+    for s in &frame_shapes(&shapes, &selection) {
         let a = s.world();
         let outline: Vec<Vec2> = s
             .shape
@@ -43,37 +33,66 @@ pub fn draw_overlays(
             .collect();
         gizmos.linestrip_2d(closed(&outline), HANDLE_RING);
     }
-    match active.0 {
-        Tool::Select => {
-            if let Some(frame) = SelectionFrame::around(&selected) {
-                draw_frame(&mut gizmos, &frame, px);
-            }
-            if let SelectTool::BoxSelecting { start, current, .. } = *select {
-                let r = Rect::from_corners(start, current);
-                gizmos.rect_2d(r.center(), r.size(), ACCENT.with_alpha(0.8));
-            }
-        }
-        Tool::Vertex => {
-            for s in &selected {
-                for v in vertex_handles(&s.shape, &s.world()) {
-                    gizmos.circle_2d(v, HANDLE_RADIUS_PX * 0.7 * px, HANDLE_RING);
-                    gizmos.circle_2d(v, HANDLE_RADIUS_PX * 0.5 * px, ACCENT);
-                }
-            }
-        }
-        Tool::Rectangle | Tool::Ellipse => {
-            if let DrawTool::Drawing { start, current } = *draw {
-                let r = Rect::from_corners(start, current);
-                if active.0 == Tool::Ellipse {
-                    gizmos.ellipse_2d(r.center(), r.half_size(), ACCENT);
-                } else {
-                    gizmos.rect_2d(r.center(), r.size(), ACCENT);
-                }
-            }
-        }
-        Tool::Fill | Tool::Joint | Tool::IkHandle => {}
+}
+
+/// The select tool's overlay: the selection frame with its handles and pivot, the selection box.
+pub fn select_overlay(
+    mut gizmos: Gizmos,
+    view: Res<CanvasView>,
+    active: Res<ActiveTool>,
+    selection: Res<Selection>,
+    shapes: ShapeQuery,
+    select: Res<SelectTool>,
+) {
+    if active.0 != Tool::Select {
+        return;
+    }
+    let selected = frame_shapes(&shapes, &selection);
+    if let Some(frame) = SelectionFrame::around(&selected) {
+        draw_frame(&mut gizmos, &frame, view.pixel());
+    }
+    if let SelectTool::BoxSelecting { start, current, .. } = *select {
+        let r = Rect::from_corners(start, current);
+        gizmos.rect_2d(r.center(), r.size(), ACCENT.with_alpha(0.8));
     }
 }
+
+/// The vertex tool's overlay: a handle on every vertex of the selected quads.
+pub fn vertex_overlay(
+    mut gizmos: Gizmos,
+    view: Res<CanvasView>,
+    active: Res<ActiveTool>,
+    selection: Res<Selection>,
+    shapes: ShapeQuery,
+) {
+    if active.0 != Tool::Vertex {
+        return;
+    }
+    let px = view.pixel();
+    for s in &frame_shapes(&shapes, &selection) {
+        for v in vertex_handles(&s.shape, &s.world()) {
+            gizmos.circle_2d(v, HANDLE_RADIUS_PX * 0.7 * px, HANDLE_RING);
+            gizmos.circle_2d(v, HANDLE_RADIUS_PX * 0.5 * px, ACCENT);
+        }
+    }
+}
+
+/// The drawing tools' overlay: the rectangle or ellipse being dragged out.
+pub fn draw_tool_overlay(mut gizmos: Gizmos, active: Res<ActiveTool>, draw: Res<DrawTool>) {
+    if let DrawTool::Drawing { start, current } = *draw {
+        let r = Rect::from_corners(start, current);
+        match active.0 {
+            Tool::Ellipse => {
+                gizmos.ellipse_2d(r.center(), r.half_size(), ACCENT);
+            }
+            Tool::Rectangle => gizmos.rect_2d(r.center(), r.size(), ACCENT),
+            _ => {}
+        }
+    }
+}
+
+/// For tools that draw nothing of their own.
+pub fn no_overlay() {}
 
 fn draw_frame(gizmos: &mut Gizmos, frame: &SelectionFrame, px: f32) {
     gizmos.linestrip_2d(closed(&frame.corners()), ACCENT.with_alpha(0.6));
