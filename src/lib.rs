@@ -38,10 +38,13 @@ pub enum EditorSystems {
     Tools,
     /// `Update`: actions and commands are applied to the document, in one place.
     Apply,
-    /// `Update`: overlays are drawn for this frame.
+    /// `Update`: what follows the applied commands (the inspector's rig view, title, autosave).
     Overlay,
     /// `PostUpdate`: the camera, page and grid follow the view.
     View,
+    /// `PostUpdate`, after sampling, IK and transform propagation: overlays are drawn on the pose
+    /// this frame shows (drawn in `Update`, they would trail playback by a frame).
+    Gizmos,
 }
 
 /// Background colour around the page.
@@ -99,6 +102,10 @@ impl Plugin for EditorPlugin {
                     .after(EguiPostUpdateSet::EndPass)
                     .before(bevy::camera::CameraUpdateSystems),
             )
+            .configure_sets(
+                PostUpdate,
+                EditorSystems::Gizmos.after(bevy::transform::TransformSystems::Propagate),
+            )
             .add_systems(
                 Startup,
                 (
@@ -118,8 +125,8 @@ impl Plugin for EditorPlugin {
                     .in_set(EditorSystems::Apply),
             )
             .add_systems(
-                Update,
-                viewport::overlay::draw_overlays.in_set(EditorSystems::Overlay),
+                PostUpdate,
+                viewport::overlay::draw_overlays.in_set(EditorSystems::Gizmos),
             )
             .add_systems(EguiPrimaryContextPass, ui::editor_ui)
             .add_systems(
@@ -157,11 +164,11 @@ impl Plugin for EditorPlugin {
         app.init_resource::<tools::ik_handle::IkToolSettings>()
             .add_systems(
                 Update,
-                (
-                    viewport::bones::draw_bones,
-                    ui::inspector::sync_rig_inspector,
-                )
-                    .in_set(EditorSystems::Overlay),
+                ui::inspector::sync_rig_inspector.in_set(EditorSystems::Overlay),
+            )
+            .add_systems(
+                PostUpdate,
+                viewport::bones::draw_bones.in_set(EditorSystems::Gizmos),
             );
     }
 }

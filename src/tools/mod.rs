@@ -146,7 +146,7 @@ impl<M, T> ToolSystem<M> for T where
 pub trait AddTool {
     /// Adds tool state `S` (initialised, cancelled with the others), the system that turns
     /// pointer events into commands (in `EditorSystems::Tools`) and the one that draws its
-    /// overlay (in `EditorSystems::Overlay`; `viewport::overlay::no_overlay` for none).
+    /// overlay (in `EditorSystems::Gizmos`; `viewport::overlay::no_overlay` for none).
     fn add_tool<S: ToolState, M1, M2>(
         &mut self,
         run: impl ToolSystem<M1>,
@@ -166,7 +166,7 @@ impl AddTool for App {
             .cancels
             .push(cancel_state::<S>);
         self.add_systems(Update, run.in_set(crate::EditorSystems::Tools))
-            .add_systems(Update, overlay.in_set(crate::EditorSystems::Overlay))
+            .add_systems(PostUpdate, overlay.in_set(crate::EditorSystems::Gizmos))
     }
 }
 
