@@ -38,10 +38,18 @@
 //! * **Damped least squares** (Wampler 1986; Nakamura & Hanafusa 1986; Buss 2004):
 //!   `dtheta = J^T (J J^T + lambda^2 I)^-1 e`.
 //!
-//! Every solve returns an [`IkOutcome`]: converged, unreachable (stretched towards the target),
-//! stopped at the iteration cap, each with the final error; or invalid input (a NaN target, say),
-//! in which case the pose is left as it was. Zero-length links, a target at the root, collinear
-//! starts and limits that make a target unreachable all end in a finite pose.
+//! Reach: with link lengths `d_i`, a target is reachable when `max(0, 2 max d_i - sum d_i) <=
+//! |t - p_0| <= sum d_i`. Beyond the outer radius the chain lies straight towards the target;
+//! inside the inner disk (one link longer than all the others together) the long link points at
+//! the target and the others fold back along it; both are reported unreachable, and a target
+//! within tolerance of either radius converges at once with that pose.
+//!
+//! Every solve returns an [`IkOutcome`]: converged, unreachable (with the closest pose), stopped
+//! at the iteration cap, each with the final error; or invalid input (a NaN target, say), in which
+//! case the pose is left as it was. A chain with joint limits that does not converge is solved
+//! again from its limited joints at mid-range and at their far ends ([`solve()`]), keeping the best
+//! pose, so a one-way elbow that starts straight still bends. Zero-length links, a target at the
+//! root, collinear starts and limits that make a target unreachable all end in a finite pose.
 //!
 //! ```
 //! use inbetween_ik::prelude::*;
