@@ -77,7 +77,7 @@ pub use hermite::Hermite;
 pub use path::{BezierKnot, BezierPath, Continuity, Path2, PathKey, PathKind};
 pub use speed::{SpeedKey, SpeedProfile};
 pub use spline::CatmullRomParam;
-pub use timing::{CubicBezierTiming, Timing};
+pub use timing::{CubicBezierTiming, MAX_EASE_STEPS, Timing, TimingError};
 pub use value::{Interpolate, Oklab, Srgba, interpolate};
 
 /// The commonly used types and functions: `use inbetween_curves::prelude::*;`.
@@ -101,7 +101,7 @@ pub mod prelude {
     #[doc(hidden)]
     pub use crate::spline::CatmullRomParam;
     #[doc(hidden)]
-    pub use crate::timing::{CubicBezierTiming, Timing};
+    pub use crate::timing::{CubicBezierTiming, Timing, TimingError};
     #[doc(hidden)]
     pub use crate::value::{Interpolate, Oklab, Srgba, interpolate};
     #[doc(hidden)]

@@ -14,11 +14,34 @@
 //! * `CubicBezier(x1, y1, x2, y2)`: the CSS `cubic-bezier()` / After Effects timing curve: the Bezier from (0,0) to (1,1)
 //!   with handles (x1,y1), (x2,y2), read as y against x (W3C CSS Easing Functions Level 1, section 2.2).
 //!   See [`CubicBezierTiming`] for the solver.
+//!
+//! [`Timing::check`] says whether a timing is usable as written (finite parameters, a `Steps` count in
+//! `1..=`[`MAX_EASE_STEPS`]); files and editors refuse the others ([`TimingError`]).
 
 use bevy_math::curve::{Curve, EaseFunction};
 use serde::{Deserialize, Serialize};
 
 use crate::util::clamp01;
+
+/// Most steps an [`EaseFunction::Steps`] timing may have (and the fewest is 1). bevy_math computes with the
+/// count as an `isize` and an `f32`, so a count near `usize::MAX` overflows there (a panic in debug builds) and
+/// counts past about 2^24 are no longer exact in `f32`; no animation needs more steps than frames, and
+/// 10,000 frames is over six minutes at 24 fps.
+pub const MAX_EASE_STEPS: usize = 10_000;
+
+/// Why a [`Timing`] is refused ([`Timing::check`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum TimingError {
+    /// A parameter is NaN or infinite, or the ease gives a non-finite value (e.g. `Elastic(0.0)`).
+    #[error("the timing's parameters are not finite")]
+    NotFinite,
+    /// An [`EaseFunction::Steps`] count outside `1..=`[`MAX_EASE_STEPS`].
+    #[error("Steps has {count} steps; a Steps ease has 1 to {MAX_EASE_STEPS} steps")]
+    StepCount {
+        /// The count given.
+        count: usize,
+    },
+}
 
 /// How a key leaves for the next one: a monotone-in-time reshaping of `t` in `[0, 1]`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -39,23 +62,46 @@ pub enum Timing {
 }
 
 impl Timing {
-    /// True when the timing's parameters are finite, so it shapes `t` as written with no silent
-    /// fallback to linear (files and editors refuse a timing for which this is false).
+    /// True when the timing is usable as written ([`Timing::check`] is `Ok`): its parameters are finite and a
+    /// `Steps` count is in `1..=`[`MAX_EASE_STEPS`], so it shapes `t` as written with no silent fallback to
+    /// linear (files and editors refuse a timing for which this is false).
     pub fn is_finite(&self) -> bool {
+        self.check().is_ok()
+    }
+
+    /// Whether the timing is usable as written, and why not. The integers are range-checked before any
+    /// ease is sampled (a huge `Steps` count overflows inside bevy_math); the floats are checked by
+    /// sampling, which also catches an ease that divides by its parameter (`Elastic(0.0)`).
+    pub fn check(&self) -> Result<(), TimingError> {
         match self {
             Timing::CubicBezier(c) => {
-                c.x1.is_finite() && c.y1.is_finite() && c.x2.is_finite() && c.y2.is_finite()
+                if [c.x1, c.y1, c.x2, c.y2].iter().all(|v| v.is_finite()) {
+                    Ok(())
+                } else {
+                    Err(TimingError::NotFinite)
+                }
             }
-            Timing::Ease(f) => [0.25f32, 0.5, 0.75]
-                .iter()
-                .all(|&t| f.sample_clamped(t).is_finite()),
-            _ => true,
+            Timing::Ease(f) => {
+                if let Some(count) = bad_step_count(f) {
+                    return Err(TimingError::StepCount { count });
+                }
+                if [0.25f32, 0.5, 0.75]
+                    .iter()
+                    .all(|&t| f.sample_clamped(t).is_finite())
+                {
+                    Ok(())
+                } else {
+                    Err(TimingError::NotFinite)
+                }
+            }
+            Timing::Step | Timing::Linear | Timing::SineBlend | Timing::Cubic => Ok(()),
         }
     }
 
     /// Reshapes `t`. `t` is clamped to `[0, 1]` first (NaN counts as 0), and `apply(0) = 0`, `apply(1) = 1` exactly
     /// for every variant (so a key's value is hit exactly); overshooting eases may leave `[0, 1]` in between. The result is always
-    /// finite: an ease that produced a non-finite value (e.g. `Elastic(NaN)`) falls back to linear.
+    /// finite: an ease that produced a non-finite value (e.g. `Elastic(NaN)`), or a `Steps` count outside
+    /// `1..=`[`MAX_EASE_STEPS`] (never sampled: it overflows inside bevy_math), falls back to linear.
     #[inline]
     pub fn apply(&self, t: f32) -> f32 {
         let t = clamp01(t);
@@ -81,11 +127,23 @@ impl Timing {
             }
             Timing::Cubic => t * t * (3.0 - 2.0 * t),
             Timing::Ease(f) => {
+                if bad_step_count(&f).is_some() {
+                    return t;
+                }
                 let y = f.sample_clamped(t);
                 if y.is_finite() { y } else { t }
             }
             Timing::CubicBezier(c) => c.apply(t),
         }
+    }
+}
+
+/// The count of a `Steps` ease outside `1..=MAX_EASE_STEPS` (the only integer in an [`EaseFunction`]).
+#[inline]
+fn bad_step_count(f: &EaseFunction) -> Option<usize> {
+    match *f {
+        EaseFunction::Steps(count, _) if !(1..=MAX_EASE_STEPS).contains(&count) => Some(count),
+        _ => None,
     }
 }
 

@@ -783,3 +783,60 @@ proptest! {
         }
     }
 }
+
+/// Huge `Steps` counts overflow inside bevy_math (debug builds); they are refused before any sampling.
+#[test]
+fn steps_counts_out_of_range_are_refused_without_sampling() {
+    use bevy_math::curve::JumpAt;
+    let huge = [
+        0usize,
+        inbetween_curves::timing::MAX_EASE_STEPS + 1,
+        u32::MAX as usize,
+        isize::MAX as usize,
+        isize::MAX as usize + 1,
+        usize::MAX - 1,
+        usize::MAX,
+    ];
+    for n in huge {
+        for jump in [JumpAt::Start, JumpAt::End, JumpAt::None, JumpAt::Both] {
+            let tm = Timing::Ease(EaseFunction::Steps(n, jump));
+            assert!(!tm.is_finite(), "{tm:?}");
+            assert_eq!(
+                tm.check(),
+                Err(TimingError::StepCount { count: n }),
+                "{tm:?}"
+            );
+            // Applying one anyway (no validation) is linear, never a panic.
+            for t in [0.0, 0.25, 0.5, 0.75, 1.0] {
+                assert_eq!(tm.apply(t), t, "{tm:?}");
+            }
+        }
+    }
+    let message = Timing::Ease(EaseFunction::Steps(usize::MAX, JumpAt::End))
+        .check()
+        .expect_err("huge")
+        .to_string();
+    assert!(message.contains(&usize::MAX.to_string()), "{message}");
+    assert!(message.contains("1 to 10000"), "{message}");
+    for n in [1, 2, 10, inbetween_curves::timing::MAX_EASE_STEPS] {
+        for jump in [JumpAt::Start, JumpAt::End, JumpAt::None, JumpAt::Both] {
+            let tm = Timing::Ease(EaseFunction::Steps(n, jump));
+            assert_eq!(tm.check(), Ok(()), "{tm:?}");
+            assert!(tm.is_finite());
+        }
+    }
+    // The f32 parameters: NaN, infinities and the omega of 0 (0/0 inside) are refused as not finite.
+    for omega in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.0, -0.0] {
+        let tm = Timing::Ease(EaseFunction::Elastic(omega));
+        assert_eq!(tm.check(), Err(TimingError::NotFinite), "{tm:?}");
+        assert!(!tm.is_finite());
+    }
+    for omega in [1.0, -3.0, 1e-30, 1e30, f32::MAX, f32::MIN_POSITIVE] {
+        let tm = Timing::Ease(EaseFunction::Elastic(omega));
+        assert_eq!(tm.check(), Ok(()), "{tm:?}");
+    }
+    for bad in [f32::NAN, f32::INFINITY] {
+        let tm = Timing::CubicBezier(CubicBezierTiming::new(0.1, bad, 0.5, 1.0));
+        assert_eq!(tm.check(), Err(TimingError::NotFinite));
+    }
+}

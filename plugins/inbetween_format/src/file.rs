@@ -3,7 +3,7 @@
 
 use std::fmt;
 use std::io::Read;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use ron::ser::PrettyConfig;
 use serde::Deserialize;
@@ -99,6 +99,18 @@ pub enum SceneError {
     /// The document parsed but breaks the rules; every problem found is listed.
     #[error("{}", ProblemList(.0))]
     Invalid(Vec<Problem>),
+    /// The path names something other than a regular file (a folder, a named pipe, a device,
+    /// a socket): refused before reading, as reading it could block or never end.
+    #[error(
+        "{} is not a regular file ({kind}); only regular files can be opened",
+        path.display()
+    )]
+    NotRegularFile {
+        /// The path given.
+        path: PathBuf,
+        /// What it is instead: "a folder", "a named pipe (FIFO)", "a character device", ...
+        kind: &'static str,
+    },
     /// The file could not be read.
     #[error("reading the file: {0}")]
     Io(#[from] std::io::Error),
@@ -243,19 +255,74 @@ pub fn to_ron_string_with_ron(doc: &SceneFile) -> String {
     text
 }
 
-/// Reads and parses a file, refusing files over [`Limits::max_bytes`] before reading them.
+/// Reads and parses a file, refusing files over [`Limits::max_bytes`] before reading them, and
+/// anything but a regular file (a folder, a FIFO, a device) before opening it
+/// ([`SceneError::NotRegularFile`]).
 pub fn read_file(path: impl AsRef<Path>) -> Result<SceneFile, SceneError> {
     read_file_with(path.as_ref(), &Limits::DEFAULT)
 }
 
 /// [`read_file`] with other caps.
 pub fn read_file_with(path: &Path, limits: &Limits) -> Result<SceneFile, SceneError> {
-    let file = std::fs::File::open(path)?;
+    let file = open_regular_file(path)?;
     let mut bytes = Vec::new();
     // Read at most one byte past the limit, whatever the metadata says (it can change under us).
     file.take(limits.max_bytes as u64 + 1)
         .read_to_end(&mut bytes)?;
     parse_bytes(&bytes, limits)
+}
+
+/// What a file type is, for [`SceneError::NotRegularFile`].
+fn describe(file_type: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if file_type.is_fifo() {
+            return "a named pipe (FIFO)";
+        }
+        if file_type.is_char_device() {
+            return "a character device";
+        }
+        if file_type.is_block_device() {
+            return "a block device";
+        }
+        if file_type.is_socket() {
+            return "a socket";
+        }
+    }
+    if file_type.is_dir() {
+        "a folder"
+    } else {
+        "not a file"
+    }
+}
+
+/// Opens `path` for reading when it is a regular file (symlinks followed), and refuses anything
+/// else at once. The type is checked before opening (opening a FIFO waits for a writer), and the
+/// opened file is checked again, in case the path changed in between; on unix it is opened
+/// non-blocking, so even then the open returns at once (regular files ignore the flag).
+fn open_regular_file(path: &Path) -> Result<std::fs::File, SceneError> {
+    let refuse = |file_type: std::fs::FileType| SceneError::NotRegularFile {
+        path: path.to_path_buf(),
+        kind: describe(file_type),
+    };
+    let file_type = std::fs::metadata(path)?.file_type();
+    if !file_type.is_file() {
+        return Err(refuse(file_type));
+    }
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path)?;
+    let file_type = file.metadata()?.file_type();
+    if !file_type.is_file() {
+        return Err(refuse(file_type));
+    }
+    Ok(file)
 }
 
 /// Parses bytes (UTF-8 checked) with caps.
@@ -284,6 +351,9 @@ pub fn check_file(path: impl AsRef<Path>) -> Vec<String> {
             column,
             message,
         }) => vec![format!("{shown}:{line}:{column}: {message}")],
+        Err(SceneError::NotRegularFile { kind, .. }) => vec![format!(
+            "{shown}: not a regular file ({kind}); only regular files can be opened"
+        )],
         Err(error) => error
             .messages()
             .into_iter()

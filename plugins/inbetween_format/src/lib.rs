@@ -49,4 +49,4 @@ pub use file::{
     pretty_config, read_file, read_file_with, to_ron_string, to_ron_string_with_ron,
 };
 pub use schema::*;
-pub use validate::{Place, Problem, ProblemKind};
+pub use validate::{Number, Place, Problem, ProblemKind};

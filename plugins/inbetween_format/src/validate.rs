@@ -8,6 +8,7 @@
 use std::collections::HashMap;
 use std::fmt;
 
+use inbetween_curves::timing::TimingError;
 use thiserror::Error;
 
 use crate::file::Limits;
@@ -57,6 +58,37 @@ impl fmt::Display for Place {
     }
 }
 
+/// A number as the file holds it, for messages: integers are shown in full (not rounded
+/// through `f32`: `4294967295` stays `4294967295`), floats in their shortest round-trip form.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Number {
+    /// A float field.
+    Float(f32),
+    /// An integer field.
+    Integer(u64),
+}
+
+impl fmt::Display for Number {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Number::Float(v) => write!(f, "{v}"),
+            Number::Integer(v) => write!(f, "{v}"),
+        }
+    }
+}
+
+impl From<f32> for Number {
+    fn from(v: f32) -> Self {
+        Number::Float(v)
+    }
+}
+
+impl From<u32> for Number {
+    fn from(v: u32) -> Self {
+        Number::Integer(v.into())
+    }
+}
+
 /// What is wrong.
 #[derive(Clone, Debug, PartialEq, Error)]
 pub enum ProblemKind {
@@ -73,8 +105,8 @@ pub enum ProblemKind {
     OutOfRange {
         /// Which number.
         field: &'static str,
-        /// Its value.
-        value: f32,
+        /// Its value, as in the file.
+        value: Number,
         /// The rule it breaks.
         rule: &'static str,
     },
@@ -123,6 +155,10 @@ pub enum ProblemKind {
         /// The limit.
         limit: usize,
     },
+    /// A key's timing is unusable for another reason than a non-finite parameter (those are
+    /// [`ProblemKind::NotFinite`] with the field `"timing"`): a `Steps` count out of range.
+    #[error("timing: {0}")]
+    Timing(TimingError),
     /// A key's frame is not after the previous key's.
     #[error("frame {frame} is not after the previous key's frame {previous}")]
     UnsortedKey {
@@ -299,7 +335,7 @@ impl Validator<'_> {
                 *place,
                 ProblemKind::OutOfRange {
                     field,
-                    value,
+                    value: value.into(),
                     rule: "beyond the largest magnitude allowed (1e9)",
                 },
             );
@@ -331,7 +367,7 @@ impl Validator<'_> {
                     d,
                     ProblemKind::OutOfRange {
                         field,
-                        value: v,
+                        value: v.into(),
                         rule: "must be positive",
                     },
                 );
@@ -342,7 +378,7 @@ impl Validator<'_> {
                 d,
                 ProblemKind::OutOfRange {
                     field: "fps",
-                    value: doc.fps as f32,
+                    value: doc.fps.into(),
                     rule: "must be a whole number in 1..=240",
                 },
             );
@@ -352,7 +388,7 @@ impl Validator<'_> {
                 d,
                 ProblemKind::OutOfRange {
                     field: "frames",
-                    value: 0.0,
+                    value: Number::Integer(0),
                     rule: "must be at least 1",
                 },
             );
@@ -440,7 +476,7 @@ impl Validator<'_> {
                     *p,
                     ProblemKind::OutOfRange {
                         field: "fill",
-                        value: c,
+                        value: c.into(),
                         rule: "colour components are in [0, 1]",
                     },
                 );
@@ -455,7 +491,7 @@ impl Validator<'_> {
                 *p,
                 ProblemKind::OutOfRange {
                     field,
-                    value: lo,
+                    value: lo.into(),
                     rule: "the minimum is above the maximum",
                 },
             );
@@ -476,7 +512,7 @@ impl Validator<'_> {
                         *p,
                         ProblemKind::OutOfRange {
                             field: "prismatic axis",
-                            value: 0.0,
+                            value: Number::Float(0.0),
                             rule: "must not be zero",
                         },
                     );
@@ -591,17 +627,18 @@ impl Validator<'_> {
                 other => other,
             };
             self.nums(&at, "value", key.value.floats());
-            if key.timing == finite_timing {
-            } else if key.timing.is_finite() {
-                finite_timing = key.timing;
-            } else {
-                self.push(
-                    at,
-                    ProblemKind::NotFinite {
-                        field: "timing",
-                        value: f32::NAN,
-                    },
-                );
+            if key.timing != finite_timing {
+                match key.timing.check() {
+                    Ok(()) => finite_timing = key.timing,
+                    Err(TimingError::NotFinite) => self.push(
+                        at,
+                        ProblemKind::NotFinite {
+                            field: "timing",
+                            value: f32::NAN,
+                        },
+                    ),
+                    Err(error) => self.push(at, ProblemKind::Timing(error)),
+                }
             }
             if let Some(prev) = previous
                 && key.frame <= prev
@@ -757,7 +794,8 @@ impl Validator<'_> {
                                     .iter()
                                     .copied()
                                     .find(|c| !(0.0..=1.0).contains(c))
-                                    .unwrap_or(0.0),
+                                    .unwrap_or(0.0)
+                                    .into(),
                                 rule: "colour components are in [0, 1]",
                             },
                         );
@@ -790,7 +828,7 @@ impl Validator<'_> {
                     place,
                     ProblemKind::OutOfRange {
                         field: "tolerance",
-                        value: chain.tolerance,
+                        value: chain.tolerance.into(),
                         rule: "must be positive",
                     },
                 );
@@ -800,7 +838,7 @@ impl Validator<'_> {
                     place,
                     ProblemKind::OutOfRange {
                         field: "max_iterations",
-                        value: chain.max_iterations as f32,
+                        value: chain.max_iterations.into(),
                         rule: "at most 10000",
                     },
                 );

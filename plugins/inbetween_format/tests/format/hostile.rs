@@ -594,3 +594,159 @@ fn check_file_lists_every_problem_with_the_path() {
     assert_eq!(missing.len(), 1);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A document whose one track's one key has this timing.
+fn with_timing(timing: &str) -> String {
+    let d = SceneFile {
+        tracks: vec![TrackRecord::Rotation {
+            shape: 1,
+            keys: vec![Key::new(0, 0.0, Timing::SineBlend)],
+        }],
+        ..doc(vec![shape(1, None)])
+    };
+    let text = to_ron_string(&d);
+    assert!(text.contains("(0, 0.0, SineBlend)"), "{text}");
+    text.replace("(0, 0.0, SineBlend)", &format!("(0, 0.0, {timing})"))
+}
+
+#[test]
+fn huge_steps_counts_are_refused_naming_the_key_and_the_range() {
+    // Counts that overflow inside bevy_math (a panic in debug builds), and others out of range.
+    for count in [
+        "0",
+        "10001",
+        "4294967295",
+        "9223372036854775807",
+        "9223372036854775808",
+        "18446744073709551615",
+    ] {
+        for jump in ["Start", "End", "None", "Both"] {
+            let text = with_timing(&format!("Ease(Steps({count}, {jump}))"));
+            let e = match std::panic::catch_unwind(|| parse(&text)) {
+                Ok(result) => result.expect_err("a Steps count out of range"),
+                Err(_) => panic!("parsing Steps({count}, {jump}) panicked"),
+            };
+            let messages = e.messages();
+            assert_eq!(messages.len(), 1, "{messages:?}");
+            assert_eq!(
+                messages[0],
+                format!(
+                    "track 0 (Rotation of shape 1) key 0: timing: Steps has {count} steps; \
+                     a Steps ease has 1 to 10000 steps"
+                )
+            );
+        }
+    }
+    for count in ["1", "10000"] {
+        let text = with_timing(&format!("Ease(Steps({count}, Both))"));
+        assert!(parse(&text).is_ok(), "Steps({count})");
+    }
+    // The f32 parameter of Elastic: NaN, infinite and 0 (a division by it) are refused.
+    for omega in ["NaN", "inf", "-inf", "0.0"] {
+        let text = with_timing(&format!("Ease(Elastic({omega}))"));
+        let e = parse(&text).expect_err("a non-finite elastic");
+        assert_eq!(
+            e.messages(),
+            ["track 0 (Rotation of shape 1) key 0: timing is not finite (NaN)"],
+            "Elastic({omega})"
+        );
+    }
+    assert!(parse(&with_timing("Ease(Elastic(3.5))")).is_ok());
+}
+
+#[test]
+fn integers_out_of_range_are_echoed_as_written() {
+    let text = to_ron_string(&doc(vec![])).replace("fps: 24", "fps: 4294967295");
+    assert_eq!(
+        parse(&text).expect_err("fps").messages(),
+        ["document: fps = 4294967295: must be a whole number in 1..=240"]
+    );
+    let mut d = doc(vec![
+        shape(1, None),
+        shape(2, Some(1)),
+        shape(3, Some(2)),
+        shape(4, None),
+    ]);
+    d.ik.push(IkRecord {
+        root: 1,
+        effector: 3,
+        target: 4,
+        solver: SolverRecord::Fabrik,
+        tolerance: 0.5,
+        // Not an f32: rounded through one it would read 16777216.
+        max_iterations: 16_777_217,
+        pinned_root: false,
+    });
+    let text = to_ron_string(&d);
+    let messages = parse(&text).expect_err("max_iterations").messages();
+    assert!(
+        messages.contains(&"IK chain 0: max_iterations = 16777217: at most 10000".to_string()),
+        "{messages:?}"
+    );
+}
+
+/// Runs `f` on another thread, failing the test if it takes more than a few seconds.
+fn within_seconds<T: Send + 'static>(what: &str, f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (send, receive) = std::sync::mpsc::channel();
+    std::thread::spawn(move || send.send(f()));
+    match receive.recv_timeout(Duration::from_secs(5)) {
+        Ok(value) => value,
+        Err(_) => panic!("{what} did not return within 5 s"),
+    }
+}
+
+fn refused_as_not_a_file(path: std::path::PathBuf, kind: &str) {
+    let shown = path.display().to_string();
+    let result = within_seconds(&shown, {
+        let path = path.clone();
+        move || read_file(&path)
+    });
+    match result {
+        Err(e @ SceneError::NotRegularFile { .. }) => {
+            let message = e.to_string();
+            assert!(message.contains(&shown), "{message}");
+            assert!(message.contains("not a regular file"), "{message}");
+            assert!(message.contains(kind), "{message}");
+        }
+        other => panic!("{shown}: {other:?}"),
+    }
+    let lines = within_seconds(&shown, move || check_file(&path));
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(
+        lines[0].starts_with(&format!("{shown}: not a regular file")),
+        "{lines:?}"
+    );
+}
+
+#[test]
+fn only_regular_files_are_read() {
+    let dir = std::env::temp_dir().join(format!("inbetween-scene-special-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    refused_as_not_a_file(dir.clone(), "a folder");
+    #[cfg(unix)]
+    {
+        let fifo = dir.join("pipe.inb.ron");
+        let status = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .expect("run mkfifo");
+        assert!(status.success(), "mkfifo failed");
+        refused_as_not_a_file(fifo.clone(), "a named pipe");
+        // Through a symlink, too (metadata follows it).
+        let link = dir.join("link.inb.ron");
+        std::os::unix::fs::symlink(&fifo, &link).expect("symlink");
+        refused_as_not_a_file(link, "a named pipe");
+        refused_as_not_a_file("/dev/zero".into(), "a character device");
+    }
+    // A regular file through a symlink still reads.
+    let good = dir.join("good.inb.ron");
+    std::fs::write(&good, to_ron_string(&common::sample())).expect("write");
+    #[cfg(unix)]
+    {
+        let link = dir.join("good-link.inb.ron");
+        std::os::unix::fs::symlink(&good, &link).expect("symlink");
+        assert!(read_file(&link).is_ok());
+    }
+    assert!(read_file(&good).is_ok());
+    std::fs::remove_dir_all(&dir).ok();
+}
