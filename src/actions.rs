@@ -289,7 +289,12 @@ pub fn handle_actions(world: &mut World) {
                 } else {
                     current.fps
                 };
-                let frames = frames.clamp(1, crate::animation::MAX_FRAMES);
+                // A length the field cannot offer (a loaded file's) stays unless it was changed.
+                let frames = if frames == current.frames {
+                    frames
+                } else {
+                    frames.clamp(1, crate::animation::MAX_FRAMES)
+                };
                 if (fps, frames) != (current.fps, current.frames) {
                     let _ = history::execute(
                         world,

@@ -35,8 +35,9 @@ enum Command {
 
 #[derive(Args, Debug)]
 struct OpenArgs {
-    /// The document to open (`*.inb.ron`).
-    file: Option<PathBuf>,
+    /// The document to open (`*.inb.ron`; one: `inbetween check` takes many).
+    #[arg(value_name = "FILE")]
+    file: Vec<PathBuf>,
     /// Render until the window is fully drawn, save it to this PNG and exit.
     #[arg(long, value_name = "OUT.png")]
     screenshot: Option<PathBuf>,
@@ -89,6 +90,14 @@ fn main() -> ExitCode {
         return check(files);
     }
     let args = cli.open;
+    if args.file.len() > 1 {
+        eprintln!(
+            "inbetween opens one document at a time ({} were given); to validate several, run \
+             `inbetween check FILE...`",
+            args.file.len()
+        );
+        return ExitCode::from(2);
+    }
     let mut app = App::new();
     app.add_plugins(DefaultPlugins.set(WindowPlugin {
         primary_window: Some(Window {
@@ -109,7 +118,7 @@ fn main() -> ExitCode {
     if args.demo {
         app.add_systems(Startup, inbetween::document::spawn_demo_shapes);
     }
-    if let Some(file) = args.file {
+    if let Some(file) = args.file.into_iter().next() {
         app.world_mut().write_message(EditorAction::OpenPath(file));
     }
     if let Some(path) = args.screenshot {

@@ -83,10 +83,18 @@ impl ShapeIndex {
         self.entities.get(&id).copied()
     }
 
-    /// A fresh id, never handed out before in this session.
+    /// A fresh id: one above the largest seen this session, or, once a document has used the
+    /// largest id there is, the smallest id no live shape has (never an overflow).
     pub fn allocate(&mut self) -> ShapeId {
-        self.next_id += 1;
-        ShapeId(self.next_id)
+        if let Some(next) = self.next_id.checked_add(1) {
+            self.next_id = next;
+            return ShapeId(next);
+        }
+        // Fewer than u64::MAX shapes are live, so a free id exists among the first len + 1.
+        let free = (1..=u64::MAX)
+            .find(|id| !self.entities.contains_key(&ShapeId(*id)))
+            .unwrap_or(u64::MAX);
+        ShapeId(free)
     }
 
     /// Number of live shapes.

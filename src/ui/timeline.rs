@@ -530,7 +530,12 @@ impl TimelinePanel {
             let mut fps = f64::from(t.fps);
             ui.label("FPS");
             let fps_changed = ui
-                .add(egui::DragValue::new(&mut fps).range(1.0..=240.0).speed(0.2))
+                .add(
+                    egui::DragValue::new(&mut fps)
+                        .range(1.0..=240.0)
+                        .clamp_existing_to_range(false)
+                        .speed(0.2),
+                )
                 .changed();
             let mut frames = t.frames as f64;
             ui.label("Length");
@@ -538,6 +543,8 @@ impl TimelinePanel {
                 .add(
                     egui::DragValue::new(&mut frames)
                         .range(1.0..=crate::animation::MAX_FRAMES as f64)
+                        // A loaded length beyond what the field offers stays as the file has it.
+                        .clamp_existing_to_range(false)
                         .speed(0.5),
                 )
                 .changed();

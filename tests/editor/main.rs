@@ -8,6 +8,7 @@ mod documents;
 mod drawing;
 mod equals_game;
 mod history;
+mod hostile;
 mod panels;
 mod pivot;
 mod render;

@@ -1,0 +1,105 @@
+//! Valid but extreme documents open as they are and stay usable; bad command lines get a clear
+//! message.
+
+use bevy::prelude::*;
+use inbetween::document::session::{document_text, open_document};
+use inbetween_scene::schema::*;
+
+use crate::harness::{Editor, fresh_dir};
+
+fn one_shape(id: u64) -> ShapeRecord {
+    ShapeRecord {
+        id,
+        name: format!("shape {id}"),
+        parent: None,
+        joint: None,
+        transform: TransformRecord {
+            translation: [0.0, 0.0],
+            z: 1.0,
+            rotation: 0.0,
+            scale: [1.0, 1.0],
+        },
+        geometry: Geometry::Quad {
+            vertices: [[-10.0, -10.0], [10.0, -10.0], [10.0, 10.0], [-10.0, 10.0]],
+        },
+        fill: [0.2, 0.4, 0.6, 1.0],
+    }
+}
+
+fn open_doc(editor: &mut Editor, doc: &SceneFile, name: &str) -> String {
+    let text = inbetween_scene::to_ron_string(doc);
+    let path = fresh_dir("hostile").join(name);
+    std::fs::write(&path, &text).expect("write");
+    open_document(editor.app.world_mut(), &path).expect("a valid document opens");
+    editor.frames(5);
+    text
+}
+
+#[test]
+fn a_length_beyond_the_length_field_opens_unchanged_and_clean() {
+    let mut editor = Editor::new();
+    let doc = SceneFile {
+        frames: 10_000_000,
+        shapes: vec![one_shape(1)],
+        ..SceneFile::default()
+    };
+    let text = open_doc(&mut editor, &doc, "long.inb.ron");
+    let settings = editor
+        .app
+        .world()
+        .resource::<inbetween::document::DocumentSettings>()
+        .clone();
+    assert_eq!(
+        settings.frames, 10_000_000,
+        "the length field did not clamp it"
+    );
+    assert!(
+        !editor
+            .app
+            .world()
+            .resource::<inbetween::history::History>()
+            .is_dirty(),
+        "opening marks nothing unsaved"
+    );
+    assert_eq!(
+        document_text(editor.app.world_mut()),
+        text,
+        "open then save: the same bytes"
+    );
+}
+
+#[test]
+fn drawing_after_the_largest_id_there_is_does_not_overflow() {
+    let mut editor = Editor::new();
+    let doc = SceneFile {
+        shapes: vec![one_shape(u64::MAX)],
+        ..SceneFile::default()
+    };
+    open_doc(&mut editor, &doc, "max-id.inb.ron");
+    // The harness checks the drag drew one shape more.
+    editor.draw_rectangle(Vec2::new(100.0, 100.0), Vec2::new(200.0, 180.0));
+    let mut ids: Vec<u64> = editor.shapes().iter().map(|s| s.id.0).collect();
+    ids.sort_unstable();
+    assert_eq!(
+        ids,
+        vec![1, u64::MAX],
+        "the new shape gets the smallest free id"
+    );
+}
+
+#[test]
+fn two_files_on_the_command_line_get_a_clear_message() {
+    let dir = fresh_dir("two-files");
+    let (a, b) = (dir.join("a.inb.ron"), dir.join("b.inb.ron"));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_inbetween"))
+        .arg(&a)
+        .arg(&b)
+        .output()
+        .expect("run inbetween");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("one document at a time") && err.contains("inbetween check"),
+        "{err}"
+    );
+}
