@@ -133,18 +133,20 @@ pub fn open_document(world: &mut World, path: &Path) -> Result<(), DocumentError
     Ok(())
 }
 
-/// Reads and validates a document file.
+/// Reads and validates a document file, the way `inbetween check` and games read it: regular
+/// files only, and never more than the size cap plus one byte.
 pub fn read_document(path: &Path) -> Result<inbetween_scene::SceneFile, DocumentError> {
-    let bytes = std::fs::read(path).map_err(|source| DocumentError::Read {
-        path: path.into(),
-        source,
-    })?;
-    inbetween_scene::parse_bytes(&bytes, &inbetween_scene::Limits::default()).map_err(|e| {
-        DocumentError::Invalid {
+    match inbetween_scene::read_file_with(path, &inbetween_scene::Limits::default()) {
+        Ok(file) => Ok(file),
+        Err(inbetween_scene::SceneError::Io(source)) => Err(DocumentError::Read {
+            path: path.into(),
+            source,
+        }),
+        Err(e) => Err(DocumentError::Invalid {
             path: path.into(),
             message: e.messages().join("\n"),
-        }
-    })
+        }),
+    }
 }
 
 /// Saves the document to `path` atomically (the previous file is kept as `NAME.bak`) and marks

@@ -103,3 +103,23 @@ fn two_files_on_the_command_line_get_a_clear_message() {
         "{err}"
     );
 }
+
+#[test]
+fn the_editor_refuses_devices_and_folders_at_once() {
+    let mut editor = Editor::new();
+    let started = std::time::Instant::now();
+    for path in [std::path::PathBuf::from("/dev/zero"), fresh_dir("a-folder")] {
+        let err = open_document(editor.app.world_mut(), &path).expect_err("not a document");
+        assert!(
+            err.to_string().contains("not a regular file"),
+            "{}: {err}",
+            path.display()
+        );
+    }
+    assert!(
+        started.elapsed() < std::time::Duration::from_secs(5),
+        "refused without reading: {:?}",
+        started.elapsed()
+    );
+    assert!(editor.shapes().is_empty());
+}
