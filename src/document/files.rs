@@ -5,6 +5,11 @@
 //! filesystem is atomic, so at every moment the target holds either the old file or the new one.
 //! The previous file is kept beside it as `NAME.bak` (copied, never moved, so the target never
 //! disappears).
+//!
+//! A save keeps the file's identity: through a symbolic link it writes the link's target (the
+//! temporary file goes in the target's folder) and the link stays; the new file gets the old
+//! one's permissions, and its owner and group where the system permits. A hard link is not
+//! followed: the saved name gets the new file, other names of the old file keep the old bytes.
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Write};
@@ -38,6 +43,15 @@ pub fn write_atomic_with(
     bytes: &[u8],
     mut write: impl FnMut(&mut File, &[u8]) -> io::Result<()>,
 ) -> io::Result<()> {
+    // Through a symbolic link, save the file it points to.
+    let resolved;
+    let path = if fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+        resolved = fs::canonicalize(path)?;
+        resolved.as_path()
+    } else {
+        path
+    };
+    let old = fs::metadata(path).ok();
     let folder = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -55,10 +69,27 @@ pub fn write_atomic_with(
             .create_new(true)
             .open(&temp)?;
         write(&mut file, bytes)?;
+        if let Some(old) = &old {
+            file.set_permissions(old.permissions())?;
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::MetadataExt;
+                // Only root may give a file away; anyone else keeps their own ownership.
+                let _ = std::os::unix::fs::fchown(&file, Some(old.uid()), Some(old.gid()));
+            }
+        }
         file.sync_all()?;
         drop(file);
         if path.exists() {
-            keep_backup(path)?;
+            keep_backup(path).map_err(|e| {
+                io::Error::new(
+                    e.kind(),
+                    format!(
+                        "the backup {} could not be written: {e}",
+                        backup_path(path).display()
+                    ),
+                )
+            })?;
         }
         fs::rename(&temp, path)?;
         // The rename is durable once the folder's entry is on disk.
@@ -144,5 +175,49 @@ mod tests {
         assert!(err.is_err());
         let err = write_atomic(Path::new("/nonexistent-folder/x.inb.ron"), b"x");
         assert!(err.is_err());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_save_keeps_the_mode_and_writes_through_a_symlink() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = folder("identity");
+        let path = dir.join("private.inb.ron");
+        write_atomic(&path, b"one").unwrap();
+        fs::set_permissions(&path, fs::Permissions::from_mode(0o600)).unwrap();
+        write_atomic(&path, b"two").unwrap();
+        let mode = fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o600, "the mode is kept: {mode:o}");
+
+        let elsewhere = folder("identity-target");
+        let target = elsewhere.join("real.inb.ron");
+        write_atomic(&target, b"old").unwrap();
+        let link = dir.join("link.inb.ron");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert!(
+            fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink(),
+            "the link stays a link"
+        );
+        assert_eq!(
+            fs::read(&target).unwrap(),
+            b"new",
+            "the target got the save"
+        );
+        assert_eq!(fs::read(backup_path(&target)).unwrap(), b"old");
+    }
+
+    #[test]
+    fn a_backup_that_cannot_be_written_is_named() {
+        let dir = folder("bak-folder");
+        let path = dir.join("a.inb.ron");
+        write_atomic(&path, b"one").unwrap();
+        fs::create_dir_all(backup_path(&path)).unwrap();
+        let err = write_atomic(&path, b"two").unwrap_err().to_string();
+        assert!(err.contains("a.inb.ron.bak"), "{err}");
+        assert_eq!(fs::read(&path).unwrap(), b"one", "the file is intact");
     }
 }
