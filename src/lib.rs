@@ -16,6 +16,7 @@ pub mod capture;
 pub mod chains;
 pub mod document;
 pub mod export;
+pub mod headless;
 pub mod history;
 pub mod input;
 pub mod pivot;
@@ -78,6 +79,7 @@ impl Plugin for EditorPlugin {
             .init_resource::<tools::ToolSettings>()
             .init_resource::<viewport::CanvasView>()
             .init_resource::<ui::Panels>()
+            .init_resource::<ui::timeline_index::TimelineIndex>()
             .add_message::<input::PointerEvent>()
             .add_message::<actions::EditorAction>()
             .add_message::<history::SubmitCommand>()
@@ -137,6 +139,13 @@ impl Plugin for EditorPlugin {
                     viewport::page::sync_grid,
                 )
                     .in_set(EditorSystems::View),
+            )
+            .add_systems(
+                PostUpdate,
+                viewport::page::keep_backdrop_behind
+                    .after(bevy::transform::TransformSystems::Propagate)
+                    .before(bevy::camera::CameraUpdateSystems)
+                    .before(bevy::camera::visibility::VisibilitySystems::UpdateFrusta),
             );
         // The tools: one line each (state, system; cancelled together by Escape and undo).
         // Joints and the IK handle share the bones overlay (viewport::bones), drawn for both.

@@ -9,7 +9,7 @@ use bevy::prelude::*;
 use bevy::render::render_resource::{TextureFormat, TextureUsages};
 use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
-use inbetween_shapes::ShapesPlugin;
+use inbetween_shapes::{DepthSpan, ShapesPlugin};
 
 use crate::capture::{CapturePlugin, CaptureRequest, CaptureTarget, CapturedFrame, MAX_FRAMES};
 use crate::document::{DocumentSettings, ShapeData, ShapeIndex, spawn_shape};
@@ -65,12 +65,21 @@ pub fn render_page(
     let scale = (settings.page_size / size.as_vec2())
         .max_element()
         .max(f32::MIN_POSITIVE);
+    // Every shape's z between the clip planes (shapes are blended, ordered by z, so any z draws).
+    // A child's world z is a sum of local z's, so it lies between the sums of the negative and of
+    // the positive ones.
+    let zs = || shapes.iter().map(|s| s.transform.translation.z);
+    let (near, far) = DepthSpan::of([
+        zs().filter(|z| *z < 0.0).sum::<f32>(),
+        zs().filter(|z| *z > 0.0).sum::<f32>(),
+    ])
+    .clip_planes(0.0);
     app.world_mut().spawn((
         Camera2d,
         RenderTarget::Image(handle.clone().into()),
         Projection::Orthographic(OrthographicProjection {
-            near: -1.0e6,
-            far: 1.0e6,
+            near,
+            far,
             scale,
             ..OrthographicProjection::default_2d()
         }),

@@ -8,6 +8,7 @@ pub mod files;
 pub mod inspector;
 pub mod menu;
 pub mod timeline;
+pub mod timeline_index;
 pub mod toolbox;
 
 use bevy::ecs::system::SystemParam;
@@ -69,76 +70,18 @@ pub struct UiData<'w, 's> {
     document: Res<'w, crate::document::session::OpenDocument>,
     recent: Res<'w, crate::document::session::RecentFiles>,
     recovery: Option<Res<'w, crate::document::session::Recovery>>,
-    entities: Query<'w, 's, (Entity, &'static ShapeId)>,
+    index: Res<'w, crate::document::ShapeIndex>,
     tracks: crate::animation::TrackQuery<'w, 's>,
-    parents: Query<'w, 's, &'static ChildOf>,
     clock: Option<Res<'w, inbetween_keyframes::KeyframeClock>>,
     auto_key: Res<'w, crate::animation::AutoKey>,
 }
 
 impl UiData<'_, '_> {
-    /// The timeline's rows: top-level shapes topmost first, each followed by its children.
-    fn timeline_rows(&self) -> Vec<timeline::Row> {
-        let ids: std::collections::HashMap<Entity, ShapeId> =
-            self.entities.iter().map(|(e, id)| (e, *id)).collect();
-        let mut nodes: Vec<(Entity, ShapeId, Option<Entity>, f32)> = self
-            .entities
-            .iter()
-            .map(|(e, id)| {
-                let parent = self
-                    .parents
-                    .get(e)
-                    .ok()
-                    .map(|c| c.parent())
-                    .filter(|p| ids.contains_key(p));
-                let z = self
-                    .shapes
-                    .iter()
-                    .find(|s| s.0 == id)
-                    .map_or(0.0, |s| s.2.translation.z);
-                (e, *id, parent, z)
-            })
-            .collect();
-        nodes.sort_by(|a, b| b.3.total_cmp(&a.3));
-        let mut rows = Vec::new();
-        let mut stack: Vec<(Entity, usize)> = nodes
-            .iter()
-            .filter(|n| n.2.is_none())
-            .rev()
-            .map(|n| (n.0, 0))
-            .collect();
-        let mut seen = std::collections::HashSet::new();
-        while let Some((entity, depth)) = stack.pop() {
-            if !seen.insert(entity) {
-                continue;
-            }
-            let Some(id) = ids.get(&entity).copied() else {
-                continue;
-            };
-            let name = self
-                .shapes
-                .iter()
-                .find(|s| *s.0 == id)
-                .map(|s| s.1.to_string())
-                .unwrap_or_default();
-            let tracks = crate::animation::tracks_in(&self.tracks, entity);
-            rows.push(timeline::Row {
-                id,
-                name,
-                depth,
-                tracks,
-            });
-            for child in nodes.iter().filter(|n| n.2 == Some(entity)).rev() {
-                stack.push((child.0, depth + 1));
-            }
-        }
-        rows
-    }
-
     fn shape_data(&self, id: ShapeId) -> Option<ShapeData> {
+        let entity = self.index.get(id)?;
         self.shapes
-            .iter()
-            .find(|(sid, ..)| **sid == id)
+            .get(entity)
+            .ok()
             .map(|(id, name, t, shape, fill)| ShapeData {
                 id: *id,
                 name: name.to_string(),
@@ -161,8 +104,13 @@ pub fn editor_ui(
     mut settings: ResMut<ToolSettings>,
     document: Res<DocumentSettings>,
     mut key_selection: ResMut<crate::animation::KeySelection>,
+    (mut timeline_index, mut index_source): (
+        ResMut<timeline_index::TimelineIndex>,
+        timeline_index::IndexSource,
+    ),
     mut fitted: Local<bool>,
 ) -> Result {
+    index_source.refresh(&mut timeline_index);
     let ctx = contexts.ctx_mut()?;
     let mut root = egui::Ui::new(
         ctx.clone(),
@@ -222,11 +170,21 @@ pub fn editor_ui(
                     .is_some_and(|c| c.loop_mode() != inbetween_keyframes::LoopMode::Once),
                 auto_key: data.auto_key.0,
             };
-            let rows = data.timeline_rows();
-            let (timeline_intents, keys) =
-                panels
-                    .timeline
-                    .ui(ui, &rows, &selection, &key_selection, transport, &status);
+            // The tracks of a shape, cloned only when a key drag starts.
+            let tracks_of = |id: ShapeId| {
+                data.index
+                    .get(id)
+                    .map(|e| crate::animation::tracks_in(&data.tracks, e))
+            };
+            let (timeline_intents, keys) = panels.timeline.ui(
+                ui,
+                &timeline_index,
+                &selection,
+                &key_selection,
+                transport,
+                &status,
+                &tracks_of,
+            );
             intents.extend(timeline_intents);
             if let Some(keys) = keys {
                 // The key selection is editor state, not the document.

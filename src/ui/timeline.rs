@@ -13,6 +13,7 @@ use inbetween_keyframes::{CubicBezierTiming, Timing};
 use inbetween_shapes::ShapeId;
 
 use super::UiIntent;
+use super::timeline_index::{RowKeys, TimelineIndex};
 use crate::actions::EditorAction;
 use crate::animation::{Channel, KeyRef, TrackSet, channel_label};
 use crate::history::{Change, EditorCommand, SubmitCommand};
@@ -28,19 +29,6 @@ pub struct Status {
     pub cursor: Option<Vec2>,
     /// The last refused command.
     pub error: Option<String>,
-}
-
-/// One shape's row.
-#[derive(Clone, Debug)]
-pub struct Row {
-    /// The shape.
-    pub id: ShapeId,
-    /// Its name.
-    pub name: String,
-    /// Depth in the hierarchy (0 for top-level shapes).
-    pub depth: usize,
-    /// Its keys.
-    pub tracks: TrackSet,
 }
 
 /// The playback state the panel shows.
@@ -63,8 +51,10 @@ pub struct Transport {
 /// Where the panel drew things, for hit tests and for tests that click on keys.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TimelineLayout {
-    /// Screen x of frame 0.
+    /// Screen x of the left edge of the keys area.
     pub x0: f32,
+    /// The frame at `x0` (a fraction when zoomed in and panned).
+    pub first_frame: f64,
     /// Pixels per frame.
     pub px_per_frame: f32,
     /// The ruler's rectangle (min x, min y, max x, max y).
@@ -76,12 +66,14 @@ pub struct TimelineLayout {
 impl TimelineLayout {
     /// Screen x of a frame.
     pub fn x_of(&self, frame: u32) -> f32 {
-        self.x0 + frame as f32 * self.px_per_frame
+        self.x0 + ((f64::from(frame) - self.first_frame) * f64::from(self.px_per_frame)) as f32
     }
 
-    /// The frame nearest screen x.
+    /// The frame nearest screen x (0 left of the first frame; `as` saturates far right).
     pub fn frame_at(&self, x: f32) -> u32 {
-        ((x - self.x0) / self.px_per_frame).round().max(0.0) as u32
+        (self.first_frame + f64::from(x - self.x0) / f64::from(self.px_per_frame))
+            .round()
+            .max(0.0) as u32
     }
 }
 
@@ -93,12 +85,27 @@ struct Retime {
     delta: i64,
 }
 
+/// The frames the keys area shows: `span` frames from `first`. Fitted to the whole length until
+/// the user zooms (Ctrl+wheel) or pans (Shift+wheel, or a horizontal wheel).
+#[derive(Clone, Copy, Debug, Default)]
+struct FrameView {
+    first: f64,
+    span: f64,
+    /// The length the view was last fitted to; a new length fits it again.
+    fitted_to: u32,
+}
+
 /// The timeline's state across frames.
 #[derive(Default, Debug)]
 pub struct TimelinePanel {
     expanded: HashSet<ShapeId>,
     retime: Option<Retime>,
     box_start: Option<egui::Pos2>,
+    view: FrameView,
+    /// The first line (shape or channel row) shown; the wheel scrolls it.
+    scroll: usize,
+    /// The selection last frame, to bring a newly selected shape's row into view.
+    last_selection: Vec<ShapeId>,
     /// Where things were drawn last frame.
     pub layout: TimelineLayout,
 }
@@ -130,35 +137,56 @@ pub fn timing_choices() -> Vec<(&'static str, Timing)> {
     ]
 }
 
-fn keys_of_row(tracks: &TrackSet, channel: Option<Channel>) -> Vec<u32> {
-    match channel {
-        Some(c) => tracks.frames(c),
-        None => tracks.all_frames(),
-    }
+/// The key refs a key at `frame` on a line means (a summary line means every channel keyed there).
+fn refs_of(
+    id: ShapeId,
+    keys: &RowKeys,
+    channel: Option<Channel>,
+    frame: u32,
+) -> impl Iterator<Item = KeyRef> + '_ {
+    let channels: &[Channel] = match channel {
+        Some(_) => &[],
+        None => &Channel::ALL,
+    };
+    channel
+        .into_iter()
+        .chain(
+            channels
+                .iter()
+                .copied()
+                .filter(move |c| keys.has(*c, frame)),
+        )
+        .map(move |c| (id, c, frame))
 }
 
-/// The key refs a click on a row's key at `frame` means (a summary row means every channel).
-fn refs_of(row: &Row, channel: Option<Channel>, frame: u32) -> Vec<KeyRef> {
-    match channel {
-        Some(c) => vec![(row.id, c, frame)],
-        None => Channel::ALL
-            .iter()
-            .filter(|c| row.tracks.frames(**c).contains(&frame))
-            .map(|c| (row.id, *c, frame))
-            .collect(),
+/// The smallest of 1, 2, 5 x 10^k frames that is at least `min_px` pixels wide.
+fn label_step(px_per_frame: f32, min_px: f32) -> u64 {
+    let mut step = 1u64;
+    for _ in 0..20 {
+        for m in [1, 2, 5] {
+            if (step * m) as f32 * px_per_frame >= min_px {
+                return step * m;
+            }
+        }
+        step *= 10;
     }
+    step
 }
+
+/// A line of the timeline: a shape's summary (`None`) or one of its channels.
+type Line = (usize, Option<Channel>);
 
 impl TimelinePanel {
     /// Draws the timeline; returns actions, commands and selection changes.
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
-        rows: &[Row],
+        index: &TimelineIndex,
         selection: &[ShapeId],
         keys: &[KeyRef],
         transport: Transport,
         status: &Status,
+        tracks_of: &dyn Fn(ShapeId) -> Option<TrackSet>,
     ) -> (Vec<UiIntent>, Option<Vec<KeyRef>>) {
         let mut out = Vec::new();
         let mut new_keys: Option<Vec<KeyRef>> = None;
@@ -187,30 +215,97 @@ impl TimelinePanel {
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         let painter = ui.painter_at(area);
         let visuals = ui.visuals().clone();
+        let rows = index.rows();
         // `frames` is a count: the frames shown and played are `0..=last`.
         let frames = transport.frames.max(1);
         let last = frames - 1;
         let keys_left = area.min.x + NAME_WIDTH + 8.0;
-        let px_per_frame = ((area.max.x - keys_left - 10.0) / frames as f32).max(0.5);
+        let keys_width = (area.max.x - keys_left - 10.0).max(1.0);
         let ruler = egui::Rect::from_min_max(
             egui::pos2(keys_left - 4.0, area.min.y),
             egui::pos2(area.max.x, area.min.y + 18.0),
         );
+
+        // The lines: every shape, and the channels of expanded ones.
+        let mut lines: Vec<Line> = Vec::with_capacity(rows.len());
+        for (i, row) in rows.iter().enumerate() {
+            lines.push((i, None));
+            if self.expanded.contains(&row.id) {
+                let channels = &index.keys(row.entity).channels;
+                lines.extend(channels.iter().map(|(c, _)| (i, Some(*c))));
+            }
+        }
+        let lines_top = ruler.max.y + 4.0;
+        let visible_lines = (((area.max.y - lines_top) / ROW_HEIGHT).floor().max(0.0)) as usize;
+
+        // Wheel: rows up and down; Shift+wheel (or a sideways wheel) pans frames; Ctrl+wheel
+        // zooms frames about the pointer.
+        self.fit_view(frames);
+        let pointer_x = response.hover_pos().map(|p| p.x);
+        if response.hovered() {
+            let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta, i.zoom_delta()));
+            let px = keys_width as f64 / self.view.span;
+            if zoom != 1.0 {
+                let anchor = pointer_x.map_or(0.0, |x| f64::from((x - keys_left).max(0.0)));
+                let at = self.view.first + anchor / px;
+                let min_span = (f64::from(keys_width) / 40.0).max(1.0);
+                self.view.span = (self.view.span / f64::from(zoom))
+                    .clamp(min_span.min(f64::from(frames)), f64::from(frames));
+                self.view.first = at - anchor / (keys_width as f64 / self.view.span);
+            }
+            if scroll.x != 0.0 {
+                self.view.first -= f64::from(scroll.x) / px;
+            }
+            if scroll.y != 0.0 {
+                let step = (-scroll.y / ROW_HEIGHT).round() as i64;
+                self.scroll = (self.scroll as i64 + step).max(0) as usize;
+            }
+        }
+        // Playback pages the view along with the playhead.
+        let frame_f = f64::from(transport.frame);
+        if transport.playing
+            && (frame_f < self.view.first || frame_f > self.view.first + self.view.span)
+        {
+            self.view.first = frame_f;
+        }
+        self.view.first = self
+            .view
+            .first
+            .clamp(0.0, (f64::from(frames) - self.view.span).max(0.0));
+        // A newly selected shape's row comes into view.
+        if selection != self.last_selection.as_slice() {
+            self.last_selection = selection.to_vec();
+            let shown = self.scroll..self.scroll + visible_lines;
+            if let Some(first) = selection.first()
+                && let Some(line) = lines
+                    .iter()
+                    .position(|(i, c)| c.is_none() && rows[*i].id == *first)
+                && !shown.contains(&line)
+            {
+                self.scroll = line.saturating_sub(visible_lines / 2);
+            }
+        }
+        self.scroll = self
+            .scroll
+            .min(lines.len().saturating_sub(visible_lines.max(1)));
+
+        let px_per_frame = (f64::from(keys_width) / self.view.span) as f32;
         self.layout.x0 = keys_left;
+        self.layout.first_frame = self.view.first;
         self.layout.px_per_frame = px_per_frame;
         self.layout.ruler = [ruler.min.x, ruler.min.y, ruler.max.x, ruler.max.y];
         self.layout.rows.clear();
+        // The frames in view, whole, with a frame's margin either side.
+        let first_shown = self.view.first.floor().max(0.0) as u32;
+        let last_shown = ((self.view.first + self.view.span).ceil() as u32).min(last);
 
-        // Ruler: a tick every frame when there is room, labels every few.
+        // Ruler: a tick every frame when there is room, labels every few; only those in view.
         painter.rect_filled(ruler, 0.0, visuals.extreme_bg_color);
-        let label_every = [1u32, 2, 5, 10, 20, 50, 100, 200, 500, 1000]
-            .into_iter()
-            .find(|n| *n as f32 * px_per_frame >= 36.0)
-            .unwrap_or(1000);
+        let label_every = label_step(px_per_frame, 36.0);
         let tick_every = if px_per_frame >= 4.0 { 1 } else { label_every };
-        let mut f = 0;
-        while f <= last {
-            let x = self.layout.x_of(f);
+        let mut f = u64::from(first_shown).div_ceil(tick_every) * tick_every;
+        while f <= u64::from(last_shown) {
+            let x = self.layout.x_of(f as u32);
             let tall = f % label_every == 0;
             painter.line_segment(
                 [
@@ -231,100 +326,112 @@ impl TimelinePanel {
             f += tick_every;
         }
 
-        // Rows.
+        // Lines in view.
         let selected_keys: HashSet<KeyRef> = keys.iter().copied().collect();
-        let mut y = ruler.max.y + 4.0;
-        let mut hits: Vec<(egui::Rect, usize, Option<Channel>, u32)> = Vec::new();
+        let mut hits: Vec<(egui::Rect, Line, u32)> = Vec::new();
         if rows.is_empty() {
             painter.text(
-                egui::pos2(area.min.x + 8.0, y + 4.0),
+                egui::pos2(area.min.x + 8.0, lines_top + 4.0),
                 egui::Align2::LEFT_TOP,
                 "No shapes yet: pick the rectangle tool (R) and drag on the canvas.",
                 egui::FontId::proportional(13.0),
                 visuals.weak_text_color(),
             );
         }
-        for (i, row) in rows.iter().enumerate() {
-            let mut channels: Vec<Option<Channel>> = vec![None];
-            if self.expanded.contains(&row.id) {
-                channels.extend(row.tracks.channels().into_iter().map(Some));
+        let mut y = lines_top;
+        let end = (self.scroll + visible_lines).min(lines.len());
+        for &(i, channel) in &lines[self.scroll.min(end)..end] {
+            let row = &rows[i];
+            let row_keys = index.keys(row.entity);
+            let row_rect = egui::Rect::from_min_max(
+                egui::pos2(area.min.x, y),
+                egui::pos2(area.max.x, y + ROW_HEIGHT),
+            );
+            let cy = row_rect.center().y;
+            self.layout.rows.push((row.id, channel, cy));
+            if channel.is_none() && selection.contains(&row.id) {
+                painter.rect_filled(
+                    row_rect,
+                    0.0,
+                    visuals.selection.bg_fill.gamma_multiply(0.35),
+                );
             }
-            for channel in channels {
-                if y + ROW_HEIGHT > area.max.y {
-                    break;
-                }
-                let row_rect = egui::Rect::from_min_max(
-                    egui::pos2(area.min.x, y),
-                    egui::pos2(area.max.x, y + ROW_HEIGHT),
-                );
-                let cy = row_rect.center().y;
-                self.layout.rows.push((row.id, channel, cy));
-                if selection.contains(&row.id) && channel.is_none() {
-                    painter.rect_filled(
-                        row_rect,
-                        0.0,
-                        visuals.selection.bg_fill.gamma_multiply(0.35),
-                    );
-                }
-                let indent =
-                    8.0 + row.depth as f32 * 12.0 + if channel.is_some() { 16.0 } else { 0.0 };
-                let label = match channel {
-                    Some(c) => channel_label(c).to_string(),
-                    None => {
-                        let arrow = if row.tracks.is_empty() {
-                            "  "
-                        } else if self.expanded.contains(&row.id) {
-                            "▼ "
-                        } else {
-                            "▶ "
-                        };
-                        format!("{arrow}{}", row.name)
-                    }
-                };
-                painter.text(
-                    egui::pos2(area.min.x + indent, cy),
-                    egui::Align2::LEFT_CENTER,
-                    label,
-                    egui::FontId::proportional(13.0),
-                    if channel.is_some() {
-                        visuals.weak_text_color()
+            let indent = 8.0 + row.depth as f32 * 12.0 + if channel.is_some() { 16.0 } else { 0.0 };
+            let label = match channel {
+                Some(c) => channel_label(c).to_string(),
+                None => {
+                    let arrow = if row_keys.all.is_empty() {
+                        "  "
+                    } else if self.expanded.contains(&row.id) {
+                        "▼ "
                     } else {
-                        visuals.text_color()
-                    },
-                );
-                for frame in keys_of_row(&row.tracks, channel) {
-                    let x = self.layout.x_of(frame);
-                    let rect = egui::Rect::from_center_size(
-                        egui::pos2(x, cy),
-                        egui::vec2(KEY_SIZE, KEY_SIZE),
-                    );
-                    let refs = refs_of(row, channel, frame);
-                    let selected =
-                        refs.iter().all(|r| selected_keys.contains(r)) && !refs.is_empty();
-                    let fill = if selected {
-                        egui::Color32::from_rgb(255, 190, 60)
-                    } else {
-                        visuals.widgets.inactive.fg_stroke.color
+                        "▶ "
                     };
-                    painter.rect_filled(rect, 1.0, fill);
-                    painter.rect_stroke(
-                        rect,
-                        1.0,
-                        egui::Stroke::new(1.0, egui::Color32::BLACK),
-                        egui::StrokeKind::Middle,
-                    );
-                    hits.push((rect.expand(2.0), i, channel, frame));
+                    format!("{arrow}{}", row.name)
                 }
-                y += ROW_HEIGHT;
+            };
+            painter.text(
+                egui::pos2(area.min.x + indent, cy),
+                egui::Align2::LEFT_CENTER,
+                label,
+                egui::FontId::proportional(13.0),
+                if channel.is_some() {
+                    visuals.weak_text_color()
+                } else {
+                    visuals.text_color()
+                },
+            );
+            // Keys in view, found by binary search; at most one drawn per pixel column.
+            let frames_of_line = row_keys.frames(channel);
+            let lo = frames_of_line.partition_point(|f| *f < first_shown);
+            let hi = frames_of_line.partition_point(|f| *f <= last_shown);
+            let mut last_x = f32::NEG_INFINITY;
+            for &frame in &frames_of_line[lo..hi] {
+                let x = self.layout.x_of(frame);
+                if x - last_x < 1.0 {
+                    continue;
+                }
+                last_x = x;
+                let rect =
+                    egui::Rect::from_center_size(egui::pos2(x, cy), egui::vec2(KEY_SIZE, KEY_SIZE));
+                let mut refs = refs_of(row.id, row_keys, channel, frame).peekable();
+                let selected = refs.peek().is_some() && refs.all(|r| selected_keys.contains(&r));
+                let fill = if selected {
+                    egui::Color32::from_rgb(255, 190, 60)
+                } else {
+                    visuals.widgets.inactive.fg_stroke.color
+                };
+                painter.rect_filled(rect, 1.0, fill);
+                painter.rect_stroke(
+                    rect,
+                    1.0,
+                    egui::Stroke::new(1.0, egui::Color32::BLACK),
+                    egui::StrokeKind::Middle,
+                );
+                hits.push((rect.expand(2.0), (i, channel), frame));
             }
+            y += ROW_HEIGHT;
+        }
+        // Where the rows in view sit among all of them.
+        if lines.len() > visible_lines && visible_lines > 0 {
+            let track_h = area.max.y - lines_top;
+            let top = lines_top + track_h * self.scroll as f32 / lines.len() as f32;
+            let h = (track_h * visible_lines as f32 / lines.len() as f32).max(6.0);
+            painter.rect_filled(
+                egui::Rect::from_min_size(egui::pos2(area.max.x - 5.0, top), egui::vec2(4.0, h)),
+                2.0,
+                visuals.widgets.inactive.bg_fill,
+            );
         }
 
         // Playhead.
-        let px = self.layout.x_of(transport.frame);
-        painter.line_segment(
-            [egui::pos2(px, ruler.min.y), egui::pos2(px, area.max.y)],
-            egui::Stroke::new(1.5, egui::Color32::from_rgb(240, 80, 70)),
-        );
+        if (first_shown..=last_shown).contains(&transport.frame) {
+            let px = self.layout.x_of(transport.frame);
+            painter.line_segment(
+                [egui::pos2(px, ruler.min.y), egui::pos2(px, area.max.y)],
+                egui::Stroke::new(1.5, egui::Color32::from_rgb(240, 80, 70)),
+            );
+        }
 
         // Interaction.
         let pointer = response.interact_pointer_pos().or(response.hover_pos());
@@ -332,6 +439,9 @@ impl TimelinePanel {
         let press = ui.input(|i| i.pointer.press_origin());
         let shift = ui.input(|i| i.modifiers.shift);
         let hit_at = |p: egui::Pos2| hits.iter().find(|(r, ..)| r.contains(p)).copied();
+        let refs_at = |(i, channel): Line, frame: u32| -> Vec<KeyRef> {
+            refs_of(rows[i].id, index.keys(rows[i].entity), channel, frame).collect()
+        };
         if let Some(p) = pointer {
             if response.drag_started() || response.clicked() {
                 let p = if response.drag_started() {
@@ -343,10 +453,10 @@ impl TimelinePanel {
                     out.push(UiIntent::Action(EditorAction::SeekFrame(
                         self.layout.frame_at(p.x).min(last),
                     )));
-                } else if let Some((_, i, channel, frame)) = hit_at(p) {
-                    let refs = refs_of(&rows[i], channel, frame);
+                } else if let Some((_, line, frame)) = hit_at(p) {
+                    let refs = refs_at(line, frame);
                     let mut next: Vec<KeyRef> = if shift { keys.to_vec() } else { Vec::new() };
-                    let all_selected = refs.iter().all(|r| keys.contains(r));
+                    let all_selected = refs.iter().all(|r| selected_keys.contains(r));
                     if shift && all_selected {
                         next.retain(|k| !refs.contains(k));
                     } else if !shift && all_selected && response.drag_started() {
@@ -358,13 +468,13 @@ impl TimelinePanel {
                     }
                     if response.drag_started() && next.iter().any(|k| k.2 == frame) {
                         let mut ids: Vec<ShapeId> = next.iter().map(|k| k.0).collect();
+                        ids.sort_unstable();
                         ids.dedup();
                         self.retime = Some(Retime {
                             start_frame: frame,
-                            before: rows
-                                .iter()
-                                .filter(|r| ids.contains(&r.id))
-                                .map(|r| (r.id, r.tracks.clone()))
+                            before: ids
+                                .into_iter()
+                                .filter_map(|id| tracks_of(id).map(|t| (id, t)))
                                 .collect(),
                             delta: 0,
                         });
@@ -429,12 +539,27 @@ impl TimelinePanel {
                     );
                 }
                 if let Some(start) = self.box_start.take() {
+                    // Every key inside the box, drawn or hidden under a neighbour: the frames
+                    // it spans on the lines it crosses.
                     let r = egui::Rect::from_two_pos(start, p);
+                    let f0 = self.layout.frame_at(r.min.x - KEY_SIZE / 2.0);
+                    let f1 = self.layout.frame_at(r.max.x + KEY_SIZE / 2.0);
                     let mut next: Vec<KeyRef> = if shift { keys.to_vec() } else { Vec::new() };
-                    for (rect, i, channel, frame) in &hits {
-                        if r.intersects(*rect) {
-                            for k in refs_of(&rows[*i], *channel, *frame) {
-                                if !next.contains(&k) {
+                    let mut seen: HashSet<KeyRef> = next.iter().copied().collect();
+                    for (id, channel, cy) in &self.layout.rows {
+                        if (cy - r.center().y).abs() > r.height() / 2.0 + KEY_SIZE / 2.0 {
+                            continue;
+                        }
+                        let Some(row) = rows.iter().find(|row| row.id == *id) else {
+                            continue;
+                        };
+                        let row_keys = index.keys(row.entity);
+                        let line_frames = row_keys.frames(*channel);
+                        let lo = line_frames.partition_point(|f| *f < f0);
+                        let hi = line_frames.partition_point(|f| *f <= f1);
+                        for &frame in &line_frames[lo..hi] {
+                            for k in refs_of(*id, row_keys, *channel, frame) {
+                                if seen.insert(k) {
                                     next.push(k);
                                 }
                             }
@@ -447,10 +572,10 @@ impl TimelinePanel {
         // Interpolation menu on a key.
         if let Some(p) = ui.input(|i| i.pointer.interact_pos())
             && response.secondary_clicked()
-            && let Some((_, i, channel, frame)) = hit_at(p)
+            && let Some((_, line, frame)) = hit_at(p)
         {
-            let refs = refs_of(&rows[i], channel, frame);
-            if !refs.iter().all(|r| keys.contains(r)) {
+            let refs = refs_at(line, frame);
+            if !refs.iter().all(|r| selected_keys.contains(r)) {
                 new_keys = Some(refs);
             }
         }
@@ -469,6 +594,17 @@ impl TimelinePanel {
             }
         });
         (out, new_keys)
+    }
+
+    /// Fits the frame view to the whole length when the length changed (or on first use).
+    fn fit_view(&mut self, frames: u32) {
+        if self.view.fitted_to != frames || self.view.span <= 0.0 {
+            self.view = FrameView {
+                first: 0.0,
+                span: f64::from(frames),
+                fitted_to: frames,
+            };
+        }
     }
 
     fn transport(&self, ui: &mut egui::Ui, t: Transport, out: &mut Vec<UiIntent>) {

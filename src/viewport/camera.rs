@@ -122,11 +122,8 @@ pub fn spawn_canvas_camera(mut commands: Commands) {
     commands.spawn((
         Camera2d,
         CanvasCamera,
-        Projection::Orthographic(OrthographicProjection {
-            near: -1.0e6,
-            far: 1.0e6,
-            ..OrthographicProjection::default_2d()
-        }),
+        // The clip planes follow the document's z range (viewport::page::keep_backdrop_behind).
+        Projection::Orthographic(OrthographicProjection::default_2d()),
         Transform::default(),
     ));
 }

@@ -1,6 +1,7 @@
 //! The page rectangle (the document's frame) and the background grid behind the shapes.
 //!
-//! Both are ordinary meshes far below the shapes in z, so shapes always draw over them. The grid
+//! Both are ordinary meshes below the lowest shape in z ([`keep_backdrop_behind`] moves them and
+//! the camera's clip planes with the document's z range), so shapes always draw over them. The grid
 //! covers the visible canvas and picks its spacing from the zoom (1, 2 or 5 times a power of ten
 //! world units, at least [`MIN_GRID_PX`] pixels apart), so it never turns into a grey wash.
 
@@ -8,13 +9,14 @@ use bevy::asset::RenderAssetUsages;
 use bevy::mesh::{Mesh, PrimitiveTopology};
 use bevy::prelude::*;
 
+use inbetween_shapes::{DepthSpan, Shape, fill_material};
+
 use super::CanvasView;
+use super::camera::CanvasCamera;
 use crate::document::DocumentSettings;
 
 /// Closest two grid lines get on screen.
 pub const MIN_GRID_PX: f32 = 16.0;
-const GRID_Z: f32 = -9.0e5;
-const PAGE_Z: f32 = -8.0e5;
 
 /// Marks the page entity.
 #[derive(Component)]
@@ -49,8 +51,9 @@ pub fn spawn_page_and_grid(
     commands.spawn((
         Page,
         Mesh2d(meshes.add(Rectangle::from_size(Vec2::ONE))),
-        MeshMaterial2d(materials.add(ColorMaterial::from_color(settings.page_color))),
-        Transform::from_xyz(0.0, 0.0, PAGE_Z).with_scale(settings.page_size.extend(1.0)),
+        MeshMaterial2d(materials.add(fill_material(settings.page_color))),
+        Transform::from_xyz(0.0, 0.0, DepthSpan::of([]).behind(1.0))
+            .with_scale(settings.page_size.extend(1.0)),
     ));
     commands.spawn((
         Grid::default(),
@@ -58,8 +61,8 @@ pub fn spawn_page_and_grid(
             PrimitiveTopology::LineList,
             RenderAssetUsages::default(),
         ))),
-        MeshMaterial2d(materials.add(ColorMaterial::from_color(Color::srgb(0.21, 0.22, 0.245)))),
-        Transform::from_xyz(0.0, 0.0, GRID_Z),
+        MeshMaterial2d(materials.add(fill_material(Color::srgb(0.21, 0.22, 0.245)))),
+        Transform::from_xyz(0.0, 0.0, DepthSpan::of([]).behind(2.0)),
     ));
 }
 
@@ -70,6 +73,44 @@ pub fn sync_page(settings: Res<DocumentSettings>, mut pages: Query<&mut Transfor
     }
     for mut t in &mut pages {
         t.scale = settings.page_size.extend(1.0);
+    }
+}
+
+/// Keeps the page and the grid behind the lowest shape and the canvas camera's clip planes around
+/// every shape, for any finite z the document holds. Runs after transform propagation (it reads
+/// world z), so it writes the backdrop's `GlobalTransform` too: both are root entities.
+pub fn keep_backdrop_behind(
+    shapes: Query<&GlobalTransform, With<Shape>>,
+    mut backdrop: ParamSet<(
+        Query<(&mut Transform, &mut GlobalTransform), (With<Page>, Without<Shape>)>,
+        Query<(&mut Transform, &mut GlobalTransform), (With<Grid>, Without<Shape>)>,
+    )>,
+    mut cameras: Query<
+        (&GlobalTransform, &mut Projection),
+        (With<CanvasCamera>, Without<Page>, Without<Grid>),
+    >,
+) {
+    let span = DepthSpan::of(shapes.iter().map(|t| t.translation().z));
+    let place = |(mut t, mut global): (Mut<Transform>, Mut<GlobalTransform>), z: f32| {
+        if t.translation.z != z {
+            t.translation.z = z;
+            *global = GlobalTransform::from(*t);
+        }
+    };
+    for item in &mut backdrop.p0() {
+        place(item, span.behind(1.0));
+    }
+    for item in &mut backdrop.p1() {
+        place(item, span.behind(2.0));
+    }
+    for (camera, mut projection) in &mut cameras {
+        if let Projection::Orthographic(ortho) = projection.as_mut() {
+            let (near, far) = span.clip_planes(camera.translation().z);
+            // Compared first, so an unchanged span does not mark the projection changed.
+            if (ortho.near, ortho.far) != (near, far) {
+                (ortho.near, ortho.far) = (near, far);
+            }
+        }
     }
 }
 

@@ -5,14 +5,10 @@ use bevy::input::keyboard::{Key, KeyboardInput};
 use bevy::input::mouse::{MouseButtonInput, MouseScrollUnit, MouseWheel};
 use bevy::input::touch::TouchPhase;
 use bevy::prelude::*;
-use bevy::render::RenderPlugin;
-use bevy::render::settings::WgpuSettings;
-use bevy::window::{CursorMoved, ExitCondition, PrimaryWindow, WindowEvent, WindowResolution};
-use bevy::winit::WinitPlugin;
+use bevy::window::{CursorMoved, PrimaryWindow, WindowEvent};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU32, Ordering};
 
-use inbetween::EditorPlugin;
 use inbetween::document::ShapeData;
 use inbetween::document::session::Autosave;
 use inbetween::history::shape_data;
@@ -40,40 +36,11 @@ impl Editor {
 
     /// The editor keeping its autosave and recent files in `dir`.
     pub fn with_data_dir(dir: PathBuf) -> Self {
-        let mut app = App::new();
-        app.insert_resource(Autosave::in_folder(
-            Some(dir),
-            std::time::Duration::from_secs(3600),
-        ));
-        app.add_plugins(
-            DefaultPlugins
-                .set(RenderPlugin {
-                    render_creation: WgpuSettings {
-                        backends: None,
-                        ..default()
-                    }
-                    .into(),
-                    ..default()
-                })
-                .set(WindowPlugin {
-                    primary_window: Some(Window {
-                        resolution: WindowResolution::new(WINDOW.x as u32, WINDOW.y as u32),
-                        ..default()
-                    }),
-                    exit_condition: ExitCondition::DontExit,
-                    ..default()
-                })
-                .disable::<WinitPlugin>()
-                // One global logger per process; every test builds an app.
-                .disable::<bevy::log::LogPlugin>(),
-        )
-        .add_plugins(EditorPlugin);
-        // There is no winit window to place an IME candidate box on.
-        app.world_mut()
-            .resource_mut::<bevy_egui::EguiGlobalSettings>()
-            .enable_ime = false;
-        app.finish();
-        app.cleanup();
+        let app = inbetween::headless::headless_editor(
+            WINDOW.as_uvec2(),
+            Autosave::in_folder(Some(dir), std::time::Duration::from_secs(3600)),
+            None,
+        );
         let mut editor = Self {
             app,
             window: Entity::PLACEHOLDER,

@@ -123,3 +123,104 @@ fn the_editor_refuses_devices_and_folders_at_once() {
     );
     assert!(editor.shapes().is_empty());
 }
+
+/// Valid but extreme documents: each opens in a bounded number of frames, stays usable while the
+/// playhead moves, and saves back to the bytes it was read from with nothing marked unsaved.
+#[test]
+fn accepted_extremes_open_unchanged_clean_and_usable() {
+    use inbetween::actions::EditorAction;
+    use inbetween::headless::generated_document;
+
+    let mut far_z = SceneFile::default();
+    for (i, z) in [1.0e9f32, -1.0e9, 0.0, 1.0e8, -1.0e8]
+        .into_iter()
+        .enumerate()
+    {
+        let mut s = one_shape(i as u64 + 1);
+        s.transform.z = z;
+        far_z.shapes.push(s);
+    }
+    let mut names = SceneFile::default();
+    for (i, name) in ["", "Ünïcødé 形 🎬", &"x".repeat(1024)]
+        .into_iter()
+        .enumerate()
+    {
+        let mut s = one_shape(i as u64 + 1);
+        s.name = name.to_string();
+        names.shapes.push(s);
+    }
+    let mut deep = SceneFile::default();
+    for i in 0..200u64 {
+        let mut s = one_shape(i + 1);
+        s.parent = (i > 0).then_some(i);
+        deep.shapes.push(s);
+    }
+    let cases: Vec<(&str, SceneFile)> = vec![
+        ("far z", far_z),
+        ("names", names),
+        ("200 deep", deep),
+        (
+            "fps 1, long",
+            SceneFile {
+                fps: 1,
+                frames: 1_000_000,
+                ..generated_document(3, 5)
+            },
+        ),
+        (
+            "fps 240",
+            SceneFile {
+                fps: 240,
+                ..generated_document(3, 5)
+            },
+        ),
+        ("100k keys", generated_document(1, 100_000)),
+        ("5k shapes", generated_document(5_000, 2)),
+    ];
+    for (name, doc) in cases {
+        let mut editor = Editor::new();
+        let started = std::time::Instant::now();
+        let text = open_doc(&mut editor, &doc, "extreme.inb.ron");
+        // Scrub to the middle and the end, and play a few frames.
+        let frames = doc.frames.max(1);
+        for f in [frames / 2, frames - 1] {
+            editor
+                .app
+                .world_mut()
+                .write_message(EditorAction::SeekFrame(f));
+            editor.frames(2);
+        }
+        editor
+            .app
+            .world_mut()
+            .write_message(EditorAction::PlayPause);
+        editor.frames(3);
+        editor
+            .app
+            .world_mut()
+            .write_message(EditorAction::PlayPause);
+        editor
+            .app
+            .world_mut()
+            .write_message(EditorAction::SeekFrame(0));
+        editor.frames(2);
+        let elapsed = started.elapsed();
+        eprintln!("{name}: open and 14 frames in {elapsed:?}");
+        assert!(
+            elapsed < std::time::Duration::from_secs(60),
+            "{name}: 14 frames took {elapsed:?}"
+        );
+        assert!(
+            !editor
+                .app
+                .world()
+                .resource::<inbetween::history::History>()
+                .is_dirty(),
+            "{name}: opening and moving the playhead mark nothing unsaved"
+        );
+        assert!(
+            document_text(editor.app.world_mut()) == text,
+            "{name}: open then save gives other bytes"
+        );
+    }
+}

@@ -65,3 +65,33 @@ fn known_shapes_render_where_they_are() {
         .save(std::env::temp_dir().join("inbetween-render-test.png"))
         .expect("saved");
 }
+
+#[test]
+fn shapes_far_out_in_z_draw_in_order_over_the_page() {
+    let settings = DocumentSettings {
+        page_size: Vec2::new(400.0, 200.0),
+        page_color: Color::WHITE,
+        ..default()
+    };
+    let square = |id, x: f32, z: f32, size: f32, fill| ShapeData {
+        id: ShapeId(id),
+        name: format!("z {z}"),
+        transform: Transform::from_xyz(x, 0.0, z),
+        shape: Shape::rectangle(Vec2::splat(size)),
+        fill,
+    };
+    // Blue far below, red far above it and overlapping, green just above blue: 1e8 apart, then 1.
+    let shapes = vec![
+        square(1, -40.0, 1.0e8, 100.0, Color::srgb(1.0, 0.0, 0.0)),
+        square(2, 40.0, -1.0e8, 100.0, Color::srgb(0.0, 0.0, 1.0)),
+        square(3, 80.0, -1.0e8 + 16.0, 20.0, Color::srgb(0.0, 1.0, 0.0)),
+    ];
+    let image = render_page(&settings, &shapes, UVec2::new(400, 200)).expect("rendered");
+    // World (x, y) is pixel (200 + x, 100 - y).
+    assert_colour(pixel(&image, 200 - 60, 100), [255, 0, 0]);
+    // The overlap (x in -10..10) shows the higher shape.
+    assert_colour(pixel(&image, 200, 100), [255, 0, 0]);
+    assert_colour(pixel(&image, 200 + 40, 100 - 30), [0, 0, 255]);
+    assert_colour(pixel(&image, 200 + 80, 100), [0, 255, 0]);
+    assert_colour(pixel(&image, 200, 100 + 80), [255, 255, 255]);
+}

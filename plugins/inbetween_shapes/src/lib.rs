@@ -24,12 +24,14 @@
 //!     .run();
 //! ```
 
+pub mod depth;
 pub mod geometry;
 pub mod mesh;
 mod plugin;
 
+pub use depth::DepthSpan;
 pub use geometry::Shape;
-pub use plugin::{Fill, ShapeId, ShapesPlugin, ShapesSystems};
+pub use plugin::{Fill, ShapeId, ShapesPlugin, ShapesSystems, fill_material};
 
 /// `use inbetween_shapes::prelude::*;` brings the components and the plugin.
 pub mod prelude {

@@ -70,6 +70,17 @@ fn sync_shape_meshes(
     }
 }
 
+/// The material of a fill. Always blended, even when opaque: the transparent 2D phase orders
+/// shapes by z on the CPU (exact for any finite z, where the opaque phase's depth buffer runs out
+/// of precision far from 0), and a fill whose alpha animates below 1 blends at once.
+pub fn fill_material(colour: Color) -> ColorMaterial {
+    ColorMaterial {
+        color: colour,
+        alpha_mode: bevy::sprite_render::AlphaMode2d::Blend,
+        ..default()
+    }
+}
+
 /// Updates the colour of changed fills, giving each shape its own material.
 fn sync_fill_materials(
     mut commands: Commands,
@@ -78,11 +89,11 @@ fn sync_fill_materials(
 ) {
     for (entity, fill, material) in &fills {
         if let Some(mut existing) = material.and_then(|m| materials.get_mut(&m.0)) {
-            existing.color = fill.0;
+            *existing = fill_material(fill.0);
             continue;
         }
-        commands.entity(entity).insert(MeshMaterial2d(
-            materials.add(ColorMaterial::from_color(fill.0)),
-        ));
+        commands
+            .entity(entity)
+            .insert(MeshMaterial2d(materials.add(fill_material(fill.0))));
     }
 }
