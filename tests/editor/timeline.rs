@@ -316,3 +316,65 @@ fn bad_frame_rates_and_lengths_are_clamped_or_refused() {
     assert_eq!(editor.app.world().resource::<KeyframeClock>().fps(), 240);
     let _ = settings;
 }
+
+/// A document with more shapes than rows fit and a long length: the wheel scrolls the rows,
+/// Ctrl+wheel zooms the frames about the pointer and Shift+wheel pans them, and the ruler still
+/// seeks to the frame under the pointer.
+#[test]
+fn the_wheel_scrolls_rows_and_zooms_and_pans_frames() {
+    let mut editor = Editor::new();
+    let doc = inbetween::headless::generated_document(300, 400);
+    let path = crate::harness::fresh_dir("timeline-nav").join("many.inb.ron");
+    std::fs::write(&path, inbetween_scene::to_ron_string(&doc)).expect("write");
+    inbetween::document::session::open_document(editor.app.world_mut(), &path).expect("opens");
+    editor.frames(5);
+    let before = layout(&editor);
+    assert!(before.rows.len() >= 3, "{:?}", before.rows);
+    let (first_row, _, row_y) = before.rows[0];
+
+    // Down the rows.
+    let over_keys = Vec2::new(before.x0 + 200.0, row_y + 20.0);
+    editor.move_to(over_keys);
+    editor.wheel(-3.0);
+    editor.frames(3);
+    let scrolled = layout(&editor);
+    assert_ne!(scrolled.rows[0].0, first_row, "the rows scrolled");
+    assert_eq!(scrolled.rows.len(), before.rows.len(), "as many rows in view");
+
+    // Zoom the frames about the pointer: more pixels per frame, the frame under it stays.
+    let frame_under = scrolled.frame_at(over_keys.x);
+    editor.key_down(KeyCode::ControlLeft);
+    editor.wheel(3.0);
+    editor.frames(3);
+    editor.key_up(KeyCode::ControlLeft);
+    let zoomed = layout(&editor);
+    assert!(
+        zoomed.px_per_frame > scrolled.px_per_frame * 1.2,
+        "{} -> {}",
+        scrolled.px_per_frame,
+        zoomed.px_per_frame
+    );
+    assert!(
+        zoomed.frame_at(over_keys.x).abs_diff(frame_under) <= 1,
+        "frame under the pointer {frame_under} -> {}",
+        zoomed.frame_at(over_keys.x)
+    );
+
+    // Pan later in time, then seek by the ruler to the frame under the pointer.
+    editor.key_down(KeyCode::ShiftLeft);
+    editor.wheel(-5.0);
+    editor.frames(3);
+    editor.key_up(KeyCode::ShiftLeft);
+    let panned = layout(&editor);
+    assert!(
+        panned.first_frame > zoomed.first_frame,
+        "{} -> {}",
+        zoomed.first_frame,
+        panned.first_frame
+    );
+    let ruler_point = Vec2::new(over_keys.x, (panned.ruler[1] + panned.ruler[3]) / 2.0);
+    let target = panned.frame_at(ruler_point.x);
+    editor.click(ruler_point);
+    editor.frames(2);
+    assert_eq!(frame(&editor), target);
+}

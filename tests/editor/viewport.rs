@@ -100,3 +100,52 @@ fn plus_and_minus_zoom_towards_the_cursor_on_the_canvas() {
     assert!(editor.view().zoom < zoom);
     assert_near(editor.world_of(cursor), before, 1e-3);
 }
+
+/// Shapes at z = +-1e9 (valid) are inside the canvas camera's clip planes, and the page and grid
+/// sit behind the lowest of them.
+#[test]
+fn the_page_stays_behind_and_the_camera_sees_shapes_at_any_z() {
+    use inbetween::viewport::camera::CanvasCamera;
+    use inbetween::viewport::page::{Grid, Page};
+
+    let mut editor = Editor::new();
+    let mut doc = inbetween::headless::generated_document(3, 2);
+    for (shape, z) in doc.shapes.iter_mut().zip([1.0e9, -1.0e9, 0.0]) {
+        shape.parent = None;
+        shape.transform.z = z;
+    }
+    let path = crate::harness::fresh_dir("far-z").join("far.inb.ron");
+    std::fs::write(&path, inbetween_scene::to_ron_string(&doc)).expect("write");
+    inbetween::document::session::open_document(editor.app.world_mut(), &path).expect("opens");
+    editor.frames(3);
+    let world = editor.app.world_mut();
+    let page_z = world
+        .query_filtered::<&GlobalTransform, With<Page>>()
+        .single(world)
+        .expect("page")
+        .translation()
+        .z;
+    let grid_z = world
+        .query_filtered::<&GlobalTransform, With<Grid>>()
+        .single(world)
+        .expect("grid")
+        .translation()
+        .z;
+    let (camera_z, near, far) = {
+        let (t, p) = world
+            .query_filtered::<(&GlobalTransform, &Projection), With<CanvasCamera>>()
+            .single(world)
+            .expect("canvas camera");
+        let Projection::Orthographic(o) = p else {
+            panic!("an orthographic canvas")
+        };
+        (t.translation().z, o.near, o.far)
+    };
+    assert!(grid_z < page_z && page_z < -1.0e9, "grid {grid_z}, page {page_z}");
+    for z in [1.0e9, -1.0e9, page_z, grid_z] {
+        assert!(
+            (camera_z - far..=camera_z - near).contains(&z),
+            "z {z} outside the planes {near}..{far}"
+        );
+    }
+}
