@@ -1,0 +1,265 @@
+//! The CPU rasteriser: world-space polygons to anti-aliased coverage (tiny-skia), composited in
+//! linear light (see [`crate::composite`]).
+//!
+//! Each shape is filled into a coverage mask the size of its pixel bounding box only, so the
+//! cost of a shape follows its area on screen, not the image's. The work is single-threaded and
+//! uses only exact, ordered `f32` operations, so the same scene gives the same bytes on every
+//! run and machine thread count.
+
+use bevy_math::Vec2;
+use tiny_skia::{FillRule, IntSize, Mask, PathBuilder, Transform};
+
+use crate::colour::premultiplied_linear;
+use crate::composite::LinearCanvas;
+use crate::error::ExportError;
+use crate::frame::RgbaFrame;
+use crate::scene::{Background, DrawShape, FrameScene, MAX_SIDE, RenderOptions, ViewRect};
+
+/// How far (in pixels) a polygon may reach past the image before it is clipped to the image
+/// first. Clipping keeps huge shapes (a background rectangle a million units wide) inside the
+/// range tiny-skia's fixed-point maths accepts.
+const CLIP_MARGIN: f64 = 64.0;
+
+/// Checks an image size: each side 1 to [`MAX_SIDE`].
+pub fn check_size(width: u32, height: u32) -> Result<(), ExportError> {
+    if (1..=MAX_SIDE).contains(&width) && (1..=MAX_SIDE).contains(&height) {
+        Ok(())
+    } else {
+        Err(ExportError::BadSize { width, height })
+    }
+}
+
+/// Renders one scene to a new frame. For many frames, keep a [`Rasterizer`] instead: it reuses
+/// its buffers.
+pub fn render_frame(scene: &FrameScene, options: &RenderOptions) -> Result<RgbaFrame, ExportError> {
+    Rasterizer::new(*options)?.render(scene)
+}
+
+/// Renders scenes of one size and background, reusing its canvas and coverage buffers between
+/// frames.
+#[derive(Debug)]
+pub struct Rasterizer {
+    options: RenderOptions,
+    canvas: LinearCanvas,
+    coverage: Vec<u8>,
+    points: Vec<[f64; 2]>,
+    scratch: Vec<[f64; 2]>,
+}
+
+/// Maps world space (y up) to pixel space (y down, pixel `i` spans `i..i + 1`).
+#[derive(Clone, Copy, Debug)]
+struct PixelMap {
+    scale: f64,
+    center: [f64; 2],
+    half_size: [f64; 2],
+}
+
+impl PixelMap {
+    fn new(view: &ViewRect, width: u32, height: u32) -> Result<Self, ExportError> {
+        if !view.is_valid() {
+            return Err(ExportError::BadView {
+                min: view.min,
+                max: view.max,
+            });
+        }
+        let size = view.size();
+        let scale = (width as f64 / size.x as f64).min(height as f64 / size.y as f64);
+        let center = (view.min + view.max) * 0.5;
+        Ok(Self {
+            scale,
+            center: [center.x as f64, center.y as f64],
+            half_size: [width as f64 * 0.5, height as f64 * 0.5],
+        })
+    }
+
+    fn apply(&self, p: Vec2) -> [f64; 2] {
+        [
+            self.half_size[0] + (p.x as f64 - self.center[0]) * self.scale,
+            self.half_size[1] - (p.y as f64 - self.center[1]) * self.scale,
+        ]
+    }
+}
+
+impl Rasterizer {
+    /// A rasteriser for images of `options`' size; an error if a side is 0 or above
+    /// [`MAX_SIDE`].
+    pub fn new(options: RenderOptions) -> Result<Self, ExportError> {
+        check_size(options.width, options.height)?;
+        Ok(Self {
+            options,
+            canvas: LinearCanvas::new(options.width, options.height),
+            coverage: Vec::new(),
+            points: Vec::new(),
+            scratch: Vec::new(),
+        })
+    }
+
+    /// The options this rasteriser renders with.
+    pub fn options(&self) -> &RenderOptions {
+        &self.options
+    }
+
+    /// Renders `scene` to a new frame.
+    pub fn render(&mut self, scene: &FrameScene) -> Result<RgbaFrame, ExportError> {
+        let mut frame = RgbaFrame::new(self.options.width, self.options.height);
+        self.render_into(scene, &mut frame)?;
+        Ok(frame)
+    }
+
+    /// Renders `scene` into `frame`, which must be of the rasteriser's size (else
+    /// [`ExportError::FrameSize`]). The view must be finite with a positive width and height
+    /// (else [`ExportError::BadView`]); shapes with degenerate or non-finite outlines or fills
+    /// are skipped.
+    pub fn render_into(
+        &mut self,
+        scene: &FrameScene,
+        frame: &mut RgbaFrame,
+    ) -> Result<(), ExportError> {
+        let (width, height) = (self.options.width, self.options.height);
+        if (frame.width(), frame.height()) != (width, height) {
+            return Err(ExportError::FrameSize {
+                expected: (width, height),
+                got: (frame.width(), frame.height()),
+            });
+        }
+        let map = PixelMap::new(&scene.view, width, height)?;
+        let background = match self.options.background {
+            Background::Page => scene.page_color,
+            Background::Transparent => [0.0; 4],
+            Background::Color(c) => c,
+        };
+        self.canvas
+            .clear(premultiplied_linear(background).unwrap_or([0.0; 4]));
+        for shape in &scene.shapes {
+            self.draw(shape, &map);
+        }
+        self.canvas.write_rgba8(frame);
+        Ok(())
+    }
+
+    /// Fills one shape into the canvas; returns without drawing when the shape is invalid,
+    /// degenerate or off the image.
+    fn draw(&mut self, shape: &DrawShape, map: &PixelMap) {
+        let Some(color) = premultiplied_linear(shape.fill) else {
+            return;
+        };
+        if color[3] <= 0.0 || shape.outline.len() < 3 {
+            return;
+        }
+        let (width, height) = (self.options.width as f64, self.options.height as f64);
+        self.points.clear();
+        for p in &shape.outline {
+            let q = map.apply(*p);
+            if !(q[0].is_finite() && q[1].is_finite()) {
+                return;
+            }
+            self.points.push(q);
+        }
+        let (mut lo, mut hi) = bounds(&self.points);
+        if hi[0] <= 0.0 || hi[1] <= 0.0 || lo[0] >= width || lo[1] >= height {
+            return;
+        }
+        if lo[0] < -CLIP_MARGIN
+            || lo[1] < -CLIP_MARGIN
+            || hi[0] > width + CLIP_MARGIN
+            || hi[1] > height + CLIP_MARGIN
+        {
+            let rect = [-1.0, -1.0, width + 1.0, height + 1.0];
+            clip_polygon(&mut self.points, &mut self.scratch, rect);
+            if self.points.len() < 3 {
+                return;
+            }
+            (lo, hi) = bounds(&self.points);
+        }
+        // The pixel bounding box, clamped to the image.
+        let x0 = lo[0].floor().max(0.0) as u32;
+        let y0 = lo[1].floor().max(0.0) as u32;
+        let x1 = hi[0].ceil().min(width) as u32;
+        let y1 = hi[1].ceil().min(height) as u32;
+        if x0 >= x1 || y0 >= y1 {
+            return;
+        }
+        let (bw, bh) = (x1 - x0, y1 - y0);
+        let Some(path) = self.block_path(x0, y0) else {
+            return;
+        };
+        let Some(size) = IntSize::from_wh(bw, bh) else {
+            return;
+        };
+        let mut data = std::mem::take(&mut self.coverage);
+        data.clear();
+        data.resize(bw as usize * bh as usize, 0);
+        let Some(mut mask) = Mask::from_vec(data, size) else {
+            return;
+        };
+        mask.fill_path(&path, FillRule::EvenOdd, true, Transform::identity());
+        self.canvas.composite(x0, y0, bw, mask.data(), color);
+        self.coverage = mask.take();
+    }
+
+    /// The polygon in `points` as a closed tiny-skia path relative to the block at (`x0`, `y0`);
+    /// `None` when tiny-skia finds it degenerate.
+    fn block_path(&self, x0: u32, y0: u32) -> Option<tiny_skia::Path> {
+        let (ox, oy) = (x0 as f64, y0 as f64);
+        let mut builder = PathBuilder::with_capacity(self.points.len() + 1, self.points.len());
+        let mut iter = self.points.iter();
+        let first = iter.next()?;
+        builder.move_to((first[0] - ox) as f32, (first[1] - oy) as f32);
+        for p in iter {
+            builder.line_to((p[0] - ox) as f32, (p[1] - oy) as f32);
+        }
+        builder.close();
+        builder.finish()
+    }
+}
+
+/// The smallest and largest coordinates of `points`.
+fn bounds(points: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in points {
+        for axis in 0..2 {
+            lo[axis] = lo[axis].min(p[axis]);
+            hi[axis] = hi[axis].max(p[axis]);
+        }
+    }
+    (lo, hi)
+}
+
+/// Clips the polygon in `points` to the rectangle `[xmin, ymin, xmax, ymax]` (Sutherland and
+/// Hodgman, 1974: one pass per edge of the rectangle). Parts outside become runs along the
+/// rectangle's edges, which lie outside the image and so add no coverage.
+fn clip_polygon(points: &mut Vec<[f64; 2]>, scratch: &mut Vec<[f64; 2]>, rect: [f64; 4]) {
+    // Each edge: the axis it bounds, its position, and whether inside is below (max) or above.
+    let edges = [
+        (0, rect[0], false),
+        (0, rect[2], true),
+        (1, rect[1], false),
+        (1, rect[3], true),
+    ];
+    for (axis, limit, is_max) in edges {
+        let inside = |p: &[f64; 2]| if is_max { p[axis] <= limit } else { p[axis] >= limit };
+        scratch.clear();
+        let n = points.len();
+        for i in 0..n {
+            let cur = points[i];
+            let prev = points[(i + n - 1) % n];
+            let (cur_in, prev_in) = (inside(&cur), inside(&prev));
+            if cur_in != prev_in {
+                let t = (limit - prev[axis]) / (cur[axis] - prev[axis]);
+                let other = 1 - axis;
+                let mut q = [0.0; 2];
+                q[axis] = limit;
+                q[other] = prev[other] + (cur[other] - prev[other]) * t;
+                scratch.push(q);
+            }
+            if cur_in {
+                scratch.push(cur);
+            }
+        }
+        std::mem::swap(points, scratch);
+        if points.is_empty() {
+            return;
+        }
+    }
+}
