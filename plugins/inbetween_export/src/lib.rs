@@ -30,12 +30,12 @@
 //!             Vec2::new(50.0 + i as f32, 50.0),
 //!             Vec2::new(-50.0 + i as f32, 50.0),
 //!         ],
-//!         fill: [0.9, 0.3, 0.2, 1.0],
+//!         fill: [1.0, 0.0, 0.0, 1.0],
 //!     }],
 //! };
 //! let options = RenderOptions::new(64, 64);
 //! let frame = render_frame(&scene(0), &options)?;
-//! assert_eq!(frame.pixel(32, 32), Some([230, 77, 51, 255]));
+//! assert_eq!(frame.pixel(32, 32), Some([255, 0, 0, 255]));
 //!
 //! let folder = tempfile::tempdir().unwrap();
 //! let sink = GifSink::new(folder.path().join("walk.gif"), GifOptions::default());
