@@ -101,6 +101,16 @@ pub enum EditorAction {
         /// Length in frames.
         frames: u32,
     },
+    /// Show File > Export's dialog.
+    ShowExport,
+    /// Hide it (cancelling an export that runs).
+    CloseExport,
+    /// Start an export of the document as it is now (on a background thread).
+    StartExport(Box<crate::export::job::ExportRequest>),
+    /// Stop the running export; it leaves no file.
+    CancelExport,
+    /// Show a folder in the desktop's file manager.
+    OpenFolder(PathBuf),
 }
 
 /// What waits behind the unsaved-changes prompt.
@@ -217,6 +227,26 @@ pub fn handle_actions(world: &mut World) {
             }
             EditorAction::Save => {
                 save_then(world, None);
+            }
+            EditorAction::ShowExport => {
+                world.resource_mut::<crate::export::task::ExportTask>().dialog_open = true;
+            }
+            EditorAction::CloseExport => {
+                let mut task = world.resource_mut::<crate::export::task::ExportTask>();
+                task.cancel();
+                task.dialog_open = false;
+            }
+            EditorAction::StartExport(request) => {
+                crate::export::task::start_export(world, *request);
+            }
+            EditorAction::CancelExport => {
+                world.resource::<crate::export::task::ExportTask>().cancel();
+            }
+            EditorAction::OpenFolder(folder) => {
+                if let Err(e) = opener::open(&folder) {
+                    world.resource_mut::<FileFlow>().error =
+                        Some(format!("cannot open {}: {e}", folder.display()));
+                }
             }
             EditorAction::SaveAs => {
                 world.resource_mut::<FileFlow>().dialog = Some(FileDialogRequest::SaveAs(None));

@@ -150,6 +150,7 @@ impl Default for Keymap {
             KeyBinding::ctrl(KeyCode::KeyO, A::Open),
             KeyBinding::ctrl_shift(KeyCode::KeyS, A::SaveAs),
             KeyBinding::ctrl(KeyCode::KeyS, A::Save),
+            KeyBinding::ctrl(KeyCode::KeyE, A::ShowExport),
             KeyBinding::ctrl(KeyCode::KeyQ, A::Quit),
             KeyBinding::ctrl(KeyCode::KeyC, A::CopyKeys),
             KeyBinding::ctrl(KeyCode::KeyV, A::PasteKeys),

@@ -80,6 +80,7 @@ impl Plugin for EditorPlugin {
             .init_resource::<viewport::CanvasView>()
             .init_resource::<ui::Panels>()
             .init_resource::<ui::timeline_index::TimelineIndex>()
+            .init_resource::<export::task::ExportTask>()
             .add_message::<input::PointerEvent>()
             .add_message::<actions::EditorAction>()
             .add_message::<history::SubmitCommand>()
@@ -122,7 +123,11 @@ impl Plugin for EditorPlugin {
             )
             .add_systems(
                 Update,
-                (actions::handle_actions, history::apply_submitted_commands)
+                (
+                    actions::handle_actions,
+                    history::apply_submitted_commands,
+                    export::task::poll_export,
+                )
                     .chain()
                     .in_set(EditorSystems::Apply),
             )

@@ -1,5 +1,5 @@
 //! The `inbetween` command line: open the editor (optionally on a file), take a screenshot of it,
-//! or check document files.
+//! check document files, export frames or bake them to numbers.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -31,6 +31,10 @@ enum Command {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+    /// Export frames: a PNG per frame, GIF, APNG, a sprite sheet with JSON, or video (ffmpeg).
+    Export(inbetween::export::cli::ExportArgs),
+    /// Every shape's world transform, outline and fill per frame, as JSON or CSV.
+    Bake(inbetween::export::cli::BakeArgs),
 }
 
 #[derive(Args, Debug)]
@@ -86,8 +90,11 @@ fn check(files: &[PathBuf]) -> ExitCode {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    if let Some(Command::Check { files }) = &cli.command {
-        return check(files);
+    match &cli.command {
+        Some(Command::Check { files }) => return check(files),
+        Some(Command::Export(args)) => return inbetween::export::cli::run_export(args),
+        Some(Command::Bake(args)) => return inbetween::export::cli::run_bake(args),
+        None => {}
     }
     let args = cli.open;
     if args.file.len() > 1 {

@@ -311,22 +311,41 @@ pub fn frame_shape(shapes: &ShapeQuery, entity: Entity) -> Option<FrameShape> {
 
 /// The selected shapes as the transform maths sees them, in selection order.
 pub fn frame_shapes(shapes: &ShapeQuery, selection: &[ShapeId]) -> Vec<FrameShape> {
+    let entities = entities_of(shapes, selection);
     selection
         .iter()
-        .filter_map(|id| frame_shape(shapes, entity_of(shapes, *id)?))
+        .filter_map(|id| frame_shape(shapes, *entities.get(id)?))
+        .collect()
+}
+
+/// The entities of `ids`, in one pass over the shapes (not a search per id).
+fn entities_of(
+    shapes: &ShapeQuery,
+    ids: &[ShapeId],
+) -> std::collections::HashMap<ShapeId, Entity> {
+    if ids.len() == 1 {
+        return entity_of(shapes, ids[0]).map(|e| (ids[0], e)).into_iter().collect();
+    }
+    let wanted: std::collections::HashSet<ShapeId> = ids.iter().copied().collect();
+    shapes
+        .iter()
+        .filter(|(_, id, ..)| wanted.contains(id))
+        .map(|(e, id, ..)| (*id, e))
         .collect()
 }
 
 /// The selected shapes that a transform moves: those without a selected ancestor (a child moves
 /// with its parent, so moving both would move it twice).
 pub fn transform_roots(shapes: &ShapeQuery, selection: &[ShapeId]) -> Vec<FrameShape> {
+    let entities = entities_of(shapes, selection);
     let selected: Vec<Entity> = selection
         .iter()
-        .filter_map(|id| entity_of(shapes, *id))
+        .filter_map(|id| entities.get(id).copied())
         .collect();
+    let set: std::collections::HashSet<Entity> = selected.iter().copied().collect();
     selected
         .iter()
-        .filter(|e| !ancestors(shapes, **e).iter().any(|a| selected.contains(a)))
+        .filter(|e| !ancestors(shapes, **e).iter().any(|a| set.contains(a)))
         .filter_map(|e| frame_shape(shapes, *e))
         .collect()
 }

@@ -61,6 +61,8 @@ impl MenuBar {
                 item(ui, "Save", EditorAction::Save, keymap, true, &mut out);
                 item(ui, "Save As…", EditorAction::SaveAs, keymap, true, &mut out);
                 ui.separator();
+                item(ui, "Export…", EditorAction::ShowExport, keymap, true, &mut out);
+                ui.separator();
                 ui.add_enabled(false, egui::Button::new("Export…"))
                     .on_disabled_hover_text(
                         "Image and animation export arrive with the export work",

@@ -4,6 +4,7 @@
 
 pub mod chains;
 pub mod colour;
+pub mod export;
 pub mod files;
 pub mod inspector;
 pub mod menu;
@@ -46,6 +47,8 @@ pub struct Panels {
     pub files: files::FileDialogs,
     /// The timeline.
     pub timeline: timeline::TimelinePanel,
+    /// File > Export's dialog.
+    pub export: export::ExportDialog,
 }
 
 /// What the panels read.
@@ -74,6 +77,7 @@ pub struct UiData<'w, 's> {
     tracks: crate::animation::TrackQuery<'w, 's>,
     clock: Option<Res<'w, inbetween_keyframes::KeyframeClock>>,
     auto_key: Res<'w, crate::animation::AutoKey>,
+    export: Res<'w, crate::export::task::ExportTask>,
 }
 
 impl UiData<'_, '_> {
@@ -192,6 +196,12 @@ pub fn editor_ui(
             }
         });
 
+    intents.extend(panels.export.ui(
+        ctx,
+        &data.export,
+        document.frames,
+        data.document.path.as_ref(),
+    ));
     intents.extend(panels.files.ui(
         ctx,
         &data.flow,

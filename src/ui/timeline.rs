@@ -230,7 +230,7 @@ impl TimelinePanel {
         let mut lines: Vec<Line> = Vec::with_capacity(rows.len());
         for (i, row) in rows.iter().enumerate() {
             lines.push((i, None));
-            if self.expanded.contains(&row.id) {
+            if !self.expanded.is_empty() && self.expanded.contains(&row.id) {
                 let channels = &index.keys(row.entity).channels;
                 lines.extend(channels.iter().map(|(c, _)| (i, Some(*c))));
             }

@@ -7,6 +7,7 @@ mod chains;
 mod documents;
 mod drawing;
 mod equals_game;
+mod export;
 mod history;
 mod hostile;
 mod panels;

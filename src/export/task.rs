@@ -1,0 +1,125 @@
+//! File > Export on a background thread: the document is taken as it is when the export starts,
+//! the editor keeps drawing, the dialog reads the progress and can cancel.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::thread::JoinHandle;
+
+use bevy::prelude::*;
+
+use super::job::ExportRequest;
+use crate::document::DocumentSettings;
+
+/// A running export.
+#[derive(Debug)]
+struct Running {
+    done: Arc<AtomicU32>,
+    total: Arc<AtomicU32>,
+    cancel: Arc<AtomicBool>,
+    thread: JoinHandle<Result<(), String>>,
+    outputs: Vec<PathBuf>,
+}
+
+/// How the last export ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ExportOutcome {
+    /// Written: these files or folder.
+    Written(Vec<PathBuf>),
+    /// Cancelled; nothing was left behind.
+    Cancelled,
+    /// Refused or failed, with the message.
+    Failed(String),
+}
+
+/// The export dialog's task: at most one export at a time.
+#[derive(Resource, Default, Debug)]
+pub struct ExportTask {
+    running: Option<Running>,
+    /// How the last export ended, until the next starts.
+    pub outcome: Option<ExportOutcome>,
+    /// Whether the dialog is shown.
+    pub dialog_open: bool,
+}
+
+impl ExportTask {
+    /// Frames done and in all, while an export runs.
+    pub fn progress(&self) -> Option<(u32, u32)> {
+        self.running.as_ref().map(|r| {
+            (
+                r.done.load(Ordering::Relaxed),
+                r.total.load(Ordering::Relaxed),
+            )
+        })
+    }
+
+    /// Asks the running export to stop before its next frame.
+    pub fn cancel(&self) {
+        if let Some(r) = &self.running {
+            r.cancel.store(true, Ordering::Relaxed);
+        }
+    }
+}
+
+/// Starts `request` on the open document as it is now. Refused while another export runs.
+pub fn start_export(world: &mut World, request: ExportRequest) {
+    if world.resource::<ExportTask>().running.is_some() {
+        return;
+    }
+    let file = crate::document::session::document_file(world);
+    let page = world.resource::<DocumentSettings>().page_color;
+    let mut task = world.resource_mut::<ExportTask>();
+    // Checked here, so a bad range or size shows at once, not from the thread.
+    let plan = match request.plan(&file) {
+        Ok(plan) => plan,
+        Err(e) => {
+            task.outcome = Some(ExportOutcome::Failed(e.to_string()));
+            return;
+        }
+    };
+    let done = Arc::new(AtomicU32::new(0));
+    let total = Arc::new(AtomicU32::new(plan.count));
+    let cancel = Arc::new(AtomicBool::new(false));
+    let outputs = request.outputs();
+    let thread = {
+        let (done, total, cancel) = (done.clone(), total.clone(), cancel.clone());
+        std::thread::spawn(move || {
+            request
+                .run(&file, page, &cancel, |p| {
+                    total.store(p.total, Ordering::Relaxed);
+                    done.store(p.done, Ordering::Relaxed);
+                })
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        })
+    };
+    task.outcome = None;
+    task.running = Some(Running {
+        done,
+        total,
+        cancel,
+        thread,
+        outputs,
+    });
+}
+
+/// Collects a finished export's outcome.
+pub fn poll_export(mut task: ResMut<ExportTask>) {
+    if !task
+        .running
+        .as_ref()
+        .is_some_and(|r| r.thread.is_finished())
+    {
+        return;
+    }
+    let Some(running) = task.running.take() else {
+        return;
+    };
+    let cancelled = running.cancel.load(Ordering::Relaxed);
+    task.outcome = Some(match running.thread.join() {
+        Ok(Ok(())) => ExportOutcome::Written(running.outputs),
+        Ok(Err(_)) if cancelled => ExportOutcome::Cancelled,
+        Ok(Err(e)) => ExportOutcome::Failed(e),
+        Err(_) => ExportOutcome::Failed("the export stopped unexpectedly".into()),
+    });
+}

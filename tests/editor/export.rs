@@ -1,0 +1,428 @@
+//! Export from the command line and from File > Export: frames where the keyframes put the
+//! shapes, GIF/APNG/sheet decoded back, repeatable bytes, the CPU picture against Bevy's, every
+//! bad input refused with a message and no file left, and the dialog's background export.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use bevy::prelude::*;
+use inbetween::document::session::read_document;
+use inbetween::document::{DocumentSettings, ShapeData};
+use inbetween::export::frames::DocumentFrames;
+use inbetween::export::render_page;
+use inbetween::export::task::{ExportOutcome, ExportTask};
+use inbetween::ui::Panels;
+use inbetween_shapes::ShapeId;
+
+use crate::harness::{Editor, fresh_dir};
+
+const EXAMPLES: [&str; 3] = ["bouncing_ball", "walk_cycle", "two_link_arm"];
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/examples")
+        .join(format!("{name}.inb.ron"))
+}
+
+/// Runs `inbetween ARGS`; returns the exit code and stderr.
+fn inbetween(args: &[&str], path_env: Option<&str>) -> (Option<i32>, String) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_inbetween"));
+    cmd.args(args);
+    if let Some(p) = path_env {
+        cmd.env("PATH", p);
+    }
+    let out = cmd.output().expect("run inbetween");
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 temp path")
+}
+
+fn read_png(path: &Path) -> image::RgbaImage {
+    image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgba8()
+}
+
+fn files_in(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
+        .unwrap_or_default();
+    files.sort();
+    files
+}
+
+#[test]
+fn a_png_sequence_has_every_frame_with_shapes_where_the_keyframes_put_them() {
+    let dir = fresh_dir("export-png");
+    let out = dir.join("ball");
+    let (code, err) = inbetween(
+        &["export", s(&example("bouncing_ball")), "-o", s(&out), "--quiet"],
+        None,
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let file = read_document(&example("bouncing_ball")).expect("example");
+    let frames = files_in(&out);
+    assert_eq!(frames.len() as u32, file.frames, "{frames:?}");
+    assert!(frames[0].ends_with("ball_0000.png"), "{frames:?}");
+    // The page is 800x600 at scale 1: world (x, y) is pixel (400 + x, 300 - y).
+    let mut source = DocumentFrames::new(&file, Color::WHITE, false).expect("frames");
+    for f in [0u32, file.frames / 2, file.frames - 1] {
+        let image = read_png(&frames[f as usize]);
+        assert_eq!(image.dimensions(), (800, 600));
+        for shape in source.sample(f64::from(f)) {
+            // The centre of the shape's outline, unless another shape covers it.
+            let centre = shape.outline.iter().copied().sum::<Vec2>() / shape.outline.len() as f32;
+            if shape.fill[3] < 1.0 || shape.name != "ball" {
+                continue;
+            }
+            let px = image.get_pixel((400.0 + centre.x) as u32, (300.0 - centre.y) as u32).0;
+            let want = shape.fill.map(|c| (c * 255.0).round() as u8);
+            for i in 0..3 {
+                assert!(
+                    px[i].abs_diff(want[i]) <= 2,
+                    "frame {f}: {} at {centre} is {px:?}, want {want:?}",
+                    shape.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn gif_apng_and_sheet_decode_to_the_frames_and_repeat_byte_for_byte() {
+    let dir = fresh_dir("export-formats");
+    let doc = example("walk_cycle");
+    let file = read_document(&doc).expect("example");
+    let n = file.frames as usize;
+    let run = |out: &Path, extra: &[&str]| {
+        let mut args = vec!["export", s(&doc), "-o", s(out), "--quiet", "--scale", "0.5"];
+        args.extend_from_slice(extra);
+        let (code, err) = inbetween(&args, None);
+        assert_eq!(code, Some(0), "{err}");
+        std::fs::read(out).unwrap_or_default()
+    };
+
+    // GIF: frame count, delays (centiseconds summing to the length), loop count.
+    let gif_path = dir.join("walk.gif");
+    let gif_bytes = run(&gif_path, &["--loop", "3"]);
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(&gif_path).expect("gif"))
+        .expect("a GIF");
+    let mut delays = Vec::new();
+    while let Some(frame) = decoder.read_next_frame().expect("a frame") {
+        delays.push(u32::from(frame.delay));
+    }
+    assert_eq!(delays.len(), n);
+    let total: u32 = delays.iter().sum();
+    let want = (100 * file.frames).div_ceil(file.fps);
+    assert!(total.abs_diff(want) <= 1, "delays {delays:?} sum to {total}, want {want}");
+    assert_eq!(decoder.repeat(), gif::Repeat::Finite(3));
+    assert_eq!(run(&gif_path, &["--loop", "3"]), gif_bytes, "the same GIF twice");
+
+    // APNG: frame count.
+    let apng_path = dir.join("walk.apng");
+    let apng_bytes = run(&apng_path, &[]);
+    let reader = png::Decoder::new(std::io::Cursor::new(&apng_bytes))
+        .read_info()
+        .expect("a PNG");
+    let control = reader.info().animation_control().expect("animated");
+    assert_eq!(control.num_frames as usize, n);
+    assert_eq!(run(&apng_path, &[]), apng_bytes, "the same APNG twice");
+
+    // Sheet: the JSON's rectangles cut the sheet into the PNG sequence's frames.
+    let sheet = dir.join("walk_sheet");
+    run(&sheet, &["--format", "sheet"]);
+    let sheet_png = dir.join("walk_sheet.png");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("walk_sheet.json")).expect("json"))
+            .expect("sheet JSON");
+    let image = read_png(&sheet_png);
+    let seq = dir.join("walk_frames");
+    run(&seq, &[]);
+    let seq_frames = files_in(&seq);
+    let rects = json["frames"].as_array().expect("frames array");
+    assert_eq!(rects.len(), n);
+    assert_eq!(seq_frames.len(), n);
+    for (rect, png_file) in rects.iter().zip(&seq_frames) {
+        let r = &rect["frame"];
+        let (x, y, w, h) = (
+            r["x"].as_u64().expect("x") as u32,
+            r["y"].as_u64().expect("y") as u32,
+            r["w"].as_u64().expect("w") as u32,
+            r["h"].as_u64().expect("h") as u32,
+        );
+        let cut = image::imageops::crop_imm(&image, x, y, w, h).to_image();
+        assert!(cut == read_png(png_file), "{}", png_file.display());
+    }
+    let tags = json["meta"]["frameTags"].as_array().expect("frameTags");
+    assert_eq!(tags[0]["to"].as_u64(), Some(n as u64 - 1));
+    let seq_again = dir.join("walk_frames_again");
+    run(&seq_again, &[]);
+    for (a, b) in seq_frames.iter().zip(files_in(&seq_again)) {
+        assert_eq!(std::fs::read(a).ok(), std::fs::read(&b).ok(), "{}", a.display());
+    }
+}
+
+/// The CPU picture against Bevy's render of the same frame (lavapipe in CI): mean difference at
+/// most 1/255 per channel, and within 4/255 everywhere more than 1.5 px from an edge.
+#[test]
+fn the_cpu_picture_matches_the_canvas() {
+    let size = UVec2::new(320, 240);
+    for name in EXAMPLES {
+        let file = read_document(&example(name)).expect("example");
+        let settings = DocumentSettings {
+            page_size: Vec2::from_array(file.page_size),
+            page_color: Color::WHITE,
+            ..default()
+        };
+        let mut source = DocumentFrames::new(&file, Color::WHITE, false).expect("frames");
+        source.fit_view(size.x, size.y);
+        let scale = (settings.page_size / size.as_vec2()).max_element();
+        for f in [0, file.frames / 3, file.frames - 1] {
+            let sampled = source.sample(f64::from(f));
+            let bevy = render_page(&settings, &world_shapes(&sampled), size).expect("rendered");
+            let scene = source.scene_at(f64::from(f));
+            let cpu = inbetween_export::render_frame(
+                &scene,
+                &inbetween_export::RenderOptions::new(size.x, size.y),
+            )
+            .expect("cpu");
+            let mut sum = [0u64; 3];
+            let mut worst = 0u8;
+            for y in 0..size.y {
+                for x in 0..size.x {
+                    let a = bevy.get_pixel(x, y).0;
+                    let b = cpu.pixel(x, y).expect("in the frame");
+                    let world = Vec2::new(
+                        (x as f32 + 0.5 - size.x as f32 / 2.0) * scale,
+                        (size.y as f32 / 2.0 - y as f32 - 0.5) * scale,
+                    );
+                    let near_edge = near_an_edge(&sampled, world, 1.5 * scale);
+                    for c in 0..3 {
+                        let d = a[c].abs_diff(b[c]);
+                        sum[c] += u64::from(d);
+                        if !near_edge {
+                            worst = worst.max(d);
+                        }
+                    }
+                }
+            }
+            let pixels = u64::from(size.x * size.y);
+            for (c, total) in sum.iter().enumerate() {
+                let mean = *total as f64 / pixels as f64;
+                assert!(mean <= 1.0, "{name} frame {f}: channel {c} differs by {mean:.3} on average");
+            }
+            assert!(worst <= 4, "{name} frame {f}: {worst}/255 away from any edge");
+        }
+    }
+}
+
+/// The sampled shapes for Bevy: each at its world transform, with no parents.
+fn world_shapes(sampled: &[inbetween::export::frames::SampledShape]) -> Vec<ShapeData> {
+    sampled
+        .iter()
+        .enumerate()
+        .map(|(i, s)| ShapeData {
+            id: ShapeId(i as u64 + 1),
+            name: s.name.clone(),
+            transform: s.world,
+            shape: s.shape.clone(),
+            fill: Color::srgba(s.fill[0], s.fill[1], s.fill[2], s.fill[3]),
+        })
+        .collect()
+}
+
+fn near_an_edge(
+    sampled: &[inbetween::export::frames::SampledShape],
+    p: Vec2,
+    distance: f32,
+) -> bool {
+    sampled.iter().any(|s| {
+        let n = s.outline.len();
+        (0..n).any(|i| {
+            let (a, b) = (s.outline[i], s.outline[(i + 1) % n]);
+            let t = ((p - a).dot(b - a) / (b - a).length_squared().max(f32::MIN_POSITIVE))
+                .clamp(0.0, 1.0);
+            (a + (b - a) * t).distance(p) <= distance
+        })
+    })
+}
+
+#[test]
+fn bad_exports_are_refused_by_name_and_leave_no_file() {
+    let dir = fresh_dir("export-bad");
+    let doc = example("bouncing_ball");
+    let broken = dir.join("broken.inb.ron");
+    std::fs::write(&broken, "(format: 1, fps: 24,").expect("write");
+    let gif = dir.join("x.gif");
+    let cases: Vec<(Vec<String>, &str, Option<&str>)> = vec![
+        (
+            vec!["-o".into(), "/no/such/folder/x.gif".into()],
+            "/no/such/folder",
+            None,
+        ),
+        (
+            vec!["-o".into(), s(&gif).into(), "--frames".into(), "10..5".into()],
+            "empty",
+            None,
+        ),
+        (
+            vec!["-o".into(), s(&gif).into(), "--frames".into(), "10..=5".into()],
+            "before the first",
+            None,
+        ),
+        (
+            vec!["-o".into(), s(&gif).into(), "--frames".into(), "0..=500".into()],
+            "0..=23",
+            None,
+        ),
+        (
+            vec!["-o".into(), s(&gif).into(), "--size".into(), "0x100".into()],
+            "0x100",
+            None,
+        ),
+        (
+            vec!["-o".into(), s(&gif).into(), "--size".into(), "8193x100".into()],
+            "8193x100",
+            None,
+        ),
+        (
+            vec!["-o".into(), s(&dir.join("x.tiff")).into()],
+            "unknown output format `tiff`",
+            None,
+        ),
+        (
+            vec!["-o".into(), s(&gif).into(), "--format".into(), "bmp".into()],
+            "unknown output format `bmp`",
+            None,
+        ),
+        (
+            vec!["-o".into(), s(&dir.join("x.mp4")).into()],
+            "ffmpeg",
+            Some(""),
+        ),
+    ];
+    for (extra, message, path_env) in cases {
+        let mut args = vec!["export", s(&doc)];
+        args.extend(extra.iter().map(String::as_str));
+        args.push("--quiet");
+        let (code, err) = inbetween(&args, path_env);
+        assert_eq!(code, Some(1), "{args:?}: {err}");
+        assert!(err.contains(message), "{args:?}: {err}");
+    }
+    let (code, err) = inbetween(&["export", s(&broken), "-o", s(&gif), "--quiet"], None);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("broken.inb.ron"), "{err}");
+    assert_eq!(files_in(&dir), vec![broken], "no output, no temporary file left");
+}
+
+#[test]
+fn bake_writes_every_shape_at_every_frame() {
+    let dir = fresh_dir("bake");
+    let doc = example("two_link_arm");
+    let file = read_document(&doc).expect("example");
+    let json_path = dir.join("arm.json");
+    let (code, err) = inbetween(
+        &["bake", s(&doc), "--format", "json", "-o", s(&json_path)],
+        None,
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json_path).expect("json")).expect("JSON");
+    let frames = json["frames"].as_array().expect("frames");
+    assert_eq!(frames.len() as u32, file.frames);
+    let mut source = DocumentFrames::new(&file, Color::WHITE, false).expect("frames");
+    let f = file.frames / 2;
+    let want = source.sample(f64::from(f));
+    let got = frames[f as usize]["shapes"].as_array().expect("shapes");
+    assert_eq!(got.len(), want.len());
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!(g["id"].as_u64(), Some(w.id));
+        let x = g["x"].as_f64().expect("x") as f32;
+        assert!((x - w.translation.x).abs() < 1e-3, "{x} vs {}", w.translation.x);
+    }
+    let csv_path = dir.join("arm.csv");
+    let (code, err) = inbetween(
+        &["bake", s(&doc), "--format", "csv", "--frames", "0..2", "-o", s(&csv_path)],
+        None,
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(&csv_path).expect("csv");
+    assert_eq!(text.lines().count(), 1 + 2 * file.shapes.len(), "{text}");
+    assert!(text.starts_with("frame,time,id,name,x,y,z,rotation"), "{text}");
+}
+
+/// File > Export… (Ctrl+E): the export runs on its own thread while the editor keeps drawing,
+/// the progress advances, and Cancel leaves no file.
+#[test]
+fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
+    let mut editor = Editor::new();
+    inbetween::document::session::open_document(
+        editor.app.world_mut(),
+        &example("walk_cycle"),
+    )
+    .expect("opens");
+    editor.frames(2);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyE);
+    editor.frames(2);
+    assert!(editor.app.world().resource::<ExportTask>().dialog_open);
+    let dir = fresh_dir("export-dialog");
+    let out = dir.join("walk.apng");
+    let choose = |editor: &mut Editor, scale: f32| {
+        let mut panels = editor.app.world_mut().resource_mut::<Panels>();
+        let c = &mut panels.export.choices;
+        c.format = inbetween::export::job::ExportFormat::Apng;
+        c.path = out.display().to_string();
+        c.scale = scale;
+    };
+    let click = |editor: &mut Editor, rect: Option<bevy_egui::egui::Rect>| {
+        let r = rect.expect("the button is drawn");
+        editor.click(Vec2::new(r.center().x, r.center().y));
+    };
+    choose(&mut editor, 1.0);
+    editor.frames(2);
+    let export = editor.app.world().resource::<Panels>().export.buttons.export;
+    click(&mut editor, export);
+    let mut seen = Vec::new();
+    for _ in 0..2000 {
+        editor.frames(1);
+        let task = editor.app.world().resource::<ExportTask>();
+        match task.progress() {
+            Some((done, _)) => seen.push(done),
+            None => break,
+        }
+    }
+    let task = editor.app.world().resource::<ExportTask>();
+    assert_eq!(task.outcome, Some(ExportOutcome::Written(vec![out.clone()])));
+    assert!(
+        seen.windows(2).any(|w| w[1] > w[0]),
+        "progress advanced while frames were drawn: {seen:?}"
+    );
+    assert!(out.is_file());
+    std::fs::remove_file(&out).expect("remove");
+
+    // A large export, cancelled at once.
+    choose(&mut editor, 8.0);
+    editor.frames(2);
+    let export = editor.app.world().resource::<Panels>().export.buttons.export;
+    click(&mut editor, export);
+    editor.frames(1);
+    let cancel = editor.app.world().resource::<Panels>().export.buttons.cancel;
+    click(&mut editor, cancel);
+    for _ in 0..2000 {
+        editor.frames(1);
+        if editor.app.world().resource::<ExportTask>().progress().is_none() {
+            break;
+        }
+    }
+    let task = editor.app.world().resource::<ExportTask>();
+    assert_eq!(task.outcome, Some(ExportOutcome::Cancelled));
+    assert_eq!(files_in(&dir), Vec::<PathBuf>::new(), "nothing left behind");
+}
