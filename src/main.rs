@@ -67,13 +67,14 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 fn check(files: &[PathBuf]) -> ExitCode {
     let mut bad = 0;
     for file in files {
+        // Each line already starts with the path (`path:line:column: ...` or `path: ...`).
         let problems = inbetween_scene::check_file(file);
         if problems.is_empty() {
             println!("{}: ok", file.display());
         } else {
             bad += 1;
             for p in problems {
-                println!("{}: {p}", file.display());
+                println!("{p}");
             }
         }
     }
