@@ -16,6 +16,7 @@ use crate::util::finite2;
 
 /// How a translation path goes from key to key.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum PathKind {
     /// Straight lines between keys.
     #[default]

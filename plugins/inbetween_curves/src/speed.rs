@@ -24,6 +24,7 @@ use crate::path::Path2;
 
 /// A speed at a time.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SpeedKey {
     /// Time (seconds or frames: the profile does not care, as long as speeds use the same unit).
     pub time: f32,

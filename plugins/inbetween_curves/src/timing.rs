@@ -156,6 +156,7 @@ fn bad_step_count(f: &EaseFunction) -> Option<usize> {
 /// converges; `x <= 0` gives exactly 0 and `x >= 1` exactly 1. Non-finite fields are replaced by the linear curve's
 /// handles (1/3, 1/3) and (2/3, 2/3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CubicBezierTiming {
     /// First handle, time coordinate (clamped to `[0, 1]`).
     pub x1: f32,

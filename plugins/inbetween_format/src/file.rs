@@ -11,14 +11,17 @@ use thiserror::Error;
 
 use crate::schema::{FORMAT, SceneFile};
 use crate::validate::Problem;
-use crate::{migrate, ron_reader, ron_writer};
+use crate::{messages, migrate, ron_reader, ron_writer};
 
-/// Caps applied while loading. A file over any of them is an error, not a slow load.
+/// Caps applied while loading, all in one place. A file over any of them is an error, not a slow
+/// load; [`Limits::DEFAULT`] is what [`parse`], [`read_file`], `inbetween check` and the editor use.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits {
     /// Largest file, bytes.
     pub max_bytes: usize,
-    /// RON nesting depth (brackets inside brackets); the schema itself needs 8.
+    /// Deepest nesting of brackets (`(`, `[` and `{`, counted outside strings and comments): a
+    /// file with a bracket nested deeper, anywhere, is refused with "nesting deeper than N
+    /// brackets" at that bracket's line and column. The schema itself needs 7.
     pub max_ron_depth: usize,
     /// Most shapes in a document.
     pub max_shapes: usize,
@@ -32,8 +35,15 @@ pub struct Limits {
     pub max_name_bytes: usize,
     /// Most IK chains.
     pub max_ik_chains: usize,
-    /// Largest magnitude of any number in the file (coordinates, angles, frames, ...).
+    /// Largest magnitude of any float in the file (coordinates, angles, speeds, times, ...).
+    /// Whole numbers have their own caps: [`Limits::max_frames`], `fps` in
+    /// [`FPS_RANGE`](crate::FPS_RANGE), `max_iterations` in `1..=10000`, ids any `u64`.
     pub max_abs: f32,
+    /// Longest animation, frames: `frames` is in `1..=max_frames` and every key's frame in
+    /// `0..=max_frames` (keys past `frames` are kept, not played). Ten million frames is
+    /// 11.5 hours at 240 fps; the editor's Length field offers up to 100,000 and opens longer
+    /// documents unchanged.
+    pub max_frames: u32,
 }
 
 impl Limits {
@@ -48,6 +58,7 @@ impl Limits {
         max_name_bytes: 1024,
         max_ik_chains: 10_000,
         max_abs: 1.0e9,
+        max_frames: 10_000_000,
     };
 }
 
@@ -69,13 +80,19 @@ pub enum SceneError {
         limit: u64,
     },
     /// The file is not UTF-8 text.
-    #[error("the file is not UTF-8 text (invalid byte at offset {offset})")]
+    #[error(
+        "the file is not UTF-8 text (invalid byte at offset {offset}){}",
+        if *utf16 { "; it starts with a UTF-16 byte-order mark: save it as UTF-8" } else { "" }
+    )]
     NotUtf8 {
         /// Byte offset of the first invalid byte.
         offset: usize,
+        /// The file starts with a UTF-16 byte-order mark (it is UTF-16 text).
+        utf16: bool,
     },
-    /// The text is not RON of the document's shape (bad syntax, a missing field, a wrong type,
-    /// nesting over [`Limits::max_ron_depth`], an integer out of range, ...).
+    /// The text is not RON of the document's shape: bad syntax, an unknown field (named, with
+    /// the nearest known name), a missing field, a wrong type, a fraction or a negative in a
+    /// whole-number field, nesting over [`Limits::max_ron_depth`], ...
     #[error("line {line}, column {column}: {message}")]
     Syntax {
         /// 1-based line.
@@ -133,11 +150,22 @@ impl SceneError {
         }
     }
 
-    pub(crate) fn from_ron(e: ron::error::SpannedError) -> Self {
+    /// A `ron` error in `text`, in the document's words ([`crate::messages`]).
+    pub(crate) fn from_ron(e: ron::error::SpannedError, text: &str) -> Self {
         SceneError::Syntax {
             line: e.span.start.line,
             column: e.span.start.col,
-            message: e.code.to_string(),
+            message: messages::ron_message(&e, text),
+        }
+    }
+
+    /// Brackets nested past the cap, the first at byte `offset` of `text`.
+    fn too_deep(text: &str, offset: usize, limit: usize) -> Self {
+        let (line, column) = messages::line_column(text, offset);
+        SceneError::Syntax {
+            line,
+            column,
+            message: format!("nesting deeper than {limit} brackets"),
         }
     }
 }
@@ -154,9 +182,20 @@ impl fmt::Display for ProblemList<'_> {
     }
 }
 
+/// `ron`'s own recursion limit: a guard for the stack only, never met first. It counts about two
+/// levels per bracket, and [`parse_unvalidated`] refuses deeper brackets before `ron` reads them.
 pub(crate) fn ron_options(limits: &Limits) -> ron::Options {
-    ron::Options::default().with_recursion_limit(limits.max_ron_depth)
+    ron::Options::default().with_recursion_limit(
+        limits
+            .max_ron_depth
+            .saturating_mul(4)
+            .saturating_add(16)
+            .min(1024),
+    )
 }
+
+/// A UTF-8 byte-order mark, which some editors put at the start of a file.
+const BOM: char = '\u{feff}';
 
 /// Parses, migrates and validates a document with [`Limits::DEFAULT`].
 ///
@@ -168,12 +207,19 @@ pub fn parse(text: &str) -> Result<SceneFile, SceneError> {
 /// [`parse`] with other caps.
 pub fn parse_with(text: &str, limits: &Limits) -> Result<SceneFile, SceneError> {
     let doc = parse_unvalidated(text, limits)?;
-    doc.validate_with(limits).map_err(SceneError::Invalid)?;
+    doc.validate_with(limits).map_err(|mut problems| {
+        messages::echo_as_written(text, &mut problems);
+        SceneError::Invalid(problems)
+    })?;
     Ok(doc)
 }
 
 /// Deserializes and migrates to [`FORMAT`] without validating: for tools that repair files.
-/// The size and nesting caps still apply.
+/// The size and nesting caps still apply, and so do the types (an unknown field, a fraction in a
+/// whole-number field).
+///
+/// A UTF-8 byte-order mark at the start is skipped (line 1's columns count from after it); a
+/// save writes none.
 pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, SceneError> {
     if text.len() > limits.max_bytes {
         return Err(SceneError::TooLarge {
@@ -181,14 +227,17 @@ pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, Scene
             limit: limits.max_bytes as u64,
         });
     }
+    let text = text.strip_prefix(BOM).unwrap_or(text);
     // The fast reader takes the plain RON this crate writes; anything else, and every error, is
-    // read again by `ron` (which gives the line and column). Under a smaller nesting cap than the
-    // default, `ron` alone decides, as it counts nesting its own way.
-    if limits.max_ron_depth >= Limits::DEFAULT.max_ron_depth
-        && let Ok(doc) = ron_reader::document(text, limits.max_ron_depth)
+    // read again by `ron` (which gives the line and column). It counts nesting as the cap does
+    // (every bracket it opens), so what it accepts is within the cap.
+    if let Ok(doc) = ron_reader::document(text, limits.max_ron_depth)
         && doc.format == FORMAT
     {
         return Ok(doc);
+    }
+    if let Some(offset) = messages::too_deep(text, limits.max_ron_depth) {
+        return Err(SceneError::too_deep(text, offset, limits.max_ron_depth));
     }
     let options = ron_options(limits);
     match options.from_str::<SceneFile>(text) {
@@ -196,7 +245,7 @@ pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, Scene
         Ok(doc) => migrate::from_format(doc.format, text, &options),
         Err(error) => match probe_format(text, &options) {
             Some(found) if found != FORMAT => migrate::from_format(found, text, &options),
-            _ => Err(SceneError::from_ron(error)),
+            _ => Err(SceneError::from_ron(error, text)),
         },
     }
 }
@@ -333,8 +382,12 @@ pub fn parse_bytes(bytes: &[u8], limits: &Limits) -> Result<SceneFile, SceneErro
             limit: limits.max_bytes as u64,
         });
     }
-    let text = std::str::from_utf8(bytes).map_err(|e| SceneError::NotUtf8 {
-        offset: e.valid_up_to(),
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let utf16 = bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]);
+        SceneError::NotUtf8 {
+            offset: e.valid_up_to(),
+            utf16,
+        }
     })?;
     parse_with(text, limits)
 }

@@ -35,6 +35,7 @@
 //! ```
 
 pub mod file;
+mod messages;
 pub mod migrate;
 pub mod number_text;
 mod parallel;
@@ -43,10 +44,11 @@ pub mod ron_writer;
 pub mod schema;
 mod text_buf;
 pub mod validate;
+mod whole;
 
 pub use file::{
     Limits, SceneError, check_file, parse, parse_bytes, parse_unvalidated, parse_with,
     pretty_config, read_file, read_file_with, to_ron_string, to_ron_string_with_ron,
 };
 pub use schema::*;
-pub use validate::{Number, Place, Problem, ProblemKind};
+pub use validate::{MAX_IK_ITERATIONS, Number, Place, Problem, ProblemKind, TrackPart};

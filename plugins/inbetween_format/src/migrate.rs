@@ -25,8 +25,16 @@ pub(crate) fn from_format(
     options: &ron::Options,
 ) -> Result<SceneFile, SceneError> {
     let mut doc = match found {
-        0 => Versioned::V0(options.from_str(text).map_err(SceneError::from_ron)?),
-        FORMAT => Versioned::V1(options.from_str(text).map_err(SceneError::from_ron)?),
+        0 => Versioned::V0(
+            options
+                .from_str(text)
+                .map_err(|e| SceneError::from_ron(e, text))?,
+        ),
+        FORMAT => Versioned::V1(
+            options
+                .from_str(text)
+                .map_err(|e| SceneError::from_ron(e, text))?,
+        ),
         _ => {
             return Err(SceneError::TooNew {
                 found,
@@ -50,7 +58,7 @@ pub mod v0 {
 
     /// A format-0 document.
     #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-    #[serde(rename = "SceneFile")]
+    #[serde(rename = "SceneFile", deny_unknown_fields)]
     pub struct SceneFile {
         /// Always 0.
         pub format: u32,
@@ -68,6 +76,7 @@ pub mod v0 {
 
     /// A format-0 shape.
     #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+    #[serde(deny_unknown_fields)]
     pub struct ShapeRecord {
         /// Id.
         pub id: u64,

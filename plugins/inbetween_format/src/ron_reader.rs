@@ -990,13 +990,23 @@ impl<'de> de::Deserializer<'de> for &mut Reader<'de> {
     signed!(deserialize_i8 => visit_i8: i8, deserialize_i16 => visit_i16: i16,
         deserialize_i32 => visit_i32: i32, deserialize_i64 => visit_i64: i64);
     not_here!(
-        deserialize_any,
         deserialize_char,
         deserialize_bytes,
         deserialize_byte_buf,
         deserialize_map,
         deserialize_ignored_any
     );
+
+    /// Only a plain unsigned integer (the schema's whole-number fields ask for any number, so
+    /// that `ron` hands over a fraction to be refused by name): `ron` reads one as the same
+    /// `u64`. Anything else is `ron`'s.
+    fn deserialize_any<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
+        self.skip_ws()?;
+        if !self.peek().is_some_and(|b| b.is_ascii_digit()) {
+            return bail("not a plain unsigned integer");
+        }
+        visitor.visit_u64(self.unsigned()?)
+    }
 
     fn deserialize_bool<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
         match self.identifier()? {
@@ -1040,11 +1050,11 @@ impl<'de> de::Deserializer<'de> for &mut Reader<'de> {
     }
 
     fn deserialize_unit<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value> {
-        self.expect(b'(')?;
+        self.open(b'(')?;
         if self.peek() != Some(b')') {
             return bail("expected `()`");
         }
-        self.pos += 1;
+        self.close(b')')?;
         visitor.visit_unit()
     }
 

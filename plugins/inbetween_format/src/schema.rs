@@ -6,13 +6,21 @@
 //!
 //! Every vector is a `[f32; N]` array, written as a RON tuple `(x, y)`; every colour is sRGBA
 //! `(r, g, b, a)` in `0..=1`; every angle is radians. Keys are tuples too: `(frame, value)` or
-//! `(frame, value, timing)`, one per line. A document is *canonical* when its lists are in the order [`SceneFile::canonicalize`]
-//! puts them in (shapes by id, tracks by shape then channel, IK chains by root, effector, target);
+//! `(frame, value, timing)`, one per line.
+//!
+//! Every field of every record is known: a file with a field this schema does not have is refused
+//! with the field, its place and the nearest known name (so a misspelt `trakcs:` is never silently
+//! dropped and then saved as `tracks: []`), and the whole-number fields take only whole numbers
+//! (`fps: 23.976` is refused by name, with its range).
+//!
+//! A document is *canonical* when its lists are in the order [`SceneFile::canonicalize`] puts them in (shapes by id, tracks by shape then channel, IK chains by root, effector, target);
 //! `inbetween_scene::collect_scene` produces canonical documents, and a canonical document survives
 //! spawn-then-collect and save-then-load unchanged.
 
 pub use inbetween_curves::{CatmullRomParam, CubicBezierTiming, PathKind, SpeedKey, Timing};
 use serde::{Deserialize, Serialize};
+
+use crate::whole::{self, Whole};
 
 /// The format number this build writes. Files with a lower number are migrated on load, files
 /// with a higher one are refused ([`crate::SceneError::TooNew`]).
@@ -24,15 +32,19 @@ pub const FPS_RANGE: core::ops::RangeInclusive<u32> = 1..=240;
 
 /// A whole document: page, timing, shapes, keyframe tracks and IK chains.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-#[serde(rename = "SceneFile")]
+#[serde(rename = "SceneFile", deny_unknown_fields)]
 pub struct SceneFile {
     /// Format number; [`FORMAT`] for documents made by this build.
+    #[serde(deserialize_with = "whole::format")]
     pub format: u32,
     /// Width and height of the page (the exported frame), world units.
     pub page_size: [f32; 2],
     /// Frames per second, a whole number in `1..=240` (the keyframe clock's range).
+    #[serde(deserialize_with = "whole::fps")]
     pub fps: u32,
-    /// Length of the animation in frames (at least 1): frames `0..frames` play.
+    /// Length of the animation in frames, `1..=`[`Limits::max_frames`](crate::Limits::max_frames):
+    /// frames `0..frames` play.
+    #[serde(deserialize_with = "whole::frames")]
     pub frames: u32,
     /// Every shape, in any order (canonical: by id).
     pub shapes: Vec<ShapeRecord>,
@@ -91,12 +103,15 @@ impl SceneFile {
 
 /// One shape: identity, place in the hierarchy, joint, transform, geometry and fill.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub struct ShapeRecord {
     /// Stable id, unique in the document (`inbetween_shapes::ShapeId`).
+    #[serde(deserialize_with = "whole::id")]
     pub id: u64,
     /// Display name (may be empty).
     pub name: String,
     /// The id of the parent shape; `None` for a top-level shape.
+    #[serde(default, deserialize_with = "whole::parent")]
     pub parent: Option<u64>,
     /// How this shape moves relative to its parent under IK; `None` for a plain child (or a
     /// top-level shape).
@@ -128,6 +143,7 @@ impl Default for ShapeRecord {
 
 /// A 2D local transform.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub struct TransformRecord {
     /// Position of the pivot in the parent's frame.
     pub translation: [f32; 2],
@@ -135,7 +151,8 @@ pub struct TransformRecord {
     pub z: f32,
     /// Rotation about the pivot, radians counter-clockwise (not wrapped: `2 pi` is a full turn).
     pub rotation: f32,
-    /// Scale about the pivot.
+    /// Scale about the pivot; neither component may be zero (a zero scale makes the transform
+    /// singular, and the editor refuses it too).
     pub scale: [f32; 2],
 }
 
@@ -152,6 +169,7 @@ impl Default for TransformRecord {
 
 /// Shape geometry in local space; mirrors `inbetween_shapes::Shape`.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum Geometry {
     /// A quadrilateral with four vertices in order around the outline.
     Quad {
@@ -169,15 +187,18 @@ pub enum Geometry {
 
 /// A joint to the parent; mirrors `inbetween_ik::Joint`.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum JointRecord {
     /// Rotates about the shape's pivot.
     Revolute {
-        /// `[min, max]` local rotation, radians in `[-pi, pi]`; `None` for a free joint.
+        /// `[min, max]` local rotation, radians in `[-pi, pi]` (`f32::consts::PI`), `min <= max`;
+        /// `None` for a free joint.
         limits: Option<[f32; 2]>,
     },
     /// Slides along an axis of the parent's frame.
     Prismatic {
-        /// Slide direction in the parent's frame (non-zero).
+        /// Slide direction in the parent's frame: any length that can be normalised in `f32`
+        /// (`(1e-45, 0)` cannot: its squared length is 0).
         axis: [f32; 2],
         /// `[min, max]` signed extension along the axis.
         limits: [f32; 2],
@@ -191,11 +212,13 @@ pub use inbetween_curves::Channel;
 /// per frame). Spawned as the `inbetween_keyframes` component of the channel
 /// (`TranslationTrack`, `RotationTrack`, `ScaleTrack`, `VerticesTrack`, `FillTrack`).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum TrackRecord {
     /// The shape's translation (`[x, y]`; `z`, the stacking, is not animated), along a path,
     /// with a timing mode.
     Translation {
         /// The animated shape's id.
+        #[serde(deserialize_with = "whole::shape")]
         shape: u64,
         /// How the path goes through the keys.
         path: PathKind,
@@ -211,6 +234,7 @@ pub enum TrackRecord {
     /// The shape's rotation angle in radians (unwrapped: 0 to `2 pi` is a full turn).
     Rotation {
         /// The animated shape's id.
+        #[serde(deserialize_with = "whole::shape")]
         shape: u64,
         /// The keys, sorted by frame.
         keys: Vec<Key<f32>>,
@@ -218,6 +242,7 @@ pub enum TrackRecord {
     /// The shape's scale `[x, y]`.
     Scale {
         /// The animated shape's id.
+        #[serde(deserialize_with = "whole::shape")]
         shape: u64,
         /// The keys, sorted by frame.
         keys: Vec<Key<[f32; 2]>>,
@@ -225,6 +250,7 @@ pub enum TrackRecord {
     /// The four vertices of a quad shape (an ellipse ignores this track).
     Vertices {
         /// The animated shape's id.
+        #[serde(deserialize_with = "whole::shape")]
         shape: u64,
         /// The keys, sorted by frame.
         keys: Vec<Key<[[f32; 2]; 4]>>,
@@ -232,6 +258,7 @@ pub enum TrackRecord {
     /// The shape's fill colour (sRGBA in `0..=1`, mixed in Oklab).
     Fill {
         /// The animated shape's id.
+        #[serde(deserialize_with = "whole::shape")]
         shape: u64,
         /// The keys, sorted by frame.
         keys: Vec<Key<[f32; 4]>>,
@@ -329,7 +356,7 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Key<T> {
             ) -> Result<Key<T>, A::Error> {
                 use serde::de::Error;
                 let frame = seq
-                    .next_element()?
+                    .next_element_seed(Whole::<u32>::new("key frame", whole::range::KEY_FRAME))?
                     .ok_or_else(|| A::Error::invalid_length(0, &self))?;
                 let value = seq
                     .next_element()?
@@ -369,6 +396,7 @@ fn is_linear(timing: &Timing) -> bool {
 
 /// What sets the motion along a translation path (mirrors `inbetween_keyframes::TranslationTiming`).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
 pub enum TimingMode {
     /// Each key is reached at its frame; the leaving key's timing shapes each segment.
     #[default]
@@ -382,18 +410,23 @@ pub enum TimingMode {
 
 /// An IK chain (mirrors `inbetween_ik::IkChain`, with shape ids instead of entities).
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub struct IkRecord {
     /// The first joint of the chain.
+    #[serde(deserialize_with = "whole::root")]
     pub root: u64,
-    /// The end effector, a descendant of `root`.
+    /// The end effector, a descendant of `root` (not `root` itself: a chain has a joint).
+    #[serde(deserialize_with = "whole::effector")]
     pub effector: u64,
     /// The shape whose position the effector reaches for (not inside the chain).
+    #[serde(deserialize_with = "whole::target")]
     pub target: u64,
     /// Algorithm.
     pub solver: SolverRecord,
     /// Converged when the effector is this close to the target (world units, > 0).
     pub tolerance: f32,
-    /// Iteration cap per frame.
+    /// Iteration cap per frame, `1..=10000`.
+    #[serde(deserialize_with = "whole::max_iterations")]
     pub max_iterations: u32,
     /// Whether the root keeps its position.
     pub pinned_root: bool,

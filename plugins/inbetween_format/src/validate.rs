@@ -1,12 +1,37 @@
 //! The rules a parsed document must follow, checked all at once so that `inbetween check` can
-//! list every problem: unique ids, parents that exist, no cycles, bounded nesting, sorted finite
-//! keys, finite bounded numbers, capped sizes, IK chains that follow the hierarchy.
+//! list every problem. With the caps of [`Limits`] (the defaults in brackets):
+//!
+//! * **Sizes**: at most `max_shapes` shapes (100,000), `max_tracks` tracks (500,000),
+//!   `max_ik_chains` chains (10,000), `max_keys_per_track` keys in a track or speed graph
+//!   (100,000), `max_name_bytes` bytes in a name (1,024).
+//! * **Header**: `page_size` positive; `fps` in [`FPS_RANGE`] (1 to 240); `frames` in
+//!   `1..=max_frames` (10,000,000).
+//! * **Numbers**: every float finite (no NaN, no infinity) and within `±max_abs` (1e9).
+//! * **Shapes**: ids unique; a parent exists, no parent chain is a cycle (a shape that is its own
+//!   parent included) or deeper than `max_depth` (256); neither scale component is zero (the
+//!   editor's rule: a zero scale makes the transform singular); fill components in `0..=1`;
+//!   revolute limits within `[-pi, pi]` with `min <= max`; prismatic limits with `min <= max` and an
+//!   axis that normalises in `f32` (`(1e-45, 0)` does not: its squared length is 0).
+//! * **Tracks**: the shape exists; one track per channel of a shape; keys sorted by frame (at
+//!   most one per frame), each frame in `0..=max_frames`; timings usable as written (a `Steps`
+//!   count in 1 to 10,000, finite parameters); fill keys in `0..=1` (every bad component named);
+//!   a speed graph has keys, speeds at least 0 and times in order; handles none or one pair per key.
+//! * **IK chains**: root, effector and target exist; the effector is a descendant of the root and
+//!   not the root itself; the target is outside the chain; `tolerance` positive;
+//!   `max_iterations` in 1 to [`MAX_IK_ITERATIONS`] (10,000).
+//!
+//! Each problem names its place (the shape, the track and its key, speed key or handle by
+//! index, the IK chain) and echoes the value as read (whole numbers in full, floats in their
+//! shortest round-trip form).
 //!
 //! Linear in the size of the document (hash maps keyed by id, one walk per parent chain with
 //! memoised depths), so hostile files fail fast.
 
 use std::collections::HashMap;
 use std::fmt;
+
+/// Most iterations an IK chain may ask for per frame.
+pub const MAX_IK_ITERATIONS: u32 = 10_000;
 
 use inbetween_curves::timing::TimingError;
 use thiserror::Error;
@@ -29,11 +54,22 @@ pub enum Place {
         shape: u64,
         /// The channel.
         channel: Channel,
-        /// Index of the key, if the problem is one key.
+        /// Index of the key, if the problem is one key (or one of its handles).
         key: Option<usize>,
+        /// A speed key or a handle, if the problem is one.
+        part: Option<TrackPart>,
     },
     /// The IK chain with this index in `ik`.
     Ik(usize),
+}
+
+/// A part of a track smaller than a key, for [`Place::Track`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TrackPart {
+    /// The speed key with this index in the track's speed graph.
+    SpeedKey(usize),
+    /// The handle of [`Place::Track`]'s key: 0 the in-handle, 1 the out-handle.
+    Handle(usize),
 }
 
 impl fmt::Display for Place {
@@ -46,12 +82,19 @@ impl fmt::Display for Place {
                 shape,
                 channel,
                 key,
+                part,
             } => {
                 write!(f, "track {index} ({channel:?} of shape {shape})")?;
-                if let Some(key) = key {
-                    write!(f, " key {key}")?;
+                match (part, key) {
+                    (Some(TrackPart::SpeedKey(i)), _) => write!(f, " speed key {i}"),
+                    (Some(TrackPart::Handle(side)), Some(key)) => {
+                        let which = if *side == 0 { "in" } else { "out" };
+                        write!(f, " handle {side} ({which}) of key {key}")
+                    }
+                    (Some(TrackPart::Handle(side)), None) => write!(f, " handle {side}"),
+                    (None, Some(key)) => write!(f, " key {key}"),
+                    (None, None) => Ok(()),
                 }
-                Ok(())
             }
             Place::Ik(index) => write!(f, "IK chain {index}"),
         }
@@ -59,20 +102,39 @@ impl fmt::Display for Place {
 }
 
 /// A number as the file holds it, for messages: integers are shown in full (not rounded
-/// through `f32`: `4294967295` stays `4294967295`), floats in their shortest round-trip form.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// through `f32`: `4294967295` stays `4294967295`), floats as the file writes them when
+/// [`crate::parse`] found them there ([`Number::Written`]), else in their shortest round-trip form.
+#[derive(Clone, Debug, PartialEq)]
 pub enum Number {
     /// A float field.
     Float(f32),
     /// An integer field.
     Integer(u64),
+    /// A float field and the text the file gives it (`1e10`, `4294967295`, `-100.0`).
+    Written(f32, String),
+}
+
+impl Number {
+    /// The float, for a float field.
+    pub fn float(&self) -> Option<f32> {
+        match *self {
+            Number::Float(v) | Number::Written(v, _) => Some(v),
+            Number::Integer(_) => None,
+        }
+    }
 }
 
 impl fmt::Display for Number {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
+        match *self {
+            // Shortest round-trip digits; with an exponent when large or tiny (`1e30`, not
+            // thirty-one digits).
+            Number::Float(v) if v.is_finite() && v != 0.0 && !(1e-5..1e16).contains(&v.abs()) => {
+                write!(f, "{v:e}")
+            }
             Number::Float(v) => write!(f, "{v}"),
             Number::Integer(v) => write!(f, "{v}"),
+            Number::Written(_, ref text) => f.write_str(text),
         }
     }
 }
@@ -108,7 +170,31 @@ pub enum ProblemKind {
         /// Its value, as in the file.
         value: Number,
         /// The rule it breaks.
-        rule: &'static str,
+        rule: String,
+    },
+    /// Colour components out of `0..=1` (NaN and infinities included), every one named.
+    #[error("{field} has {}: each component must be in 0..=1", format_components(.bad))]
+    Colour {
+        /// `"fill"`.
+        field: &'static str,
+        /// The bad components: their name (`'r'`, `'g'`, `'b'`, `'a'`) and value.
+        bad: Vec<(char, Number)>,
+    },
+    /// A prismatic axis with no direction: its length is zero (or underflows to zero) in `f32`.
+    #[error(
+        "prismatic axis = ({}, {}): gives no direction (its length is 0 in f32); use a non-zero axis such as (1.0, 0.0)",
+        .axis[0],
+        .axis[1]
+    )]
+    Axis {
+        /// The axis as read.
+        axis: [Number; 2],
+    },
+    /// An IK chain's root is its effector: the chain has no joint to move.
+    #[error("root and effector are both shape {id}; the effector must be a descendant of the root")]
+    RootIsEffector {
+        /// The shape.
+        id: u64,
     },
     /// Several shapes share an id.
     #[error("the id is used by {count} shapes")]
@@ -167,8 +253,9 @@ pub enum ProblemKind {
         /// The previous key's frame.
         previous: u32,
     },
-    /// A speed graph has no keys, a negative speed or a time before the previous key's.
-    #[error("speed graph key {index}: {rule}")]
+    /// A speed graph has no keys, a negative speed or a time before the previous key's (the
+    /// place names the speed key).
+    #[error("{rule}")]
     SpeedGraph {
         /// Index of the speed key (0 for an empty graph).
         index: usize,
@@ -216,6 +303,11 @@ pub enum ProblemKind {
     },
 }
 
+fn format_components(bad: &[(char, Number)]) -> String {
+    let parts: Vec<String> = bad.iter().map(|(c, v)| format!("{c} = {v}")).collect();
+    parts.join(", ")
+}
+
 fn format_ids(ids: &[u64]) -> String {
     let mut s = String::new();
     for id in ids.iter().take(16) {
@@ -230,6 +322,21 @@ fn format_ids(ids: &[u64]) -> String {
         None => s.push_str("(empty)"),
     }
     s
+}
+
+impl ProblemKind {
+    /// The float values this problem echoes, for [`crate::parse`] to show as the file writes them.
+    pub(crate) fn floats_mut(&mut self) -> Vec<&mut Number> {
+        match self {
+            ProblemKind::OutOfRange { value, .. } => vec![value],
+            ProblemKind::Colour { bad, .. } => bad.iter_mut().map(|(_, v)| v).collect(),
+            ProblemKind::Axis { axis } => axis.iter_mut().collect(),
+            _ => Vec::new(),
+        }
+        .into_iter()
+        .filter(|n| matches!(n, Number::Float(v) if v.is_finite()))
+        .collect()
+    }
 }
 
 /// One thing wrong with a document: where, and what.
@@ -313,6 +420,26 @@ fn content_problems(limits: &Limits, tracks: &[TrackRecord]) -> Vec<(usize, Prob
     out
 }
 
+/// The float parameters of a timing (for the magnitude cap; finiteness is [`Timing::check`]'s).
+fn timing_floats(timing: &Timing) -> Vec<f32> {
+    use inbetween_curves::prelude::EaseFunction;
+    match *timing {
+        Timing::CubicBezier(c) => [c.x1, c.y1, c.x2, c.y2]
+            .into_iter()
+            .filter(|v| v.is_finite())
+            .collect(),
+        Timing::Ease(EaseFunction::Elastic(omega)) if omega.is_finite() => vec![omega],
+        _ => Vec::new(),
+    }
+}
+
+/// Whether `glam`'s `Vec2::try_normalize` gives a direction for `axis` (as the IK solver
+/// normalises it): the reciprocal of its `f32` length is finite and positive.
+fn normalises([x, y]: [f32; 2]) -> bool {
+    let recip = 1.0 / (x * x + y * y).sqrt();
+    recip.is_finite() && recip > 0.0
+}
+
 struct Validator<'a> {
     limits: &'a Limits,
     problems: Vec<Problem>,
@@ -327,18 +454,45 @@ impl Validator<'_> {
         self.problems.push(Problem { place, kind });
     }
 
+    fn out_of_range(
+        &mut self,
+        place: Place,
+        field: &'static str,
+        value: impl Into<Number>,
+        rule: impl Into<String>,
+    ) {
+        self.push(
+            place,
+            ProblemKind::OutOfRange {
+                field,
+                value: value.into(),
+                rule: rule.into(),
+            },
+        );
+    }
+
     fn num(&mut self, place: &Place, field: &'static str, value: f32) {
         if !value.is_finite() {
             self.push(*place, ProblemKind::NotFinite { field, value });
         } else if value.abs() > self.limits.max_abs {
-            self.push(
-                *place,
-                ProblemKind::OutOfRange {
-                    field,
-                    value: value.into(),
-                    rule: "beyond the largest magnitude allowed (1e9)",
-                },
+            let rule = format!(
+                "beyond the largest magnitude allowed ({})",
+                Number::Float(self.limits.max_abs)
             );
+            self.out_of_range(*place, field, value, rule);
+        }
+    }
+
+    /// Each component in `0..=1`; one problem naming every bad one.
+    fn colour(&mut self, place: Place, field: &'static str, colour: &[f32; 4]) {
+        let bad: Vec<(char, Number)> = ['r', 'g', 'b', 'a']
+            .into_iter()
+            .zip(colour.iter().copied())
+            .filter(|&(_, c)| !(0.0..=1.0).contains(&c))
+            .map(|(name, c)| (name, Number::Float(c)))
+            .collect();
+        if !bad.is_empty() {
+            self.push(place, ProblemKind::Colour { field, bad });
         }
     }
 
@@ -363,35 +517,16 @@ impl Validator<'_> {
         for (i, &v) in doc.page_size.iter().enumerate() {
             if v.is_finite() && v <= 0.0 {
                 let field = if i == 0 { "page width" } else { "page height" };
-                self.push(
-                    d,
-                    ProblemKind::OutOfRange {
-                        field,
-                        value: v.into(),
-                        rule: "must be positive",
-                    },
-                );
+                self.out_of_range(d, field, v, "must be positive");
             }
         }
         if !FPS_RANGE.contains(&doc.fps) {
-            self.push(
-                d,
-                ProblemKind::OutOfRange {
-                    field: "fps",
-                    value: doc.fps.into(),
-                    rule: "must be a whole number in 1..=240",
-                },
-            );
+            let rule = crate::whole::rule(&format!("{} to {}", FPS_RANGE.start(), FPS_RANGE.end()));
+            self.out_of_range(d, "fps", doc.fps, rule);
         }
-        if doc.frames == 0 {
-            self.push(
-                d,
-                ProblemKind::OutOfRange {
-                    field: "frames",
-                    value: Number::Integer(0),
-                    rule: "must be at least 1",
-                },
-            );
+        if !(1..=self.limits.max_frames).contains(&doc.frames) {
+            let rule = crate::whole::rule(&format!("1 to {}", self.limits.max_frames));
+            self.out_of_range(d, "frames", doc.frames, rule);
         }
         let shapes_ok = self.count(d, "shapes", doc.shapes.len(), self.limits.max_shapes);
         let tracks_ok = self.count(d, "tracks", doc.tracks.len(), self.limits.max_tracks);
@@ -444,6 +579,17 @@ impl Validator<'_> {
         self.num(&p, "z", t.z);
         self.num(&p, "rotation", t.rotation);
         self.nums(&p, "scale", &t.scale);
+        for &c in &t.scale {
+            // The editor's rule (`transform_is_valid`): -0.0 is zero too.
+            if c == 0.0 {
+                self.out_of_range(
+                    p,
+                    "scale",
+                    c,
+                    "must not be zero (a zero scale makes the transform singular)",
+                );
+            }
+        }
         match &s.geometry {
             Geometry::Quad { vertices } => {
                 for v in vertices {
@@ -455,46 +601,17 @@ impl Validator<'_> {
                 self.nums(&p, "ellipse radii", radii);
             }
         }
-        self.fill(&p, &s.fill);
+        self.colour(p, "fill", &s.fill);
         if let Some(joint) = &s.joint {
             self.joint(&p, joint);
-        }
-    }
-
-    fn fill(&mut self, p: &Place, fill: &[f32; 4]) {
-        for &c in fill {
-            if !c.is_finite() {
-                self.push(
-                    *p,
-                    ProblemKind::NotFinite {
-                        field: "fill",
-                        value: c,
-                    },
-                );
-            } else if !(0.0..=1.0).contains(&c) {
-                self.push(
-                    *p,
-                    ProblemKind::OutOfRange {
-                        field: "fill",
-                        value: c.into(),
-                        rule: "colour components are in [0, 1]",
-                    },
-                );
-            }
         }
     }
 
     fn limits_pair(&mut self, p: &Place, field: &'static str, [lo, hi]: [f32; 2]) {
         self.nums(p, field, &[lo, hi]);
         if lo.is_finite() && hi.is_finite() && lo > hi {
-            self.push(
-                *p,
-                ProblemKind::OutOfRange {
-                    field,
-                    value: lo.into(),
-                    rule: "the minimum is above the maximum",
-                },
-            );
+            let rule = format!("the minimum is above the maximum ({})", Number::Float(hi));
+            self.out_of_range(*p, field, lo, rule);
         }
     }
 
@@ -503,17 +620,26 @@ impl Validator<'_> {
             JointRecord::Revolute { limits } => {
                 if let Some(limits) = limits {
                     self.limits_pair(p, "revolute limits", *limits);
+                    for &v in limits {
+                        // The editor's field goes to 180 degrees, which is `PI` in f32.
+                        if v.is_finite() && v.abs() > std::f32::consts::PI {
+                            self.out_of_range(
+                                *p,
+                                "revolute limits",
+                                v,
+                                "must be within [-pi, pi] radians (-3.1415927 to 3.1415927)",
+                            );
+                        }
+                    }
                 }
             }
             JointRecord::Prismatic { axis, limits } => {
                 self.nums(p, "prismatic axis", axis);
-                if axis.iter().all(|a| a.is_finite()) && axis[0] == 0.0 && axis[1] == 0.0 {
+                if axis.iter().all(|a| a.is_finite()) && !normalises(*axis) {
                     self.push(
                         *p,
-                        ProblemKind::OutOfRange {
-                            field: "prismatic axis",
-                            value: Number::Float(0.0),
-                            rule: "must not be zero",
+                        ProblemKind::Axis {
+                            axis: axis.map(Number::Float),
                         },
                     );
                 }
@@ -604,7 +730,9 @@ impl Validator<'_> {
         parent
     }
 
-    fn keys<T: KeyFloats>(&mut self, place: &Place, keys: &[Key<T>]) {
+    /// The keys of a track; `values` checks their values as plain numbers (fill keys are
+    /// checked as colours instead).
+    fn keys<T: KeyFloats>(&mut self, place: &Place, keys: &[Key<T>], values: bool) {
         if !self.count(*place, "keys", keys.len(), self.limits.max_keys_per_track) {
             return;
         }
@@ -623,11 +751,19 @@ impl Validator<'_> {
                     shape,
                     channel,
                     key: Some(k),
+                    part: None,
                 },
                 other => other,
             };
-            self.nums(&at, "value", key.value.floats());
+            if values {
+                self.nums(&at, "value", key.value.floats());
+            }
+            if key.frame > self.limits.max_frames {
+                let rule = crate::whole::rule(&format!("0 to {}", self.limits.max_frames));
+                self.out_of_range(at, "key frame", key.frame, rule);
+            }
             if key.timing != finite_timing {
+                self.nums(&at, "timing", &timing_floats(&key.timing));
                 match key.timing.check() {
                     Ok(()) => finite_timing = key.timing,
                     Err(TimingError::NotFinite) => self.push(
@@ -674,7 +810,22 @@ impl Validator<'_> {
             );
         }
         for (i, k) in keys.iter().enumerate() {
-            self.num(place, "speed key time", k.time);
+            let place = &match *place {
+                Place::Track {
+                    index,
+                    shape,
+                    channel,
+                    ..
+                } => Place::Track {
+                    index,
+                    shape,
+                    channel,
+                    key: None,
+                    part: Some(TrackPart::SpeedKey(i)),
+                },
+                other => other,
+            };
+            self.num(place, "time", k.time);
             self.num(place, "speed", k.speed);
             if k.speed < 0.0 {
                 self.push(
@@ -711,6 +862,7 @@ impl Validator<'_> {
                 shape,
                 channel,
                 key: None,
+                part: None,
             };
             if !index.contains_key(&shape) {
                 self.push(
@@ -738,6 +890,14 @@ impl Validator<'_> {
             shape,
             channel,
             key: None,
+            part: None,
+        };
+        let key_place = |k: usize, part: Option<TrackPart>| Place::Track {
+            index: i,
+            shape,
+            channel,
+            key: Some(k),
+            part,
         };
         match track {
             TrackRecord::Translation {
@@ -747,7 +907,7 @@ impl Validator<'_> {
                 handles,
                 ..
             } => {
-                self.keys(&place, keys);
+                self.keys(&place, keys, true);
                 if let PathKind::Cardinal { tension } = path {
                     self.num(&place, "tension", *tension);
                 }
@@ -763,43 +923,19 @@ impl Validator<'_> {
                         },
                     );
                 }
-                for pair in handles {
-                    for h in pair {
-                        self.nums(&place, "handle", h);
+                for (k, pair) in handles.iter().enumerate() {
+                    for (side, h) in pair.iter().enumerate() {
+                        self.nums(&key_place(k, Some(TrackPart::Handle(side))), "handle", h);
                     }
                 }
             }
-            TrackRecord::Rotation { keys, .. } => self.keys(&place, keys),
-            TrackRecord::Scale { keys, .. } => self.keys(&place, keys),
-            TrackRecord::Vertices { keys, .. } => self.keys(&place, keys),
+            TrackRecord::Rotation { keys, .. } => self.keys(&place, keys, true),
+            TrackRecord::Scale { keys, .. } => self.keys(&place, keys, true),
+            TrackRecord::Vertices { keys, .. } => self.keys(&place, keys, true),
             TrackRecord::Fill { keys, .. } => {
-                self.keys(&place, keys);
+                self.keys(&place, keys, false);
                 for (k, key) in keys.iter().enumerate() {
-                    if key
-                        .value
-                        .iter()
-                        .any(|c| c.is_finite() && !(0.0..=1.0).contains(c))
-                    {
-                        self.push(
-                            Place::Track {
-                                index: i,
-                                shape,
-                                channel,
-                                key: Some(k),
-                            },
-                            ProblemKind::OutOfRange {
-                                field: "fill",
-                                value: key
-                                    .value
-                                    .iter()
-                                    .copied()
-                                    .find(|c| !(0.0..=1.0).contains(c))
-                                    .unwrap_or(0.0)
-                                    .into(),
-                                rule: "colour components are in [0, 1]",
-                            },
-                        );
-                    }
+                    self.colour(key_place(k, None), "fill", &key.value);
                 }
             }
         }
@@ -824,28 +960,19 @@ impl Validator<'_> {
             }
             self.num(&place, "tolerance", chain.tolerance);
             if chain.tolerance.is_finite() && chain.tolerance <= 0.0 {
-                self.push(
-                    place,
-                    ProblemKind::OutOfRange {
-                        field: "tolerance",
-                        value: chain.tolerance.into(),
-                        rule: "must be positive",
-                    },
-                );
+                self.out_of_range(place, "tolerance", chain.tolerance, "must be positive");
             }
-            if chain.max_iterations > 10_000 {
-                self.push(
-                    place,
-                    ProblemKind::OutOfRange {
-                        field: "max_iterations",
-                        value: chain.max_iterations.into(),
-                        rule: "at most 10000",
-                    },
-                );
+            if !(1..=MAX_IK_ITERATIONS).contains(&chain.max_iterations) {
+                let rule = crate::whole::rule(&format!("1 to {MAX_IK_ITERATIONS}"));
+                self.out_of_range(place, "max_iterations", chain.max_iterations, rule);
             }
             let [Some(root), Some(effector), Some(target)] = found else {
                 continue;
             };
+            if root == effector {
+                self.push(place, ProblemKind::RootIsEffector { id: chain.root });
+                continue;
+            }
             // Walk up from the effector to the root (bounded: parents has no cycles).
             let mut cur = Some(effector);
             let mut reached = false;

@@ -52,7 +52,7 @@ pub use inbetween_format::file::{
     pretty_config, read_file, read_file_with, to_ron_string,
 };
 pub use inbetween_format::schema::*;
-pub use inbetween_format::validate::{Place, Problem, ProblemKind};
+pub use inbetween_format::validate::{Place, Problem, ProblemKind, TrackPart};
 pub use plugin::{
     InbetweenScene, InbetweenSceneLoader, InbetweenScenePlugin, InbetweenSceneRoot, SceneInstance,
     SceneSystems,

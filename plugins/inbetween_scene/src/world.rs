@@ -302,6 +302,7 @@ pub fn spawn_scene_commands(
                     shape: track.shape(),
                     channel: track.channel(),
                     key: None,
+                    part: None,
                 },
                 kind: ProblemKind::Rejected {
                     reason: e.to_string(),

@@ -200,12 +200,26 @@ fn ordered() -> impl Strategy<Value = [f32; 2]> {
     (num(), num()).prop_map(|(a, b)| if a <= b { [a, b] } else { [b, a] })
 }
 
+/// Angles in `[-pi, pi]`, the ends included, in order.
+fn angle_limits() -> impl Strategy<Value = [f32; 2]> {
+    use std::f32::consts::PI;
+    let angle = prop_oneof![4 => -PI..=PI, 1 => Just(PI), 1 => Just(-PI), 1 => Just(0.0f32)];
+    (angle.clone(), angle).prop_map(|(a, b)| if a <= b { [a, b] } else { [b, a] })
+}
+
+/// A scale component: any number but zero (a zero scale is refused).
+fn scale() -> impl Strategy<Value = f32> {
+    num().prop_map(|v| if v == 0.0 { 1.0 } else { v })
+}
+
 fn joint() -> impl Strategy<Value = Option<JointRecord>> {
     prop_oneof![
         Just(None),
-        proptest::option::of(ordered()).prop_map(|limits| Some(JointRecord::Revolute { limits })),
+        proptest::option::of(angle_limits())
+            .prop_map(|limits| Some(JointRecord::Revolute { limits })),
         (v2(), ordered()).prop_map(|(mut axis, limits)| {
-            if axis == [0.0, 0.0] {
+            // An axis that normalises in f32 (not (0, 0), not (1e-45, 0)).
+            if !(1.0 / (axis[0] * axis[0] + axis[1] * axis[1]).sqrt()).is_finite() {
                 axis = [1.0, 0.0];
             }
             Some(JointRecord::Prismatic { axis, limits })
@@ -313,11 +327,13 @@ fn shape_parts() -> impl Strategy<
     (
         "[a-zA-Z0-9 \"\\\\()é\n]{0,12}",
         joint(),
-        (v2(), num(), num(), v2()).prop_map(|(translation, z, rotation, scale)| TransformRecord {
-            translation,
-            z,
-            rotation,
-            scale,
+        (v2(), num(), num(), [scale(), scale()]).prop_map(|(translation, z, rotation, scale)| {
+            TransformRecord {
+                translation,
+                z,
+                rotation,
+                scale,
+            }
         }),
         geometry(),
         [unit(), unit(), unit(), unit()],
@@ -419,7 +435,7 @@ fn ik_chains(shapes: &[ShapeRecord]) -> BoxedStrategy<Vec<IkRecord>> {
                 Just(SolverRecord::DampedLeastSquares)
             ],
             0.0001f32..10.0,
-            0u32..200,
+            1u32..200,
             any::<bool>(),
         ),
         0..3,

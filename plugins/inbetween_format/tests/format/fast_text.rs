@@ -8,10 +8,15 @@ use crate::common;
 
 /// What `ron` alone reads from `text` (with the default nesting cap).
 fn ron_reads(text: &str) -> Result<SceneFile, String> {
+    ron_reads_at(text).map_err(|(_, e)| e)
+}
+
+/// [`ron_reads`], with the line and column of an error.
+fn ron_reads_at(text: &str) -> Result<SceneFile, ((usize, usize), String)> {
     ron::Options::default()
         .with_recursion_limit(Limits::DEFAULT.max_ron_depth)
         .from_str::<SceneFile>(text)
-        .map_err(|e| e.to_string())
+        .map_err(|e| ((e.span.start.line, e.span.start.col), e.to_string()))
 }
 
 /// What the fast reader reads, through both of its entry points (which must agree).
@@ -197,12 +202,18 @@ fn hand_written_variants_mean_what_ron_says() {
         if let Some(fast) = fast {
             assert_eq!(Ok(fast), ron_reads(&text), "{text}");
         }
-        let slow = ron_reads(&text);
+        let slow = ron_reads_at(&text);
         match (parse(&text), slow) {
             (Ok(a), Ok(b)) => assert_eq!(a, b, "{text}"),
-            (Err(SceneError::Syntax { message, .. }), Err(e)) => {
-                assert!(e.contains(&message), "{e} / {message}")
-            }
+            // Refused at the same place (in our words, not `ron`'s).
+            (
+                Err(SceneError::Syntax {
+                    line,
+                    column,
+                    message,
+                }),
+                Err((at, e)),
+            ) => assert_eq!((line, column), at, "{e} / {message}"),
             (Err(SceneError::Invalid(_)), Ok(_)) => {}
             (a, b) => panic!("parse {a:?} but ron {b:?}\n{text}"),
         }

@@ -91,21 +91,40 @@ fn brackets_nested_10000_deep_are_a_syntax_error() {
 }
 
 #[test]
-fn ron_recursion_limit_is_what_stops_deep_nesting() {
-    // An unknown field is skipped as "any value", the one place where the schema does not bound
-    // the nesting: RON's recursion limit does.
-    let text = format!("({}, extra: {}", header(), "[".repeat(10_000));
-    match fails_fast(&text, Duration::from_secs(1)) {
-        SceneError::Syntax { message, .. } => {
-            assert!(message.to_lowercase().contains("recursion"), "{message}")
+fn deep_nesting_is_refused_in_our_words_at_the_bracket_past_the_cap() {
+    // Wherever the brackets are (an unknown field's value, a known field, the very start), the
+    // message is ours, at the 33rd bracket, and never `ron`'s advice about its recursion limit.
+    let cap = Limits::DEFAULT.max_ron_depth;
+    assert_eq!(cap, 32, "the docs say 32");
+    for open in ["[", "(", "Some(", "{"] {
+        let prefix = format!("({}, extra: ", header());
+        let text = format!("{prefix}{}", open.repeat(10_000));
+        match fails_fast(&text, Duration::from_secs(1)) {
+            SceneError::Syntax {
+                line,
+                column,
+                message,
+            } => {
+                assert_eq!(message, "nesting deeper than 32 brackets");
+                assert_eq!(line, 1);
+                // The document's bracket is the first; the 32nd of the run is the 33rd.
+                let expected = prefix.chars().count() + 32 * open.len();
+                assert_eq!(column, expected, "{open}");
+            }
+            other => panic!("{other:?}"),
         }
-        other => panic!("{other:?}"),
     }
-    let text = format!("({}, extra: {}", header(), "Some(".repeat(10_000));
-    assert!(matches!(
-        fails_fast(&text, Duration::from_secs(1)),
-        SceneError::Syntax { .. }
-    ));
+    // At the cap, the nesting is not what is wrong: the field is.
+    let text = format!("({}, extra: {}", header(), "[".repeat(cap - 1));
+    let message = fails_fast(&text, Duration::from_secs(1)).to_string();
+    assert!(message.contains("unknown field `extra`"), "{message}");
+    assert!(!message.contains("recursion"), "{message}");
+    // Brackets in strings and comments do not count.
+    let mut d = doc(vec![shape(1, None)]);
+    d.shapes[0].name = "(".repeat(100);
+    let text =
+        to_ron_string(&d).replace("shapes: [", &format!("shapes: [ /* {} */", "[".repeat(100)));
+    assert!(parse(&text).is_ok());
 }
 
 #[test]
@@ -558,7 +577,7 @@ fn garbage_is_an_error() {
     }
     assert!(matches!(
         parse_bytes(&[b'(', 0xff, 0xfe], &Limits::DEFAULT),
-        Err(SceneError::NotUtf8 { offset: 1 })
+        Err(SceneError::NotUtf8 { offset: 1, .. })
     ));
 }
 
@@ -659,7 +678,7 @@ fn integers_out_of_range_are_echoed_as_written() {
     let text = to_ron_string(&doc(vec![])).replace("fps: 24", "fps: 4294967295");
     assert_eq!(
         parse(&text).expect_err("fps").messages(),
-        ["document: fps = 4294967295: must be a whole number in 1..=240"]
+        ["document: fps = 4294967295: must be a whole number from 1 to 240"]
     );
     let mut d = doc(vec![
         shape(1, None),
@@ -680,7 +699,10 @@ fn integers_out_of_range_are_echoed_as_written() {
     let text = to_ron_string(&d);
     let messages = parse(&text).expect_err("max_iterations").messages();
     assert!(
-        messages.contains(&"IK chain 0: max_iterations = 16777217: at most 10000".to_string()),
+        messages.contains(
+            &"IK chain 0: max_iterations = 16777217: must be a whole number from 1 to 10000"
+                .to_string()
+        ),
         "{messages:?}"
     );
 }
