@@ -476,8 +476,8 @@ impl Validator<'_> {
             self.push(*place, ProblemKind::NotFinite { field, value });
         } else if value.abs() > self.limits.max_abs {
             let rule = format!(
-                "beyond the largest magnitude allowed ({})",
-                Number::Float(self.limits.max_abs)
+                "beyond the largest magnitude allowed ({:e})",
+                self.limits.max_abs
             );
             self.out_of_range(*place, field, value, rule);
         }

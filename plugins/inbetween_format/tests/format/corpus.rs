@@ -557,6 +557,16 @@ fn references_cycles_and_rules_name_the_shape_track_key_or_chain() {
             "track 5 (Translation of shape 7) speed key 1: the speed is negative",
         ),
         (
+            "a float echoed as written, not rounded through f32",
+            text.replacen("z: 1.0", "z: 4294967295", 1),
+            "shape 1: z = 4294967295: beyond the largest magnitude allowed (1e9)",
+        ),
+        (
+            "a float echoed in its exponent",
+            text.replacen("tolerance: 0.001", "tolerance: 1e10", 1),
+            "IK chain 0: tolerance = 1e10: beyond the largest magnitude allowed (1e9)",
+        ),
+        (
             "handle",
             text.replacen("((0.0, 0.0), (10.0, 0.0))", "((0.0, 0.0), (NaN, 0.0))", 1),
             "track 0 (Translation of shape 1) handle 1 (out) of key 0: handle is not finite (NaN)",
@@ -584,6 +594,24 @@ fn references_cycles_and_rules_name_the_shape_track_key_or_chain() {
         ..common::sample()
     };
     accepted("180 degrees", &to_ron_string(&d));
+}
+
+#[test]
+fn check_prints_the_path_once_and_the_place() {
+    let dir = std::env::temp_dir().join(format!("inbetween-corpus-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("fps.inb.ron");
+    let text = base().replacen("fps: 24", "fps: 23.976", 1);
+    std::fs::write(&path, &text).expect("write");
+    let (line, column) = line_column(&text, text.find("23.976").expect("edited"));
+    assert_eq!(
+        check_file(&path),
+        [format!(
+            "{}:{line}:{column}: fps = 23.976: must be a whole number from 1 to 240",
+            path.display()
+        )]
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
