@@ -161,7 +161,7 @@ fn hot_reload_respawns_and_a_broken_save_keeps_the_last_good_version() {
     }
     let failures = app.world().resource::<Failures>().0.join("\n");
     assert!(
-        failures.contains("fps = 0: must be a whole number in 1..=240"),
+        failures.contains("fps = 0: must be a whole number from 1 to 240"),
         "{failures}"
     );
     let assets = app.world().resource::<Assets<InbetweenScene>>();
