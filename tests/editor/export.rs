@@ -123,7 +123,8 @@ fn gif_apng_and_sheet_decode_to_the_frames_and_repeat_byte_for_byte() {
     let total: u32 = delays.iter().sum();
     let want = (100 * file.frames).div_ceil(file.fps);
     assert!(total.abs_diff(want) <= 1, "delays {delays:?} sum to {total}, want {want}");
-    assert_eq!(decoder.repeat(), gif::Repeat::Finite(3));
+    // Plays 3 times: the first and 2 repeats (the GIF's loop count counts repeats).
+    assert_eq!(decoder.repeat(), gif::Repeat::Finite(2));
     assert_eq!(run(&gif_path, &["--loop", "3"]), gif_bytes, "the same GIF twice");
 
     // APNG: frame count.
@@ -134,6 +135,7 @@ fn gif_apng_and_sheet_decode_to_the_frames_and_repeat_byte_for_byte() {
         .expect("a PNG");
     let control = reader.info().animation_control().expect("animated");
     assert_eq!(control.num_frames as usize, n);
+    assert_eq!(control.num_plays, 0, "loops forever by default");
     assert_eq!(run(&apng_path, &[]), apng_bytes, "the same APNG twice");
 
     // Sheet: the JSON's rectangles cut the sheet into the PNG sequence's frames.
@@ -194,6 +196,9 @@ fn the_cpu_picture_matches_the_canvas() {
                 &inbetween_export::RenderOptions::new(size.x, size.y),
             )
             .expect("cpu");
+            let _ = bevy.save(std::env::temp_dir().join(format!("inbetween-{name}-{f}-bevy.png")));
+            let _ = image::RgbaImage::from_raw(size.x, size.y, cpu.as_bytes().to_vec())
+                .map(|i| i.save(std::env::temp_dir().join(format!("inbetween-{name}-{f}-cpu.png"))));
             let mut sum = [0u64; 3];
             let mut worst = 0u8;
             for y in 0..size.y {
@@ -224,7 +229,10 @@ fn the_cpu_picture_matches_the_canvas() {
     }
 }
 
-/// The sampled shapes for Bevy: each at its world transform, with no parents.
+/// The sampled shapes for Bevy: each at its world transform, with no parents. Shapes at the same
+/// world z (two_link_arm's hand and target) draw in an order Bevy does not define, while export
+/// keeps document order; a nudge of 1e-3 per document index gives Bevy that order too, so the
+/// test compares the rasterising, not the tie-break.
 fn world_shapes(sampled: &[inbetween::export::frames::SampledShape]) -> Vec<ShapeData> {
     sampled
         .iter()
@@ -232,7 +240,9 @@ fn world_shapes(sampled: &[inbetween::export::frames::SampledShape]) -> Vec<Shap
         .map(|(i, s)| ShapeData {
             id: ShapeId(i as u64 + 1),
             name: s.name.clone(),
-            transform: s.world,
+            transform: s
+                .world
+                .with_translation(s.world.translation + Vec3::Z * (i as f32 * 1e-3)),
             shape: s.shape.clone(),
             fill: Color::srgba(s.fill[0], s.fill[1], s.fill[2], s.fill[3]),
         })
