@@ -63,11 +63,6 @@ impl MenuBar {
                 ui.separator();
                 item(ui, "Export…", EditorAction::ShowExport, keymap, true, &mut out);
                 ui.separator();
-                ui.add_enabled(false, egui::Button::new("Export…"))
-                    .on_disabled_hover_text(
-                        "Image and animation export arrive with the export work",
-                    );
-                ui.separator();
                 item(ui, "Quit", EditorAction::Quit, keymap, true, &mut out);
             });
             ui.menu_button("Edit", |ui| {

@@ -55,6 +55,11 @@ impl CanvasView {
         1.0 / self.zoom
     }
 
+    /// The world rectangle the canvas shows.
+    pub fn visible_world(&self) -> Rect {
+        Rect::from_center_half_size(self.center, self.viewport.half_size() / self.zoom.max(f32::MIN_POSITIVE))
+    }
+
     /// True when a screen point lies on the canvas (not under a panel).
     pub fn contains_screen(&self, screen: Vec2) -> bool {
         self.viewport.contains(screen)

@@ -155,7 +155,7 @@ fn accepted_extremes_open_unchanged_clean_and_usable() {
         s.parent = (i > 0).then_some(i);
         deep.shapes.push(s);
     }
-    let cases: Vec<(&str, SceneFile)> = vec![
+    let mut cases: Vec<(&str, SceneFile)> = vec![
         ("far z", far_z),
         ("names", names),
         ("200 deep", deep),
@@ -177,6 +177,19 @@ fn accepted_extremes_open_unchanged_clean_and_usable() {
         ("100k keys", generated_document(1, 100_000)),
         ("5k shapes", generated_document(5_000, 2)),
     ];
+    // The bundled examples too, which are saved exactly as the editor writes them.
+    for name in ["bouncing_ball", "walk_cycle", "two_link_arm"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("assets/examples/{name}.inb.ron"));
+        let text = std::fs::read_to_string(&path).expect("example");
+        let doc = inbetween_scene::parse(&text).expect("a valid example");
+        assert_eq!(
+            inbetween_scene::to_ron_string(&doc),
+            text,
+            "{name} is stored as the editor saves it"
+        );
+        cases.push((name, doc));
+    }
     for (name, doc) in cases {
         let mut editor = Editor::new();
         let started = std::time::Instant::now();
@@ -218,9 +231,16 @@ fn accepted_extremes_open_unchanged_clean_and_usable() {
                 .is_dirty(),
             "{name}: opening and moving the playhead mark nothing unsaved"
         );
+        let saved = document_text(editor.app.world_mut());
+        let first_difference = saved
+            .lines()
+            .zip(text.lines())
+            .enumerate()
+            .find(|(_, (a, b))| a != b);
         assert!(
-            document_text(editor.app.world_mut()) == text,
-            "{name}: open then save gives other bytes"
+            saved == text,
+            "{name}: open then save gives other bytes; first at line {:?}",
+            first_difference.map(|(i, (a, b))| (i + 1, a.to_string(), b.to_string()))
         );
     }
 }

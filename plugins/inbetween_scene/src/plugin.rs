@@ -114,6 +114,7 @@ impl Plugin for InbetweenScenePlugin {
             .register_type::<SceneInstance>()
             .register_type::<SceneInfo>()
             .register_type::<RotationAngle>()
+            .register_type::<crate::world::StaticValues>()
             .init_asset::<InbetweenScene>()
             .register_asset_loader(InbetweenSceneLoader::default())
             .add_systems(

@@ -36,6 +36,60 @@ use crate::validate::{Place, Problem, ProblemKind};
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
 pub struct RotationAngle(pub f32);
 
+/// What a shape's record says of the channels its tracks animate: the static translation,
+/// rotation, scale, geometry and fill as they were authored. While a track plays, the live
+/// components hold sampled values; [`collect_scene`] writes these for every animated channel, so
+/// opening, playing and saving a document gives back the bytes it was read from. Channels without
+/// a track are written from the live components (what an editor changed).
+#[derive(Component, Clone, Debug, PartialEq, Reflect)]
+#[reflect(Component, Debug, PartialEq, Clone)]
+pub struct StaticValues {
+    /// `[x, y]` of the record's translation.
+    pub translation: [f32; 2],
+    /// The record's unwrapped rotation, radians.
+    pub rotation: f32,
+    /// The record's scale.
+    pub scale: [f32; 2],
+    /// The record's geometry.
+    pub shape: Shape,
+    /// The record's fill, sRGBA.
+    pub fill: [f32; 4],
+}
+
+impl StaticValues {
+    /// The static values of `s`.
+    pub fn of(s: &ShapeRecord) -> Self {
+        Self {
+            translation: s.transform.translation,
+            rotation: s.transform.rotation,
+            scale: s.transform.scale,
+            shape: shape_of(&s.geometry),
+            fill: s.fill,
+        }
+    }
+
+    /// `record` with these values for the animated channels: `[translation, rotation, scale,
+    /// vertices, fill]`, in `Channel::ALL`'s order.
+    fn keep_animated(&self, record: &mut ShapeRecord, animated: [bool; 5]) {
+        let [translation, rotation, scale, vertices, fill] = animated;
+        if translation {
+            record.transform.translation = self.translation;
+        }
+        if rotation {
+            record.transform.rotation = self.rotation;
+        }
+        if scale {
+            record.transform.scale = self.scale;
+        }
+        if vertices {
+            record.geometry = geometry_of(&self.shape);
+        }
+        if fill {
+            record.fill = self.fill;
+        }
+    }
+}
+
 /// Document-level settings, on the scene root entity after [`spawn_scene`] (and as a field of
 /// the [`crate::InbetweenScene`] asset).
 #[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
@@ -207,7 +261,17 @@ fn solver_record(s: IkSolver) -> SolverRecord {
 
 /// The components a shape record puts on its entity (its joint and parent link apart): what
 /// spawning a document, and an editor's undo of a delete, insert.
-pub fn shape_components(s: &ShapeRecord) -> (ShapeId, Name, Shape, Fill, Transform, RotationAngle) {
+pub fn shape_components(
+    s: &ShapeRecord,
+) -> (
+    ShapeId,
+    Name,
+    Shape,
+    Fill,
+    Transform,
+    RotationAngle,
+    StaticValues,
+) {
     (
         ShapeId(s.id),
         Name::new(s.name.clone()),
@@ -215,6 +279,7 @@ pub fn shape_components(s: &ShapeRecord) -> (ShapeId, Name, Shape, Fill, Transfo
         Fill(Color::srgba(s.fill[0], s.fill[1], s.fill[2], s.fill[3])),
         transform_of(&s.transform),
         RotationAngle(s.transform.rotation),
+        StaticValues::of(s),
     )
 }
 
@@ -225,7 +290,7 @@ pub fn shape_record_of(
     entity: &EntityRef,
     parent_id: impl Fn(Entity) -> Option<u64>,
 ) -> Option<ShapeRecord> {
-    Some(shape_record(
+    let mut record = shape_record(
         entity.get::<ShapeId>()?,
         entity.get::<Shape>()?,
         entity.get::<Name>(),
@@ -235,7 +300,20 @@ pub fn shape_record_of(
         entity.get::<Joint>(),
         entity.get::<ChildOf>().and_then(|c| parent_id(c.parent())),
         entity.get::<IkRestPose>(),
-    ))
+    );
+    if let Some(statics) = entity.get::<StaticValues>() {
+        statics.keep_animated(
+            &mut record,
+            [
+                entity.contains::<TranslationTrack>(),
+                entity.contains::<RotationTrack>(),
+                entity.contains::<ScaleTrack>(),
+                entity.contains::<VerticesTrack>(),
+                entity.contains::<FillTrack>(),
+            ],
+        );
+    }
+    Some(record)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -428,6 +506,7 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         Option<&Joint>,
         Option<&ChildOf>,
         Option<&IkRestPose>,
+        Option<&StaticValues>,
     )>();
     let mut tracks_q = world.query::<TrackData>();
     let mut ids: HashMap<Entity, u64> = HashMap::with_capacity(entities.len());
@@ -446,12 +525,12 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         ik: Vec::new(),
     };
     for &e in &entities {
-        let Ok((id, shape, name, transform, angle, fill, joint, child_of, rest)) =
+        let Ok((id, shape, name, transform, angle, fill, joint, child_of, rest, statics)) =
             shapes_q.get(world, e)
         else {
             continue;
         };
-        file.shapes.push(shape_record(
+        let mut record = shape_record(
             id,
             shape,
             name,
@@ -461,8 +540,20 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
             joint,
             child_of.and_then(|c| ids.get(&c.parent()).copied()),
             rest,
-        ));
-        if let Ok(tracks) = tracks_q.get(world, e) {
+        );
+        let tracks = tracks_q.get(world, e).ok();
+        if let (Some(statics), Some(t)) = (statics, tracks) {
+            let animated = [
+                t.0.is_some(),
+                t.1.is_some(),
+                t.2.is_some(),
+                t.3.is_some(),
+                t.4.is_some(),
+            ];
+            statics.keep_animated(&mut record, animated);
+        }
+        file.shapes.push(record);
+        if let Some(tracks) = tracks {
             push_track_records(&mut file.tracks, id.0, &TrackSet::from_item(tracks));
         }
     }
