@@ -68,10 +68,18 @@ impl AtomicFile {
         self.file
             .sync_all()
             .map_err(|e| ExportError::io(&self.dest, e))?;
-        Ok(Staged {
+        Ok(self.stage_unsynced())
+    }
+
+    /// Closes the file without waiting for the disk, keeping it temporary until
+    /// [`Staged::persist`]. The rename is still atomic for every reader; only a power cut right
+    /// after the export could lose the content. Used for the frames of a PNG sequence, where
+    /// one `fsync` a frame would cost more than encoding it.
+    pub(crate) fn stage_unsynced(self) -> Staged {
+        Staged {
             temp: self.temp,
             dest: self.dest,
-        })
+        }
     }
 
     /// Flushes to disk and renames the file over its destination.

@@ -47,7 +47,8 @@ pub(crate) fn linear_to_srgb8_table() -> &'static [u8] {
 /// Linear light (clamped to 0..=1) to an sRGB8 component through the table.
 #[inline]
 pub(crate) fn lookup(table: &[u8], v: f32) -> u8 {
-    let i = (v.clamp(0.0, 1.0) * (TABLE_SIZE - 1) as f32 + 0.5) as usize;
+    // `as` saturates: negative and NaN give 0, above 1 is capped below.
+    let i = (v * (TABLE_SIZE - 1) as f32 + 0.5) as usize;
     table[i.min(TABLE_SIZE - 1)]
 }
 
@@ -75,7 +76,11 @@ mod tests {
         let table = linear_to_srgb8_table();
         for n in 0..=255u32 {
             let lin = srgb_to_linear(n as f32 / 255.0);
-            assert_eq!(lookup(table, lin), n as u8, "sRGB8 {n} survives the round trip");
+            assert_eq!(
+                lookup(table, lin),
+                n as u8,
+                "sRGB8 {n} survives the round trip"
+            );
         }
         assert_eq!(lookup(table, -1.0), 0);
         assert_eq!(lookup(table, 2.0), 255);

@@ -20,11 +20,18 @@ use crate::colour::{linear_to_srgb8_table, lookup};
 use crate::frame::RgbaFrame;
 
 /// A premultiplied linear-light RGBA canvas.
+///
+/// Only the pixels shapes touch are ever written: each row keeps the span of columns that hold
+/// values of their own, and everything outside it is the background. So clearing and the final
+/// conversion cost what the shapes cover, not the whole image.
 #[derive(Clone, Debug)]
 pub(crate) struct LinearCanvas {
     width: u32,
     height: u32,
     pixels: Vec<[f32; 4]>,
+    /// Per row, the columns `lo..hi` that hold their own values (empty when `lo >= hi`).
+    spans: Vec<(u32, u32)>,
+    background: [f32; 4],
     opaque: bool,
 }
 
@@ -35,14 +42,37 @@ impl LinearCanvas {
             width,
             height,
             pixels: vec![[0.0; 4]; width as usize * height as usize],
+            spans: vec![(0, 0); height as usize],
+            background: [0.0; 4],
             opaque: false,
         }
     }
 
     /// Sets every pixel to `background` (premultiplied linear light).
     pub(crate) fn clear(&mut self, background: [f32; 4]) {
-        self.pixels.fill(background);
+        self.spans.fill((0, 0));
+        self.background = background;
         self.opaque = background[3] >= 1.0;
+    }
+
+    /// Makes columns `x0..x1` of `row` hold their own values, filling what is new with the
+    /// background.
+    fn claim(&mut self, row: u32, x0: u32, x1: u32) {
+        let base = row as usize * self.width as usize;
+        let (lo, hi) = self.spans[row as usize];
+        let bg = self.background;
+        if lo >= hi {
+            self.pixels[base + x0 as usize..base + x1 as usize].fill(bg);
+            self.spans[row as usize] = (x0, x1);
+            return;
+        }
+        if x0 < lo {
+            self.pixels[base + x0 as usize..base + lo as usize].fill(bg);
+        }
+        if x1 > hi {
+            self.pixels[base + hi as usize..base + x1 as usize].fill(bg);
+        }
+        self.spans[row as usize] = (lo.min(x0), hi.max(x1));
     }
 
     /// Composites a colour (premultiplied linear light, alpha `color[3]`) through a coverage
@@ -56,60 +86,101 @@ impl LinearCanvas {
         coverage: &[u8],
         color: [f32; 4],
     ) {
-        // k for each coverage byte, and the premultiplied source it brings.
+        if color[3] <= 0.0 || block_width == 0 {
+            return;
+        }
+        // k for each coverage byte.
         let mut weights = [0.0f32; 256];
         for (cov, k) in weights.iter_mut().enumerate() {
             *k = color[3] * (cov as f32 / 255.0);
         }
-        let straight = if color[3] > 0.0 {
-            [color[0] / color[3], color[1] / color[3], color[2] / color[3]]
-        } else {
-            return;
-        };
+        let source = [
+            color[0] / color[3],
+            color[1] / color[3],
+            color[2] / color[3],
+            1.0,
+        ];
         let bw = block_width as usize;
         for (row, cov_row) in coverage.chunks_exact(bw).enumerate() {
-            let start = (y0 as usize + row) * self.width as usize + x0 as usize;
-            let dst_row = &mut self.pixels[start..start + bw];
-            for (dst, &cov) in dst_row.iter_mut().zip(cov_row) {
-                if cov == 0 {
-                    continue;
-                }
+            // Only the columns with coverage need values of their own.
+            let Some(first) = cov_row.iter().position(|c| *c != 0) else {
+                continue;
+            };
+            let last = cov_row.iter().rposition(|c| *c != 0).unwrap_or(first);
+            let y = y0 + row as u32;
+            self.claim(y, x0 + first as u32, x0 + last as u32 + 1);
+            let start = y as usize * self.width as usize + x0 as usize;
+            let dst_row = &mut self.pixels[start + first..start + last + 1];
+            // No branch on zero coverage: k = 0 leaves dst bit for bit (dst * 1 + s * 0).
+            for (dst, &cov) in dst_row.iter_mut().zip(&cov_row[first..=last]) {
                 let k = weights[cov as usize];
                 let keep = 1.0 - k;
-                dst[0] = dst[0] * keep + straight[0] * k;
-                dst[1] = dst[1] * keep + straight[1] * k;
-                dst[2] = dst[2] * keep + straight[2] * k;
-                dst[3] = dst[3] * keep + k;
+                for (d, s) in dst.iter_mut().zip(source) {
+                    *d = *d * keep + s * k;
+                }
             }
         }
+    }
+
+    /// One pixel to sRGB8 with straight alpha.
+    #[inline]
+    fn convert(&self, table: &[u8], px: &[f32; 4]) -> [u8; 4] {
+        if self.opaque {
+            return [
+                lookup(table, px[0]),
+                lookup(table, px[1]),
+                lookup(table, px[2]),
+                255,
+            ];
+        }
+        let a = px[3].clamp(0.0, 1.0);
+        let alpha = (a * 255.0 + 0.5) as u8;
+        if alpha == 0 {
+            return [0; 4];
+        }
+        let inv = 1.0 / a;
+        [
+            lookup(table, px[0] * inv),
+            lookup(table, px[1] * inv),
+            lookup(table, px[2] * inv),
+            alpha,
+        ]
     }
 
     /// Writes the canvas to `out` as sRGB8 with straight alpha. `out` must be the canvas's size.
     pub(crate) fn write_rgba8(&self, out: &mut RgbaFrame) {
         debug_assert_eq!((out.width(), out.height()), (self.width, self.height));
         let table = linear_to_srgb8_table();
+        let background = self.convert(table, &self.background);
+        let width = self.width as usize;
         let bytes = out.as_bytes_mut();
-        if self.opaque {
-            for (px, o) in self.pixels.iter().zip(bytes.chunks_exact_mut(4)) {
-                o[0] = lookup(table, px[0]);
-                o[1] = lookup(table, px[1]);
-                o[2] = lookup(table, px[2]);
-                o[3] = 255;
+        for (row, out_row) in bytes.chunks_exact_mut(width * 4).enumerate() {
+            let (lo, hi) = self.spans[row];
+            let (lo, hi) = if lo < hi {
+                (lo as usize, hi as usize)
+            } else {
+                (0, 0)
+            };
+            for o in out_row[..lo * 4].chunks_exact_mut(4) {
+                o.copy_from_slice(&background);
             }
-            return;
-        }
-        for (px, o) in self.pixels.iter().zip(bytes.chunks_exact_mut(4)) {
-            let a = px[3].clamp(0.0, 1.0);
-            let alpha = (a * 255.0 + 0.5) as u8;
-            if alpha == 0 {
-                o.copy_from_slice(&[0, 0, 0, 0]);
-                continue;
+            for o in out_row[hi * 4..].chunks_exact_mut(4) {
+                o.copy_from_slice(&background);
             }
-            let inv = 1.0 / a;
-            o[0] = lookup(table, px[0] * inv);
-            o[1] = lookup(table, px[1] * inv);
-            o[2] = lookup(table, px[2] * inv);
-            o[3] = alpha;
+            // Runs of one value (flat fills) convert once.
+            let mut last_in = self.background;
+            let mut last_out = background;
+            let pixels = &self.pixels[row * width + lo..row * width + hi];
+            for (px, o) in pixels
+                .iter()
+                .zip(out_row[lo * 4..hi * 4].chunks_exact_mut(4))
+            {
+                if *px != last_in {
+                    last_in = *px;
+                    last_out = self.convert(table, px);
+                }
+                o.copy_from_slice(&last_out);
+            }
         }
     }
 }

@@ -218,10 +218,8 @@ fn bounds(points: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
     for p in points {
-        for axis in 0..2 {
-            lo[axis] = lo[axis].min(p[axis]);
-            hi[axis] = hi[axis].max(p[axis]);
-        }
+        lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+        hi = [hi[0].max(p[0]), hi[1].max(p[1])];
     }
     (lo, hi)
 }
@@ -238,7 +236,13 @@ fn clip_polygon(points: &mut Vec<[f64; 2]>, scratch: &mut Vec<[f64; 2]>, rect: [
         (1, rect[3], true),
     ];
     for (axis, limit, is_max) in edges {
-        let inside = |p: &[f64; 2]| if is_max { p[axis] <= limit } else { p[axis] >= limit };
+        let inside = |p: &[f64; 2]| {
+            if is_max {
+                p[axis] <= limit
+            } else {
+                p[axis] >= limit
+            }
+        };
         scratch.clear();
         let n = points.len();
         for i in 0..n {

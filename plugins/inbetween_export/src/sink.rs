@@ -143,7 +143,8 @@ impl SinkState {
 
     /// The sequence, once begun.
     pub(crate) fn info(&self) -> Result<SequenceInfo, ExportError> {
-        self.info.ok_or(ExportError::Sequence("a frame before begin"))
+        self.info
+            .ok_or(ExportError::Sequence("a frame before begin"))
     }
 
     /// Checks a frame about to be written and returns its index.

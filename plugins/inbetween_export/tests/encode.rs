@@ -31,7 +31,9 @@ fn frames() -> Vec<RgbaFrame> {
 }
 
 fn decode_png(bytes: &[u8]) -> RgbaFrame {
-    let mut reader = png::Decoder::new(Cursor::new(bytes)).read_info().expect("a PNG");
+    let mut reader = png::Decoder::new(Cursor::new(bytes))
+        .read_info()
+        .expect("a PNG");
     let mut buf = vec![0; reader.output_buffer_size().expect("size")];
     let info = reader.next_frame(&mut buf).expect("a frame");
     buf.truncate(info.buffer_size());
@@ -46,7 +48,9 @@ fn png_sequence_is_the_rendered_frames() {
     let names = entries(&out);
     assert_eq!(
         names,
-        (0..FRAMES).map(|i| format!("walk_{i:04}.png")).collect::<Vec<_>>()
+        (0..FRAMES)
+            .map(|i| format!("walk_{i:04}.png"))
+            .collect::<Vec<_>>()
     );
     for (i, frame) in frames().iter().enumerate() {
         let bytes = std::fs::read(out.join(&names[i])).expect("readable");
@@ -62,7 +66,11 @@ fn single_png_is_atomic_and_replaces() {
     let frame = render_frame(&moving(0), &options()).expect("renders");
     write_png(&path, &frame).expect("writes");
     assert_eq!(decode_png(&std::fs::read(&path).expect("readable")), frame);
-    assert_eq!(entries(dir.path()), vec!["one.png"], "no temporary file left");
+    assert_eq!(
+        entries(dir.path()),
+        vec!["one.png"],
+        "no temporary file left"
+    );
 }
 
 #[test]
@@ -91,9 +99,9 @@ fn gif_decodes_to_frames_delays_and_loops() {
         for (x, y) in [(2, 2), (50, 65), (5 + 4 * count, 45)] {
             let got = rgba.pixel(x, y).expect("inside");
             let want = rendered[count as usize].pixel(x, y).expect("inside");
-            for c in 0..3 {
+            for (g, w) in got.iter().zip(&want).take(3) {
                 assert!(
-                    (got[c] as i32 - want[c] as i32).abs() <= 6,
+                    g.abs_diff(*w) <= 6,
                     "frame {count} ({x}, {y}): {got:?} vs {want:?}"
                 );
             }
@@ -103,7 +111,11 @@ fn gif_decodes_to_frames_delays_and_loops() {
     assert_eq!(count, FRAMES);
     // Frame i starts at round(100 i / 12): 0, 8, 17, 25, 33, 42.
     assert_eq!(delays, vec![8, 9, 8, 8, 9]);
-    assert_eq!(decoder.repeat(), gif::Repeat::Finite(2), "three plays: two repeats");
+    assert_eq!(
+        decoder.repeat(),
+        gif::Repeat::Finite(2),
+        "three plays: two repeats"
+    );
 
     run(GifSink::new(&path, GifOptions::default())).expect("exports again");
     let decoder = gif::DecodeOptions::new()
@@ -117,15 +129,28 @@ fn gif_palette_is_shared_so_flat_colours_keep_their_index() {
     let dir = tempfile::tempdir().expect("temp dir");
     for quantizer in [GifQuantizer::Oklab, GifQuantizer::NeuQuant] {
         let path = dir.path().join("flat.gif");
-        run(GifSink::new(&path, GifOptions { quantizer, ..GifOptions::default() })).expect("exports");
+        run(GifSink::new(
+            &path,
+            GifOptions {
+                quantizer,
+                ..GifOptions::default()
+            },
+        ))
+        .expect("exports");
         let mut opts = gif::DecodeOptions::new();
         opts.set_color_output(gif::ColorOutput::Indexed);
-        let mut decoder = opts.read_info(Cursor::new(std::fs::read(&path).expect("readable"))).expect("a GIF");
+        let mut decoder = opts
+            .read_info(Cursor::new(std::fs::read(&path).expect("readable")))
+            .expect("a GIF");
         let mut page_index = None;
         while let Some(frame) = decoder.read_next_frame().expect("decodes") {
             assert!(frame.palette.is_none(), "{quantizer:?}: no local palette");
             let i = frame.buffer[0];
-            assert_eq!(*page_index.get_or_insert(i), i, "{quantizer:?}: the page keeps its index");
+            assert_eq!(
+                *page_index.get_or_insert(i),
+                i,
+                "{quantizer:?}: the page keeps its index"
+            );
         }
     }
 }
@@ -135,15 +160,32 @@ fn gif_with_transparent_background_has_a_transparent_index() {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("clear.gif");
     let options = options().with_background(Background::Transparent);
-    export(&options, FPS, 2, moving, GifSink::new(&path, GifOptions::default()), &no_cancel(), |_| {})
-        .expect("exports");
+    export(
+        &options,
+        FPS,
+        2,
+        moving,
+        GifSink::new(&path, GifOptions::default()),
+        &no_cancel(),
+        |_| {},
+    )
+    .expect("exports");
     let mut opts = gif::DecodeOptions::new();
     opts.set_color_output(gif::ColorOutput::RGBA);
-    let mut decoder = opts.read_info(Cursor::new(std::fs::read(&path).expect("readable"))).expect("a GIF");
-    let frame = decoder.read_next_frame().expect("decodes").expect("a frame");
+    let mut decoder = opts
+        .read_info(Cursor::new(std::fs::read(&path).expect("readable")))
+        .expect("a GIF");
+    let frame = decoder
+        .read_next_frame()
+        .expect("decodes")
+        .expect("a frame");
     assert!(frame.transparent.is_some());
     assert_eq!(frame.dispose, gif::DisposalMethod::Background);
-    assert_eq!(&frame.buffer[0..4], &[0, 0, 0, 0], "the empty corner is transparent");
+    assert_eq!(
+        &frame.buffer[0..4],
+        &[0, 0, 0, 0],
+        "the empty corner is transparent"
+    );
 }
 
 #[test]
@@ -152,7 +194,9 @@ fn apng_decodes_to_frames_and_delays() {
     let path = dir.path().join("walk.apng");
     run(ApngSink::new(&path, Looping::Plays(2))).expect("exports");
     let bytes = std::fs::read(&path).expect("readable");
-    let mut reader = png::Decoder::new(Cursor::new(&bytes)).read_info().expect("a PNG");
+    let mut reader = png::Decoder::new(Cursor::new(&bytes))
+        .read_info()
+        .expect("a PNG");
     let control = reader.info().animation_control.expect("animated");
     assert_eq!((control.num_frames, control.num_plays), (FRAMES, 2));
     let rendered = frames();
@@ -170,18 +214,29 @@ fn sheet_rectangles_cut_out_the_frames() {
     let dir = tempfile::tempdir().expect("temp dir");
     let png_path = dir.path().join("walk.png");
     let json_path = dir.path().join("walk.json");
-    run(SpriteSheetSink::new(&png_path, &json_path, SheetOptions::default())).expect("exports");
+    run(SpriteSheetSink::new(
+        &png_path,
+        &json_path,
+        SheetOptions::default(),
+    ))
+    .expect("exports");
     let sheet = decode_png(&std::fs::read(&png_path).expect("readable"));
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&json_path).expect("readable")).expect("JSON");
-    assert_eq!((sheet.width(), sheet.height()), (300, 200), "3 columns, 2 rows");
+    assert_eq!(
+        (sheet.width(), sheet.height()),
+        (300, 200),
+        "3 columns, 2 rows"
+    );
     let listed = json["frames"].as_array().expect("frames");
     assert_eq!(listed.len(), FRAMES as usize);
     let mut total = 0;
     for (i, (entry, want)) in listed.iter().zip(frames()).enumerate() {
         let r = &entry["frame"];
         let n = |v: &serde_json::Value| v.as_u64().expect("a number") as u32;
-        let cut = sheet.crop(n(&r["x"]), n(&r["y"]), n(&r["w"]), n(&r["h"])).expect("inside the sheet");
+        let cut = sheet
+            .crop(n(&r["x"]), n(&r["y"]), n(&r["w"]), n(&r["h"]))
+            .expect("inside the sheet");
         assert_eq!(cut, want, "frame {i}");
         assert_eq!(entry["filename"], format!("walk_{i:04}.png"));
         assert_eq!(entry["rotated"], false);
@@ -207,8 +262,12 @@ fn every_format_is_byte_for_byte_repeatable() {
     for round in 0..2 {
         run(GifSink::new(d.join("a.gif"), GifOptions::default())).expect("gif");
         run(ApngSink::new(d.join("a.apng"), Looping::Forever)).expect("apng");
-        run(SpriteSheetSink::new(d.join("s.png"), d.join("s.json"), SheetOptions::default()))
-            .expect("sheet");
+        run(SpriteSheetSink::new(
+            d.join("s.png"),
+            d.join("s.json"),
+            SheetOptions::default(),
+        ))
+        .expect("sheet");
         run(PngSequenceSink::new(d.join("seq"), "f")).expect("sequence");
         let all = [
             read(&d.join("a.gif")),
@@ -230,15 +289,39 @@ fn bad_sizes_leave_no_file() {
     let dir = tempfile::tempdir().expect("temp dir");
     for (w, h) in [(0, 100), (8193, 100)] {
         let opts = RenderOptions::new(w, h);
-        let err = export(&opts, FPS, 2, moving, GifSink::new(dir.path().join("x.gif"), GifOptions::default()), &no_cancel(), |_| {})
-            .unwrap_err();
+        let err = export(
+            &opts,
+            FPS,
+            2,
+            moving,
+            GifSink::new(dir.path().join("x.gif"), GifOptions::default()),
+            &no_cancel(),
+            |_| {},
+        )
+        .unwrap_err();
         assert!(matches!(err, ExportError::BadSize { .. }), "{err}");
     }
-    let err = export(&options(), 0, 2, moving, ApngSink::new(dir.path().join("x.apng"), Looping::Forever), &no_cancel(), |_| {})
-        .unwrap_err();
+    let err = export(
+        &options(),
+        0,
+        2,
+        moving,
+        ApngSink::new(dir.path().join("x.apng"), Looping::Forever),
+        &no_cancel(),
+        |_| {},
+    )
+    .unwrap_err();
     assert!(matches!(err, ExportError::BadFps(0)), "{err}");
-    let err = export(&options(), FPS, 0, moving, ApngSink::new(dir.path().join("x.apng"), Looping::Forever), &no_cancel(), |_| {})
-        .unwrap_err();
+    let err = export(
+        &options(),
+        FPS,
+        0,
+        moving,
+        ApngSink::new(dir.path().join("x.apng"), Looping::Forever),
+        &no_cancel(),
+        |_| {},
+    )
+    .unwrap_err();
     assert!(matches!(err, ExportError::NoFrames), "{err}");
     assert!(entries(dir.path()).is_empty(), "{:?}", entries(dir.path()));
 }
@@ -250,10 +333,26 @@ fn missing_or_unwritable_folders_are_named_errors() {
     let file = dir.path().join("a-file");
     std::fs::write(&file, b"x").expect("writable");
     let sinks: Vec<(Box<dyn FrameSink>, std::path::PathBuf)> = vec![
-        (Box::new(GifSink::new(missing.join("a.gif"), GifOptions::default())), missing.join("a.gif")),
-        (Box::new(ApngSink::new(file.join("a.apng"), Looping::Forever)), file.join("a.apng")),
-        (Box::new(PngSequenceSink::new(&missing, "f")), missing.clone()),
-        (Box::new(SpriteSheetSink::new(missing.join("s.png"), missing.join("s.json"), SheetOptions::default())), missing.join("s.png")),
+        (
+            Box::new(GifSink::new(missing.join("a.gif"), GifOptions::default())),
+            missing.join("a.gif"),
+        ),
+        (
+            Box::new(ApngSink::new(file.join("a.apng"), Looping::Forever)),
+            file.join("a.apng"),
+        ),
+        (
+            Box::new(PngSequenceSink::new(&missing, "f")),
+            missing.clone(),
+        ),
+        (
+            Box::new(SpriteSheetSink::new(
+                missing.join("s.png"),
+                missing.join("s.json"),
+                SheetOptions::default(),
+            )),
+            missing.join("s.png"),
+        ),
     ];
     for (sink, path) in sinks {
         let err = run(sink).unwrap_err();
@@ -261,7 +360,10 @@ fn missing_or_unwritable_folders_are_named_errors() {
             ExportError::Io { path: p, .. } => assert_eq!(p, &path),
             other => panic!("{other}"),
         }
-        assert!(err.to_string().contains(&path.display().to_string()), "{err}");
+        assert!(
+            err.to_string().contains(&path.display().to_string()),
+            "{err}"
+        );
     }
     assert_eq!(entries(dir.path()), vec!["a-file"]);
 }
@@ -273,9 +375,16 @@ fn cancel_leaves_nothing() {
     let mut seen = Vec::new();
     let sinks: Vec<Box<dyn FrameSink>> = vec![
         Box::new(PngSequenceSink::new(dir.path().join("seq"), "f")),
-        Box::new(GifSink::new(dir.path().join("a.gif"), GifOptions::default())),
+        Box::new(GifSink::new(
+            dir.path().join("a.gif"),
+            GifOptions::default(),
+        )),
         Box::new(ApngSink::new(dir.path().join("a.apng"), Looping::Forever)),
-        Box::new(SpriteSheetSink::new(dir.path().join("s.png"), dir.path().join("s.json"), SheetOptions::default())),
+        Box::new(SpriteSheetSink::new(
+            dir.path().join("s.png"),
+            dir.path().join("s.json"),
+            SheetOptions::default(),
+        )),
     ];
     for sink in sinks {
         cancel.store(false, Ordering::Relaxed);
@@ -293,9 +402,23 @@ fn cancel_leaves_nothing() {
     }
     // The GIF's two passes are counted in the total.
     let mut last = None;
-    export(&options(), FPS, FRAMES, moving, GifSink::new(dir.path().join("a.gif"), GifOptions::default()), &no_cancel(), |p| last = Some(p))
-        .expect("exports");
-    assert_eq!(last, Some(Progress { done: 2 * FRAMES, total: 2 * FRAMES }));
+    export(
+        &options(),
+        FPS,
+        FRAMES,
+        moving,
+        GifSink::new(dir.path().join("a.gif"), GifOptions::default()),
+        &no_cancel(),
+        |p| last = Some(p),
+    )
+    .expect("exports");
+    assert_eq!(
+        last,
+        Some(Progress {
+            done: 2 * FRAMES,
+            total: 2 * FRAMES
+        })
+    );
 }
 
 #[test]
@@ -303,13 +426,30 @@ fn sinks_refuse_misuse() {
     let dir = tempfile::tempdir().expect("temp dir");
     let frame = RgbaFrame::new(100, 100);
     let mut sink = ApngSink::new(dir.path().join("a.apng"), Looping::Forever);
-    assert!(matches!(sink.push_frame(&frame), Err(ExportError::Sequence(_))));
-    let info = SequenceInfo { width: 100, height: 100, fps: FPS, frame_count: 1 };
+    assert!(matches!(
+        sink.push_frame(&frame),
+        Err(ExportError::Sequence(_))
+    ));
+    let info = SequenceInfo {
+        width: 100,
+        height: 100,
+        fps: FPS,
+        frame_count: 1,
+    };
     sink.begin(&info).expect("begins");
-    assert!(matches!(sink.push_frame(&RgbaFrame::new(10, 10)), Err(ExportError::FrameSize { .. })));
-    assert!(matches!(sink.finish(), Err(ExportError::Sequence(_))), "no frame yet");
+    assert!(matches!(
+        sink.push_frame(&RgbaFrame::new(10, 10)),
+        Err(ExportError::FrameSize { .. })
+    ));
+    assert!(
+        matches!(sink.finish(), Err(ExportError::Sequence(_))),
+        "no frame yet"
+    );
     sink.push_frame(&frame).expect("one frame");
-    assert!(matches!(sink.push_frame(&frame), Err(ExportError::Sequence(_))), "one too many");
+    assert!(
+        matches!(sink.push_frame(&frame), Err(ExportError::Sequence(_))),
+        "one too many"
+    );
     drop(sink);
     assert!(entries(dir.path()).is_empty());
 }
@@ -327,16 +467,25 @@ mod video {
     }
 
     fn options_in(search: std::ffi::OsString) -> VideoOptions {
-        VideoOptions { search_path: Some(search), ..VideoOptions::new(VideoContainer::Mp4) }
+        VideoOptions {
+            search_path: Some(search),
+            ..VideoOptions::new(VideoContainer::Mp4)
+        }
     }
 
     #[test]
     fn missing_ffmpeg_is_named() {
         let bin = tempfile::tempdir().expect("temp dir");
         let out = tempfile::tempdir().expect("temp dir");
-        let sink = VideoSink::new(out.path().join("a.mp4"), options_in(bin.path().as_os_str().to_owned()));
+        let sink = VideoSink::new(
+            out.path().join("a.mp4"),
+            options_in(bin.path().as_os_str().to_owned()),
+        );
         let err = run(sink).unwrap_err();
-        assert!(matches!(&err, ExportError::ProgramNotFound { program } if program == "ffmpeg"), "{err}");
+        assert!(
+            matches!(&err, ExportError::ProgramNotFound { program } if program == "ffmpeg"),
+            "{err}"
+        );
         assert!(err.to_string().contains("ffmpeg"), "{err}");
         assert!(entries(out.path()).is_empty());
     }
@@ -349,7 +498,10 @@ mod video {
         let search = script(bin.path(), r#"for a; do last="$a"; done; cat > "$last""#);
         run(VideoSink::new(out.path().join("a.mp4"), options_in(search))).expect("exports");
         let bytes = std::fs::read(out.path().join("a.mp4")).expect("written");
-        let want: Vec<u8> = frames().iter().flat_map(|f| f.as_bytes().to_vec()).collect();
+        let want: Vec<u8> = frames()
+            .iter()
+            .flat_map(|f| f.as_bytes().to_vec())
+            .collect();
         assert_eq!(bytes, want, "raw RGBA frames in order");
         assert_eq!(entries(out.path()), vec!["a.mp4"]);
     }
@@ -358,21 +510,34 @@ mod video {
     fn a_failing_program_leaves_nothing() {
         let bin = tempfile::tempdir().expect("temp dir");
         let out = tempfile::tempdir().expect("temp dir");
-        let search = script(bin.path(), "cat > /dev/null; echo 'Unknown encoder libx264' >&2; exit 3");
+        let search = script(
+            bin.path(),
+            "cat > /dev/null; echo 'Unknown encoder libx264' >&2; exit 3",
+        );
         let err = run(VideoSink::new(out.path().join("a.mp4"), options_in(search))).unwrap_err();
         assert!(matches!(&err, ExportError::Program { .. }), "{err}");
         assert!(err.to_string().contains("Unknown encoder"), "{err}");
         assert!(entries(out.path()).is_empty(), "{:?}", entries(out.path()));
         let stops_early = script(bin.path(), "exit 1");
-        let err = run(VideoSink::new(out.path().join("a.mp4"), options_in(stops_early))).unwrap_err();
+        let err = run(VideoSink::new(
+            out.path().join("a.mp4"),
+            options_in(stops_early),
+        ))
+        .unwrap_err();
         assert!(matches!(&err, ExportError::Program { .. }), "{err}");
         assert!(entries(out.path()).is_empty());
     }
 
     #[test]
     fn containers_from_extensions() {
-        assert_eq!(VideoContainer::from_path(Path::new("a.MP4")), Some(VideoContainer::Mp4));
-        assert_eq!(VideoContainer::from_path(Path::new("a.webm")), Some(VideoContainer::WebM));
+        assert_eq!(
+            VideoContainer::from_path(Path::new("a.MP4")),
+            Some(VideoContainer::Mp4)
+        );
+        assert_eq!(
+            VideoContainer::from_path(Path::new("a.webm")),
+            Some(VideoContainer::WebM)
+        );
         assert_eq!(VideoContainer::from_path(Path::new("a.gif")), None);
     }
 }

@@ -28,11 +28,23 @@ fn rectangle_inside_outside_and_edges() {
     let red = [230, 26, 26, 255];
     assert_eq!(frame.pixel(50, 30), Some(red), "inside");
     assert_eq!(frame.pixel(30, 20), Some(red), "inside corner pixel");
-    assert_eq!(frame.pixel(69, 39), Some(red), "inside opposite corner pixel");
-    assert_eq!(frame.pixel(70, 30), Some([255; 4]), "right of the right edge");
+    assert_eq!(
+        frame.pixel(69, 39),
+        Some(red),
+        "inside opposite corner pixel"
+    );
+    assert_eq!(
+        frame.pixel(70, 30),
+        Some([255; 4]),
+        "right of the right edge"
+    );
     assert_eq!(frame.pixel(50, 40), Some([255; 4]), "below: world y < 10");
     assert_eq!(frame.pixel(50, 19), Some([255; 4]), "above: world y > 30");
-    assert_eq!(frame.pixel(50, 60), Some([255; 4]), "mirror position (no y flip) is empty");
+    assert_eq!(
+        frame.pixel(50, 60),
+        Some([255; 4]),
+        "mirror position (no y flip) is empty"
+    );
     // Column 29 is half covered: the linear-light blend of red and white at coverage 1/2.
     let edge = frame.pixel(29, 30).expect("in the image");
     for (channel, fill) in [(0, RED[0]), (1, RED[1])] {
@@ -56,9 +68,17 @@ fn ellipse_inside_outside_and_edge() {
     )]));
     let inside = [26, 77, 230, 255];
     assert_eq!(frame.pixel(60, 60), Some(inside), "centre");
-    assert_eq!(frame.pixel(89, 59), Some(inside), "just inside the right end");
+    assert_eq!(
+        frame.pixel(89, 59),
+        Some(inside),
+        "just inside the right end"
+    );
     assert_eq!(frame.pixel(60, 41), Some(inside), "just inside the top");
-    assert_eq!(frame.pixel(88, 43), Some([255; 4]), "the bounding box's corner is outside");
+    assert_eq!(
+        frame.pixel(88, 43),
+        Some([255; 4]),
+        "the bounding box's corner is outside"
+    );
     assert_eq!(frame.pixel(60, 39), Some([255; 4]), "above the top");
     // The right end reaches x = 40.5, half of column 90.
     let edge = frame.pixel(90, 59).expect("in the image");
@@ -86,8 +106,8 @@ fn translucent_fill_blends_in_linear_light() {
     let mut s = scene(vec![rect(Vec2::splat(-30.0), Vec2::splat(30.0), fill)]);
     s.page_color = page;
     let px = render(&s).pixel(50, 50).expect("in the image");
-    for c in 0..3 {
-        assert_eq!(px[c], over(page[c], fill[c], 0.3), "channel {c}");
+    for (c, got) in px.iter().take(3).enumerate() {
+        assert_eq!(*got, over(page[c], fill[c], 0.3), "channel {c}");
     }
 }
 
@@ -102,7 +122,11 @@ fn transparent_background_gives_straight_alpha() {
     ]);
     let frame = render_frame(&s, &options).expect("renders");
     assert_eq!(frame.pixel(5, 5), Some([0, 0, 0, 0]), "nothing drawn");
-    assert_eq!(frame.pixel(20, 50), Some([255, 0, 0, 128]), "red alone, straight");
+    assert_eq!(
+        frame.pixel(20, 50),
+        Some([255, 0, 0, 128]),
+        "red alone, straight"
+    );
     // Blue over red: premultiplied (0.25, 0, 0.5, 0.75), straight (1/3, 0, 2/3).
     let r = (linear_to_srgb(0.25 / 0.75) * 255.0).round() as u8;
     let b = (linear_to_srgb(0.5 / 0.75) * 255.0).round() as u8;
@@ -120,14 +144,26 @@ fn y_up_in_the_world_is_down_in_the_image() {
         Vec2::new(10.0, 45.0),
         RED,
     )]));
-    assert_ne!(frame.pixel(50, 10), Some([255; 4]), "high in the world: top rows");
-    assert_eq!(frame.pixel(50, 90), Some([255; 4]), "bottom rows stay empty");
+    assert_ne!(
+        frame.pixel(50, 10),
+        Some([255; 4]),
+        "high in the world: top rows"
+    );
+    assert_eq!(
+        frame.pixel(50, 90),
+        Some([255; 4]),
+        "bottom rows stay empty"
+    );
 }
 
 #[test]
 fn view_fits_the_image_keeping_aspect() {
     // A 100 x 100 view in a 200 x 100 image: 1 unit = 1 pixel, centred, 50 px more each side.
-    let s = scene(vec![rect(Vec2::new(-50.0, -50.0), Vec2::new(-40.0, 50.0), RED)]);
+    let s = scene(vec![rect(
+        Vec2::new(-50.0, -50.0),
+        Vec2::new(-40.0, 50.0),
+        RED,
+    )]);
     let frame = render_frame(&s, &RenderOptions::new(200, 100)).expect("renders");
     assert_ne!(frame.pixel(55, 50), Some([255; 4]));
     assert_eq!(frame.pixel(45, 50), Some([255; 4]));
@@ -152,16 +188,36 @@ fn bad_outlines_are_skipped() {
     let nan = Vec2::new(f32::NAN, 0.0);
     let inf = Vec2::new(f32::INFINITY, 0.0);
     let shapes = vec![
-        DrawShape { outline: vec![], fill: RED },
-        DrawShape { outline: vec![Vec2::ZERO, Vec2::ONE], fill: RED },
-        DrawShape { outline: vec![Vec2::ZERO, Vec2::ONE, nan], fill: RED },
-        DrawShape { outline: vec![Vec2::ZERO, Vec2::ONE, inf], fill: RED },
+        DrawShape {
+            outline: vec![],
+            fill: RED,
+        },
+        DrawShape {
+            outline: vec![Vec2::ZERO, Vec2::ONE],
+            fill: RED,
+        },
+        DrawShape {
+            outline: vec![Vec2::ZERO, Vec2::ONE, nan],
+            fill: RED,
+        },
+        DrawShape {
+            outline: vec![Vec2::ZERO, Vec2::ONE, inf],
+            fill: RED,
+        },
         DrawShape {
             outline: vec![Vec2::ZERO, Vec2::ONE, Vec2::splat(2.0)],
             fill: RED,
         },
-        rect(Vec2::splat(-10.0), Vec2::splat(10.0), [f32::NAN, 0.0, 0.0, 1.0]),
-        rect(Vec2::splat(-10.0), Vec2::splat(10.0), [0.0, 0.0, 0.0, f32::INFINITY]),
+        rect(
+            Vec2::splat(-10.0),
+            Vec2::splat(10.0),
+            [f32::NAN, 0.0, 0.0, 1.0],
+        ),
+        rect(
+            Vec2::splat(-10.0),
+            Vec2::splat(10.0),
+            [0.0, 0.0, 0.0, f32::INFINITY],
+        ),
         rect(Vec2::splat(-10.0), Vec2::splat(10.0), [0.0, 0.0, 0.0, 0.0]),
         rect(Vec2::splat(200.0), Vec2::splat(300.0), RED),
     ];
@@ -176,9 +232,17 @@ fn huge_shapes_are_clipped_not_dropped() {
         Vec2::new(1.0e30, 0.0),
         [0.0, 0.0, 0.0, 1.0],
     )]));
-    assert_eq!(frame.pixel(0, 99), Some([0, 0, 0, 255]), "the lower half is black");
+    assert_eq!(
+        frame.pixel(0, 99),
+        Some([0, 0, 0, 255]),
+        "the lower half is black"
+    );
     assert_eq!(frame.pixel(99, 50), Some([0, 0, 0, 255]));
-    assert_eq!(frame.pixel(50, 49), Some([255; 4]), "the upper half is white");
+    assert_eq!(
+        frame.pixel(50, 49),
+        Some([255; 4]),
+        "the upper half is white"
+    );
 }
 
 #[test]
@@ -189,11 +253,23 @@ fn bad_sizes_and_views_are_errors() {
     }
     assert!(render_frame(&scene(vec![]), &RenderOptions::new(8192, 1)).is_ok());
     for view in [
-        ViewRect { min: Vec2::ZERO, max: Vec2::ZERO },
-        ViewRect { min: Vec2::ONE, max: Vec2::ZERO },
-        ViewRect { min: Vec2::ZERO, max: Vec2::new(f32::NAN, 1.0) },
+        ViewRect {
+            min: Vec2::ZERO,
+            max: Vec2::ZERO,
+        },
+        ViewRect {
+            min: Vec2::ONE,
+            max: Vec2::ZERO,
+        },
+        ViewRect {
+            min: Vec2::ZERO,
+            max: Vec2::new(f32::NAN, 1.0),
+        },
     ] {
-        let s = FrameScene { view, ..scene(vec![]) };
+        let s = FrameScene {
+            view,
+            ..scene(vec![])
+        };
         let err = render_frame(&s, &RenderOptions::new(10, 10)).unwrap_err();
         assert!(matches!(err, ExportError::BadView { .. }), "{err}");
     }

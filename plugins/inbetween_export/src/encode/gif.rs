@@ -18,11 +18,11 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
+use quantette::color_map::IndexedColorMap;
 use quantette::color_map::NearestNeighborColorMap;
 use quantette::color_space::{oklab_to_srgb8, srgb8_to_oklab};
 use quantette::deps::palette::{Oklab, Srgb};
 use quantette::wu::{BinnerF32x3, WuF32x3};
-use quantette::color_map::IndexedColorMap;
 use quantette::{PaletteCounts, PaletteSize};
 
 use crate::atomic::AtomicFile;
@@ -127,7 +127,10 @@ impl FrameSink for GifSink {
             if self.histogram.is_empty() {
                 self.histogram.add(frame);
             }
-            self.palette = Some(SharedPalette::build(&self.histogram, self.options.quantizer));
+            self.palette = Some(SharedPalette::build(
+                &self.histogram,
+                self.options.quantizer,
+            ));
             self.histogram = ColorHistogram::default();
         }
         let Some(palette) = self.palette.as_mut() else {
@@ -209,7 +212,7 @@ struct ColorHistogram {
 
 /// R, G and B packed in a `u32` (a hash key).
 fn pack(p: &[u8]) -> u32 {
-    (p[0] as u32) << 16 | (p[1] as u32) << 8 | p[2] as u32
+    ((p[0] as u32) << 16) | ((p[1] as u32) << 8) | p[2] as u32
 }
 
 fn unpack(c: u32) -> [u8; 3] {
@@ -227,7 +230,7 @@ impl ColorHistogram {
         let stride = self.sample_stride.max(1);
         for p in frame.as_bytes().chunks_exact(4) {
             if self.keep_samples {
-                if self.seen % stride == 0 && p[3] >= ALPHA_THRESHOLD {
+                if self.seen.is_multiple_of(stride) && p[3] >= ALPHA_THRESHOLD {
                     self.samples.extend_from_slice(&[p[0], p[1], p[2], 255]);
                 }
                 self.seen += 1;
@@ -370,7 +373,11 @@ fn oklab_palette(entries: &[(u32, u64)], colors: u16) -> (Vec<u8>, Nearest) {
 }
 
 /// NeuQuant (color_quant) trained on the sampled pixels.
-fn neuquant_palette(histogram: &ColorHistogram, entries: &[(u32, u64)], colors: u16) -> (Vec<u8>, Nearest) {
+fn neuquant_palette(
+    histogram: &ColorHistogram,
+    entries: &[(u32, u64)],
+    colors: u16,
+) -> (Vec<u8>, Nearest) {
     let mut samples = histogram.samples.clone();
     if samples.is_empty() {
         samples = entries

@@ -24,17 +24,22 @@ pub fn encode_png<W: Write>(frame: &RgbaFrame, w: W) -> Result<(), png::Encoding
 /// Writes `frame` to `path` as a PNG, atomically: a temporary file in the same folder is renamed
 /// over `path` once complete, so an existing file is replaced only by a whole new one.
 pub fn write_png(path: &Path, frame: &RgbaFrame) -> Result<(), ExportError> {
-    stage_png(path, frame)?.persist()
+    stage_png(path, frame, true)?.persist()
 }
 
-/// Encodes `frame` to a complete temporary file beside `path`, not yet renamed.
-fn stage_png(path: &Path, frame: &RgbaFrame) -> Result<Staged, ExportError> {
+/// Encodes `frame` to a complete temporary file beside `path`, not yet renamed; `sync` waits
+/// for the disk.
+fn stage_png(path: &Path, frame: &RgbaFrame, sync: bool) -> Result<Staged, ExportError> {
     let file = AtomicFile::create(path)?;
     let mut w = file.writer()?;
     encode_png(frame, &mut w).map_err(|e| encode_error(path, e))?;
     w.flush().map_err(|e| ExportError::io(path, e))?;
     drop(w);
-    file.stage()
+    if sync {
+        file.stage()
+    } else {
+        Ok(file.stage_unsynced())
+    }
 }
 
 /// A png crate error as an [`ExportError`] naming `path` (I/O errors stay I/O errors).
@@ -48,8 +53,9 @@ pub(crate) fn encode_error(path: &Path, e: png::EncodingError) -> ExportError {
 /// A folder of PNGs, `PREFIX_0000.png`, `PREFIX_0001.png`, ... (at least four digits, more when
 /// there are 10,000 frames or more).
 ///
-/// Every frame is encoded to a temporary file in the folder as it arrives; all are renamed into
-/// place by [`finish`](FrameSink::finish). Until then nothing of the new export is visible,
+/// Every frame is encoded to a temporary file in the folder as it arrives (not `fsync`ed: a
+/// sequence is cheap to export again, an `fsync` a frame is not); all are renamed into place by
+/// [`finish`](FrameSink::finish). Until then nothing of the new export is visible,
 /// and dropping the sink (an error, a cancel) deletes the temporary files and the folder if the
 /// sink created it. Frames of an earlier, longer export beyond this one's count are left as
 /// they were.
@@ -105,7 +111,7 @@ impl FrameSink for PngSequenceSink {
         let index = self.state.next_frame(frame)?;
         let count = self.state.info()?.frame_count;
         let path = self.frame_path(index, count);
-        self.staged.push(stage_png(&path, frame)?);
+        self.staged.push(stage_png(&path, frame, false)?);
         Ok(())
     }
 

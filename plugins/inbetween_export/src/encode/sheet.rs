@@ -127,7 +127,8 @@ impl FrameSink for SpriteSheetSink {
             .take()
             .ok_or(ExportError::Sequence("finish before begin"))?;
         let json = sheet_json(&info, self.columns, &self.tag(), &self.image_path, &sheet);
-        let json = serde_json::to_vec_pretty(&json).map_err(|e| ExportError::encode(&self.json_path, e))?;
+        let json = serde_json::to_vec_pretty(&json)
+            .map_err(|e| ExportError::encode(&self.json_path, e))?;
 
         let image = AtomicFile::create(&self.image_path)?;
         {

@@ -165,7 +165,9 @@ impl VideoSink {
         let Some(mut child) = self.child.take() else {
             return Err(ExportError::Sequence("ffmpeg is not running"));
         };
-        let status = child.wait().map_err(|e| self.program_error(e.to_string()))?;
+        let status = child
+            .wait()
+            .map_err(|e| self.program_error(e.to_string()))?;
         if status.success() {
             Ok(())
         } else {
@@ -203,7 +205,8 @@ impl VideoSink {
 impl FrameSink for VideoSink {
     fn begin(&mut self, info: &SequenceInfo) -> Result<(), ExportError> {
         self.state.begin(info)?;
-        let Some(program) = find_program(&self.options.program, self.options.search_path.as_deref())
+        let Some(program) =
+            find_program(&self.options.program, self.options.search_path.as_deref())
         else {
             return Err(ExportError::ProgramNotFound {
                 program: self.program_name(),
@@ -221,7 +224,9 @@ impl FrameSink for VideoSink {
             .map_err(|e| ExportError::io(&self.path, e))?
             .into_temp_path();
         let log = tempfile::tempfile().map_err(|e| ExportError::io(&self.path, e))?;
-        let log_for_child = log.try_clone().map_err(|e| ExportError::io(&self.path, e))?;
+        let log_for_child = log
+            .try_clone()
+            .map_err(|e| ExportError::io(&self.path, e))?;
         let mut command = Command::new(&program);
         command
             .args(["-hide_banner", "-loglevel", "error", "-y"])
@@ -236,7 +241,9 @@ impl FrameSink for VideoSink {
             .stdin(Stdio::piped())
             .stdout(Stdio::null())
             .stderr(Stdio::from(log_for_child));
-        let mut child = command.spawn().map_err(|e| self.program_error(e.to_string()))?;
+        let mut child = command
+            .spawn()
+            .map_err(|e| self.program_error(e.to_string()))?;
         self.stdin = child.stdin.take();
         self.child = Some(child);
         self.log = Some(log);

@@ -56,8 +56,16 @@ pub fn over(page: f32, c: f32, a: f32) -> u8 {
 pub fn moving(i: u32) -> FrameScene {
     let dx = 4.0 * i as f32;
     scene(vec![
-        rect(Vec2::new(-40.0 + dx, -10.0), Vec2::new(-10.0 + dx, 20.0), [0.9, 0.1, 0.1, 1.0]),
-        ellipse(Vec2::new(10.0, -20.0), Vec2::new(25.0, 10.0), [0.1, 0.2, 0.8, 0.5]),
+        rect(
+            Vec2::new(-40.0 + dx, -10.0),
+            Vec2::new(-10.0 + dx, 20.0),
+            [0.9, 0.1, 0.1, 1.0],
+        ),
+        ellipse(
+            Vec2::new(10.0, -20.0),
+            Vec2::new(25.0, 10.0),
+            [0.1, 0.2, 0.8, 0.5],
+        ),
     ])
 }
 
