@@ -229,7 +229,9 @@ pub fn handle_actions(world: &mut World) {
                 save_then(world, None);
             }
             EditorAction::ShowExport => {
-                world.resource_mut::<crate::export::task::ExportTask>().dialog_open = true;
+                world
+                    .resource_mut::<crate::export::task::ExportTask>()
+                    .dialog_open = true;
             }
             EditorAction::CloseExport => {
                 let mut task = world.resource_mut::<crate::export::task::ExportTask>();

@@ -122,9 +122,8 @@ impl ExportArgs {
     /// The request these arguments make.
     pub fn request(&self) -> Result<ExportRequest, String> {
         let format = match &self.format {
-            Some(name) => ExportFormat::from_name(name).ok_or_else(|| {
-                JobError::UnknownFormat(name.clone()).to_string()
-            })?,
+            Some(name) => ExportFormat::from_name(name)
+                .ok_or_else(|| JobError::UnknownFormat(name.clone()).to_string())?,
             None if self.output.is_dir() => ExportFormat::PngSequence,
             None => ExportFormat::from_path(&self.output).map_err(|e| e.to_string())?,
         };
@@ -270,7 +269,14 @@ fn write_atomically(
         _ => PathBuf::from("."),
     };
     let named = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
-    let mut temp = tempfile::NamedTempFile::new_in(&folder).map_err(named)?;
+    let mut builder = tempfile::Builder::new();
+    // The mode of a new file (0666 less the umask), not tempfile's 0600: the rename keeps it.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let mut temp = builder.tempfile_in(&folder).map_err(named)?;
     {
         let mut out = std::io::BufWriter::new(temp.as_file_mut());
         write(&mut out).map_err(named)?;

@@ -127,7 +127,8 @@ impl DocumentFrames {
     /// The page and the shapes at `frame`, back to front: by world z, then document order (the
     /// canvas's order).
     pub fn scene_at(&mut self, frame: f64) -> FrameScene {
-        let mut shapes: Vec<(usize, SampledShape)> = self.sample(frame).into_iter().enumerate().collect();
+        let mut shapes: Vec<(usize, SampledShape)> =
+            self.sample(frame).into_iter().enumerate().collect();
         shapes.sort_by(|a, b| {
             a.1.translation
                 .z

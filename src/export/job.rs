@@ -130,7 +130,9 @@ pub struct ExportRequest {
 #[derive(Debug, thiserror::Error)]
 pub enum JobError {
     /// An extension no format has.
-    #[error("unknown output format `{0}`: use a folder (PNG per frame), .gif, .apng, .mp4, .webm, or --format sheet")]
+    #[error(
+        "unknown output format `{0}`: use a folder (PNG per frame), .gif, .apng, .mp4, .webm, or --format sheet"
+    )]
     UnknownFormat(String),
     /// `.png` could be a sheet or a single frame.
     #[error("{} is a .png: give a folder for a PNG per frame, .apng for an animated PNG, or --format sheet for a sprite sheet", .0.display())]
@@ -281,12 +283,15 @@ impl ExportRequest {
         let subframe = plan.fps != file.fps;
         let mut frames =
             DocumentFrames::new(file, page_colour, subframe).map_err(JobError::Document)?;
-        let mut options = RenderOptions::new(plan.width, plan.height).with_background(self.background);
+        let mut options =
+            RenderOptions::new(plan.width, plan.height).with_background(self.background);
         options.background = self.background;
         frames.fit_view(plan.width, plan.height);
         let scene_at = |i: u32| frames.scene_at(plan.document_frame(i, file.fps));
         let go = |sink: Box<dyn FrameSink>| {
-            inbetween_export::export(&options, plan.fps, plan.count, scene_at, sink, cancel, progress)
+            inbetween_export::export(
+                &options, plan.fps, plan.count, scene_at, sink, cancel, progress,
+            )
         };
         let stem = self
             .output

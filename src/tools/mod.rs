@@ -319,12 +319,12 @@ pub fn frame_shapes(shapes: &ShapeQuery, selection: &[ShapeId]) -> Vec<FrameShap
 }
 
 /// The entities of `ids`, in one pass over the shapes (not a search per id).
-fn entities_of(
-    shapes: &ShapeQuery,
-    ids: &[ShapeId],
-) -> std::collections::HashMap<ShapeId, Entity> {
+fn entities_of(shapes: &ShapeQuery, ids: &[ShapeId]) -> std::collections::HashMap<ShapeId, Entity> {
     if ids.len() == 1 {
-        return entity_of(shapes, ids[0]).map(|e| (ids[0], e)).into_iter().collect();
+        return entity_of(shapes, ids[0])
+            .map(|e| (ids[0], e))
+            .into_iter()
+            .collect();
     }
     let wanted: std::collections::HashSet<ShapeId> = ids.iter().copied().collect();
     shapes

@@ -172,86 +172,98 @@ impl ExportDialog {
             .resizable(false)
             .show(ctx, |ui| {
                 ui.add_enabled_ui(running.is_none(), |ui| {
-                    egui::Grid::new("export_fields").num_columns(2).show(ui, |ui| {
-                        ui.label("Format");
-                        let before = c.format;
-                        egui::ComboBox::from_id_salt("export_format")
-                            .selected_text(c.format.label())
-                            .show_ui(ui, |ui| {
-                                for f in ExportFormat::ALL {
-                                    ui.selectable_value(&mut c.format, f, f.label());
-                                }
-                            });
-                        if c.format != before {
-                            c.path = ExportChoices::default_path(
-                                c.format,
-                                document.map(PathBuf::as_path),
-                            );
-                        }
-                        ui.end_row();
-
-                        ui.label("Frames");
-                        ui.horizontal(|ui| {
-                            ui.checkbox(&mut c.whole, "All");
-                            ui.add_enabled_ui(!c.whole, |ui| {
-                                ui.add(egui::DragValue::new(&mut c.first).range(0..=last_frame));
-                                ui.label("to");
-                                ui.add(egui::DragValue::new(&mut c.last).range(0..=last_frame));
-                            });
-                        });
-                        ui.end_row();
-
-                        ui.label("Size");
-                        ui.horizontal(|ui| {
-                            ui.radio_value(&mut c.by_pixels, false, "Scale");
-                            ui.radio_value(&mut c.by_pixels, true, "Pixels");
-                            if c.by_pixels {
-                                ui.add(egui::DragValue::new(&mut c.width).range(1..=8192));
-                                ui.label("×");
-                                ui.add(egui::DragValue::new(&mut c.height).range(1..=8192));
-                            } else {
-                                ui.add(
-                                    egui::DragValue::new(&mut c.scale)
-                                        .range(0.05..=16.0)
-                                        .speed(0.05)
-                                        .suffix("×"),
+                    egui::Grid::new("export_fields")
+                        .num_columns(2)
+                        .show(ui, |ui| {
+                            ui.label("Format");
+                            let before = c.format;
+                            egui::ComboBox::from_id_salt("export_format")
+                                .selected_text(c.format.label())
+                                .show_ui(ui, |ui| {
+                                    for f in ExportFormat::ALL {
+                                        ui.selectable_value(&mut c.format, f, f.label());
+                                    }
+                                });
+                            if c.format != before {
+                                c.path = ExportChoices::default_path(
+                                    c.format,
+                                    document.map(PathBuf::as_path),
                                 );
                             }
-                        });
-                        ui.end_row();
+                            ui.end_row();
 
-                        ui.label("Background");
-                        ui.horizontal(|ui| {
-                            ui.radio_value(&mut c.background, BackgroundChoice::Page, "Page");
-                            ui.radio_value(
-                                &mut c.background,
-                                BackgroundChoice::Transparent,
-                                "Transparent",
-                            );
-                            ui.radio_value(&mut c.background, BackgroundChoice::Colour, "Colour");
-                            if c.background == BackgroundChoice::Colour {
-                                ui.color_edit_button_rgb(&mut c.colour);
-                            }
-                        });
-                        ui.end_row();
-
-                        if matches!(c.format, ExportFormat::Gif | ExportFormat::Apng) {
-                            ui.label("Loops");
+                            ui.label("Frames");
                             ui.horizontal(|ui| {
-                                ui.add(egui::DragValue::new(&mut c.loops).range(0..=1000));
-                                ui.weak("0 plays forever");
+                                ui.checkbox(&mut c.whole, "All");
+                                ui.add_enabled_ui(!c.whole, |ui| {
+                                    ui.add(
+                                        egui::DragValue::new(&mut c.first).range(0..=last_frame),
+                                    );
+                                    ui.label("to");
+                                    ui.add(egui::DragValue::new(&mut c.last).range(0..=last_frame));
+                                });
                             });
                             ui.end_row();
-                        }
 
-                        ui.label("Path");
-                        ui.add(egui::TextEdit::singleline(&mut c.path).desired_width(300.0));
-                        ui.end_row();
-                    });
+                            ui.label("Size");
+                            ui.horizontal(|ui| {
+                                ui.radio_value(&mut c.by_pixels, false, "Scale");
+                                ui.radio_value(&mut c.by_pixels, true, "Pixels");
+                                if c.by_pixels {
+                                    ui.add(egui::DragValue::new(&mut c.width).range(1..=8192));
+                                    ui.label("×");
+                                    ui.add(egui::DragValue::new(&mut c.height).range(1..=8192));
+                                } else {
+                                    ui.add(
+                                        egui::DragValue::new(&mut c.scale)
+                                            .range(0.05..=16.0)
+                                            .speed(0.05)
+                                            .suffix("×"),
+                                    );
+                                }
+                            });
+                            ui.end_row();
+
+                            ui.label("Background");
+                            ui.horizontal(|ui| {
+                                ui.radio_value(&mut c.background, BackgroundChoice::Page, "Page");
+                                ui.radio_value(
+                                    &mut c.background,
+                                    BackgroundChoice::Transparent,
+                                    "Transparent",
+                                );
+                                ui.radio_value(
+                                    &mut c.background,
+                                    BackgroundChoice::Colour,
+                                    "Colour",
+                                );
+                                if c.background == BackgroundChoice::Colour {
+                                    ui.color_edit_button_rgb(&mut c.colour);
+                                }
+                            });
+                            ui.end_row();
+
+                            if matches!(c.format, ExportFormat::Gif | ExportFormat::Apng) {
+                                ui.label("Loops");
+                                ui.horizontal(|ui| {
+                                    ui.add(egui::DragValue::new(&mut c.loops).range(0..=1000));
+                                    ui.weak("0 plays forever");
+                                });
+                                ui.end_row();
+                            }
+
+                            ui.label("Path");
+                            ui.add(egui::TextEdit::singleline(&mut c.path).desired_width(300.0));
+                            ui.end_row();
+                        });
                 });
                 ui.separator();
                 if let Some((done, total)) = running {
-                    let share = if total == 0 { 0.0 } else { done as f32 / total as f32 };
+                    let share = if total == 0 {
+                        0.0
+                    } else {
+                        done as f32 / total as f32
+                    };
                     ui.add(egui::ProgressBar::new(share).text(format!("{done} / {total} frames")));
                     let cancel = ui.button("Cancel");
                     buttons.cancel = Some(cancel.rect);
@@ -271,7 +283,9 @@ impl ExportDialog {
                             let folder = if first.is_dir() {
                                 first.clone()
                             } else {
-                                first.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+                                first
+                                    .parent()
+                                    .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
                             };
                             out.push(UiIntent::Action(EditorAction::OpenFolder(folder)));
                         }
@@ -292,7 +306,9 @@ impl ExportDialog {
                         if c.whole {
                             request.frames = None;
                         }
-                        out.push(UiIntent::Action(EditorAction::StartExport(Box::new(request))));
+                        out.push(UiIntent::Action(EditorAction::StartExport(Box::new(
+                            request,
+                        ))));
                     }
                     if ui.button("Close").clicked() {
                         out.push(UiIntent::Action(EditorAction::CloseExport));

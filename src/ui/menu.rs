@@ -61,7 +61,14 @@ impl MenuBar {
                 item(ui, "Save", EditorAction::Save, keymap, true, &mut out);
                 item(ui, "Save As…", EditorAction::SaveAs, keymap, true, &mut out);
                 ui.separator();
-                item(ui, "Export…", EditorAction::ShowExport, keymap, true, &mut out);
+                item(
+                    ui,
+                    "Export…",
+                    EditorAction::ShowExport,
+                    keymap,
+                    true,
+                    &mut out,
+                );
                 ui.separator();
                 item(ui, "Quit", EditorAction::Quit, keymap, true, &mut out);
             });

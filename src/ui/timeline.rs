@@ -295,9 +295,12 @@ impl TimelinePanel {
         self.layout.px_per_frame = px_per_frame;
         self.layout.ruler = [ruler.min.x, ruler.min.y, ruler.max.x, ruler.max.y];
         self.layout.rows.clear();
-        // The frames in view, whole, with a frame's margin either side.
-        let first_shown = self.view.first.floor().max(0.0) as u32;
-        let last_shown = ((self.view.first + self.view.span).ceil() as u32).min(last);
+        // The whole frames in view: none left of the keys area; keys up to the right edge (a key
+        // may sit at `frames`, one past the last frame, as a loop's closing pose), the ruler to
+        // the last frame.
+        let first_shown = self.view.first.ceil().max(0.0) as u32;
+        let end_shown = (self.view.first + self.view.span).ceil() as u32;
+        let last_shown = end_shown.min(last);
 
         // Ruler: a tick every frame when there is room, labels every few; only those in view.
         painter.rect_filled(ruler, 0.0, visuals.extreme_bg_color);
@@ -384,7 +387,7 @@ impl TimelinePanel {
             // Keys in view, found by binary search; at most one drawn per pixel column.
             let frames_of_line = row_keys.frames(channel);
             let lo = frames_of_line.partition_point(|f| *f < first_shown);
-            let hi = frames_of_line.partition_point(|f| *f <= last_shown);
+            let hi = frames_of_line.partition_point(|f| *f <= end_shown);
             let mut last_x = f32::NEG_INFINITY;
             for &frame in &frames_of_line[lo..hi] {
                 let x = self.layout.x_of(frame);
@@ -425,7 +428,7 @@ impl TimelinePanel {
         }
 
         // Playhead.
-        if (first_shown..=last_shown).contains(&transport.frame) {
+        if (first_shown..=end_shown).contains(&transport.frame) {
             let px = self.layout.x_of(transport.frame);
             painter.line_segment(
                 [egui::pos2(px, ruler.min.y), egui::pos2(px, area.max.y)],

@@ -48,10 +48,17 @@ pub fn draw_bones(
         .filter_map(|(e, global, parent)| {
             let parent = parent?.parent();
             let (_, p_global, grandparent) = placed.get(parent).ok()?;
-            let (from, to) = (p_global.translation().truncate(), global.translation().truncate());
+            let (from, to) = (
+                p_global.translation().truncate(),
+                global.translation().truncate(),
+            );
             let bounds = Rect::from_corners(from, to);
-            (!bounds.intersect(visible).is_empty() || visible.contains(from))
-                .then_some((from, to, e, grandparent.is_none()))
+            (!bounds.intersect(visible).is_empty() || visible.contains(from)).then_some((
+                from,
+                to,
+                e,
+                grandparent.is_none(),
+            ))
         })
         .collect();
     let markers = bones.len() <= MAX_JOINT_MARKERS;

@@ -57,7 +57,10 @@ impl CanvasView {
 
     /// The world rectangle the canvas shows.
     pub fn visible_world(&self) -> Rect {
-        Rect::from_center_half_size(self.center, self.viewport.half_size() / self.zoom.max(f32::MIN_POSITIVE))
+        Rect::from_center_half_size(
+            self.center,
+            self.viewport.half_size() / self.zoom.max(f32::MIN_POSITIVE),
+        )
     }
 
     /// True when a screen point lies on the canvas (not under a panel).

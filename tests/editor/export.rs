@@ -61,7 +61,13 @@ fn a_png_sequence_has_every_frame_with_shapes_where_the_keyframes_put_them() {
     let dir = fresh_dir("export-png");
     let out = dir.join("ball");
     let (code, err) = inbetween(
-        &["export", s(&example("bouncing_ball")), "-o", s(&out), "--quiet"],
+        &[
+            "export",
+            s(&example("bouncing_ball")),
+            "-o",
+            s(&out),
+            "--quiet",
+        ],
         None,
     );
     assert_eq!(code, Some(0), "{err}");
@@ -80,7 +86,9 @@ fn a_png_sequence_has_every_frame_with_shapes_where_the_keyframes_put_them() {
             if shape.fill[3] < 1.0 || shape.name != "ball" {
                 continue;
             }
-            let px = image.get_pixel((400.0 + centre.x) as u32, (300.0 - centre.y) as u32).0;
+            let px = image
+                .get_pixel((400.0 + centre.x) as u32, (300.0 - centre.y) as u32)
+                .0;
             let want = shape.fill.map(|c| (c * 255.0).round() as u8);
             for i in 0..3 {
                 assert!(
@@ -122,10 +130,36 @@ fn gif_apng_and_sheet_decode_to_the_frames_and_repeat_byte_for_byte() {
     assert_eq!(delays.len(), n);
     let total: u32 = delays.iter().sum();
     let want = (100 * file.frames).div_ceil(file.fps);
-    assert!(total.abs_diff(want) <= 1, "delays {delays:?} sum to {total}, want {want}");
+    assert!(
+        total.abs_diff(want) <= 1,
+        "delays {delays:?} sum to {total}, want {want}"
+    );
     // Plays 3 times: the first and 2 repeats (the GIF's loop count counts repeats).
     assert_eq!(decoder.repeat(), gif::Repeat::Finite(2));
-    assert_eq!(run(&gif_path, &["--loop", "3"]), gif_bytes, "the same GIF twice");
+    assert_eq!(
+        run(&gif_path, &["--loop", "3"]),
+        gif_bytes,
+        "the same GIF twice"
+    );
+    // A new file's mode (0666 less the umask), not a temporary file's 0600.
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let umask = std::fs::read_to_string("/proc/self/status")
+            .ok()
+            .and_then(|s| {
+                s.lines()
+                    .find_map(|l| l.strip_prefix("Umask:"))
+                    .and_then(|v| u32::from_str_radix(v.trim(), 8).ok())
+            })
+            .expect("the umask");
+        let mode = std::fs::metadata(&gif_path)
+            .expect("gif")
+            .permissions()
+            .mode()
+            & 0o777;
+        assert_eq!(mode, 0o666 & !umask, "mode {mode:o}");
+    }
 
     // APNG: frame count.
     let apng_path = dir.join("walk.apng");
@@ -168,7 +202,12 @@ fn gif_apng_and_sheet_decode_to_the_frames_and_repeat_byte_for_byte() {
     let seq_again = dir.join("walk_frames_again");
     run(&seq_again, &[]);
     for (a, b) in seq_frames.iter().zip(files_in(&seq_again)) {
-        assert_eq!(std::fs::read(a).ok(), std::fs::read(&b).ok(), "{}", a.display());
+        assert_eq!(
+            std::fs::read(a).ok(),
+            std::fs::read(&b).ok(),
+            "{}",
+            a.display()
+        );
     }
 }
 
@@ -197,8 +236,9 @@ fn the_cpu_picture_matches_the_canvas() {
             )
             .expect("cpu");
             let _ = bevy.save(std::env::temp_dir().join(format!("inbetween-{name}-{f}-bevy.png")));
-            let _ = image::RgbaImage::from_raw(size.x, size.y, cpu.as_bytes().to_vec())
-                .map(|i| i.save(std::env::temp_dir().join(format!("inbetween-{name}-{f}-cpu.png"))));
+            let _ = image::RgbaImage::from_raw(size.x, size.y, cpu.as_bytes().to_vec()).map(|i| {
+                i.save(std::env::temp_dir().join(format!("inbetween-{name}-{f}-cpu.png")))
+            });
             let mut sum = [0u64; 3];
             let mut worst = 0u8;
             for y in 0..size.y {
@@ -222,9 +262,15 @@ fn the_cpu_picture_matches_the_canvas() {
             let pixels = u64::from(size.x * size.y);
             for (c, total) in sum.iter().enumerate() {
                 let mean = *total as f64 / pixels as f64;
-                assert!(mean <= 1.0, "{name} frame {f}: channel {c} differs by {mean:.3} on average");
+                assert!(
+                    mean <= 1.0,
+                    "{name} frame {f}: channel {c} differs by {mean:.3} on average"
+                );
             }
-            assert!(worst <= 4, "{name} frame {f}: {worst}/255 away from any edge");
+            assert!(
+                worst <= 4,
+                "{name} frame {f}: {worst}/255 away from any edge"
+            );
         }
     }
 }
@@ -279,17 +325,32 @@ fn bad_exports_are_refused_by_name_and_leave_no_file() {
             None,
         ),
         (
-            vec!["-o".into(), s(&gif).into(), "--frames".into(), "10..5".into()],
+            vec![
+                "-o".into(),
+                s(&gif).into(),
+                "--frames".into(),
+                "10..5".into(),
+            ],
             "empty",
             None,
         ),
         (
-            vec!["-o".into(), s(&gif).into(), "--frames".into(), "10..=5".into()],
+            vec![
+                "-o".into(),
+                s(&gif).into(),
+                "--frames".into(),
+                "10..=5".into(),
+            ],
             "before the first",
             None,
         ),
         (
-            vec!["-o".into(), s(&gif).into(), "--frames".into(), "0..=500".into()],
+            vec![
+                "-o".into(),
+                s(&gif).into(),
+                "--frames".into(),
+                "0..=500".into(),
+            ],
             "0..=23",
             None,
         ),
@@ -299,7 +360,12 @@ fn bad_exports_are_refused_by_name_and_leave_no_file() {
             None,
         ),
         (
-            vec!["-o".into(), s(&gif).into(), "--size".into(), "8193x100".into()],
+            vec![
+                "-o".into(),
+                s(&gif).into(),
+                "--size".into(),
+                "8193x100".into(),
+            ],
             "8193x100",
             None,
         ),
@@ -330,7 +396,11 @@ fn bad_exports_are_refused_by_name_and_leave_no_file() {
     let (code, err) = inbetween(&["export", s(&broken), "-o", s(&gif), "--quiet"], None);
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("broken.inb.ron"), "{err}");
-    assert_eq!(files_in(&dir), vec![broken], "no output, no temporary file left");
+    assert_eq!(
+        files_in(&dir),
+        vec![broken],
+        "no output, no temporary file left"
+    );
 }
 
 #[test]
@@ -356,17 +426,33 @@ fn bake_writes_every_shape_at_every_frame() {
     for (g, w) in got.iter().zip(&want) {
         assert_eq!(g["id"].as_u64(), Some(w.id));
         let x = g["x"].as_f64().expect("x") as f32;
-        assert!((x - w.translation.x).abs() < 1e-3, "{x} vs {}", w.translation.x);
+        assert!(
+            (x - w.translation.x).abs() < 1e-3,
+            "{x} vs {}",
+            w.translation.x
+        );
     }
     let csv_path = dir.join("arm.csv");
     let (code, err) = inbetween(
-        &["bake", s(&doc), "--format", "csv", "--frames", "0..2", "-o", s(&csv_path)],
+        &[
+            "bake",
+            s(&doc),
+            "--format",
+            "csv",
+            "--frames",
+            "0..2",
+            "-o",
+            s(&csv_path),
+        ],
         None,
     );
     assert_eq!(code, Some(0), "{err}");
     let text = std::fs::read_to_string(&csv_path).expect("csv");
     assert_eq!(text.lines().count(), 1 + 2 * file.shapes.len(), "{text}");
-    assert!(text.starts_with("frame,time,id,name,x,y,z,rotation"), "{text}");
+    assert!(
+        text.starts_with("frame,time,id,name,x,y,z,rotation"),
+        "{text}"
+    );
 }
 
 /// File > Export… (Ctrl+E): the export runs on its own thread while the editor keeps drawing,
@@ -374,11 +460,8 @@ fn bake_writes_every_shape_at_every_frame() {
 #[test]
 fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
     let mut editor = Editor::new();
-    inbetween::document::session::open_document(
-        editor.app.world_mut(),
-        &example("walk_cycle"),
-    )
-    .expect("opens");
+    inbetween::document::session::open_document(editor.app.world_mut(), &example("walk_cycle"))
+        .expect("opens");
     editor.frames(2);
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyE);
     editor.frames(2);
@@ -398,7 +481,13 @@ fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
     };
     choose(&mut editor, 1.0);
     editor.frames(2);
-    let export = editor.app.world().resource::<Panels>().export.buttons.export;
+    let export = editor
+        .app
+        .world()
+        .resource::<Panels>()
+        .export
+        .buttons
+        .export;
     click(&mut editor, export);
     let mut seen = Vec::new();
     for _ in 0..2000 {
@@ -410,7 +499,10 @@ fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
         }
     }
     let task = editor.app.world().resource::<ExportTask>();
-    assert_eq!(task.outcome, Some(ExportOutcome::Written(vec![out.clone()])));
+    assert_eq!(
+        task.outcome,
+        Some(ExportOutcome::Written(vec![out.clone()]))
+    );
     assert!(
         seen.windows(2).any(|w| w[1] > w[0]),
         "progress advanced while frames were drawn: {seen:?}"
@@ -421,14 +513,32 @@ fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
     // A large export, cancelled at once.
     choose(&mut editor, 8.0);
     editor.frames(2);
-    let export = editor.app.world().resource::<Panels>().export.buttons.export;
+    let export = editor
+        .app
+        .world()
+        .resource::<Panels>()
+        .export
+        .buttons
+        .export;
     click(&mut editor, export);
     editor.frames(1);
-    let cancel = editor.app.world().resource::<Panels>().export.buttons.cancel;
+    let cancel = editor
+        .app
+        .world()
+        .resource::<Panels>()
+        .export
+        .buttons
+        .cancel;
     click(&mut editor, cancel);
     for _ in 0..2000 {
         editor.frames(1);
-        if editor.app.world().resource::<ExportTask>().progress().is_none() {
+        if editor
+            .app
+            .world()
+            .resource::<ExportTask>()
+            .progress()
+            .is_none()
+        {
             break;
         }
     }

@@ -339,7 +339,11 @@ fn the_wheel_scrolls_rows_and_zooms_and_pans_frames() {
     editor.frames(3);
     let scrolled = layout(&editor);
     assert_ne!(scrolled.rows[0].0, first_row, "the rows scrolled");
-    assert_eq!(scrolled.rows.len(), before.rows.len(), "as many rows in view");
+    assert_eq!(
+        scrolled.rows.len(),
+        before.rows.len(),
+        "as many rows in view"
+    );
 
     // Zoom the frames about the pointer: more pixels per frame, the frame under it stays.
     let frame_under = scrolled.frame_at(over_keys.x);

@@ -141,7 +141,10 @@ fn the_page_stays_behind_and_the_camera_sees_shapes_at_any_z() {
         };
         (t.translation().z, o.near, o.far)
     };
-    assert!(grid_z < page_z && page_z < -1.0e9, "grid {grid_z}, page {page_z}");
+    assert!(
+        grid_z < page_z && page_z < -1.0e9,
+        "grid {grid_z}, page {page_z}"
+    );
     for z in [1.0e9, -1.0e9, page_z, grid_z] {
         assert!(
             (camera_z - far..=camera_z - near).contains(&z),

@@ -18,6 +18,18 @@ pub(crate) struct AtomicFile {
     dest: PathBuf,
 }
 
+/// A temporary-file builder whose files get the mode a new file would (0666 less the umask), not
+/// the 0600 tempfile uses: an export is for sharing, and renaming keeps the temporary's mode.
+pub(crate) fn new_file_builder<'a, 'b>() -> Builder<'a, 'b> {
+    let mut builder = Builder::new();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    builder
+}
+
 /// The folder `path` is in (`.` for a bare file name).
 pub(crate) fn parent_folder(path: &Path) -> &Path {
     match path.parent() {
@@ -34,7 +46,7 @@ impl AtomicFile {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let named = Builder::new()
+        let named = new_file_builder()
             .prefix(&format!(".{name}."))
             .suffix(".tmp")
             .tempfile_in(folder)

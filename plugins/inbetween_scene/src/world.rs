@@ -36,35 +36,36 @@ use crate::validate::{Place, Problem, ProblemKind};
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
 pub struct RotationAngle(pub f32);
 
-/// What a shape's record says of the channels its tracks animate: the static translation,
-/// rotation, scale, geometry and fill as they were authored. While a track plays, the live
-/// components hold sampled values; [`collect_scene`] writes these for every animated channel, so
-/// opening, playing and saving a document gives back the bytes it was read from. Channels without
-/// a track are written from the live components (what an editor changed).
-#[derive(Component, Clone, Debug, PartialEq, Reflect)]
-#[reflect(Component, Debug, PartialEq, Clone)]
+/// What a document's record says of the channels its tracks animate: the static translation,
+/// rotation, scale, geometry and fill as the file has them, for each channel that had a track
+/// when the document was spawned. While a track plays, the live components hold sampled values;
+/// [`collect_scene`] writes these instead for those channels, so opening, playing and saving a
+/// document gives back the bytes it was read from. Every other channel (not animated, or
+/// animated since by an edit) is written from the live components.
+#[derive(Component, Clone, Debug, Default, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
 pub struct StaticValues {
     /// `[x, y]` of the record's translation.
-    pub translation: [f32; 2],
+    pub translation: Option<[f32; 2]>,
     /// The record's unwrapped rotation, radians.
-    pub rotation: f32,
+    pub rotation: Option<f32>,
     /// The record's scale.
-    pub scale: [f32; 2],
+    pub scale: Option<[f32; 2]>,
     /// The record's geometry.
-    pub shape: Shape,
+    pub shape: Option<Shape>,
     /// The record's fill, sRGBA.
-    pub fill: [f32; 4],
+    pub fill: Option<[f32; 4]>,
 }
 
 impl StaticValues {
-    /// The static values of `s`.
-    pub fn of(s: &ShapeRecord) -> Self {
+    /// The static values of `s` for the channels `set` animates.
+    pub fn of(s: &ShapeRecord, set: &TrackSet) -> Self {
         Self {
-            translation: s.transform.translation,
-            rotation: s.transform.rotation,
-            scale: s.transform.scale,
-            shape: shape_of(&s.geometry),
-            fill: s.fill,
+            translation: set.translation.is_some().then_some(s.transform.translation),
+            rotation: set.rotation.is_some().then_some(s.transform.rotation),
+            scale: set.scale.is_some().then_some(s.transform.scale),
+            shape: set.vertices.is_some().then(|| shape_of(&s.geometry)),
+            fill: set.fill.is_some().then_some(s.fill),
         }
     }
 
@@ -72,20 +73,20 @@ impl StaticValues {
     /// vertices, fill]`, in `Channel::ALL`'s order.
     fn keep_animated(&self, record: &mut ShapeRecord, animated: [bool; 5]) {
         let [translation, rotation, scale, vertices, fill] = animated;
-        if translation {
-            record.transform.translation = self.translation;
+        if translation && let Some(v) = self.translation {
+            record.transform.translation = v;
         }
-        if rotation {
-            record.transform.rotation = self.rotation;
+        if rotation && let Some(v) = self.rotation {
+            record.transform.rotation = v;
         }
-        if scale {
-            record.transform.scale = self.scale;
+        if scale && let Some(v) = self.scale {
+            record.transform.scale = v;
         }
-        if vertices {
-            record.geometry = geometry_of(&self.shape);
+        if vertices && let Some(v) = &self.shape {
+            record.geometry = geometry_of(v);
         }
-        if fill {
-            record.fill = self.fill;
+        if fill && let Some(v) = self.fill {
+            record.fill = v;
         }
     }
 }
@@ -261,17 +262,7 @@ fn solver_record(s: IkSolver) -> SolverRecord {
 
 /// The components a shape record puts on its entity (its joint and parent link apart): what
 /// spawning a document, and an editor's undo of a delete, insert.
-pub fn shape_components(
-    s: &ShapeRecord,
-) -> (
-    ShapeId,
-    Name,
-    Shape,
-    Fill,
-    Transform,
-    RotationAngle,
-    StaticValues,
-) {
+pub fn shape_components(s: &ShapeRecord) -> (ShapeId, Name, Shape, Fill, Transform, RotationAngle) {
     (
         ShapeId(s.id),
         Name::new(s.name.clone()),
@@ -279,7 +270,6 @@ pub fn shape_components(
         Fill(Color::srgba(s.fill[0], s.fill[1], s.fill[2], s.fill[3])),
         transform_of(&s.transform),
         RotationAngle(s.transform.rotation),
-        StaticValues::of(s),
     )
 }
 
@@ -388,9 +378,14 @@ pub fn spawn_scene_commands(
             }]));
         }
     }
+    let records: HashMap<u64, &ShapeRecord> = file.shapes.iter().map(|s| (s.id, s)).collect();
     for (id, set) in sets {
         if let Some(&entity) = spawned.shapes.get(&id) {
-            set.insert_with(&mut commands.entity(entity));
+            let mut e = commands.entity(entity);
+            if let Some(record) = records.get(&id) {
+                e.insert(StaticValues::of(record, &set));
+            }
+            set.insert_with(&mut e);
         }
     }
     for s in &file.shapes {

@@ -217,7 +217,7 @@ impl FrameSink for VideoSink {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let temp = tempfile::Builder::new()
+        let temp = crate::atomic::new_file_builder()
             .prefix(&format!(".{name}."))
             .suffix(&format!(".{}", self.options.container.extension()))
             .tempfile_in(parent_folder(&self.path))
