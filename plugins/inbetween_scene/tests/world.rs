@@ -92,6 +92,22 @@ fn collect_sees_edits() {
     let arm = spawned.shapes[&1];
     // Rotating the Transform without updating RotationAngle: the quaternion's angle is used.
     world.get_mut::<Transform>(arm).expect("t").rotation = Quat::from_rotation_z(0.5);
+    // While a rotation track animates the arm, its static rotation is the file's (the live
+    // Transform holds a sampled pose); without the track, the edit is the static value.
+    assert!(
+        world
+            .get::<inbetween_keyframes::RotationTrack>(arm)
+            .is_some(),
+        "the sample animates the arm's rotation"
+    );
+    let kept = collect_scene(&mut world, &CollectSettings::like(&doc));
+    assert_eq!(
+        kept.shapes[0].transform.rotation,
+        doc.shapes[0].transform.rotation
+    );
+    world
+        .entity_mut(arm)
+        .remove::<inbetween_keyframes::RotationTrack>();
     world.entity_mut(spawned.shapes[&3]).remove::<ChildOf>();
     let out = collect_scene(&mut world, &CollectSettings::like(&doc));
     assert!((out.shapes[0].transform.rotation - 0.5).abs() < 1e-6);
