@@ -301,6 +301,14 @@ fn near_an_edge(
     distance: f32,
 ) -> bool {
     sampled.iter().any(|s| {
+        // Outside the outline's bounds, inflated by the distance, no edge is that near.
+        let (lo, hi) = s.outline.iter().fold(
+            (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        if p.cmplt(lo - distance).any() || p.cmpgt(hi + distance).any() {
+            return false;
+        }
         let n = s.outline.len();
         (0..n).any(|i| {
             let (a, b) = (s.outline[i], s.outline[(i + 1) % n]);
