@@ -38,7 +38,7 @@ impl DocumentFrames {
         });
         app.finish();
         app.cleanup();
-        let spawned = inbetween_scene::spawn_scene(app.world_mut(), file, None)
+        inbetween_scene::spawn_scene(app.world_mut(), file, None)
             .map_err(|e| format!("the document could not be spawned: {e}"))?;
         {
             let mut clock = app.world_mut().resource_mut::<KeyframeClock>();
@@ -57,7 +57,6 @@ impl DocumentFrames {
                 .filter_map(|s| by_id.get(&s.id).copied())
                 .collect()
         };
-        let _ = spawned;
         let size = Vec2::from_array(file.page_size);
         Ok(Self {
             app,

@@ -283,9 +283,7 @@ impl ExportRequest {
         let subframe = plan.fps != file.fps;
         let mut frames =
             DocumentFrames::new(file, page_colour, subframe).map_err(JobError::Document)?;
-        let mut options =
-            RenderOptions::new(plan.width, plan.height).with_background(self.background);
-        options.background = self.background;
+        let options = RenderOptions::new(plan.width, plan.height).with_background(self.background);
         frames.fit_view(plan.width, plan.height);
         let scene_at = |i: u32| frames.scene_at(plan.document_frame(i, file.fps));
         let go = |sink: Box<dyn FrameSink>| {
