@@ -1,0 +1,414 @@
+//! Export against the Bevy render, side by side in one run: the bundled walk cycle through
+//! `DocumentFrames` at 512x512 (sampling, rasterising alone, a PNG sequence and a GIF end to
+//! end), the same frames rendered by Bevy headless (the page render the tests compare with, on
+//! whatever adapter wgpu finds: lavapipe here), and a generated 1,000-shape document at
+//! 1920x1080 to PNG.
+//!
+//! `cargo bench --bench export` (add `-- --quick` for one repetition). Each case runs its frames
+//! `REPEATS` times; the table shows the best repetition's wall time per frame, the process CPU
+//! time per frame in that repetition (all threads: `cpu-time`'s process clock), and the threads
+//! that ran in it (threads of this process whose CPU time grew, from `/proc/self/task`).
+
+#![allow(missing_docs)]
+
+use std::collections::HashMap;
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use bevy::app::ScheduleRunnerPlugin;
+use bevy::camera::RenderTarget;
+use bevy::prelude::*;
+use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
+use bevy::window::ExitCondition;
+use bevy::winit::WinitPlugin;
+use cpu_time::ProcessTime;
+use inbetween::capture::{CapturePlugin, PipelinesReady, READY_FRAMES};
+use inbetween::document::session::read_document;
+use inbetween::export::frames::DocumentFrames;
+use inbetween::export::job::{ExportFormat, ExportRequest, OutputSize};
+use inbetween_export::{Background, FrameScene, Looping, Rasterizer, RenderOptions, RgbaFrame};
+use inbetween_keyframes::{KeyframeClock, KeyframeSettings};
+use inbetween_scene::SceneFile;
+use inbetween_shapes::DepthSpan;
+
+const REPEATS: usize = 3;
+
+/// One measured repetition.
+#[derive(Clone, Copy, Debug)]
+struct Run {
+    wall: Duration,
+    cpu: Duration,
+    threads: usize,
+    frames: u32,
+}
+
+/// CPU ticks of every live thread of this process, by thread id.
+fn thread_ticks() -> HashMap<u32, u64> {
+    let mut out = HashMap::new();
+    let Ok(dir) = std::fs::read_dir("/proc/self/task") else {
+        return out;
+    };
+    for entry in dir.flatten() {
+        let Some(tid) = entry.file_name().to_str().and_then(|s| s.parse().ok()) else {
+            continue;
+        };
+        let Ok(stat) = std::fs::read_to_string(entry.path().join("stat")) else {
+            continue;
+        };
+        // Fields after the command name (which may hold spaces) in parentheses: utime is the
+        // 14th field of the line, stime the 15th.
+        let Some(rest) = stat.rsplit_once(')').map(|(_, r)| r) else {
+            continue;
+        };
+        let fields: Vec<&str> = rest.split_whitespace().collect();
+        let ticks = |i: usize| fields.get(i).and_then(|f| f.parse::<u64>().ok()).unwrap_or(0);
+        out.insert(tid, ticks(11) + ticks(12));
+    }
+    out
+}
+
+/// Runs `f` (which renders `frames` frames) and measures it.
+fn measure(frames: u32, f: &mut dyn FnMut()) -> Run {
+    let before = thread_ticks();
+    let cpu = ProcessTime::now();
+    let start = Instant::now();
+    f();
+    let wall = start.elapsed();
+    let cpu = cpu.elapsed();
+    let after = thread_ticks();
+    let threads = after
+        .iter()
+        .filter(|(tid, t)| before.get(tid).is_none_or(|b| *t > b))
+        .count();
+    Run {
+        wall,
+        cpu,
+        threads,
+        frames,
+    }
+}
+
+/// The best of `repeats` runs (by wall time).
+fn best(repeats: usize, frames: u32, mut f: impl FnMut()) -> Run {
+    (0..repeats)
+        .map(|_| measure(frames, &mut f))
+        .min_by_key(|r| r.wall)
+        .expect("at least one repetition")
+}
+
+fn row(name: &str, target: &str, run: Run) {
+    let per_frame = run.wall.as_secs_f64() / f64::from(run.frames);
+    let cpu_per_frame = run.cpu.as_secs_f64() / f64::from(run.frames);
+    println!(
+        "| {name} | {:.1} | {:.2} ms | {:.2} ms | {} | {target} |",
+        1.0 / per_frame,
+        per_frame * 1e3,
+        cpu_per_frame * 1e3,
+        run.threads,
+    );
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/examples")
+        .join(format!("{name}.inb.ron"))
+}
+
+/// 1,000 shapes scattered over a 1920 x 1080 page, each moving and turning over 48 frames: a
+/// mix of ellipses and quads of 10 to 80 units, at 7 depths, every fourth translucent.
+fn thousand_shapes() -> SceneFile {
+    use inbetween_scene::schema::*;
+    let mut state = 0x2545_f491_u32;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 17;
+        state ^= state << 5;
+        state as f32 / u32::MAX as f32
+    };
+    let mut doc = SceneFile {
+        page_size: [1920.0, 1080.0],
+        fps: 24,
+        frames: 48,
+        ..SceneFile::default()
+    };
+    for i in 0..1000u64 {
+        let id = i + 1;
+        let pos = [next() * 1920.0 - 960.0, next() * 1080.0 - 540.0];
+        let size = [10.0 + next() * 70.0, 10.0 + next() * 70.0];
+        let alpha = if i % 4 == 0 { 0.5 } else { 1.0 };
+        let fill = [next(), next(), next(), alpha];
+        let (hx, hy) = (size[0] * 0.5, size[1] * 0.5);
+        let geometry = if i % 2 == 0 {
+            Geometry::Ellipse {
+                center: [0.0, 0.0],
+                radii: [hx, hy],
+            }
+        } else {
+            Geometry::Quad {
+                vertices: [[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]],
+            }
+        };
+        let angle = next() * 3.0;
+        doc.shapes.push(ShapeRecord {
+            id,
+            name: format!("shape {id}"),
+            parent: None,
+            joint: None,
+            transform: TransformRecord {
+                translation: pos,
+                z: (i % 7) as f32,
+                rotation: angle,
+                scale: [1.0, 1.0],
+            },
+            geometry,
+            fill,
+        });
+        doc.tracks.push(TrackRecord::Translation {
+            shape: id,
+            path: PathKind::Linear,
+            timing: TimingMode::ByKeyTimes,
+            keys: vec![
+                Key {
+                    frame: 0,
+                    value: pos,
+                    timing: Timing::Linear,
+                },
+                Key {
+                    frame: 47,
+                    value: [pos[0] + 40.0, pos[1] - 20.0],
+                    timing: Timing::Linear,
+                },
+            ],
+            handles: Vec::new(),
+        });
+        doc.tracks.push(TrackRecord::Rotation {
+            shape: id,
+            keys: vec![
+                Key {
+                    frame: 0,
+                    value: angle,
+                    timing: Timing::Linear,
+                },
+                Key {
+                    frame: 47,
+                    value: angle + 1.0,
+                    timing: Timing::Linear,
+                },
+            ],
+        });
+    }
+    doc
+}
+
+fn request(output: PathBuf, format: ExportFormat, width: u32, height: u32) -> ExportRequest {
+    ExportRequest {
+        output,
+        format,
+        frames: None,
+        fps: None,
+        size: OutputSize::Pixels(width, height),
+        background: Background::Page,
+        looping: Looping::Forever,
+    }
+}
+
+/// Runs an export end to end, as `inbetween export` does (the document already read).
+fn export(file: &SceneFile, request: &ExportRequest) {
+    request
+        .run(file, Color::WHITE, &AtomicBool::new(false), |_| {})
+        .expect("the bench export runs");
+}
+
+/// Bevy's headless page render of a document as a game plays it (`InbetweenPlugins`), with the
+/// clock seeked frame by frame and each frame read back from the GPU before the next is asked
+/// for.
+struct BevyPages {
+    app: App,
+    target: Handle<Image>,
+    slot: Arc<Mutex<Option<Image>>>,
+}
+
+impl BevyPages {
+    fn new(file: &SceneFile, size: UVec2) -> Self {
+        let mut app = App::new();
+        app.add_plugins(
+            DefaultPlugins
+                .set(WindowPlugin {
+                    primary_window: None,
+                    exit_condition: ExitCondition::DontExit,
+                    ..default()
+                })
+                .disable::<WinitPlugin>(),
+        )
+        .add_plugins((
+            ScheduleRunnerPlugin::run_loop(Duration::ZERO),
+            inbetween_scene::InbetweenPlugins,
+            CapturePlugin,
+        ))
+        .insert_resource(KeyframeSettings {
+            auto_advance: false,
+            ..default()
+        })
+        .insert_resource(ClearColor(Color::WHITE));
+        app.finish();
+        app.cleanup();
+        let mut target =
+            Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None);
+        target.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+        let target = app.world_mut().resource_mut::<Assets<Image>>().add(target);
+        let page = Vec2::from_array(file.page_size);
+        let scale = (page / size.as_vec2()).max_element();
+        let zs = || file.shapes.iter().map(|s| s.transform.z);
+        let (near, far) = DepthSpan::of([
+            zs().filter(|z| *z < 0.0).sum::<f32>(),
+            zs().filter(|z| *z > 0.0).sum::<f32>(),
+        ])
+        .clip_planes(0.0);
+        app.world_mut().spawn((
+            Camera2d,
+            RenderTarget::Image(target.clone().into()),
+            Projection::Orthographic(OrthographicProjection {
+                near,
+                far,
+                scale,
+                ..OrthographicProjection::default_2d()
+            }),
+        ));
+        inbetween_scene::spawn_scene(app.world_mut(), file, None).expect("the document spawns");
+        {
+            let mut clock = app.world_mut().resource_mut::<KeyframeClock>();
+            clock
+                .set_document_timing(file.fps, file.frames)
+                .expect("the document's timing");
+            clock.pause();
+        }
+        let mut pages = Self {
+            app,
+            target,
+            slot: Arc::default(),
+        };
+        // Pipelines compile asynchronously: wait until none has been waiting for a while, then
+        // take one frame so the first measured frame is a steady one.
+        for _ in 0..3000 {
+            pages.app.update();
+            if pages.app.world().resource::<PipelinesReady>().frames() >= READY_FRAMES {
+                break;
+            }
+        }
+        pages.render(0);
+        pages
+    }
+
+    /// Renders document frame `frame` and waits for its pixels.
+    fn render(&mut self, frame: u32) -> Image {
+        {
+            let mut clock = self.app.world_mut().resource_mut::<KeyframeClock>();
+            clock.seek_frame(frame);
+            clock.request_resample();
+        }
+        let slot = self.slot.clone();
+        self.app
+            .world_mut()
+            .spawn(Screenshot::image(self.target.clone()))
+            .observe(move |captured: On<ScreenshotCaptured>| {
+                if let Ok(mut s) = slot.lock() {
+                    *s = Some(captured.image.clone());
+                }
+            });
+        for _ in 0..100 {
+            self.app.update();
+            if let Some(image) = self.slot.lock().ok().and_then(|mut s| s.take()) {
+                return image;
+            }
+        }
+        panic!("no frame came back from the GPU in 100 updates");
+    }
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let repeats = if quick { 1 } else { REPEATS };
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let walk = read_document(&example("walk_cycle")).expect("the walk cycle reads");
+    let n = walk.frames;
+    println!(
+        "walk_cycle: {n} frames at 512x512; 1,000 shapes: 48 frames at 1920x1080; best of {repeats}"
+    );
+    println!();
+    println!("| case | frames/s | wall per frame | CPU per frame | threads | target |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+
+    // The walk cycle through DocumentFrames: sampling, then rasterising the sampled scenes.
+    let mut source = DocumentFrames::new(&walk, Color::WHITE, false).expect("frames");
+    source.fit_view(512, 512);
+    let mut scenes: Vec<FrameScene> = Vec::new();
+    let run = best(repeats, n, || {
+        scenes = (0..n).map(|f| source.scene_at(f64::from(f))).collect();
+    });
+    row("walk_cycle: sample (keyframes, IK, transforms)", "-", run);
+    let mut rasterizer = Rasterizer::new(RenderOptions::new(512, 512)).expect("size");
+    let mut frame = RgbaFrame::new(512, 512);
+    let run = best(repeats, n * 10, || {
+        for _ in 0..10 {
+            for scene in &scenes {
+                rasterizer.render_into(scene, &mut frame).expect("renders");
+                black_box(frame.as_bytes()[0]);
+            }
+        }
+    });
+    row("walk_cycle 512x512: rasterise alone", ">= 300", run);
+    let seq = request(dir.path().join("walk"), ExportFormat::PngSequence, 512, 512);
+    let run = best(repeats, n, || export(&walk, &seq));
+    row(
+        "walk_cycle 512x512: PNG sequence end to end",
+        ">= 60",
+        run,
+    );
+    let gif = request(dir.path().join("walk.gif"), ExportFormat::Gif, 512, 512);
+    let run = best(repeats, n, || export(&walk, &gif));
+    row("walk_cycle 512x512: GIF end to end", ">= 30", run);
+
+    // The reference: Bevy's render of the same frames.
+    let started = Instant::now();
+    let mut pages = BevyPages::new(&walk, UVec2::new(512, 512));
+    let startup = started.elapsed();
+    let run = best(repeats, n, || {
+        for f in 0..n {
+            black_box(pages.render(f).data.as_ref().map(Vec::len));
+        }
+    });
+    row(
+        "walk_cycle 512x512: Bevy headless render + read back (reference)",
+        "-",
+        run,
+    );
+    println!(
+        "| (Bevy app start-up until its pipelines are ready: {:.2} s, once) | | | | | |",
+        startup.as_secs_f64()
+    );
+    drop(pages);
+
+    // 1,000 shapes at 1920x1080.
+    let many = thousand_shapes();
+    let mut source = DocumentFrames::new(&many, Color::WHITE, false).expect("frames");
+    source.fit_view(1920, 1080);
+    let count = many.frames.min(if quick { 12 } else { 48 });
+    let scenes: Vec<FrameScene> = (0..count).map(|f| source.scene_at(f64::from(f))).collect();
+    let mut rasterizer = Rasterizer::new(RenderOptions::new(1920, 1080)).expect("size");
+    let mut frame = RgbaFrame::new(1920, 1080);
+    let run = best(repeats, count, || {
+        for scene in &scenes {
+            rasterizer.render_into(scene, &mut frame).expect("renders");
+            black_box(frame.as_bytes()[0]);
+        }
+    });
+    row("1,000 shapes 1920x1080: rasterise alone", "-", run);
+    let mut big = request(dir.path().join("many"), ExportFormat::PngSequence, 1920, 1080);
+    big.frames = Some((0, count - 1));
+    let run = best(repeats, count, || export(&many, &big));
+    row("1,000 shapes 1920x1080: PNG sequence end to end", ">= 10", run);
+}
