@@ -59,6 +59,62 @@ fn png_sequence_is_the_rendered_frames() {
 }
 
 #[test]
+fn a_shorter_sequence_removes_only_its_own_stale_frames() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("seq");
+    // An earlier export of 8 frames, and files that only look like frames.
+    let eight = |i: u32| moving(i % FRAMES);
+    export(&options(), FPS, 8, eight, PngSequenceSink::new(&out, "walk"), &no_cancel(), |_| {})
+        .expect("exports");
+    let others = [
+        "walk_00007.png",
+        "walk_12.png",
+        "walk_000a.png",
+        "walk_0006.png.bak",
+        "run_0006.png",
+        "walkers_0006.png",
+        "notes.txt",
+    ];
+    for name in others {
+        std::fs::write(out.join(name), b"keep").expect("writable");
+    }
+    std::fs::create_dir(out.join("walk_0009.png")).expect("a folder named like a frame");
+
+    // A cancelled shorter export removes nothing.
+    let cancel = AtomicBool::new(false);
+    let err = export(
+        &options(),
+        FPS,
+        3,
+        moving,
+        PngSequenceSink::new(&out, "walk"),
+        &cancel,
+        |p| {
+            if p.done == 1 {
+                cancel.store(true, Ordering::Relaxed);
+            }
+        },
+    )
+    .unwrap_err();
+    assert!(matches!(err, ExportError::Cancelled), "{err}");
+    assert_eq!(entries(&out).len(), 8 + others.len() + 1);
+
+    run(PngSequenceSink::new(&out, "walk")).expect("exports");
+    let mut want: Vec<String> = (0..FRAMES).map(|i| format!("walk_{i:04}.png")).collect();
+    want.extend(others.iter().map(|s| s.to_string()));
+    want.push("walk_0009.png".into());
+    want.sort();
+    assert_eq!(entries(&out), want, "frames 5 to 7 of the earlier export are gone");
+    for name in others {
+        assert_eq!(std::fs::read(out.join(name)).expect("kept"), b"keep", "{name}");
+    }
+    for (i, frame) in frames().iter().enumerate() {
+        let bytes = std::fs::read(out.join(format!("walk_{i:04}.png"))).expect("readable");
+        assert_eq!(&decode_png(&bytes), frame, "frame {i} is the new one");
+    }
+}
+
+#[test]
 fn single_png_is_atomic_and_replaces() {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("one.png");

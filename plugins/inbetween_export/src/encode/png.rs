@@ -57,8 +57,10 @@ pub(crate) fn encode_error(path: &Path, e: png::EncodingError) -> ExportError {
 /// sequence is cheap to export again, an `fsync` a frame is not); all are renamed into place by
 /// [`finish`](FrameSink::finish). Until then nothing of the new export is visible,
 /// and dropping the sink (an error, a cancel) deletes the temporary files and the folder if the
-/// sink created it. Frames of an earlier, longer export beyond this one's count are left as
-/// they were.
+/// sink created it. Once every frame is in place, the frames of an earlier, longer export into
+/// the same folder are removed: files named exactly like this sequence's (`PREFIX_` then the
+/// same number of digits, then `.png`) whose index is past the new last frame, so nobody takes
+/// them for part of the new export. Nothing else in the folder is touched.
 #[derive(Debug)]
 pub struct PngSequenceSink {
     folder: PathBuf,
@@ -83,9 +85,42 @@ impl PngSequenceSink {
 
     /// The path of frame `index` in a sequence of `frame_count` frames.
     pub fn frame_path(&self, index: u32, frame_count: u32) -> PathBuf {
-        let digits = frame_count.saturating_sub(1).to_string().len().max(4);
+        let digits = digits_for(frame_count);
         self.folder
             .join(format!("{}_{index:0digits$}.png", self.prefix))
+    }
+
+    /// The frame index in `name` if it is exactly this sequence's pattern with `digits` digits.
+    fn index_in(&self, name: &str, digits: usize) -> Option<u64> {
+        let number = name
+            .strip_prefix(self.prefix.as_str())?
+            .strip_prefix('_')?
+            .strip_suffix(".png")?;
+        (number.len() == digits && number.bytes().all(|b| b.is_ascii_digit()))
+            .then(|| number.parse().ok())
+            .flatten()
+    }
+
+    /// Removes the files of this sequence's pattern numbered `frame_count` or more: what an
+    /// earlier, longer export left. Best effort: a file that cannot be removed stays.
+    fn remove_stale_frames(&self, frame_count: u32) {
+        let digits = digits_for(frame_count);
+        let Ok(entries) = std::fs::read_dir(&self.folder) else {
+            return;
+        };
+        for entry in entries.flatten() {
+            let Some(index) = entry
+                .file_name()
+                .to_str()
+                .and_then(|name| self.index_in(name, digits))
+            else {
+                continue;
+            };
+            let is_file = entry.file_type().is_ok_and(|t| t.is_file());
+            if is_file && index >= u64::from(frame_count) {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
     }
 }
 
@@ -116,7 +151,7 @@ impl FrameSink for PngSequenceSink {
     }
 
     fn finish(&mut self) -> Result<(), ExportError> {
-        self.state.finish()?;
+        let info = self.state.finish()?;
         let mut placed: Vec<PathBuf> = Vec::with_capacity(self.staged.len());
         for staged in std::mem::take(&mut self.staged) {
             let dest = staged.dest().to_path_buf();
@@ -130,8 +165,14 @@ impl FrameSink for PngSequenceSink {
             placed.push(dest);
         }
         self.created_folder = false;
+        self.remove_stale_frames(info.frame_count);
         Ok(())
     }
+}
+
+/// The digits of a frame number in a sequence of `frame_count` frames: at least four.
+fn digits_for(frame_count: u32) -> usize {
+    frame_count.saturating_sub(1).to_string().len().max(4)
 }
 
 impl Drop for PngSequenceSink {
