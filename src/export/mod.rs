@@ -1,12 +1,14 @@
 //! Export: the document's frames computed by the game's plugins ([`frames`]), rasterised on the
 //! CPU and encoded by `inbetween_export` ([`job`]), from the command line ([`cli`], and [`bake`]
-//! for numbers) or the editor's dialog ([`task`]). [`render_page`] draws one page through Bevy's
-//! real render pipeline to an image: the reference the CPU picture is compared with in tests.
+//! for numbers) or the editor's dialog ([`task`], its choices kept by [`prefs`]).
+//! [`render_page`] draws one page through Bevy's real render pipeline to an image: the reference
+//! the CPU picture is compared with in tests.
 
 pub mod bake;
 pub mod cli;
 pub mod frames;
 pub mod job;
+pub mod prefs;
 pub mod task;
 
 use std::time::Duration;

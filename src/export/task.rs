@@ -33,13 +33,27 @@ pub enum ExportOutcome {
 }
 
 /// The export dialog's task: at most one export at a time.
-#[derive(Resource, Default, Debug)]
+#[derive(Resource, Debug)]
 pub struct ExportTask {
     running: Option<Running>,
     /// How the last export ended, until the next starts.
     pub outcome: Option<ExportOutcome>,
     /// Whether the dialog is shown.
     pub dialog_open: bool,
+    /// Where the dialog keeps its last choices between sessions ([`super::prefs`]); `None`
+    /// keeps them for this session only. Read when the dialog first opens.
+    pub prefs_file: Option<PathBuf>,
+}
+
+impl Default for ExportTask {
+    fn default() -> Self {
+        Self {
+            running: None,
+            outcome: None,
+            dialog_open: false,
+            prefs_file: super::prefs::default_location(),
+        }
+    }
 }
 
 impl ExportTask {

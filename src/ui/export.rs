@@ -1,5 +1,7 @@
 //! File > Export…: format, frames, size, background and path, then a progress bar with Cancel
-//! while the export runs on its own thread. The choices stay for the next export.
+//! while the export runs on its own thread. The choices stay for the next export, in this session
+//! and the next ones (saved on Export to [`ExportTask::prefs_file`], read when the dialog first
+//! opens; the path is kept for the document it was chosen for).
 
 use std::path::{Path, PathBuf};
 
@@ -9,6 +11,7 @@ use inbetween_export::{Background, Looping};
 use super::UiIntent;
 use crate::actions::EditorAction;
 use crate::export::job::{ExportFormat, ExportRequest, OutputSize};
+use crate::export::prefs::{self, SavedChoices};
 use crate::export::task::{ExportOutcome, ExportTask};
 
 /// What is behind the shapes.
@@ -99,6 +102,55 @@ impl ExportChoices {
         }
     }
 
+    /// The choices as stored between sessions, the path for `document`.
+    pub fn to_saved(&self, document: Option<&Path>) -> SavedChoices {
+        SavedChoices {
+            format: self.format.name().into(),
+            whole: self.whole,
+            first: self.first,
+            last: self.last,
+            by_pixels: self.by_pixels,
+            scale: self.scale,
+            width: self.width,
+            height: self.height,
+            background: match self.background {
+                BackgroundChoice::Page => "page",
+                BackgroundChoice::Transparent => "transparent",
+                BackgroundChoice::Colour => "colour",
+            }
+            .into(),
+            colour: self.colour,
+            loops: self.loops,
+            path: self.path.clone(),
+            document: document.map(Path::to_path_buf),
+        }
+    }
+
+    /// Stored choices back as the dialog's fields: what is unknown or out of range takes the
+    /// default, and sizes, scale and colour are clamped to what the fields accept.
+    pub fn from_saved(saved: &SavedChoices) -> Self {
+        let d = Self::default();
+        let finite_or = |v: f32, or: f32| if v.is_finite() { v } else { or };
+        Self {
+            format: ExportFormat::from_name(&saved.format).unwrap_or(d.format),
+            whole: saved.whole,
+            first: saved.first,
+            last: saved.last.max(saved.first),
+            by_pixels: saved.by_pixels,
+            scale: finite_or(saved.scale, d.scale).clamp(0.05, 16.0),
+            width: saved.width.clamp(1, 8192),
+            height: saved.height.clamp(1, 8192),
+            background: match saved.background.as_str() {
+                "transparent" => BackgroundChoice::Transparent,
+                "colour" => BackgroundChoice::Colour,
+                _ => BackgroundChoice::Page,
+            },
+            colour: saved.colour.map(|c| finite_or(c, 1.0).clamp(0.0, 1.0)),
+            path: saved.path.clone(),
+            loops: saved.loops.min(1000),
+        }
+    }
+
     /// A path for `format` beside the document: its name with the format's extension (none for
     /// a PNG sequence's folder).
     pub fn default_path(format: ExportFormat, document: Option<&Path>) -> String {
@@ -137,9 +189,32 @@ pub struct ExportDialog {
     pub buttons: ExportButtons,
     /// The document the path was last defaulted for.
     defaulted_for: Option<Option<PathBuf>>,
+    /// Whether the stored choices were read (once, when the dialog first opens).
+    loaded: bool,
+    /// The stored path, taken instead of the default for the document it was chosen for.
+    restored_path: Option<(Option<PathBuf>, String)>,
 }
 
 impl ExportDialog {
+    /// Takes the choices stored in `file`, if any: a corrupt or unreadable file leaves the
+    /// defaults, with a log line. The stored path is kept when it was for the open document;
+    /// otherwise the path defaults beside the document as usual.
+    fn load(&mut self, file: Option<&Path>) {
+        let Some(file) = file else {
+            return;
+        };
+        match prefs::load(file) {
+            Ok(None) => {}
+            Ok(Some(saved)) => {
+                self.choices = ExportChoices::from_saved(&saved);
+                if !saved.path.trim().is_empty() {
+                    self.restored_path = Some((saved.document, saved.path));
+                }
+            }
+            Err(e) => bevy::log::warn!("export choices reset to the defaults: {e}"),
+        }
+    }
+
     /// Draws the dialog when `task.dialog_open`.
     pub fn ui(
         &mut self,
@@ -153,12 +228,19 @@ impl ExportDialog {
         if !task.dialog_open {
             return out;
         }
+        if !self.loaded {
+            self.loaded = true;
+            self.load(task.prefs_file.as_deref());
+        }
         let buttons = &mut self.buttons;
         let last_frame = frames.max(1) - 1;
         let c = &mut self.choices;
         if self.defaulted_for.as_ref() != Some(&document.cloned()) {
             self.defaulted_for = Some(document.cloned());
-            c.path = ExportChoices::default_path(c.format, document.map(PathBuf::as_path));
+            c.path = match self.restored_path.take() {
+                Some((doc, path)) if doc.as_ref() == document => path,
+                _ => ExportChoices::default_path(c.format, document.map(PathBuf::as_path)),
+            };
             c.last = c.last.min(last_frame).max(c.first.min(last_frame));
             if c.whole {
                 c.last = last_frame;
@@ -302,6 +384,12 @@ impl ExportDialog {
                     let export = ui.button("Export");
                     buttons.export = Some(export.rect);
                     if export.clicked() {
+                        if let Some(file) = &task.prefs_file
+                            && let Err(e) =
+                                prefs::save(file, &c.to_saved(document.map(PathBuf::as_path)))
+                        {
+                            bevy::log::warn!("the export choices are not kept: {e}");
+                        }
                         let mut request = c.request();
                         if c.whole {
                             request.frames = None;

@@ -12,6 +12,7 @@ use inbetween::export::frames::DocumentFrames;
 use inbetween::export::render_page;
 use inbetween::export::task::{ExportOutcome, ExportTask};
 use inbetween::ui::Panels;
+use inbetween::ui::export::{BackgroundChoice, ExportChoices};
 use inbetween_shapes::ShapeId;
 
 use crate::harness::{Editor, fresh_dir};
@@ -411,6 +412,109 @@ fn bad_exports_are_refused_by_name_and_leave_no_file() {
     );
 }
 
+/// Video through a stand-in `ffmpeg` put first on PATH: it records its arguments and counts the
+/// bytes piped to it. Every frame arrives as raw RGBA of the export's size, the arguments name
+/// the size, rate and a temporary output beside the destination, and a failing ffmpeg leaves
+/// no file and says why.
+#[cfg(unix)]
+#[test]
+fn video_export_pipes_every_frame_to_the_ffmpeg_on_path() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = fresh_dir("export-video");
+    let bin = dir.join("bin");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&bin).expect("bin folder");
+    std::fs::create_dir_all(&out).expect("out folder");
+    let args_log = dir.join("args.txt");
+    let bytes_log = dir.join("bytes.txt");
+    let fake = |exit: u8| {
+        let script = format!(
+            "#!/bin/sh\nprintf '%s\\n' \"$@\" > '{args}'\nwc -c | tr -d ' ' > '{bytes}'\n\
+             for a; do last=\"$a\"; done\n\
+             if [ {exit} -ne 0 ]; then echo 'fake ffmpeg: Unknown encoder libx264' >&2; exit {exit}; fi\n\
+             printf 'a video' > \"$last\"\n",
+            args = args_log.display(),
+            bytes = bytes_log.display(),
+        );
+        let path = bin.join("ffmpeg");
+        std::fs::write(&path, script).expect("script");
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).expect("chmod");
+    };
+    let path_env = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let doc = example("walk_cycle");
+    let file = read_document(&doc).expect("example");
+    let (w, h) = (
+        (file.page_size[0] * 0.25).round() as u64,
+        (file.page_size[1] * 0.25).round() as u64,
+    );
+    let video = out.join("walk.mp4");
+    let export = |fps: &str| {
+        inbetween(
+            &[
+                "export",
+                s(&doc),
+                "-o",
+                s(&video),
+                "--scale",
+                "0.25",
+                "--fps",
+                fps,
+                "--quiet",
+            ],
+            Some(&path_env),
+        )
+    };
+
+    fake(0);
+    let (code, err) = export("12");
+    assert_eq!(code, Some(0), "{err}");
+    // 12 fps over the document's frames at its own rate: (frames - 1) * 12 / fps + 1 frames.
+    let frames = u64::from(file.frames - 1) * 12 / u64::from(file.fps) + 1;
+    let piped: u64 = std::fs::read_to_string(&bytes_log)
+        .expect("the fake ffmpeg ran")
+        .trim()
+        .parse()
+        .expect("a byte count");
+    assert_eq!(piped, frames * w * h * 4, "{frames} frames of {w}x{h} RGBA");
+    let args: Vec<String> = std::fs::read_to_string(&args_log)
+        .expect("arguments")
+        .lines()
+        .map(str::to_owned)
+        .collect();
+    let after = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|i| args.get(i + 1))
+            .map(String::as_str)
+    };
+    assert_eq!(after("-s"), Some(format!("{w}x{h}").as_str()), "{args:?}");
+    assert_eq!(after("-framerate"), Some("12"), "{args:?}");
+    assert_eq!(after("-pix_fmt"), Some("rgba"), "{args:?}");
+    assert_eq!(after("-i"), Some("pipe:0"), "{args:?}");
+    assert_eq!(after("-c:v"), Some("libx264"), "{args:?}");
+    let target = PathBuf::from(args.last().expect("an output argument"));
+    assert_eq!(target.parent(), Some(out.as_path()), "written beside the destination");
+    assert_ne!(target, video, "into a temporary file first");
+    assert_eq!(std::fs::read(&video).expect("the video"), b"a video");
+    assert_eq!(files_in(&out), vec![video.clone()], "no temporary file left");
+
+    // A failing ffmpeg: exit 1, its message, and the earlier video untouched.
+    fake(1);
+    let (code, err) = export("24");
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("ffmpeg") && err.contains("Unknown encoder"), "{err}");
+    assert_eq!(std::fs::read(&video).expect("kept"), b"a video");
+    assert_eq!(files_in(&out), vec![video.clone()], "no partial file");
+    std::fs::remove_file(&video).expect("remove");
+    let (code, err) = export("24");
+    assert_eq!(code, Some(1), "{err}");
+    assert_eq!(files_in(&out), Vec::<PathBuf>::new(), "no output file");
+}
+
 #[test]
 fn bake_writes_every_shape_at_every_frame() {
     let dir = fresh_dir("bake");
@@ -467,14 +571,10 @@ fn bake_writes_every_shape_at_every_frame() {
 /// the progress advances, and Cancel leaves no file.
 #[test]
 fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
-    let mut editor = Editor::new();
-    inbetween::document::session::open_document(editor.app.world_mut(), &example("walk_cycle"))
-        .expect("opens");
-    editor.frames(2);
-    editor.chord(KeyCode::ControlLeft, KeyCode::KeyE);
-    editor.frames(2);
-    assert!(editor.app.world().resource::<ExportTask>().dialog_open);
     let dir = fresh_dir("export-dialog");
+    let prefs = fresh_dir("export-dialog-prefs").join("export.ron");
+    let mut editor = dialog_session(&prefs, &example("walk_cycle"));
+    assert!(editor.app.world().resource::<ExportTask>().dialog_open);
     let out = dir.join("walk.apng");
     let choose = |editor: &mut Editor, scale: f32| {
         let mut panels = editor.app.world_mut().resource_mut::<Panels>();
@@ -553,4 +653,106 @@ fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
     let task = editor.app.world().resource::<ExportTask>();
     assert_eq!(task.outcome, Some(ExportOutcome::Cancelled));
     assert_eq!(files_in(&dir), Vec::<PathBuf>::new(), "nothing left behind");
+}
+
+/// A new editor session whose export choices live in `prefs`, with `document` open and File >
+/// Export opened by its shortcut.
+fn dialog_session(prefs: &Path, document: &Path) -> Editor {
+    let mut editor = Editor::new();
+    editor.app.world_mut().resource_mut::<ExportTask>().prefs_file = Some(prefs.to_path_buf());
+    inbetween::document::session::open_document(editor.app.world_mut(), document).expect("opens");
+    editor.frames(2);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyE);
+    editor.frames(2);
+    editor
+}
+
+fn dialog_choices(editor: &Editor) -> ExportChoices {
+    editor.app.world().resource::<Panels>().export.choices.clone()
+}
+
+/// The dialog's choices outlive the session: what was exported with is what the next session's
+/// dialog shows (the path only for the document it was chosen for), and a corrupt file gives
+/// the defaults.
+#[test]
+fn the_export_dialog_remembers_its_choices_across_sessions() {
+    let dir = fresh_dir("export-remember");
+    let prefs = dir.join("config").join("export.ron");
+    let walk = example("walk_cycle");
+    let out = dir.join("walk_frames");
+    let mut editor = dialog_session(&prefs, &walk);
+    let defaults = dialog_choices(&editor);
+    assert_eq!(defaults.format, ExportChoices::default().format, "no file yet");
+    let chosen = ExportChoices {
+        format: inbetween::export::job::ExportFormat::PngSequence,
+        whole: false,
+        first: 2,
+        last: 5,
+        by_pixels: true,
+        width: 64,
+        height: 48,
+        scale: 0.5,
+        background: BackgroundChoice::Colour,
+        colour: [0.25, 0.5, 0.75],
+        path: out.display().to_string(),
+        loops: 3,
+    };
+    editor.app.world_mut().resource_mut::<Panels>().export.choices = chosen.clone();
+    editor.frames(2);
+    let export = editor.app.world().resource::<Panels>().export.buttons.export;
+    let r = export.expect("the Export button is drawn");
+    editor.click(Vec2::new(r.center().x, r.center().y));
+    for _ in 0..2000 {
+        editor.frames(1);
+        if editor.app.world().resource::<ExportTask>().progress().is_none() {
+            break;
+        }
+    }
+    assert_eq!(
+        editor.app.world().resource::<ExportTask>().outcome,
+        Some(ExportOutcome::Written(vec![out.clone()]))
+    );
+    assert_eq!(files_in(&out).len(), 4, "frames 2 to 5");
+    drop(editor);
+
+    // The next session, the same document: every choice is back.
+    let editor = dialog_session(&prefs, &walk);
+    assert_eq!(dialog_choices(&editor), chosen);
+    drop(editor);
+
+    // Another document: the choices, with a path beside that document.
+    let ball = example("bouncing_ball");
+    let editor = dialog_session(&prefs, &ball);
+    let got = dialog_choices(&editor);
+    assert_eq!(
+        got.path,
+        ExportChoices::default_path(chosen.format, Some(&ball))
+    );
+    assert_eq!(
+        ExportChoices {
+            path: chosen.path.clone(),
+            ..got
+        },
+        chosen
+    );
+    drop(editor);
+
+    // A corrupt file: the defaults, no panic.
+    std::fs::write(&prefs, "(format: \"png\", scale: ").expect("write");
+    let editor = dialog_session(&prefs, &walk);
+    let got = dialog_choices(&editor);
+    assert_eq!(
+        got,
+        ExportChoices {
+            path: got.path.clone(),
+            // All frames: the last is the document's.
+            last: got.last,
+            ..ExportChoices::default()
+        }
+    );
+    assert!(got.whole);
+    assert_eq!(
+        got.path,
+        ExportChoices::default_path(ExportChoices::default().format, Some(&walk))
+    );
 }

@@ -100,6 +100,9 @@ impl LinearCanvas {
             color[2] / color[3],
             1.0,
         ];
+        // Full coverage of an opaque colour replaces the pixel: k = 1 gives dst * 0 + s * 1,
+        // which is s bit for bit (dst is finite), so those runs are a plain fill.
+        let opaque = color[3] >= 1.0;
         let bw = block_width as usize;
         for (row, cov_row) in coverage.chunks_exact(bw).enumerate() {
             // Only the columns with coverage need values of their own.
@@ -111,13 +114,11 @@ impl LinearCanvas {
             self.claim(y, x0 + first as u32, x0 + last as u32 + 1);
             let start = y as usize * self.width as usize + x0 as usize;
             let dst_row = &mut self.pixels[start + first..start + last + 1];
-            // No branch on zero coverage: k = 0 leaves dst bit for bit (dst * 1 + s * 0).
-            for (dst, &cov) in dst_row.iter_mut().zip(&cov_row[first..=last]) {
-                let k = weights[cov as usize];
-                let keep = 1.0 - k;
-                for (d, s) in dst.iter_mut().zip(source) {
-                    *d = *d * keep + s * k;
-                }
+            let cov_row = &cov_row[first..=last];
+            if opaque {
+                composite_opaque_row(dst_row, cov_row, &weights, source);
+            } else {
+                blend_row(dst_row, cov_row, &weights, source);
             }
         }
     }
@@ -181,6 +182,87 @@ impl LinearCanvas {
                 }
                 o.copy_from_slice(&last_out);
             }
+        }
+    }
+}
+
+/// Source-over of `source` (straight linear colour, alpha 1) through `coverage` with the weights
+/// `k` per coverage byte: `dst = dst * (1 - k) + source * k`. No branch on zero coverage: k = 0
+/// leaves dst bit for bit (dst * 1 + s * 0).
+#[inline]
+fn blend_row(dst: &mut [[f32; 4]], coverage: &[u8], weights: &[f32; 256], source: [f32; 4]) {
+    for (d, &cov) in dst.iter_mut().zip(coverage) {
+        let k = weights[cov as usize];
+        let keep = 1.0 - k;
+        for (d, s) in d.iter_mut().zip(source) {
+            *d = *d * keep + s * k;
+        }
+    }
+}
+
+/// [`blend_row`] for an opaque colour: runs of full coverage are filled with the source (the
+/// same bits the formula gives), the anti-aliased pixels between them blend.
+#[inline]
+fn composite_opaque_row(
+    dst: &mut [[f32; 4]],
+    coverage: &[u8],
+    weights: &[f32; 256],
+    source: [f32; 4],
+) {
+    let mut x = 0;
+    while x < coverage.len() {
+        let full = coverage[x..].iter().take_while(|c| **c == 255).count();
+        dst[x..x + full].fill(source);
+        x += full;
+        let partial = coverage[x..].iter().take_while(|c| **c != 255).count();
+        blend_row(
+            &mut dst[x..x + partial],
+            &coverage[x..x + partial],
+            weights,
+            source,
+        );
+        x += partial;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fill of full-coverage runs gives the formula's bits exactly, over any finite canvas.
+    #[test]
+    fn the_opaque_fast_path_is_the_formula_bit_for_bit() {
+        let mut state = 0x9e37_79b9_u32;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state
+        };
+        let mut weights = [0.0f32; 256];
+        for (cov, k) in weights.iter_mut().enumerate() {
+            *k = cov as f32 / 255.0;
+        }
+        let source = [0.2, 0.7, 0.05, 1.0];
+        for _ in 0..200 {
+            let len = (next() % 300) as usize;
+            let coverage: Vec<u8> = (0..len)
+                .map(|_| match next() % 4 {
+                    0 => 0,
+                    1 => (next() % 256) as u8,
+                    _ => 255,
+                })
+                .collect();
+            let canvas: Vec<[f32; 4]> = (0..len)
+                .map(|_| [0; 4].map(|_: i32| (next() % 1000) as f32 / 999.0))
+                .collect();
+            let (mut fast, mut formula) = (canvas.clone(), canvas);
+            composite_opaque_row(&mut fast, &coverage, &weights, source);
+            blend_row(&mut formula, &coverage, &weights, source);
+            let bits = |v: &[[f32; 4]]| -> Vec<u32> {
+                v.iter().flatten().map(|f| f.to_bits()).collect()
+            };
+            assert_eq!(bits(&fast), bits(&formula));
         }
     }
 }

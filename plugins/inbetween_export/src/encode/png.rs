@@ -2,6 +2,8 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, SyncSender, channel, sync_channel};
+use std::thread::JoinHandle;
 
 use crate::atomic::{AtomicFile, Staged};
 use crate::error::ExportError;
@@ -54,7 +56,9 @@ pub(crate) fn encode_error(path: &Path, e: png::EncodingError) -> ExportError {
 /// there are 10,000 frames or more).
 ///
 /// Every frame is encoded to a temporary file in the folder as it arrives (not `fsync`ed: a
-/// sequence is cheap to export again, an `fsync` a frame is not); all are renamed into place by
+/// sequence is cheap to export again, an `fsync` a frame is not), on a thread of the sink's own
+/// so the next frame renders meanwhile (at most [`FRAMES_IN_FLIGHT`] frames wait for it; the
+/// bytes do not depend on the thread). All are renamed into place by
 /// [`finish`](FrameSink::finish). Until then nothing of the new export is visible,
 /// and dropping the sink (an error, a cancel) deletes the temporary files and the folder if the
 /// sink created it. Once every frame is in place, the frames of an earlier, longer export into
@@ -68,6 +72,98 @@ pub struct PngSequenceSink {
     state: SinkState,
     staged: Vec<Staged>,
     created_folder: bool,
+    worker: Option<Worker>,
+}
+
+/// Frames handed to the encoding thread and not yet encoded, at most.
+pub const FRAMES_IN_FLIGHT: usize = 2;
+
+/// One frame's file encoded by the worker, and the frame's buffer back for reuse.
+type Encoded = (Result<Staged, ExportError>, RgbaFrame);
+
+/// The encoding thread: frames in, staged files (and the buffers) out, in order.
+#[derive(Debug)]
+struct Worker {
+    jobs: Option<SyncSender<(PathBuf, RgbaFrame)>>,
+    results: Receiver<Encoded>,
+    thread: Option<JoinHandle<()>>,
+    /// Buffers back from the worker, for the next frames.
+    spare: Vec<RgbaFrame>,
+}
+
+impl Worker {
+    fn start() -> Result<Self, ExportError> {
+        let (jobs, inbox) = sync_channel::<(PathBuf, RgbaFrame)>(FRAMES_IN_FLIGHT);
+        let (outbox, results) = channel::<Encoded>();
+        let thread = std::thread::Builder::new()
+            .name("png-encoder".into())
+            .spawn(move || {
+                for (path, frame) in inbox {
+                    let staged = stage_png(&path, &frame, false);
+                    if outbox.send((staged, frame)).is_err() {
+                        return;
+                    }
+                }
+            })
+            .map_err(|e| ExportError::io(Path::new("png-encoder thread"), e))?;
+        Ok(Self {
+            jobs: Some(jobs),
+            results,
+            thread: Some(thread),
+            spare: Vec::new(),
+        })
+    }
+
+    /// Moves what the worker finished into `staged`; the first error it met, if any.
+    fn collect(&mut self, staged: &mut Vec<Staged>, wait: bool) -> Result<(), ExportError> {
+        let mut first_error = None;
+        loop {
+            let next = if wait {
+                self.results.recv().ok()
+            } else {
+                self.results.try_recv().ok()
+            };
+            let Some((result, frame)) = next else {
+                break;
+            };
+            self.spare.push(frame);
+            match result {
+                Ok(s) => staged.push(s),
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        first_error.map_or(Ok(()), Err)
+    }
+
+    /// Hands `frame` (copied) to the worker to be written to `path`; waits while
+    /// [`FRAMES_IN_FLIGHT`] frames are queued.
+    fn send(&mut self, path: PathBuf, frame: &RgbaFrame) -> Result<(), ExportError> {
+        let mut copy = match self.spare.pop() {
+            Some(f) if (f.width(), f.height()) == (frame.width(), frame.height()) => f,
+            _ => RgbaFrame::new(frame.width(), frame.height()),
+        };
+        copy.as_bytes_mut().copy_from_slice(frame.as_bytes());
+        let stopped = || ExportError::Sequence("the PNG encoder thread stopped");
+        let jobs = self.jobs.as_ref().ok_or_else(stopped)?;
+        jobs.send((path, copy)).map_err(|_| stopped())
+    }
+
+    /// Stops taking frames and waits for the thread to end.
+    fn stop(&mut self) {
+        self.jobs = None;
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.stop();
+        // Files still in the channel are dropped with it: their temporaries are deleted.
+    }
 }
 
 impl PngSequenceSink {
@@ -80,6 +176,7 @@ impl PngSequenceSink {
             state: SinkState::default(),
             staged: Vec::new(),
             created_folder: false,
+            worker: None,
         }
     }
 
@@ -146,12 +243,23 @@ impl FrameSink for PngSequenceSink {
         let index = self.state.next_frame(frame)?;
         let count = self.state.info()?.frame_count;
         let path = self.frame_path(index, count);
-        self.staged.push(stage_png(&path, frame, false)?);
-        Ok(())
+        if self.worker.is_none() {
+            self.worker = Some(Worker::start()?);
+        }
+        let Some(worker) = self.worker.as_mut() else {
+            return Err(ExportError::Sequence("the PNG encoder thread stopped"));
+        };
+        worker.collect(&mut self.staged, false)?;
+        worker.send(path, frame)
     }
 
     fn finish(&mut self) -> Result<(), ExportError> {
         let info = self.state.finish()?;
+        if let Some(mut worker) = self.worker.take() {
+            worker.jobs = None;
+            worker.collect(&mut self.staged, true)?;
+            worker.stop();
+        }
         let mut placed: Vec<PathBuf> = Vec::with_capacity(self.staged.len());
         for staged in std::mem::take(&mut self.staged) {
             let dest = staged.dest().to_path_buf();
@@ -177,6 +285,8 @@ fn digits_for(frame_count: u32) -> usize {
 
 impl Drop for PngSequenceSink {
     fn drop(&mut self) {
+        // The worker first, so no file appears after the folder is cleaned.
+        self.worker = None;
         self.staged.clear();
         if self.created_folder {
             let _ = std::fs::remove_dir(&self.folder);
