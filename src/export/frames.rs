@@ -13,7 +13,7 @@ pub struct DocumentFrames {
     app: App,
     view: ViewRect,
     page_colour: [f32; 4],
-    /// Shape entities in document order (the tie-break after z).
+    /// Shape entities in document order.
     order: Vec<Entity>,
 }
 
@@ -123,23 +123,22 @@ impl DocumentFrames {
         shapes
     }
 
-    /// The page and the shapes at `frame`, back to front: by world z, then document order (the
-    /// canvas's order).
+    /// The page and the shapes at `frame`, back to front: by world z, then by id (a saved
+    /// document's order), the order `inbetween_shapes` gives the canvas.
     pub fn scene_at(&mut self, frame: f64) -> FrameScene {
-        let mut shapes: Vec<(usize, SampledShape)> =
-            self.sample(frame).into_iter().enumerate().collect();
+        let mut shapes = self.sample(frame);
         shapes.sort_by(|a, b| {
-            a.1.translation
+            a.translation
                 .z
-                .total_cmp(&b.1.translation.z)
-                .then(a.0.cmp(&b.0))
+                .total_cmp(&b.translation.z)
+                .then(a.id.cmp(&b.id))
         });
         FrameScene {
             view: self.view,
             page_color: self.page_colour,
             shapes: shapes
                 .into_iter()
-                .map(|(_, s)| DrawShape {
+                .map(|s| DrawShape {
                     outline: s.outline,
                     fill: s.fill,
                 })

@@ -276,20 +276,16 @@ fn the_cpu_picture_matches_the_canvas() {
     }
 }
 
-/// The sampled shapes for Bevy: each at its world transform, with no parents. Shapes at the same
-/// world z (two_link_arm's hand and target) draw in an order Bevy does not define, while export
-/// keeps document order; a nudge of 1e-3 per document index gives Bevy that order too, so the
-/// test compares the rasterising, not the tie-break.
+/// The sampled shapes for Bevy: each at its world transform (exactly, no nudge), with no parents
+/// and its own id. Shapes at the same world z (two_link_arm's hand and target) draw by id on the
+/// canvas and in export alike, so the comparison covers ties.
 fn world_shapes(sampled: &[inbetween::export::frames::SampledShape]) -> Vec<ShapeData> {
     sampled
         .iter()
-        .enumerate()
-        .map(|(i, s)| ShapeData {
-            id: ShapeId(i as u64 + 1),
+        .map(|s| ShapeData {
+            id: ShapeId(s.id),
             name: s.name.clone(),
-            transform: s
-                .world
-                .with_translation(s.world.translation + Vec3::Z * (i as f32 * 1e-3)),
+            transform: s.world,
             shape: s.shape.clone(),
             fill: Color::srgba(s.fill[0], s.fill[1], s.fill[2], s.fill[3]),
         })
@@ -713,6 +709,16 @@ fn the_export_dialog_remembers_its_choices_across_sessions() {
         Some(ExportOutcome::Written(vec![out.clone()]))
     );
     assert_eq!(files_in(&out).len(), 4, "frames 2 to 5");
+    // What the dialog exported with: egui's colour button rounds the colour a little.
+    let exported = dialog_choices(&editor);
+    for (a, b) in exported.colour.iter().zip(chosen.colour) {
+        assert!((a - b).abs() < 1e-4, "{:?}", exported.colour);
+    }
+    let chosen = ExportChoices {
+        colour: exported.colour,
+        ..chosen
+    };
+    assert_eq!(exported, chosen);
     drop(editor);
 
     // The next session, the same document: every choice is back.

@@ -2,8 +2,9 @@
 //!
 //! A shape is an entity with a [`Shape`] (its geometry in local space, kept apart from its position),
 //! a [`Fill`] colour and a `Transform`. [`ShapesPlugin`] builds the entity's `Mesh2d` and
-//! `ColorMaterial` whenever the shape or its fill changes; nothing else touches those meshes, so
+//! [`ShapeMaterial`] whenever the shape or its fill changes; nothing else touches those meshes, so
 //! the editor, keyframe playback and a game all animate shapes by writing these two components.
+//! Shapes draw back to front by world z, and at equal z by [`ShapeId`] ([`order`]).
 //!
 //! ```no_run
 //! use bevy::prelude::*;
@@ -27,11 +28,12 @@
 pub mod depth;
 pub mod geometry;
 pub mod mesh;
+pub mod order;
 mod plugin;
 
 pub use depth::DepthSpan;
 pub use geometry::Shape;
-pub use plugin::{Fill, ShapeId, ShapesPlugin, ShapesSystems, fill_material};
+pub use plugin::{Fill, ShapeId, ShapeMaterial, ShapesPlugin, ShapesSystems, fill_material};
 
 /// `use inbetween_shapes::prelude::*;` brings the components and the plugin.
 pub mod prelude {

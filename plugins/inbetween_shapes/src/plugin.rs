@@ -1,9 +1,54 @@
 //! The ECS side: components, and the systems that keep each shape's mesh and material in sync.
 
+use bevy::asset::{AssetPath, embedded_asset, embedded_path};
 use bevy::prelude::*;
-use bevy::sprite_render::{ColorMaterial, MeshMaterial2d};
+use bevy::render::render_resource::AsBindGroup;
+use bevy::shader::ShaderRef;
+use bevy::sprite_render::{AlphaMode2d, ColorMaterial, Material2d, Material2dPlugin, MeshMaterial2d};
 
+use crate::order::depth_biases;
 use crate::{Shape, mesh::shape_mesh};
+
+/// A shape's material: its fill, always blended, and the depth bias that orders it among shapes
+/// at the same world z (see [`crate::order`]). Draws what `ColorMaterial` of the same colour
+/// draws.
+#[derive(Asset, TypePath, AsBindGroup, Clone, Debug, PartialEq)]
+pub struct ShapeMaterial {
+    /// The fill in linear light, straight alpha (what `ColorMaterial` hands its shader).
+    #[uniform(0)]
+    pub color: LinearRgba,
+    /// Added to the world z in Bevy's back-to-front sort only; never to a transform.
+    pub depth_bias: f32,
+}
+
+impl ShapeMaterial {
+    /// The material of a fill, with no bias.
+    pub fn new(colour: Color) -> Self {
+        Self {
+            color: colour.into(),
+            depth_bias: 0.0,
+        }
+    }
+}
+
+impl Material2d for ShapeMaterial {
+    fn fragment_shader() -> ShaderRef {
+        ShaderRef::Path(
+            AssetPath::from_path_buf(embedded_path!("shape_material.wgsl")).with_source("embedded"),
+        )
+    }
+
+    /// Always blended, even when opaque: the transparent 2D phase orders shapes by z on the CPU
+    /// (exact for any finite z, where the opaque phase's depth buffer runs out of precision far
+    /// from 0), and a fill whose alpha animates below 1 blends at once.
+    fn alpha_mode(&self) -> AlphaMode2d {
+        AlphaMode2d::Blend
+    }
+
+    fn depth_bias(&self) -> f32 {
+        self.depth_bias
+    }
+}
 
 /// The fill colour of a shape.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
@@ -28,24 +73,37 @@ pub enum ShapesSystems {
     /// Runs in `PostUpdate`: rebuilds the mesh of every shape whose [`Shape`] changed and the
     /// material of every shape whose [`Fill`] changed. Order animation before it.
     Sync,
+    /// Runs in `PostUpdate` after transform propagation: sets each shape's depth bias so shapes
+    /// at equal world z draw in [`ShapeId`] order ([`crate::order`]).
+    Order,
 }
 
-/// Builds and updates `Mesh2d` and `MeshMaterial2d<ColorMaterial>` for [`Shape`] entities.
+/// Builds and updates `Mesh2d` and `MeshMaterial2d<ShapeMaterial>` for [`Shape`] entities.
 pub struct ShapesPlugin;
 
 impl Plugin for ShapesPlugin {
     fn build(&self, app: &mut App) {
-        app.register_type::<Shape>()
+        embedded_asset!(app, "shape_material.wgsl");
+        app.add_plugins(Material2dPlugin::<ShapeMaterial>::default())
+            .register_type::<Shape>()
             .register_type::<Fill>()
             .register_type::<ShapeId>()
             .configure_sets(
                 PostUpdate,
-                ShapesSystems::Sync
-                    .before(bevy::camera::visibility::VisibilitySystems::CalculateBounds),
+                (
+                    ShapesSystems::Sync
+                        .before(bevy::camera::visibility::VisibilitySystems::CalculateBounds),
+                    ShapesSystems::Order
+                        .after(ShapesSystems::Sync)
+                        .after(bevy::transform::TransformSystems::Propagate),
+                ),
             )
             .add_systems(
                 PostUpdate,
-                (sync_shape_meshes, sync_fill_materials).in_set(ShapesSystems::Sync),
+                (
+                    (sync_shape_meshes, sync_fill_materials).in_set(ShapesSystems::Sync),
+                    order_equal_depths.in_set(ShapesSystems::Order),
+                ),
             );
     }
 }
@@ -70,9 +128,8 @@ fn sync_shape_meshes(
     }
 }
 
-/// The material of a fill. Always blended, even when opaque: the transparent 2D phase orders
-/// shapes by z on the CPU (exact for any finite z, where the opaque phase's depth buffer runs out
-/// of precision far from 0), and a fill whose alpha animates below 1 blends at once.
+/// A `ColorMaterial` that draws like a shape's fill, for other meshes drawn among the shapes (the
+/// editor's page). Always blended, like [`ShapeMaterial`].
 pub fn fill_material(colour: Color) -> ColorMaterial {
     ColorMaterial {
         color: colour,
@@ -81,19 +138,60 @@ pub fn fill_material(colour: Color) -> ColorMaterial {
     }
 }
 
-/// Updates the colour of changed fills, giving each shape its own material.
+/// Updates the colour of changed fills, giving each shape its own material (its depth bias
+/// kept).
 fn sync_fill_materials(
     mut commands: Commands,
-    mut materials: ResMut<Assets<ColorMaterial>>,
-    fills: Query<(Entity, &Fill, Option<&MeshMaterial2d<ColorMaterial>>), Changed<Fill>>,
+    mut materials: ResMut<Assets<ShapeMaterial>>,
+    fills: Query<(Entity, &Fill, Option<&MeshMaterial2d<ShapeMaterial>>), Changed<Fill>>,
 ) {
     for (entity, fill, material) in &fills {
         if let Some(mut existing) = material.and_then(|m| materials.get_mut(&m.0)) {
-            *existing = fill_material(fill.0);
+            existing.color = fill.0.into();
             continue;
         }
         commands
             .entity(entity)
-            .insert(MeshMaterial2d(materials.add(fill_material(fill.0))));
+            .insert(MeshMaterial2d(materials.add(ShapeMaterial::new(fill.0))));
+    }
+}
+
+/// Gives every shape the depth bias that orders equal world z by id, touching only the
+/// materials whose bias changes. Skipped in frames where no shape moved, came or went.
+fn order_equal_depths(
+    mut materials: ResMut<Assets<ShapeMaterial>>,
+    shapes: Query<(&ShapeId, &GlobalTransform, &MeshMaterial2d<ShapeMaterial>)>,
+    changed: Query<
+        (),
+        (
+            With<ShapeId>,
+            Or<(
+                Changed<GlobalTransform>,
+                Changed<ShapeId>,
+                Changed<MeshMaterial2d<ShapeMaterial>>,
+            )>,
+        ),
+    >,
+    mut removed: RemovedComponents<ShapeId>,
+) {
+    let gone = removed.read().count() > 0;
+    if !gone && changed.is_empty() {
+        return;
+    }
+    let mut z = Vec::with_capacity(shapes.iter().len());
+    let mut ids = Vec::with_capacity(z.capacity());
+    let mut handles = Vec::with_capacity(z.capacity());
+    for (id, global, material) in &shapes {
+        z.push(global.translation().z);
+        ids.push(id.0);
+        handles.push(material.0.id());
+    }
+    for (bias, handle) in depth_biases(&z, &ids).into_iter().zip(handles) {
+        let unchanged = materials
+            .get(handle)
+            .is_none_or(|m| m.depth_bias.to_bits() == bias.to_bits());
+        if !unchanged && let Some(mut m) = materials.get_mut(handle) {
+            m.depth_bias = bias;
+        }
     }
 }
