@@ -65,7 +65,12 @@ fn thread_ticks() -> HashMap<u32, u64> {
             continue;
         };
         let fields: Vec<&str> = rest.split_whitespace().collect();
-        let ticks = |i: usize| fields.get(i).and_then(|f| f.parse::<u64>().ok()).unwrap_or(0);
+        let ticks = |i: usize| {
+            fields
+                .get(i)
+                .and_then(|f| f.parse::<u64>().ok())
+                .unwrap_or(0)
+        };
         out.insert(tid, ticks(11) + ticks(12));
     }
     out
@@ -363,11 +368,7 @@ fn main() {
     row("walk_cycle 512x512: rasterise alone", ">= 300", run);
     let seq = request(dir.path().join("walk"), ExportFormat::PngSequence, 512, 512);
     let run = best(repeats, n, || export(&walk, &seq));
-    row(
-        "walk_cycle 512x512: PNG sequence end to end",
-        ">= 60",
-        run,
-    );
+    row("walk_cycle 512x512: PNG sequence end to end", ">= 60", run);
     let gif = request(dir.path().join("walk.gif"), ExportFormat::Gif, 512, 512);
     let run = best(repeats, n, || export(&walk, &gif));
     row("walk_cycle 512x512: GIF end to end", ">= 30", run);
@@ -407,8 +408,17 @@ fn main() {
         }
     });
     row("1,000 shapes 1920x1080: rasterise alone", "-", run);
-    let mut big = request(dir.path().join("many"), ExportFormat::PngSequence, 1920, 1080);
+    let mut big = request(
+        dir.path().join("many"),
+        ExportFormat::PngSequence,
+        1920,
+        1080,
+    );
     big.frames = Some((0, count - 1));
     let run = best(repeats, count, || export(&many, &big));
-    row("1,000 shapes 1920x1080: PNG sequence end to end", ">= 10", run);
+    row(
+        "1,000 shapes 1920x1080: PNG sequence end to end",
+        ">= 10",
+        run,
+    );
 }

@@ -493,16 +493,27 @@ fn video_export_pipes_every_frame_to_the_ffmpeg_on_path() {
     assert_eq!(after("-i"), Some("pipe:0"), "{args:?}");
     assert_eq!(after("-c:v"), Some("libx264"), "{args:?}");
     let target = PathBuf::from(args.last().expect("an output argument"));
-    assert_eq!(target.parent(), Some(out.as_path()), "written beside the destination");
+    assert_eq!(
+        target.parent(),
+        Some(out.as_path()),
+        "written beside the destination"
+    );
     assert_ne!(target, video, "into a temporary file first");
     assert_eq!(std::fs::read(&video).expect("the video"), b"a video");
-    assert_eq!(files_in(&out), vec![video.clone()], "no temporary file left");
+    assert_eq!(
+        files_in(&out),
+        vec![video.clone()],
+        "no temporary file left"
+    );
 
     // A failing ffmpeg: exit 1, its message, and the earlier video untouched.
     fake(1);
     let (code, err) = export("24");
     assert_eq!(code, Some(1), "{err}");
-    assert!(err.contains("ffmpeg") && err.contains("Unknown encoder"), "{err}");
+    assert!(
+        err.contains("ffmpeg") && err.contains("Unknown encoder"),
+        "{err}"
+    );
     assert_eq!(std::fs::read(&video).expect("kept"), b"a video");
     assert_eq!(files_in(&out), vec![video.clone()], "no partial file");
     std::fs::remove_file(&video).expect("remove");
@@ -655,7 +666,11 @@ fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
 /// Export opened by its shortcut.
 fn dialog_session(prefs: &Path, document: &Path) -> Editor {
     let mut editor = Editor::new();
-    editor.app.world_mut().resource_mut::<ExportTask>().prefs_file = Some(prefs.to_path_buf());
+    editor
+        .app
+        .world_mut()
+        .resource_mut::<ExportTask>()
+        .prefs_file = Some(prefs.to_path_buf());
     inbetween::document::session::open_document(editor.app.world_mut(), document).expect("opens");
     editor.frames(2);
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyE);
@@ -664,7 +679,13 @@ fn dialog_session(prefs: &Path, document: &Path) -> Editor {
 }
 
 fn dialog_choices(editor: &Editor) -> ExportChoices {
-    editor.app.world().resource::<Panels>().export.choices.clone()
+    editor
+        .app
+        .world()
+        .resource::<Panels>()
+        .export
+        .choices
+        .clone()
 }
 
 /// The dialog's choices outlive the session: what was exported with is what the next session's
@@ -678,7 +699,11 @@ fn the_export_dialog_remembers_its_choices_across_sessions() {
     let out = dir.join("walk_frames");
     let mut editor = dialog_session(&prefs, &walk);
     let defaults = dialog_choices(&editor);
-    assert_eq!(defaults.format, ExportChoices::default().format, "no file yet");
+    assert_eq!(
+        defaults.format,
+        ExportChoices::default().format,
+        "no file yet"
+    );
     let chosen = ExportChoices {
         format: inbetween::export::job::ExportFormat::PngSequence,
         whole: false,
@@ -693,14 +718,31 @@ fn the_export_dialog_remembers_its_choices_across_sessions() {
         path: out.display().to_string(),
         loops: 3,
     };
-    editor.app.world_mut().resource_mut::<Panels>().export.choices = chosen.clone();
+    editor
+        .app
+        .world_mut()
+        .resource_mut::<Panels>()
+        .export
+        .choices = chosen.clone();
     editor.frames(2);
-    let export = editor.app.world().resource::<Panels>().export.buttons.export;
+    let export = editor
+        .app
+        .world()
+        .resource::<Panels>()
+        .export
+        .buttons
+        .export;
     let r = export.expect("the Export button is drawn");
     editor.click(Vec2::new(r.center().x, r.center().y));
     for _ in 0..2000 {
         editor.frames(1);
-        if editor.app.world().resource::<ExportTask>().progress().is_none() {
+        if editor
+            .app
+            .world()
+            .resource::<ExportTask>()
+            .progress()
+            .is_none()
+        {
             break;
         }
     }

@@ -259,9 +259,8 @@ mod tests {
             let (mut fast, mut formula) = (canvas.clone(), canvas);
             composite_opaque_row(&mut fast, &coverage, &weights, source);
             blend_row(&mut formula, &coverage, &weights, source);
-            let bits = |v: &[[f32; 4]]| -> Vec<u32> {
-                v.iter().flatten().map(|f| f.to_bits()).collect()
-            };
+            let bits =
+                |v: &[[f32; 4]]| -> Vec<u32> { v.iter().flatten().map(|f| f.to_bits()).collect() };
             assert_eq!(bits(&fast), bits(&formula));
         }
     }

@@ -64,8 +64,16 @@ fn a_shorter_sequence_removes_only_its_own_stale_frames() {
     let out = dir.path().join("seq");
     // An earlier export of 8 frames, and files that only look like frames.
     let eight = |i: u32| moving(i % FRAMES);
-    export(&options(), FPS, 8, eight, PngSequenceSink::new(&out, "walk"), &no_cancel(), |_| {})
-        .expect("exports");
+    export(
+        &options(),
+        FPS,
+        8,
+        eight,
+        PngSequenceSink::new(&out, "walk"),
+        &no_cancel(),
+        |_| {},
+    )
+    .expect("exports");
     let others = [
         "walk_00007.png",
         "walk_12.png",
@@ -104,9 +112,17 @@ fn a_shorter_sequence_removes_only_its_own_stale_frames() {
     want.extend(others.iter().map(|s| s.to_string()));
     want.push("walk_0009.png".into());
     want.sort();
-    assert_eq!(entries(&out), want, "frames 5 to 7 of the earlier export are gone");
+    assert_eq!(
+        entries(&out),
+        want,
+        "frames 5 to 7 of the earlier export are gone"
+    );
     for name in others {
-        assert_eq!(std::fs::read(out.join(name)).expect("kept"), b"keep", "{name}");
+        assert_eq!(
+            std::fs::read(out.join(name)).expect("kept"),
+            b"keep",
+            "{name}"
+        );
     }
     for (i, frame) in frames().iter().enumerate() {
         let bytes = std::fs::read(out.join(format!("walk_{i:04}.png"))).expect("readable");

@@ -42,7 +42,11 @@ pub fn depth_biases(z: &[f32], ids: &[u64]) -> Vec<f32> {
         let mut bias = prev.next_up() - zi;
         let mut steps = 0;
         while zi + bias <= prev && bias.is_finite() {
-            bias = if steps < 8 { bias.next_up() } else { bias * 2.0 };
+            bias = if steps < 8 {
+                bias.next_up()
+            } else {
+                bias * 2.0
+            };
             steps += 1;
         }
         if !(zi + bias).is_finite() {

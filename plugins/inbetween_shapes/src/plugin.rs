@@ -4,7 +4,9 @@ use bevy::asset::{AssetPath, embedded_asset, embedded_path};
 use bevy::prelude::*;
 use bevy::render::render_resource::AsBindGroup;
 use bevy::shader::ShaderRef;
-use bevy::sprite_render::{AlphaMode2d, ColorMaterial, Material2d, Material2dPlugin, MeshMaterial2d};
+use bevy::sprite_render::{
+    AlphaMode2d, ColorMaterial, Material2d, Material2dPlugin, MeshMaterial2d,
+};
 
 use crate::order::depth_biases;
 use crate::{Shape, mesh::shape_mesh};
