@@ -177,6 +177,7 @@ fn struct_place(outer: Option<&str>) -> String {
         Some("ShapeRecord") => "a shape".into(),
         Some("TransformRecord") => "a shape's transform".into(),
         Some("IkRecord") => "an IK chain".into(),
+        Some("OnionRecord") => "the onion-skin settings".into(),
         Some("SpeedKey") => "a speed key".into(),
         Some("CubicBezierTiming") => "a CubicBezier timing".into(),
         Some(v @ ("Quad" | "Ellipse")) => format!("{v} geometry"),

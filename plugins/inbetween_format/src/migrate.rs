@@ -54,7 +54,7 @@ pub(crate) fn from_format(
 pub mod v0 {
     use serde::{Deserialize, Serialize};
 
-    use crate::schema::{self, Geometry, TransformRecord};
+    use crate::schema::{self, Geometry, OnionRecord, TransformRecord};
 
     /// A format-0 document.
     #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
@@ -127,6 +127,7 @@ pub mod v0 {
                     .collect(),
                 tracks: Vec::new(),
                 ik: Vec::new(),
+                onion: OnionRecord::default(),
             }
         }
     }

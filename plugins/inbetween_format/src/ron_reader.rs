@@ -85,6 +85,7 @@ pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
     let mut shapes = None;
     let mut tracks = None;
     let mut ik = None;
+    let mut onion = None;
     let mut fields = Items::new(&mut r, b')');
     while fields.more()? {
         let r = &mut *fields.reader;
@@ -97,6 +98,7 @@ pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
             "shapes" => once(&mut shapes, r.list(|r| Deserialize::deserialize(r))?)?,
             "tracks" => once(&mut tracks, r.list(Reader::track)?)?,
             "ik" => once(&mut ik, r.list(|r| Deserialize::deserialize(r))?)?,
+            "onion" => once(&mut onion, Deserialize::deserialize(&mut *r)?)?,
             _ => return bail("unknown field"),
         }
     }
@@ -111,6 +113,7 @@ pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
         shapes: shapes.ok_or(Bail)?,
         tracks: tracks.unwrap_or_default(),
         ik: ik.unwrap_or_default(),
+        onion: onion.unwrap_or_default(),
     })
 }
 

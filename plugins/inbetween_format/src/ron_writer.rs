@@ -66,8 +66,10 @@ fn document_in(doc: &SceneFile, room: f64) -> Result<String> {
         shapes,
         tracks,
         ik,
+        onion,
     } = doc;
     let bytes = 64
+        + ONION_BYTES
         + shapes.len() * SHAPE_BYTES
         + tracks.iter().map(track_bytes).sum::<usize>()
         + ik.len() * IK_BYTES;
@@ -87,6 +89,9 @@ fn document_in(doc: &SceneFile, room: f64) -> Result<String> {
     w.list_field("shapes", shapes, |_| SHAPE_BYTES, |w, s| s.serialize(w))?;
     w.list_field("tracks", tracks, track_bytes, track)?;
     w.list_field("ik", ik, |_| IK_BYTES, |w, c| c.serialize(w))?;
+    if !onion.is_default() {
+        w.field("onion", onion)?;
+    }
     w.out.push_str(",\n");
     w.end_indent();
     w.out.push(')');
@@ -100,6 +105,8 @@ fn document_in(doc: &SceneFile, room: f64) -> Result<String> {
 const SHAPE_BYTES: usize = 512;
 /// Room set aside for an IK chain's text.
 const IK_BYTES: usize = 200;
+/// Room set aside for the onion-skin settings.
+const ONION_BYTES: usize = 320;
 
 /// Room set aside for a track's text: a little more than its keys need when their numbers have
 /// a few digits (a key is about 20 bytes and 9 a number), so that a half rarely outgrows its

@@ -54,6 +54,10 @@ pub struct SceneFile {
     /// IK chains.
     #[serde(default)]
     pub ik: Vec<IkRecord>,
+    /// The editor's onion-skin settings (a game ignores them). Written only when they differ
+    /// from [`OnionRecord::default`], so documents that never touched them keep their bytes.
+    #[serde(default, skip_serializing_if = "OnionRecord::is_default")]
+    pub onion: OnionRecord,
 }
 
 impl Default for SceneFile {
@@ -67,6 +71,7 @@ impl Default for SceneFile {
             shapes: Vec::new(),
             tracks: Vec::new(),
             ik: Vec::new(),
+            onion: OnionRecord::default(),
         }
     }
 }
@@ -442,4 +447,58 @@ pub enum SolverRecord {
     JacobianTranspose,
     /// Damped least squares.
     DampedLeastSquares,
+}
+
+/// Most ghosts an onion skin shows on either side of the current frame.
+pub const MAX_ONION_GHOSTS: u32 = 10;
+
+/// The editor's onion skins: ghosts of the frames (or keys) around the current one, drawn under
+/// it, tinted, fading with distance. Saved with the document so it reopens as it was left.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OnionRecord {
+    /// Whether the ghosts are shown.
+    pub enabled: bool,
+    /// Ghosts before the current frame, `0..=`[`MAX_ONION_GHOSTS`].
+    #[serde(deserialize_with = "whole::onion_before")]
+    pub before: u32,
+    /// Ghosts after the current frame, `0..=`[`MAX_ONION_GHOSTS`].
+    #[serde(deserialize_with = "whole::onion_after")]
+    pub after: u32,
+    /// Frames between ghosts (every `step`-th frame), `1..=`[`MAX_ONION_GHOSTS`]; unused in
+    /// keys-only mode.
+    #[serde(deserialize_with = "whole::onion_step")]
+    pub step: u32,
+    /// Ghosts at the neighbouring keys of each shape's tracks instead of at frame offsets.
+    pub keys_only: bool,
+    /// Ghosts of the selected shapes only.
+    pub selection_only: bool,
+    /// Tint of the ghosts before the current frame, sRGBA in `0..=1`; its alpha is the opacity of
+    /// the nearest ghost, and farther ones fade linearly.
+    pub before_tint: [f32; 4],
+    /// Tint of the ghosts after the current frame, as `before_tint`.
+    pub after_tint: [f32; 4],
+}
+
+impl Default for OnionRecord {
+    /// Off; one ghost each side, every frame, red-ish before and green-ish after.
+    fn default() -> Self {
+        OnionRecord {
+            enabled: false,
+            before: 1,
+            after: 1,
+            step: 1,
+            keys_only: false,
+            selection_only: false,
+            before_tint: [0.9, 0.25, 0.2, 0.5],
+            after_tint: [0.2, 0.75, 0.3, 0.5],
+        }
+    }
+}
+
+impl OnionRecord {
+    /// True for the default settings (which files leave out).
+    pub fn is_default(&self) -> bool {
+        *self == OnionRecord::default()
+    }
 }

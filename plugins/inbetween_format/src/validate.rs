@@ -16,6 +16,8 @@
 //!   most one per frame), each frame in `0..=max_frames`; timings usable as written (a `Steps`
 //!   count in 1 to 10,000, finite parameters); fill keys in `0..=1` (every bad component named);
 //!   a speed graph has keys, speeds at least 0 and times in order; handles none or one pair per key.
+//! * **Onion skins** (the editor's settings): `before` and `after` in `0..=10`, `step` in
+//!   `1..=10`, both tints in `0..=1`.
 //! * **IK chains**: root, effector and target exist; the effector is a descendant of the root and
 //!   not the root itself; the target is outside the chain; `tolerance` positive;
 //!   `max_iterations` in 1 to [`MAX_IK_ITERATIONS`] (10,000).
@@ -560,6 +562,25 @@ impl Validator<'_> {
         let parents = self.hierarchy(doc, &index);
         self.tracks(doc, &index);
         self.ik(doc, &index, &parents);
+        self.onion(&doc.onion);
+    }
+
+    /// The onion-skin settings: ghost counts in `0..=10`, a step in `1..=10`, tints in `0..=1`.
+    fn onion(&mut self, onion: &OnionRecord) {
+        let d = Place::Document;
+        let ghosts = 0..=MAX_ONION_GHOSTS;
+        for (field, value) in [("onion before", onion.before), ("onion after", onion.after)] {
+            if !ghosts.contains(&value) {
+                let rule = crate::whole::rule(crate::whole::range::ONION_GHOSTS);
+                self.out_of_range(d, field, value, rule);
+            }
+        }
+        if !(1..=MAX_ONION_GHOSTS).contains(&onion.step) {
+            let rule = crate::whole::rule(crate::whole::range::ONION_STEP);
+            self.out_of_range(d, "onion step", onion.step, rule);
+        }
+        self.colour(d, "onion before_tint", &onion.before_tint);
+        self.colour(d, "onion after_tint", &onion.after_tint);
     }
 
     fn shape(&mut self, s: &ShapeRecord) {

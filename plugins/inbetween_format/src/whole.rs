@@ -34,6 +34,10 @@ pub(crate) mod range {
     pub const ID: &str = "0 to 18446744073709551615";
     /// `1..=`[`crate::validate::MAX_IK_ITERATIONS`].
     pub const ITERATIONS: &str = "1 to 10000";
+    /// `0..=`[`crate::MAX_ONION_GHOSTS`].
+    pub const ONION_GHOSTS: &str = "0 to 10";
+    /// `1..=`[`crate::MAX_ONION_GHOSTS`].
+    pub const ONION_STEP: &str = "1 to 10";
 }
 
 /// Reads a whole number of type `T` for the field `field` (with the valid `range` for messages).
@@ -151,6 +155,21 @@ pub(crate) fn max_iterations<'de, D: Deserializer<'de>>(d: D) -> Result<u32, D::
     Whole::new("max_iterations", range::ITERATIONS).deserialize(d)
 }
 
+/// The onion skin's `before`.
+pub(crate) fn onion_before<'de, D: Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
+    Whole::new("before", range::ONION_GHOSTS).deserialize(d)
+}
+
+/// The onion skin's `after`.
+pub(crate) fn onion_after<'de, D: Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
+    Whole::new("after", range::ONION_GHOSTS).deserialize(d)
+}
+
+/// The onion skin's `step`.
+pub(crate) fn onion_step<'de, D: Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
+    Whole::new("step", range::ONION_STEP).deserialize(d)
+}
+
 /// A shape's `parent`: `None` or `Some(id)`.
 pub(crate) fn parent<'de, D: Deserializer<'de>>(d: D) -> Result<Option<u64>, D::Error> {
     struct Parent;
@@ -191,5 +210,13 @@ mod tests {
         assert_eq!(range::ID, format!("0 to {}", u64::MAX));
         assert_eq!(range::ITERATIONS, format!("1 to {MAX_IK_ITERATIONS}"));
         assert_eq!(range::FORMAT, format!("0 to {}", u32::MAX));
+        assert_eq!(
+            range::ONION_GHOSTS,
+            format!("0 to {}", crate::MAX_ONION_GHOSTS)
+        );
+        assert_eq!(
+            range::ONION_STEP,
+            format!("1 to {}", crate::MAX_ONION_GHOSTS)
+        );
     }
 }

@@ -165,7 +165,46 @@ pub fn sample() -> SceneFile {
             max_iterations: 50,
             pinned_root: true,
         }],
+        // Not the default, so that the corpus covers the onion-skin record too.
+        onion: OnionRecord {
+            enabled: true,
+            before: 3,
+            after: 2,
+            step: 2,
+            keys_only: false,
+            selection_only: true,
+            before_tint: [0.8, 0.2, 0.1, 0.6],
+            after_tint: [0.1, 0.7, 0.25, 0.4],
+        },
     }
+}
+
+/// Onion-skin settings in their valid ranges (the default among them).
+pub fn onion() -> impl Strategy<Value = OnionRecord> {
+    prop_oneof![
+        1 => Just(OnionRecord::default()),
+        2 => (
+            any::<bool>(),
+            0..=MAX_ONION_GHOSTS,
+            0..=MAX_ONION_GHOSTS,
+            1..=MAX_ONION_GHOSTS,
+            any::<(bool, bool)>(),
+            [unit(), unit(), unit(), unit()],
+            [unit(), unit(), unit(), unit()],
+        )
+            .prop_map(
+                |(enabled, before, after, step, (keys_only, selection_only), b, a)| OnionRecord {
+                    enabled,
+                    before,
+                    after,
+                    step,
+                    keys_only,
+                    selection_only,
+                    before_tint: b,
+                    after_tint: a,
+                }
+            ),
+    ]
 }
 
 /// Finite numbers including the awkward ones (0.1, negative zero, tiny, large).
@@ -390,18 +429,21 @@ pub fn scene_file() -> impl Strategy<Value = SceneFile> {
                     }
                 }
                 let ik = ik_chains(&shapes);
-                (Just(shapes), track_strategies, ik).prop_map(move |(shapes, tracks, ik)| {
-                    SceneFile {
-                        format: FORMAT,
-                        page_size: [w, h],
-                        fps,
-                        frames,
-                        shapes,
-                        tracks,
-                        ik,
-                    }
-                    .canonical()
-                })
+                (Just(shapes), track_strategies, ik, onion()).prop_map(
+                    move |(shapes, tracks, ik, onion)| {
+                        SceneFile {
+                            format: FORMAT,
+                            page_size: [w, h],
+                            fps,
+                            frames,
+                            shapes,
+                            tracks,
+                            ik,
+                            onion,
+                        }
+                        .canonical()
+                    },
+                )
             })
         })
 }

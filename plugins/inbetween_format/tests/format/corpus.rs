@@ -435,7 +435,9 @@ fn unknown_and_misspelt_fields_are_refused_with_their_place_and_the_nearest_name
 fn missing_fields_are_named_or_default() {
     let text = base();
     // Lists that may be empty, and options that may be `None`.
-    let optional = ["tracks", "ik", "handles", "parent", "joint", "limits"];
+    let optional = [
+        "tracks", "ik", "onion", "handles", "parent", "joint", "limits",
+    ];
     for &(at, name) in &fields(&text) {
         // The field and its value, up to the end of its line (the multi-line ones are lists or
         // records: cut them whole by bracket matching).
@@ -674,4 +676,66 @@ fn nesting_at_the_cap_is_read_and_past_it_is_refused_in_our_words() {
             }
         }
     }
+}
+
+#[test]
+fn onion_skin_settings_are_checked_by_range_and_left_out_when_default() {
+    let text = base();
+    let record = "onion: (\n    enabled: true,\n    before: 3,\n    after: 2,\n    step: 2,";
+    assert!(text.contains(record), "{text}");
+    // At the caps: accepted; past them: refused with the document as the place and the range.
+    for (from, to) in [
+        ("before: 3,", "before: 10,"),
+        ("after: 2,", "after: 0,"),
+        ("step: 2,", "step: 10,"),
+    ] {
+        let doc = accepted(to, &text.replacen(from, to, 1));
+        assert_ne!(doc.onion, common::sample().onion, "{to}");
+    }
+    let cases = [
+        (
+            "before: 3,",
+            "before: 11,",
+            "document: onion before = 11: must be a whole number from 0 to 10",
+        ),
+        (
+            "after: 2,",
+            "after: 4000000000,",
+            "document: onion after = 4000000000: must be a whole number from 0 to 10",
+        ),
+        (
+            "step: 2,",
+            "step: 0,",
+            "document: onion step = 0: must be a whole number from 1 to 10",
+        ),
+        (
+            "before_tint: (0.8,",
+            "before_tint: (1.5,",
+            "document: onion before_tint has r = 1.5: each component must be in 0..=1",
+        ),
+        (
+            "after_tint: (0.1, 0.7, 0.25, 0.4)",
+            "after_tint: (0.1, 0.7, 0.25, -0.1)",
+            "document: onion after_tint has a = -0.1: each component must be in 0..=1",
+        ),
+    ];
+    for (from, to, message) in cases {
+        assert!(text.contains(from), "{from}");
+        let e = refused(to, &text.replacen(from, to, 1));
+        assert_eq!(e.messages(), [message], "{to}");
+    }
+    // A step of 1.5 is not a whole number: refused where it is written.
+    let e = refused("step 1.5", &text.replacen("step: 2,", "step: 1.5,", 1));
+    assert!(
+        e.to_string()
+            .contains("step = 1.5: must be a whole number from 1 to 10"),
+        "{e}"
+    );
+    // The default settings are not written: a document that never touched them keeps its bytes.
+    let mut plain = common::sample();
+    plain.onion = OnionRecord::default();
+    let saved = to_ron_string(&plain);
+    assert!(!saved.contains("onion"), "{saved}");
+    assert_eq!(saved, to_ron_string_with_ron(&plain));
+    assert_eq!(accepted("no onion", &saved), plain);
 }

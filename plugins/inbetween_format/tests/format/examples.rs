@@ -111,6 +111,7 @@ pub fn bouncing_ball() -> SceneFile {
             },
         ],
         ik: vec![],
+        onion: OnionRecord::default(),
     }
     .canonical()
 }
@@ -193,6 +194,7 @@ pub fn two_link_arm() -> SceneFile {
             max_iterations: 20,
             pinned_root: true,
         }],
+        onion: OnionRecord::default(),
     }
     .canonical()
 }
@@ -370,6 +372,7 @@ pub fn walk_cycle() -> SceneFile {
             bend(8, -0.1, -0.9, 6),
         ],
         ik: vec![],
+        onion: OnionRecord::default(),
     }
     .canonical()
 }
