@@ -111,6 +111,16 @@ pub enum EditorAction {
     CancelExport,
     /// Show a folder in the desktop's file manager.
     OpenFolder(PathBuf),
+    /// Onion skins on or off (O).
+    ToggleOnionSkins,
+    /// Show View > Onion Skin Settings' window.
+    ShowOnionSettings,
+    /// Bake the selected keys' span (or every track of the selected shapes, or of every shape)
+    /// to stepped keys on every N-th frame: 1 on ones, 2 on twos, 3 on threes.
+    BakeKeys(u32),
+    /// Switch stepped keys back to linear (the selected keys, or every key of the selected
+    /// shapes, or of every shape).
+    UnbakeKeys,
 }
 
 /// What waits behind the unsaved-changes prompt.
@@ -313,6 +323,19 @@ pub fn handle_actions(world: &mut World) {
                 let mut auto = world.resource_mut::<AutoKey>();
                 auto.0 = !auto.0;
             }
+            EditorAction::ToggleOnionSkins => {
+                let before = world.resource::<crate::onion::OnionSkins>().0;
+                let after = crate::onion::OnionRecord {
+                    enabled: !before.enabled,
+                    ..before
+                };
+                let _ = history::execute(world, EditorCommand::SetOnion { before, after });
+            }
+            EditorAction::ShowOnionSettings => {
+                world.resource_mut::<crate::ui::Panels>().onion.open = true;
+            }
+            EditorAction::BakeKeys(every) => crate::bake::bake_selected(world, every),
+            EditorAction::UnbakeKeys => crate::bake::unbake_selected(world),
             EditorAction::SetTiming { fps, frames } => {
                 let current = world.resource::<DocumentSettings>().clone();
                 // A typed rate is rounded to the whole number the clock and the format take.

@@ -100,6 +100,13 @@ pub enum EditorCommand {
         /// After.
         after: (u32, u32),
     },
+    /// Set the document's onion-skin settings.
+    SetOnion {
+        /// Before.
+        before: crate::onion::OnionRecord,
+        /// After.
+        after: crate::onion::OnionRecord,
+    },
     /// Several commands as one history entry; reverts in reverse order.
     Group {
         /// The name shown in the Edit menu.
@@ -177,6 +184,9 @@ pub enum CommandError {
     /// The shape is not a child of the named parent.
     #[error("shape {0:?} is not linked to that parent")]
     NotLinked(ShapeId),
+    /// Onion-skin settings a file could not hold (the format's rules, in its words).
+    #[error("onion skins: {0}")]
+    InvalidOnion(String),
 }
 
 impl EditorCommand {
@@ -202,6 +212,14 @@ impl EditorCommand {
             }
             EditorCommand::SetIkChains { .. } => "Edit IK Chain".into(),
             EditorCommand::SetTiming { .. } => "Set Frame Rate and Length".into(),
+            EditorCommand::SetOnion { before, after } if before.enabled != after.enabled => {
+                if after.enabled {
+                    "Show Onion Skins".into()
+                } else {
+                    "Hide Onion Skins".into()
+                }
+            }
+            EditorCommand::SetOnion { .. } => "Onion Skin Settings".into(),
             EditorCommand::Group { label, .. } => label.clone(),
         }
     }
@@ -332,6 +350,12 @@ impl EditorCommand {
                     Err(CommandError::InvalidTiming)
                 }
             }
+            EditorCommand::SetOnion { after, .. } => after
+                .validate()
+                .map_err(|problems| {
+                    let text: Vec<String> = problems.iter().map(|p| p.kind.to_string()).collect();
+                    CommandError::InvalidOnion(text.join("; "))
+                }),
             EditorCommand::Group { commands, .. } => {
                 // Parts may depend on earlier parts (create then edit); only the first is checked
                 // against the current world, the rest are checked as they apply.
@@ -409,6 +433,9 @@ impl EditorCommand {
                 crate::chains::set_chain_records(world, after)
             }
             EditorCommand::SetTiming { after, .. } => set_timing(world, *after),
+            EditorCommand::SetOnion { after, .. } => {
+                world.resource_mut::<crate::onion::OnionSkins>().0 = *after;
+            }
             EditorCommand::Group { commands, .. } => {
                 for i in 0..commands.len() {
                     if let Err(e) = commands[i].apply(world) {
@@ -470,6 +497,9 @@ impl EditorCommand {
                 crate::chains::set_chain_records(world, before)
             }
             EditorCommand::SetTiming { before, .. } => set_timing(world, *before),
+            EditorCommand::SetOnion { before, .. } => {
+                world.resource_mut::<crate::onion::OnionSkins>().0 = *before;
+            }
             EditorCommand::Group { commands, .. } => {
                 for c in commands.iter_mut().rev() {
                     c.revert(world)?;

@@ -155,6 +155,7 @@ impl Default for Keymap {
             KeyBinding::ctrl(KeyCode::KeyC, A::CopyKeys),
             KeyBinding::ctrl(KeyCode::KeyV, A::PasteKeys),
             KeyBinding::new(KeyCode::KeyK, A::RecordKey),
+            KeyBinding::new(KeyCode::KeyO, A::ToggleOnionSkins),
             KeyBinding {
                 key: KeyCode::ArrowLeft,
                 ctrl: false,

@@ -12,6 +12,7 @@
 
 pub mod actions;
 pub mod animation;
+pub mod bake;
 pub mod capture;
 pub mod chains;
 pub mod document;
@@ -19,6 +20,7 @@ pub mod export;
 pub mod headless;
 pub mod history;
 pub mod input;
+pub mod onion;
 pub mod pivot;
 pub mod selection;
 pub mod tools;
@@ -67,7 +69,11 @@ impl Plugin for EditorPlugin {
         if !app.is_plugin_added::<ShapesPlugin>() {
             app.add_plugins(ShapesPlugin);
         }
-        app.add_plugins((document::session::DocumentPlugin, animation::TimelinePlugin));
+        app.add_plugins((
+            document::session::DocumentPlugin,
+            animation::TimelinePlugin,
+            onion::OnionPlugin,
+        ));
         app.insert_resource(ClearColor(CANVAS_BACKGROUND))
             .init_resource::<document::DocumentSettings>()
             .init_resource::<document::ShapeIndex>()

@@ -71,7 +71,11 @@ pub fn document_file(world: &mut World) -> inbetween_scene::SceneFile {
         fps: settings.fps,
         frames: settings.frames,
     };
-    inbetween_scene::collect_scene(world, &collect)
+    let mut file = inbetween_scene::collect_scene(world, &collect);
+    if let Some(onion) = world.get_resource::<crate::onion::OnionSkins>() {
+        file.onion = onion.0;
+    }
+    file
 }
 
 /// The document as the text of a `*.inb.ron` file.
@@ -104,6 +108,10 @@ pub fn replace_document(world: &mut World, file: &inbetween_scene::SceneFile) {
         settings.fps = file.fps;
         settings.frames = file.frames;
     }
+    if let Some(mut onion) = world.get_resource_mut::<crate::onion::OnionSkins>() {
+        onion.0 = file.onion;
+    }
+    crate::onion::forget(world);
     world.resource_mut::<History>().reset();
     world.resource_mut::<Selection>().clear();
     crate::actions::cancel_drags(world);

@@ -1,4 +1,4 @@
-//! The menu bar: File, Edit, View. File items that the documents work brings are shown disabled.
+//! The menu bar: File, Edit, View, Key. File items that the documents work brings are shown disabled.
 
 use bevy_egui::egui;
 
@@ -36,6 +36,7 @@ impl MenuBar {
         keymap: &Keymap,
         has_selection: bool,
         recent: &[std::path::PathBuf],
+        onion_on: bool,
     ) -> Vec<UiIntent> {
         let mut out = Vec::new();
         egui::MenuBar::new().ui(ui, |ui| {
@@ -131,6 +132,31 @@ impl MenuBar {
                     true,
                     &mut out,
                 );
+                ui.separator();
+                let label = if onion_on {
+                    "✔ Onion Skins"
+                } else {
+                    "Onion Skins"
+                };
+                item(
+                    ui,
+                    label,
+                    EditorAction::ToggleOnionSkins,
+                    keymap,
+                    true,
+                    &mut out,
+                );
+                item(
+                    ui,
+                    "Onion Skin Settings…",
+                    EditorAction::ShowOnionSettings,
+                    keymap,
+                    true,
+                    &mut out,
+                );
+            });
+            ui.menu_button("Key", |ui| {
+                super::bake::bake_items(ui, &mut out);
             });
         });
         out

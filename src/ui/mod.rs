@@ -2,12 +2,14 @@
 //! what the user asked for as [`UiIntent`]s. Panels never touch the document; [`editor_ui`] turns
 //! their intents into actions and commands, and gives the canvas the space the panels leave.
 
+pub mod bake;
 pub mod chains;
 pub mod colour;
 pub mod export;
 pub mod files;
 pub mod inspector;
 pub mod menu;
+pub mod onion;
 pub mod timeline;
 pub mod timeline_index;
 pub mod toolbox;
@@ -49,6 +51,8 @@ pub struct Panels {
     pub timeline: timeline::TimelinePanel,
     /// File > Export's dialog.
     pub export: export::ExportDialog,
+    /// View > Onion Skin Settings.
+    pub onion: onion::OnionPanel,
 }
 
 /// What the panels read.
@@ -78,6 +82,7 @@ pub struct UiData<'w, 's> {
     clock: Option<Res<'w, inbetween_keyframes::KeyframeClock>>,
     auto_key: Res<'w, crate::animation::AutoKey>,
     export: Res<'w, crate::export::task::ExportTask>,
+    onion: Res<'w, crate::onion::OnionSkins>,
 }
 
 impl UiData<'_, '_> {
@@ -136,6 +141,7 @@ pub fn editor_ui(
             &data.keymap,
             !selected.is_empty(),
             &data.recent.0,
+            data.onion.enabled,
         ));
     });
     egui::Panel::left("tool_box")
@@ -202,6 +208,7 @@ pub fn editor_ui(
         document.frames,
         data.document.path.as_ref(),
     ));
+    intents.extend(panels.onion.ui(ctx, &data.onion));
     intents.extend(panels.files.ui(
         ctx,
         &data.flow,

@@ -591,6 +591,8 @@ impl TimelinePanel {
                 }
             }
             ui.separator();
+            super::bake::bake_items(ui, &mut out);
+            ui.separator();
             if ui.button("Delete keys").clicked() {
                 out.push(UiIntent::Action(EditorAction::DeleteKeys));
                 ui.close();

@@ -372,6 +372,22 @@ impl SceneFile {
     }
 }
 
+impl OnionRecord {
+    /// Checks the onion-skin rules alone (an editor changing the settings uses the file's rules).
+    pub fn validate(&self) -> Result<(), Vec<Problem>> {
+        let mut v = Validator {
+            limits: &Limits::DEFAULT,
+            problems: Vec::new(),
+        };
+        v.onion(self);
+        if v.problems.is_empty() {
+            Ok(())
+        } else {
+            Err(v.problems)
+        }
+    }
+}
+
 /// The numbers of a key's value, for the finiteness checks.
 trait KeyFloats {
     fn floats(&self) -> &[f32];

@@ -518,6 +518,8 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         shapes: Vec::with_capacity(ids.len()),
         tracks: Vec::new(),
         ik: Vec::new(),
+        // The editor's own settings: it fills them in from its resource.
+        onion: Default::default(),
     };
     for &e in &entities {
         let Ok((id, shape, name, transform, angle, fill, joint, child_of, rest, statics)) =
