@@ -325,7 +325,8 @@ pub fn unbake_selected(world: &mut World) {
 mod tests {
     use super::*;
     use bevy::math::Vec2;
-    use inbetween_keyframes::{EaseFunction, PathKind};
+    use inbetween_keyframes::PathKind;
+    use inbetween_keyframes::prelude::EaseFunction;
 
     #[test]
     fn frames_on_ones_twos_threes_keep_the_end() {

@@ -13,21 +13,35 @@ use crate::document::session::Autosave;
 /// The editor app with a `size` window that no window system backs, no GPU, `autosave` as its
 /// data folder, and `threads` task-pool threads (`None`: Bevy's default, one per core).
 pub fn headless_editor(size: UVec2, autosave: Autosave, threads: Option<usize>) -> App {
+    build(size, autosave, threads, false)
+}
+
+/// [`headless_editor`] with a renderer (a software one where there is no GPU) and
+/// [`crate::capture::CapturePlugin`]: point the canvas camera at an image to see what it draws.
+pub fn rendering_editor(size: UVec2, autosave: Autosave) -> App {
+    build(size, autosave, None, true)
+}
+
+fn build(size: UVec2, autosave: Autosave, threads: Option<usize>, render: bool) -> App {
     let mut app = App::new();
     app.insert_resource(autosave);
     let mut task_pool = TaskPoolPlugin::default();
     if let Some(n) = threads {
         task_pool.task_pool_options = TaskPoolOptions::with_num_threads(n);
     }
+    let wgpu = if render {
+        WgpuSettings::default()
+    } else {
+        WgpuSettings {
+            backends: None,
+            ..default()
+        }
+    };
     app.add_plugins(
         DefaultPlugins
             .set(task_pool)
             .set(RenderPlugin {
-                render_creation: WgpuSettings {
-                    backends: None,
-                    ..default()
-                }
-                .into(),
+                render_creation: wgpu.into(),
                 ..default()
             })
             .set(WindowPlugin {
@@ -43,6 +57,9 @@ pub fn headless_editor(size: UVec2, autosave: Autosave, threads: Option<usize>) 
             .disable::<bevy::log::LogPlugin>(),
     )
     .add_plugins(EditorPlugin);
+    if render {
+        app.add_plugins(crate::capture::CapturePlugin);
+    }
     // There is no winit window to place an IME candidate box on.
     app.world_mut()
         .resource_mut::<bevy_egui::EguiGlobalSettings>()

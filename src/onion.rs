@@ -297,7 +297,7 @@ fn plan(world: &mut World, shown: &Shown, last: u32) -> Vec<(SampledShape, Ghost
     };
     let mut cache = world.resource_mut::<OnionCache>();
     let settings = &shown.settings;
-    let wanted = |id: u64| shown.selection.is_empty() || shown.selection.contains(&ShapeId(id));
+    let wanted = |id: u64| !settings.selection_only || shown.selection.contains(&ShapeId(id));
     // (shape filter, ghost) pairs: every shape shares the frame ghosts; keys are per shape.
     let mut pairs: Vec<(Option<u64>, GhostFrame)> = Vec::new();
     if settings.keys_only {

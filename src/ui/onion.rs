@@ -43,7 +43,7 @@ impl OnionPanel {
             .open(&mut open)
             .resizable(false)
             .collapsible(false)
-            .default_pos(egui::pos2(340.0, 80.0))
+            .default_pos(egui::pos2(680.0, 40.0))
             .show(ctx, |ui| {
                 ui.checkbox(&mut edit.enabled, "Show onion skins (O)");
                 ui.add(

@@ -36,11 +36,26 @@ impl Editor {
 
     /// The editor keeping its autosave and recent files in `dir`.
     pub fn with_data_dir(dir: PathBuf) -> Self {
-        let app = inbetween::headless::headless_editor(
+        Self::with_app(inbetween::headless::headless_editor(
             WINDOW.as_uvec2(),
             Autosave::in_folder(Some(dir), std::time::Duration::from_secs(3600)),
             None,
-        );
+        ))
+    }
+
+    /// The editor with a renderer (see `inbetween::headless::rendering_editor`).
+    pub fn rendering() -> Self {
+        Self::with_app(inbetween::headless::rendering_editor(
+            WINDOW.as_uvec2(),
+            Autosave::in_folder(
+                Some(fresh_dir("data")),
+                std::time::Duration::from_secs(3600),
+            ),
+        ))
+    }
+
+    /// Drives `app`, an editor app.
+    pub fn with_app(app: App) -> Self {
         let mut editor = Self {
             app,
             window: Entity::PLACEHOLDER,

@@ -3,6 +3,7 @@
 
 mod harness;
 
+mod bake;
 mod chains;
 mod documents;
 mod drawing;
@@ -10,6 +11,7 @@ mod equals_game;
 mod export;
 mod history;
 mod hostile;
+mod onion;
 mod panels;
 mod pivot;
 mod render;
