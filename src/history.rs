@@ -350,12 +350,10 @@ impl EditorCommand {
                     Err(CommandError::InvalidTiming)
                 }
             }
-            EditorCommand::SetOnion { after, .. } => after
-                .validate()
-                .map_err(|problems| {
-                    let text: Vec<String> = problems.iter().map(|p| p.kind.to_string()).collect();
-                    CommandError::InvalidOnion(text.join("; "))
-                }),
+            EditorCommand::SetOnion { after, .. } => after.validate().map_err(|problems| {
+                let text: Vec<String> = problems.iter().map(|p| p.kind.to_string()).collect();
+                CommandError::InvalidOnion(text.join("; "))
+            }),
             EditorCommand::Group { commands, .. } => {
                 // Parts may depend on earlier parts (create then edit); only the first is checked
                 // against the current world, the rest are checked as they apply.

@@ -92,14 +92,16 @@ pub fn frame_ghosts(settings: &OnionRecord, current: u32, last: u32) -> Vec<Ghos
     let after = settings.after.min(MAX_ONION_GHOSTS);
     let mut out = Vec::new();
     for k in 1..=before {
-        if let Some(frame) = current.checked_sub(k * step) {
+        if let Some(frame) = k.checked_mul(step).and_then(|d| current.checked_sub(d)) {
             out.push(ghost(settings, frame, Side::Before, k, before));
         }
     }
     for k in 1..=after {
-        let frame = current.saturating_add(k * step);
-        if frame <= last {
-            out.push(ghost(settings, frame, Side::After, k, after));
+        match k.checked_mul(step).and_then(|d| current.checked_add(d)) {
+            Some(frame) if frame <= last => {
+                out.push(ghost(settings, frame, Side::After, k, after));
+            }
+            _ => {}
         }
     }
     out
@@ -113,7 +115,12 @@ pub fn key_ghosts(settings: &OnionRecord, current: u32, keys: &[u32]) -> Vec<Gho
     keys.dedup();
     let before = settings.before.min(MAX_ONION_GHOSTS);
     let after = settings.after.min(MAX_ONION_GHOSTS);
-    let below: Vec<u32> = keys.iter().rev().filter(|&&f| f < current).copied().collect();
+    let below: Vec<u32> = keys
+        .iter()
+        .rev()
+        .filter(|&&f| f < current)
+        .copied()
+        .collect();
     let above: Vec<u32> = keys.iter().filter(|&&f| f > current).copied().collect();
     let mut out = Vec::new();
     let n = (before as usize).min(below.len()) as u32;
@@ -157,7 +164,9 @@ pub fn key_frames_by_shape(file: &inbetween_scene::SceneFile) -> HashMap<u64, Ve
 fn track_frames(track: &inbetween_scene::schema::TrackRecord) -> Vec<u32> {
     use inbetween_scene::schema::TrackRecord as T;
     match track {
-        T::Translation { keys, .. } | T::Scale { keys, .. } => keys.iter().map(|k| k.frame).collect(),
+        T::Translation { keys, .. } | T::Scale { keys, .. } => {
+            keys.iter().map(|k| k.frame).collect()
+        }
         T::Rotation { keys, .. } => keys.iter().map(|k| k.frame).collect(),
         T::Vertices { keys, .. } => keys.iter().map(|k| k.frame).collect(),
         T::Fill { keys, .. } => keys.iter().map(|k| k.frame).collect(),
@@ -281,7 +290,10 @@ pub fn update_onion_skins(world: &mut World) {
         cache.document = Some(document);
         cache.documents += 1;
     }
-    let last = world.resource::<DocumentSettings>().frames.saturating_sub(1);
+    let last = world
+        .resource::<DocumentSettings>()
+        .frames
+        .saturating_sub(1);
     let ghosts = plan(world, &shown, last);
     despawn_ghosts(world);
     spawn_ghosts(world, &settings, &ghosts);
@@ -324,13 +336,10 @@ fn plan(world: &mut World, shown: &Shown, last: u32) -> Vec<(SampledShape, Ghost
     }
     let mut out = Vec::new();
     for (only, g) in pairs {
-        if !cache.frames.contains_key(&g.frame) {
-            let sampled = sampler.0.sample(f64::from(g.frame));
-            cache.frames.insert(g.frame, sampled);
-        }
-        let Some(shapes) = cache.frames.get(&g.frame) else {
-            continue;
-        };
+        let shapes = cache
+            .frames
+            .entry(g.frame)
+            .or_insert_with(|| sampler.0.sample(f64::from(g.frame)));
         for s in shapes {
             if only.is_none_or(|id| id == s.id) && wanted(s.id) {
                 out.push((s.clone(), g));
@@ -375,11 +384,13 @@ fn spawn_ghosts(world: &mut World, settings: &OnionRecord, ghosts: &[(SampledSha
         let mesh = world
             .resource_mut::<Assets<Mesh>>()
             .add(inbetween_shapes::mesh::shape_mesh(&shape.shape));
-        let material = world.resource_mut::<Assets<ColorMaterial>>().add(ColorMaterial {
-            color: colour,
-            alpha_mode: AlphaMode2d::Blend,
-            ..default()
-        });
+        let material = world
+            .resource_mut::<Assets<ColorMaterial>>()
+            .add(ColorMaterial {
+                color: colour,
+                alpha_mode: AlphaMode2d::Blend,
+                ..default()
+            });
         let mut transform = shape.world;
         transform.translation.z = top - gap * (0.1 + 0.8 * i as f32 / count);
         world.spawn((
@@ -450,6 +461,7 @@ mod tests {
         assert_eq!(frame_ghosts(&settings(1, 1, 0), 5, 10).len(), 2);
         assert_eq!(frame_ghosts(&settings(99, 99, 1), 50, 100).len(), 20);
         assert!(frame_ghosts(&settings(0, 3, 1), u32::MAX, u32::MAX).is_empty());
+        assert_eq!(frame_ghosts(&settings(3, 3, u32::MAX), 7, 100).len(), 0);
     }
 
     #[test]

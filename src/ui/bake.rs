@@ -33,4 +33,3 @@ pub fn bake_items(ui: &mut egui::Ui, out: &mut Vec<UiIntent>) {
         ui.close();
     }
 }
-

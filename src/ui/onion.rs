@@ -46,9 +46,7 @@ impl OnionPanel {
             .default_pos(egui::pos2(680.0, 40.0))
             .show(ctx, |ui| {
                 ui.checkbox(&mut edit.enabled, "Show onion skins (O)");
-                ui.add(
-                    egui::Slider::new(&mut edit.before, 0..=MAX_ONION_GHOSTS).text("before"),
-                );
+                ui.add(egui::Slider::new(&mut edit.before, 0..=MAX_ONION_GHOSTS).text("before"));
                 ui.add(egui::Slider::new(&mut edit.after, 0..=MAX_ONION_GHOSTS).text("after"));
                 ui.add_enabled(
                     !edit.keys_only,

@@ -38,7 +38,13 @@ fn go_to(editor: &mut Editor, target: u32) {
 }
 
 fn key_screen(editor: &Editor, id: ShapeId, frame: u32) -> Vec2 {
-    let l = editor.app.world().resource::<Panels>().timeline.layout.clone();
+    let l = editor
+        .app
+        .world()
+        .resource::<Panels>()
+        .timeline
+        .layout
+        .clone();
     let (_, _, y) = l
         .rows
         .iter()
@@ -73,7 +79,10 @@ fn eased_rectangle() -> (Editor, ShapeId) {
     editor.tap(KeyCode::KeyK);
     go_to(&mut editor, 12);
     editor.drag_world(Vec2::new(10.0, 10.0), Vec2::new(250.0, 10.0));
-    assert_eq!(tracks(&editor, shape.id).frames(Channel::Translation), [0, 12]);
+    assert_eq!(
+        tracks(&editor, shape.id).frames(Channel::Translation),
+        [0, 12]
+    );
     editor.frames(2);
     editor.click(key_screen(&editor, shape.id, 0));
     act(
@@ -98,7 +107,11 @@ fn bake_on_twos_keys_every_second_frame_holding_the_smooth_motion_and_undoes_in_
     editor.click(key_screen(&editor, id, 12));
     editor.key_up(KeyCode::ShiftLeft);
     assert!(editor.app.world().resource::<KeySelection>().len() >= 2);
-    let history_before = editor.app.world().resource::<inbetween::history::History>().len();
+    let history_before = editor
+        .app
+        .world()
+        .resource::<inbetween::history::History>()
+        .len();
     act(&mut editor, EditorAction::BakeKeys(2));
     let history = editor.app.world().resource::<inbetween::history::History>();
     assert_eq!(history.len(), history_before + 1, "one command");
@@ -146,14 +159,21 @@ fn bake_on_twos_keys_every_second_frame_holding_the_smooth_motion_and_undoes_in_
 fn unbake_switches_stepped_keys_back_to_linear_and_bad_requests_change_nothing() {
     let (mut editor, id) = eased_rectangle();
     // The shape selected and no keys: its whole tracks are baked, on threes.
-    editor.app.world_mut().resource_mut::<KeySelection>().clear();
+    editor
+        .app
+        .world_mut()
+        .resource_mut::<KeySelection>()
+        .clear();
     act(&mut editor, EditorAction::BakeKeys(3));
     let baked = tracks(&editor, id);
     assert_eq!(baked.frames(Channel::Translation), [0, 3, 6, 9, 12]);
     act(&mut editor, EditorAction::UnbakeKeys);
     let unbaked = tracks(&editor, id);
     for f in [0, 3, 6, 9] {
-        assert_eq!(unbaked.timing(Channel::Translation, f), Some(Timing::Linear));
+        assert_eq!(
+            unbaked.timing(Channel::Translation, f),
+            Some(Timing::Linear)
+        );
     }
     // Undo of the unbake gives the stepped keys back.
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
@@ -162,16 +182,38 @@ fn unbake_switches_stepped_keys_back_to_linear_and_bad_requests_change_nothing()
 
     // A single key with nothing after it: nothing to bake, a message, no history entry.
     let text = document_text(editor.app.world_mut());
-    let len = editor.app.world().resource::<inbetween::history::History>().len();
+    let len = editor
+        .app
+        .world()
+        .resource::<inbetween::history::History>()
+        .len();
     editor.app.world_mut().resource_mut::<KeySelection>().0 = vec![(id, Channel::Translation, 12)];
     act(&mut editor, EditorAction::BakeKeys(2));
-    assert_eq!(editor.app.world().resource::<inbetween::history::History>().len(), len);
-    assert!(editor.last_error().is_some_and(|e| e.contains("nothing to bake")));
+    assert_eq!(
+        editor
+            .app
+            .world()
+            .resource::<inbetween::history::History>()
+            .len(),
+        len
+    );
+    assert!(
+        editor
+            .last_error()
+            .is_some_and(|e| e.contains("nothing to bake"))
+    );
     // Keys of a deleted shape and an absurd N are harmless.
-    editor.app.world_mut().resource_mut::<KeySelection>().0 =
-        vec![(ShapeId(9999), Channel::Translation, 0), (id, Channel::Translation, 0), (id, Channel::Translation, 12)];
+    editor.app.world_mut().resource_mut::<KeySelection>().0 = vec![
+        (ShapeId(9999), Channel::Translation, 0),
+        (id, Channel::Translation, 0),
+        (id, Channel::Translation, 12),
+    ];
     act(&mut editor, EditorAction::BakeKeys(u32::MAX));
     let t = tracks(&editor, id);
     assert_eq!(t.frames(Channel::Translation), [0, 12]);
-    assert_ne!(document_text(editor.app.world_mut()), text, "baked on 1000s: one stepped key");
+    assert_ne!(
+        document_text(editor.app.world_mut()),
+        text,
+        "baked on 1000s: one stepped key"
+    );
 }

@@ -104,7 +104,11 @@ fn ghosts_render_tinted_where_the_shape_is_at_the_neighbouring_frames() {
     let size = WINDOW.as_uvec2();
     let mut image = Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None);
     image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
-    let target = editor.app.world_mut().resource_mut::<Assets<Image>>().add(image);
+    let target = editor
+        .app
+        .world_mut()
+        .resource_mut::<Assets<Image>>()
+        .add(image);
     let world = editor.app.world_mut();
     let camera = world
         .query_filtered::<Entity, With<CanvasCamera>>()
@@ -121,17 +125,26 @@ fn ghosts_render_tinted_where_the_shape_is_at_the_neighbouring_frames() {
     let right = editor.screen_of(Vec2::new(200.0, 0.0));
 
     let off = capture(&mut editor, &target);
-    off.save(std::env::temp_dir().join("inbetween-onion-off.png")).ok();
+    off.save(std::env::temp_dir().join("inbetween-onion-off.png"))
+        .ok();
     let white = [255, 255, 255];
-    assert_eq!(pixel(&off, left), white, "no ghost when onion skins are off");
+    assert_eq!(
+        pixel(&off, left),
+        white,
+        "no ghost when onion skins are off"
+    );
     assert_eq!(pixel(&off, right), white);
     let blue = pixel(&off, middle);
-    assert!(blue[2] > 200 && blue[0] < 40, "the square at frame 1: {blue:?}");
+    assert!(
+        blue[2] > 200 && blue[0] < 40,
+        "the square at frame 1: {blue:?}"
+    );
 
     editor.tap(KeyCode::KeyO);
     assert!(onion(&editor).enabled, "O shows onion skins");
     let on = capture(&mut editor, &target);
-    on.save(std::env::temp_dir().join("inbetween-onion-on.png")).ok();
+    on.save(std::env::temp_dir().join("inbetween-onion-on.png"))
+        .ok();
     // Before: the default red-ish tint at half opacity over the white page.
     let [r, g, b] = pixel(&on, left);
     assert!(
@@ -147,7 +160,10 @@ fn ghosts_render_tinted_where_the_shape_is_at_the_neighbouring_frames() {
     );
     // The current frame draws over its ghosts, untinted; the page elsewhere stays white.
     assert_eq!(pixel(&on, middle), blue);
-    assert_eq!(pixel(&on, editor.screen_of(Vec2::new(-100.0, 120.0))), white);
+    assert_eq!(
+        pixel(&on, editor.screen_of(Vec2::new(-100.0, 120.0))),
+        white
+    );
 
     // O again: gone.
     editor.tap(KeyCode::KeyO);
@@ -185,7 +201,10 @@ fn o_and_the_view_menu_toggle_undoably_and_the_ghosts_follow_frame_settings_and_
         .z;
     for (_, t) in world.query::<(&Ghost, &GlobalTransform)>().iter(world) {
         let z = t.translation().z;
-        assert!(page < z && z < lowest, "ghost z {z}: page {page}, lowest shape {lowest}");
+        assert!(
+            page < z && z < lowest,
+            "ghost z {z}: page {page}, lowest shape {lowest}"
+        );
     }
     let history = editor.app.world().resource::<History>();
     assert!(history.is_dirty(), "the settings are the document's");
@@ -193,13 +212,25 @@ fn o_and_the_view_menu_toggle_undoably_and_the_ghosts_follow_frame_settings_and_
     // Nothing changes: the ghosts are not rebuilt every frame.
     let rebuilds = editor.app.world().resource::<OnionCache>().rebuilds;
     editor.frames(10);
-    assert_eq!(editor.app.world().resource::<OnionCache>().rebuilds, rebuilds);
+    assert_eq!(
+        editor.app.world().resource::<OnionCache>().rebuilds,
+        rebuilds
+    );
     // Another frame: rebuilt, from the same spawned document.
     let documents = editor.app.world().resource::<OnionCache>().documents;
     editor.tap(KeyCode::ArrowRight);
     editor.frames(1);
-    assert_eq!(ghosts(&mut editor).iter().map(|g| g.frame).collect::<Vec<_>>(), [1]);
-    assert_eq!(editor.app.world().resource::<OnionCache>().documents, documents);
+    assert_eq!(
+        ghosts(&mut editor)
+            .iter()
+            .map(|g| g.frame)
+            .collect::<Vec<_>>(),
+        [1]
+    );
+    assert_eq!(
+        editor.app.world().resource::<OnionCache>().documents,
+        documents
+    );
     // Keys only, two before: the keys at 1 and 0.
     let before = onion(&editor);
     editor.execute(EditorCommand::SetOnion {
@@ -211,7 +242,13 @@ fn o_and_the_view_menu_toggle_undoably_and_the_ghosts_follow_frame_settings_and_
         },
     });
     editor.frames(1);
-    assert_eq!(ghosts(&mut editor).iter().map(|g| g.frame).collect::<Vec<_>>(), [0, 1]);
+    assert_eq!(
+        ghosts(&mut editor)
+            .iter()
+            .map(|g| g.frame)
+            .collect::<Vec<_>>(),
+        [0, 1]
+    );
     // Bad settings are refused with a message, and change nothing.
     let current = onion(&editor);
     let bad = OnionRecord {
@@ -227,7 +264,13 @@ fn o_and_the_view_menu_toggle_undoably_and_the_ghosts_follow_frame_settings_and_
         },
     );
     assert!(refused.is_err());
-    assert!(editor.last_error().is_some_and(|e| e.contains("onion step")), "{:?}", editor.last_error());
+    assert!(
+        editor
+            .last_error()
+            .is_some_and(|e| e.contains("onion step")),
+        "{:?}",
+        editor.last_error()
+    );
     assert_eq!(onion(&editor), current);
     // Undo twice: back to no onion skins, clean, no ghosts.
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
