@@ -70,12 +70,12 @@ pub fn document_file(world: &mut World) -> inbetween_scene::SceneFile {
         page_size: settings.page_size.to_array(),
         fps: settings.fps,
         frames: settings.frames,
+        onion: world
+            .get_resource::<crate::onion::OnionSkins>()
+            .map(|o| o.0)
+            .unwrap_or_default(),
     };
-    let mut file = inbetween_scene::collect_scene(world, &collect);
-    if let Some(onion) = world.get_resource::<crate::onion::OnionSkins>() {
-        file.onion = onion.0;
-    }
-    file
+    inbetween_scene::collect_scene(world, &collect)
 }
 
 /// The document as the text of a `*.inb.ron` file.

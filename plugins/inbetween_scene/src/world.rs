@@ -435,6 +435,8 @@ pub struct CollectSettings {
     pub fps: u32,
     /// Length to write.
     pub frames: u32,
+    /// The editor's onion-skin settings to write (no component holds them).
+    pub onion: OnionRecord,
 }
 
 impl CollectSettings {
@@ -445,6 +447,7 @@ impl CollectSettings {
             page_size: file.page_size,
             fps: file.fps,
             frames: file.frames,
+            onion: file.onion,
         }
     }
 
@@ -518,8 +521,7 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         shapes: Vec::with_capacity(ids.len()),
         tracks: Vec::new(),
         ik: Vec::new(),
-        // The editor's own settings: it fills them in from its resource.
-        onion: Default::default(),
+        onion: settings.onion,
     };
     for &e in &entities {
         let Ok((id, shape, name, transform, angle, fill, joint, child_of, rest, statics)) =
