@@ -5,6 +5,8 @@
 //! thread either way. Each measurement is one `App::update` (the whole frame: input, tools, the
 //! panels' egui pass, animation, IK, transforms; no GPU) or one File > Open of the document
 //! (`open_document`, then the frames until the panels have drawn it).
+//!
+//! `-- motion` runs only the motion-path frames (100 selected shapes of 50 keys, one key dragged).
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -46,6 +48,10 @@ fn open(app: &mut App, path: &Path) {
 }
 
 fn bench(c: &mut Criterion) {
+    // Its documents take minutes to write and open: skipped when only `motion` is asked for.
+    if std::env::args().skip(1).any(|a| a == "motion") {
+        return;
+    }
     let cases = [
         ("2k shapes", 2_000, 4),
         ("10k shapes", 10_000, 4),
@@ -97,5 +103,79 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// Motion paths for 100 selected shapes of 50 keys each (Catmull-Rom paths; 90 of the shapes are
+/// children, so their paths are composed with their parents' sampled transforms), redrawn every
+/// frame while one key is dragged: each measured frame applies the drag's preview command to one
+/// shape (as `tools::path_edit` sends it on every pointer move), rebuilds that shape's cached path
+/// and draws all 100. `motion paths hidden` is the same frame with View > Motion paths off.
+fn bench_motion(c: &mut Criterion) {
+    use inbetween::history::{Change, EditorCommand, SubmitCommand};
+    use inbetween_keyframes::{CatmullRomParam, PathKind, TranslationTrack};
+    use inbetween_scene::schema::TrackRecord;
+
+    let mut doc = generated_document(100, 50);
+    for t in &mut doc.tracks {
+        if let TrackRecord::Translation { path, .. } = t {
+            *path = PathKind::CatmullRom(CatmullRomParam::Centripetal);
+        }
+    }
+    let path = std::env::temp_dir().join("inbetween-bench-motion.inb.ron");
+    std::fs::write(&path, inbetween_scene::to_ron_string(&doc)).expect("the bench document");
+    let mut app = editor();
+    open(&mut app, &path);
+    app.world_mut().write_message(EditorAction::SelectAll);
+    app.update();
+    app.update();
+    let paths = app
+        .world()
+        .resource::<inbetween::viewport::motion_path::MotionPaths>()
+        .paths
+        .len();
+    assert_eq!(paths, 100, "every selected shape has its path");
+    let id = inbetween_shapes::ShapeId(1);
+    let entity = app
+        .world()
+        .resource::<inbetween::document::ShapeIndex>()
+        .get(id)
+        .expect("shape 1");
+    let before = inbetween::animation::tracks_of(app.world(), entity);
+    let track: TranslationTrack = before.translation.clone().expect("a translation track");
+    let mut step = 0u32;
+    let mut drag = |app: &mut App| {
+        step += 1;
+        let moved = inbetween::motion::move_key(
+            &track,
+            25,
+            Vec2::new(step as f32 % 40.0, (step as f32 * 0.37).sin() * 30.0),
+        )
+        .expect("key 25 moves");
+        let mut after = before.clone();
+        after.translation = Some(moved);
+        app.world_mut()
+            .write_message(SubmitCommand::preview(EditorCommand::SetTracks(vec![
+                Change {
+                    id,
+                    before: before.clone(),
+                    after,
+                },
+            ])));
+        app.update();
+    };
+    let mut group = c.benchmark_group("editor");
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(5));
+    group.bench_function("motion paths 100x50 key drag frame", |b| {
+        b.iter(|| drag(&mut app))
+    });
+    app.world_mut()
+        .write_message(EditorAction::ToggleMotionPaths);
+    app.update();
+    group.bench_function("motion paths hidden 100x50 key drag frame", |b| {
+        b.iter(|| drag(&mut app))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_motion, bench);
 criterion_main!(benches);

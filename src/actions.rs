@@ -78,6 +78,10 @@ pub enum EditorAction {
     PrevKey,
     /// Jump to the next key.
     NextKey,
+    /// Show or hide the selected shapes' motion paths (View > Motion paths).
+    ToggleMotionPaths,
+    /// Input a panel refused: the reason goes to the status line.
+    Refused(String),
     /// Put the playhead on a frame (scrubbing).
     SeekFrame(u32),
     /// Loop playback on or off.
@@ -289,6 +293,13 @@ pub fn handle_actions(world: &mut World) {
             }
             EditorAction::PrevKey => keys::jump(world, false),
             EditorAction::NextKey => keys::jump(world, true),
+            EditorAction::ToggleMotionPaths => {
+                let mut paths = world.resource_mut::<crate::viewport::motion_path::MotionPaths>();
+                paths.enabled = !paths.enabled;
+            }
+            EditorAction::Refused(reason) => {
+                world.resource_mut::<History>().last_error = Some(reason);
+            }
             EditorAction::SeekFrame(frame) => {
                 let mut clock = world.resource_mut::<KeyframeClock>();
                 clock.pause();

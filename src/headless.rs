@@ -103,6 +103,7 @@ pub fn generated_document(shapes: usize, keys: usize) -> inbetween_scene::SceneF
                 })
                 .collect(),
             handles: Vec::new(),
+            continuity: vec![],
         });
         doc.tracks.push(TrackRecord::Rotation {
             shape: id,

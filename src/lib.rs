@@ -19,6 +19,7 @@ pub mod export;
 pub mod headless;
 pub mod history;
 pub mod input;
+pub mod motion;
 pub mod pivot;
 pub mod selection;
 pub mod tools;
@@ -169,7 +170,13 @@ impl Plugin for EditorPlugin {
         .add_tool::<tools::ik_handle::IkHandleTool, _, _>(
             tools::ik_handle::run_ik_tool,
             o::no_overlay,
-        );
+        )
+        // Keys and handles of motion paths, grabbed before the select tool sees the press.
+        .add_tool::<tools::path_edit::PathEdit, _, _>(
+            tools::path_edit::run_path_edit.before(tools::select::run_select_tool),
+            o::no_overlay,
+        )
+        .add_plugins(viewport::motion_path::MotionPathPlugin);
         // Rigging: joints are Bevy's hierarchy; the document's IK chains are solved by IkPlugin
         // every frame after sampling, exactly as in a game, and the IK handle solves on demand.
         if !app.is_plugin_added::<inbetween_ik::IkPlugin>() {

@@ -13,6 +13,7 @@ pub mod fill;
 pub mod frame;
 pub mod ik_handle;
 pub mod joint;
+pub mod path_edit;
 pub mod select;
 pub mod vertex;
 

@@ -254,8 +254,10 @@ pub fn run_select_tool(
     mut selection: ResMut<Selection>,
     active: Res<ActiveTool>,
     mut submit: MessageWriter<SubmitCommand>,
+    path_edit: Res<super::path_edit::PathEdit>,
 ) {
-    if active.0 != Tool::Select {
+    // A key or handle of a motion path has the pointer (grabbed this frame or earlier).
+    if active.0 != Tool::Select || path_edit.is_dragging() {
         events.clear();
         return;
     }

@@ -36,6 +36,7 @@ impl MenuBar {
         keymap: &Keymap,
         has_selection: bool,
         recent: &[std::path::PathBuf],
+        motion_paths: bool,
     ) -> Vec<UiIntent> {
         let mut out = Vec::new();
         egui::MenuBar::new().ui(ui, |ui| {
@@ -131,6 +132,12 @@ impl MenuBar {
                     true,
                     &mut out,
                 );
+                ui.separator();
+                let mut shown = motion_paths;
+                if ui.checkbox(&mut shown, "Motion Paths").clicked() {
+                    out.push(UiIntent::Action(EditorAction::ToggleMotionPaths));
+                    ui.close();
+                }
             });
         });
         out

@@ -8,6 +8,8 @@ pub mod export;
 pub mod files;
 pub mod inspector;
 pub mod menu;
+pub mod motion;
+pub mod speed;
 pub mod timeline;
 pub mod timeline_index;
 pub mod toolbox;
@@ -49,6 +51,8 @@ pub struct Panels {
     pub timeline: timeline::TimelinePanel,
     /// File > Export's dialog.
     pub export: export::ExportDialog,
+    /// The inspector's Motion section.
+    pub motion: motion::MotionSection,
 }
 
 /// What the panels read.
@@ -78,6 +82,7 @@ pub struct UiData<'w, 's> {
     clock: Option<Res<'w, inbetween_keyframes::KeyframeClock>>,
     auto_key: Res<'w, crate::animation::AutoKey>,
     export: Res<'w, crate::export::task::ExportTask>,
+    motion_paths: Res<'w, crate::viewport::motion_path::MotionPaths>,
 }
 
 impl UiData<'_, '_> {
@@ -136,6 +141,7 @@ pub fn editor_ui(
             &data.keymap,
             !selected.is_empty(),
             &data.recent.0,
+            data.motion_paths.enabled,
         ));
     });
     egui::Panel::left("tool_box")
@@ -153,6 +159,18 @@ pub fn editor_ui(
         .exact_size(270.0)
         .show(&mut root, |ui| {
             intents.extend(panels.inspector.ui(ui, &selected));
+            let motion = match selection.as_slice() {
+                [id] => data
+                    .index
+                    .get(*id)
+                    .map(|e| (*id, crate::animation::tracks_in(&data.tracks, e))),
+                _ => None,
+            };
+            intents.extend(panels.motion.ui(
+                ui,
+                motion.as_ref().map(|(id, t)| (*id, t)),
+                data.motion_paths.enabled,
+            ));
         });
     egui::Panel::bottom("timeline")
         .exact_size(200.0)

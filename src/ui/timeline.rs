@@ -108,6 +108,8 @@ pub struct TimelinePanel {
     last_selection: Vec<ShapeId>,
     /// Where things were drawn last frame.
     pub layout: TimelineLayout,
+    /// The Speed tab beside the dope sheet.
+    pub speed: super::speed::SpeedPanel,
 }
 
 const NAME_WIDTH: f32 = 170.0;
@@ -209,6 +211,15 @@ impl TimelinePanel {
             });
         });
         self.transport(ui, transport, &mut out);
+        // The Speed tab (ui/speed.rs) shows instead of the dope sheet.
+        if self.speed.tab_bar(ui) {
+            let frames = transport.frames;
+            out.extend(
+                self.speed
+                    .ui(ui, selection, transport.frame, frames, tracks_of),
+            );
+            return (out, new_keys);
+        }
         ui.separator();
 
         let (area, response) =

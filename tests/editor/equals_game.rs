@@ -311,6 +311,7 @@ fn generated(seed: u64) -> SceneFile {
             })
             .collect(),
         handles: Vec::new(),
+        continuity: vec![],
     });
     doc.ik.push(IkRecord {
         root: 1,
@@ -383,6 +384,7 @@ fn generated(seed: u64) -> SceneFile {
             })
             .collect(),
         handles,
+        continuity: vec![],
     });
     let kf = key_frames(&mut rng, frames);
     doc.tracks.push(TrackRecord::Rotation {

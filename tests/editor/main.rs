@@ -10,6 +10,7 @@ mod equals_game;
 mod export;
 mod history;
 mod hostile;
+mod motion;
 mod panels;
 mod pivot;
 mod render;

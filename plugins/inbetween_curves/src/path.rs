@@ -35,7 +35,8 @@ pub enum PathKind {
 }
 
 /// A key of a translation path: its position and two handles, as *offsets* from the position.
-/// Only [`PathKind::Bezier`] and [`PathKind::Hermite`] read the handles.
+/// Only [`PathKind::Bezier`] and [`PathKind::Hermite`] read the handles; `continuity` is how an
+/// editor ties them when one moves ([`Continuity::constrain`]), and sampling ignores it.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct PathKey {
     /// Where the path passes.
@@ -44,6 +45,9 @@ pub struct PathKey {
     pub handle_in: Vec2,
     /// Outgoing handle offset (Bezier: control point `position + handle_out`).
     pub handle_out: Vec2,
+    /// How the two handles are tied when one is moved.
+    #[serde(default)]
+    pub continuity: Continuity,
 }
 
 impl PathKey {
@@ -53,6 +57,7 @@ impl PathKey {
             position,
             handle_in: Vec2::ZERO,
             handle_out: Vec2::ZERO,
+            continuity: Continuity::Mirrored,
         }
     }
 }
@@ -140,6 +145,7 @@ impl Path2 {
                         position: p,
                         handle_in: -m / 3.0,
                         handle_out: m / 3.0,
+                        continuity: Continuity::Mirrored,
                     })
                     .collect();
                 return Self::from_keys(PathKind::Bezier, &keys);
@@ -346,9 +352,18 @@ impl BezierPath {
                 position: k.position,
                 handle_in: k.handle_in,
                 handle_out: k.handle_out,
+                continuity: k.continuity,
             })
             .collect();
         Path2::from_keys(PathKind::Bezier, &keys)
+    }
+}
+
+impl Continuity {
+    /// The opposite handle implied by a handle moved to `moved` under this mode, the opposite
+    /// handle having been `other` (see [`BezierPath`]).
+    pub fn constrain(self, moved: Vec2, other: Vec2) -> Vec2 {
+        constrain(self, moved, other)
     }
 }
 

@@ -308,6 +308,7 @@ fn document_of(shapes: u64, keys: usize, round: bool) -> SceneFile {
                 .map(|k| key(k, v2(&mut rng, -500.0, 500.0)))
                 .collect(),
             handles: Vec::new(),
+            continuity: vec![],
         });
         doc.tracks.push(TrackRecord::Rotation {
             shape: id,

@@ -260,6 +260,7 @@ impl<'de> Reader<'de> {
         let mut path: Option<PathKind> = None;
         let mut timing: Option<TimingMode> = None;
         let mut handles = None;
+        let mut continuity = None;
         let mut scalar = None;
         let mut pair = None;
         let mut quad = None;
@@ -274,6 +275,9 @@ impl<'de> Reader<'de> {
                 ("Translation", "timing") => once(&mut timing, Deserialize::deserialize(&mut *r)?)?,
                 ("Translation", "handles") => {
                     once(&mut handles, Deserialize::deserialize(&mut *r)?)?
+                }
+                ("Translation", "continuity") => {
+                    once(&mut continuity, Deserialize::deserialize(&mut *r)?)?
                 }
                 ("Translation" | "Scale", "keys") => once(&mut pair, r.keys()?)?,
                 ("Rotation", "keys") => once(&mut scalar, r.keys()?)?,
@@ -292,6 +296,7 @@ impl<'de> Reader<'de> {
                 timing: timing.ok_or(Bail)?,
                 keys: pair.ok_or(Bail)?,
                 handles: handles.unwrap_or_default(),
+                continuity: continuity.unwrap_or_default(),
             },
             "Rotation" => TrackRecord::Rotation {
                 shape,

@@ -362,6 +362,7 @@ fn track(w: &mut Writer<'_>, track: &TrackRecord) -> Result {
             timing,
             keys,
             handles,
+            continuity,
         } => {
             fields.serialize_field("shape", shape)?;
             fields.serialize_field("path", path)?;
@@ -369,6 +370,9 @@ fn track(w: &mut Writer<'_>, track: &TrackRecord) -> Result {
             fields.keys(keys)?;
             if !handles.is_empty() {
                 fields.serialize_field("handles", handles)?;
+            }
+            if !continuity.is_empty() {
+                fields.serialize_field("continuity", continuity)?;
             }
         }
         TrackRecord::Rotation { shape, keys } => {

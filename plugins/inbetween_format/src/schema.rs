@@ -17,7 +17,9 @@
 //! `inbetween_scene::collect_scene` produces canonical documents, and a canonical document survives
 //! spawn-then-collect and save-then-load unchanged.
 
-pub use inbetween_curves::{CatmullRomParam, CubicBezierTiming, PathKind, SpeedKey, Timing};
+pub use inbetween_curves::{
+    CatmullRomParam, Continuity, CubicBezierTiming, PathKind, SpeedKey, Timing,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::whole::{self, Whole};
@@ -75,13 +77,21 @@ impl SceneFile {
     /// Sorts the lists into canonical order: shapes by id, tracks by (shape, channel), IK chains
     /// by (root, effector, target). Stable, so duplicates (which validation reports) keep their
     /// relative order.
-    /// Also drops all-zero translation handles (the same as none).
+    /// Also drops all-zero translation handles and all-default continuities (the same as none).
     pub fn canonicalize(&mut self) {
         for track in &mut self.tracks {
-            if let TrackRecord::Translation { handles, .. } = track
-                && handles.iter().flatten().flatten().all(|&h| h == 0.0)
+            if let TrackRecord::Translation {
+                handles,
+                continuity,
+                ..
+            } = track
             {
-                handles.clear();
+                if handles.iter().flatten().flatten().all(|&h| h == 0.0) {
+                    handles.clear();
+                }
+                if continuity.iter().all(|c| *c == Continuity::default()) {
+                    continuity.clear();
+                }
             }
         }
         self.shapes.sort_by_key(|s| s.id);
@@ -230,6 +240,11 @@ pub enum TrackRecord {
         /// empty (all zero), or one pair per key. Canonical: empty when every handle is zero.
         #[serde(default, skip_serializing_if = "Vec::is_empty")]
         handles: Vec<[[f32; 2]; 2]>,
+        /// How each key's two handles are tied when one moves (an editor's setting; sampling
+        /// ignores it): empty (every key `Mirrored`, the default), or one per key. Canonical:
+        /// empty when every key is `Mirrored`.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        continuity: Vec<Continuity>,
     },
     /// The shape's rotation angle in radians (unwrapped: 0 to `2 pi` is a full turn).
     Rotation {

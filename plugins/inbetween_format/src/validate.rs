@@ -281,6 +281,14 @@ pub enum ProblemKind {
         /// Number of keys.
         keys: usize,
     },
+    /// Handle continuities do not match the keys.
+    #[error("{count} continuities for {keys} keys (want none or one per key)")]
+    ContinuityCount {
+        /// Number of continuities.
+        count: usize,
+        /// Number of keys.
+        keys: usize,
+    },
     /// The keyframe crate refused the track when it was spawned.
     #[error("refused by the keyframe tracks: {reason}")]
     Rejected {
@@ -905,9 +913,19 @@ impl Validator<'_> {
                 timing,
                 keys,
                 handles,
+                continuity,
                 ..
             } => {
                 self.keys(&place, keys, true);
+                if !continuity.is_empty() && continuity.len() != keys.len() {
+                    self.push(
+                        place.clone(),
+                        ProblemKind::ContinuityCount {
+                            count: continuity.len(),
+                            keys: keys.len(),
+                        },
+                    );
+                }
                 if let PathKind::Cardinal { tension } = path {
                     self.num(&place, "tension", *tension);
                 }

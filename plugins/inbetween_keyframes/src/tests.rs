@@ -223,6 +223,7 @@ fn path_keys() -> Vec<Key<PathKey>> {
                     position: pos,
                     handle_in: Vec2::new(-3.0, 1.0),
                     handle_out: Vec2::new(3.0, -1.0),
+                    continuity: Default::default(),
                 },
                 if i == 1 {
                     Timing::Ease(EaseFunction::SineInOut)
@@ -429,6 +430,7 @@ fn non_finite_input_is_refused_and_leaves_the_track_alone() {
         position: Vec2::ZERO,
         handle_in: Vec2::new(f32::NAN, 0.0),
         handle_out: Vec2::ZERO,
+        continuity: Default::default(),
     };
     assert!(tr.insert(Key::linear(0, bad_handle)).is_err());
     assert!(tr.keys().is_empty());

@@ -80,6 +80,7 @@ impl TrackValue for PathKey {
             position: a.position + (b.position - a.position) * t,
             handle_in: a.handle_in + (b.handle_in - a.handle_in) * t,
             handle_out: a.handle_out + (b.handle_out - a.handle_out) * t,
+            continuity: a.continuity,
         }
     }
     fn is_finite(&self) -> bool {

@@ -596,16 +596,19 @@ fn put_track(set: &mut TrackSet, track: &TrackRecord) -> Result<(), KeyframeErro
             timing,
             keys,
             handles,
+            continuity,
             ..
         } => {
             let keyed = Track::from_keys(keys.iter().enumerate().map(|(i, k)| {
                 let [handle_in, handle_out] = handles.get(i).copied().unwrap_or_default();
+                let continuity = continuity.get(i).copied().unwrap_or_default();
                 inbetween_keyframes::Key::new(
                     k.frame,
                     PathKey {
                         position: k.value.into(),
                         handle_in: handle_in.into(),
                         handle_out: handle_out.into(),
+                        continuity,
                     },
                     k.timing,
                 )
@@ -660,6 +663,10 @@ fn push_track_records(out: &mut Vec<TrackRecord>, shape: u64, set: &TrackSet) {
         if handles.iter().flatten().flatten().all(|&h| h == 0.0) {
             handles.clear();
         }
+        let mut continuity: Vec<_> = keys.keys().iter().map(|k| k.value.continuity).collect();
+        if continuity.iter().all(|c| *c == Default::default()) {
+            continuity.clear();
+        }
         out.push(TrackRecord::Translation {
             shape,
             path: t.path_kind(),
@@ -672,6 +679,7 @@ fn push_track_records(out: &mut Vec<TrackRecord>, shape: u64, set: &TrackSet) {
             },
             keys: records_of(keys, |p: PathKey| p.position.to_array()),
             handles,
+            continuity,
         });
     }
     if let Some(t) = rotation {

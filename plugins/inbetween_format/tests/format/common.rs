@@ -107,6 +107,11 @@ pub fn sample() -> SceneFile {
                     Key::linear(24, [0.0, 0.0]),
                 ],
                 handles: vec![[[0.0, 0.0], [10.0, 0.0]]; 3],
+                continuity: vec![
+                    Continuity::Corner,
+                    Continuity::Aligned,
+                    Continuity::Mirrored,
+                ],
             },
             TrackRecord::Rotation {
                 shape: 1,
@@ -154,6 +159,7 @@ pub fn sample() -> SceneFile {
                 ]),
                 keys: vec![Key::linear(0, [30.0, 30.0]), Key::linear(10, [0.0, 40.0])],
                 handles: vec![],
+                continuity: vec![],
             },
         ],
         ik: vec![IkRecord {
@@ -289,15 +295,25 @@ fn track(shape: u64, quad: bool, channel: u8) -> BoxedStrategy<TrackRecord> {
         )
             .prop_flat_map(move |(path, timing, keys, with_handles)| {
                 let n = if with_handles { keys.len() } else { 0 };
-                proptest::collection::vec([v2(), v2()], n).prop_map(move |handles| {
-                    TrackRecord::Translation {
-                        shape,
-                        path,
-                        timing: timing.clone(),
-                        keys: keys.clone(),
-                        handles,
-                    }
-                })
+                let continuity = prop_oneof![
+                    Just(Continuity::Corner),
+                    Just(Continuity::Aligned),
+                    Just(Continuity::Mirrored),
+                ];
+                (
+                    proptest::collection::vec([v2(), v2()], n),
+                    proptest::collection::vec(continuity, n),
+                )
+                    .prop_map(move |(handles, continuity)| {
+                        TrackRecord::Translation {
+                            shape,
+                            path,
+                            timing: timing.clone(),
+                            keys: keys.clone(),
+                            handles,
+                            continuity,
+                        }
+                    })
             })
             .boxed(),
         1 => keys(num())

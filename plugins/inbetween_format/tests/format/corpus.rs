@@ -435,7 +435,15 @@ fn unknown_and_misspelt_fields_are_refused_with_their_place_and_the_nearest_name
 fn missing_fields_are_named_or_default() {
     let text = base();
     // Lists that may be empty, and options that may be `None`.
-    let optional = ["tracks", "ik", "handles", "parent", "joint", "limits"];
+    let optional = [
+        "tracks",
+        "ik",
+        "handles",
+        "continuity",
+        "parent",
+        "joint",
+        "limits",
+    ];
     for &(at, name) in &fields(&text) {
         // The field and its value, up to the end of its line (the multi-line ones are lists or
         // records: cut them whole by bracket matching).

@@ -82,6 +82,7 @@ pub fn bouncing_ball() -> SceneFile {
                     Key::linear(24, [0.0, 200.0]),
                 ],
                 handles: vec![],
+                continuity: vec![],
             },
             TrackRecord::Scale {
                 shape: 3,
@@ -183,6 +184,7 @@ pub fn two_link_arm() -> SceneFile {
                 Key::linear(95, [100.0, 120.0]),
             ],
             handles: vec![],
+            continuity: vec![],
         }],
         ik: vec![IkRecord {
             root: 2,
@@ -359,6 +361,7 @@ pub fn walk_cycle() -> SceneFile {
                     .map(|i| Key::new(i * 6, [0.0, if i % 2 == 0 { 40.0 } else { 52.0 }], sine))
                     .collect(),
                 handles: vec![],
+                continuity: vec![],
             },
             swing(3, 0.45, 0.0),
             swing(9, 0.45, std::f32::consts::PI),

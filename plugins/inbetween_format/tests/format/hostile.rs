@@ -517,6 +517,7 @@ fn bad_timings_and_speed_graphs_are_listed() {
             Timing::Ease(bevy_math::curve::EaseFunction::Elastic(f32::NAN)),
         )],
         handles: vec![[[0.0, 0.0], [1.0, 1.0]]; 2],
+        continuity: vec![],
     });
     let e = parse(&to_ron_string(&d)).expect_err("bad track");
     let k = kinds(&e);

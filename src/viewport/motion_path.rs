@@ -1,0 +1,420 @@
+//! Motion paths on the canvas: for each selected shape with a translation track, the path its
+//! pivot takes in world space, a dot per frame (their spacing shows the speed), its keys marked
+//! larger, Bezier and Hermite handles, and the frame number of the dot under the pointer.
+//!
+//! A child's path is in world space: at frame `f` its pivot is `W_parent(f) * t(f)`, with `t(f)`
+//! its translation track sampled at `f` and `W_parent(f) = L_root(f) * ... * L_parent(f)` the
+//! ancestors' local transforms, each composed from its own tracks sampled at `f` (its current
+//! `Transform` for a channel it does not animate), exactly as `KeyframePlugin` and Bevy's
+//! propagation would place it at that frame. IK chains, solved after sampling, are not replayed.
+//!
+//! Each path is cached per shape with a stamp of what it depends on (the change ticks of the
+//! tracks of the shape and its ancestors, and the ancestors' unanimated channels), and rebuilt
+//! only when the stamp changes, so drawing many paths costs one line strip and a dot per frame.
+
+use std::collections::HashMap;
+
+use bevy::math::Affine2;
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, egui};
+use inbetween_keyframes::{PathKind, RotationTrack, ScaleTrack, TranslationTrack};
+use inbetween_shapes::ShapeId;
+
+use crate::document::ShapeIndex;
+use crate::input::PointerState;
+use crate::motion::{handle_display, uses_handles};
+use crate::selection::Selection;
+use crate::tools::frame::angle_of;
+use crate::tools::{HANDLE_RADIUS_PX, MAX_DEPTH};
+use crate::viewport::CanvasView;
+use crate::viewport::overlay::HANDLE_RING;
+
+/// Most frames one path samples (a longer key span is drawn up to here).
+pub const MAX_PATH_FRAMES: u32 = 20_000;
+
+/// Colour of paths and their dots.
+pub const PATH_COLOUR: Color = Color::srgb(1.0, 0.55, 0.12);
+/// Colour of key markers and handles.
+pub const KEY_COLOUR: Color = Color::srgb(1.0, 0.95, 0.85);
+
+/// The dots' gizmo group: each dot is one short thick line.
+#[derive(Default, Reflect, GizmoConfigGroup)]
+pub struct MotionDotGizmos;
+
+/// The motion paths shown, and whether they are.
+#[derive(Resource, Debug)]
+pub struct MotionPaths {
+    /// View > Motion paths.
+    pub enabled: bool,
+    /// One path per selected shape with a translation track.
+    pub paths: HashMap<ShapeId, MotionPath>,
+    /// The dot under the pointer: its screen position and frame.
+    pub hover: Option<(Vec2, u32)>,
+    /// How many paths were rebuilt last frame (the cache's effect, for tests and benches).
+    pub rebuilt: usize,
+}
+
+impl Default for MotionPaths {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            paths: HashMap::new(),
+            hover: None,
+            rebuilt: 0,
+        }
+    }
+}
+
+/// One shape's path in world space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionPath {
+    stamp: Vec<u64>,
+    /// The path kind of the track.
+    pub kind: PathKind,
+    /// The frame of `points[0]`.
+    pub first_frame: u32,
+    /// The pivot in world space at `first_frame + i`.
+    pub points: Vec<Vec2>,
+    /// The keys.
+    pub keys: Vec<KeyMarker>,
+}
+
+/// A key on a path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KeyMarker {
+    /// Index of the key in its track.
+    pub index: usize,
+    /// Its frame.
+    pub frame: u32,
+    /// Its position in the parent's space (the track's value).
+    pub local: Vec2,
+    /// Its position in world space.
+    pub world: Vec2,
+    /// The drawn in and out handle points in world space (Bezier and Hermite paths).
+    pub handles: Option<[Vec2; 2]>,
+    /// The parent's world affine at the key's frame (parent space to world).
+    pub to_world: Affine2,
+}
+
+/// What a path depends on, per shape of the chain.
+type ChainItem<'a> = (
+    Entity,
+    &'a Transform,
+    Option<Ref<'a, TranslationTrack>>,
+    Option<Ref<'a, RotationTrack>>,
+    Option<Ref<'a, ScaleTrack>>,
+);
+
+/// The shapes and tracks a path is built from.
+pub type ChainQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Entity,
+        &'static Transform,
+        Option<&'static ChildOf>,
+        Option<Ref<'static, TranslationTrack>>,
+        Option<Ref<'static, RotationTrack>>,
+        Option<Ref<'static, ScaleTrack>>,
+    ),
+>;
+
+/// The shape and its ancestors, the shape first.
+fn chain<'a>(query: &'a ChainQuery, entity: Entity) -> Vec<ChainItem<'a>> {
+    let mut out = Vec::new();
+    let mut current = Some(entity);
+    while let Some(e) = current {
+        if out.len() > MAX_DEPTH {
+            break;
+        }
+        let Ok((e, t, parent, tr, rot, sc)) = query.get(e) else {
+            break;
+        };
+        if out.iter().any(|(o, ..): &ChainItem| *o == e) {
+            break;
+        }
+        out.push((e, t, tr, rot, sc));
+        current = parent.map(ChildOf::parent);
+    }
+    out
+}
+
+fn tick<T: Component>(r: &Option<Ref<T>>) -> Option<u64> {
+    r.as_ref().map(|r| u64::from(r.last_changed().get()))
+}
+
+fn stamp_of(chain: &[ChainItem]) -> Vec<u64> {
+    let mut s = Vec::with_capacity(chain.len() * 8);
+    for (i, (e, t, tr, rot, sc)) in chain.iter().enumerate() {
+        s.push(e.to_bits());
+        s.push(tick(tr).unwrap_or(u64::MAX));
+        if i == 0 {
+            continue;
+        }
+        // An ancestor's channels without a track place the child through their current value.
+        if tr.is_none() {
+            s.extend(
+                t.translation
+                    .truncate()
+                    .to_array()
+                    .map(|v| u64::from(v.to_bits())),
+            );
+        }
+        match tick(rot) {
+            Some(k) => s.push(k),
+            None => s.push(u64::from(angle_of(t).to_bits())),
+        }
+        match tick(sc) {
+            Some(k) => s.push(k),
+            None => s.extend(
+                t.scale
+                    .truncate()
+                    .to_array()
+                    .map(|v| u64::from(v.to_bits())),
+            ),
+        }
+    }
+    s
+}
+
+/// An ancestor's local affine at frame `f`: each channel from its track, else its transform.
+fn local_at(item: &ChainItem, f: f32) -> Affine2 {
+    let (_, t, tr, rot, sc) = item;
+    let translation = tr
+        .as_ref()
+        .and_then(|tr| tr.sample(f))
+        .unwrap_or(t.translation.truncate());
+    let angle = rot
+        .as_ref()
+        .and_then(|r| r.sample(f))
+        .unwrap_or_else(|| angle_of(t));
+    let scale = sc
+        .as_ref()
+        .and_then(|s| s.sample(f))
+        .unwrap_or(t.scale.truncate());
+    Affine2::from_scale_angle_translation(scale, angle, translation)
+}
+
+/// The parent's world affine at frame `f` (`IDENTITY` for a top-level shape).
+fn parent_at(chain: &[ChainItem], f: f32) -> Affine2 {
+    chain[1..]
+        .iter()
+        .rev()
+        .fold(Affine2::IDENTITY, |w, item| w * local_at(item, f))
+}
+
+fn union(a: Option<(u32, u32)>, b: Option<(u32, u32)>) -> Option<(u32, u32)> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some((a.0.min(b.0), a.1.max(b.1))),
+        (a, b) => a.or(b),
+    }
+}
+
+/// Builds a shape's path from its chain (`None` without translation keys).
+fn build(chain: &[ChainItem], stamp: Vec<u64>) -> Option<MotionPath> {
+    let track = chain.first()?.2.as_ref()?;
+    let own = track.keys().frame_span()?;
+    // The parents' keys move a child too: the path covers their spans as well.
+    let span = chain[1..]
+        .iter()
+        .fold(Some(own), |s, (_, _, tr, rot, sc)| {
+            let s = union(s, tr.as_ref().and_then(|t| t.keys().frame_span()));
+            let s = union(s, rot.as_ref().and_then(|r| r.frame_span()));
+            union(s, sc.as_ref().and_then(|r| r.frame_span()))
+        })?;
+    let (f0, f1) = (span.0, span.1.min(span.0.saturating_add(MAX_PATH_FRAMES)));
+    let top_level = chain.len() == 1;
+    let mut last = Vec2::ZERO;
+    let points = (f0..=f1)
+        .map(|f| {
+            let local = track.sample(f as f32).unwrap_or_default();
+            let p = if top_level {
+                local
+            } else {
+                parent_at(chain, f as f32).transform_point2(local)
+            };
+            // A degenerate parent scale cannot make a NaN dot: it stays on the last one.
+            if p.is_finite() {
+                last = p;
+            }
+            last
+        })
+        .collect();
+    let kind = track.path_kind();
+    let keys = track
+        .keys()
+        .keys()
+        .iter()
+        .enumerate()
+        .map(|(index, k)| {
+            let to_world = if top_level {
+                Affine2::IDENTITY
+            } else {
+                parent_at(chain, k.frame as f32)
+            };
+            let p = k.value.position;
+            KeyMarker {
+                index,
+                frame: k.frame,
+                local: p,
+                world: to_world.transform_point2(p),
+                handles: uses_handles(kind).then(|| {
+                    [k.value.handle_in, k.value.handle_out]
+                        .map(|h| to_world.transform_point2(p + handle_display(kind, h)))
+                }),
+                to_world,
+            }
+        })
+        .collect();
+    Some(MotionPath {
+        stamp,
+        kind,
+        first_frame: f0,
+        points,
+        keys,
+    })
+}
+
+/// Keeps a path for each selected shape, rebuilding those whose stamp changed. Runs after
+/// propagation, before the paths are drawn.
+pub fn update_motion_paths(
+    mut paths: ResMut<MotionPaths>,
+    selection: Res<Selection>,
+    index: Res<ShapeIndex>,
+    query: ChainQuery,
+    pointer: Res<PointerState>,
+    view: Res<CanvasView>,
+) {
+    let paths = &mut *paths;
+    paths.rebuilt = 0;
+    if !paths.enabled {
+        paths.paths.clear();
+        paths.hover = None;
+        return;
+    }
+    paths.paths.retain(|id, _| selection.contains(id));
+    for id in selection.iter() {
+        let Some(entity) = index.get(*id) else {
+            paths.paths.remove(id);
+            continue;
+        };
+        let chain = chain(&query, entity);
+        if chain.first().and_then(|c| c.2.as_ref()).is_none() {
+            paths.paths.remove(id);
+            continue;
+        }
+        let stamp = stamp_of(&chain);
+        if paths.paths.get(id).is_some_and(|p| p.stamp == stamp) {
+            continue;
+        }
+        paths.rebuilt += 1;
+        match build(&chain, stamp) {
+            Some(p) => {
+                paths.paths.insert(*id, p);
+            }
+            None => {
+                paths.paths.remove(id);
+            }
+        }
+    }
+    // The dot under the pointer, within a dot's reach.
+    paths.hover = pointer
+        .screen
+        .filter(|_| pointer.over_canvas)
+        .and_then(|screen| {
+            let world = view.screen_to_world(screen);
+            let reach = HANDLE_RADIUS_PX * view.pixel();
+            let mut best: Option<(f32, Vec2, u32)> = None;
+            for path in paths.paths.values() {
+                for (i, p) in path.points.iter().enumerate() {
+                    let d = p.distance_squared(world);
+                    if d <= reach * reach && best.is_none_or(|b| d < b.0) {
+                        best = Some((d, *p, path.first_frame + i as u32));
+                    }
+                }
+            }
+            best.map(|(_, p, f)| (view.world_to_screen(p), f))
+        });
+}
+
+/// Draws the cached paths: a line through the frames, a dot per frame, the keys larger, and the
+/// handles of Bezier and Hermite paths.
+pub fn draw_motion_paths(
+    mut gizmos: Gizmos,
+    mut dots: Gizmos<MotionDotGizmos>,
+    paths: Res<MotionPaths>,
+    view: Res<CanvasView>,
+) {
+    if !paths.enabled {
+        return;
+    }
+    let px = view.pixel();
+    let dot = Vec2::new(1.0 * px, 0.0);
+    let line = PATH_COLOUR.with_alpha(0.55);
+    let key = Vec2::splat(HANDLE_RADIUS_PX * px * 1.1);
+    for path in paths.paths.values() {
+        gizmos.linestrip_2d(path.points.iter().copied(), line);
+        for p in &path.points {
+            dots.line_2d(*p - dot, *p + dot, PATH_COLOUR);
+        }
+        for k in &path.keys {
+            gizmos.rect_2d(k.world, key, HANDLE_RING);
+            gizmos.rect_2d(k.world, key * 0.6, KEY_COLOUR);
+            if let Some(handles) = k.handles {
+                for h in handles {
+                    gizmos.line_2d(k.world, h, KEY_COLOUR.with_alpha(0.7));
+                    gizmos.circle_2d(h, HANDLE_RADIUS_PX * 0.55 * px, HANDLE_RING);
+                    gizmos.circle_2d(h, HANDLE_RADIUS_PX * 0.35 * px, KEY_COLOUR);
+                }
+            }
+        }
+    }
+}
+
+/// The frame number of the dot under the pointer, beside it.
+pub fn draw_hover_label(mut contexts: EguiContexts, paths: Res<MotionPaths>) -> Result {
+    let Some((screen, frame)) = paths.hover else {
+        return Ok(());
+    };
+    let ctx = contexts.ctx_mut()?;
+    let painter = ctx.layer_painter(egui::LayerId::new(
+        egui::Order::Tooltip,
+        egui::Id::new("motion_path_hover"),
+    ));
+    let at = egui::pos2(screen.x + 8.0, screen.y - 8.0);
+    let galley = painter.layout_no_wrap(
+        frame.to_string(),
+        egui::FontId::proportional(12.0),
+        egui::Color32::WHITE,
+    );
+    let rect = egui::Rect::from_min_size(at, galley.size()).expand(3.0);
+    painter.rect_filled(rect, 3.0, egui::Color32::from_black_alpha(190));
+    painter.galley(at, galley, egui::Color32::WHITE);
+    Ok(())
+}
+
+/// Motion paths: the cache, its drawing and the hover label.
+pub struct MotionPathPlugin;
+
+impl Plugin for MotionPathPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_resource::<MotionPaths>()
+            .init_gizmo_group::<MotionDotGizmos>()
+            .add_systems(Startup, configure_dots)
+            .add_systems(
+                PostUpdate,
+                (update_motion_paths, draw_motion_paths)
+                    .chain()
+                    .in_set(crate::EditorSystems::Gizmos),
+            )
+            .add_systems(
+                bevy_egui::EguiPrimaryContextPass,
+                draw_hover_label.after(crate::ui::editor_ui),
+            );
+    }
+}
+
+fn configure_dots(mut store: ResMut<GizmoConfigStore>) {
+    let (config, _) = store.config_mut::<MotionDotGizmos>();
+    config.line.width = 4.0;
+}
