@@ -34,8 +34,12 @@ pub const MAX_PATH_FRAMES: u32 = 20_000;
 
 /// Colour of paths and their dots.
 pub const PATH_COLOUR: Color = Color::srgb(1.0, 0.55, 0.12);
-/// Colour of key markers and handles.
+/// Colour of key markers.
 pub const KEY_COLOUR: Color = Color::srgb(1.0, 0.95, 0.85);
+/// Colour of handles.
+pub const HANDLE_COLOUR: Color = Color::srgb(0.15, 0.55, 1.0);
+/// Samples per segment of the drawn geometric path (speed-timed tracks, see [`MotionPath::outline`]).
+const OUTLINE_SAMPLES: usize = 12;
 
 /// The dots' gizmo group: each dot is one short thick line.
 #[derive(Default, Reflect, GizmoConfigGroup)]
@@ -75,6 +79,10 @@ pub struct MotionPath {
     pub first_frame: u32,
     /// The pivot in world space at `first_frame + i`.
     pub points: Vec<Vec2>,
+    /// The whole path through the keys in world space, for tracks timed by constant speed or a
+    /// speed graph, where the frames need not cover it (a graph may stop short); empty otherwise.
+    /// Each segment is placed by the parent's transform at its first key's frame.
+    pub outline: Vec<Vec2>,
     /// The keys.
     pub keys: Vec<KeyMarker>,
 }
@@ -241,7 +249,7 @@ fn build(chain: &[ChainItem], stamp: Vec<u64>) -> Option<MotionPath> {
         })
         .collect();
     let kind = track.path_kind();
-    let keys = track
+    let keys: Vec<KeyMarker> = track
         .keys()
         .keys()
         .iter()
@@ -266,13 +274,38 @@ fn build(chain: &[ChainItem], stamp: Vec<u64>) -> Option<MotionPath> {
             }
         })
         .collect();
+    let outline = match track.timing_mode() {
+        inbetween_keyframes::TranslationTiming::ByKeyTimes => Vec::new(),
+        _ => outline_of(track, &keys),
+    };
     Some(MotionPath {
         stamp,
         kind,
         first_frame: f0,
         points,
+        outline,
         keys,
     })
+}
+
+fn outline_of(track: &TranslationTrack, markers: &[KeyMarker]) -> Vec<Vec2> {
+    let values: Vec<inbetween_keyframes::PathKey> =
+        track.keys().keys().iter().map(|k| k.value).collect();
+    let Ok(path) = inbetween_curves::Path2::from_keys(track.path_kind(), &values) else {
+        return Vec::new();
+    };
+    let mut out = Vec::with_capacity(path.segment_count() * OUTLINE_SAMPLES + 1);
+    for (i, m) in markers.iter().enumerate().take(path.segment_count()) {
+        for s in 0..OUTLINE_SAMPLES {
+            let p = path.eval(i, s as f32 / OUTLINE_SAMPLES as f32);
+            out.push(m.to_world.transform_point2(p));
+        }
+    }
+    if let Some(last) = markers.last() {
+        out.push(last.world);
+    }
+    out.retain(|p| p.is_finite());
+    out
 }
 
 /// Keeps a path for each selected shape, rebuilding those whose stamp changed. Runs after
@@ -350,21 +383,25 @@ pub fn draw_motion_paths(
     }
     let px = view.pixel();
     let dot = Vec2::new(1.0 * px, 0.0);
-    let line = PATH_COLOUR.with_alpha(0.55);
+    let dot_colour = Color::srgb(0.85, 0.35, 0.0);
+    let line = PATH_COLOUR.with_alpha(0.8);
     let key = Vec2::splat(HANDLE_RADIUS_PX * px * 1.1);
     for path in paths.paths.values() {
+        if !path.outline.is_empty() {
+            gizmos.linestrip_2d(path.outline.iter().copied(), PATH_COLOUR.with_alpha(0.3));
+        }
         gizmos.linestrip_2d(path.points.iter().copied(), line);
         for p in &path.points {
-            dots.line_2d(*p - dot, *p + dot, PATH_COLOUR);
+            dots.line_2d(*p - dot, *p + dot, dot_colour);
         }
         for k in &path.keys {
             gizmos.rect_2d(k.world, key, HANDLE_RING);
             gizmos.rect_2d(k.world, key * 0.6, KEY_COLOUR);
             if let Some(handles) = k.handles {
                 for h in handles {
-                    gizmos.line_2d(k.world, h, KEY_COLOUR.with_alpha(0.7));
+                    gizmos.line_2d(k.world, h, HANDLE_COLOUR.with_alpha(0.8));
                     gizmos.circle_2d(h, HANDLE_RADIUS_PX * 0.55 * px, HANDLE_RING);
-                    gizmos.circle_2d(h, HANDLE_RADIUS_PX * 0.35 * px, KEY_COLOUR);
+                    gizmos.circle_2d(h, HANDLE_RADIUS_PX * 0.35 * px, HANDLE_COLOUR);
                 }
             }
         }
