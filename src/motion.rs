@@ -396,7 +396,8 @@ mod tests {
         ]);
         let b = set_path_kind(&t, PathKind::Bezier).expect("accepted");
         let k = b.keys().keys()[1].value;
-        assert_eq!(k.handle_out, Vec2::new(10.0, -10.0) * 0.5 / 3.0);
+        // M_1 = (P_2 - P_0) / 2, drawn and stored as M / 3.
+        assert_eq!(k.handle_out, Vec2::new(20.0, 0.0) * 0.5 / 3.0);
         assert_eq!(k.handle_in, -k.handle_out);
     }
 

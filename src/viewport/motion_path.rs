@@ -211,11 +211,8 @@ fn parent_at(chain: &[ChainItem], f: f32) -> Affine2 {
         .fold(Affine2::IDENTITY, |w, item| w * local_at(item, f))
 }
 
-fn union(a: Option<(u32, u32)>, b: Option<(u32, u32)>) -> Option<(u32, u32)> {
-    match (a, b) {
-        (Some(a), Some(b)) => Some((a.0.min(b.0), a.1.max(b.1))),
-        (a, b) => a.or(b),
-    }
+fn union(a: (u32, u32), b: Option<(u32, u32)>) -> (u32, u32) {
+    b.map_or(a, |b| (a.0.min(b.0), a.1.max(b.1)))
 }
 
 /// Builds a shape's path from its chain (`None` without translation keys).
@@ -223,13 +220,11 @@ fn build(chain: &[ChainItem], stamp: Vec<u64>) -> Option<MotionPath> {
     let track = chain.first()?.2.as_ref()?;
     let own = track.keys().frame_span()?;
     // The parents' keys move a child too: the path covers their spans as well.
-    let span = chain[1..]
-        .iter()
-        .fold(Some(own), |s, (_, _, tr, rot, sc)| {
-            let s = union(s, tr.as_ref().and_then(|t| t.keys().frame_span()));
-            let s = union(s, rot.as_ref().and_then(|r| r.frame_span()));
-            union(s, sc.as_ref().and_then(|r| r.frame_span()))
-        })?;
+    let span = chain[1..].iter().fold(own, |s, (_, _, tr, rot, sc)| {
+        let s = union(s, tr.as_ref().and_then(|t| t.keys().frame_span()));
+        let s = union(s, rot.as_ref().and_then(|r| r.frame_span()));
+        union(s, sc.as_ref().and_then(|r| r.frame_span()))
+    });
     let (f0, f1) = (span.0, span.1.min(span.0.saturating_add(MAX_PATH_FRAMES)));
     let top_level = chain.len() == 1;
     let mut last = Vec2::ZERO;

@@ -919,7 +919,7 @@ impl Validator<'_> {
                 self.keys(&place, keys, true);
                 if !continuity.is_empty() && continuity.len() != keys.len() {
                     self.push(
-                        place.clone(),
+                        place,
                         ProblemKind::ContinuityCount {
                             count: continuity.len(),
                             keys: keys.len(),
