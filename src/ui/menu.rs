@@ -37,6 +37,7 @@ impl MenuBar {
         has_selection: bool,
         recent: &[std::path::PathBuf],
         onion_on: bool,
+        motion_paths: bool,
     ) -> Vec<UiIntent> {
         let mut out = Vec::new();
         egui::MenuBar::new().ui(ui, |ui| {
@@ -154,6 +155,11 @@ impl MenuBar {
                     true,
                     &mut out,
                 );
+                let mut shown = motion_paths;
+                if ui.checkbox(&mut shown, "Motion Paths").clicked() {
+                    out.push(UiIntent::Action(EditorAction::ToggleMotionPaths));
+                    ui.close();
+                }
             });
             ui.menu_button("Key", |ui| {
                 super::bake::bake_items(ui, &mut out);

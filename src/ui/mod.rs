@@ -10,6 +10,8 @@ pub mod files;
 pub mod inspector;
 pub mod menu;
 pub mod onion;
+pub mod motion;
+pub mod speed;
 pub mod timeline;
 pub mod timeline_index;
 pub mod toolbox;
@@ -53,6 +55,8 @@ pub struct Panels {
     pub export: export::ExportDialog,
     /// View > Onion Skin Settings.
     pub onion: onion::OnionPanel,
+    /// The inspector's Motion section.
+    pub motion: motion::MotionSection,
 }
 
 /// What the panels read.
@@ -83,6 +87,7 @@ pub struct UiData<'w, 's> {
     auto_key: Res<'w, crate::animation::AutoKey>,
     export: Res<'w, crate::export::task::ExportTask>,
     onion: Res<'w, crate::onion::OnionSkins>,
+    motion_paths: Res<'w, crate::viewport::motion_path::MotionPaths>,
 }
 
 impl UiData<'_, '_> {
@@ -142,6 +147,7 @@ pub fn editor_ui(
             !selected.is_empty(),
             &data.recent.0,
             data.onion.enabled,
+            data.motion_paths.enabled,
         ));
     });
     egui::Panel::left("tool_box")
@@ -159,6 +165,18 @@ pub fn editor_ui(
         .exact_size(270.0)
         .show(&mut root, |ui| {
             intents.extend(panels.inspector.ui(ui, &selected));
+            let motion = match selection.as_slice() {
+                [id] => data
+                    .index
+                    .get(*id)
+                    .map(|e| (*id, crate::animation::tracks_in(&data.tracks, e))),
+                _ => None,
+            };
+            intents.extend(panels.motion.ui(
+                ui,
+                motion.as_ref().map(|(id, t)| (*id, t)),
+                data.motion_paths.enabled,
+            ));
         });
     egui::Panel::bottom("timeline")
         .exact_size(200.0)

@@ -12,6 +12,7 @@ mod export;
 mod history;
 mod hostile;
 mod onion;
+mod motion;
 mod panels;
 mod pivot;
 mod render;

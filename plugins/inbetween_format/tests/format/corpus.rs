@@ -436,7 +436,14 @@ fn missing_fields_are_named_or_default() {
     let text = base();
     // Lists that may be empty, and options that may be `None`.
     let optional = [
-        "tracks", "ik", "onion", "handles", "parent", "joint", "limits",
+        "tracks",
+        "ik",
+        "onion",
+        "handles",
+        "continuity",
+        "parent",
+        "joint",
+        "limits",
     ];
     for &(at, name) in &fields(&text) {
         // The field and its value, up to the end of its line (the multi-line ones are lists or
