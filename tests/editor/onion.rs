@@ -44,6 +44,7 @@ fn three_frames() -> SceneFile {
                 Key::linear(2, [200.0, 0.0]),
             ],
             handles: vec![],
+            continuity: vec![],
         }],
         ..default()
     }
