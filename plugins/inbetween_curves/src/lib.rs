@@ -12,6 +12,8 @@
 //!   [`BezierPath`] with a [`Continuity`] mode per knot for editing.
 //! * [`arclen`]: arc length to a relative accuracy, its inverse, [`ArcLengthTable`] and [`ConstantSpeed`].
 //! * [`speed`]: [`SpeedProfile`] (speed-time graph), key times from speeds, speeds from key times.
+//! * [`graph_curve`]: the graph editor's per-component Bezier segments in (frame, value), with Blender's
+//!   handle kinds ([`HandleKind`]) and Fritsch-Carlson clamping for the automatic ones.
 //! * [`value`]: the same interpolation for scalars, vectors and colours (Oklab).
 //!
 //! ## Totality
@@ -61,6 +63,7 @@ pub mod arclen;
 pub mod bezier;
 pub mod channel;
 pub mod error;
+pub mod graph_curve;
 pub mod hermite;
 pub mod path;
 pub mod speed;
@@ -73,6 +76,7 @@ pub use arclen::{ArcLengthTable, ConstantSpeed, PathParam};
 pub use bezier::{CubicBez, CubicPoly, LineBez, Nearest, ParamCurve, QuadBez, de_casteljau};
 pub use channel::Channel;
 pub use error::CurveError;
+pub use graph_curve::{Handle, HandleKind, KeySides, Side};
 pub use hermite::Hermite;
 pub use path::{BezierKnot, BezierPath, Continuity, Path2, PathKey, PathKind};
 pub use speed::{SpeedKey, SpeedProfile};
@@ -90,6 +94,8 @@ pub mod prelude {
     };
     #[doc(hidden)]
     pub use crate::error::CurveError;
+    #[doc(hidden)]
+    pub use crate::graph_curve::{Handle, HandleKind, KeySides, Side};
     #[doc(hidden)]
     pub use crate::hermite::Hermite;
     #[doc(hidden)]

@@ -14,6 +14,8 @@
 //! * `CubicBezier(x1, y1, x2, y2)`: the CSS `cubic-bezier()` / After Effects timing curve: the Bezier from (0,0) to (1,1)
 //!   with handles (x1,y1), (x2,y2), read as y against x (W3C CSS Easing Functions Level 1, section 2.2).
 //!   See [`CubicBezierTiming`] for the solver.
+//! * `Bezier`: the segment is the cubic Bezier in (frame, value) of the two keys' graph handles
+//!   ([`crate::graph_curve`]); a track evaluates it from the keys. `apply` alone has no handles and is linear.
 //!
 //! [`Timing::check`] says whether a timing is usable as written (finite parameters, a `Steps` count in
 //! `1..=`[`MAX_EASE_STEPS`]); files and editors refuse the others ([`TimingError`]).
@@ -59,6 +61,11 @@ pub enum Timing {
     Ease(EaseFunction),
     /// A CSS / After Effects cubic-Bezier timing curve.
     CubicBezier(CubicBezierTiming),
+    /// The graph editor's curve: the segment is the cubic Bezier in (frame, value) whose inner control points
+    /// are the leaving key's right handle and the next key's left handle, per value component
+    /// ([`crate::graph_curve::segment_value`]). Tracks evaluate it from their keys; [`Timing::apply`], which
+    /// sees no handles, treats it as `Linear`.
+    Bezier,
 }
 
 impl Timing {
@@ -94,7 +101,9 @@ impl Timing {
                     Err(TimingError::NotFinite)
                 }
             }
-            Timing::Step | Timing::Linear | Timing::SineBlend | Timing::Cubic => Ok(()),
+            Timing::Step | Timing::Linear | Timing::SineBlend | Timing::Cubic | Timing::Bezier => {
+                Ok(())
+            }
         }
     }
 
@@ -120,7 +129,8 @@ impl Timing {
                     0.0
                 }
             }
-            Timing::Linear => t,
+            // Bezier without its keys' handles: linear (the track evaluates the real curve).
+            Timing::Linear | Timing::Bezier => t,
             Timing::SineBlend => {
                 let s = (t * core::f32::consts::FRAC_PI_2).sin();
                 s * s
@@ -216,7 +226,7 @@ impl CubicBezierTiming {
 
 /// `3(1-u)^2 u a + 3(1-u) u^2 b + u^3`.
 #[inline]
-fn bez1(a: f64, b: f64, u: f64) -> f64 {
+pub(crate) fn bez1(a: f64, b: f64, u: f64) -> f64 {
     let mu = 1.0 - u;
     3.0 * mu * mu * u * a + 3.0 * mu * u * u * b + u * u * u
 }
@@ -228,7 +238,8 @@ fn bez1_deriv(a: f64, b: f64, u: f64) -> f64 {
 }
 
 /// Newton inside a bisection bracket for `bez1(x1, x2, u) = x`, with `x1, x2` in `[0, 1]` (monotone).
-fn solve_monotone_cubic(x1: f64, x2: f64, x: f64) -> f64 {
+/// Shared with [`crate::graph_curve`], whose segments reduce to the same normalised time polynomial.
+pub(crate) fn solve_monotone_cubic(x1: f64, x2: f64, x: f64) -> f64 {
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     let mut u = x;
     for _ in 0..64 {

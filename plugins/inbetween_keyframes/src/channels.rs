@@ -23,7 +23,10 @@ use bevy::prelude::{
     ReflectSerialize,
 };
 use bevy_math::Vec2;
-use inbetween_curves::{ConstantSpeed, Path2, PathKey, PathKind, SpeedProfile, Srgba, Timing};
+use inbetween_curves::{
+    ConstantSpeed, HandleKind, KeySides, Path2, PathKey, PathKind, Side, SpeedProfile, Srgba,
+    Timing,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::error::KeyframeError;
@@ -310,10 +313,67 @@ impl TranslationTrack {
         Ok(r)
     }
 
+    /// See [`Track::set_component`] (the position's x or y).
+    pub fn set_component(
+        &mut self,
+        frame: u32,
+        component: usize,
+        value: f32,
+    ) -> Result<f32, KeyframeError> {
+        let r = self.keys.set_component(frame, component, value)?;
+        self.invalidate();
+        Ok(r)
+    }
+
+    /// See [`Track::set_handle_kind`].
+    pub fn set_handle_kind(
+        &mut self,
+        frame: u32,
+        component: usize,
+        side: Side,
+        kind: HandleKind,
+    ) -> Result<KeySides, KeyframeError> {
+        let r = self.keys.set_handle_kind(frame, component, side, kind)?;
+        self.invalidate();
+        Ok(r)
+    }
+
+    /// See [`Track::set_handle_kinds`].
+    pub fn set_handle_kinds(
+        &mut self,
+        frame: u32,
+        kind: HandleKind,
+    ) -> Result<[KeySides; 2], KeyframeError> {
+        let r = self.keys.set_handle_kinds(frame, kind)?;
+        self.invalidate();
+        Ok(r)
+    }
+
+    /// See [`Track::move_handle`].
+    pub fn move_handle(
+        &mut self,
+        frame: u32,
+        component: usize,
+        side: Side,
+        dt: f32,
+        dv: f32,
+    ) -> Result<KeySides, KeyframeError> {
+        let r = self.keys.move_handle(frame, component, side, dt, dv)?;
+        self.invalidate();
+        Ok(r)
+    }
+
     /// Removes every key.
     pub fn clear(&mut self) {
         self.keys.clear();
         self.invalidate();
+    }
+
+    /// True when the position's x and y are sampled from the keys' graph curves: a linear path timed by key
+    /// times. On other paths and timing modes a `Timing::Bezier` key moves along the path linearly in time (as
+    /// `Timing::Linear`), so a graph editor shows those curves read-only.
+    pub fn graph_editable(&self) -> bool {
+        self.is_plain()
     }
 
     /// True when sampling needs no path (linear by key times): the fast path.

@@ -17,6 +17,20 @@ pub enum KeyframeError {
         /// Frame of the offending key.
         frame: u32,
     },
+    /// A handle offset was NaN, infinite or larger than [`crate::track::MAX_HANDLE_OFFSET`].
+    #[error("the handle of the key at frame {frame} is not finite or too large")]
+    NonFiniteHandle {
+        /// Frame of the key.
+        frame: u32,
+    },
+    /// A value component index past the channel's components.
+    #[error("component {component} does not exist (the value has {count})")]
+    NoComponent {
+        /// The index given.
+        component: usize,
+        /// How many components the value has.
+        count: usize,
+    },
     /// No key at the frame an edit named.
     #[error("no key at frame {frame}")]
     NoKeyAt {

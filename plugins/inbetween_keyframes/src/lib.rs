@@ -5,7 +5,10 @@
 //! timeline on the same API.
 //!
 //! * [`track`]: [`Track<T>`], keys sorted by frame in one `Vec` ([`Key`]: frame, value, [`Timing`]), edited through
-//!   methods that validate and return `Result`, sampled in O(log k), or O(1) during playback.
+//!   methods that validate and return `Result`, sampled in O(log k), or O(1) during playback. Keys leaving with
+//!   [`Timing::Bezier`] follow the graph editor's curves ([`Key::handles`], [`HandleKind`]), edited with
+//!   [`Track::move_handle`], [`Track::set_handle_kind`], [`Track::set_component`] or, for any channel,
+//!   [`TrackSet::edit_graph`].
 //! * [`channels`]: the components [`TranslationTrack`] (with a [`PathKind`] and a [`TranslationTiming`]: by key
 //!   times, constant speed, or a speed graph), [`RotationTrack`], [`ScaleTrack`], [`VerticesTrack`], [`FillTrack`].
 //! * [`clock`]: [`KeyframeClock`], frame rate 1 to 240, playhead, play/pause, [`LoopMode`], [`FrameRange`].
@@ -84,15 +87,17 @@ pub use channels::{
 };
 pub use clock::{FPS_RANGE, FrameRange, KeyframeClock, KeyframeClockData, LoopMode, fps_from_f64};
 pub use error::KeyframeError;
-pub use track::{Key, Segment, Track, TrackValue, timing_is_finite};
+pub use track::{
+    GraphKey, HandleSet, Key, MAX_HANDLE_OFFSET, Segment, Track, TrackValue, timing_is_finite,
+};
 pub use track_set::{
-    ChannelTrack, ChannelVisitor, Pose, TrackData, TrackQuery, TrackSet, dispatch, tracks_in,
-    unwrap_near,
+    ChannelTrack, ChannelVisitor, GraphEdit, Pose, TrackData, TrackQuery, TrackSet, dispatch,
+    tracks_in, unwrap_near,
 };
 
 pub use inbetween_curves::{
-    CatmullRomParam, Channel, CubicBezierTiming, PathKey, PathKind, SpeedKey, SpeedProfile, Srgba,
-    Timing,
+    CatmullRomParam, Channel, CubicBezierTiming, Handle, HandleKind, KeySides, PathKey, PathKind,
+    Side, SpeedKey, SpeedProfile, Srgba, Timing,
 };
 
 /// `use inbetween_keyframes::prelude::*;`: the components, the clock, the plugin, and the curve types keys use.
@@ -453,5 +458,7 @@ mod shapes {
     }
 }
 
+#[cfg(test)]
+mod graph_tests;
 #[cfg(test)]
 mod tests;

@@ -507,11 +507,12 @@ fn tracks_round_trip_through_ron() {
 #[test]
 fn key_sizes_are_small() {
     use core::mem::size_of;
-    // Timing is 24 bytes (EaseFunction::Steps holds a usize); keys are timing + frame + value, 8-aligned.
+    // Timing is 24 bytes (EaseFunction::Steps holds a usize); keys are frame + value + timing, 8-aligned,
+    // then 24 bytes of graph handles per value component (two sides of kind + dt + dv).
     assert!(size_of::<Timing>() <= 24, "{}", size_of::<Timing>());
-    assert!(size_of::<Key<f32>>() <= 32);
-    assert!(size_of::<Key<Vec2>>() <= 40);
-    assert!(size_of::<Key<PathKey>>() <= 56);
+    assert!(size_of::<Key<f32>>() <= 32 + 24);
+    assert!(size_of::<Key<Vec2>>() <= 40 + 48);
+    assert!(size_of::<Key<PathKey>>() <= 56 + 48);
     // Components stay small: sampling streams through them every frame.
     // (The playback copy keeps a one-byte timing shape, not the 24-byte `Timing`.)
     assert!(

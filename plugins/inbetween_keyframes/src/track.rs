@@ -9,6 +9,15 @@
 //! `t = (f - frame_i) / (frame_{i+1} - frame_i)`, value `lerp(v_i, v_{i+1}, timing_i.apply(t))` (the *leaving*
 //! key's timing shapes the segment). NaN counts as the first key's frame.
 //!
+//! **Graph curves.** A key leaving with [`Timing::Bezier`] makes its segment a cubic Bezier in (frame, value)
+//! per value component ([`TrackValue::component`]), with control points from the leaving key's right handles
+//! and the next key's left handles ([`Key::handles`], [`inbetween_curves::graph_curve`]). Handles of the
+//! automatic kinds (`AutoClamped`, the default, `Auto`, `Vector`) are derived from the neighbouring keys by
+//! every edit ([`Track::from_keys`], [`Track::insert`], [`Track::remove`], [`Track::move_key`],
+//! [`Track::set_value`], the handle edits), so they are always current when read or sampled. A colour under
+//! Bezier is mixed per sRGB channel (clamped to `[0, 1]`), not in Oklab as under the presets. The other timings
+//! ignore the handles, so version-1 documents keep their exact motion.
+//!
 //! **Finding the segment** costs O(log k) by binary search; during playback the track remembers the last segment
 //! (a relaxed atomic, so sampling needs only `&self` and runs in parallel) and checks it and the next one first,
 //! which makes forward playback O(1). The cursor changes speed only, never the result: the value depends on the
@@ -17,20 +26,68 @@
 use core::sync::atomic::{AtomicU32, Ordering};
 
 use bevy_math::Vec2;
+use inbetween_curves::graph_curve::{self, Handle, HandleKind, KeySides, Side};
 use inbetween_curves::{Interpolate, PathKey, Srgba, Timing};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::error::KeyframeError;
 
-/// A value a track can hold and interpolate.
+/// Largest magnitude of a handle offset an edit accepts (the file format's cap on every float).
+pub const MAX_HANDLE_OFFSET: f32 = 1.0e9;
+
+/// The graph handles of one key: one [`KeySides`] per value component. Implemented for `[KeySides; N]`.
+pub trait HandleSet:
+    Copy + PartialEq + core::fmt::Debug + Default + Send + Sync + 'static + Serialize + DeserializeOwned
+{
+    /// The sides of every component, in component order.
+    fn sides(&self) -> &[KeySides];
+    /// The same, to change.
+    fn sides_mut(&mut self) -> &mut [KeySides];
+    /// True when every side is `AutoClamped` (the default: nothing to store).
+    fn is_default(&self) -> bool {
+        self.sides().iter().all(KeySides::is_default)
+    }
+}
+
+impl<const N: usize> HandleSet for [KeySides; N]
+where
+    [KeySides; N]: Default + Serialize + DeserializeOwned,
+{
+    #[inline]
+    fn sides(&self) -> &[KeySides] {
+        self
+    }
+    #[inline]
+    fn sides_mut(&mut self) -> &mut [KeySides] {
+        self
+    }
+}
+
+/// A value a track can hold and interpolate, seen by the graph editor as `f32` components.
 pub trait TrackValue: Copy + PartialEq + core::fmt::Debug {
+    /// One [`KeySides`] per component (`[KeySides; N]` with `N` = `component_names().len()`).
+    type Handles: HandleSet;
     /// The value at fraction `t` from `a` to `b` (`t` as given: eases may overshoot `[0, 1]`).
     fn lerp(a: Self, b: Self, t: f32) -> Self;
     /// True when every component is finite (checked on every edit).
     fn is_finite(&self) -> bool;
+    /// The names of the components the graph editor shows, in index order.
+    fn component_names() -> &'static [&'static str];
+    /// Component `i` (0 when `i` is out of range).
+    fn component(&self, i: usize) -> f32;
+    /// Sets component `i` (nothing when `i` is out of range).
+    fn set_component(&mut self, i: usize, v: f32);
+    /// The value a Bezier segment gives once every component is set: as is, or clamped to its domain
+    /// (a colour's channels to `[0, 1]`).
+    #[inline]
+    fn bezier_finish(self) -> Self {
+        self
+    }
 }
 
 impl TrackValue for f32 {
+    type Handles = [KeySides; 1];
     #[inline]
     fn lerp(a: Self, b: Self, t: f32) -> Self {
         a + (b - a) * t
@@ -38,9 +95,23 @@ impl TrackValue for f32 {
     fn is_finite(&self) -> bool {
         f32::is_finite(*self)
     }
+    fn component_names() -> &'static [&'static str] {
+        &["value"]
+    }
+    #[inline]
+    fn component(&self, i: usize) -> f32 {
+        if i == 0 { *self } else { 0.0 }
+    }
+    #[inline]
+    fn set_component(&mut self, i: usize, v: f32) {
+        if i == 0 {
+            *self = v;
+        }
+    }
 }
 
 impl TrackValue for Vec2 {
+    type Handles = [KeySides; 2];
     #[inline]
     fn lerp(a: Self, b: Self, t: f32) -> Self {
         a + (b - a) * t
@@ -48,9 +119,25 @@ impl TrackValue for Vec2 {
     fn is_finite(&self) -> bool {
         Vec2::is_finite(*self)
     }
+    fn component_names() -> &'static [&'static str] {
+        &["x", "y"]
+    }
+    #[inline]
+    fn component(&self, i: usize) -> f32 {
+        self.to_array().get(i).copied().unwrap_or(0.0)
+    }
+    #[inline]
+    fn set_component(&mut self, i: usize, v: f32) {
+        match i {
+            0 => self.x = v,
+            1 => self.y = v,
+            _ => {}
+        }
+    }
 }
 
 impl TrackValue for [Vec2; 4] {
+    type Handles = [KeySides; 8];
     #[inline]
     fn lerp(a: Self, b: Self, t: f32) -> Self {
         core::array::from_fn(|i| a[i] + (b[i] - a[i]) * t)
@@ -58,9 +145,26 @@ impl TrackValue for [Vec2; 4] {
     fn is_finite(&self) -> bool {
         self.iter().all(|v| v.is_finite())
     }
+    /// Vertex `i / 2`, x for even `i`, y for odd.
+    fn component_names() -> &'static [&'static str] {
+        &[
+            "v0.x", "v0.y", "v1.x", "v1.y", "v2.x", "v2.y", "v3.x", "v3.y",
+        ]
+    }
+    #[inline]
+    fn component(&self, i: usize) -> f32 {
+        self.get(i / 2).map_or(0.0, |v| v.component(i % 2))
+    }
+    #[inline]
+    fn set_component(&mut self, i: usize, v: f32) {
+        if let Some(p) = self.get_mut(i / 2) {
+            p.set_component(i % 2, v);
+        }
+    }
 }
 
 impl TrackValue for Srgba {
+    type Handles = [KeySides; 4];
     /// Oklab mixing ([`inbetween_curves::value`]), clamped to `[0, 1]` per channel.
     #[inline]
     fn lerp(a: Self, b: Self, t: f32) -> Self {
@@ -69,9 +173,39 @@ impl TrackValue for Srgba {
     fn is_finite(&self) -> bool {
         self.r.is_finite() && self.g.is_finite() && self.b.is_finite() && self.a.is_finite()
     }
+    /// The sRGB-encoded channels and alpha.
+    fn component_names() -> &'static [&'static str] {
+        &["r", "g", "b", "a"]
+    }
+    #[inline]
+    fn component(&self, i: usize) -> f32 {
+        [self.r, self.g, self.b, self.a]
+            .get(i)
+            .copied()
+            .unwrap_or(0.0)
+    }
+    #[inline]
+    fn set_component(&mut self, i: usize, v: f32) {
+        match i {
+            0 => self.r = v,
+            1 => self.g = v,
+            2 => self.b = v,
+            3 => self.a = v,
+            _ => {}
+        }
+    }
+    /// Each channel clamped to `[0, 1]` (Bezier handles may overshoot).
+    #[inline]
+    fn bezier_finish(self) -> Self {
+        let c = |v: f32| v.clamp(0.0, 1.0);
+        Srgba::new(c(self.r), c(self.g), c(self.b), c(self.a))
+    }
 }
 
 impl TrackValue for PathKey {
+    /// The position's x and y. The path handles (`handle_in`, `handle_out`) are the motion path's shape in
+    /// space, not graph handles.
+    type Handles = [KeySides; 2];
     /// Positions (and handles) mix linearly; a path kind other than linear goes through [`inbetween_curves::Path2`]
     /// instead (see [`crate::TranslationTrack`]).
     #[inline]
@@ -85,11 +219,26 @@ impl TrackValue for PathKey {
     fn is_finite(&self) -> bool {
         self.position.is_finite() && self.handle_in.is_finite() && self.handle_out.is_finite()
     }
+    fn component_names() -> &'static [&'static str] {
+        &["x", "y"]
+    }
+    #[inline]
+    fn component(&self, i: usize) -> f32 {
+        self.position.component(i)
+    }
+    #[inline]
+    fn set_component(&mut self, i: usize, v: f32) {
+        self.position.set_component(i, v);
+    }
 }
 
-/// One key: a frame, a value, and how the value leaves for the next key.
+/// One key: a frame, a value, how the value leaves for the next key, and its graph handles.
+///
+/// The fields `frame`, `value` and `timing` come first in memory (`repr(C)`): sampling reads those, and the
+/// handles only under [`Timing::Bezier`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Key<T> {
+#[repr(C)]
+pub struct Key<T: TrackValue> {
     /// Frame number at the clock's frame rate.
     pub frame: u32,
     /// The value at that frame.
@@ -97,21 +246,66 @@ pub struct Key<T> {
     /// How the segment from this key to the next is timed (ignored on the last key).
     #[serde(default)]
     pub timing: Timing,
+    /// The graph handles, one [`KeySides`] per value component (see the module docs). The offsets of the
+    /// automatic kinds are derived by the track (and ignored by equality); a new key has `AutoClamped` sides.
+    #[serde(default, skip_serializing_if = "HandleSet::is_default")]
+    pub handles: T::Handles,
 }
 
-impl<T> Key<T> {
-    /// A key leaving with `timing`.
-    pub const fn new(frame: u32, value: T, timing: Timing) -> Self {
+impl<T: TrackValue> Key<T> {
+    /// A key leaving with `timing`, with automatic (`AutoClamped`) handles.
+    pub fn new(frame: u32, value: T, timing: Timing) -> Self {
         Self {
             frame,
             value,
             timing,
+            handles: T::Handles::default(),
         }
     }
 
     /// A key leaving linearly.
-    pub const fn linear(frame: u32, value: T) -> Self {
+    pub fn linear(frame: u32, value: T) -> Self {
         Self::new(frame, value, Timing::Linear)
+    }
+
+    /// This key with other handles.
+    pub fn with_handles(mut self, handles: T::Handles) -> Self {
+        self.handles = handles;
+        self
+    }
+}
+
+/// One key of one value component as the graph editor draws it: the key's point and its two handles as
+/// offsets ([`GraphKey::left_point`], [`GraphKey::right_point`] give them in (frame, value)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GraphKey {
+    /// The key's frame.
+    pub frame: u32,
+    /// The component's value at the key.
+    pub value: f32,
+    /// How the key leaves for the next (`Timing::Bezier` uses the handles).
+    pub timing: Timing,
+    /// The side towards the previous key.
+    pub left: Handle,
+    /// The side towards the next key.
+    pub right: Handle,
+}
+
+impl GraphKey {
+    /// The key in (frame, value).
+    pub fn point(&self) -> (f32, f32) {
+        (self.frame as f32, self.value)
+    }
+    /// The left handle's end in (frame, value).
+    pub fn left_point(&self) -> (f32, f32) {
+        (self.frame as f32 + self.left.dt, self.value + self.left.dv)
+    }
+    /// The right handle's end in (frame, value).
+    pub fn right_point(&self) -> (f32, f32) {
+        (
+            self.frame as f32 + self.right.dt,
+            self.value + self.right.dv,
+        )
     }
 }
 
@@ -194,7 +388,7 @@ pub enum Segment {
         deserialize = "T: Deserialize<'de> + TrackValue"
     )
 )]
-pub struct Track<T> {
+pub struct Track<T: TrackValue> {
     /// A boxed slice, not a `Vec`: 8 bytes less in every component (sampling streams through them), and edits
     /// rebuild the storage anyway. Holding before the first key or after the last (a finished channel) reads
     /// no key memory through the playback copy.
@@ -203,7 +397,7 @@ pub struct Track<T> {
     play: PlayCache<T>,
 }
 
-impl<T> Default for Track<T> {
+impl<T: TrackValue> Default for Track<T> {
     fn default() -> Self {
         Self {
             keys: Box::default(),
@@ -220,7 +414,7 @@ impl<T: TrackValue> TryFrom<Vec<Key<T>>> for Track<T> {
     }
 }
 
-impl<T> From<Track<T>> for Vec<Key<T>> {
+impl<T: TrackValue> From<Track<T>> for Vec<Key<T>> {
     fn from(track: Track<T>) -> Self {
         track.keys.into_vec()
     }
@@ -253,8 +447,36 @@ impl<T: TrackValue> Track<T> {
             cursor: Cursor::default(),
             play: PlayCache::default(),
         };
+        track.derive_handles(0, usize::MAX);
         track.refresh();
         Ok(track)
+    }
+
+    /// Recomputes the derived handle sides ([`graph_curve::derive_sides`]) of keys `from..=to` (clamped to the
+    /// track) from their neighbours.
+    fn derive_handles(&mut self, from: usize, to: usize) {
+        let n = self.keys.len();
+        if n == 0 {
+            return;
+        }
+        let to = to.min(n - 1);
+        let point = |k: &Key<T>, c: usize| (k.frame as f32, k.value.component(c));
+        for i in from..=to {
+            let components = self.keys[i].handles.sides().len();
+            for c in 0..components {
+                let prev = i.checked_sub(1).map(|p| point(&self.keys[p], c));
+                let next = self.keys.get(i + 1).map(|k| point(k, c));
+                let key = point(&self.keys[i], c);
+                if let Some(sides) = self.keys[i].handles.sides_mut().get_mut(c) {
+                    graph_curve::derive_sides(prev, key, next, sides);
+                }
+            }
+        }
+    }
+
+    /// Derives the handles of the keys around index `i` (its neighbours' automatic sides depend on it).
+    fn derive_around(&mut self, i: usize) {
+        self.derive_handles(i.saturating_sub(1), i.saturating_add(1));
     }
 
     /// Drops the playback copy after an edit.
@@ -324,11 +546,13 @@ impl<T: TrackValue> Track<T> {
         match self.search(key.frame) {
             Ok(i) => {
                 let old = core::mem::replace(&mut self.keys[i], key);
+                self.derive_around(i);
                 self.refresh();
                 Ok(Some(old))
             }
             Err(i) => {
                 self.edit(|keys| keys.insert(i, key));
+                self.derive_around(i);
                 Ok(None)
             }
         }
@@ -337,7 +561,12 @@ impl<T: TrackValue> Track<T> {
     /// Removes and returns the key at `frame`. Errors: no key there.
     pub fn remove(&mut self, frame: u32) -> Result<Key<T>, KeyframeError> {
         match self.search(frame) {
-            Ok(i) => Ok(self.edit(|keys| keys.remove(i))),
+            Ok(i) => {
+                let key = self.edit(|keys| keys.remove(i));
+                // Keys i - 1 and i are now neighbours.
+                self.derive_handles(i.saturating_sub(1), i);
+                Ok(key)
+            }
             Err(_) => Err(KeyframeError::NoKeyAt { frame }),
         }
     }
@@ -352,7 +581,7 @@ impl<T: TrackValue> Track<T> {
         if from == to {
             return Ok(None);
         }
-        Ok(self.edit(|keys| {
+        let replaced = self.edit(|keys| {
             let mut key = keys.remove(i);
             key.frame = to;
             match keys.binary_search_by_key(&to, |k| k.frame) {
@@ -362,7 +591,9 @@ impl<T: TrackValue> Track<T> {
                     None
                 }
             }
-        }))
+        });
+        self.derive_handles(0, usize::MAX);
+        Ok(replaced)
     }
 
     /// Sets how the key at `frame` leaves for the next one; returns the old timing. Errors: no key there, or a
@@ -388,8 +619,155 @@ impl<T: TrackValue> Track<T> {
             .search(frame)
             .map_err(|_| KeyframeError::NoKeyAt { frame })?;
         let old = core::mem::replace(&mut self.keys[i].value, value);
+        self.derive_around(i);
         self.refresh();
         Ok(old)
+    }
+
+    /// Sets component `component` of the value of the key at `frame` (a key moved in value on the graph);
+    /// returns the old component. Errors: no key there, no such component, a non-finite value.
+    pub fn set_component(
+        &mut self,
+        frame: u32,
+        component: usize,
+        value: f32,
+    ) -> Result<f32, KeyframeError> {
+        let i = self.key_component(frame, component)?;
+        let mut v = self.keys[i].value;
+        let old = v.component(component);
+        v.set_component(component, value);
+        self.set_value(frame, v)?;
+        Ok(old)
+    }
+
+    /// The index of the key at `frame`, checking that `component` exists.
+    fn key_component(&self, frame: u32, component: usize) -> Result<usize, KeyframeError> {
+        let count = T::component_names().len();
+        if component >= count {
+            return Err(KeyframeError::NoComponent { component, count });
+        }
+        self.search(frame)
+            .map_err(|_| KeyframeError::NoKeyAt { frame })
+    }
+
+    /// Sets the kind of one handle side of the key at `frame`; returns that component's old sides. Turning an
+    /// automatic side into `Aligned` or `Free` keeps its current offset (the curve does not jump); an `Aligned`
+    /// side turns collinear with the other side. Errors: no key there, no such component.
+    pub fn set_handle_kind(
+        &mut self,
+        frame: u32,
+        component: usize,
+        side: Side,
+        kind: HandleKind,
+    ) -> Result<KeySides, KeyframeError> {
+        let i = self.key_component(frame, component)?;
+        let sides = &mut self.keys[i].handles.sides_mut()[component];
+        let old = *sides;
+        sides.get_mut(side).kind = kind;
+        if kind == HandleKind::Aligned && sides.get(side.other()).kind == HandleKind::Aligned {
+            // Both aligned: this side follows the other.
+            let other = *sides.get(side.other());
+            let h = sides.get_mut(side);
+            let (dt, dv) = graph_curve::aligned_to((other.dt, other.dv), (h.dt, h.dv));
+            (h.dt, h.dv) = (side.clamp_dt(dt), dv);
+        }
+        self.derive_handles(i, i);
+        self.refresh();
+        Ok(old)
+    }
+
+    /// Sets every handle side of every component of the key at `frame` to `kind` (the dope sheet's "handle
+    /// type" for a key); returns the old handles. Errors: no key there.
+    pub fn set_handle_kinds(
+        &mut self,
+        frame: u32,
+        kind: HandleKind,
+    ) -> Result<T::Handles, KeyframeError> {
+        let i = self
+            .search(frame)
+            .map_err(|_| KeyframeError::NoKeyAt { frame })?;
+        let old = self.keys[i].handles;
+        for sides in self.keys[i].handles.sides_mut() {
+            sides.left.kind = kind;
+            sides.right.kind = kind;
+            if kind == HandleKind::Aligned {
+                let l = sides.left;
+                let (dt, dv) =
+                    graph_curve::aligned_to((l.dt, l.dv), (sides.right.dt, sides.right.dv));
+                (sides.right.dt, sides.right.dv) = (Side::Right.clamp_dt(dt), dv);
+            }
+        }
+        self.derive_handles(i, i);
+        self.refresh();
+        Ok(old)
+    }
+
+    /// Moves one handle of the key at `frame` to offset `(dt, dv)` from the key (frames, value units), with
+    /// Blender's rules: `dt` is clamped to the side (a left handle never points later than its key, a right
+    /// one never earlier); a moved `Auto`/`AutoClamped` side becomes `Aligned` (an automatic other side, except
+    /// `Vector`, becomes `Aligned` too, where it was), a moved `Vector` side becomes `Free`; an `Aligned` other
+    /// side turns to stay collinear, keeping its length; an `Aligned` side whose other side is not `Aligned`
+    /// only changes length (it stays collinear with that side). Returns that component's old sides.
+    ///
+    /// Errors (the track unchanged): no key there, no such component, `dt` or `dv` not finite or larger than
+    /// [`MAX_HANDLE_OFFSET`].
+    pub fn move_handle(
+        &mut self,
+        frame: u32,
+        component: usize,
+        side: Side,
+        dt: f32,
+        dv: f32,
+    ) -> Result<KeySides, KeyframeError> {
+        if !(dt.abs() <= MAX_HANDLE_OFFSET && dv.abs() <= MAX_HANDLE_OFFSET) {
+            return Err(KeyframeError::NonFiniteHandle { frame });
+        }
+        let i = self.key_component(frame, component)?;
+        let sides = &mut self.keys[i].handles.sides_mut()[component];
+        let old = *sides;
+        let moved = sides.get_mut(side);
+        let was = moved.kind;
+        moved.kind = match was {
+            HandleKind::Auto | HandleKind::AutoClamped => HandleKind::Aligned,
+            HandleKind::Vector => HandleKind::Free,
+            k => k,
+        };
+        (moved.dt, moved.dv) = (side.clamp_dt(dt), dv);
+        let (dt, dv) = (moved.dt, moved.dv);
+        let other = sides.get_mut(side.other());
+        if matches!(was, HandleKind::Auto | HandleKind::AutoClamped)
+            && matches!(other.kind, HandleKind::Auto | HandleKind::AutoClamped)
+        {
+            other.kind = HandleKind::Aligned;
+        }
+        if other.kind == HandleKind::Aligned {
+            let (odt, odv) = graph_curve::aligned_to((dt, dv), (other.dt, other.dv));
+            (other.dt, other.dv) = (side.other().clamp_dt(odt), odv);
+        }
+        self.derive_handles(i, i);
+        self.refresh();
+        Ok(old)
+    }
+
+    /// Key `index` as the graph draws component `component`: its point and both handle sides (derived sides
+    /// are current). `None` out of range.
+    pub fn graph_key(&self, index: usize, component: usize) -> Option<GraphKey> {
+        let k = self.keys.get(index)?;
+        let sides = k.handles.sides().get(component)?;
+        Some(GraphKey {
+            frame: k.frame,
+            value: k.value.component(component),
+            timing: k.timing,
+            left: sides.left,
+            right: sides.right,
+        })
+    }
+
+    /// Every key of component `component` as the graph draws it (empty when there is no such component).
+    pub fn graph_keys(&self, component: usize) -> Vec<GraphKey> {
+        (0..self.keys.len())
+            .filter_map(|i| self.graph_key(i, component))
+            .collect()
     }
 
     /// Removes every key.
@@ -461,14 +839,18 @@ impl<T: TrackValue> Track<T> {
             Segment::Hold(i) => self.keys[i].value,
             Segment::Between { index, .. } => {
                 let (a, b) = (&self.keys[index], &self.keys[index + 1]);
-                between(
-                    a.frame as f32,
-                    b.frame as f32,
-                    a.value,
-                    b.value,
-                    &a.timing,
-                    frame,
-                )
+                if a.timing == Timing::Bezier {
+                    bezier_between(a, b, frame)
+                } else {
+                    between(
+                        a.frame as f32,
+                        b.frame as f32,
+                        a.value,
+                        b.value,
+                        &a.timing,
+                        frame,
+                    )
+                }
             }
         })
     }
@@ -489,6 +871,10 @@ impl<T: TrackValue> Track<T> {
                 Shape::Step => between(p.lo, p.hi, p.a, p.b, &Timing::Step, frame),
                 Shape::SineBlend => between(p.lo, p.hi, p.a, p.b, &Timing::SineBlend, frame),
                 Shape::Cubic => between(p.lo, p.hi, p.a, p.b, &Timing::Cubic, frame),
+                Shape::Bezier => {
+                    let i = p.index as usize;
+                    bezier_between(&self.keys[i], &self.keys[i + 1], frame)
+                }
                 // Eases and Bezier timings stay with their key (24 bytes each would double the copy).
                 Shape::Other => between(
                     p.lo,
@@ -535,6 +921,10 @@ impl<T: TrackValue> Track<T> {
                         Shape::Step => &Timing::Step,
                         Shape::SineBlend => &Timing::SineBlend,
                         Shape::Cubic => &Timing::Cubic,
+                        Shape::Bezier => {
+                            let v = bezier_between(&self.keys[i], k, frame);
+                            return self.keep(v, play);
+                        }
                         Shape::Hold | Shape::Other => &self.keys[i].timing,
                     };
                     let v = between(play.lo, play.hi, play.a, play.b, timing, frame);
@@ -586,7 +976,11 @@ impl<T: TrackValue> Track<T> {
                     shape: Shape::of(&a.timing),
                     next: Shape::of(&b.timing),
                 };
-                let v = between(play.lo, play.hi, play.a, play.b, &a.timing, frame);
+                let v = if a.timing == Timing::Bezier {
+                    bezier_between(a, b, frame)
+                } else {
+                    between(play.lo, play.hi, play.a, play.b, &a.timing, frame)
+                };
                 (v, play)
             }
         };
@@ -604,7 +998,7 @@ impl<T: TrackValue> Track<T> {
             && frame < p.hi
         {
             return match p.shape {
-                Shape::Other => self.keys[p.index as usize].frame,
+                Shape::Other | Shape::Bezier => self.keys[p.index as usize].frame,
                 _ => 0,
             };
         }
@@ -622,7 +1016,7 @@ impl<T: TrackValue> Track<T> {
             && p.lo <= frame
             && frame < p.hi
         {
-            if p.shape == Shape::Other
+            if matches!(p.shape, Shape::Other | Shape::Bezier)
                 && let Some(k) = self.keys.get(p.index as usize)
             {
                 out[*len] = &k.frame;
@@ -654,6 +1048,31 @@ fn between<T: TrackValue>(lo: f32, hi: f32, a: T, b: T, timing: &Timing, frame: 
     T::lerp(a, b, timing.apply((frame - lo) / (hi - lo)))
 }
 
+/// The value between keys `a` and `b` (consecutive) when `a` leaves with [`Timing::Bezier`]: each component
+/// on its own cubic ([`graph_curve::segment_value`]), starting from the linear mix for any part of the value
+/// that is not a component (a path key's spatial handles). Exactly `a.value` at `a`'s frame. Out of line: the
+/// preset paths stay small where they are inlined.
+#[inline(never)]
+fn bezier_between<T: TrackValue>(a: &Key<T>, b: &Key<T>, frame: f32) -> T {
+    let (lo, hi) = (a.frame as f32, b.frame as f32);
+    if frame == lo {
+        return a.value;
+    }
+    let mut out = T::lerp(a.value, b.value, (frame - lo) / (hi - lo));
+    for (c, (ra, lb)) in a.handles.sides().iter().zip(b.handles.sides()).enumerate() {
+        let (r, l) = (ra.right, lb.left);
+        let v = graph_curve::segment_value(
+            (lo, a.value.component(c)),
+            (r.dt, r.dv),
+            (hi, b.value.component(c)),
+            (l.dt, l.dv),
+            frame,
+        );
+        out.set_component(c, v);
+    }
+    out.bezier_finish()
+}
+
 /// A copy of the segment last sampled by [`Track::sample_mut`]: frames `[lo, hi)`, its two values and the shape
 /// of its timing (the leaving key `index` holds an ease or Bezier timing), or a held value.
 #[derive(Debug, Clone, Copy)]
@@ -677,6 +1096,8 @@ enum Shape {
     Step,
     SineBlend,
     Cubic,
+    /// `Timing::Bezier`: the graph curve of keys `index` and `index + 1`.
+    Bezier,
     /// `Timing::Ease` or `Timing::CubicBezier`: the timing of key `index`.
     Other,
 }
@@ -689,6 +1110,7 @@ impl Shape {
             Timing::Step => Shape::Step,
             Timing::SineBlend => Shape::SineBlend,
             Timing::Cubic => Shape::Cubic,
+            Timing::Bezier => Shape::Bezier,
             Timing::Ease(_) | Timing::CubicBezier(_) => Shape::Other,
         }
     }

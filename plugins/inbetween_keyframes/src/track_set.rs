@@ -8,10 +8,11 @@ use bevy::ecs::system::EntityCommands;
 use bevy::ecs::world::{EntityRef, EntityWorldMut};
 use bevy::prelude::{Component, Entity, Query};
 use bevy_math::Vec2;
-use inbetween_curves::{Channel, PathKey, Srgba, Timing};
+use inbetween_curves::{Channel, HandleKind, PathKey, Side, Srgba, Timing};
 
 use crate::channels::{FillTrack, RotationTrack, ScaleTrack, TranslationTrack, VerticesTrack};
-use crate::track::{Key, Track, TrackValue};
+use crate::error::KeyframeError;
+use crate::track::{GraphKey, Key, Track, TrackValue};
 
 /// What a shape looks like at one moment: the values a key records.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,6 +53,14 @@ pub trait ChannelTrack: Component + Clone + PartialEq + Default {
     fn slot(set: &TrackSet) -> &Option<Self>;
     /// The track's place in a set, to change.
     fn slot_mut(set: &mut TrackSet) -> &mut Option<Self>;
+    /// Component `component` of the value this track plays at `frame` (what the canvas shows).
+    fn sample_component(&self, component: usize, frame: f32) -> Option<f32> {
+        self.track().sample(frame).map(|v| v.component(component))
+    }
+    /// Whether the graph curves are what plays (see [`TranslationTrack::graph_editable`]).
+    fn graph_editable(&self) -> bool {
+        true
+    }
 }
 
 impl ChannelTrack for TranslationTrack {
@@ -69,6 +78,12 @@ impl ChannelTrack for TranslationTrack {
     }
     fn value_at(&self, _frame: u32, pose: &Pose) -> Option<PathKey> {
         Some(PathKey::at(pose.translation))
+    }
+    fn sample_component(&self, component: usize, frame: f32) -> Option<f32> {
+        self.sample(frame).map(|p| p.component(component))
+    }
+    fn graph_editable(&self) -> bool {
+        TranslationTrack::graph_editable(self)
     }
     fn slot(set: &TrackSet) -> &Option<Self> {
         &set.translation
@@ -445,6 +460,123 @@ impl TrackSet {
         dispatch(channel, SetTiming(self, frames, timing));
     }
 
+    /// Sets every handle side of the keys at `frames` of `channel` to `kind` (see
+    /// [`Track::set_handle_kinds`]); frames with no key are skipped.
+    pub fn set_handle_kinds(&mut self, channel: Channel, frames: &[u32], kind: HandleKind) {
+        struct SetKinds<'a>(&'a mut TrackSet, &'a [u32], HandleKind);
+        impl ChannelVisitor for SetKinds<'_> {
+            type Output = ();
+            fn visit<C: ChannelTrack>(self) {
+                if let Some(t) = C::slot_mut(self.0) {
+                    let mut keys = t.track().clone();
+                    for &frame in self.1 {
+                        let _ = keys.set_handle_kinds(frame, self.2);
+                    }
+                    *t = t.with_track(keys);
+                }
+            }
+        }
+        dispatch(channel, SetKinds(self, frames, kind));
+    }
+
+    /// One edit of one key's graph data in `channel`, whichever channel it is: the panel's entry point.
+    /// Errors as the [`Track`] method it calls; no track is [`KeyframeError::NoKeyAt`]. The set is unchanged
+    /// on error.
+    pub fn edit_graph(&mut self, channel: Channel, edit: GraphEdit) -> Result<(), KeyframeError> {
+        struct Edit<'a>(&'a mut TrackSet, GraphEdit);
+        impl ChannelVisitor for Edit<'_> {
+            type Output = Result<(), KeyframeError>;
+            fn visit<C: ChannelTrack>(self) -> Result<(), KeyframeError> {
+                let frame = self.1.frame();
+                let Some(t) = C::slot_mut(self.0) else {
+                    return Err(KeyframeError::NoKeyAt { frame });
+                };
+                let mut keys = t.track().clone();
+                match self.1 {
+                    GraphEdit::MoveHandle {
+                        frame,
+                        component,
+                        side,
+                        dt,
+                        dv,
+                    } => keys.move_handle(frame, component, side, dt, dv).map(drop)?,
+                    GraphEdit::SetHandleKind {
+                        frame,
+                        component,
+                        side,
+                        kind,
+                    } => keys
+                        .set_handle_kind(frame, component, side, kind)
+                        .map(drop)?,
+                    GraphEdit::SetComponent {
+                        frame,
+                        component,
+                        value,
+                    } => keys.set_component(frame, component, value).map(drop)?,
+                    GraphEdit::SetTiming { frame, timing } => {
+                        keys.set_timing(frame, timing).map(drop)?
+                    }
+                }
+                *t = t.with_track(keys);
+                Ok(())
+            }
+        }
+        dispatch(channel, Edit(self, edit))
+    }
+
+    /// The names of `channel`'s value components (the graph's channel tree), in index order.
+    pub fn component_names(channel: Channel) -> &'static [&'static str] {
+        struct Names;
+        impl ChannelVisitor for Names {
+            type Output = &'static [&'static str];
+            fn visit<C: ChannelTrack>(self) -> &'static [&'static str] {
+                <C::Value as TrackValue>::component_names()
+            }
+        }
+        dispatch(channel, Names)
+    }
+
+    /// Every key of component `component` of `channel` as the graph draws it (empty when not animated).
+    pub fn graph_keys(&self, channel: Channel, component: usize) -> Vec<GraphKey> {
+        struct Keys<'a>(&'a TrackSet, usize);
+        impl ChannelVisitor for Keys<'_> {
+            type Output = Vec<GraphKey>;
+            fn visit<C: ChannelTrack>(self) -> Vec<GraphKey> {
+                C::slot(self.0)
+                    .as_ref()
+                    .map_or_else(Vec::new, |t| t.track().graph_keys(self.1))
+            }
+        }
+        dispatch(channel, Keys(self, component))
+    }
+
+    /// Component `component` of `channel` as it plays at `frame` (the curve to draw), `None` when not
+    /// animated.
+    pub fn sample_component(&self, channel: Channel, component: usize, frame: f32) -> Option<f32> {
+        struct Sample<'a>(&'a TrackSet, usize, f32);
+        impl ChannelVisitor for Sample<'_> {
+            type Output = Option<f32>;
+            fn visit<C: ChannelTrack>(self) -> Option<f32> {
+                C::slot(self.0).as_ref()?.sample_component(self.1, self.2)
+            }
+        }
+        dispatch(channel, Sample(self, component, frame))
+    }
+
+    /// Whether `channel`'s graph curves are what plays, so handles may be edited (false for a translation
+    /// on a curved path or another timing mode; see [`TranslationTrack::graph_editable`]). False when not
+    /// animated.
+    pub fn graph_editable(&self, channel: Channel) -> bool {
+        struct Editable<'a>(&'a TrackSet);
+        impl ChannelVisitor for Editable<'_> {
+            type Output = bool;
+            fn visit<C: ChannelTrack>(self) -> bool {
+                C::slot(self.0).as_ref().is_some_and(|t| t.graph_editable())
+            }
+        }
+        dispatch(channel, Editable(self))
+    }
+
     /// The tracks of one [`TrackData`] query item.
     pub fn from_item(
         (translation, rotation, scale, vertices, fill): (
@@ -516,6 +648,63 @@ impl TrackSet {
         let mut set = self;
         for channel in Channel::ALL {
             dispatch(channel, Insert(&mut set, commands));
+        }
+    }
+}
+
+/// One edit of one key's graph data ([`TrackSet::edit_graph`]): what a graph panel turns a gesture into.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GraphEdit {
+    /// [`Track::move_handle`].
+    MoveHandle {
+        /// The key's frame.
+        frame: u32,
+        /// The value component.
+        component: usize,
+        /// Which handle.
+        side: Side,
+        /// New offset in frames from the key.
+        dt: f32,
+        /// New offset in value units from the key.
+        dv: f32,
+    },
+    /// [`Track::set_handle_kind`].
+    SetHandleKind {
+        /// The key's frame.
+        frame: u32,
+        /// The value component.
+        component: usize,
+        /// Which side.
+        side: Side,
+        /// The new kind.
+        kind: HandleKind,
+    },
+    /// [`Track::set_component`]: a key moved in value.
+    SetComponent {
+        /// The key's frame.
+        frame: u32,
+        /// The value component.
+        component: usize,
+        /// The new value.
+        value: f32,
+    },
+    /// [`Track::set_timing`]: the segment's interpolation.
+    SetTiming {
+        /// The key's frame.
+        frame: u32,
+        /// The new timing.
+        timing: Timing,
+    },
+}
+
+impl GraphEdit {
+    /// The frame of the key edited.
+    pub fn frame(&self) -> u32 {
+        match *self {
+            GraphEdit::MoveHandle { frame, .. }
+            | GraphEdit::SetHandleKind { frame, .. }
+            | GraphEdit::SetComponent { frame, .. }
+            | GraphEdit::SetTiming { frame, .. } => frame,
         }
     }
 }
