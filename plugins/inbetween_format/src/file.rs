@@ -231,10 +231,13 @@ pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, Scene
     // The fast reader takes the plain RON this crate writes; anything else, and every error, is
     // read again by `ron` (which gives the line and column). It counts nesting as the cap does
     // (every bracket it opens), so what it accepts is within the cap.
-    if let Ok(doc) = ron_reader::document(text, limits.max_ron_depth)
-        && doc.format == FORMAT
-    {
-        return Ok(doc);
+    if let Ok(doc) = ron_reader::document(text, limits.max_ron_depth) {
+        if doc.format == FORMAT {
+            return Ok(doc);
+        }
+        if let Some(doc) = migrate::upgrade_read_as_current(doc) {
+            return Ok(doc);
+        }
     }
     if let Some(offset) = messages::too_deep(text, limits.max_ron_depth) {
         return Err(SceneError::too_deep(text, offset, limits.max_ron_depth));
@@ -242,7 +245,13 @@ pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, Scene
     let options = ron_options(limits);
     match options.from_str::<SceneFile>(text) {
         Ok(doc) if doc.format == FORMAT => Ok(doc),
-        Ok(doc) => migrate::from_format(doc.format, text, &options),
+        Ok(doc) => {
+            let found = doc.format;
+            match migrate::upgrade_read_as_current(doc) {
+                Some(doc) => Ok(doc),
+                None => migrate::from_format(found, text, &options),
+            }
+        }
         Err(error) => match probe_format(text, &options) {
             Some(found) if found != FORMAT => migrate::from_format(found, text, &options),
             _ => Err(SceneError::from_ron(error, text)),

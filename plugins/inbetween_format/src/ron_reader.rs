@@ -22,7 +22,7 @@
 
 use serde::de::{self, Deserialize, DeserializeSeed, IntoDeserializer, Visitor};
 
-use crate::schema::{Key, PathKind, SceneFile, Timing, TimingMode, TrackRecord};
+use crate::schema::{HandleRecord, Key, PathKind, SceneFile, Timing, TimingMode, TrackRecord};
 
 /// Not read here: not in the subset, or not valid. The caller asks `ron`, which says why; so
 /// this carries nothing (and a `Result` of it fits in registers, which the hot path feels).
@@ -327,7 +327,8 @@ impl<'de> Reader<'de> {
         Ok(out)
     }
 
-    /// `(frame, value)` or `(frame, value, timing)`, as `Key`'s `Deserialize` reads them.
+    /// `(frame, value)`, `(frame, value, timing)` or `(frame, value, timing, handles)`, as
+    /// `Key`'s `Deserialize` reads them (the rare handles through serde).
     #[inline]
     fn key<T: KeyValue>(&mut self) -> Result<Key<T>> {
         self.open(b'(')?;
@@ -336,6 +337,7 @@ impl<'de> Reader<'de> {
         let value = T::read(self)?;
         self.skip_ws()?;
         let mut timing = Timing::Linear;
+        let mut handles = Vec::new();
         if self.peek() == Some(b',') {
             self.pos += 1;
             self.skip_ws()?;
@@ -344,11 +346,19 @@ impl<'de> Reader<'de> {
                 self.skip_ws()?;
                 if self.peek() == Some(b',') {
                     self.pos += 1;
+                    self.skip_ws()?;
+                    if self.peek() != Some(b')') {
+                        handles = Vec::<HandleRecord>::deserialize(&mut *self)?;
+                        self.skip_ws()?;
+                        if self.peek() == Some(b',') {
+                            self.pos += 1;
+                        }
+                    }
                 }
             }
         }
         self.close(b')')?;
-        Ok(Key::new(frame, value, timing))
+        Ok(Key::new(frame, value, timing).with_handles(handles))
     }
 
     /// A timing: the unit variants directly, the others through serde.
@@ -360,6 +370,7 @@ impl<'de> Reader<'de> {
             Some("Linear") => Some(Timing::Linear),
             Some("SineBlend") => Some(Timing::SineBlend),
             Some("Cubic") => Some(Timing::Cubic),
+            Some("Bezier") => Some(Timing::Bezier),
             _ => None,
         };
         match unit {

@@ -259,22 +259,29 @@ impl<'a> Writer<'a> {
     }
 
     /// One key, as `Key`'s `Serialize` writes it: `(frame, value)` when it leaves linearly,
-    /// else `(frame, value, timing)`.
+    /// else `(frame, value, timing)`, and `(frame, value, timing, handles)` with handles.
     #[inline]
     fn key<T: KeyText>(&mut self, key: &Key<T>) -> Result {
         self.out.push_str("(");
         self.out.push_u32(key.frame);
         self.out.push_str(", ");
         key.value.write(self);
+        let handles = !key.handles.is_empty();
         match key.timing {
-            Timing::Linear => {}
+            Timing::Linear if !handles => {}
+            Timing::Linear => self.out.push_str(", Linear"),
             Timing::Step => self.out.push_str(", Step"),
             Timing::SineBlend => self.out.push_str(", SineBlend"),
             Timing::Cubic => self.out.push_str(", Cubic"),
+            Timing::Bezier => self.out.push_str(", Bezier"),
             ref other => {
                 self.out.push_str(", ");
                 other.serialize(&mut *self)?;
             }
+        }
+        if handles {
+            self.out.push_str(", ");
+            key.handles.serialize(&mut *self)?;
         }
         self.out.push_str(")");
         Ok(())

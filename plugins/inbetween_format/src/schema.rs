@@ -5,8 +5,15 @@
 //! [`crate::migrate`]) when a change is not backwards compatible.
 //!
 //! Every vector is a `[f32; N]` array, written as a RON tuple `(x, y)`; every colour is sRGBA
-//! `(r, g, b, a)` in `0..=1`; every angle is radians. Keys are tuples too: `(frame, value)` or
-//! `(frame, value, timing)`, one per line.
+//! `(r, g, b, a)` in `0..=1`; every angle is radians. Keys are tuples too: `(frame, value)`,
+//! `(frame, value, timing)` or, with graph handles, `(frame, value, timing, [handle, ...])`, one
+//! per line.
+//!
+//! **Format 2** added the graph editor's curves: the timing `Bezier` and a key's graph handles,
+//! each `(component, side, kind)` such as `(1, Right, Free(2.5, -0.4))`, written only for the
+//! sides that are not `AutoClamped` (the default); `Auto` and `Vector` sides store no offsets
+//! (they are derived from the neighbouring keys). A format-1 document reads as format 2 with no
+//! handles and the same timings, so it plays exactly as before ([`crate::migrate`]).
 //!
 //! Every field of every record is known: a file with a field this schema does not have is refused
 //! with the field, its place and the nearest known name (so a misspelt `trakcs:` is never silently
@@ -17,14 +24,14 @@
 //! `inbetween_scene::collect_scene` produces canonical documents, and a canonical document survives
 //! spawn-then-collect and save-then-load unchanged.
 
-pub use inbetween_curves::{CatmullRomParam, CubicBezierTiming, PathKind, SpeedKey, Timing};
+pub use inbetween_curves::{CatmullRomParam, CubicBezierTiming, PathKind, Side, SpeedKey, Timing};
 use serde::{Deserialize, Serialize};
 
 use crate::whole::{self, Whole};
 
 /// The format number this build writes. Files with a lower number are migrated on load, files
 /// with a higher one are refused ([`crate::SceneError::TooNew`]).
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 
 /// The frame rates a document may have: whole frames per second in `1..=240`, the range of
 /// `inbetween_keyframes::KeyframeClock` (the runtime checks that the two agree at compile time).
@@ -310,12 +317,13 @@ impl TrackRecord {
     }
 }
 
-/// A key: a whole frame number, a value, and how the value leaves for the next key (the same
-/// fields as `inbetween_keyframes::Key`).
+/// A key: a whole frame number, a value, how the value leaves for the next key, and its graph
+/// handles (the same fields as `inbetween_keyframes::Key`).
 ///
-/// Written as a tuple, `(frame, value)` for a linear key and `(frame, value, timing)` otherwise,
-/// one key per line: keys are most of a document, so they are kept short.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Written as a tuple, `(frame, value)` for a linear key with no stored handles,
+/// `(frame, value, timing)` otherwise, and `(frame, value, timing, [handle, ...])` when it has
+/// handles, one key per line: keys are most of a document, so they are kept short.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Key<T> {
     /// Frame number at the document's frame rate.
     pub frame: u32,
@@ -323,17 +331,105 @@ pub struct Key<T> {
     pub value: T,
     /// Timing of the segment to the next key (ignored on the last key).
     pub timing: Timing,
+    /// The graph handle sides that are not `AutoClamped`, at most one per component and side
+    /// (canonical: by component, then left before right). Format 2.
+    pub handles: Vec<HandleRecord>,
+}
+
+/// One graph handle side of one value component of a key (format 2): the component's index
+/// (`0` for a rotation; `x`, `y` for a translation or scale; `r, g, b, a` for a fill; vertex
+/// `i / 2`'s x or y for vertices), the side, and how it is set.
+///
+/// Written `(component, side, kind)`, e.g. `(0, Left, Vector)` or `(1, Right, Free(2.5, -0.4))`.
+#[derive(Serialize, Clone, Copy, Debug, PartialEq)]
+pub struct HandleRecord(
+    /// The value component.
+    pub u32,
+    /// Which side of the key.
+    pub Side,
+    /// Its kind (and offsets, for the stored kinds).
+    pub HandleSpec,
+);
+
+impl<'de> Deserialize<'de> for HandleRecord {
+    /// As the derived form, with the component read as a whole number (a fraction or a
+    /// negative is refused naming the field, as the key frame is).
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct HandleVisitor;
+        impl<'de> serde::de::Visitor<'de> for HandleVisitor {
+            type Value = HandleRecord;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a graph handle: (component, side, kind)")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<HandleRecord, A::Error> {
+                use serde::de::Error;
+                let component = seq
+                    .next_element_seed(Whole::<u32>::new(
+                        "handle component",
+                        whole::range::HANDLE_COMPONENT,
+                    ))?
+                    .ok_or_else(|| A::Error::invalid_length(0, &self))?;
+                let side = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(1, &self))?;
+                let spec = seq
+                    .next_element()?
+                    .ok_or_else(|| A::Error::invalid_length(2, &self))?;
+                Ok(HandleRecord(component, side, spec))
+            }
+        }
+        deserializer.deserialize_tuple_struct("HandleRecord", 3, HandleVisitor)
+    }
+}
+
+/// How a graph handle side is set (mirrors `inbetween_curves::HandleKind`; `AutoClamped`, the
+/// default, is never written). Offsets are `(frames, value units)` from the key: a `Left` side's
+/// frame offset is at most 0, a `Right` side's at least 0.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub enum HandleSpec {
+    /// Smooth, derived from the neighbours (may overshoot).
+    Auto,
+    /// Points at the neighbouring key, derived.
+    Vector,
+    /// Stored, collinear with the other side.
+    Aligned(f32, f32),
+    /// Stored, independent.
+    Free(f32, f32),
+}
+
+impl HandleSpec {
+    /// The stored offsets `(dt, dv)`, for the kinds that store them.
+    pub fn offsets(&self) -> Option<(f32, f32)> {
+        match *self {
+            HandleSpec::Aligned(dt, dv) | HandleSpec::Free(dt, dv) => Some((dt, dv)),
+            HandleSpec::Auto | HandleSpec::Vector => None,
+        }
+    }
 }
 
 impl<T: Serialize> Serialize for Key<T> {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeTuple;
         let linear = is_linear(&self.timing);
-        let mut tuple = serializer.serialize_tuple(if linear { 2 } else { 3 })?;
+        let handles = !self.handles.is_empty();
+        let len = if handles {
+            4
+        } else if linear {
+            2
+        } else {
+            3
+        };
+        let mut tuple = serializer.serialize_tuple(len)?;
         tuple.serialize_element(&self.frame)?;
         tuple.serialize_element(&self.value)?;
-        if !linear {
+        if len > 2 {
             tuple.serialize_element(&self.timing)?;
+        }
+        if handles {
+            tuple.serialize_element(&self.handles)?;
         }
         tuple.end()
     }
@@ -347,7 +443,9 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Key<T> {
             type Value = Key<T>;
 
             fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str("a key: (frame, value) or (frame, value, timing)")
+                f.write_str(
+                    "a key: (frame, value), (frame, value, timing) or (frame, value, timing, handles)",
+                )
             }
 
             fn visit_seq<A: serde::de::SeqAccess<'de>>(
@@ -362,15 +460,17 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Key<T> {
                     .next_element()?
                     .ok_or_else(|| A::Error::invalid_length(1, &self))?;
                 let timing = seq.next_element()?.unwrap_or(Timing::Linear);
+                let handles = seq.next_element()?.unwrap_or_default();
                 Ok(Key {
                     frame,
                     value,
                     timing,
+                    handles,
                 })
             }
         }
 
-        deserializer.deserialize_tuple(3, KeyVisitor(std::marker::PhantomData))
+        deserializer.deserialize_tuple(4, KeyVisitor(std::marker::PhantomData))
     }
 }
 
@@ -381,7 +481,14 @@ impl<T> Key<T> {
             frame,
             value,
             timing,
+            handles: Vec::new(),
         }
+    }
+
+    /// This key with graph handles.
+    pub fn with_handles(mut self, handles: Vec<HandleRecord>) -> Self {
+        self.handles = handles;
+        self
     }
 
     /// A key leaving linearly.

@@ -15,7 +15,10 @@
 //! * **Tracks**: the shape exists; one track per channel of a shape; keys sorted by frame (at
 //!   most one per frame), each frame in `0..=max_frames`; timings usable as written (a `Steps`
 //!   count in 1 to 10,000, finite parameters); fill keys in `0..=1` (every bad component named);
-//!   a speed graph has keys, speeds at least 0 and times in order; handles none or one pair per key.
+//!   a speed graph has keys, speeds at least 0 and times in order; handles none or one pair per key;
+//!   graph handles (format 2) name a component the channel has, at most once per component and
+//!   side, with finite offsets and a frame offset on their side (`Left` at most 0, `Right` at
+//!   least 0).
 //! * **IK chains**: root, effector and target exist; the effector is a descendant of the root and
 //!   not the root itself; the target is outside the chain; `tolerance` positive;
 //!   `max_iterations` in 1 to [`MAX_IK_ITERATIONS`] (10,000).
@@ -70,6 +73,8 @@ pub enum TrackPart {
     SpeedKey(usize),
     /// The handle of [`Place::Track`]'s key: 0 the in-handle, 1 the out-handle.
     Handle(usize),
+    /// The graph handle with this index in [`Place::Track`]'s key's `handles`.
+    GraphHandle(usize),
 }
 
 impl fmt::Display for Place {
@@ -92,6 +97,10 @@ impl fmt::Display for Place {
                         write!(f, " handle {side} ({which}) of key {key}")
                     }
                     (Some(TrackPart::Handle(side)), None) => write!(f, " handle {side}"),
+                    (Some(TrackPart::GraphHandle(i)), Some(key)) => {
+                        write!(f, " graph handle {i} of key {key}")
+                    }
+                    (Some(TrackPart::GraphHandle(i)), None) => write!(f, " graph handle {i}"),
                     (None, Some(key)) => write!(f, " key {key}"),
                     (None, None) => Ok(()),
                 }
@@ -280,6 +289,14 @@ pub enum ProblemKind {
         count: usize,
         /// Number of keys.
         keys: usize,
+    },
+    /// Two graph handles of one key name the same component and side.
+    #[error("a second handle for component {component}, side {side:?}")]
+    DuplicateHandle {
+        /// The component.
+        component: u32,
+        /// The side.
+        side: Side,
     },
     /// The keyframe crate refused the track when it was spawned.
     #[error("refused by the keyframe tracks: {reason}")]
@@ -776,6 +793,9 @@ impl Validator<'_> {
                     Err(error) => self.push(at, ProblemKind::Timing(error)),
                 }
             }
+            if !key.handles.is_empty() {
+                self.graph_handles(&at, key.value.floats().len(), &key.handles);
+            }
             if let Some(prev) = previous
                 && key.frame <= prev
             {
@@ -788,6 +808,52 @@ impl Validator<'_> {
                 );
             }
             previous = Some(key.frame);
+        }
+    }
+
+    /// A key's graph handles (format 2); `components` is how many the channel's value has.
+    fn graph_handles(&mut self, at: &Place, components: usize, handles: &[HandleRecord]) {
+        for (j, &HandleRecord(component, side, spec)) in handles.iter().enumerate() {
+            let place = match *at {
+                Place::Track {
+                    index,
+                    shape,
+                    channel,
+                    key,
+                    ..
+                } => Place::Track {
+                    index,
+                    shape,
+                    channel,
+                    key,
+                    part: Some(TrackPart::GraphHandle(j)),
+                },
+                other => other,
+            };
+            if component as usize >= components {
+                let rule = format!("a component from 0 to {}", components.saturating_sub(1));
+                self.out_of_range(place, "handle component", component, rule);
+            }
+            if handles[..j]
+                .iter()
+                .any(|h| h.0 == component && h.1 == side)
+            {
+                self.push(place, ProblemKind::DuplicateHandle { component, side });
+            }
+            if let Some((dt, dv)) = spec.offsets() {
+                self.nums(&place, "handle offset", &[dt, dv]);
+                let wrong_side = match side {
+                    Side::Left => dt > 0.0,
+                    Side::Right => dt < 0.0,
+                };
+                if wrong_side {
+                    let rule = match side {
+                        Side::Left => "a left handle's frame offset is at most 0",
+                        Side::Right => "a right handle's frame offset is at least 0",
+                    };
+                    self.out_of_range(place, "handle frame offset", dt, rule.to_owned());
+                }
+            }
         }
     }
 

@@ -30,6 +30,9 @@ pub(crate) mod range {
     pub const FRAMES: &str = "1 to 10000000";
     /// `0..=`[`crate::Limits::max_frames`].
     pub const KEY_FRAME: &str = "0 to 10000000";
+    /// The most components a channel has (a quad's 8 vertex coordinates); validation checks
+    /// each channel's own count.
+    pub const HANDLE_COMPONENT: &str = "0 to 7";
     /// Any `u64`.
     pub const ID: &str = "0 to 18446744073709551615";
     /// `1..=`[`crate::validate::MAX_IK_ITERATIONS`].

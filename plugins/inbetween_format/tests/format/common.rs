@@ -121,12 +121,18 @@ pub fn sample() -> SceneFile {
                             y2: 1.0,
                         }),
                     ),
+                    Key::new(24, 1.5, Timing::Bezier).with_handles(vec![
+                        HandleRecord(0, Side::Left, HandleSpec::Vector),
+                        HandleRecord(0, Side::Right, HandleSpec::Free(4.5, -0.25)),
+                    ]),
                     Key::linear(48, std::f32::consts::TAU),
                 ],
             },
             TrackRecord::Scale {
                 shape: 2,
-                keys: vec![Key::new(0, [1.0, 1.0], Timing::Step)],
+                keys: vec![Key::new(0, [1.0, 1.0], Timing::Step).with_handles(vec![
+                    HandleRecord(1, Side::Left, HandleSpec::Aligned(-2.0, 0.5)),
+                ])],
             },
             TrackRecord::Vertices {
                 shape: 2,
@@ -236,21 +242,37 @@ fn timing() -> impl Strategy<Value = Timing> {
         1 => Just(Timing::Ease(EaseFunction::BounceOut)),
         1 => (1usize..5).prop_map(|n| Timing::Ease(EaseFunction::Steps(n, bevy_math::curve::JumpAt::End))),
         1 => (unit(), num(), unit(), num()).prop_map(|(x1, y1, x2, y2)| Timing::CubicBezier(CubicBezierTiming { x1, y1, x2, y2 })),
+        2 => Just(Timing::Bezier),
+    ]
+}
+
+/// Graph handles of one key (format 2): none mostly, else valid sides of component 0 (which every
+/// channel has).
+fn graph_handles() -> impl Strategy<Value = Vec<HandleRecord>> {
+    prop_oneof![
+        4 => Just(Vec::new()),
+        1 => Just(vec![HandleRecord(0, Side::Left, HandleSpec::Vector)]),
+        1 => (unit(), num()).prop_map(|(dt, dv)| vec![
+            HandleRecord(0, Side::Left, HandleSpec::Auto),
+            HandleRecord(0, Side::Right, HandleSpec::Free(dt * 10.0, dv)),
+        ]),
+        1 => (unit(), num()).prop_map(|(dt, dv)| vec![HandleRecord(0, Side::Left, HandleSpec::Aligned(-dt, dv))]),
     ]
 }
 
 fn keys<T: std::fmt::Debug + Clone>(
     value: impl Strategy<Value = T>,
 ) -> impl Strategy<Value = Vec<Key<T>>> {
-    proptest::collection::vec((1u32..100, value, timing()), 0..6).prop_map(|raw| {
+    proptest::collection::vec((1u32..100, value, timing(), graph_handles()), 0..6).prop_map(|raw| {
         let mut frame = 0u32;
         raw.into_iter()
-            .map(|(step, value, timing)| {
+            .map(|(step, value, timing, handles)| {
                 frame += step;
                 Key {
                     frame,
                     value,
                     timing,
+                    handles,
                 }
             })
             .collect()

@@ -319,7 +319,7 @@ fn integers_at_their_cap_pass_and_one_past_it_or_at_their_type_max_are_refused()
     assert_eq!(
         e.messages(),
         [
-            "track 1 (Rotation of shape 1) key 1: key frame = 10000001: must be a whole number from 0 to 10000000"
+            "track 1 (Rotation of shape 1) key 2: key frame = 10000001: must be a whole number from 0 to 10000000"
         ]
     );
     for value in ["4294967295", "4294967296", "18446744073709551615"] {
@@ -352,7 +352,7 @@ fn integers_at_their_cap_pass_and_one_past_it_or_at_their_type_max_are_refused()
     // A format number past this build's is refused as newer, at u32::MAX too.
     let e = refused(
         "format max",
-        &text.replacen("format: 1", "format: 4294967295", 1),
+        &text.replacen("format: 2", "format: 4294967295", 1),
     );
     assert!(matches!(e, SceneError::TooNew { .. }), "{e}");
 }

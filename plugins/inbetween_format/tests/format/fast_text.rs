@@ -135,7 +135,7 @@ fn hand_written_variants_mean_what_ron_says() {
             false,
         ),
         (
-            base.replace("format: 1,", "format: 1, extra: [1, 2],"),
+            base.replace("format: 2,", "format: 2, extra: [1, 2],"),
             false,
         ),
         (base.replacen("(\n  format", "Scene(\n  format", 1), false),

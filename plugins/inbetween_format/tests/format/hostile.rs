@@ -452,7 +452,7 @@ fn tracks_and_chains_must_refer_to_real_shapes() {
 
 #[test]
 fn a_newer_format_is_refused_naming_both_versions() {
-    let text = to_ron_string(&common::sample()).replace("format: 1,", "format: 7,");
+    let text = to_ron_string(&common::sample()).replace("format: 2,", "format: 7,");
     let e = parse(&text).expect_err("newer");
     assert!(matches!(
         e,
@@ -463,7 +463,7 @@ fn a_newer_format_is_refused_naming_both_versions() {
     ));
     let message = e.to_string();
     assert!(
-        message.contains("format 7") && message.contains("format 1"),
+        message.contains("format 7") && message.contains("format 2"),
         "{message}"
     );
     // Even when the newer format has fields and variants this build does not know.
@@ -771,4 +771,42 @@ fn only_regular_files_are_read() {
     }
     assert!(read_file(&good).is_ok());
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Graph handles that name no component, repeat a side, run time backwards or are not finite are
+/// refused, each with its key and handle.
+#[test]
+fn bad_graph_handles_are_refused_with_their_place() {
+    let text = to_ron_string(&common::sample());
+    let good = "(24, 1.5, Bezier, [(0, Left, Vector), (0, Right, Free(4.5, -0.25))])";
+    assert!(text.contains(good), "{text}");
+    for (bad, expect) in [
+        (
+            "(24, 1.5, Bezier, [(5, Left, Vector)])",
+            "track 1 (Rotation of shape 1) graph handle 0 of key 1: handle component = 5: a component from 0 to 0",
+        ),
+        (
+            "(24, 1.5, Bezier, [(0, Left, Vector), (0, Left, Auto)])",
+            "track 1 (Rotation of shape 1) graph handle 1 of key 1: a second handle for component 0, side Left",
+        ),
+        (
+            "(24, 1.5, Bezier, [(0, Right, Free(-4.5, -0.25))])",
+            "track 1 (Rotation of shape 1) graph handle 0 of key 1: handle frame offset = -4.5: a right handle's frame offset is at least 0",
+        ),
+        (
+            "(24, 1.5, Bezier, [(0, Right, Free(4.5, NaN))])",
+            "track 1 (Rotation of shape 1) graph handle 0 of key 1: handle offset is not finite (NaN)",
+        ),
+        (
+            "(24, 1.5, Bezier, [(0, Left, Aligned(-1e30, 0.0))])",
+            "track 1 (Rotation of shape 1) graph handle 0 of key 1: handle offset = -1e30: beyond the largest magnitude allowed (1e9)",
+        ),
+    ] {
+        let e = parse(&text.replacen(good, bad, 1)).expect_err(bad);
+        assert_eq!(e.messages(), [expect], "{bad}");
+    }
+    // A fractional component is refused as a whole-number field.
+    let e = parse(&text.replacen(good, "(24, 1.5, Bezier, [(0.5, Left, Vector)])", 1))
+        .expect_err("fraction");
+    assert!(e.to_string().contains("handle component = 0.5"), "{e}");
 }

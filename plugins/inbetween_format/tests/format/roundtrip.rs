@@ -43,7 +43,7 @@ fn text_is_readable_and_diff_friendly() {
     ];
     let at: Vec<usize> = order.iter().map(|f| text.find(f).expect(f)).collect();
     assert!(at.windows(2).all(|w| w[0] < w[1]), "{text}");
-    assert!(text.starts_with("(\n  format: 1,\n"), "{text}");
+    assert!(text.starts_with("(\n  format: 2,\n"), "{text}");
     assert!(text.ends_with(")\n"));
 }
 
@@ -91,7 +91,7 @@ fn migrates_format_0() {
     assert_eq!(s.transform.rotation, 90f32.to_radians());
     assert_eq!(s.fill, [1.0, 0.0, 0.0, 1.0]);
     // Saving writes the current format.
-    assert!(to_ron_string(&doc).contains("format: 1,"));
+    assert!(to_ron_string(&doc).contains("format: 2,"));
 }
 
 #[test]
@@ -119,4 +119,65 @@ fn load_of_save_is_identity() {
         prop_assert_eq!(to_ron_string(&back), text);
         Ok(())
     });
+}
+
+/// Format 2's graph handles and `Bezier` timing: written only where set, read back the same by
+/// both readers, byte for byte.
+#[test]
+fn graph_handles_round_trip_in_both_readers() {
+    let mut doc = common::sample();
+    doc.tracks.push(TrackRecord::Fill {
+        shape: 2,
+        keys: vec![
+            Key::new(0, [0.1, 0.2, 0.3, 1.0], Timing::Bezier).with_handles(vec![
+                HandleRecord(3, Side::Right, HandleSpec::Free(2.5, -0.125)),
+            ]),
+            Key::linear(10, [0.5, 0.5, 0.5, 1.0])
+                .with_handles(vec![HandleRecord(0, Side::Left, HandleSpec::Auto)]),
+        ],
+    });
+    let doc = doc.canonical();
+    let text = to_ron_string(&doc);
+    assert!(
+        text.contains("(0, (0.1, 0.2, 0.3, 1.0), Bezier, [(3, Right, Free(2.5, -0.125))]),"),
+        "{text}"
+    );
+    assert!(text.contains("(10, (0.5, 0.5, 0.5, 1.0), Linear, [(0, Left, Auto)]),"));
+    assert_eq!(text, to_ron_string_with_ron(&doc));
+    let fast = ron_reader::document(&text, 32).expect("the fast reader reads handles");
+    let slow: SceneFile = ron::from_str(&text).expect("ron reads handles");
+    assert_eq!(fast, doc);
+    assert_eq!(slow, doc);
+    assert_eq!(parse(&text).expect("valid"), doc);
+}
+
+/// A format-1 file reads as format 2 with the same keys and no handles; one that uses format 2's
+/// additions is refused with its place, as format 1 never had them.
+#[test]
+fn format_1_upgrades_and_refuses_format_2_features() {
+    let v2 = to_ron_string(&common::sample());
+    let plain = v2
+        .replace("format: 2,", "format: 1,")
+        .replace(", Bezier, [(0, Left, Vector), (0, Right, Free(4.5, -0.25))]", "")
+        .replace(", Step, [(1, Left, Aligned(-2.0, 0.5))]", ", Step");
+    assert!(!plain.contains(", Bezier") && !plain.contains("Aligned"), "{plain}");
+    let doc = parse(&plain).expect("format 1 migrates");
+    assert_eq!(doc.format, FORMAT);
+    let slow = ron::from_str::<inbetween_format::migrate::v1::SceneFile>(&plain)
+        .expect("the frozen format-1 types read it")
+        .upgrade();
+    assert_eq!(doc, slow);
+    for (what, text) in [
+        ("Bezier", plain.replacen("(24, 1.5)", "(24, 1.5, Bezier)", 1)),
+        (
+            "handles",
+            plain.replacen("(24, 1.5)", "(24, 1.5, Linear, [(0, Left, Vector)])", 1),
+        ),
+    ] {
+        assert!(text != plain, "{what}");
+        match parse(&text) {
+            Err(SceneError::Syntax { line, .. }) => assert!(line > 1, "{what}"),
+            other => panic!("{what}: {other:?}"),
+        }
+    }
 }
