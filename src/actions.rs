@@ -92,6 +92,8 @@ pub enum EditorAction {
     PasteKeys,
     /// Set how the selected keys leave for the next key.
     SetKeyTiming(inbetween_keyframes::Timing),
+    /// Set every graph handle side of the selected keys to one kind.
+    SetKeyHandles(inbetween_keyframes::HandleKind),
     /// Record keys whenever a shape is edited, on or off.
     ToggleAutoKey,
     /// Set the document's frame rate and length.
@@ -309,6 +311,7 @@ pub fn handle_actions(world: &mut World) {
             EditorAction::CopyKeys => keys::copy(world),
             EditorAction::PasteKeys => keys::paste(world),
             EditorAction::SetKeyTiming(timing) => keys::set_timing(world, timing),
+            EditorAction::SetKeyHandles(kind) => keys::set_handles(world, kind),
             EditorAction::ToggleAutoKey => {
                 let mut auto = world.resource_mut::<AutoKey>();
                 auto.0 = !auto.0;

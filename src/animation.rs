@@ -393,6 +393,22 @@ pub mod keys {
         submit(world, changes);
     }
 
+    /// Sets every graph handle side of the selected keys to `kind` (one undo step).
+    pub fn set_handles(world: &mut World, kind: inbetween_keyframes::HandleKind) {
+        let mut changes = Vec::new();
+        for (id, keys) in selected_by_shape(world) {
+            let Some(before) = tracks(world, id) else {
+                continue;
+            };
+            let mut after = before.clone();
+            for (channel, frame) in &keys {
+                after.set_handle_kinds(*channel, &[*frame], kind);
+            }
+            changes.push(Change { id, before, after });
+        }
+        submit(world, changes);
+    }
+
     /// Jumps the playhead to the previous or next key of the selected shapes (all shapes when
     /// none is selected).
     pub fn jump(world: &mut World, forward: bool) {

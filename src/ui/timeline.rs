@@ -9,7 +9,7 @@ use std::collections::HashSet;
 
 use bevy::prelude::Vec2;
 use bevy_egui::egui;
-use inbetween_keyframes::{CubicBezierTiming, Timing};
+use inbetween_keyframes::{CubicBezierTiming, HandleKind, Timing};
 use inbetween_shapes::ShapeId;
 
 use super::UiIntent;
@@ -114,11 +114,13 @@ const NAME_WIDTH: f32 = 170.0;
 const ROW_HEIGHT: f32 = 18.0;
 const KEY_SIZE: f32 = 9.0;
 
-/// The interpolations offered in a key's context menu.
+/// The interpolations offered in a key's context menu: the graph editor's three (constant, linear,
+/// Bezier through the keys' handles), then the named presets.
 pub fn timing_choices() -> Vec<(&'static str, Timing)> {
     vec![
-        ("Step", Timing::Step),
+        ("Constant", Timing::Step),
         ("Linear", Timing::Linear),
+        ("Bezier (graph handles)", Timing::Bezier),
         ("Sine ease", Timing::SineBlend),
         ("Cubic (smoothstep)", Timing::Cubic),
         ("Bezier ease", Timing::CubicBezier(CubicBezierTiming::EASE)),
@@ -590,6 +592,15 @@ impl TimelinePanel {
                     ui.close();
                 }
             }
+            ui.separator();
+            ui.menu_button("Handle type", |ui| {
+                for kind in HandleKind::ALL {
+                    if ui.button(kind.label()).clicked() {
+                        out.push(UiIntent::Action(EditorAction::SetKeyHandles(kind)));
+                        ui.close();
+                    }
+                }
+            });
             ui.separator();
             if ui.button("Delete keys").clicked() {
                 out.push(UiIntent::Action(EditorAction::DeleteKeys));

@@ -382,3 +382,62 @@ fn the_wheel_scrolls_rows_and_zooms_and_pans_frames() {
     editor.frames(2);
     assert_eq!(frame(&editor), target);
 }
+
+#[test]
+fn bezier_from_the_key_menu_bends_the_in_betweens_and_one_undo_restores_the_bytes() {
+    use inbetween::document::session::document_text;
+    use inbetween::ui::timeline::timing_choices;
+    use inbetween_keyframes::HandleKind;
+    // The dope sheet's menu offers the graph editor's interpolations.
+    let choices = timing_choices();
+    for (label, timing) in [
+        ("Constant", Timing::Step),
+        ("Linear", Timing::Linear),
+        ("Bezier (graph handles)", Timing::Bezier),
+    ] {
+        assert!(choices.contains(&(label, timing)), "{label}");
+    }
+    let (mut editor, id) = animated_rectangle();
+    editor.frames(2);
+    let before = document_text(editor.app.world_mut());
+    go_to(&mut editor, 3);
+    assert!(
+        (x(&mut editor, id) - 60.0).abs() < 1e-3,
+        "linear: a quarter of 240"
+    );
+    // Select the keys at frame 0 and leave them with Bezier, as the menu's entry does.
+    editor.click(key_screen(&editor, id, None, 0));
+    act(&mut editor, EditorAction::SetKeyTiming(Timing::Bezier));
+    go_to(&mut editor, 3);
+    // Automatic (clamped) handles are flat at the end keys: the cubic Hermite with zero end slopes,
+    // 240 * (3 t^2 - 2 t^3) at t = 1/4.
+    assert!(
+        (x(&mut editor, id) - 37.5).abs() < 1e-2,
+        "{}",
+        x(&mut editor, id)
+    );
+    let bezier_text = document_text(editor.app.world_mut());
+    assert!(bezier_text.contains("Bezier"), "{bezier_text}");
+    // Vector handles on both keys make the segment straight again.
+    editor.click(key_screen(&editor, id, None, 12));
+    editor.key_down(KeyCode::ShiftLeft);
+    editor.click(key_screen(&editor, id, None, 0));
+    editor.key_up(KeyCode::ShiftLeft);
+    act(&mut editor, EditorAction::SetKeyHandles(HandleKind::Vector));
+    go_to(&mut editor, 3);
+    assert!(
+        (x(&mut editor, id) - 60.0).abs() < 1e-2,
+        "{}",
+        x(&mut editor, id)
+    );
+    // One undo each: the handle kinds, then the interpolation, and every byte is back.
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    editor.frames(1);
+    assert_eq!(document_text(editor.app.world_mut()), bezier_text);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    editor.frames(1);
+    assert_eq!(document_text(editor.app.world_mut()), before);
+    go_to(&mut editor, 4);
+    go_to(&mut editor, 3);
+    assert!((x(&mut editor, id) - 60.0).abs() < 1e-3);
+}

@@ -28,7 +28,8 @@
 //!   piecewise cubic interpolation", SIAM J. Numer. Anal. 17(2), 238-246, the square `0 <= alpha, beta <= 3`):
 //!   monotone key values give a monotone curve, and no segment overshoots its keys.
 //! * `Vector`: points at the neighbour on its side, one third of the way: `(dt, dv) = (f_n - f, v_n - v) / 3`.
-//! * `Aligned`: stored, and kept collinear with (opposite to) the other side of its key, keeping its own length.
+//! * `Aligned`: stored, and turned collinear with (opposite to) the other side of its key, keeping its own
+//!   length, whenever that key's handles are edited.
 //! * `Free`: stored as is.
 //!
 //! A side with no neighbour (the first key's left, the last key's right) never shapes a segment; it gets the
@@ -327,10 +328,11 @@ pub fn aligned_to(other: (f32, f32), own: (f32, f32)) -> (f32, f32) {
     (other.0 * k, other.1 * k)
 }
 
-/// Recomputes the derived sides of one component of a key from its neighbours (`None` at an end): automatic
-/// kinds get their offsets ([`auto_sides`], [`vector_side`]), an `Aligned` side whose other side is not
-/// `Aligned` turns to stay collinear with it (keeping its length), and every stored `dt` is clamped to its
-/// side. Two `Aligned` sides are left as they are (the editor aligns the one not moved).
+/// Recomputes the derived sides of one component of a key from its neighbours (`None` at an end):
+/// automatic kinds get their offsets ([`auto_sides`], [`vector_side`]); stored sides (`Aligned`,
+/// `Free`) keep theirs, only clamped to their side. So a document's stored handles load and save
+/// unchanged; an `Aligned` side is turned collinear when its key's handles are edited (see
+/// `inbetween_keyframes::Track::move_handle`), not when a neighbour moves.
 pub fn derive_sides(
     prev: Option<(f32, f32)>,
     key: (f32, f32),
@@ -352,16 +354,6 @@ pub fn derive_sides(
         };
         h.dt = side.clamp_dt(dt);
         h.dv = if dv.is_finite() { dv } else { 0.0 };
-    }
-    let (l, r) = (sides.left, sides.right);
-    if l.kind == HandleKind::Aligned && r.kind != HandleKind::Aligned {
-        let (dt, dv) = aligned_to((r.dt, r.dv), (l.dt, l.dv));
-        sides.left.dt = Side::Left.clamp_dt(dt);
-        sides.left.dv = dv;
-    } else if r.kind == HandleKind::Aligned && l.kind != HandleKind::Aligned {
-        let (dt, dv) = aligned_to((l.dt, l.dv), (r.dt, r.dv));
-        sides.right.dt = Side::Right.clamp_dt(dt);
-        sides.right.dv = dv;
     }
 }
 

@@ -163,10 +163,10 @@ pub mod v0 {
 pub mod v1 {
     use serde::{Deserialize, Serialize};
 
+    use crate::schema::{self, Timing as TimingV2};
     pub use crate::schema::{
         CubicBezierTiming, IkRecord, PathKind, ShapeRecord, SpeedKey, TimingMode,
     };
-    use crate::schema::{self, Timing as TimingV2};
     use crate::whole::{self, Whole};
     use inbetween_curves::prelude::EaseFunction;
 
@@ -300,10 +300,7 @@ pub mod v1 {
                 ) -> Result<Key<T>, A::Error> {
                     use serde::de::Error;
                     let frame = seq
-                        .next_element_seed(Whole::<u32>::new(
-                            "key frame",
-                            whole::range::KEY_FRAME,
-                        ))?
+                        .next_element_seed(Whole::<u32>::new("key frame", whole::range::KEY_FRAME))?
                         .ok_or_else(|| A::Error::invalid_length(0, &self))?;
                     let value = seq
                         .next_element()?

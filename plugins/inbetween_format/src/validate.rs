@@ -834,10 +834,7 @@ impl Validator<'_> {
                 let rule = format!("a component from 0 to {}", components.saturating_sub(1));
                 self.out_of_range(place, "handle component", component, rule);
             }
-            if handles[..j]
-                .iter()
-                .any(|h| h.0 == component && h.1 == side)
-            {
+            if handles[..j].iter().any(|h| h.0 == component && h.1 == side) {
                 self.push(place, ProblemKind::DuplicateHandle { component, side });
             }
             if let Some((dt, dv)) = spec.offsets() {

@@ -651,8 +651,8 @@ impl<T: TrackValue> Track<T> {
     }
 
     /// Sets the kind of one handle side of the key at `frame`; returns that component's old sides. Turning an
-    /// automatic side into `Aligned` or `Free` keeps its current offset (the curve does not jump); an `Aligned`
-    /// side turns collinear with the other side. Errors: no key there, no such component.
+    /// automatic side into `Aligned` or `Free` keeps its current offset (the curve does not jump); a side set
+    /// to `Aligned` turns collinear with the other side, keeping its length. Errors: no key there, no such component.
     pub fn set_handle_kind(
         &mut self,
         frame: u32,
@@ -664,8 +664,8 @@ impl<T: TrackValue> Track<T> {
         let sides = &mut self.keys[i].handles.sides_mut()[component];
         let old = *sides;
         sides.get_mut(side).kind = kind;
-        if kind == HandleKind::Aligned && sides.get(side.other()).kind == HandleKind::Aligned {
-            // Both aligned: this side follows the other.
+        if kind == HandleKind::Aligned {
+            // This side turns to follow the other.
             let other = *sides.get(side.other());
             let h = sides.get_mut(side);
             let (dt, dv) = graph_curve::aligned_to((other.dt, other.dv), (h.dt, h.dv));
@@ -743,6 +743,12 @@ impl<T: TrackValue> Track<T> {
         if other.kind == HandleKind::Aligned {
             let (odt, odv) = graph_curve::aligned_to((dt, dv), (other.dt, other.dv));
             (other.dt, other.dv) = (side.other().clamp_dt(odt), odv);
+        } else if sides.get(side).kind == HandleKind::Aligned {
+            // Collinear with a side that does not follow: only the length changes.
+            let o = *sides.get(side.other());
+            let moved = sides.get_mut(side);
+            let (mdt, mdv) = graph_curve::aligned_to((o.dt, o.dv), (moved.dt, moved.dv));
+            (moved.dt, moved.dv) = (side.clamp_dt(mdt), mdv);
         }
         self.derive_handles(i, i);
         self.refresh();

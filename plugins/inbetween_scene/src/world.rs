@@ -19,8 +19,9 @@ use bevy::reflect::Reflect;
 use bevy::transform::components::Transform;
 use inbetween_ik::{IkChain, IkRestPose, IkSolver, Joint, authored_transform};
 use inbetween_keyframes::{
-    FillTrack, KeyframeError, PathKey, RotationTrack, ScaleTrack, SpeedProfile, Srgba, Track,
-    TrackData, TrackSet, TranslationTiming, TranslationTrack, VerticesTrack,
+    FillTrack, Handle, HandleKind, HandleSet, KeyframeError, PathKey, RotationTrack, ScaleTrack,
+    Side, SpeedProfile, Srgba, Track, TrackData, TrackSet, TranslationTiming, TranslationTrack,
+    VerticesTrack,
 };
 use inbetween_shapes::{Fill, Shape, ShapeId};
 
@@ -566,10 +567,48 @@ fn keys_of<T: Copy, U: inbetween_keyframes::TrackValue>(
     keys: &[Key<T>],
     value: impl Fn(T) -> U,
 ) -> Result<Track<U>, KeyframeError> {
-    Track::from_keys(
-        keys.iter()
-            .map(|k| inbetween_keyframes::Key::new(k.frame, value(k.value), k.timing)),
-    )
+    Track::from_keys(keys.iter().map(|k| {
+        inbetween_keyframes::Key::new(k.frame, value(k.value), k.timing)
+            .with_handles(handles_of(&k.handles))
+    }))
+}
+
+/// A key's graph handles from its records (validation has checked the components; any other is
+/// ignored). Sides not named stay `AutoClamped`.
+fn handles_of<H: HandleSet>(records: &[HandleRecord]) -> H {
+    let mut handles = H::default();
+    for &HandleRecord(component, side, spec) in records {
+        let (kind, (dt, dv)) = match spec {
+            HandleSpec::Auto => (HandleKind::Auto, (0.0, 0.0)),
+            HandleSpec::Vector => (HandleKind::Vector, (0.0, 0.0)),
+            HandleSpec::Aligned(dt, dv) => (HandleKind::Aligned, (dt, dv)),
+            HandleSpec::Free(dt, dv) => (HandleKind::Free, (dt, dv)),
+        };
+        if let Some(sides) = handles.sides_mut().get_mut(component as usize) {
+            *sides.get_mut(side) = Handle::new(kind, dt, dv);
+        }
+    }
+    handles
+}
+
+/// The records of a key's graph handles: every side that is not `AutoClamped`, by component,
+/// left before right (the offsets of the stored kinds only).
+fn handle_records<H: HandleSet>(handles: &H) -> Vec<HandleRecord> {
+    let mut out = Vec::new();
+    for (c, sides) in handles.sides().iter().enumerate() {
+        for side in [Side::Left, Side::Right] {
+            let h = sides.get(side);
+            let spec = match h.kind {
+                HandleKind::AutoClamped => continue,
+                HandleKind::Auto => HandleSpec::Auto,
+                HandleKind::Vector => HandleSpec::Vector,
+                HandleKind::Aligned => HandleSpec::Aligned(h.dt, h.dv),
+                HandleKind::Free => HandleSpec::Free(h.dt, h.dv),
+            };
+            out.push(HandleRecord(c as u32, side, spec));
+        }
+    }
+    out
 }
 
 fn records_of<T: inbetween_keyframes::TrackValue, U>(
@@ -579,7 +618,9 @@ fn records_of<T: inbetween_keyframes::TrackValue, U>(
     track
         .keys()
         .iter()
-        .map(|k| Key::new(k.frame, value(k.value), k.timing))
+        .map(|k| {
+            Key::new(k.frame, value(k.value), k.timing).with_handles(handle_records(&k.handles))
+        })
         .collect()
 }
 
@@ -609,6 +650,7 @@ fn put_track(set: &mut TrackSet, track: &TrackRecord) -> Result<(), KeyframeErro
                     },
                     k.timing,
                 )
+                .with_handles(handles_of(&k.handles))
             }))?;
             let mode = match timing {
                 TimingMode::ByKeyTimes => TranslationTiming::ByKeyTimes,

@@ -130,9 +130,13 @@ pub fn sample() -> SceneFile {
             },
             TrackRecord::Scale {
                 shape: 2,
-                keys: vec![Key::new(0, [1.0, 1.0], Timing::Step).with_handles(vec![
-                    HandleRecord(1, Side::Left, HandleSpec::Aligned(-2.0, 0.5)),
-                ])],
+                keys: vec![
+                    Key::new(0, [1.0, 1.0], Timing::Step).with_handles(vec![HandleRecord(
+                        1,
+                        Side::Left,
+                        HandleSpec::Aligned(-2.0, 0.5),
+                    )]),
+                ],
             },
             TrackRecord::Vertices {
                 shape: 2,

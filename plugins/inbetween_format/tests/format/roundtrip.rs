@@ -129,11 +129,16 @@ fn graph_handles_round_trip_in_both_readers() {
     doc.tracks.push(TrackRecord::Fill {
         shape: 2,
         keys: vec![
-            Key::new(0, [0.1, 0.2, 0.3, 1.0], Timing::Bezier).with_handles(vec![
-                HandleRecord(3, Side::Right, HandleSpec::Free(2.5, -0.125)),
-            ]),
-            Key::linear(10, [0.5, 0.5, 0.5, 1.0])
-                .with_handles(vec![HandleRecord(0, Side::Left, HandleSpec::Auto)]),
+            Key::new(0, [0.1, 0.2, 0.3, 1.0], Timing::Bezier).with_handles(vec![HandleRecord(
+                3,
+                Side::Right,
+                HandleSpec::Free(2.5, -0.125),
+            )]),
+            Key::linear(10, [0.5, 0.5, 0.5, 1.0]).with_handles(vec![HandleRecord(
+                0,
+                Side::Left,
+                HandleSpec::Auto,
+            )]),
         ],
     });
     let doc = doc.canonical();
@@ -158,9 +163,15 @@ fn format_1_upgrades_and_refuses_format_2_features() {
     let v2 = to_ron_string(&common::sample());
     let plain = v2
         .replace("format: 2,", "format: 1,")
-        .replace(", Bezier, [(0, Left, Vector), (0, Right, Free(4.5, -0.25))]", "")
+        .replace(
+            ", Bezier, [(0, Left, Vector), (0, Right, Free(4.5, -0.25))]",
+            "",
+        )
         .replace(", Step, [(1, Left, Aligned(-2.0, 0.5))]", ", Step");
-    assert!(!plain.contains(", Bezier") && !plain.contains("Aligned"), "{plain}");
+    assert!(
+        !plain.contains(", Bezier") && !plain.contains("Aligned"),
+        "{plain}"
+    );
     let doc = parse(&plain).expect("format 1 migrates");
     assert_eq!(doc.format, FORMAT);
     let slow = ron::from_str::<inbetween_format::migrate::v1::SceneFile>(&plain)
@@ -168,7 +179,10 @@ fn format_1_upgrades_and_refuses_format_2_features() {
         .upgrade();
     assert_eq!(doc, slow);
     for (what, text) in [
-        ("Bezier", plain.replacen("(24, 1.5)", "(24, 1.5, Bezier)", 1)),
+        (
+            "Bezier",
+            plain.replacen("(24, 1.5)", "(24, 1.5, Bezier)", 1),
+        ),
         (
             "handles",
             plain.replacen("(24, 1.5)", "(24, 1.5, Linear, [(0, Left, Vector)])", 1),
