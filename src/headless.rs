@@ -96,10 +96,11 @@ pub fn generated_document(shapes: usize, keys: usize) -> inbetween_scene::SceneF
             path: PathKind::Linear,
             timing: TimingMode::ByKeyTimes,
             keys: (0..keys)
-                .map(|k| Key {
-                    frame: frame(k),
-                    value: [base[0] + (k % 2) as f32 * 10.0, base[1] + (k % 3) as f32],
-                    timing: Timing::Linear,
+                .map(|k| {
+                    Key::linear(
+                        frame(k),
+                        [base[0] + (k % 2) as f32 * 10.0, base[1] + (k % 3) as f32],
+                    )
                 })
                 .collect(),
             handles: Vec::new(),
@@ -107,11 +108,7 @@ pub fn generated_document(shapes: usize, keys: usize) -> inbetween_scene::SceneF
         doc.tracks.push(TrackRecord::Rotation {
             shape: id,
             keys: (0..keys)
-                .map(|k| Key {
-                    frame: frame(k),
-                    value: (k % 4) as f32 * 0.3,
-                    timing: Timing::Linear,
-                })
+                .map(|k| Key::linear(frame(k), (k % 4) as f32 * 0.3))
                 .collect(),
         });
     }

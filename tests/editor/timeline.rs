@@ -399,8 +399,9 @@ fn bezier_from_the_key_menu_bends_the_in_betweens_and_one_undo_restores_the_byte
     }
     let (mut editor, id) = animated_rectangle();
     editor.frames(2);
-    let before = document_text(editor.app.world_mut());
+    // The document holds the shape's live pose, so every text here is taken at frame 3.
     go_to(&mut editor, 3);
+    let before = document_text(editor.app.world_mut());
     assert!(
         (x(&mut editor, id) - 60.0).abs() < 1e-3,
         "linear: a quarter of 240"
@@ -417,6 +418,7 @@ fn bezier_from_the_key_menu_bends_the_in_betweens_and_one_undo_restores_the_byte
         x(&mut editor, id)
     );
     let bezier_text = document_text(editor.app.world_mut());
+    assert_ne!(bezier_text, before);
     assert!(bezier_text.contains("Bezier"), "{bezier_text}");
     // Vector handles on both keys make the segment straight again.
     editor.click(key_screen(&editor, id, None, 12));
@@ -432,12 +434,10 @@ fn bezier_from_the_key_menu_bends_the_in_betweens_and_one_undo_restores_the_byte
     );
     // One undo each: the handle kinds, then the interpolation, and every byte is back.
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
-    editor.frames(1);
+    editor.frames(2);
     assert_eq!(document_text(editor.app.world_mut()), bezier_text);
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
-    editor.frames(1);
-    assert_eq!(document_text(editor.app.world_mut()), before);
-    go_to(&mut editor, 4);
-    go_to(&mut editor, 3);
+    editor.frames(2);
     assert!((x(&mut editor, id) - 60.0).abs() < 1e-3);
+    assert_eq!(document_text(editor.app.world_mut()), before);
 }
