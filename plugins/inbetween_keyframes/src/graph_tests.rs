@@ -331,14 +331,16 @@ fn translation_follows_the_graph_only_on_a_linear_path() {
 #[test]
 fn track_set_edits_by_channel() {
     use inbetween_curves::Channel;
-    let mut set = TrackSet::default();
-    set.scale = Some(crate::ScaleTrack(
-        Track::from_keys([
-            Key::new(0, Vec2::ONE, Timing::Bezier),
-            Key::new(10, Vec2::splat(2.0), Timing::Bezier),
-        ])
-        .unwrap(),
-    ));
+    let mut set = TrackSet {
+        scale: Some(crate::ScaleTrack(
+            Track::from_keys([
+                Key::new(0, Vec2::ONE, Timing::Bezier),
+                Key::new(10, Vec2::splat(2.0), Timing::Bezier),
+            ])
+            .unwrap(),
+        )),
+        ..TrackSet::default()
+    };
     let before = set.sample_component(Channel::Scale, 1, 3.0).unwrap();
     let x_before = set.sample_component(Channel::Scale, 0, 3.0).unwrap();
     set.edit_graph(

@@ -182,7 +182,7 @@ mod migration_v1 {
         lerp: impl Fn(T, T, f32) -> T,
     ) -> Option<T> {
         let first = keys.first()?;
-        if !(frame > first.frame as f32) {
+        if frame.is_nan() || frame <= first.frame as f32 {
             return Some(first.value);
         }
         let last = keys.last()?;
