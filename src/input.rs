@@ -295,8 +295,14 @@ pub fn read_pointer(
     }
 }
 
+/// Keys a panel takes for itself while the pointer is over it (the graph editor's F, Home, S, X;
+/// Escape during its gestures): the keymap leaves them alone. Set by the panels each frame, so
+/// it holds what they asked for last frame.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct PanelKeys(pub Vec<KeyCode>);
+
 /// Turns key presses into actions through the [`Keymap`], unless egui has the keyboard (a text
-/// field has focus).
+/// field has focus) or a panel took the key ([`PanelKeys`]).
 ///
 /// Space plays and pauses when it is let go without having panned the canvas (Space + drag pans).
 pub fn read_shortcuts(
@@ -305,6 +311,7 @@ pub fn read_shortcuts(
     egui: Option<Res<EguiWantsInput>>,
     mut pointer: ResMut<PointerState>,
     mut actions: MessageWriter<EditorAction>,
+    panel_keys: Option<Res<PanelKeys>>,
 ) {
     if egui.is_some_and(|e| e.wants_any_keyboard_input()) {
         return;
@@ -316,7 +323,12 @@ pub fn read_shortcuts(
         actions.write(EditorAction::PlayPause);
     }
     let modifiers = Modifiers::read(&keys);
+    let taken = panel_keys.as_deref().map_or(&[][..], |p| p.0.as_slice());
     for key in keys.get_just_pressed() {
+        // Only the plain key: Ctrl+S still saves over the graph.
+        if taken.contains(key) && !modifiers.ctrl {
+            continue;
+        }
         if let Some(action) = keymap.lookup(*key, modifiers) {
             actions.write(action.clone());
         }

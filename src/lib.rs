@@ -75,6 +75,7 @@ impl Plugin for EditorPlugin {
             .init_resource::<selection::Selection>()
             .init_resource::<input::PointerState>()
             .init_resource::<input::Keymap>()
+            .init_resource::<input::PanelKeys>()
             .init_resource::<tools::ActiveTool>()
             .init_resource::<tools::ToolSettings>()
             .init_resource::<viewport::CanvasView>()

@@ -6,6 +6,10 @@ pub mod chains;
 pub mod colour;
 pub mod export;
 pub mod files;
+pub mod graph;
+pub mod graph_channels;
+pub mod graph_edit;
+pub mod graph_view;
 pub mod inspector;
 pub mod menu;
 pub mod timeline;
@@ -47,6 +51,8 @@ pub struct Panels {
     pub files: files::FileDialogs,
     /// The timeline.
     pub timeline: timeline::TimelinePanel,
+    /// The timeline's graph tab.
+    pub graph: graph::GraphPanel,
     /// File > Export's dialog.
     pub export: export::ExportDialog,
 }
@@ -108,9 +114,11 @@ pub fn editor_ui(
     mut settings: ResMut<ToolSettings>,
     document: Res<DocumentSettings>,
     mut key_selection: ResMut<crate::animation::KeySelection>,
-    (mut timeline_index, mut index_source): (
+    (mut timeline_index, mut index_source, keyboard, mut panel_keys): (
         ResMut<timeline_index::TimelineIndex>,
         timeline_index::IndexSource,
+        Res<ButtonInput<KeyCode>>,
+        ResMut<crate::input::PanelKeys>,
     ),
     mut fitted: Local<bool>,
 ) -> Result {
@@ -154,9 +162,26 @@ pub fn editor_ui(
         .show(&mut root, |ui| {
             intents.extend(panels.inspector.ui(ui, &selected));
         });
+    // The graph needs room for curves; the dope sheet keeps its rows compact. (Switching tabs
+    // resizes the canvas once; nothing drags across it.)
+    let graph_tab = panels.timeline.tab == timeline::TimelineTab::Graph;
+    let text_focus = ctx.egui_wants_keyboard_input();
+    let ctrl = keyboard.any_pressed([
+        KeyCode::ControlLeft,
+        KeyCode::ControlRight,
+        KeyCode::SuperLeft,
+        KeyCode::SuperRight,
+    ]);
+    let pressed = |k: KeyCode| !text_focus && !ctrl && keyboard.just_pressed(k);
+    let mut over_timeline = false;
     egui::Panel::bottom("timeline")
-        .exact_size(200.0)
+        .exact_size(if graph_tab { 330.0 } else { 200.0 })
         .show(&mut root, |ui| {
+            over_timeline = ui.rect_contains_pointer(ui.max_rect());
+            // Tab switches the tabs over the timeline, or anywhere when no text field has focus.
+            if keyboard.just_pressed(KeyCode::Tab) && (over_timeline || !text_focus) {
+                panels.timeline.tab = panels.timeline.tab.toggled();
+            }
             let status = timeline::Status {
                 tool: data.active.0,
                 zoom: view.zoom,
@@ -190,6 +215,88 @@ pub fn editor_ui(
                 &tracks_of,
             );
             intents.extend(timeline_intents);
+            let mut keys = keys;
+            if panels.timeline.tab == timeline::TimelineTab::Graph {
+                let shapes: Vec<graph::GraphShape> = selection
+                    .iter()
+                    .filter_map(|id| {
+                        let e = data.index.get(*id)?;
+                        let name = data.shapes.get(e).ok()?.1.to_string();
+                        Some(graph::GraphShape {
+                            id: *id,
+                            name,
+                            tracks: crate::animation::tracks_in(&data.tracks, e),
+                        })
+                    })
+                    .collect();
+                // The graph's keys act while the pointer is over it, or while a gesture of its
+                // own (an S scale) runs.
+                let hover = ui.rect_contains_pointer(ui.available_rect_before_wrap());
+                let own = hover || panels.graph.busy();
+                let graph_keys = if own {
+                    let digits = [
+                        (KeyCode::Digit0, '0'),
+                        (KeyCode::Digit1, '1'),
+                        (KeyCode::Digit2, '2'),
+                        (KeyCode::Digit3, '3'),
+                        (KeyCode::Digit4, '4'),
+                        (KeyCode::Digit5, '5'),
+                        (KeyCode::Digit6, '6'),
+                        (KeyCode::Digit7, '7'),
+                        (KeyCode::Digit8, '8'),
+                        (KeyCode::Digit9, '9'),
+                        (KeyCode::Period, '.'),
+                        (KeyCode::NumpadDecimal, '.'),
+                    ];
+                    graph::GraphKeys {
+                        scale: pressed(KeyCode::KeyS),
+                        frame_selection: pressed(KeyCode::KeyF),
+                        frame_all: pressed(KeyCode::Home),
+                        delete: pressed(KeyCode::KeyX),
+                        cancel: pressed(KeyCode::Escape),
+                        confirm: pressed(KeyCode::Enter) || pressed(KeyCode::NumpadEnter),
+                        backspace: pressed(KeyCode::Backspace),
+                        typed: if panels.graph.busy() {
+                            digits
+                                .iter()
+                                .filter(|(k, _)| pressed(*k))
+                                .map(|(_, c)| *c)
+                                .collect()
+                        } else {
+                            String::new()
+                        },
+                    }
+                } else {
+                    graph::GraphKeys::default()
+                };
+                let frame = data.clock.as_ref().map_or(0, |c| c.frame());
+                let (graph_intents, graph_selection) =
+                    panels.graph.ui(ui, &shapes, &key_selection, frame, &graph_keys);
+                intents.extend(graph_intents);
+                keys = graph_selection.or(keys);
+                // Next frame's shortcuts leave the graph's keys to it.
+                let busy = panels.graph.busy();
+                let mut taken = Vec::new();
+                if hover || busy {
+                    taken.extend([KeyCode::KeyF, KeyCode::Home, KeyCode::KeyS, KeyCode::KeyX]);
+                }
+                if busy {
+                    // Escape cancels the gesture, not the shape selection; digits and the
+                    // period type a factor, not a key jump.
+                    taken.extend([
+                        KeyCode::Escape,
+                        KeyCode::Enter,
+                        KeyCode::Backspace,
+                        KeyCode::Period,
+                        KeyCode::Delete,
+                    ]);
+                }
+                if panel_keys.0 != taken {
+                    panel_keys.0 = taken;
+                }
+            } else if !panel_keys.0.is_empty() {
+                panel_keys.0.clear();
+            }
             if let Some(keys) = keys {
                 // The key selection is editor state, not the document.
                 key_selection.0 = keys;

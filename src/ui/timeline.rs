@@ -95,9 +95,32 @@ struct FrameView {
     fitted_to: u32,
 }
 
+/// What the timeline area shows under the transport: the dope sheet or the graph editor.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TimelineTab {
+    /// Keys as squares per shape and channel.
+    #[default]
+    DopeSheet,
+    /// Channels as curves ([`super::graph`]).
+    Graph,
+}
+
+impl TimelineTab {
+    /// The other tab (Tab switches).
+    pub fn toggled(self) -> Self {
+        match self {
+            TimelineTab::DopeSheet => TimelineTab::Graph,
+            TimelineTab::Graph => TimelineTab::DopeSheet,
+        }
+    }
+}
+
 /// The timeline's state across frames.
 #[derive(Default, Debug)]
 pub struct TimelinePanel {
+    /// The tab shown; with the graph, [`TimelinePanel::ui`] draws the transport only and leaves
+    /// the rest of the area to the caller.
+    pub tab: TimelineTab,
     expanded: HashSet<ShapeId>,
     retime: Option<Retime>,
     box_start: Option<egui::Pos2>,
@@ -210,6 +233,9 @@ impl TimelinePanel {
         });
         self.transport(ui, transport, &mut out);
         ui.separator();
+        if self.tab == TimelineTab::Graph {
+            return (out, None);
+        }
 
         let (area, response) =
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
@@ -610,7 +636,7 @@ impl TimelinePanel {
         }
     }
 
-    fn transport(&self, ui: &mut egui::Ui, t: Transport, out: &mut Vec<UiIntent>) {
+    fn transport(&mut self, ui: &mut egui::Ui, t: Transport, out: &mut Vec<UiIntent>) {
         ui.horizontal(|ui| {
             let act = |ui: &mut egui::Ui,
                        label: &str,
@@ -707,6 +733,19 @@ impl TimelinePanel {
                 .clicked()
             {
                 out.push(UiIntent::Action(EditorAction::ToggleAutoKey));
+            }
+            ui.separator();
+            for (tab, label) in [
+                (TimelineTab::DopeSheet, "Dope sheet"),
+                (TimelineTab::Graph, "Graph"),
+            ] {
+                if ui
+                    .selectable_label(self.tab == tab, label)
+                    .on_hover_text("Tab switches")
+                    .clicked()
+                {
+                    self.tab = tab;
+                }
             }
         });
     }

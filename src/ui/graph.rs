@@ -1,0 +1,1160 @@
+//! The graph editor, the timeline's second tab: the channels of the selected shapes in a tree on
+//! the left (shape > channel > component, each channel with visibility and lock toggles), their
+//! curves on the right over a frame ruler and a value axis, keys as dots, the playhead.
+//!
+//! Gestures: click, Shift-click or box-drag keys (the selection is the dope sheet's
+//! [`KeySelection`](crate::animation::KeySelection), so selecting in one selects in the other);
+//! drag selected keys (time in whole frames, value free, Shift holds one axis); S scales the
+//! selection in time about the playhead (Shift+S: values about the selection's centre; type a
+//! factor, click or Enter to confirm); X deletes; Ctrl+click on a curve adds a key there; a
+//! right click gives the dope sheet's interpolation menu. Each gesture previews live and records
+//! one `EditorCommand::SetTracks` when it ends; Escape cancels and restores. Middle-drag pans,
+//! the wheel zooms time and Ctrl+wheel values about the pointer, Home frames every curve, F the
+//! selection.
+
+use std::collections::{HashMap, HashSet};
+
+use bevy_egui::egui;
+use inbetween_shapes::ShapeId;
+
+use super::UiIntent;
+use super::graph_channels::{self as channels, Component};
+use super::graph_edit::{self as edit, KeyComponent, Moves};
+use super::graph_view::{Bounds, GraphView, Normalise, nice_step, sample_columns, whole_frame};
+use crate::actions::EditorAction;
+use crate::animation::{Channel, KeyRef, TrackSet, channel_label};
+use crate::history::{Change, EditorCommand, SubmitCommand};
+
+/// A selected shape as the graph shows it.
+#[derive(Clone, Debug)]
+pub struct GraphShape {
+    /// The shape.
+    pub id: ShapeId,
+    /// Its name.
+    pub name: String,
+    /// Its tracks as they are now (live, so a drag's preview shows).
+    pub tracks: TrackSet,
+}
+
+/// The keys the graph reacts to, pressed this frame (read from the keyboard by the caller, so
+/// the graph sees the same presses the shortcuts do).
+#[derive(Clone, Debug, Default)]
+pub struct GraphKeys {
+    /// S (scale).
+    pub scale: bool,
+    /// F (frame the selection).
+    pub frame_selection: bool,
+    /// Home (frame everything).
+    pub frame_all: bool,
+    /// X (delete keys).
+    pub delete: bool,
+    /// Escape.
+    pub cancel: bool,
+    /// Enter.
+    pub confirm: bool,
+    /// Backspace (edits a typed factor).
+    pub backspace: bool,
+    /// Digits, a point or a minus typed (a scale factor).
+    pub typed: String,
+}
+
+/// One key dot drawn: which key, which component, where.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrawnKey {
+    /// The key.
+    pub key: KeyRef,
+    /// Its component.
+    pub index: u8,
+    /// Screen position.
+    pub pos: egui::Pos2,
+}
+
+/// Where the panel drew things last frame, for hit tests and for tests.
+#[derive(Clone, Debug, Default)]
+pub struct GraphLayout {
+    /// The plot's view transform.
+    pub view: GraphView,
+    /// The ruler's rectangle (min x, min y, max x, max y).
+    pub ruler: [f32; 4],
+    /// Every key dot drawn.
+    pub keys: Vec<DrawnKey>,
+    /// Tree rows: shape, channel (`None`: the shape's row), component, y centre.
+    pub tree: Vec<(ShapeId, Option<Channel>, Option<u8>, f32)>,
+    /// Screen x of each channel row's visibility and lock toggles.
+    pub toggles: [f32; 2],
+    /// The shown-value map of each drawn component (identity unless normalised), with its
+    /// stored-to-shown factor folded in.
+    pub maps: Vec<(ShapeId, Component, Normalise)>,
+}
+
+impl GraphLayout {
+    /// The screen position of a key's component dot.
+    pub fn key_pos(&self, key: KeyRef, index: u8) -> Option<egui::Pos2> {
+        self.keys
+            .iter()
+            .find(|d| d.key == key && d.index == index)
+            .map(|d| d.pos)
+    }
+
+    /// The map from stored to shown values of a component.
+    pub fn map_of(&self, id: ShapeId, c: Component) -> Normalise {
+        self.maps
+            .iter()
+            .find(|(i, cc, _)| *i == id && *cc == c)
+            .map_or(Normalise::IDENTITY, |m| m.2)
+    }
+
+    /// The y centre of a tree row.
+    pub fn row_y(&self, id: ShapeId, channel: Option<Channel>, index: Option<u8>) -> Option<f32> {
+        self.tree
+            .iter()
+            .find(|r| r.0 == id && r.1 == channel && r.2 == index)
+            .map(|r| r.3)
+    }
+}
+
+/// The gesture under way.
+#[derive(Clone, Debug, Default)]
+enum Gesture {
+    #[default]
+    Idle,
+    /// A selection box from `start`.
+    Box { start: egui::Pos2 },
+    /// Selected keys follow the pointer.
+    Move {
+        start: egui::Pos2,
+        snapshot: Snapshot,
+        last: Option<(i64, i64)>,
+    },
+    /// S: the selection scales about `pivot` (a frame, or for values each component's centre)
+    /// by the pointer's distance to it over its distance when S was pressed, or a typed factor.
+    Scale {
+        values: bool,
+        pivot: egui::Pos2,
+        start: egui::Pos2,
+        typed: String,
+        snapshot: Snapshot,
+    },
+    /// After Escape: the pointer does nothing until the button is let go.
+    Ignore,
+}
+
+/// What a gesture started from: the tracks, the selection, and the shown-value maps.
+#[derive(Clone, Debug)]
+struct Snapshot {
+    before: Vec<(ShapeId, TrackSet)>,
+    keys: Vec<KeyRef>,
+    values: Vec<KeyComponent>,
+    maps: Vec<(ShapeId, Component, Normalise)>,
+}
+
+/// Which components of the selected keys are picked. The shared selection names keys (shape,
+/// channel, frame); the graph also remembers which of a key's numbers were clicked, as long as
+/// the shared selection is still the one it made.
+#[derive(Clone, Debug, Default)]
+struct Picked {
+    for_keys: Vec<KeyRef>,
+    values: HashSet<KeyComponent>,
+}
+
+/// The graph's state across frames.
+#[derive(Debug, Default)]
+pub struct GraphPanel {
+    view: GraphView,
+    /// The shapes the view was last framed for; another selection frames again.
+    framed_for: Option<Vec<ShapeId>>,
+    collapsed: HashSet<ShapeId>,
+    hidden: HashSet<(ShapeId, Channel)>,
+    locked: HashSet<(ShapeId, Channel)>,
+    /// Each channel shown in `[-1, 1]`.
+    pub normalise: bool,
+    tree_scroll: usize,
+    picked: Picked,
+    gesture: Gesture,
+    /// Where things were drawn last frame.
+    pub layout: GraphLayout,
+}
+
+const TREE_WIDTH: f32 = 170.0;
+const AXIS_WIDTH: f32 = 46.0;
+const RULER_HEIGHT: f32 = 18.0;
+const ROW_HEIGHT: f32 = 16.0;
+const KEY_RADIUS: f32 = 3.5;
+const PICK_RADIUS: f32 = 7.0;
+/// How near a curve (pixels) a Ctrl+click adds a key.
+const CURVE_PICK: f32 = 6.0;
+const SELECTED: egui::Color32 = egui::Color32::from_rgb(255, 190, 60);
+
+fn colour(c: Component) -> egui::Color32 {
+    let [r, g, b] = channels::colour(c);
+    egui::Color32::from_rgb(r, g, b)
+}
+
+impl GraphPanel {
+    /// Whether a gesture is under way (so Escape and the keys it uses belong to the graph).
+    pub fn busy(&self) -> bool {
+        !matches!(self.gesture, Gesture::Idle)
+    }
+
+    fn is_picked(&self, shared: &HashSet<KeyRef>, key: KeyRef, index: u8) -> bool {
+        if self.picked_valid(shared) {
+            self.picked.values.contains(&(key, index))
+        } else {
+            shared.contains(&key)
+        }
+    }
+
+    fn picked_valid(&self, shared: &HashSet<KeyRef>) -> bool {
+        !self.picked.values.is_empty()
+            && self.picked.for_keys.len() == shared.len()
+            && self.picked.for_keys.iter().all(|k| shared.contains(k))
+    }
+
+    /// Picks `values` and returns the shared selection they make.
+    fn pick(&mut self, values: impl IntoIterator<Item = KeyComponent>) -> Vec<KeyRef> {
+        self.picked.values = values.into_iter().collect();
+        let mut keys: Vec<KeyRef> = self.picked.values.iter().map(|v| v.0).collect();
+        keys.sort_unstable();
+        keys.dedup();
+        self.picked.for_keys = keys.clone();
+        keys
+    }
+
+    /// The picked components, as drawn (every component of each shared key when the graph did
+    /// not make the selection).
+    fn picked_values(&self, shared: &HashSet<KeyRef>) -> Vec<KeyComponent> {
+        let mut out: Vec<KeyComponent> = self
+            .layout
+            .keys
+            .iter()
+            .filter(|d| self.is_picked(shared, d.key, d.index))
+            .map(|d| (d.key, d.index))
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// Draws the graph in the space left in `ui`; returns intents and a new key selection.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        shapes: &[GraphShape],
+        selected: &[KeyRef],
+        playhead: u32,
+        keys: &GraphKeys,
+    ) -> (Vec<UiIntent>, Option<Vec<KeyRef>>) {
+        let mut out = Vec::new();
+        let mut new_keys: Option<Vec<KeyRef>> = None;
+        let shared: HashSet<KeyRef> = selected.iter().copied().collect();
+
+        let (area, response) =
+            ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
+        let visuals = ui.visuals().clone();
+        let tree_rect = egui::Rect::from_min_max(
+            area.min,
+            egui::pos2(area.min.x + TREE_WIDTH, area.max.y),
+        );
+        let ruler = egui::Rect::from_min_max(
+            egui::pos2(tree_rect.max.x + AXIS_WIDTH, area.min.y),
+            egui::pos2(area.max.x, area.min.y + RULER_HEIGHT),
+        );
+        let plot = egui::Rect::from_min_max(
+            egui::pos2(ruler.min.x, ruler.max.y + 2.0),
+            egui::pos2(area.max.x - 4.0, area.max.y - 2.0),
+        );
+        self.view.rect = [plot.min.x, plot.min.y, plot.max.x, plot.max.y.max(plot.min.y + 1.0)];
+
+        // Which shapes and channels are shown, and each component's map to shown values.
+        let ids: Vec<ShapeId> = shapes.iter().map(|s| s.id).collect();
+        let mut curves: Vec<(usize, Component, Normalise)> = Vec::new();
+        let mut key_buf = Vec::new();
+        for (si, s) in shapes.iter().enumerate() {
+            for c in channels::components_of(&s.tracks) {
+                if self.hidden.contains(&(s.id, c.channel)) || self.collapsed.contains(&s.id) {
+                    continue;
+                }
+                let scale = channels::display_scale(c);
+                let map = if self.normalise {
+                    channels::keys_of(&s.tracks, c, &mut key_buf);
+                    let lo = key_buf.iter().map(|k| f64::from(k.1)).fold(f64::INFINITY, f64::min);
+                    let hi = key_buf
+                        .iter()
+                        .map(|k| f64::from(k.1))
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    let n = Normalise::of_range(lo, hi);
+                    Normalise {
+                        centre: n.centre,
+                        scale: n.scale,
+                    }
+                } else {
+                    Normalise {
+                        centre: 0.0,
+                        scale,
+                    }
+                };
+                curves.push((si, c, map));
+            }
+        }
+
+        // A new set of shapes (or Home) frames every curve.
+        if self.framed_for.as_deref() != Some(ids.as_slice()) || keys.frame_all {
+            self.framed_for = Some(ids.clone());
+            self.frame(shapes, &curves, None);
+        }
+
+        self.navigate(ui, &response, plot, tree_rect);
+
+        // The tree.
+        let mut tree = Vec::new();
+        let painter = ui.painter_at(area);
+        painter.rect_filled(tree_rect, 0.0, visuals.faint_bg_color);
+        let header_y = area.min.y + RULER_HEIGHT / 2.0;
+        let norm_rect = egui::Rect::from_center_size(
+            egui::pos2(tree_rect.min.x + 60.0, header_y),
+            egui::vec2(112.0, RULER_HEIGHT - 2.0),
+        );
+        painter.rect_filled(
+            norm_rect,
+            3.0,
+            if self.normalise {
+                visuals.selection.bg_fill
+            } else {
+                visuals.widgets.inactive.bg_fill
+            },
+        );
+        painter.text(
+            norm_rect.center(),
+            egui::Align2::CENTER_CENTER,
+            "Normalise [-1, 1]",
+            egui::FontId::proportional(11.0),
+            visuals.text_color(),
+        );
+        let eye_x = tree_rect.max.x - 34.0;
+        let lock_x = tree_rect.max.x - 14.0;
+        self.layout.toggles = [eye_x, lock_x];
+        let mut rows: Vec<(ShapeId, Option<Channel>, Option<u8>)> = Vec::new();
+        for s in shapes {
+            rows.push((s.id, None, None));
+            if self.collapsed.contains(&s.id) {
+                continue;
+            }
+            let comps = channels::components_of(&s.tracks);
+            for channel in s.tracks.channels() {
+                rows.push((s.id, Some(channel), None));
+                if self.hidden.contains(&(s.id, channel)) {
+                    continue;
+                }
+                rows.extend(
+                    comps
+                        .iter()
+                        .filter(|c| c.channel == channel)
+                        .map(|c| (s.id, Some(channel), Some(c.index))),
+                );
+            }
+        }
+        let rows_top = area.min.y + RULER_HEIGHT + 2.0;
+        let visible_rows = ((area.max.y - rows_top) / ROW_HEIGHT).floor().max(0.0) as usize;
+        self.tree_scroll = self.tree_scroll.min(rows.len().saturating_sub(visible_rows.max(1)));
+        let tree_painter = ui.painter_at(tree_rect);
+        if shapes.is_empty() {
+            tree_painter.text(
+                egui::pos2(tree_rect.min.x + 8.0, rows_top + 4.0),
+                egui::Align2::LEFT_TOP,
+                "Select a shape to see\nits curves.",
+                egui::FontId::proportional(12.0),
+                visuals.weak_text_color(),
+            );
+        }
+        let mut y = rows_top;
+        for &(id, channel, index) in rows.iter().skip(self.tree_scroll).take(visible_rows) {
+            let cy = y + ROW_HEIGHT / 2.0;
+            tree.push((id, channel, index, cy));
+            let (text, indent, fg) = match (channel, index) {
+                (None, _) => {
+                    let arrow = if self.collapsed.contains(&id) { "▶" } else { "▼" };
+                    let name = shapes
+                        .iter()
+                        .find(|s| s.id == id)
+                        .map_or("", |s| s.name.as_str());
+                    (format!("{arrow} {name}"), 6.0, visuals.text_color())
+                }
+                (Some(ch), None) => (channel_label(ch).to_string(), 18.0, visuals.text_color()),
+                (Some(ch), Some(i)) => {
+                    let c = Component { channel: ch, index: i };
+                    tree_painter.rect_filled(
+                        egui::Rect::from_center_size(
+                            egui::pos2(tree_rect.min.x + 34.0, cy),
+                            egui::vec2(8.0, 8.0),
+                        ),
+                        1.0,
+                        colour(c),
+                    );
+                    (channels::label(c), 42.0, visuals.weak_text_color())
+                }
+            };
+            tree_painter.text(
+                egui::pos2(tree_rect.min.x + indent, cy),
+                egui::Align2::LEFT_CENTER,
+                text,
+                egui::FontId::proportional(12.0),
+                fg,
+            );
+            if let (Some(ch), None) = (channel, index) {
+                let shown = !self.hidden.contains(&(id, ch));
+                let locked = self.locked.contains(&(id, ch));
+                toggle(&tree_painter, &visuals, eye_x, cy, shown, "👁");
+                toggle(&tree_painter, &visuals, lock_x, cy, locked, "🔒");
+            }
+            y += ROW_HEIGHT;
+        }
+        self.layout.tree = tree;
+
+        // The value axis and its grid.
+        let view = self.view;
+        let plot_painter = ui.painter_at(plot);
+        plot_painter.rect_filled(plot, 0.0, visuals.extreme_bg_color.gamma_multiply(0.6));
+        let axis = egui::Rect::from_min_max(
+            egui::pos2(tree_rect.max.x, plot.min.y),
+            egui::pos2(plot.min.x, plot.max.y),
+        );
+        let axis_painter = ui.painter_at(axis.expand2(egui::vec2(0.0, 6.0)));
+        let vstep = nice_step(24.0 / view.px_per_value());
+        if vstep.is_finite() && vstep > 0.0 {
+            let mut v = (view.low_value / vstep).ceil() * vstep;
+            let top = view.low_value + view.value_span;
+            let mut n = 0;
+            while v <= top && n < 200 {
+                let yv = view.y_of(v);
+                plot_painter.line_segment(
+                    [egui::pos2(plot.min.x, yv), egui::pos2(plot.max.x, yv)],
+                    egui::Stroke::new(
+                        1.0,
+                        if v.abs() < vstep * 1e-6 {
+                            visuals.widgets.noninteractive.bg_stroke.color
+                        } else {
+                            visuals.faint_bg_color
+                        },
+                    ),
+                );
+                axis_painter.text(
+                    egui::pos2(plot.min.x - 4.0, yv),
+                    egui::Align2::RIGHT_CENTER,
+                    format_value(v, vstep),
+                    egui::FontId::proportional(10.0),
+                    visuals.weak_text_color(),
+                );
+                v += vstep;
+                n += 1;
+            }
+        }
+
+        // The frame ruler: the dope sheet's look (ticks, labels every 1, 2 or 5 x 10^k frames).
+        painter.rect_filled(ruler, 0.0, visuals.extreme_bg_color);
+        let ruler_painter = ui.painter_at(ruler);
+        let fstep = nice_step(36.0 / view.px_per_frame()).max(1.0);
+        let tick = if view.px_per_frame() >= 4.0 { 1.0 } else { fstep };
+        let mut f = (view.first_frame.max(0.0) / tick).ceil() * tick;
+        let end = view.first_frame + view.frame_span;
+        let mut n = 0;
+        while f <= end && n < 2000 {
+            let x = view.x_of(f);
+            let tall = (f / fstep).fract().abs() < 1e-9;
+            ruler_painter.line_segment(
+                [
+                    egui::pos2(x, ruler.max.y - if tall { 8.0 } else { 4.0 }),
+                    egui::pos2(x, ruler.max.y),
+                ],
+                visuals.widgets.noninteractive.fg_stroke,
+            );
+            if tall {
+                ruler_painter.text(
+                    egui::pos2(x + 2.0, ruler.min.y + 1.0),
+                    egui::Align2::LEFT_TOP,
+                    format!("{f:.0}"),
+                    egui::FontId::proportional(10.0),
+                    visuals.weak_text_color(),
+                );
+                plot_painter.line_segment(
+                    [egui::pos2(x, plot.min.y), egui::pos2(x, plot.max.y)],
+                    egui::Stroke::new(1.0, visuals.faint_bg_color),
+                );
+            }
+            f += tick;
+            n += 1;
+        }
+
+        // Curves, sampled at every pixel column in view, and their keys.
+        let mut drawn = Vec::new();
+        let mut maps = Vec::new();
+        let (f_lo, f_hi) = (view.first_frame, view.first_frame + view.frame_span);
+        for &(si, c, map) in &curves {
+            let s = &shapes[si];
+            maps.push((s.id, c, map));
+            let stroke = egui::Stroke::new(1.5, colour(c));
+            let cols = sample_columns(&view, plot.min.x, plot.max.x, 1.0, |f| {
+                channels::sample(&s.tracks, c, f as f32).map(|v| map.show(f64::from(v)))
+            });
+            let mut run: Vec<egui::Pos2> = Vec::new();
+            for col in cols.into_iter().chain(std::iter::once(None)) {
+                match col {
+                    Some((x, y)) => run.push(egui::pos2(x, y)),
+                    None if run.len() >= 2 => {
+                        plot_painter.line(std::mem::take(&mut run), stroke);
+                    }
+                    None => run.clear(),
+                }
+            }
+            channels::keys_of(&s.tracks, c, &mut key_buf);
+            let lo = key_buf.partition_point(|k| f64::from(k.0) < f_lo - 1.0);
+            let hi = key_buf.partition_point(|k| f64::from(k.0) <= f_hi + 1.0);
+            let locked = self.locked.contains(&(s.id, c.channel));
+            for &(frame, value) in &key_buf[lo..hi] {
+                let pos = egui::pos2(view.x_of(f64::from(frame)), view.y_of(map.show(f64::from(value))));
+                let key = (s.id, c.channel, frame);
+                let picked = self.is_picked(&shared, key, c.index);
+                plot_painter.circle_filled(
+                    pos,
+                    KEY_RADIUS,
+                    if picked { SELECTED } else { colour(c) },
+                );
+                plot_painter.circle_stroke(
+                    pos,
+                    KEY_RADIUS,
+                    egui::Stroke::new(1.0, egui::Color32::BLACK),
+                );
+                if !locked {
+                    drawn.push(DrawnKey {
+                        key,
+                        index: c.index,
+                        pos,
+                    });
+                }
+            }
+        }
+        self.layout.keys = drawn;
+        self.layout.maps = maps;
+        self.layout.view = view;
+        self.layout.ruler = [ruler.min.x, ruler.min.y, ruler.max.x, ruler.max.y];
+
+        // Playhead.
+        let px = view.x_of(f64::from(playhead));
+        if px >= plot.min.x && px <= plot.max.x {
+            painter.line_segment(
+                [egui::pos2(px, ruler.min.y), egui::pos2(px, plot.max.y)],
+                egui::Stroke::new(1.5, egui::Color32::from_rgb(240, 80, 70)),
+            );
+        }
+
+        // Keys first: a gesture under way takes them.
+        if keys.frame_selection {
+            let sel = self.picked_values(&shared);
+            self.frame(shapes, &curves, Some(&sel));
+        }
+        if keys.delete && !shared.is_empty() && !self.busy() {
+            out.push(UiIntent::Action(EditorAction::DeleteKeys));
+        }
+        if keys.scale && !self.busy() && !shared.is_empty() {
+            let values = ui.input(|i| i.modifiers.shift);
+            let pointer = response.hover_pos().unwrap_or(plot.center());
+            let snapshot = self.snapshot(shapes, selected, &shared);
+            let pivot = if values {
+                // The centre of the picked keys on screen (each component scales about its own
+                // centre; the pointer's distance to this point sets the factor).
+                let pts: Vec<egui::Pos2> = self
+                    .layout
+                    .keys
+                    .iter()
+                    .filter(|d| snapshot.values.contains(&(d.key, d.index)))
+                    .map(|d| d.pos)
+                    .collect();
+                let r = egui::Rect::from_points(&pts);
+                r.center()
+            } else {
+                egui::pos2(px, pointer.y)
+            };
+            self.gesture = Gesture::Scale {
+                values,
+                pivot,
+                start: pointer,
+                typed: String::new(),
+                snapshot,
+            };
+        }
+
+        let pointer = response.interact_pointer_pos().or(response.hover_pos());
+        let press = ui.input(|i| i.pointer.press_origin());
+        let (shift, ctrl) = ui.input(|i| (i.modifiers.shift, i.modifiers.command));
+        let primary_pressed = ui.input(|i| i.pointer.primary_pressed());
+        let secondary_pressed = ui.input(|i| i.pointer.secondary_pressed());
+        let any_down = ui.input(|i| i.pointer.any_down());
+
+        match std::mem::take(&mut self.gesture) {
+            Gesture::Scale {
+                values,
+                pivot,
+                start,
+                mut typed,
+                snapshot,
+            } => {
+                typed.push_str(&keys.typed);
+                if keys.backspace {
+                    typed.pop();
+                }
+                let p = ui.input(|i| i.pointer.latest_pos()).unwrap_or(start);
+                let factor = match typed.parse::<f64>() {
+                    Ok(f) if !typed.is_empty() => f,
+                    _ => scale_factor(values, pivot, start, p),
+                };
+                let hint = format!(
+                    "Scale {} x{factor:.3}: move, or type a factor; click or Enter to apply, Esc to cancel",
+                    if values { "values" } else { "time" }
+                );
+                painter.text(
+                    egui::pos2(plot.min.x + 6.0, plot.min.y + 4.0),
+                    egui::Align2::LEFT_TOP,
+                    hint,
+                    egui::FontId::proportional(12.0),
+                    visuals.strong_text_color(),
+                );
+                let (changes, moves) = self.scaled(&snapshot, values, playhead, factor);
+                if keys.cancel || secondary_pressed {
+                    self.restore(&snapshot, &mut out, &mut new_keys);
+                    self.gesture = if any_down { Gesture::Ignore } else { Gesture::Idle };
+                } else if keys.confirm || primary_pressed {
+                    if !changes.is_empty() {
+                        out.push(UiIntent::Submit(SubmitCommand::record(
+                            EditorCommand::SetTracks(changes),
+                        )));
+                    }
+                    new_keys = Some(self.after_moves(&snapshot, &moves));
+                    self.gesture = if any_down { Gesture::Ignore } else { Gesture::Idle };
+                } else {
+                    out.push(UiIntent::Submit(SubmitCommand::preview(
+                        EditorCommand::SetTracks(full_changes(&snapshot, changes)),
+                    )));
+                    new_keys = Some(self.after_moves(&snapshot, &moves));
+                    self.gesture = Gesture::Scale {
+                        values,
+                        pivot,
+                        start,
+                        typed,
+                        snapshot,
+                    };
+                }
+            }
+            Gesture::Move {
+                start,
+                snapshot,
+                last,
+            } => {
+                let p = pointer.unwrap_or(start);
+                let mut dx = p.x - start.x;
+                let mut dy = p.y - start.y;
+                if shift {
+                    // One axis: the one moved along more.
+                    if dx.abs() >= dy.abs() {
+                        dy = 0.0;
+                    } else {
+                        dx = 0.0;
+                    }
+                }
+                let dframe = (f64::from(dx) / view.px_per_frame()).round() as i64;
+                // Shown value per pixel, kept as whole pixels so previews repeat exactly.
+                let dpx = dy.round() as i64;
+                let dshown = -(dpx as f64) / view.px_per_value();
+                let (changes, moves) = edit::move_keys(
+                    &snapshot.before,
+                    &snapshot.keys,
+                    &snapshot.values,
+                    dframe,
+                    &|id, c| map_of(&snapshot.maps, id, c).real_delta(dshown),
+                );
+                if keys.cancel {
+                    self.restore(&snapshot, &mut out, &mut new_keys);
+                    self.gesture = Gesture::Ignore;
+                } else if response.drag_stopped() || !any_down {
+                    if !changes.is_empty() {
+                        out.push(UiIntent::Submit(SubmitCommand::record(
+                            EditorCommand::SetTracks(changes),
+                        )));
+                    }
+                    new_keys = Some(self.after_moves(&snapshot, &moves));
+                } else {
+                    if last != Some((dframe, dpx)) {
+                        out.push(UiIntent::Submit(SubmitCommand::preview(
+                            EditorCommand::SetTracks(full_changes(&snapshot, changes)),
+                        )));
+                        new_keys = Some(self.after_moves(&snapshot, &moves));
+                    }
+                    self.gesture = Gesture::Move {
+                        start,
+                        snapshot,
+                        last: Some((dframe, dpx)),
+                    };
+                }
+            }
+            Gesture::Box { start } => {
+                let p = pointer.unwrap_or(start);
+                let r = egui::Rect::from_two_pos(start, p);
+                if keys.cancel {
+                    self.gesture = Gesture::Ignore;
+                } else if response.drag_stopped() || !any_down {
+                    let inside: Vec<KeyComponent> = self
+                        .layout
+                        .keys
+                        .iter()
+                        .filter(|d| r.expand(KEY_RADIUS).contains(d.pos))
+                        .map(|d| (d.key, d.index))
+                        .collect();
+                    let mut next: Vec<KeyComponent> = if shift {
+                        self.picked_values(&shared)
+                    } else {
+                        Vec::new()
+                    };
+                    next.extend(inside);
+                    new_keys = Some(self.pick(next));
+                } else {
+                    painter.rect_stroke(
+                        r,
+                        0.0,
+                        egui::Stroke::new(1.0, visuals.selection.stroke.color),
+                        egui::StrokeKind::Middle,
+                    );
+                    self.gesture = Gesture::Box { start };
+                }
+            }
+            Gesture::Ignore => {
+                if any_down {
+                    self.gesture = Gesture::Ignore;
+                }
+            }
+            Gesture::Idle => {
+                if let Some(p) = pointer
+                    && (response.drag_started_by(egui::PointerButton::Primary)
+                        || response.clicked())
+                {
+                    let p = if response.drag_started() {
+                        press.unwrap_or(p)
+                    } else {
+                        p
+                    };
+                    self.press(
+                        p, shapes, selected, &shared, &response, shift, ctrl, plot, tree_rect,
+                        &mut out, &mut new_keys,
+                    );
+                }
+            }
+        }
+
+        // Interpolation menu on a key: the dope sheet's presets, through its action.
+        if let Some(p) = ui.input(|i| i.pointer.interact_pos())
+            && response.secondary_clicked()
+            && let Some(d) = self.hit(p)
+            && !self.is_picked(&shared, d.key, d.index)
+        {
+            new_keys = Some(self.pick([(d.key, d.index)]));
+        }
+        response.context_menu(|ui| {
+            ui.label("Leave the key with");
+            for (label, timing) in super::timeline::timing_choices() {
+                if ui.button(label).clicked() {
+                    out.push(UiIntent::Action(EditorAction::SetKeyTiming(timing)));
+                    ui.close();
+                }
+            }
+            // Handle types (auto-clamped, auto, vector, aligned, free; issue 14's per-key
+            // Bezier handles) go here, as one action per type through the same path.
+            ui.separator();
+            if ui.button("Delete keys (X)").clicked() {
+                out.push(UiIntent::Action(EditorAction::DeleteKeys));
+                ui.close();
+            }
+        });
+        (out, new_keys)
+    }
+
+    /// A press (or the start of a drag) on the panel when no gesture is under way.
+    #[allow(clippy::too_many_arguments)]
+    fn press(
+        &mut self,
+        p: egui::Pos2,
+        shapes: &[GraphShape],
+        selected: &[KeyRef],
+        shared: &HashSet<KeyRef>,
+        response: &egui::Response,
+        shift: bool,
+        ctrl: bool,
+        plot: egui::Rect,
+        tree_rect: egui::Rect,
+        out: &mut Vec<UiIntent>,
+        new_keys: &mut Option<Vec<KeyRef>>,
+    ) {
+        let view = self.view;
+        if tree_rect.contains(p) {
+            if response.clicked() {
+                self.tree_click(p, tree_rect);
+            }
+            return;
+        }
+        if egui::Rect::from_min_max(
+            egui::pos2(view.rect[0], view.rect[1] - RULER_HEIGHT - 2.0),
+            egui::pos2(view.rect[2], view.rect[1]),
+        )
+        .contains(p)
+        {
+            out.push(UiIntent::Action(EditorAction::SeekFrame(view.whole_frame_at(p.x))));
+            return;
+        }
+        if !plot.contains(p) {
+            return;
+        }
+        if ctrl && response.clicked() {
+            self.insert_on_curve(p, shapes, out, new_keys);
+            return;
+        }
+        match self.hit(p) {
+            Some(d) => {
+                let picked = self.is_picked(shared, d.key, d.index);
+                let mut values = self.picked_values(shared);
+                if shift {
+                    if picked {
+                        values.retain(|v| *v != (d.key, d.index));
+                    } else {
+                        values.push((d.key, d.index));
+                    }
+                } else if !(picked && response.drag_started()) {
+                    values = vec![(d.key, d.index)];
+                }
+                let keys = self.pick(values);
+                if response.drag_started() && (!shift || !picked) {
+                    let snapshot = self.snapshot(shapes, &keys, &keys.iter().copied().collect());
+                    self.gesture = Gesture::Move {
+                        start: p,
+                        snapshot,
+                        last: None,
+                    };
+                }
+                *new_keys = Some(keys);
+            }
+            None => {
+                if response.drag_started() {
+                    self.gesture = Gesture::Box { start: p };
+                } else if !shift && !selected.is_empty() {
+                    self.picked = Picked::default();
+                    *new_keys = Some(Vec::new());
+                }
+            }
+        }
+    }
+
+    fn hit(&self, p: egui::Pos2) -> Option<DrawnKey> {
+        let pts: Vec<(f32, f32)> = self.layout.keys.iter().map(|d| (d.pos.x, d.pos.y)).collect();
+        super::graph_view::nearest(&pts, (p.x, p.y), PICK_RADIUS).map(|i| self.layout.keys[i])
+    }
+
+    fn tree_click(&mut self, p: egui::Pos2, tree_rect: egui::Rect) {
+        if p.y < tree_rect.min.y + RULER_HEIGHT {
+            if (p.x - (tree_rect.min.x + 60.0)).abs() <= 56.0 {
+                self.normalise = !self.normalise;
+                self.framed_for = None;
+            }
+            return;
+        }
+        let Some(&(id, channel, index, _)) = self
+            .layout
+            .tree
+            .iter()
+            .find(|r| (p.y - r.3).abs() <= ROW_HEIGHT / 2.0)
+        else {
+            return;
+        };
+        match (channel, index) {
+            (None, _) => {
+                if !self.collapsed.remove(&id) {
+                    self.collapsed.insert(id);
+                }
+            }
+            (Some(ch), None) => {
+                let [eye, lock] = self.layout.toggles;
+                if (p.x - lock).abs() <= 9.0 {
+                    if !self.locked.remove(&(id, ch)) {
+                        self.locked.insert((id, ch));
+                    }
+                } else if (p.x - eye).abs() <= 9.0 && !self.hidden.remove(&(id, ch)) {
+                    self.hidden.insert((id, ch));
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Ctrl+click near a curve: a key on that curve's channel at the frame under the pointer,
+    /// holding the curve's value there.
+    fn insert_on_curve(
+        &mut self,
+        p: egui::Pos2,
+        shapes: &[GraphShape],
+        out: &mut Vec<UiIntent>,
+        new_keys: &mut Option<Vec<KeyRef>>,
+    ) {
+        let view = self.view;
+        let at = view.frame_at(p.x);
+        let mut best: Option<(f32, usize, Component)> = None;
+        for (id, c, map) in &self.layout.maps {
+            if self.locked.contains(&(*id, c.channel)) {
+                continue;
+            }
+            let Some(si) = shapes.iter().position(|s| s.id == *id) else {
+                continue;
+            };
+            let Some(v) = channels::sample(&shapes[si].tracks, *c, at as f32) else {
+                continue;
+            };
+            let d = (view.y_of(map.show(f64::from(v))) - p.y).abs();
+            if d <= CURVE_PICK && best.is_none_or(|b| d < b.0) {
+                best = Some((d, si, *c));
+            }
+        }
+        let Some((_, si, c)) = best else {
+            return;
+        };
+        let frame = whole_frame(at);
+        let s = &shapes[si];
+        if let Some(change) = edit::insert_key(s.id, &s.tracks, c.channel, frame) {
+            out.push(UiIntent::Submit(SubmitCommand::record(EditorCommand::SetTracks(
+                vec![change],
+            ))));
+            *new_keys = Some(self.pick([((s.id, c.channel, frame), c.index)]));
+        }
+    }
+
+    fn snapshot(
+        &self,
+        shapes: &[GraphShape],
+        keys: &[KeyRef],
+        shared: &HashSet<KeyRef>,
+    ) -> Snapshot {
+        let keys: Vec<KeyRef> = keys
+            .iter()
+            .filter(|k| !self.locked.contains(&(k.0, k.1)))
+            .copied()
+            .collect();
+        let ids: HashSet<ShapeId> = keys.iter().map(|k| k.0).collect();
+        Snapshot {
+            before: shapes
+                .iter()
+                .filter(|s| ids.contains(&s.id))
+                .map(|s| (s.id, s.tracks.clone()))
+                .collect(),
+            values: self
+                .picked_values(shared)
+                .into_iter()
+                .filter(|v| keys.contains(&v.0))
+                .collect(),
+            keys,
+            maps: self.layout.maps.clone(),
+        }
+    }
+
+    /// Changes and key moves of a scale by `factor`.
+    fn scaled(
+        &self,
+        snapshot: &Snapshot,
+        values: bool,
+        playhead: u32,
+        factor: f64,
+    ) -> (Vec<Change<TrackSet>>, Moves) {
+        if !values {
+            return edit::scale_time(&snapshot.before, &snapshot.keys, f64::from(playhead), factor);
+        }
+        let value_of = |id: ShapeId, c: Component, f: u32| {
+            let set = &snapshot.before.iter().find(|b| b.0 == id)?.1;
+            let mut keys = Vec::new();
+            channels::keys_of(set, c, &mut keys);
+            keys.iter().find(|k| k.0 == f).map(|k| f64::from(k.1))
+        };
+        // Each component about the middle of its picked keys' values.
+        let mut ranges: HashMap<(ShapeId, Component), (f64, f64)> = HashMap::new();
+        for (k, i) in &snapshot.values {
+            let c = Component {
+                channel: k.1,
+                index: *i,
+            };
+            if let Some(v) = value_of(k.0, c, k.2) {
+                let r = ranges.entry((k.0, c)).or_insert((v, v));
+                *r = (r.0.min(v), r.1.max(v));
+            }
+        }
+        let centre = |id: ShapeId, c: Component| {
+            ranges.get(&(id, c)).map_or(0.0, |r| (r.0 + r.1) / 2.0)
+        };
+        let changes =
+            edit::scale_values(&snapshot.before, &snapshot.values, factor, &value_of, &centre);
+        (changes, Moves::new())
+    }
+
+    /// The shared selection after a gesture moved keys (and the graph's picks with it).
+    fn after_moves(&mut self, snapshot: &Snapshot, moves: &Moves) -> Vec<KeyRef> {
+        let values = edit::moved_components(&snapshot.values, moves);
+        let keys = edit::moved_selection(&snapshot.keys, moves);
+        self.picked.values = values.into_iter().collect();
+        let mut for_keys = keys.clone();
+        for_keys.sort_unstable();
+        for_keys.dedup();
+        self.picked.for_keys = for_keys.clone();
+        for_keys
+    }
+
+    /// Escape: the tracks and the selection as the gesture found them.
+    fn restore(
+        &mut self,
+        snapshot: &Snapshot,
+        out: &mut Vec<UiIntent>,
+        new_keys: &mut Option<Vec<KeyRef>>,
+    ) {
+        out.push(UiIntent::Submit(SubmitCommand::preview(EditorCommand::SetTracks(
+            full_changes(snapshot, Vec::new()),
+        ))));
+        *new_keys = Some(self.after_moves(snapshot, &Moves::new()));
+    }
+
+    /// Frames the curves (or the picked keys) in view.
+    fn frame(
+        &mut self,
+        shapes: &[GraphShape],
+        curves: &[(usize, Component, Normalise)],
+        only: Option<&[KeyComponent]>,
+    ) {
+        let mut pts = Vec::new();
+        let mut buf = Vec::new();
+        for &(si, c, map) in curves {
+            let s = &shapes[si];
+            channels::keys_of(&s.tracks, c, &mut buf);
+            for &(f, v) in &buf {
+                if only.is_none_or(|o| o.contains(&((s.id, c.channel, f), c.index))) {
+                    pts.push((f64::from(f), map.show(f64::from(v))));
+                }
+            }
+        }
+        if let Some(b) = Bounds::of(pts) {
+            self.view.frame_bounds(b);
+        } else if only.is_none() {
+            self.view.frame_bounds(Bounds {
+                frames: (0.0, 24.0),
+                values: (-1.0, 1.0),
+            });
+        }
+    }
+
+    /// Wheel zoom (time; Ctrl: values) about the pointer, middle-drag pan, the tree's scroll.
+    fn navigate(
+        &mut self,
+        ui: &egui::Ui,
+        response: &egui::Response,
+        plot: egui::Rect,
+        tree_rect: egui::Rect,
+    ) {
+        let Some(p) = response.hover_pos() else {
+            return;
+        };
+        let (scroll, zoom, ctrl) =
+            ui.input(|i| (i.smooth_scroll_delta, i.zoom_delta(), i.modifiers.command));
+        if tree_rect.contains(p) {
+            if scroll.y != 0.0 {
+                let step = (-scroll.y / ROW_HEIGHT).round() as i64;
+                self.tree_scroll = (self.tree_scroll as i64 + step).max(0) as usize;
+            }
+            return;
+        }
+        let p = p.clamp(plot.min, plot.max);
+        if zoom != 1.0 {
+            if ctrl {
+                self.view.zoom_value(p.y, f64::from(zoom));
+            } else {
+                self.view.zoom_time(p.x, f64::from(zoom));
+            }
+        }
+        if scroll.y != 0.0 {
+            let factor = (f64::from(scroll.y) / 200.0).exp();
+            if ctrl {
+                self.view.zoom_value(p.y, factor);
+            } else {
+                self.view.zoom_time(p.x, factor);
+            }
+        }
+        if scroll.x != 0.0 {
+            self.view.pan(scroll.x, 0.0);
+        }
+        if response.dragged_by(egui::PointerButton::Middle) {
+            let d = response.drag_delta();
+            self.view.pan(d.x, d.y);
+        }
+    }
+}
+
+/// Every shape of a gesture with its tracks set absolutely: a preview (or a restore) sets the
+/// whole state, so it never depends on what the previous preview did.
+fn full_changes(snapshot: &Snapshot, changes: Vec<Change<TrackSet>>) -> Vec<Change<TrackSet>> {
+    snapshot
+        .before
+        .iter()
+        .map(|(id, before)| {
+            changes
+                .iter()
+                .find(|c| c.id == *id)
+                .cloned()
+                .unwrap_or_else(|| Change {
+                    id: *id,
+                    before: before.clone(),
+                    after: before.clone(),
+                })
+        })
+        .collect()
+}
+
+fn map_of(maps: &[(ShapeId, Component, Normalise)], id: ShapeId, c: Component) -> Normalise {
+    maps.iter()
+        .find(|(i, cc, _)| *i == id && *cc == c)
+        .map_or(Normalise::IDENTITY, |m| m.2)
+}
+
+/// The factor of an S drag: time by the signed horizontal distance from the playhead, values by
+/// the distance from the selection's centre, each over its distance when S was pressed.
+fn scale_factor(values: bool, pivot: egui::Pos2, start: egui::Pos2, p: egui::Pos2) -> f64 {
+    let (now, then) = if values {
+        (f64::from(p.distance(pivot)), f64::from(start.distance(pivot)))
+    } else {
+        (f64::from(p.x - pivot.x), f64::from(start.x - pivot.x))
+    };
+    if then.abs() < 1.0 {
+        return 1.0;
+    }
+    (now / then).max(0.0)
+}
+
+fn format_value(v: f64, step: f64) -> String {
+    let decimals = (-step.log10()).ceil().clamp(0.0, 6.0) as usize;
+    format!("{v:.decimals$}")
+}
+
+fn toggle(
+    painter: &egui::Painter,
+    visuals: &egui::Visuals,
+    x: f32,
+    y: f32,
+    on: bool,
+    icon: &str,
+) {
+    painter.text(
+        egui::pos2(x, y),
+        egui::Align2::CENTER_CENTER,
+        icon,
+        egui::FontId::proportional(11.0),
+        if on {
+            visuals.strong_text_color()
+        } else {
+            visuals.weak_text_color().gamma_multiply(0.4)
+        },
+    );
+}
