@@ -1,6 +1,10 @@
 //! The editor's open time and CPU time per frame, without rendering, for large documents: 2,000,
 //! 10,000 and 50,000 shapes (two tracks of 4 keys each) and one shape with a 100,000-key track.
 //!
+//! The graph editor (`graph ...`): 25 shapes selected, 50 channels (a translation and a rotation
+//! track each, so 75 curves) of 200 keys, idle and while one key is dragged (a preview every
+//! frame).
+//!
 //! `taskset -c 0 cargo bench --bench editor_frame` runs it on one core; the app has one task-pool
 //! thread either way. Each measurement is one `App::update` (the whole frame: input, tools, the
 //! panels' egui pass, animation, IK, transforms; no GPU) or one File > Open of the document
@@ -97,5 +101,85 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// Writes a pointer message the way winit does: as itself and on the window event stream.
+fn send<M: Message + Clone + Into<bevy::window::WindowEvent>>(app: &mut App, message: M) {
+    let world = app.world_mut();
+    world.write_message(message.clone());
+    world.write_message(message.into());
+}
+
+fn window(app: &mut App) -> Entity {
+    app.world_mut()
+        .query_filtered::<Entity, With<bevy::window::PrimaryWindow>>()
+        .single(app.world())
+        .expect("a primary window")
+}
+
+fn move_to(app: &mut App, window: Entity, to: Vec2) {
+    send(
+        app,
+        bevy::window::CursorMoved {
+            window,
+            position: to,
+            delta: None,
+        },
+    );
+}
+
+fn button(app: &mut App, window: Entity, state: bevy::input::ButtonState) {
+    send(
+        app,
+        bevy::input::mouse::MouseButtonInput {
+            button: MouseButton::Left,
+            state,
+            window,
+        },
+    );
+}
+
+fn graph_bench(c: &mut Criterion) {
+    use inbetween::ui::Panels;
+    use inbetween::ui::timeline::TimelineTab;
+    let mut group = c.benchmark_group("editor");
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(5));
+    let path = write_doc("graph", 25, 200);
+    let mut app = editor();
+    open(&mut app, &path);
+    app.world_mut().write_message(EditorAction::SelectAll);
+    app.world_mut().resource_mut::<Panels>().timeline.tab = TimelineTab::Graph;
+    for _ in 0..SETTLE_FRAMES {
+        app.update();
+    }
+    let drawn = app.world().resource::<Panels>().graph.layout.keys.len();
+    assert!(drawn > 1000, "the graph draws the keys ({drawn})");
+    group.bench_function("graph idle frame 50 channels x 200 keys", |b| {
+        b.iter(|| app.update())
+    });
+    // Drag the first key drawn: press on it, then each frame one frame's width further or back.
+    let window = window(&mut app);
+    let layout = app.world().resource::<Panels>().graph.layout.clone();
+    let key = layout.keys[layout.keys.len() / 2].pos;
+    let key = Vec2::new(key.x, key.y);
+    let step = layout.view.px_per_frame() as f32 * 1.0;
+    move_to(&mut app, window, key);
+    app.update();
+    button(&mut app, window, bevy::input::ButtonState::Pressed);
+    app.update();
+    let mut i = 0u32;
+    group.bench_function("graph drag frame 50 channels x 200 keys", |b| {
+        b.iter(|| {
+            i += 1;
+            let dx = if i % 2 == 0 { step } else { 2.0 * step };
+            move_to(&mut app, window, key + Vec2::new(dx, -3.0 * (i % 3) as f32));
+            app.update();
+        })
+    });
+    button(&mut app, window, bevy::input::ButtonState::Released);
+    app.update();
+    group.finish();
+}
+
+criterion_group!(benches, bench, graph_bench);
 criterion_main!(benches);

@@ -82,6 +82,10 @@ pub struct GraphLayout {
     pub tree: Vec<(ShapeId, Option<Channel>, Option<u8>, f32)>,
     /// Screen x of each channel row's visibility and lock toggles.
     pub toggles: [f32; 2],
+    /// The box around the picked keys (drawn when it holds two or more): its screen rectangle
+    /// (a margin outside the dots; drag a side to scale) and the first and last frame and lowest
+    /// and highest shown value inside.
+    pub selection_box: Option<(egui::Rect, [f64; 4])>,
     /// The shown-value map of each drawn component (identity unless normalised), with its
     /// stored-to-shown factor folded in.
     pub maps: Vec<(ShapeId, Component, Normalise)>,
@@ -126,10 +130,12 @@ enum Gesture {
         snapshot: Snapshot,
         last: Option<(i64, i64)>,
     },
-    /// S: the selection scales about `pivot` (a frame, or for values each component's centre)
-    /// by the pointer's distance to it over its distance when S was pressed, or a typed factor.
+    /// The selection scales about `about` by the pointer's distance to `pivot` (on screen) over
+    /// its distance at the start, or by a typed factor. `modal`: started by S, applied by a
+    /// click or Enter; else a drag of the selection box's side, applied on release.
     Scale {
-        values: bool,
+        about: About,
+        modal: bool,
         pivot: egui::Pos2,
         start: egui::Pos2,
         typed: String,
@@ -137,6 +143,17 @@ enum Gesture {
     },
     /// After Escape: the pointer does nothing until the button is let go.
     Ignore,
+}
+
+/// What a scale keeps in place.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum About {
+    /// Time, about this frame (the playhead, or the box's opposite side).
+    Frame(f64),
+    /// Values, each component about the middle of its picked keys' values.
+    Centres,
+    /// Values, about this shown value (the box's opposite side).
+    Shown(f64),
 }
 
 /// What a gesture started from: the tracks, the selection, and the shown-value maps.
@@ -183,6 +200,8 @@ const KEY_RADIUS: f32 = 3.5;
 const PICK_RADIUS: f32 = 7.0;
 /// How near a curve (pixels) a Ctrl+click adds a key.
 const CURVE_PICK: f32 = 6.0;
+/// How far outside the picked dots the selection box runs.
+const BOX_MARGIN: f32 = 8.0;
 const SELECTED: egui::Color32 = egui::Color32::from_rgb(255, 190, 60);
 
 fn colour(c: Component) -> egui::Color32 {
@@ -532,6 +551,46 @@ impl GraphPanel {
                 }
             }
         }
+        // The box around the picked keys, with a handle mid-side.
+        let picked_pts: Vec<egui::Pos2> = drawn
+            .iter()
+            .filter(|d| self.is_picked(&shared, d.key, d.index))
+            .map(|d| d.pos)
+            .collect();
+        self.layout.selection_box = None;
+        if picked_pts.len() >= 2 {
+            let r = egui::Rect::from_points(&picked_pts);
+            if r.width() >= 2.0 || r.height() >= 2.0 {
+                let outer = r.expand(BOX_MARGIN);
+                plot_painter.rect_stroke(
+                    outer,
+                    2.0,
+                    egui::Stroke::new(1.0, SELECTED.gamma_multiply(0.5)),
+                    egui::StrokeKind::Middle,
+                );
+                for c in [
+                    outer.left_center(),
+                    outer.right_center(),
+                    outer.center_top(),
+                    outer.center_bottom(),
+                ] {
+                    plot_painter.rect_filled(
+                        egui::Rect::from_center_size(c, egui::vec2(6.0, 6.0)),
+                        1.0,
+                        SELECTED.gamma_multiply(0.8),
+                    );
+                }
+                self.layout.selection_box = Some((
+                    outer,
+                    [
+                        view.frame_at(r.min.x).round(),
+                        view.frame_at(r.max.x).round(),
+                        view.value_at(r.max.y),
+                        view.value_at(r.min.y),
+                    ],
+                ));
+            }
+        }
         self.layout.keys = drawn;
         self.layout.maps = maps;
         self.layout.view = view;
@@ -558,7 +617,7 @@ impl GraphPanel {
             let values = ui.input(|i| i.modifiers.shift);
             let pointer = response.hover_pos().unwrap_or(plot.center());
             let snapshot = self.snapshot(shapes, selected, &shared);
-            let pivot = if values {
+            let (about, pivot) = if values {
                 // The centre of the picked keys on screen (each component scales about its own
                 // centre; the pointer's distance to this point sets the factor).
                 let pts: Vec<egui::Pos2> = self
@@ -568,13 +627,13 @@ impl GraphPanel {
                     .filter(|d| snapshot.values.contains(&(d.key, d.index)))
                     .map(|d| d.pos)
                     .collect();
-                let r = egui::Rect::from_points(&pts);
-                r.center()
+                (About::Centres, egui::Rect::from_points(&pts).center())
             } else {
-                egui::pos2(px, pointer.y)
+                (About::Frame(f64::from(playhead)), egui::pos2(px, pointer.y))
             };
             self.gesture = Gesture::Scale {
-                values,
+                about,
+                modal: true,
                 pivot,
                 start: pointer,
                 typed: String::new(),
@@ -591,7 +650,8 @@ impl GraphPanel {
 
         match std::mem::take(&mut self.gesture) {
             Gesture::Scale {
-                values,
+                about,
+                modal,
                 pivot,
                 start,
                 mut typed,
@@ -604,12 +664,20 @@ impl GraphPanel {
                 let p = ui.input(|i| i.pointer.latest_pos()).unwrap_or(start);
                 let factor = match typed.parse::<f64>() {
                     Ok(f) if !typed.is_empty() => f,
-                    _ => scale_factor(values, pivot, start, p),
+                    _ => scale_factor(about, pivot, start, p),
                 };
-                let hint = format!(
-                    "Scale {} x{factor:.3}: move, or type a factor; click or Enter to apply, Esc to cancel",
-                    if values { "values" } else { "time" }
-                );
+                let what = if matches!(about, About::Frame(_)) {
+                    "time"
+                } else {
+                    "values"
+                };
+                let hint = if modal {
+                    format!(
+                        "Scale {what} x{factor:.3}: move, or type a factor; click or Enter to apply, Esc to cancel"
+                    )
+                } else {
+                    format!("Scale {what} x{factor:.3}")
+                };
                 painter.text(
                     egui::pos2(plot.min.x + 6.0, plot.min.y + 4.0),
                     egui::Align2::LEFT_TOP,
@@ -617,11 +685,16 @@ impl GraphPanel {
                     egui::FontId::proportional(12.0),
                     visuals.strong_text_color(),
                 );
-                let (changes, moves) = self.scaled(&snapshot, values, playhead, factor);
-                if keys.cancel || secondary_pressed {
+                let (changes, moves) = self.scaled(&snapshot, about, factor);
+                let done = if modal {
+                    keys.confirm || primary_pressed
+                } else {
+                    response.drag_stopped() || !any_down
+                };
+                if keys.cancel || (modal && secondary_pressed) {
                     self.restore(&snapshot, &mut out, &mut new_keys);
                     self.gesture = if any_down { Gesture::Ignore } else { Gesture::Idle };
-                } else if keys.confirm || primary_pressed {
+                } else if done {
                     if !changes.is_empty() {
                         out.push(UiIntent::Submit(SubmitCommand::record(
                             EditorCommand::SetTracks(changes),
@@ -635,7 +708,8 @@ impl GraphPanel {
                     )));
                     new_keys = Some(self.after_moves(&snapshot, &moves));
                     self.gesture = Gesture::Scale {
-                        values,
+                        about,
+                        modal,
                         pivot,
                         start,
                         typed,
@@ -813,7 +887,41 @@ impl GraphPanel {
             self.insert_on_curve(p, shapes, out, new_keys);
             return;
         }
-        match self.hit(p) {
+        let hit = self.hit(p);
+        if hit.is_none()
+            && response.drag_started()
+            && let Some((outer, [f0, f1, v0, v1])) = self.layout.selection_box
+        {
+            // A side of the selection box: scale about the opposite side.
+            let near = |a: f32, b: f32| (a - b).abs() <= 4.0;
+            // Off the corners, so a box drag started beside the box is still a box drag.
+            let inside_y = p.y > outer.min.y + 4.0 && p.y < outer.max.y - 4.0;
+            let inside_x = p.x > outer.min.x + 4.0 && p.x < outer.max.x - 4.0;
+            let side = if inside_y && near(p.x, outer.min.x) {
+                Some((About::Frame(f1), egui::pos2(view.x_of(f1), p.y)))
+            } else if inside_y && near(p.x, outer.max.x) {
+                Some((About::Frame(f0), egui::pos2(view.x_of(f0), p.y)))
+            } else if inside_x && near(p.y, outer.min.y) {
+                Some((About::Shown(v0), egui::pos2(p.x, view.y_of(v0))))
+            } else if inside_x && near(p.y, outer.max.y) {
+                Some((About::Shown(v1), egui::pos2(p.x, view.y_of(v1))))
+            } else {
+                None
+            };
+            if let Some((about, pivot)) = side {
+                let snapshot = self.snapshot(shapes, selected, shared);
+                self.gesture = Gesture::Scale {
+                    about,
+                    modal: false,
+                    pivot,
+                    start: p,
+                    typed: String::new(),
+                    snapshot,
+                };
+                return;
+            }
+        }
+        match hit {
             Some(d) => {
                 let picked = self.is_picked(shared, d.key, d.index);
                 let mut values = self.picked_values(shared);
@@ -935,9 +1043,16 @@ impl GraphPanel {
         keys: &[KeyRef],
         shared: &HashSet<KeyRef>,
     ) -> Snapshot {
+        // Keys that exist (an undo may have left the selection naming moved keys) and are not
+        // locked.
         let keys: Vec<KeyRef> = keys
             .iter()
             .filter(|k| !self.locked.contains(&(k.0, k.1)))
+            .filter(|k| {
+                shapes
+                    .iter()
+                    .any(|s| s.id == k.0 && s.tracks.frames(k.1).binary_search(&k.2).is_ok())
+            })
             .copied()
             .collect();
         let ids: HashSet<ShapeId> = keys.iter().map(|k| k.0).collect();
@@ -958,16 +1073,14 @@ impl GraphPanel {
     }
 
     /// Changes and key moves of a scale by `factor`.
-    fn scaled(
-        &self,
-        snapshot: &Snapshot,
-        values: bool,
-        playhead: u32,
-        factor: f64,
-    ) -> (Vec<Change<TrackSet>>, Moves) {
-        if !values {
-            return edit::scale_time(&snapshot.before, &snapshot.keys, f64::from(playhead), factor);
-        }
+    fn scaled(&self, snapshot: &Snapshot, about: About, factor: f64) -> (Vec<Change<TrackSet>>, Moves) {
+        let shown_pivot = match about {
+            About::Frame(pivot) => {
+                return edit::scale_time(&snapshot.before, &snapshot.keys, pivot, factor);
+            }
+            About::Centres => None,
+            About::Shown(v) => Some(v),
+        };
         let value_of = |id: ShapeId, c: Component, f: u32| {
             let set = &snapshot.before.iter().find(|b| b.0 == id)?.1;
             let mut keys = Vec::new();
@@ -986,8 +1099,13 @@ impl GraphPanel {
                 *r = (r.0.min(v), r.1.max(v));
             }
         }
-        let centre = |id: ShapeId, c: Component| {
-            ranges.get(&(id, c)).map_or(0.0, |r| (r.0 + r.1) / 2.0)
+        let centre = |id: ShapeId, c: Component| match shown_pivot {
+            // The shown value back in stored units: shown = (v - centre) * scale.
+            Some(shown) => {
+                let m = map_of(&snapshot.maps, id, c);
+                m.centre + shown / m.scale
+            }
+            None => ranges.get(&(id, c)).map_or(0.0, |r| (r.0 + r.1) / 2.0),
         };
         let changes =
             edit::scale_values(&snapshot.before, &snapshot.values, factor, &value_of, &centre);
@@ -1119,13 +1237,14 @@ fn map_of(maps: &[(ShapeId, Component, Normalise)], id: ShapeId, c: Component) -
         .map_or(Normalise::IDENTITY, |m| m.2)
 }
 
-/// The factor of an S drag: time by the signed horizontal distance from the playhead, values by
-/// the distance from the selection's centre, each over its distance when S was pressed.
-fn scale_factor(values: bool, pivot: egui::Pos2, start: egui::Pos2, p: egui::Pos2) -> f64 {
-    let (now, then) = if values {
-        (f64::from(p.distance(pivot)), f64::from(start.distance(pivot)))
-    } else {
-        (f64::from(p.x - pivot.x), f64::from(start.x - pivot.x))
+/// The factor of a scale: time by the signed horizontal distance from the pivot, values about
+/// their centres by the distance from the selection's centre, values about a side by the signed
+/// vertical distance, each over that distance at the start.
+fn scale_factor(about: About, pivot: egui::Pos2, start: egui::Pos2, p: egui::Pos2) -> f64 {
+    let (now, then) = match about {
+        About::Frame(_) => (f64::from(p.x - pivot.x), f64::from(start.x - pivot.x)),
+        About::Centres => (f64::from(p.distance(pivot)), f64::from(start.distance(pivot))),
+        About::Shown(_) => (f64::from(p.y - pivot.y), f64::from(start.y - pivot.y)),
     };
     if then.abs() < 1.0 {
         return 1.0;

@@ -165,7 +165,8 @@ pub fn editor_ui(
     // The graph needs room for curves; the dope sheet keeps its rows compact. (Switching tabs
     // resizes the canvas once; nothing drags across it.)
     let graph_tab = panels.timeline.tab == timeline::TimelineTab::Graph;
-    let text_focus = ctx.egui_wants_keyboard_input();
+    // Only a text field keeps keys from the graph (a focused button does not).
+    let text_focus = ctx.text_edit_focused();
     let ctrl = keyboard.any_pressed([
         KeyCode::ControlLeft,
         KeyCode::ControlRight,
@@ -326,6 +327,16 @@ pub fn editor_ui(
             view.fit(document.page_size);
             *fitted = true;
         }
+    }
+
+    // Tab is the tab switch here, not egui's focus walk (a focused button would hold the keys
+    // from the shortcuts).
+    if keyboard.just_pressed(KeyCode::Tab) && !text_focus {
+        ctx.memory_mut(|m| {
+            if let Some(id) = m.focused() {
+                m.surrender_focus(id);
+            }
+        });
     }
 
     for intent in intents {

@@ -8,6 +8,7 @@ mod documents;
 mod drawing;
 mod equals_game;
 mod export;
+mod graph;
 mod history;
 mod hostile;
 mod panels;
