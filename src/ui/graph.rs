@@ -391,12 +391,23 @@ impl GraphPanel {
             tree.push((id, channel, index, cy));
             let (text, indent, fg) = match (channel, index) {
                 (None, _) => {
-                    let arrow = if self.collapsed.contains(&id) { "▶" } else { "▼" };
+                    // A triangle drawn, not a glyph: pointing right when collapsed, down when open.
+                    let c = egui::pos2(tree_rect.min.x + 10.0, cy);
+                    let pts = if self.collapsed.contains(&id) {
+                        vec![c + egui::vec2(-3.0, -4.0), c + egui::vec2(3.0, 0.0), c + egui::vec2(-3.0, 4.0)]
+                    } else {
+                        vec![c + egui::vec2(-4.0, -3.0), c + egui::vec2(4.0, -3.0), c + egui::vec2(0.0, 3.0)]
+                    };
+                    tree_painter.add(egui::Shape::convex_polygon(
+                        pts,
+                        visuals.text_color(),
+                        egui::Stroke::NONE,
+                    ));
                     let name = shapes
                         .iter()
                         .find(|s| s.id == id)
                         .map_or("", |s| s.name.as_str());
-                    (format!("{arrow} {name}"), 6.0, visuals.text_color())
+                    (name.to_string(), 20.0, visuals.text_color())
                 }
                 (Some(ch), None) => (channel_label(ch).to_string(), 18.0, visuals.text_color()),
                 (Some(ch), Some(i)) => {
@@ -422,8 +433,8 @@ impl GraphPanel {
             if let (Some(ch), None) = (channel, index) {
                 let shown = !self.hidden.contains(&(id, ch));
                 let locked = self.locked.contains(&(id, ch));
-                toggle(&tree_painter, &visuals, eye_x, cy, shown, "👁");
-                toggle(&tree_painter, &visuals, lock_x, cy, locked, "🔒");
+                toggle(&tree_painter, &visuals, eye_x, cy, shown, Icon::Eye);
+                toggle(&tree_painter, &visuals, lock_x, cy, locked, Icon::Lock);
             }
             y += ROW_HEIGHT;
         }
@@ -517,7 +528,17 @@ impl GraphPanel {
             let mut run: Vec<egui::Pos2> = Vec::new();
             for col in cols.into_iter().chain(std::iter::once(None)) {
                 match col {
-                    Some((x, y)) => run.push(egui::pos2(x, y)),
+                    Some((x, y)) => {
+                        // A point on the line through its neighbours adds nothing: drop it, so
+                        // flat and straight stretches cost two points, not one per column.
+                        let p = egui::pos2(x, y);
+                        if let [.., a, b] = run.as_slice()
+                            && on_line(*a, *b, p)
+                        {
+                            run.pop();
+                        }
+                        run.push(p);
+                    }
                     None if run.len() >= 2 => {
                         plot_painter.line(std::mem::take(&mut run), stroke);
                     }
@@ -1231,6 +1252,17 @@ fn full_changes(snapshot: &Snapshot, changes: Vec<Change<TrackSet>>) -> Vec<Chan
         .collect()
 }
 
+/// Whether `b` lies within a quarter of a pixel of the line from `a` to `c` (x increasing, at most
+/// 6 pixels apart, so points dropped one after another cannot drift far from a slow bend).
+fn on_line(a: egui::Pos2, b: egui::Pos2, c: egui::Pos2) -> bool {
+    let dx = c.x - a.x;
+    if dx <= 0.0 || dx > 6.0 {
+        return false;
+    }
+    let y = a.y + (c.y - a.y) * (b.x - a.x) / dx;
+    (y - b.y).abs() < 0.25
+}
+
 fn map_of(maps: &[(ShapeId, Component, Normalise)], id: ShapeId, c: Component) -> Normalise {
     maps.iter()
         .find(|(i, cc, _)| *i == id && *cc == c)
@@ -1257,23 +1289,59 @@ fn format_value(v: f64, step: f64) -> String {
     format!("{v:.decimals$}")
 }
 
-fn toggle(
-    painter: &egui::Painter,
-    visuals: &egui::Visuals,
-    x: f32,
-    y: f32,
-    on: bool,
-    icon: &str,
-) {
-    painter.text(
-        egui::pos2(x, y),
-        egui::Align2::CENTER_CENTER,
-        icon,
-        egui::FontId::proportional(11.0),
-        if on {
-            visuals.strong_text_color()
-        } else {
-            visuals.weak_text_color().gamma_multiply(0.4)
-        },
-    );
+/// The icons of a channel row.
+#[derive(Clone, Copy)]
+enum Icon {
+    Eye,
+    Lock,
+}
+
+/// A channel's visibility or lock toggle, drawn as shapes (bright when on).
+fn toggle(painter: &egui::Painter, visuals: &egui::Visuals, x: f32, y: f32, on: bool, icon: Icon) {
+    let colour = if on {
+        visuals.strong_text_color()
+    } else {
+        visuals.weak_text_color().gamma_multiply(0.5)
+    };
+    let stroke = egui::Stroke::new(1.2, colour);
+    let c = egui::pos2(x, y);
+    match icon {
+        Icon::Eye => {
+            // An eye: a lens of two arcs and a pupil.
+            let arc = |sign: f32| -> Vec<egui::Pos2> {
+                (0..=8)
+                    .map(|i| {
+                        let t = i as f32 / 8.0;
+                        let px = -5.0 + 10.0 * t;
+                        c + egui::vec2(px, sign * 3.5 * (1.0 - (px / 5.0).powi(2)))
+                    })
+                    .collect()
+            };
+            painter.add(egui::Shape::line(arc(1.0), stroke));
+            painter.add(egui::Shape::line(arc(-1.0), stroke));
+            if on {
+                painter.circle_filled(c, 1.8, colour);
+            }
+        }
+        Icon::Lock => {
+            // A padlock: a body and a shackle (open when unlocked).
+            let body = egui::Rect::from_center_size(c + egui::vec2(0.0, 1.5), egui::vec2(8.0, 6.0));
+            if on {
+                painter.rect_filled(body, 1.0, colour);
+            } else {
+                painter.rect_stroke(body, 1.0, stroke, egui::StrokeKind::Middle);
+            }
+            let lift = if on { 0.0 } else { 2.0 };
+            let top = body.min.y - 3.5 - lift;
+            painter.add(egui::Shape::line(
+                vec![
+                    egui::pos2(body.min.x + 1.5, body.min.y - if on { 0.0 } else { lift }),
+                    egui::pos2(body.min.x + 1.5, top),
+                    egui::pos2(body.max.x - 1.5, top),
+                    egui::pos2(body.max.x - 1.5, body.min.y),
+                ],
+                stroke,
+            ));
+        }
+    }
 }

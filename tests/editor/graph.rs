@@ -222,7 +222,9 @@ fn s_scales_four_keys_by_two_about_the_playhead() {
     assert_eq!(selected(&editor).len(), 4);
     let l = layout(&editor);
     let x10 = l.view.x_of(10.0);
-    let y = dots[1].y + 30.0;
+    // Away from the keys, inside the plot.
+    let y = (l.view.rect[1] + l.view.rect[3]) / 2.0 + 40.0;
+    assert!(l.view.contains(x10, y));
     let d = 2.0 * l.view.px_per_frame() as f32;
     editor.move_to(Vec2::new(x10 + d, y));
     editor.tap(KeyCode::KeyS);
