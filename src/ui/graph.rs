@@ -270,10 +270,8 @@ impl GraphPanel {
         let (area, response) =
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         let visuals = ui.visuals().clone();
-        let tree_rect = egui::Rect::from_min_max(
-            area.min,
-            egui::pos2(area.min.x + TREE_WIDTH, area.max.y),
-        );
+        let tree_rect =
+            egui::Rect::from_min_max(area.min, egui::pos2(area.min.x + TREE_WIDTH, area.max.y));
         let ruler = egui::Rect::from_min_max(
             egui::pos2(tree_rect.max.x + AXIS_WIDTH, area.min.y),
             egui::pos2(area.max.x, area.min.y + RULER_HEIGHT),
@@ -282,7 +280,12 @@ impl GraphPanel {
             egui::pos2(ruler.min.x, ruler.max.y + 2.0),
             egui::pos2(area.max.x - 4.0, area.max.y - 2.0),
         );
-        self.view.rect = [plot.min.x, plot.min.y, plot.max.x, plot.max.y.max(plot.min.y + 1.0)];
+        self.view.rect = [
+            plot.min.x,
+            plot.min.y,
+            plot.max.x,
+            plot.max.y.max(plot.min.y + 1.0),
+        ];
 
         // Which shapes and channels are shown, and each component's map to shown values.
         let ids: Vec<ShapeId> = shapes.iter().map(|s| s.id).collect();
@@ -296,21 +299,17 @@ impl GraphPanel {
                 let scale = channels::display_scale(c);
                 let map = if self.normalise {
                     channels::keys_of(&s.tracks, c, &mut key_buf);
-                    let lo = key_buf.iter().map(|k| f64::from(k.1)).fold(f64::INFINITY, f64::min);
+                    let lo = key_buf
+                        .iter()
+                        .map(|k| f64::from(k.1))
+                        .fold(f64::INFINITY, f64::min);
                     let hi = key_buf
                         .iter()
                         .map(|k| f64::from(k.1))
                         .fold(f64::NEG_INFINITY, f64::max);
-                    let n = Normalise::of_range(lo, hi);
-                    Normalise {
-                        centre: n.centre,
-                        scale: n.scale,
-                    }
+                    Normalise::of_range(lo, hi)
                 } else {
-                    Normalise {
-                        centre: 0.0,
-                        scale,
-                    }
+                    Normalise { centre: 0.0, scale }
                 };
                 curves.push((si, c, map));
             }
@@ -374,7 +373,9 @@ impl GraphPanel {
         }
         let rows_top = area.min.y + RULER_HEIGHT + 2.0;
         let visible_rows = ((area.max.y - rows_top) / ROW_HEIGHT).floor().max(0.0) as usize;
-        self.tree_scroll = self.tree_scroll.min(rows.len().saturating_sub(visible_rows.max(1)));
+        self.tree_scroll = self
+            .tree_scroll
+            .min(rows.len().saturating_sub(visible_rows.max(1)));
         let tree_painter = ui.painter_at(tree_rect);
         if shapes.is_empty() {
             tree_painter.text(
@@ -394,9 +395,17 @@ impl GraphPanel {
                     // A triangle drawn, not a glyph: pointing right when collapsed, down when open.
                     let c = egui::pos2(tree_rect.min.x + 10.0, cy);
                     let pts = if self.collapsed.contains(&id) {
-                        vec![c + egui::vec2(-3.0, -4.0), c + egui::vec2(3.0, 0.0), c + egui::vec2(-3.0, 4.0)]
+                        vec![
+                            c + egui::vec2(-3.0, -4.0),
+                            c + egui::vec2(3.0, 0.0),
+                            c + egui::vec2(-3.0, 4.0),
+                        ]
                     } else {
-                        vec![c + egui::vec2(-4.0, -3.0), c + egui::vec2(4.0, -3.0), c + egui::vec2(0.0, 3.0)]
+                        vec![
+                            c + egui::vec2(-4.0, -3.0),
+                            c + egui::vec2(4.0, -3.0),
+                            c + egui::vec2(0.0, 3.0),
+                        ]
                     };
                     tree_painter.add(egui::Shape::convex_polygon(
                         pts,
@@ -411,7 +420,10 @@ impl GraphPanel {
                 }
                 (Some(ch), None) => (channel_label(ch).to_string(), 18.0, visuals.text_color()),
                 (Some(ch), Some(i)) => {
-                    let c = Component { channel: ch, index: i };
+                    let c = Component {
+                        channel: ch,
+                        index: i,
+                    };
                     tree_painter.rect_filled(
                         egui::Rect::from_center_size(
                             egui::pos2(tree_rect.min.x + 34.0, cy),
@@ -483,7 +495,11 @@ impl GraphPanel {
         painter.rect_filled(ruler, 0.0, visuals.extreme_bg_color);
         let ruler_painter = ui.painter_at(ruler);
         let fstep = nice_step(36.0 / view.px_per_frame()).max(1.0);
-        let tick = if view.px_per_frame() >= 4.0 { 1.0 } else { fstep };
+        let tick = if view.px_per_frame() >= 4.0 {
+            1.0
+        } else {
+            fstep
+        };
         let mut f = (view.first_frame.max(0.0) / tick).ceil() * tick;
         let end = view.first_frame + view.frame_span;
         let mut n = 0;
@@ -549,20 +565,26 @@ impl GraphPanel {
             let lo = key_buf.partition_point(|k| f64::from(k.0) < f_lo - 1.0);
             let hi = key_buf.partition_point(|k| f64::from(k.0) <= f_hi + 1.0);
             let locked = self.locked.contains(&(s.id, c.channel));
+            // Dots as one mesh per curve (two quads each: a dark rim, then the fill), at most
+            // one per pixel column and row: thousands of keys in view cost a few vertices each,
+            // not a tessellated circle each. Picked keys are drawn as circles on top.
+            let mut mesh = egui::Mesh::default();
+            let mut picked_dots = Vec::new();
+            let mut last = egui::pos2(f32::NEG_INFINITY, f32::NEG_INFINITY);
             for &(frame, value) in &key_buf[lo..hi] {
-                let pos = egui::pos2(view.x_of(f64::from(frame)), view.y_of(map.show(f64::from(value))));
+                let pos = egui::pos2(
+                    view.x_of(f64::from(frame)),
+                    view.y_of(map.show(f64::from(value))),
+                );
                 let key = (s.id, c.channel, frame);
-                let picked = self.is_picked(&shared, key, c.index);
-                plot_painter.circle_filled(
-                    pos,
-                    KEY_RADIUS,
-                    if picked { SELECTED } else { colour(c) },
-                );
-                plot_painter.circle_stroke(
-                    pos,
-                    KEY_RADIUS,
-                    egui::Stroke::new(1.0, egui::Color32::BLACK),
-                );
+                if self.is_picked(&shared, key, c.index) {
+                    picked_dots.push(pos);
+                } else if (pos.x - last.x).abs() >= 1.0 || (pos.y - last.y).abs() >= 1.0 {
+                    last = pos;
+                    let r = egui::Rect::from_center_size(pos, egui::Vec2::splat(2.0 * KEY_RADIUS));
+                    mesh.add_colored_rect(r.expand(1.0), egui::Color32::BLACK);
+                    mesh.add_colored_rect(r, colour(c));
+                }
                 if !locked {
                     drawn.push(DrawnKey {
                         key,
@@ -570,6 +592,17 @@ impl GraphPanel {
                         pos,
                     });
                 }
+            }
+            if !mesh.is_empty() {
+                plot_painter.add(egui::Shape::mesh(mesh));
+            }
+            for pos in picked_dots {
+                plot_painter.circle_filled(pos, KEY_RADIUS + 0.5, SELECTED);
+                plot_painter.circle_stroke(
+                    pos,
+                    KEY_RADIUS + 0.5,
+                    egui::Stroke::new(1.0, egui::Color32::BLACK),
+                );
             }
         }
         // The box around the picked keys, with a handle mid-side.
@@ -714,7 +747,11 @@ impl GraphPanel {
                 };
                 if keys.cancel || (modal && secondary_pressed) {
                     self.restore(&snapshot, &mut out, &mut new_keys);
-                    self.gesture = if any_down { Gesture::Ignore } else { Gesture::Idle };
+                    self.gesture = if any_down {
+                        Gesture::Ignore
+                    } else {
+                        Gesture::Idle
+                    };
                 } else if done {
                     if !changes.is_empty() {
                         out.push(UiIntent::Submit(SubmitCommand::record(
@@ -722,7 +759,11 @@ impl GraphPanel {
                         )));
                     }
                     new_keys = Some(self.after_moves(&snapshot, &moves));
-                    self.gesture = if any_down { Gesture::Ignore } else { Gesture::Idle };
+                    self.gesture = if any_down {
+                        Gesture::Ignore
+                    } else {
+                        Gesture::Idle
+                    };
                 } else {
                     out.push(UiIntent::Submit(SubmitCommand::preview(
                         EditorCommand::SetTracks(full_changes(&snapshot, changes)),
@@ -835,8 +876,17 @@ impl GraphPanel {
                         p
                     };
                     self.press(
-                        p, shapes, selected, &shared, &response, shift, ctrl, plot, tree_rect,
-                        &mut out, &mut new_keys,
+                        p,
+                        shapes,
+                        selected,
+                        &shared,
+                        &response,
+                        shift,
+                        ctrl,
+                        plot,
+                        tree_rect,
+                        &mut out,
+                        &mut new_keys,
                     );
                 }
             }
@@ -898,7 +948,9 @@ impl GraphPanel {
         )
         .contains(p)
         {
-            out.push(UiIntent::Action(EditorAction::SeekFrame(view.whole_frame_at(p.x))));
+            out.push(UiIntent::Action(EditorAction::SeekFrame(
+                view.whole_frame_at(p.x),
+            )));
             return;
         }
         if !plot.contains(p) {
@@ -978,7 +1030,12 @@ impl GraphPanel {
     }
 
     fn hit(&self, p: egui::Pos2) -> Option<DrawnKey> {
-        let pts: Vec<(f32, f32)> = self.layout.keys.iter().map(|d| (d.pos.x, d.pos.y)).collect();
+        let pts: Vec<(f32, f32)> = self
+            .layout
+            .keys
+            .iter()
+            .map(|d| (d.pos.x, d.pos.y))
+            .collect();
         super::graph_view::nearest(&pts, (p.x, p.y), PICK_RADIUS).map(|i| self.layout.keys[i])
     }
 
@@ -1051,9 +1108,9 @@ impl GraphPanel {
         let frame = whole_frame(at);
         let s = &shapes[si];
         if let Some(change) = edit::insert_key(s.id, &s.tracks, c.channel, frame) {
-            out.push(UiIntent::Submit(SubmitCommand::record(EditorCommand::SetTracks(
-                vec![change],
-            ))));
+            out.push(UiIntent::Submit(SubmitCommand::record(
+                EditorCommand::SetTracks(vec![change]),
+            )));
             *new_keys = Some(self.pick([((s.id, c.channel, frame), c.index)]));
         }
     }
@@ -1094,7 +1151,12 @@ impl GraphPanel {
     }
 
     /// Changes and key moves of a scale by `factor`.
-    fn scaled(&self, snapshot: &Snapshot, about: About, factor: f64) -> (Vec<Change<TrackSet>>, Moves) {
+    fn scaled(
+        &self,
+        snapshot: &Snapshot,
+        about: About,
+        factor: f64,
+    ) -> (Vec<Change<TrackSet>>, Moves) {
         let shown_pivot = match about {
             About::Frame(pivot) => {
                 return edit::scale_time(&snapshot.before, &snapshot.keys, pivot, factor);
@@ -1128,8 +1190,13 @@ impl GraphPanel {
             }
             None => ranges.get(&(id, c)).map_or(0.0, |r| (r.0 + r.1) / 2.0),
         };
-        let changes =
-            edit::scale_values(&snapshot.before, &snapshot.values, factor, &value_of, &centre);
+        let changes = edit::scale_values(
+            &snapshot.before,
+            &snapshot.values,
+            factor,
+            &value_of,
+            &centre,
+        );
         (changes, Moves::new())
     }
 
@@ -1152,9 +1219,9 @@ impl GraphPanel {
         out: &mut Vec<UiIntent>,
         new_keys: &mut Option<Vec<KeyRef>>,
     ) {
-        out.push(UiIntent::Submit(SubmitCommand::preview(EditorCommand::SetTracks(
-            full_changes(snapshot, Vec::new()),
-        ))));
+        out.push(UiIntent::Submit(SubmitCommand::preview(
+            EditorCommand::SetTracks(full_changes(snapshot, Vec::new())),
+        )));
         *new_keys = Some(self.after_moves(snapshot, &Moves::new()));
     }
 
@@ -1275,7 +1342,10 @@ fn map_of(maps: &[(ShapeId, Component, Normalise)], id: ShapeId, c: Component) -
 fn scale_factor(about: About, pivot: egui::Pos2, start: egui::Pos2, p: egui::Pos2) -> f64 {
     let (now, then) = match about {
         About::Frame(_) => (f64::from(p.x - pivot.x), f64::from(start.x - pivot.x)),
-        About::Centres => (f64::from(p.distance(pivot)), f64::from(start.distance(pivot))),
+        About::Centres => (
+            f64::from(p.distance(pivot)),
+            f64::from(start.distance(pivot)),
+        ),
         About::Shown(_) => (f64::from(p.y - pivot.y), f64::from(start.y - pivot.y)),
     };
     if then.abs() < 1.0 {

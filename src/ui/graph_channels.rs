@@ -406,7 +406,10 @@ mod tests {
         assert!(insert_sampled(&mut s, Channel::Translation, 8));
         assert_eq!(s.frames(Channel::Translation), vec![0, 8, 20]);
         assert_eq!(sample(&s, x, 8.0), mid);
-        assert!(!insert_sampled(&mut s, Channel::Translation, 8), "already keyed");
+        assert!(
+            !insert_sampled(&mut s, Channel::Translation, 8),
+            "already keyed"
+        );
         assert!(!insert_sampled(&mut s, Channel::Fill, 8), "not animated");
     }
 

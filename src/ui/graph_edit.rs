@@ -88,7 +88,12 @@ pub fn move_keys(
     });
     let moves = keys
         .iter()
-        .map(|k| (*k, (i64::from(k.2) + dframe).clamp(0, i64::from(u32::MAX)) as u32))
+        .map(|k| {
+            (
+                *k,
+                (i64::from(k.2) + dframe).clamp(0, i64::from(u32::MAX)) as u32,
+            )
+        })
         .collect();
     (changes, moves)
 }
@@ -193,9 +198,8 @@ mod tests {
     use inbetween_keyframes::{Key, RotationTrack, Timing, Track};
 
     fn rotation(frames: &[(u32, f32)]) -> TrackSet {
-        let track =
-            Track::from_keys(frames.iter().map(|(f, v)| Key::new(*f, *v, Timing::Linear)))
-                .expect("keys");
+        let track = Track::from_keys(frames.iter().map(|(f, v)| Key::new(*f, *v, Timing::Linear)))
+            .expect("keys");
         TrackSet {
             rotation: Some(RotationTrack(track)),
             ..Default::default()
@@ -235,7 +239,10 @@ mod tests {
 
     #[test]
     fn scaling_four_keys_by_two_about_the_playhead() {
-        let before = vec![(ID, rotation(&[(4, 0.0), (6, 1.0), (8, 2.0), (10, 3.0), (30, 9.0)]))];
+        let before = vec![(
+            ID,
+            rotation(&[(4, 0.0), (6, 1.0), (8, 2.0), (10, 3.0), (30, 9.0)]),
+        )];
         let keys: Vec<KeyRef> = [4, 6, 8, 10]
             .iter()
             .map(|f| (ID, Channel::Rotation, *f))
@@ -258,8 +265,7 @@ mod tests {
             ((ID, Channel::Rotation, 10), 0),
         ];
         let set = before[0].1.clone();
-        let value_of =
-            |_: ShapeId, c: Component, f: u32| sample(&set, c, f as f32).map(f64::from);
+        let value_of = |_: ShapeId, c: Component, f: u32| sample(&set, c, f as f32).map(f64::from);
         let changes = scale_values(&before, &values, 2.0, &value_of, &|_, _| 2.0);
         assert_eq!(sample(&changes[0].after, ROT, 0.0), Some(0.0));
         assert_eq!(sample(&changes[0].after, ROT, 10.0), Some(4.0));

@@ -451,7 +451,10 @@ mod tests {
 
     #[test]
     fn scaling_frames_about_a_pivot_keeps_them_whole_and_in_order() {
-        assert_eq!(scale_frames(&[10, 12, 14, 16], 10.0, 2.0), vec![10, 14, 18, 22]);
+        assert_eq!(
+            scale_frames(&[10, 12, 14, 16], 10.0, 2.0),
+            vec![10, 14, 18, 22]
+        );
         assert_eq!(scale_frames(&[0, 4, 8], 4.0, 2.0), vec![0, 4, 12]);
         assert_eq!(scale_frames(&[0, 4, 8], 4.0, 3.0), vec![0, 4, 16]);
         // A shrink that would merge keys pushes them apart instead.

@@ -272,7 +272,9 @@ pub fn editor_ui(
                 };
                 let frame = data.clock.as_ref().map_or(0, |c| c.frame());
                 let (graph_intents, graph_selection) =
-                    panels.graph.ui(ui, &shapes, &key_selection, frame, &graph_keys);
+                    panels
+                        .graph
+                        .ui(ui, &shapes, &key_selection, frame, &graph_keys);
                 intents.extend(graph_intents);
                 keys = graph_selection.or(keys);
                 // Next frame's shortcuts leave the graph's keys to it.

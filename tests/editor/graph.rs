@@ -103,7 +103,11 @@ fn rotating_rectangle(frames: &[u32]) -> (Editor, ShapeId) {
         after,
     }]));
     editor.use_tool(KeyCode::KeyV, Tool::Select);
-    assert_eq!(editor.selection(), vec![shape.id], "the drawn shape is selected");
+    assert_eq!(
+        editor.selection(),
+        vec![shape.id],
+        "the drawn shape is selected"
+    );
     open_graph(&mut editor);
     (editor, shape.id)
 }
@@ -133,7 +137,11 @@ fn box_selected_keys_drag_in_whole_frames_and_one_undo_restores_the_bytes() {
         .iter()
         .map(|f| (BALL, Channel::Translation, *f))
         .collect();
-    assert_eq!(selected(&editor), expected, "the box picked those keys only");
+    assert_eq!(
+        selected(&editor),
+        expected,
+        "the box picked those keys only"
+    );
 
     // Drag the middle one 3 frames right (and a fraction, which snaps).
     let l = layout(&editor);
@@ -203,7 +211,11 @@ fn s_scales_four_keys_by_two_about_the_playhead() {
     assert_eq!(editor.selection(), vec![id], "Enter kept the selection");
     // F over the graph frames the selection; it does not pick the fill tool.
     editor.tap(KeyCode::KeyF);
-    assert_eq!(editor.tool(), Tool::Select, "F over the graph is the graph's");
+    assert_eq!(
+        editor.tool(),
+        Tool::Select,
+        "F over the graph is the graph's"
+    );
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
     assert_eq!(
         tracks(&editor, id).frames(Channel::Rotation),
@@ -228,6 +240,10 @@ fn s_scales_four_keys_by_two_about_the_playhead() {
     let d = 2.0 * l.view.px_per_frame() as f32;
     editor.move_to(Vec2::new(x10 + d, y));
     editor.tap(KeyCode::KeyS);
+    assert!(
+        editor.app.world().resource::<Panels>().graph.busy(),
+        "S over the graph starts a scale"
+    );
     editor.move_to(Vec2::new(x10 + 1.5 * d, y));
     editor.move_to(Vec2::new(x10 + 2.0 * d, y));
     // A preview applies in the frame after the one that drew it.
@@ -307,21 +323,31 @@ fn ctrl_click_adds_a_key_on_the_curve_delete_removes_it_escape_cancels_a_drag() 
     let at = sample(&set, ROT, 15.0).expect("a value");
     let l = layout(&editor);
     let map = l.map_of(id, ROT);
-    let p = Vec2::new(
-        l.view.x_of(15.0),
-        l.view.y_of(map.show(f64::from(at))),
-    );
+    let p = Vec2::new(l.view.x_of(15.0), l.view.y_of(map.show(f64::from(at))));
     editor.key_down(KeyCode::ControlLeft);
     editor.click(p);
     editor.key_up(KeyCode::ControlLeft);
     let set = tracks(&editor, id);
     assert_eq!(set.frames(Channel::Rotation), vec![0, 10, 15, 20]);
-    assert_eq!(set.rotation.as_ref().and_then(|r| r.get(15)).map(|k| k.value), Some(at));
+    assert_eq!(
+        set.rotation
+            .as_ref()
+            .and_then(|r| r.get(15))
+            .map(|k| k.value),
+        Some(at)
+    );
     assert_eq!(selected(&editor), vec![(id, Channel::Rotation, 15)]);
 
     editor.tap(KeyCode::Delete);
-    assert_eq!(tracks(&editor, id).frames(Channel::Rotation), vec![0, 10, 20]);
-    assert_eq!(editor.shapes().len(), 1, "Delete took the key, not the shape");
+    assert_eq!(
+        tracks(&editor, id).frames(Channel::Rotation),
+        vec![0, 10, 20]
+    );
+    assert_eq!(
+        editor.shapes().len(),
+        1,
+        "Delete took the key, not the shape"
+    );
 
     // Escape mid-drag: the key goes back, nothing is recorded, the shape stays selected.
     editor.frames(1);
@@ -396,12 +422,24 @@ fn rasterise(jobs: &[bevy_egui::egui::ClippedPrimitive], w: usize, h: usize) -> 
                 continue;
             }
             let (x0, x1) = (
-                v.iter().map(|v| v.pos.x).fold(f32::INFINITY, f32::min).max(clip.min.x),
-                v.iter().map(|v| v.pos.x).fold(f32::NEG_INFINITY, f32::max).min(clip.max.x),
+                v.iter()
+                    .map(|v| v.pos.x)
+                    .fold(f32::INFINITY, f32::min)
+                    .max(clip.min.x),
+                v.iter()
+                    .map(|v| v.pos.x)
+                    .fold(f32::NEG_INFINITY, f32::max)
+                    .min(clip.max.x),
             );
             let (y0, y1) = (
-                v.iter().map(|v| v.pos.y).fold(f32::INFINITY, f32::min).max(clip.min.y),
-                v.iter().map(|v| v.pos.y).fold(f32::NEG_INFINITY, f32::max).min(clip.max.y),
+                v.iter()
+                    .map(|v| v.pos.y)
+                    .fold(f32::INFINITY, f32::min)
+                    .max(clip.min.y),
+                v.iter()
+                    .map(|v| v.pos.y)
+                    .fold(f32::NEG_INFINITY, f32::max)
+                    .min(clip.max.y),
             );
             let area = (v[1].pos - v[0].pos).x * (v[2].pos - v[0].pos).y
                 - (v[1].pos - v[0].pos).y * (v[2].pos - v[0].pos).x;
@@ -472,10 +510,20 @@ fn the_drawn_curve_is_where_the_sampled_values_say() {
         let y = l.view.y_of(map.show(f64::from(v)));
         let (xi, yi) = (x.floor() as usize, y.floor() as usize);
         assert!(l.view.contains(x, y), "frame {frame} is in view");
-        assert!(near_curve(xi, yi), "curve pixel at frame {frame}: {:?}", img[yi * w + xi]);
+        assert!(
+            near_curve(xi, yi),
+            "curve pixel at frame {frame}: {:?}",
+            img[yi * w + xi]
+        );
         // Well above and below the curve there is no curve colour.
-        assert!(!near_curve(xi, yi - 12), "no curve 12 px above at frame {frame}");
-        assert!(!near_curve(xi, yi + 12), "no curve 12 px below at frame {frame}");
+        assert!(
+            !near_curve(xi, yi - 12),
+            "no curve 12 px above at frame {frame}"
+        );
+        assert!(
+            !near_curve(xi, yi + 12),
+            "no curve 12 px below at frame {frame}"
+        );
         checked += 1;
     }
     assert_eq!(checked, 5);
