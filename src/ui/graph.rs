@@ -1056,19 +1056,13 @@ impl GraphPanel {
             return;
         };
         match (channel, index) {
-            (None, _) => {
-                if !self.collapsed.remove(&id) {
-                    self.collapsed.insert(id);
-                }
-            }
+            (None, _) => flip(&mut self.collapsed, id),
             (Some(ch), None) => {
                 let [eye, lock] = self.layout.toggles;
                 if (p.x - lock).abs() <= 9.0 {
-                    if !self.locked.remove(&(id, ch)) {
-                        self.locked.insert((id, ch));
-                    }
-                } else if (p.x - eye).abs() <= 9.0 && !self.hidden.remove(&(id, ch)) {
-                    self.hidden.insert((id, ch));
+                    flip(&mut self.locked, (id, ch));
+                } else if (p.x - eye).abs() <= 9.0 {
+                    flip(&mut self.hidden, (id, ch));
                 }
             }
             _ => {}
@@ -1296,6 +1290,13 @@ impl GraphPanel {
             let d = response.drag_delta();
             self.view.pan(d.x, d.y);
         }
+    }
+}
+
+/// Adds `v` to `set`, or removes it when it was there.
+fn flip<T: std::hash::Hash + Eq>(set: &mut HashSet<T>, v: T) {
+    if !set.remove(&v) {
+        set.insert(v);
     }
 }
 

@@ -275,7 +275,7 @@ pub fn insert_sampled(set: &mut TrackSet, channel: Channel, frame: u32) -> bool 
 /// How a component is shown: its label, colour and the factor from stored to shown values
 /// (rotation is stored in radians, shown in degrees).
 pub fn label(c: Component) -> String {
-    let xy = if c.index % 2 == 0 { "x" } else { "y" };
+    let xy = if c.index.is_multiple_of(2) { "x" } else { "y" };
     match c.channel {
         Channel::Translation => format!("Position {xy}"),
         Channel::Rotation => "Rotation (deg)".into(),

@@ -221,17 +221,24 @@ fn s_scales_four_keys_by_two_about_the_playhead() {
         tracks(&editor, id).frames(Channel::Rotation),
         vec![10, 12, 14, 16]
     );
+}
 
-    // By the pointer: from the playhead's distance d to 2 d, then a click. (Undo put the keys
-    // back but not the selection: pick them again.)
-    editor.frames(1);
-    // F reframed the view: the dots are elsewhere now.
+#[test]
+fn s_scale_follows_the_pointer_and_a_click_applies_it() {
+    let (mut editor, id) = rotating_rectangle(&[10, 12, 14, 16]);
+    go_to(&mut editor, 10);
     let dots: Vec<Vec2> = [10, 12, 14, 16]
         .iter()
         .map(|f| key_at(&editor, (id, Channel::Rotation, *f), 0))
         .collect();
     box_select(&mut editor, &dots);
-    assert_eq!(selected(&editor).len(), 4);
+    let four: Vec<KeyRef> = [10, 12, 14, 16]
+        .iter()
+        .map(|f| (id, Channel::Rotation, *f))
+        .collect();
+    assert_eq!(selected(&editor), four);
+    assert_eq!(frame(&editor), 10);
+    // From the playhead's distance d to 2 d, then a click.
     let l = layout(&editor);
     let x10 = l.view.x_of(10.0);
     // Away from the keys, inside the plot.
@@ -255,6 +262,7 @@ fn s_scales_four_keys_by_two_about_the_playhead() {
     );
     editor.press(MouseButton::Left);
     editor.release(MouseButton::Left);
+    editor.frames(1);
     assert_eq!(
         tracks(&editor, id).frames(Channel::Rotation),
         vec![10, 14, 18, 22]
