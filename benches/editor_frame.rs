@@ -171,7 +171,11 @@ fn graph_bench(c: &mut Criterion) {
     group.bench_function("graph drag frame 50 channels x 200 keys", |b| {
         b.iter(|| {
             i += 1;
-            let dx = if i.is_multiple_of(2) { step } else { 2.0 * step };
+            let dx = if i.is_multiple_of(2) {
+                step
+            } else {
+                2.0 * step
+            };
             move_to(&mut app, window, key + Vec2::new(dx, -3.0 * (i % 3) as f32));
             app.update();
         })
