@@ -9,6 +9,7 @@ mod documents;
 mod drawing;
 mod equals_game;
 mod export;
+mod graph;
 mod history;
 mod hostile;
 mod onion;
