@@ -177,32 +177,17 @@ fn thousand_shapes() -> SceneFile {
             path: PathKind::Linear,
             timing: TimingMode::ByKeyTimes,
             keys: vec![
-                Key {
-                    frame: 0,
-                    value: pos,
-                    timing: Timing::Linear,
-                },
-                Key {
-                    frame: 47,
-                    value: [pos[0] + 40.0, pos[1] - 20.0],
-                    timing: Timing::Linear,
-                },
+                Key::linear(0, pos),
+                Key::linear(47, [pos[0] + 40.0, pos[1] - 20.0]),
             ],
             handles: Vec::new(),
+            continuity: Vec::new(),
         });
         doc.tracks.push(TrackRecord::Rotation {
             shape: id,
             keys: vec![
-                Key {
-                    frame: 0,
-                    value: angle,
-                    timing: Timing::Linear,
-                },
-                Key {
-                    frame: 47,
-                    value: angle + 1.0,
-                    timing: Timing::Linear,
-                },
+                Key::linear(0, angle),
+                Key::linear(47, angle + 1.0),
             ],
         });
     }

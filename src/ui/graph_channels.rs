@@ -25,102 +25,47 @@ pub struct Component {
     pub index: u8,
 }
 
-/// A value type split into numbers.
+/// A value type split into numbers: the keyframes crate's own components
+/// ([`TrackValue::component`]), indexed by `u8` as [`Component::index`] is.
 pub trait Components: TrackValue {
     /// How many numbers.
     const COUNT: u8;
     /// Number `i` (0 beyond the count).
-    fn component(&self, i: u8) -> f32;
+    fn number(&self, i: u8) -> f32 {
+        TrackValue::component(self, usize::from(i))
+    }
     /// Sets number `i` (ignored beyond the count).
-    fn set_component(&mut self, i: u8, v: f32);
+    fn set_number(&mut self, i: u8, v: f32) {
+        TrackValue::set_component(self, usize::from(i), v);
+    }
 }
 
 impl Components for f32 {
     const COUNT: u8 = 1;
-    fn component(&self, _: u8) -> f32 {
-        *self
-    }
-    fn set_component(&mut self, _: u8, v: f32) {
-        *self = v;
-    }
 }
-
 impl Components for Vec2 {
     const COUNT: u8 = 2;
-    fn component(&self, i: u8) -> f32 {
-        if i == 0 { self.x } else { self.y }
-    }
-    fn set_component(&mut self, i: u8, v: f32) {
-        if i == 0 {
-            self.x = v;
-        } else {
-            self.y = v;
-        }
-    }
 }
-
 impl Components for PathKey {
     const COUNT: u8 = 2;
-    /// The position; the path handles are offsets from it, so they move along with it.
-    fn component(&self, i: u8) -> f32 {
-        self.position.component(i)
-    }
-    fn set_component(&mut self, i: u8, v: f32) {
-        self.position.set_component(i, v);
-    }
 }
-
 impl Components for [Vec2; 4] {
     const COUNT: u8 = 8;
-    fn component(&self, i: u8) -> f32 {
-        self.get(usize::from(i / 2))
-            .map_or(0.0, |p| p.component(i % 2))
-    }
-    fn set_component(&mut self, i: u8, v: f32) {
-        if let Some(p) = self.get_mut(usize::from(i / 2)) {
-            p.set_component(i % 2, v);
-        }
-    }
 }
-
 impl Components for Srgba {
     const COUNT: u8 = 4;
-    fn component(&self, i: u8) -> f32 {
-        match i {
-            0 => self.r,
-            1 => self.g,
-            2 => self.b,
-            _ => self.a,
-        }
-    }
-    fn set_component(&mut self, i: u8, v: f32) {
-        match i {
-            0 => self.r = v,
-            1 => self.g = v,
-            2 => self.b = v,
-            _ => self.a = v,
-        }
-    }
 }
 
-/// A channel's track as the graph reads it.
-pub trait GraphTrack: ChannelTrack<Value: Components> {
-    /// Component `i` of the value played at `frame` (the track's own sampling).
-    fn sample_component(&self, frame: f32, i: u8) -> Option<f32> {
-        self.track().sample(frame).map(|v| v.component(i))
-    }
-}
+/// A channel's track as the graph reads it: its value splits into numbers. Sampling is the
+/// keyframes crate's [`ChannelTrack::sample_component`] (a translation through its path and timing
+/// mode, as playback samples it).
+pub trait GraphTrack: ChannelTrack<Value: Components> {}
 
 impl GraphTrack for RotationTrack {}
 impl GraphTrack for ScaleTrack {}
 impl GraphTrack for VerticesTrack {}
 impl GraphTrack for FillTrack {}
-impl GraphTrack for TranslationTrack {
-    /// Through the translation track's path and timing mode, as playback samples it.
-    fn sample_component(&self, frame: f32, i: u8) -> Option<f32> {
-        self.sample(frame).map(|v| v.component(i))
-    }
-}
+impl GraphTrack for TranslationTrack {}
 
 /// Work on one channel's graph track, whichever it is.
 pub trait GraphVisitor {
@@ -175,7 +120,7 @@ pub fn keys_of(set: &TrackSet, c: Component, out: &mut Vec<(u32, f32)>) {
                     t.track()
                         .keys()
                         .iter()
-                        .map(|k| (k.frame, k.value.component(self.1))),
+                        .map(|k| (k.frame, k.value.number(self.1))),
                 );
             }
         }
@@ -190,7 +135,9 @@ pub fn sample(set: &TrackSet, c: Component, frame: f32) -> Option<f32> {
     impl GraphVisitor for Sample<'_> {
         type Output = Option<f32>;
         fn visit<C: GraphTrack>(self) -> Option<f32> {
-            C::slot(self.0).as_ref()?.sample_component(self.2, self.1)
+            C::slot(self.0)
+                .as_ref()?
+                .sample_component(usize::from(self.1), self.2)
         }
     }
     dispatch(c.channel, Sample(set, c.index, frame))
@@ -211,10 +158,10 @@ pub fn add_to_key(set: &mut TrackSet, c: Component, frame: u32, delta: f64) -> b
                 return false;
             };
             let mut value = key.value;
-            let Some(v) = super::graph_view::moved_value(value.component(i), delta) else {
+            let Some(v) = super::graph_view::moved_value(value.number(i), delta) else {
                 return false;
             };
-            value.set_component(i, v);
+            value.set_number(i, v);
             let mut keys: Track<C::Value> = t.track().clone();
             if keys.set_value(frame, value).is_err() {
                 return false;
@@ -249,8 +196,8 @@ pub fn insert_sampled(set: &mut TrackSet, channel: Channel, frame: u32) -> bool 
             };
             let mut value = near.value;
             for i in 0..<C::Value as Components>::COUNT {
-                match t.sample_component(frame as f32, i) {
-                    Some(v) if v.is_finite() => value.set_component(i, v),
+                match t.sample_component(usize::from(i), frame as f32) {
+                    Some(v) if v.is_finite() => value.set_number(i, v),
                     _ => return false,
                 }
             }

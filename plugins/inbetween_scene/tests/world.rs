@@ -255,6 +255,7 @@ mod migration_v1 {
                                             position: k.value.into(),
                                             handle_in: hi.into(),
                                             handle_out: ho.into(),
+                                            ..Default::default()
                                         },
                                         timing(k.timing),
                                     )
