@@ -185,10 +185,7 @@ fn thousand_shapes() -> SceneFile {
         });
         doc.tracks.push(TrackRecord::Rotation {
             shape: id,
-            keys: vec![
-                Key::linear(0, angle),
-                Key::linear(47, angle + 1.0),
-            ],
+            keys: vec![Key::linear(0, angle), Key::linear(47, angle + 1.0)],
         });
     }
     doc

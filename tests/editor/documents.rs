@@ -346,9 +346,10 @@ fn inbetween_check_reports_bad_files_and_passes_good_ones() {
     editor.draw_rectangle(Vec2::ZERO, Vec2::new(30.0, 30.0));
     act(&mut editor, EditorAction::SaveTo(good.clone()));
     let bad = dir.join("bad.inb.ron");
-    let text = std::fs::read_to_string(&good)
-        .expect("saved")
-        .replace("format: 1", "format: 999");
+    let text = std::fs::read_to_string(&good).expect("saved").replace(
+        &format!("format: {}", inbetween_scene::schema::FORMAT),
+        "format: 999",
+    );
     std::fs::write(&bad, text).expect("written");
 
     let run = |files: &[&Path]| {

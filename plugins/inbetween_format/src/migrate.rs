@@ -386,13 +386,13 @@ pub mod v1 {
         // Onion-skin settings and path continuity arrived with format 2 as well.
         doc.onion == schema::OnionRecord::default()
             && doc.tracks.iter().all(|t| match t {
-            schema::TrackRecord::Translation {
-                keys, continuity, ..
-            } => plain(keys) && continuity.is_empty(),
-            schema::TrackRecord::Scale { keys, .. } => plain(keys),
-            schema::TrackRecord::Rotation { keys, .. } => plain(keys),
-            schema::TrackRecord::Vertices { keys, .. } => plain(keys),
-            schema::TrackRecord::Fill { keys, .. } => plain(keys),
-        })
+                schema::TrackRecord::Translation {
+                    keys, continuity, ..
+                } => plain(keys) && continuity.is_empty(),
+                schema::TrackRecord::Scale { keys, .. } => plain(keys),
+                schema::TrackRecord::Rotation { keys, .. } => plain(keys),
+                schema::TrackRecord::Vertices { keys, .. } => plain(keys),
+                schema::TrackRecord::Fill { keys, .. } => plain(keys),
+            })
     }
 }

@@ -517,8 +517,10 @@ fn key_sizes_are_small() {
     assert!(size_of::<Key<PathKey>>() <= 56 + 48);
     // Components stay small: sampling streams through them every frame.
     // (The playback copy keeps a one-byte timing shape, not the 24-byte `Timing`.)
+    // 120 since `PathKey` carries the editor's continuity (the playback copy holds two keys);
+    // sampling never reads it, so it belongs beside the keys, not in them (see BENCHMARKS.md).
     assert!(
-        size_of::<TranslationTrack>() <= 112,
+        size_of::<TranslationTrack>() <= 120,
         "{}",
         size_of::<TranslationTrack>()
     );
