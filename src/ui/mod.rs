@@ -186,9 +186,9 @@ pub fn editor_ui(
                 data.motion_paths.enabled,
             ));
         });
-    // The graph needs room for curves; the dope sheet keeps its rows compact. (Switching tabs
-    // resizes the canvas once; nothing drags across it.)
-    let graph_tab = panels.timeline.tab == timeline::TimelineTab::Graph;
+    // The graph and speed tabs need room for curves; the dope sheet keeps its rows compact.
+    // (Switching tabs resizes the canvas once; nothing drags across it.)
+    let tall_tab = panels.timeline.tab != timeline::TimelineTab::DopeSheet;
     // Only a text field keeps keys from the graph (a focused button does not).
     let text_focus = ctx.text_edit_focused();
     let ctrl = keyboard.any_pressed([
@@ -200,7 +200,7 @@ pub fn editor_ui(
     let pressed = |k: KeyCode| !text_focus && !ctrl && keyboard.just_pressed(k);
     let mut over_timeline = false;
     egui::Panel::bottom("timeline")
-        .exact_size(if graph_tab { 330.0 } else { 200.0 })
+        .exact_size(if tall_tab { 330.0 } else { 200.0 })
         .show(&mut root, |ui| {
             over_timeline = ui.rect_contains_pointer(ui.max_rect());
             // Tab switches the tabs over the timeline, or anywhere when no text field has focus.

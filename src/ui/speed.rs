@@ -111,7 +111,7 @@ fn to_egui(p: Vec2) -> egui::Pos2 {
     egui::pos2(p.x, p.y)
 }
 
-fn rect_of(r: egui::Rect) -> [f32; 4] {
+pub(super) fn rect_of(r: egui::Rect) -> [f32; 4] {
     [r.min.x, r.min.y, r.max.x, r.max.y]
 }
 
@@ -223,22 +223,6 @@ fn curves(track: &TranslationTrack, t0: f32, t1: f32) -> Curves {
 }
 
 impl SpeedPanel {
-    /// The tabs above the timeline's body; true when the Speed tab is shown.
-    pub fn tab_bar(&mut self, ui: &mut egui::Ui) -> bool {
-        ui.horizontal(|ui| {
-            let dope = ui.selectable_label(!self.shown, "Dope sheet");
-            let speed = ui.selectable_label(self.shown, "Speed");
-            if dope.clicked() {
-                self.shown = false;
-            }
-            if speed.clicked() {
-                self.shown = true;
-            }
-            self.layout.tabs = [rect_of(dope.rect), rect_of(speed.rect)];
-        });
-        self.shown
-    }
-
     /// Draws the graphs of the single selected shape's translation track.
     pub fn ui(
         &mut self,

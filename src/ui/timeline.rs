@@ -103,14 +103,17 @@ pub enum TimelineTab {
     DopeSheet,
     /// Channels as curves ([`super::graph`]).
     Graph,
+    /// The selected shape's speed and distance graphs ([`super::speed`]).
+    Speed,
 }
 
 impl TimelineTab {
-    /// The other tab (Tab switches).
+    /// The tab Tab switches to: the dope sheet and the graph swap; the Speed tab goes back to the
+    /// dope sheet.
     pub fn toggled(self) -> Self {
         match self {
             TimelineTab::DopeSheet => TimelineTab::Graph,
-            TimelineTab::Graph => TimelineTab::DopeSheet,
+            TimelineTab::Graph | TimelineTab::Speed => TimelineTab::DopeSheet,
         }
     }
 }
@@ -237,7 +240,8 @@ impl TimelinePanel {
         });
         self.transport(ui, transport, &mut out);
         // The Speed tab (ui/speed.rs) shows instead of the dope sheet.
-        if self.speed.tab_bar(ui) {
+        self.speed.shown = self.tab == TimelineTab::Speed;
+        if self.speed.shown {
             let frames = transport.frames;
             out.extend(
                 self.speed
@@ -758,15 +762,36 @@ impl TimelinePanel {
                 out.push(UiIntent::Action(EditorAction::ToggleAutoKey));
             }
             ui.separator();
-            for (tab, label) in [
-                (TimelineTab::DopeSheet, "Dope sheet"),
-                (TimelineTab::Graph, "Graph"),
+            for (tab, label, hint) in [
+                (
+                    TimelineTab::DopeSheet,
+                    "Dope sheet",
+                    "Tab switches to the graph",
+                ),
+                (
+                    TimelineTab::Graph,
+                    "Graph",
+                    "Tab switches to the dope sheet",
+                ),
+                (
+                    TimelineTab::Speed,
+                    "Speed",
+                    "The selected shape's speed along its path",
+                ),
             ] {
-                if ui
+                let response = ui
                     .selectable_label(self.tab == tab, label)
-                    .on_hover_text("Tab switches")
-                    .clicked()
-                {
+                    .on_hover_text(hint);
+                match tab {
+                    TimelineTab::DopeSheet => {
+                        self.speed.layout.tabs[0] = super::speed::rect_of(response.rect)
+                    }
+                    TimelineTab::Speed => {
+                        self.speed.layout.tabs[1] = super::speed::rect_of(response.rect)
+                    }
+                    TimelineTab::Graph => {}
+                }
+                if response.clicked() {
                     self.tab = tab;
                 }
             }
