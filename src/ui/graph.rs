@@ -24,6 +24,7 @@ use super::graph_view::{Bounds, GraphView, Normalise, nice_step, sample_columns,
 use crate::actions::EditorAction;
 use crate::animation::{Channel, KeyRef, TrackSet, channel_label};
 use crate::history::{Change, EditorCommand, SubmitCommand};
+use inbetween_keyframes::{GraphEdit, HandleKind, Side, Timing};
 
 /// A selected shape as the graph shows it.
 #[derive(Clone, Debug)]
@@ -69,6 +70,21 @@ pub struct DrawnKey {
     pub pos: egui::Pos2,
 }
 
+/// One Bezier handle end drawn (a picked key's, on a side whose segment is `Timing::Bezier`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrawnHandle {
+    /// The key.
+    pub key: KeyRef,
+    /// Its component.
+    pub index: u8,
+    /// Which handle.
+    pub side: Side,
+    /// Its offset from the key (frames, stored value units) when drawn.
+    pub offset: (f32, f32),
+    /// Screen position of its end.
+    pub pos: egui::Pos2,
+}
+
 /// Where the panel drew things last frame, for hit tests and for tests.
 #[derive(Clone, Debug, Default)]
 pub struct GraphLayout {
@@ -78,6 +94,8 @@ pub struct GraphLayout {
     pub ruler: [f32; 4],
     /// Every key dot drawn.
     pub keys: Vec<DrawnKey>,
+    /// Every handle end drawn (hit before the keys).
+    pub handles: Vec<DrawnHandle>,
     /// Tree rows: shape, channel (`None`: the shape's row), component, y centre.
     pub tree: Vec<(ShapeId, Option<Channel>, Option<u8>, f32)>,
     /// Screen x of each channel row's visibility and lock toggles.
@@ -98,6 +116,14 @@ impl GraphLayout {
             .iter()
             .find(|d| d.key == key && d.index == index)
             .map(|d| d.pos)
+    }
+
+    /// The screen position of a key's handle end, when drawn.
+    pub fn handle_pos(&self, key: KeyRef, index: u8, side: Side) -> Option<egui::Pos2> {
+        self.handles
+            .iter()
+            .find(|h| h.key == key && h.index == index && h.side == side)
+            .map(|h| h.pos)
     }
 
     /// The map from stored to shown values of a component.
@@ -140,6 +166,13 @@ enum Gesture {
         start: egui::Pos2,
         typed: String,
         snapshot: Snapshot,
+    },
+    /// A Bezier handle end follows the pointer (its new offset is the drawn one plus the drag).
+    Handle {
+        start: egui::Pos2,
+        handle: DrawnHandle,
+        snapshot: Snapshot,
+        last: Option<(i64, i64)>,
     },
     /// After Escape: the pointer does nothing until the button is let go.
     Ignore,
@@ -532,6 +565,7 @@ impl GraphPanel {
 
         // Curves, sampled at every pixel column in view, and their keys.
         let mut drawn = Vec::new();
+        let mut handles = Vec::new();
         let mut maps = Vec::new();
         let (f_lo, f_hi) = (view.first_frame, view.first_frame + view.frame_span);
         for &(si, c, map) in &curves {
@@ -596,6 +630,9 @@ impl GraphPanel {
             if !mesh.is_empty() {
                 plot_painter.add(egui::Shape::mesh(mesh));
             }
+            if !locked && s.tracks.graph_editable(c.channel) {
+                self.draw_handles(&plot_painter, &view, s, c, map, &shared, &mut handles);
+            }
             for pos in picked_dots {
                 plot_painter.circle_filled(pos, KEY_RADIUS + 0.5, SELECTED);
                 plot_painter.circle_stroke(
@@ -646,6 +683,7 @@ impl GraphPanel {
             }
         }
         self.layout.keys = drawn;
+        self.layout.handles = handles;
         self.layout.maps = maps;
         self.layout.view = view;
         self.layout.ruler = [ruler.min.x, ruler.min.y, ruler.max.x, ruler.max.y];
@@ -830,6 +868,60 @@ impl GraphPanel {
                     };
                 }
             }
+            Gesture::Handle {
+                start,
+                handle,
+                snapshot,
+                last,
+            } => {
+                let p = pointer.unwrap_or(start);
+                // Whole pixels, so previews repeat exactly.
+                let dpx = (
+                    (p.x - start.x).round() as i64,
+                    (p.y - start.y).round() as i64,
+                );
+                let (id, channel, frame) = handle.key;
+                let dt = dpx.0 as f64 / view.px_per_frame();
+                let dv = map_of(
+                    &snapshot.maps,
+                    id,
+                    Component {
+                        channel,
+                        index: handle.index,
+                    },
+                )
+                .real_delta(-(dpx.1 as f64) / view.px_per_value());
+                let edit = GraphEdit::MoveHandle {
+                    frame,
+                    component: usize::from(handle.index),
+                    side: handle.side,
+                    dt: (f64::from(handle.offset.0) + dt) as f32,
+                    dv: (f64::from(handle.offset.1) + dv) as f32,
+                };
+                let changes = edit::move_handle(&snapshot.before, id, channel, edit);
+                if keys.cancel {
+                    self.restore(&snapshot, &mut out, &mut new_keys);
+                    self.gesture = Gesture::Ignore;
+                } else if response.drag_stopped() || !any_down {
+                    if !changes.is_empty() {
+                        out.push(UiIntent::Submit(SubmitCommand::record(
+                            EditorCommand::SetTracks(changes),
+                        )));
+                    }
+                } else {
+                    if last != Some(dpx) {
+                        out.push(UiIntent::Submit(SubmitCommand::preview(
+                            EditorCommand::SetTracks(full_changes(&snapshot, changes)),
+                        )));
+                    }
+                    self.gesture = Gesture::Handle {
+                        start,
+                        handle,
+                        snapshot,
+                        last: Some(dpx),
+                    };
+                }
+            }
             Gesture::Box { start } => {
                 let p = pointer.unwrap_or(start);
                 let r = egui::Rect::from_two_pos(start, p);
@@ -875,19 +967,31 @@ impl GraphPanel {
                     } else {
                         p
                     };
-                    self.press(
-                        p,
-                        shapes,
-                        selected,
-                        &shared,
-                        &response,
-                        shift,
-                        ctrl,
-                        plot,
-                        tree_rect,
-                        &mut out,
-                        &mut new_keys,
-                    );
+                    if response.drag_started()
+                        && plot.contains(p)
+                        && let Some(handle) = self.hit_handle(p)
+                    {
+                        self.gesture = Gesture::Handle {
+                            start: p,
+                            handle,
+                            snapshot: self.snapshot(shapes, selected, &shared),
+                            last: None,
+                        };
+                    } else {
+                        self.press(
+                            p,
+                            shapes,
+                            selected,
+                            &shared,
+                            &response,
+                            shift,
+                            ctrl,
+                            plot,
+                            tree_rect,
+                            &mut out,
+                            &mut new_keys,
+                        );
+                    }
                 }
             }
         }
@@ -908,9 +1012,15 @@ impl GraphPanel {
                     ui.close();
                 }
             }
-            // Handle types (auto-clamped, auto, vector, aligned, free; issue 14's per-key
-            // Bezier handles) go here, as one action per type through the same path.
             ui.separator();
+            ui.menu_button("Handle type", |ui| {
+                for kind in HandleKind::ALL {
+                    if ui.button(kind.label()).clicked() {
+                        out.push(UiIntent::Action(EditorAction::SetKeyHandles(kind)));
+                        ui.close();
+                    }
+                }
+            });
             if ui.button("Delete keys (X)").clicked() {
                 out.push(UiIntent::Action(EditorAction::DeleteKeys));
                 ui.close();
@@ -1025,6 +1135,75 @@ impl GraphPanel {
                     self.picked = Picked::default();
                     *new_keys = Some(Vec::new());
                 }
+            }
+        }
+    }
+
+    fn hit_handle(&self, p: egui::Pos2) -> Option<DrawnHandle> {
+        let pts: Vec<(f32, f32)> = self
+            .layout
+            .handles
+            .iter()
+            .map(|h| (h.pos.x, h.pos.y))
+            .collect();
+        super::graph_view::nearest(&pts, (p.x, p.y), PICK_RADIUS).map(|i| self.layout.handles[i])
+    }
+
+    /// The handles of the picked keys of one curve whose segment on that side is Bezier: a line
+    /// from the key to the handle's end and a small square there.
+    #[allow(clippy::too_many_arguments)]
+    fn draw_handles(
+        &self,
+        painter: &egui::Painter,
+        view: &GraphView,
+        s: &GraphShape,
+        c: Component,
+        map: Normalise,
+        shared: &HashSet<KeyRef>,
+        handles: &mut Vec<DrawnHandle>,
+    ) {
+        if !shared.iter().any(|k| k.0 == s.id && k.1 == c.channel) {
+            return;
+        }
+        let gks = s.tracks.graph_keys(c.channel, usize::from(c.index));
+        let screen = |(f, v): (f32, f32)| {
+            egui::pos2(view.x_of(f64::from(f)), view.y_of(map.show(f64::from(v))))
+        };
+        for (i, gk) in gks.iter().enumerate() {
+            let key = (s.id, c.channel, gk.frame);
+            if !self.is_picked(shared, key, c.index) {
+                continue;
+            }
+            let left = i > 0 && matches!(gks[i - 1].timing, Timing::Bezier);
+            let right = i + 1 < gks.len() && matches!(gk.timing, Timing::Bezier);
+            let at = screen(gk.point());
+            for (side, shown, end, h) in [
+                (Side::Left, left, gk.left_point(), gk.left),
+                (Side::Right, right, gk.right_point(), gk.right),
+            ] {
+                if !shown {
+                    continue;
+                }
+                let pos = screen(end);
+                if !pos.is_finite() {
+                    continue;
+                }
+                painter.line_segment(
+                    [at, pos],
+                    egui::Stroke::new(1.0, SELECTED.gamma_multiply(0.7)),
+                );
+                painter.rect_filled(
+                    egui::Rect::from_center_size(pos, egui::vec2(5.0, 5.0)),
+                    0.0,
+                    SELECTED,
+                );
+                handles.push(DrawnHandle {
+                    key,
+                    index: c.index,
+                    side,
+                    offset: (h.dt, h.dv),
+                    pos,
+                });
             }
         }
     }

@@ -14,6 +14,7 @@ use super::graph_channels::{Component, add_to_key, insert_sampled};
 use super::graph_view::scale_frames;
 use crate::animation::{Channel, KeyRef, TrackSet};
 use crate::history::Change;
+use inbetween_keyframes::GraphEdit;
 
 /// A key's component picked in the graph: the key and which of its channel's numbers.
 pub type KeyComponent = (KeyRef, u8);
@@ -153,6 +154,24 @@ pub fn scale_values(
             if let Some(v) = value_of(id, c, kr.2) {
                 let d = (v - centre(id, c)) * (factor - 1.0);
                 add_to_key(set, c, kr.2, d);
+            }
+        }
+    })
+}
+
+/// One shape's tracks with one graph edit (a handle moved): the change, or nothing when the
+/// crate refuses it (a NaN or huge offset keeps the old handle).
+pub fn move_handle(
+    before: &[(ShapeId, TrackSet)],
+    id: ShapeId,
+    channel: Channel,
+    graph_edit: GraphEdit,
+) -> Vec<Change<TrackSet>> {
+    changes_of(before, |i, set| {
+        if i == id {
+            let mut next = set.clone();
+            if next.edit_graph(channel, graph_edit).is_ok() {
+                *set = next;
             }
         }
     })
