@@ -3,6 +3,7 @@
 //! undo restores the document's bytes; the drawn curve is where the sampled values say.
 
 use bevy::prelude::*;
+use inbetween::actions::EditorAction;
 use inbetween::animation::{Channel, KeyRef, KeySelection, TrackSet, tracks_of};
 use inbetween::document::ShapeIndex;
 use inbetween::document::session::{document_text, open_document};
@@ -12,7 +13,7 @@ use inbetween::ui::Panels;
 use inbetween::ui::graph::GraphLayout;
 use inbetween::ui::graph_channels::{Component, sample};
 use inbetween::ui::timeline::TimelineTab;
-use inbetween_keyframes::{Key, KeyframeClock, RotationTrack, Timing, Track};
+use inbetween_keyframes::{Key, KeyframeClock, RotationTrack, Side, Timing, Track};
 use inbetween_shapes::ShapeId;
 
 use crate::harness::Editor;
@@ -322,6 +323,79 @@ fn dragging_a_key_up_changes_its_value_by_the_dragged_amount() {
     // The dot is drawn where the new value is.
     let moved = key_at(&editor, (id, Channel::Rotation, 12), 0);
     assert!((moved.y - (from.y - 40.0)).abs() < 1.0, "{moved} vs {from}");
+}
+
+#[test]
+fn dragging_a_bezier_handle_up_bends_the_segment_and_one_undo_restores_the_bytes() {
+    let (mut editor, id) = rotating_rectangle(&[0, 12, 24]);
+    let first = (id, Channel::Rotation, 0);
+    let next = (id, Channel::Rotation, 12);
+    // Select the first key in the graph and leave it with Bezier, as the key menu's entry does.
+    editor.click(key_at(&editor, first, 0));
+    assert_eq!(selected(&editor), vec![first]);
+    assert!(
+        layout(&editor).handle_pos(first, 0, Side::Right).is_none(),
+        "no handle on a linear segment"
+    );
+    editor
+        .app
+        .world_mut()
+        .write_message(EditorAction::SetKeyTiming(Timing::Bezier));
+    editor.frames(3);
+    let set = tracks(&editor, id);
+    let (v0, v12, mid) = (
+        sample(&set, ROT, 0.0).expect("a value"),
+        sample(&set, ROT, 12.0).expect("a value"),
+        sample(&set, ROT, 4.0).expect("a value"),
+    );
+    let text = document_text(editor.app.world_mut());
+    let l = layout(&editor);
+    let handle = l
+        .handle_pos(first, 0, Side::Right)
+        .expect("the selected Bezier key's right handle is drawn");
+    assert!(
+        l.handle_pos(next, 0, Side::Left).is_none(),
+        "only selected keys show handles"
+    );
+    let from = Vec2::new(handle.x, handle.y);
+    // Press, move and check the live preview, then release.
+    editor.move_to(from);
+    editor.press(MouseButton::Left);
+    for i in 1..=6 {
+        editor.move_to(from - Vec2::new(0.0, 10.0 * i as f32));
+    }
+    // Held still: the preview has caught up with the pointer.
+    editor.frames(2);
+    let live = sample(&tracks(&editor, id), ROT, 4.0).expect("a value");
+    assert!(
+        live > mid + 1e-4,
+        "the preview bends the curve: {live} vs {mid}"
+    );
+    editor.release(MouseButton::Left);
+    editor.frames(2);
+    let set = tracks(&editor, id);
+    let after = sample(&set, ROT, 4.0).expect("a value");
+    assert!(after > mid + 1e-4, "{after} vs {mid}");
+    assert!((after - live).abs() < 1e-6, "release keeps the preview");
+    assert_eq!(sample(&set, ROT, 0.0), Some(v0), "the key's value stays");
+    assert_eq!(
+        sample(&set, ROT, 12.0),
+        Some(v12),
+        "the next key's value stays"
+    );
+    assert_eq!(set.frames(Channel::Rotation), vec![0, 12, 24]);
+    // The handle end is drawn where it was dragged to.
+    let moved = layout(&editor)
+        .handle_pos(first, 0, Side::Right)
+        .expect("still drawn");
+    assert!(
+        (moved.y - (from.y - 60.0)).abs() < 1.5,
+        "{moved:?} vs {from}"
+    );
+    // One undo: every byte back.
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    editor.frames(2);
+    assert_eq!(document_text(editor.app.world_mut()), text);
 }
 
 #[test]
