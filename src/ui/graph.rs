@@ -4,10 +4,11 @@
 //!
 //! Gestures: click, Shift-click or box-drag keys (the selection is the dope sheet's
 //! [`KeySelection`](crate::animation::KeySelection), so selecting in one selects in the other);
-//! drag selected keys (time in whole frames, value free, Shift holds one axis); S scales the
-//! selection in time about the playhead (Shift+S: values about the selection's centre; type a
-//! factor, click or Enter to confirm); X deletes; Ctrl+click on a curve adds a key there; a
-//! right click gives the dope sheet's interpolation menu. Each gesture previews live and records
+//! drag selected keys (time in whole frames, value free, Shift holds one axis) or, beside a
+//! Bezier segment, a selected key's handle ends; S scales the selection in time about the
+//! playhead (Shift+S: values about the selection's centre; type a factor, click or Enter to
+//! confirm); X deletes; Ctrl+click on a curve adds a key there; a right click gives the dope
+//! sheet's interpolation and handle type menu. Each gesture previews live and records
 //! one `EditorCommand::SetTracks` when it ends; Escape cancels and restores. Middle-drag pans,
 //! the wheel zooms time and Ctrl+wheel values about the pointer, Home frames every curve, F the
 //! selection.

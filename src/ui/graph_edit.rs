@@ -277,6 +277,40 @@ mod tests {
     }
 
     #[test]
+    fn a_handle_moves_and_nan_or_huge_offsets_keep_the_old_one() {
+        let track = Track::from_keys([
+            Key::new(0, 0.0_f32, Timing::Bezier),
+            Key::new(12, 1.0, Timing::Linear),
+        ])
+        .expect("keys");
+        let set = TrackSet {
+            rotation: Some(RotationTrack(track)),
+            ..Default::default()
+        };
+        let before = vec![(ID, set)];
+        let edit = |dt: f32, dv: f32| GraphEdit::MoveHandle {
+            frame: 0,
+            component: 0,
+            side: inbetween_keyframes::Side::Right,
+            dt,
+            dv,
+        };
+        let changes = move_handle(&before, ID, Channel::Rotation, edit(4.0, 2.0));
+        assert_eq!(changes.len(), 1);
+        let mid = |s: &TrackSet| sample(s, ROT, 4.0).expect("a value");
+        assert!(mid(&changes[0].after) > mid(&before[0].1));
+        for (dt, dv) in [
+            (f32::NAN, 0.0),
+            (4.0, f32::NAN),
+            (4.0, f32::MAX),
+            (f32::INFINITY, 0.0),
+        ] {
+            let changes = move_handle(&before, ID, Channel::Rotation, edit(dt, dv));
+            assert!(changes.is_empty(), "{dt} {dv}");
+        }
+    }
+
+    #[test]
     fn scaling_values_about_a_centre() {
         let before = vec![(ID, rotation(&[(0, 1.0), (10, 3.0)]))];
         let values = [
