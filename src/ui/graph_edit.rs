@@ -14,6 +14,7 @@ use super::graph_channels::{Component, add_to_key, insert_sampled};
 use super::graph_view::scale_frames;
 use crate::animation::{Channel, KeyRef, TrackSet};
 use crate::history::Change;
+use inbetween_keyframes::GraphEdit;
 
 /// A key's component picked in the graph: the key and which of its channel's numbers.
 pub type KeyComponent = (KeyRef, u8);
@@ -158,6 +159,24 @@ pub fn scale_values(
     })
 }
 
+/// One shape's tracks with one graph edit (a handle moved): the change, or nothing when the
+/// crate refuses it (a NaN or huge offset keeps the old handle).
+pub fn move_handle(
+    before: &[(ShapeId, TrackSet)],
+    id: ShapeId,
+    channel: Channel,
+    graph_edit: GraphEdit,
+) -> Vec<Change<TrackSet>> {
+    changes_of(before, |i, set| {
+        if i == id {
+            let mut next = set.clone();
+            if next.edit_graph(channel, graph_edit).is_ok() {
+                *set = next;
+            }
+        }
+    })
+}
+
 /// A key on `channel` at `frame` holding the value the curve has there.
 pub fn insert_key(
     id: ShapeId,
@@ -255,6 +274,40 @@ mod tests {
         );
         assert_eq!(moves[&(ID, Channel::Rotation, 10)], 15);
         assert_eq!(sample(&changes[0].after, ROT, 15.0), Some(3.0));
+    }
+
+    #[test]
+    fn a_handle_moves_and_nan_or_huge_offsets_keep_the_old_one() {
+        let track = Track::from_keys([
+            Key::new(0, 0.0_f32, Timing::Bezier),
+            Key::new(12, 1.0, Timing::Linear),
+        ])
+        .expect("keys");
+        let set = TrackSet {
+            rotation: Some(RotationTrack(track)),
+            ..Default::default()
+        };
+        let before = vec![(ID, set)];
+        let edit = |dt: f32, dv: f32| GraphEdit::MoveHandle {
+            frame: 0,
+            component: 0,
+            side: inbetween_keyframes::Side::Right,
+            dt,
+            dv,
+        };
+        let changes = move_handle(&before, ID, Channel::Rotation, edit(4.0, 2.0));
+        assert_eq!(changes.len(), 1);
+        let mid = |s: &TrackSet| sample(s, ROT, 4.0).expect("a value");
+        assert!(mid(&changes[0].after) > mid(&before[0].1));
+        for (dt, dv) in [
+            (f32::NAN, 0.0),
+            (4.0, f32::NAN),
+            (4.0, f32::MAX),
+            (f32::INFINITY, 0.0),
+        ] {
+            let changes = move_handle(&before, ID, Channel::Rotation, edit(dt, dv));
+            assert!(changes.is_empty(), "{dt} {dv}");
+        }
     }
 
     #[test]
