@@ -540,21 +540,9 @@ impl GraphPanel {
         while f <= end && n < 2000 {
             let x = view.x_of(f);
             let tall = (f / fstep).fract().abs() < 1e-9;
-            ruler_painter.line_segment(
-                [
-                    egui::pos2(x, ruler.max.y - if tall { 8.0 } else { 4.0 }),
-                    egui::pos2(x, ruler.max.y),
-                ],
-                visuals.widgets.noninteractive.fg_stroke,
-            );
+            let label = tall.then(|| format!("{f:.0}"));
+            super::timeline::ruler_tick(&ruler_painter, ruler, x, label, &visuals);
             if tall {
-                ruler_painter.text(
-                    egui::pos2(x + 2.0, ruler.min.y + 1.0),
-                    egui::Align2::LEFT_TOP,
-                    format!("{f:.0}"),
-                    egui::FontId::proportional(10.0),
-                    visuals.weak_text_color(),
-                );
                 plot_painter.line_segment(
                     [egui::pos2(x, plot.min.y), egui::pos2(x, plot.max.y)],
                     egui::Stroke::new(1.0, visuals.faint_bg_color),

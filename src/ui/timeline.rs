@@ -352,23 +352,8 @@ impl TimelinePanel {
         let mut f = u64::from(first_shown).div_ceil(tick_every) * tick_every;
         while f <= u64::from(last_shown) {
             let x = self.layout.x_of(f as u32);
-            let tall = f % label_every == 0;
-            painter.line_segment(
-                [
-                    egui::pos2(x, ruler.max.y - if tall { 8.0 } else { 4.0 }),
-                    egui::pos2(x, ruler.max.y),
-                ],
-                visuals.widgets.noninteractive.fg_stroke,
-            );
-            if tall {
-                painter.text(
-                    egui::pos2(x + 2.0, ruler.min.y + 1.0),
-                    egui::Align2::LEFT_TOP,
-                    f.to_string(),
-                    egui::FontId::proportional(10.0),
-                    visuals.weak_text_color(),
-                );
-            }
+            let label = (f % label_every == 0).then(|| f.to_string());
+            ruler_tick(&painter, ruler, x, label, &visuals);
             f += tick_every;
         }
 
@@ -796,6 +781,34 @@ impl TimelinePanel {
                 }
             }
         });
+    }
+}
+
+/// One tick of a frame ruler at `x`: a tall one with its label, or a short one (the dope sheet's
+/// and the graph's rulers look alike).
+pub(super) fn ruler_tick(
+    painter: &egui::Painter,
+    ruler: egui::Rect,
+    x: f32,
+    label: Option<String>,
+    visuals: &egui::Visuals,
+) {
+    let height = if label.is_some() { 8.0 } else { 4.0 };
+    painter.line_segment(
+        [
+            egui::pos2(x, ruler.max.y - height),
+            egui::pos2(x, ruler.max.y),
+        ],
+        visuals.widgets.noninteractive.fg_stroke,
+    );
+    if let Some(label) = label {
+        painter.text(
+            egui::pos2(x + 2.0, ruler.min.y + 1.0),
+            egui::Align2::LEFT_TOP,
+            label,
+            egui::FontId::proportional(10.0),
+            visuals.weak_text_color(),
+        );
     }
 }
 
