@@ -20,8 +20,8 @@
 
 use bevy::prelude::*;
 use inbetween_keyframes::{
-    ChannelTrack, ChannelVisitor, FillTrack, Key, PathKey, RotationTrack, ScaleTrack, Timing,
-    Track, TrackValue, TranslationTiming, TranslationTrack, VerticesTrack, dispatch,
+    ChannelTrack, ChannelVisitor, FillTrack, Key, KeyRecord, PathKey, RotationTrack, ScaleTrack,
+    Timing, Track, TrackValue, TranslationTiming, TranslationTrack, VerticesTrack, dispatch,
 };
 use inbetween_shapes::ShapeId;
 
@@ -92,27 +92,23 @@ pub fn bake_keys<T: TrackValue>(
         return None;
     }
     let frames = bake_frames(first, last, every);
-    let mut baked: Vec<Key<T>> = keys
-        .keys()
-        .iter()
-        .filter(|k| k.frame < first || k.frame > last)
-        .copied()
+    // Keys outside the span and the key at its end stay as they were, graph handles and all.
+    let mut baked: Vec<KeyRecord<T>> = keys
+        .records()
+        .filter(|k| k.frame < first || k.frame >= last)
         .collect();
     for &frame in &frames[..frames.len() - 1] {
-        baked.push(Key::new(frame, sample(frame)?, Timing::Step));
+        let key = Key::new(frame, sample(frame)?, Timing::Step);
+        baked.push(KeyRecord::new(key, Default::default()));
     }
-    // The span's end: the key there as it was, or the value there leaving as that segment did.
-    let end = match keys.get(last) {
-        Some(k) => *k,
-        None => Key::new(
-            last,
-            sample(last)?,
-            keys.prev_key(last).map_or(Timing::Linear, |k| k.timing),
-        ),
-    };
-    baked.push(end);
+    // The span's end, when no key was there: the value there leaving as that segment did.
+    if keys.get(last).is_none() {
+        let timing = keys.prev_key(last).map_or(Timing::Linear, |k| k.timing);
+        let key = Key::new(last, sample(last)?, timing);
+        baked.push(KeyRecord::new(key, Default::default()));
+    }
     baked.sort_by_key(|k| k.frame);
-    Track::from_keys(baked).ok()
+    Track::from_records(baked).ok()
 }
 
 /// `track` baked over `span` on N's; `None` when there is nothing to bake (an empty track, a span
@@ -125,23 +121,14 @@ pub fn bake_track<C: SampleAt>(track: &C, span: (u32, u32), every: u32) -> Optio
 
 /// The keys of `track` at `frames` that leave with [`Timing::Step`] switched to linear.
 pub fn unbake_track<C: ChannelTrack>(track: &C, frames: Option<&[u32]>) -> C {
-    let keys: Vec<Key<C::Value>> = track
-        .track()
-        .keys()
-        .iter()
-        .map(|k| {
-            let chosen = frames.is_none_or(|f| f.contains(&k.frame));
-            if chosen && k.timing == Timing::Step {
-                Key {
-                    timing: Timing::Linear,
-                    ..*k
-                }
-            } else {
-                *k
-            }
-        })
-        .collect();
-    match Track::from_keys(keys) {
+    let keys = track.track().records().map(|mut k| {
+        let chosen = frames.is_none_or(|f| f.contains(&k.frame));
+        if chosen && k.timing == Timing::Step {
+            k.timing = Timing::Linear;
+        }
+        k
+    });
+    match Track::from_records(keys) {
         Ok(keys) => track.with_track(keys),
         Err(_) => track.clone(),
     }

@@ -3,12 +3,14 @@
 //! curves on the right over a frame ruler and a value axis, keys as dots, the playhead.
 //!
 //! Gestures: click, Shift-click or box-drag keys (the selection is the dope sheet's
-//! [`KeySelection`](crate::animation::KeySelection), so selecting in one selects in the other);
-//! drag selected keys (time in whole frames, value free, Shift holds one axis) or, beside a
-//! Bezier segment, a selected key's handle ends; S scales the selection in time about the
-//! playhead (Shift+S: values about the selection's centre; type a factor, click or Enter to
-//! confirm); X deletes; Ctrl+click on a curve adds a key there; a right click gives the dope
-//! sheet's interpolation and handle type menu. Each gesture previews live and records
+//! [`KeySelection`](crate::animation::KeySelection), so selecting in one selects in the other)
+//! and the handle ends drawn beside a selected key's Bezier segments; drag selected keys (time in
+//! whole frames, value free, Shift holds one axis) or handle ends (every selected handle follows
+//! the one dragged); S scales the selection in time about the playhead (Shift+S: values about
+//! the selection's centre; type a factor, click or Enter to confirm); X deletes; Ctrl+click on a
+//! curve adds a key there; V opens the handle type menu and T the interpolation menu, as in
+//! Blender (for the selected handles, else the selected keys), and a right click gives both.
+//! Each gesture previews live and records
 //! one `EditorCommand::SetTracks` when it ends; Escape cancels and restores. Middle-drag pans,
 //! the wheel zooms time and Ctrl+wheel values about the pointer, Home frames every curve, F the
 //! selection.
@@ -58,6 +60,10 @@ pub struct GraphKeys {
     pub backspace: bool,
     /// Digits, a point or a minus typed (a scale factor).
     pub typed: String,
+    /// V (the handle type menu).
+    pub handle_menu: bool,
+    /// T (the interpolation menu).
+    pub timing_menu: bool,
 }
 
 /// One key dot drawn: which key, which component, where.
@@ -84,6 +90,27 @@ pub struct DrawnHandle {
     pub offset: (f32, f32),
     /// Screen position of its end.
     pub pos: egui::Pos2,
+    /// Whether it is selected.
+    pub picked: bool,
+}
+
+impl DrawnHandle {
+    /// Which handle this is.
+    pub fn id(&self) -> HandleRef {
+        (self.key, self.index, self.side)
+    }
+}
+
+/// A handle in the graph: its key, component and side.
+pub type HandleRef = (KeyRef, u8, Side);
+
+/// The menus V and T open at the pointer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum KeyMenu {
+    /// Handle types.
+    HandleType,
+    /// How the key leaves for the next.
+    Interpolation,
 }
 
 /// Where the panel drew things last frame, for hit tests and for tests.
@@ -108,6 +135,8 @@ pub struct GraphLayout {
     /// The shown-value map of each drawn component (identity unless normalised), with its
     /// stored-to-shown factor folded in.
     pub maps: Vec<(ShapeId, Component, Normalise)>,
+    /// The menu V or T opened, and its entries' labels and screen rectangles.
+    pub menu: Option<(KeyMenu, Vec<(String, egui::Rect)>)>,
 }
 
 impl GraphLayout {
@@ -133,6 +162,22 @@ impl GraphLayout {
             .iter()
             .find(|(i, cc, _)| *i == id && *cc == c)
             .map_or(Normalise::IDENTITY, |m| m.2)
+    }
+
+    /// Whether a handle is drawn selected.
+    pub fn handle_picked(&self, key: KeyRef, index: u8, side: Side) -> bool {
+        self.handles
+            .iter()
+            .any(|h| h.id() == (key, index, side) && h.picked)
+    }
+
+    /// The centre of the open menu's entry `label`.
+    pub fn menu_item(&self, label: &str) -> Option<egui::Pos2> {
+        let (_, items) = self.menu.as_ref()?;
+        items
+            .iter()
+            .find(|(l, _)| l == label)
+            .map(|(_, r)| r.center())
     }
 
     /// The y centre of a tree row.
@@ -168,10 +213,11 @@ enum Gesture {
         typed: String,
         snapshot: Snapshot,
     },
-    /// A Bezier handle end follows the pointer (its new offset is the drawn one plus the drag).
+    /// Bezier handle ends follow the pointer (each one's new offset is the drawn one plus the
+    /// drag): the one grabbed, and every other selected handle with it.
     Handle {
         start: egui::Pos2,
-        handle: DrawnHandle,
+        handles: Vec<DrawnHandle>,
         snapshot: Snapshot,
         last: Option<(i64, i64)>,
     },
@@ -221,6 +267,10 @@ pub struct GraphPanel {
     pub normalise: bool,
     tree_scroll: usize,
     picked: Picked,
+    /// Selected handle ends (only those drawn count: a picked key's, beside a Bezier segment).
+    picked_handles: HashSet<HandleRef>,
+    /// The menu V or T opened, and where.
+    menu: Option<(KeyMenu, egui::Pos2)>,
     gesture: Gesture,
     /// Where things were drawn last frame.
     pub layout: GraphLayout,
@@ -244,9 +294,10 @@ fn colour(c: Component) -> egui::Color32 {
 }
 
 impl GraphPanel {
-    /// Whether a gesture is under way (so Escape and the keys it uses belong to the graph).
+    /// Whether a gesture is under way or a menu of V or T is open (so Escape and the keys they
+    /// use belong to the graph, wherever the pointer is).
     pub fn busy(&self) -> bool {
-        !matches!(self.gesture, Gesture::Idle)
+        !matches!(self.gesture, Gesture::Idle) || self.menu.is_some()
     }
 
     fn is_picked(&self, shared: &HashSet<KeyRef>, key: KeyRef, index: u8) -> bool {
@@ -671,6 +722,12 @@ impl GraphPanel {
                 ));
             }
         }
+        if matches!(self.gesture, Gesture::Idle) {
+            // A handle no longer drawn (its key deselected, its segment no longer Bezier) is
+            // no longer selected.
+            self.picked_handles
+                .retain(|h| handles.iter().any(|d| d.id() == *h));
+        }
         self.layout.keys = drawn;
         self.layout.handles = handles;
         self.layout.maps = maps;
@@ -859,7 +916,7 @@ impl GraphPanel {
             }
             Gesture::Handle {
                 start,
-                handle,
+                handles,
                 snapshot,
                 last,
             } => {
@@ -869,25 +926,29 @@ impl GraphPanel {
                     (p.x - start.x).round() as i64,
                     (p.y - start.y).round() as i64,
                 );
-                let (id, channel, frame) = handle.key;
                 let dt = dpx.0 as f64 / view.px_per_frame();
-                let dv = map_of(
-                    &snapshot.maps,
-                    id,
-                    Component {
-                        channel,
-                        index: handle.index,
-                    },
-                )
-                .real_delta(-(dpx.1 as f64) / view.px_per_value());
-                let edit = GraphEdit::MoveHandle {
-                    frame,
-                    component: usize::from(handle.index),
-                    side: handle.side,
-                    dt: (f64::from(handle.offset.0) + dt) as f32,
-                    dv: (f64::from(handle.offset.1) + dv) as f32,
-                };
-                let changes = edit::move_handle(&snapshot.before, id, channel, edit);
+                // The same move on screen for every handle, in each one's own value units.
+                let edits: Vec<(ShapeId, Channel, GraphEdit)> = handles
+                    .iter()
+                    .map(|handle| {
+                        let (id, channel, frame) = handle.key;
+                        let c = Component {
+                            channel,
+                            index: handle.index,
+                        };
+                        let dv = map_of(&snapshot.maps, id, c)
+                            .real_delta(-(dpx.1 as f64) / view.px_per_value());
+                        let edit = GraphEdit::MoveHandle {
+                            frame,
+                            component: usize::from(handle.index),
+                            side: handle.side,
+                            dt: (f64::from(handle.offset.0) + dt) as f32,
+                            dv: (f64::from(handle.offset.1) + dv) as f32,
+                        };
+                        (id, channel, edit)
+                    })
+                    .collect();
+                let changes = edit::graph_edits(&snapshot.before, &edits);
                 if keys.cancel {
                     self.restore(&snapshot, &mut out, &mut new_keys);
                     self.gesture = Gesture::Ignore;
@@ -905,7 +966,7 @@ impl GraphPanel {
                     }
                     self.gesture = Gesture::Handle {
                         start,
-                        handle,
+                        handles,
                         snapshot,
                         last: Some(dpx),
                     };
@@ -924,11 +985,23 @@ impl GraphPanel {
                         .filter(|d| r.expand(KEY_RADIUS).contains(d.pos))
                         .map(|d| (d.key, d.index))
                         .collect();
+                    let handles_inside = self
+                        .layout
+                        .handles
+                        .iter()
+                        .filter(|h| r.expand(KEY_RADIUS).contains(h.pos))
+                        .map(DrawnHandle::id);
                     let mut next: Vec<KeyComponent> = if shift {
                         self.picked_values(&shared)
                     } else {
+                        self.picked_handles.clear();
                         Vec::new()
                     };
+                    // A handle inside keeps its key selected, so that it stays drawn.
+                    for h in handles_inside {
+                        self.picked_handles.insert(h);
+                        next.push((h.0, h.1));
+                    }
                     next.extend(inside);
                     new_keys = Some(self.pick(next));
                 } else {
@@ -960,9 +1033,17 @@ impl GraphPanel {
                         && plot.contains(p)
                         && let Some(handle) = self.hit_handle(p)
                     {
+                        // A selected handle drags every selected one; another is selected alone.
+                        if !handle.picked {
+                            self.picked_handles = HashSet::from([handle.id()]);
+                        }
+                        let mut handles = vec![handle];
+                        handles.extend(self.layout.handles.iter().filter(|h| {
+                            h.id() != handle.id() && self.picked_handles.contains(&h.id())
+                        }));
                         self.gesture = Gesture::Handle {
                             start: p,
-                            handle,
+                            handles,
                             snapshot: self.snapshot(shapes, selected, &shared),
                             last: None,
                         };
@@ -985,6 +1066,18 @@ impl GraphPanel {
             }
         }
 
+        // V and T: the handle type and interpolation menus at the pointer.
+        if (keys.handle_menu || keys.timing_menu) && !self.busy() && !shared.is_empty() {
+            let at = response.hover_pos().unwrap_or(plot.center());
+            let menu = if keys.handle_menu {
+                KeyMenu::HandleType
+            } else {
+                KeyMenu::Interpolation
+            };
+            self.menu = Some((menu, at));
+        }
+        self.key_menu(ui, shapes, keys.cancel, &mut out);
+
         // Interpolation menu on a key: the dope sheet's presets, through its action.
         if let Some(p) = ui.input(|i| i.pointer.interact_pos())
             && response.secondary_clicked()
@@ -1002,10 +1095,10 @@ impl GraphPanel {
                 }
             }
             ui.separator();
-            ui.menu_button("Handle type", |ui| {
+            ui.menu_button("Handle type (V)", |ui| {
                 for kind in HandleKind::ALL {
                     if ui.button(kind.label()).clicked() {
-                        out.push(UiIntent::Action(EditorAction::SetKeyHandles(kind)));
+                        out.push(self.set_handle_kind(kind, shapes));
                         ui.close();
                     }
                 }
@@ -1016,6 +1109,100 @@ impl GraphPanel {
             }
         });
         (out, new_keys)
+    }
+
+    /// Sets the selected handles to `kind` (one `SetTracks`), or every side of the selected keys
+    /// when no handle is selected (the dope sheet's action).
+    fn set_handle_kind(&self, kind: HandleKind, shapes: &[GraphShape]) -> UiIntent {
+        if self.picked_handles.is_empty() {
+            return UiIntent::Action(EditorAction::SetKeyHandles(kind));
+        }
+        let before: Vec<(ShapeId, TrackSet)> = shapes
+            .iter()
+            .filter(|s| self.picked_handles.iter().any(|h| h.0.0 == s.id))
+            .map(|s| (s.id, s.tracks.clone()))
+            .collect();
+        let mut handles: Vec<HandleRef> = self.picked_handles.iter().copied().collect();
+        handles.sort_unstable_by_key(|((id, ch, f), i, side)| (*id, *ch, *f, *i, *side as u8));
+        let edits: Vec<(ShapeId, Channel, GraphEdit)> = handles
+            .into_iter()
+            .map(|((id, channel, frame), index, side)| {
+                let edit = GraphEdit::SetHandleKind {
+                    frame,
+                    component: usize::from(index),
+                    side,
+                    kind,
+                };
+                (id, channel, edit)
+            })
+            .collect();
+        UiIntent::Submit(SubmitCommand::record(EditorCommand::SetTracks(
+            edit::graph_edits(&before, &edits),
+        )))
+    }
+
+    /// The menu V or T opened: its entries at the pointer, until one is clicked, Escape, or a
+    /// press elsewhere.
+    fn key_menu(
+        &mut self,
+        ui: &egui::Ui,
+        shapes: &[GraphShape],
+        cancel: bool,
+        out: &mut Vec<UiIntent>,
+    ) {
+        self.layout.menu = None;
+        let Some((menu, at)) = self.menu else {
+            return;
+        };
+        if cancel {
+            self.menu = None;
+            return;
+        }
+        let mut items: Vec<(String, egui::Rect)> = Vec::new();
+        let mut chosen: Option<UiIntent> = None;
+        let shown = egui::Area::new(ui.id().with("graph_key_menu"))
+            .order(egui::Order::Foreground)
+            .fixed_pos(at)
+            .show(ui.ctx(), |ui| {
+                egui::Frame::menu(ui.style()).show(ui, |ui| match menu {
+                    KeyMenu::HandleType => {
+                        ui.label(if self.picked_handles.is_empty() {
+                            "Handle type of the keys"
+                        } else {
+                            "Handle type of the handles"
+                        });
+                        for kind in HandleKind::ALL {
+                            let r = ui.button(kind.label());
+                            items.push((kind.label().to_string(), r.rect));
+                            if r.clicked() {
+                                chosen = Some(self.set_handle_kind(kind, shapes));
+                            }
+                        }
+                    }
+                    KeyMenu::Interpolation => {
+                        ui.label("Leave the keys with");
+                        for (label, timing) in super::timeline::timing_choices() {
+                            let r = ui.button(label);
+                            items.push((label.to_string(), r.rect));
+                            if r.clicked() {
+                                chosen = Some(UiIntent::Action(EditorAction::SetKeyTiming(timing)));
+                            }
+                        }
+                    }
+                })
+            });
+        let elsewhere = ui.input(|i| i.pointer.any_pressed())
+            && !ui
+                .input(|i| i.pointer.interact_pos())
+                .is_some_and(|p| shown.response.rect.contains(p));
+        if let Some(intent) = chosen {
+            out.push(intent);
+            self.menu = None;
+        } else if elsewhere {
+            self.menu = None;
+        } else {
+            self.layout.menu = Some((menu, items));
+        }
     }
 
     /// A press (or the start of a drag) on the panel when no gesture is under way.
@@ -1057,6 +1244,17 @@ impl GraphPanel {
         }
         if ctrl && response.clicked() {
             self.insert_on_curve(p, shapes, out, new_keys);
+            return;
+        }
+        if response.clicked()
+            && let Some(h) = self.hit_handle(p)
+        {
+            // Selects the handle (Shift: toggles it); the keys stay selected, so it stays drawn.
+            if shift {
+                flip(&mut self.picked_handles, h.id());
+            } else {
+                self.picked_handles = HashSet::from([h.id()]);
+            }
             return;
         }
         let hit = self.hit(p);
@@ -1105,6 +1303,7 @@ impl GraphPanel {
                     }
                 } else if !(picked && response.drag_started()) {
                     values = vec![(d.key, d.index)];
+                    self.picked_handles.clear();
                 }
                 let keys = self.pick(values);
                 if response.drag_started() && (!shift || !picked) {
@@ -1122,6 +1321,7 @@ impl GraphPanel {
                     self.gesture = Gesture::Box { start: p };
                 } else if !shift && !selected.is_empty() {
                     self.picked = Picked::default();
+                    self.picked_handles.clear();
                     *new_keys = Some(Vec::new());
                 }
             }
@@ -1177,21 +1377,34 @@ impl GraphPanel {
                 if !pos.is_finite() {
                     continue;
                 }
+                let picked = self.picked_handles.contains(&(key, c.index, side));
                 painter.line_segment(
                     [at, pos],
                     egui::Stroke::new(1.0, SELECTED.gamma_multiply(0.7)),
                 );
-                painter.rect_filled(
-                    egui::Rect::from_center_size(pos, egui::vec2(5.0, 5.0)),
-                    0.0,
-                    SELECTED,
-                );
+                // A selected end is larger, white with an outline, as Blender draws it.
+                let (size, fill) = if picked {
+                    (7.0, egui::Color32::WHITE)
+                } else {
+                    (5.0, SELECTED)
+                };
+                let r = egui::Rect::from_center_size(pos, egui::vec2(size, size));
+                painter.rect_filled(r, 0.0, fill);
+                if picked {
+                    painter.rect_stroke(
+                        r,
+                        0.0,
+                        egui::Stroke::new(1.0, egui::Color32::BLACK),
+                        egui::StrokeKind::Outside,
+                    );
+                }
                 handles.push(DrawnHandle {
                     key,
                     index: c.index,
                     side,
                     offset: (h.dt, h.dv),
                     pos,
+                    picked,
                 });
             }
         }

@@ -159,19 +159,19 @@ pub fn scale_values(
     })
 }
 
-/// One shape's tracks with one graph edit (a handle moved): the change, or nothing when the
-/// crate refuses it (a NaN or huge offset keeps the old handle).
-pub fn move_handle(
+/// Graph edits (a handle moved or its kind set), each on its shape's channel, applied in turn; an
+/// edit the track refuses (a NaN offset, a key that is gone) leaves that track as it was.
+pub fn graph_edits(
     before: &[(ShapeId, TrackSet)],
-    id: ShapeId,
-    channel: Channel,
-    graph_edit: GraphEdit,
+    edits: &[(ShapeId, Channel, GraphEdit)],
 ) -> Vec<Change<TrackSet>> {
     changes_of(before, |i, set| {
-        if i == id {
-            let mut next = set.clone();
-            if next.edit_graph(channel, graph_edit).is_ok() {
-                *set = next;
+        for (id, channel, graph_edit) in edits {
+            if *id == i {
+                let mut next = set.clone();
+                if next.edit_graph(*channel, *graph_edit).is_ok() {
+                    *set = next;
+                }
             }
         }
     })
@@ -295,7 +295,7 @@ mod tests {
             dt,
             dv,
         };
-        let changes = move_handle(&before, ID, Channel::Rotation, edit(4.0, 2.0));
+        let changes = graph_edits(&before, &[(ID, Channel::Rotation, edit(4.0, 2.0))]);
         assert_eq!(changes.len(), 1);
         let mid = |s: &TrackSet| sample(s, ROT, 4.0).expect("a value");
         assert!(mid(&changes[0].after) > mid(&before[0].1));
@@ -305,7 +305,7 @@ mod tests {
             (4.0, f32::MAX),
             (f32::INFINITY, 0.0),
         ] {
-            let changes = move_handle(&before, ID, Channel::Rotation, edit(dt, dv));
+            let changes = graph_edits(&before, &[(ID, Channel::Rotation, edit(dt, dv))]);
             assert!(changes.is_empty(), "{dt} {dv}");
         }
     }

@@ -281,6 +281,8 @@ pub fn editor_ui(
                         cancel: pressed(KeyCode::Escape),
                         confirm: pressed(KeyCode::Enter) || pressed(KeyCode::NumpadEnter),
                         backspace: pressed(KeyCode::Backspace),
+                        handle_menu: pressed(KeyCode::KeyV),
+                        timing_menu: pressed(KeyCode::KeyT),
                         typed: if panels.graph.busy() {
                             digits
                                 .iter()
@@ -305,7 +307,14 @@ pub fn editor_ui(
                 let busy = panels.graph.busy();
                 let mut taken = Vec::new();
                 if hover || busy {
-                    taken.extend([KeyCode::KeyF, KeyCode::Home, KeyCode::KeyS, KeyCode::KeyX]);
+                    taken.extend([
+                        KeyCode::KeyF,
+                        KeyCode::Home,
+                        KeyCode::KeyS,
+                        KeyCode::KeyX,
+                        KeyCode::KeyV,
+                        KeyCode::KeyT,
+                    ]);
                 }
                 if busy {
                     // Escape cancels the gesture, not the shape selection; digits and the

@@ -13,7 +13,7 @@ use inbetween::ui::Panels;
 use inbetween::ui::graph::GraphLayout;
 use inbetween::ui::graph_channels::{Component, sample};
 use inbetween::ui::timeline::TimelineTab;
-use inbetween_keyframes::{Key, KeyframeClock, RotationTrack, Side, Timing, Track};
+use inbetween_keyframes::{HandleKind, Key, KeyframeClock, RotationTrack, Side, Timing, Track};
 use inbetween_shapes::ShapeId;
 
 use crate::harness::Editor;
@@ -609,4 +609,125 @@ fn the_drawn_curve_is_where_the_sampled_values_say() {
         checked += 1;
     }
     assert_eq!(checked, 5);
+}
+
+/// A point in the plot away from the keys, for the pointer to rest on.
+fn plot_corner(editor: &Editor) -> Vec2 {
+    let r = layout(editor).view.rect;
+    Vec2::new(r[0] + 30.0, r[3] - 12.0)
+}
+
+/// Opens the V or T menu at the pointer and clicks its entry `label`.
+fn menu_choice(editor: &mut Editor, key: KeyCode, label: &str) {
+    editor.move_to(plot_corner(editor));
+    editor.tap(key);
+    editor.frames(2);
+    let item = layout(editor)
+        .menu_item(label)
+        .unwrap_or_else(|| panic!("the menu offers {label}"));
+    editor.click(Vec2::new(item.x, item.y));
+    editor.frames(2);
+    assert!(layout(editor).menu.is_none(), "a choice closes the menu");
+}
+
+#[test]
+fn handles_are_picked_by_click_shift_click_and_box_v_sets_their_type_and_t_the_interpolation() {
+    let (mut editor, id) = rotating_rectangle(&[0, 12, 24]);
+    let text = document_text(editor.app.world_mut());
+    let key = |f: u32| (id, Channel::Rotation, f);
+    let kinds = |editor: &Editor| {
+        tracks(editor, id)
+            .graph_keys(Channel::Rotation, 0)
+            .iter()
+            .map(|k| (k.left.kind, k.right.kind))
+            .collect::<Vec<_>>()
+    };
+    // Every key, then T > Bezier: both segments become graph curves.
+    let dots: Vec<Vec2> = [0, 12, 24].map(|f| key_at(&editor, key(f), 0)).to_vec();
+    box_select(&mut editor, &dots);
+    assert_eq!(selected(&editor), vec![key(0), key(12), key(24)]);
+    menu_choice(&mut editor, KeyCode::KeyT, "Bezier (graph handles)");
+    let set = tracks(&editor, id);
+    let timings: Vec<Timing> = set
+        .graph_keys(Channel::Rotation, 0)
+        .iter()
+        .map(|k| k.timing)
+        .collect();
+    assert_eq!(timings, vec![Timing::Bezier; 3]);
+    assert_eq!(
+        editor.tool(),
+        Tool::Select,
+        "T and V over the graph are the graph's"
+    );
+
+    // The middle key alone shows both its handles; a click picks one, Shift-click adds the other.
+    editor.click(key_at(&editor, key(12), 0));
+    editor.frames(1);
+    let l = layout(&editor);
+    let left = l
+        .handle_pos(key(12), 0, Side::Left)
+        .expect("left handle drawn");
+    let right = l
+        .handle_pos(key(12), 0, Side::Right)
+        .expect("right handle drawn");
+    let (left, right) = (Vec2::new(left.x, left.y), Vec2::new(right.x, right.y));
+    editor.click(left);
+    editor.frames(1);
+    let l = layout(&editor);
+    assert!(l.handle_picked(key(12), 0, Side::Left));
+    assert!(!l.handle_picked(key(12), 0, Side::Right));
+    assert_eq!(selected(&editor), vec![key(12)], "the key stays selected");
+    editor.key_down(KeyCode::ShiftLeft);
+    editor.click(right);
+    editor.key_up(KeyCode::ShiftLeft);
+    editor.frames(1);
+    assert!(layout(&editor).handle_picked(key(12), 0, Side::Right));
+    assert!(layout(&editor).handle_picked(key(12), 0, Side::Left));
+
+    // V > Free sets the picked sides only.
+    let before = kinds(&editor);
+    menu_choice(&mut editor, KeyCode::KeyV, "Free");
+    let after = kinds(&editor);
+    assert_eq!(after[1], (HandleKind::Free, HandleKind::Free));
+    assert_eq!(after[0], before[0], "other keys keep their handles");
+    assert_eq!(after[2], before[2]);
+
+    // Dragging one picked handle moves both by the same amount on screen (free handles do not
+    // follow each other by themselves).
+    editor.drag(left, left - Vec2::new(0.0, 30.0));
+    editor.frames(2);
+    let l = layout(&editor);
+    let (nl, nr) = (
+        l.handle_pos(key(12), 0, Side::Left).expect("drawn"),
+        l.handle_pos(key(12), 0, Side::Right).expect("drawn"),
+    );
+    assert!((nl.y - (left.y - 30.0)).abs() < 1.5, "{nl:?} vs {left}");
+    assert!((nr.y - (right.y - 30.0)).abs() < 1.5, "{nr:?} vs {right}");
+    assert_eq!(kinds(&editor)[1], (HandleKind::Free, HandleKind::Free));
+
+    // A box around one handle end picks just it (the key stays selected, so it stays drawn).
+    let nr = Vec2::new(nr.x, nr.y);
+    editor.drag(nr - Vec2::splat(5.0), nr + Vec2::splat(5.0));
+    editor.frames(1);
+    let l = layout(&editor);
+    assert!(l.handle_picked(key(12), 0, Side::Right));
+    assert!(!l.handle_picked(key(12), 0, Side::Left));
+    assert_eq!(selected(&editor), vec![key(12)]);
+
+    // Escape closes a menu without a change; undo takes every step back to the first bytes.
+    let now = document_text(editor.app.world_mut());
+    editor.move_to(plot_corner(&editor));
+    editor.tap(KeyCode::KeyV);
+    editor.frames(2);
+    assert!(layout(&editor).menu.is_some());
+    editor.tap(KeyCode::Escape);
+    editor.frames(2);
+    assert!(layout(&editor).menu.is_none());
+    assert_eq!(document_text(editor.app.world_mut()), now);
+    for _ in 0..3 {
+        editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+        editor.frames(1);
+    }
+    editor.frames(1);
+    assert_eq!(document_text(editor.app.world_mut()), text);
 }

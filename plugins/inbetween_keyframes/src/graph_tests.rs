@@ -396,3 +396,67 @@ fn track_set_edits_by_channel() {
         (15, HandleKind::Free, -2.0, 0.5)
     );
 }
+
+#[test]
+fn handles_live_beside_the_keys_and_follow_them() {
+    // No table while every key is automatic and no segment is Bezier.
+    let mut t = Track::from_keys([
+        Key::linear(0, 0.0f32),
+        Key::linear(10, 1.0),
+        Key::linear(20, 0.0),
+    ])
+    .unwrap();
+    assert!(!t.has_handle_table());
+    // Reading still gives the derived sides (the extreme key at 10 is flat).
+    let mid = t.graph_key(1, 0).unwrap();
+    assert_eq!(mid.right.kind, HandleKind::AutoClamped);
+    assert!(mid.right.dt > 0.0 && mid.right.dv == 0.0);
+    let plain = t.clone();
+    // A Bezier timing allocates it; equality is by meaning, so an automatic table equals none.
+    t.set_timing(0, Timing::Bezier).unwrap();
+    assert!(t.has_handle_table());
+    t.set_timing(0, Timing::Linear).unwrap();
+    assert_eq!(t, plain);
+    // A moved (now aligned) handle moves with its key: insert before it, move it, remove its neighbour.
+    t.move_handle(10, 0, Side::Left, -3.0, 0.25).unwrap();
+    let free = |t: &Track<f32>, frame: u32| {
+        let i = t.keys().iter().position(|k| k.frame == frame).unwrap();
+        t.graph_key(i, 0).unwrap().left
+    };
+    assert_eq!(free(&t, 10).kind, HandleKind::Aligned);
+    t.insert(Key::linear(5, 0.5)).unwrap();
+    assert_eq!((free(&t, 10).dt, free(&t, 10).dv), (-3.0, 0.25));
+    t.move_key(10, 30).unwrap();
+    assert_eq!((free(&t, 30).dt, free(&t, 30).dv), (-3.0, 0.25));
+    assert_eq!(free(&t, 20).kind, HandleKind::AutoClamped);
+    t.remove(5).unwrap();
+    assert_eq!(free(&t, 30).kind, HandleKind::Aligned);
+    // Re-keying a value keeps the key's handle kinds; moving onto a key replaces its handles.
+    t.insert(Key::linear(30, 2.0)).unwrap();
+    assert_eq!(free(&t, 30).kind, HandleKind::Aligned);
+    t.move_key(20, 30).unwrap();
+    assert_eq!(free(&t, 30).kind, HandleKind::AutoClamped);
+}
+
+#[test]
+fn records_round_trip_the_handles() {
+    let mut t = Track::from_keys([bezier(0, 0.0), bezier(12, 3.0)]).unwrap();
+    t.move_handle(0, 0, Side::Right, 4.0, 2.0).unwrap();
+    let text = ron::to_string(&t).unwrap();
+    let back: Track<f32> = ron::from_str(&text).unwrap();
+    assert_eq!(back, t);
+    assert_eq!(back.sample(5.0), t.sample(5.0));
+    let rebuilt = Track::from_records(t.records()).unwrap();
+    assert_eq!(rebuilt.handles(0), t.handles(0));
+    // Retiming through a track set keeps them too.
+    let mut set = TrackSet {
+        rotation: Some(crate::RotationTrack(t.clone())),
+        ..TrackSet::default()
+    };
+    set.shift(inbetween_curves::Channel::Rotation, &[0, 12], 3);
+    let k = set.graph_keys(inbetween_curves::Channel::Rotation, 0)[0];
+    assert_eq!(
+        (k.frame, k.right.kind, k.right.dt, k.right.dv),
+        (3, HandleKind::Aligned, 4.0, 2.0)
+    );
+}

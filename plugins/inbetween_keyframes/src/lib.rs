@@ -88,7 +88,8 @@ pub use channels::{
 pub use clock::{FPS_RANGE, FrameRange, KeyframeClock, KeyframeClockData, LoopMode, fps_from_f64};
 pub use error::KeyframeError;
 pub use track::{
-    GraphKey, HandleSet, Key, MAX_HANDLE_OFFSET, Segment, Track, TrackValue, timing_is_finite,
+    GraphKey, HandleSet, Key, KeyRecord, MAX_HANDLE_OFFSET, Segment, Track, TrackValue,
+    timing_is_finite,
 };
 pub use track_set::{
     ChannelTrack, ChannelVisitor, GraphEdit, Pose, TrackData, TrackQuery, TrackSet, dispatch,

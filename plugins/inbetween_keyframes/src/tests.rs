@@ -509,28 +509,29 @@ fn tracks_round_trip_through_ron() {
 #[test]
 fn key_sizes_are_small() {
     use core::mem::size_of;
-    // Timing is 24 bytes (EaseFunction::Steps holds a usize); keys are frame + value + timing, 8-aligned,
-    // then 24 bytes of graph handles per value component (two sides of kind + dt + dv).
+    // Timing is 24 bytes (EaseFunction::Steps holds a usize); keys are frame + value + timing, 8-aligned.
+    // Graph handles are the track's, beside the keys (one pointer, null until a key needs them).
     assert!(size_of::<Timing>() <= 24, "{}", size_of::<Timing>());
-    assert!(size_of::<Key<f32>>() <= 32 + 24);
-    assert!(size_of::<Key<Vec2>>() <= 40 + 48);
-    assert!(size_of::<Key<PathKey>>() <= 56 + 48);
+    assert!(size_of::<Key<f32>>() <= 32, "{}", size_of::<Key<f32>>());
+    assert!(size_of::<Key<Vec2>>() <= 40, "{}", size_of::<Key<Vec2>>());
+    assert!(
+        size_of::<Key<PathKey>>() <= 56,
+        "{}",
+        size_of::<Key<PathKey>>()
+    );
     // Components stay small: sampling streams through them every frame.
     // (The playback copy keeps a one-byte timing shape, not the 24-byte `Timing`.)
-    // 120 since `PathKey` carries the editor's continuity (the playback copy holds two keys);
-    // sampling never reads it, so it belongs beside the keys, not in them (see BENCHMARKS.md).
-    assert!(
-        size_of::<TranslationTrack>() <= 120,
-        "{}",
-        size_of::<TranslationTrack>()
+    let sizes = (
+        size_of::<TranslationTrack>(),
+        size_of::<RotationTrack>(),
+        size_of::<ScaleTrack>(),
     );
     assert!(
-        size_of::<RotationTrack>() <= 48,
-        "{}",
-        size_of::<RotationTrack>()
+        sizes.0 <= 128 && sizes.1 <= 56 && sizes.2 <= 64,
+        "{sizes:?}"
     );
-    assert!(size_of::<ScaleTrack>() <= 56, "{}", size_of::<ScaleTrack>());
     let t = Track::from_keys((0..30).map(|i| Key::linear(i, i as f32))).expect("finite");
+    assert!(!t.has_handle_table());
     assert_eq!(t.heap_bytes(), 30 * size_of::<Key<f32>>());
 }
 

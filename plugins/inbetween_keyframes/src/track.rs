@@ -11,12 +11,16 @@
 //!
 //! **Graph curves.** A key leaving with [`Timing::Bezier`] makes its segment a cubic Bezier in (frame, value)
 //! per value component ([`TrackValue::component`]), with control points from the leaving key's right handles
-//! and the next key's left handles ([`Key::handles`], [`inbetween_curves::graph_curve`]). Handles of the
+//! and the next key's left handles ([`Track::handles`], [`inbetween_curves::graph_curve`]). Handles of the
 //! automatic kinds (`AutoClamped`, the default, `Auto`, `Vector`) are derived from the neighbouring keys by
 //! every edit ([`Track::from_keys`], [`Track::insert`], [`Track::remove`], [`Track::move_key`],
 //! [`Track::set_value`], the handle edits), so they are always current when read or sampled. A colour under
 //! Bezier is mixed per sRGB channel (clamped to `[0, 1]`), not in Oklab as under the presets. The other timings
 //! ignore the handles, so version-1 documents keep their exact motion.
+//!
+//! **Handles live beside the keys**, in a table the track allocates only once a key leaves with
+//! [`Timing::Bezier`] or has a side that is not `AutoClamped`: sampling a preset segment reads frames, values and
+//! timings only, so a track without graph curves keeps its keys as small as before handles existed.
 //!
 //! **Finding the segment** costs O(log k) by binary search; during playback the track remembers the last segment
 //! (a relaxed atomic, so sampling needs only `&self` and runs in parallel) and checks it and the next one first,
@@ -233,12 +237,9 @@ impl TrackValue for PathKey {
     }
 }
 
-/// One key: a frame, a value, how the value leaves for the next key, and its graph handles.
-///
-/// The fields `frame`, `value` and `timing` come first in memory (`repr(C)`): sampling reads those, and the
-/// handles only under [`Timing::Bezier`].
+/// One key: a frame, a value and how the value leaves for the next key. Its graph handles are the track's
+/// ([`Track::handles`]): sampling reads these three fields only, except under [`Timing::Bezier`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[repr(C)]
 pub struct Key<T: TrackValue> {
     /// Frame number at the clock's frame rate.
     pub frame: u32,
@@ -247,20 +248,15 @@ pub struct Key<T: TrackValue> {
     /// How the segment from this key to the next is timed (ignored on the last key).
     #[serde(default)]
     pub timing: Timing,
-    /// The graph handles, one [`KeySides`] per value component (see the module docs). The offsets of the
-    /// automatic kinds are derived by the track (and ignored by equality); a new key has `AutoClamped` sides.
-    #[serde(default, skip_serializing_if = "HandleSet::is_default")]
-    pub handles: T::Handles,
 }
 
 impl<T: TrackValue> Key<T> {
-    /// A key leaving with `timing`, with automatic (`AutoClamped`) handles.
+    /// A key leaving with `timing`.
     pub fn new(frame: u32, value: T, timing: Timing) -> Self {
         Self {
             frame,
             value,
             timing,
-            handles: T::Handles::default(),
         }
     }
 
@@ -268,11 +264,42 @@ impl<T: TrackValue> Key<T> {
     pub fn linear(frame: u32, value: T) -> Self {
         Self::new(frame, value, Timing::Linear)
     }
+}
 
-    /// This key with other handles.
-    pub fn with_handles(mut self, handles: T::Handles) -> Self {
-        self.handles = handles;
-        self
+/// A key with its graph handles: how a track serialises each key (the handles only when one side is not
+/// `AutoClamped`), and what [`Track::from_records`] takes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "T: Serialize",
+    deserialize = "T: Deserialize<'de> + TrackValue"
+))]
+pub struct KeyRecord<T: TrackValue> {
+    /// Frame number at the clock's frame rate.
+    pub frame: u32,
+    /// The value at that frame.
+    pub value: T,
+    /// How the segment from this key to the next is timed.
+    #[serde(default)]
+    pub timing: Timing,
+    /// One [`KeySides`] per value component; the offsets of the automatic kinds are derived by the track.
+    #[serde(default, skip_serializing_if = "HandleSet::is_default")]
+    pub handles: T::Handles,
+}
+
+impl<T: TrackValue> KeyRecord<T> {
+    /// `key` with `handles`.
+    pub fn new(key: Key<T>, handles: T::Handles) -> Self {
+        Self {
+            frame: key.frame,
+            value: key.value,
+            timing: key.timing,
+            handles,
+        }
+    }
+
+    /// The key without its handles.
+    pub fn key(&self) -> Key<T> {
+        Key::new(self.frame, self.value, self.timing)
     }
 }
 
@@ -378,12 +405,13 @@ pub enum Segment {
 
 /// Keys sorted by frame, one per frame, in contiguous storage. See the module docs for sampling.
 ///
-/// Serialises as the plain list of keys. Deserialising validates like [`Track::from_keys`] (non-finite values or
-/// timings are an error; unsorted keys are sorted and keys at the same frame merge, the later one winning).
+/// Serialises as the plain list of keys ([`KeyRecord`]s, with their handles where not automatic).
+/// Deserialising validates like [`Track::from_keys`] (non-finite values or timings are an error; unsorted keys
+/// are sorted and keys at the same frame merge, the later one winning).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(
-    try_from = "Vec<Key<T>>",
-    into = "Vec<Key<T>>",
+    try_from = "Vec<KeyRecord<T>>",
+    into = "Vec<KeyRecord<T>>",
     bound(
         serialize = "T: Serialize + Clone",
         deserialize = "T: Deserialize<'de> + TrackValue"
@@ -394,30 +422,64 @@ pub struct Track<T: TrackValue> {
     /// rebuild the storage anyway. Holding before the first key or after the last (a finished channel) reads
     /// no key memory through the playback copy.
     keys: Box<[Key<T>]>,
+    handles: HandleTable<T::Handles>,
     cursor: Cursor,
     play: PlayCache<T>,
+}
+
+/// The keys' graph handles, one entry per key, in a box of their own (one pointer in the component): absent
+/// until a key leaves with [`Timing::Bezier`] or gets a side that is not `AutoClamped`. While absent every
+/// key's sides are `AutoClamped`, derived when read ([`Track::handles`]). Equality compares what the table
+/// means, so an absent table equals one of automatic sides.
+#[derive(Debug, Clone, Default)]
+struct HandleTable<H>(Option<Box<Box<[H]>>>);
+
+impl<H: HandleSet> PartialEq for HandleTable<H> {
+    fn eq(&self, other: &Self) -> bool {
+        match (&self.0, &other.0) {
+            (None, None) => true,
+            (Some(a), Some(b)) => a == b,
+            (Some(t), None) | (None, Some(t)) => t.iter().all(HandleSet::is_default),
+        }
+    }
+}
+
+impl<H: HandleSet> HandleTable<H> {
+    fn get(&self) -> Option<&[H]> {
+        self.0.as_deref().map(|b| &b[..])
+    }
+
+    /// Edits the table as a `Vec` when there is one (kept the keys' length by the caller).
+    fn edit(&mut self, f: impl FnOnce(&mut Vec<H>)) {
+        if let Some(b) = self.0.as_mut() {
+            let mut v = core::mem::take(&mut **b).into_vec();
+            f(&mut v);
+            **b = v.into_boxed_slice();
+        }
+    }
 }
 
 impl<T: TrackValue> Default for Track<T> {
     fn default() -> Self {
         Self {
             keys: Box::default(),
+            handles: HandleTable::default(),
             cursor: Cursor::default(),
             play: PlayCache::default(),
         }
     }
 }
 
-impl<T: TrackValue> TryFrom<Vec<Key<T>>> for Track<T> {
+impl<T: TrackValue> TryFrom<Vec<KeyRecord<T>>> for Track<T> {
     type Error = KeyframeError;
-    fn try_from(keys: Vec<Key<T>>) -> Result<Self, Self::Error> {
-        Self::from_keys(keys)
+    fn try_from(keys: Vec<KeyRecord<T>>) -> Result<Self, Self::Error> {
+        Self::from_records(keys)
     }
 }
 
-impl<T: TrackValue> From<Track<T>> for Vec<Key<T>> {
+impl<T: TrackValue> From<Track<T>> for Vec<KeyRecord<T>> {
     fn from(track: Track<T>) -> Self {
-        track.keys.into_vec()
+        track.records().collect()
     }
 }
 
@@ -427,24 +489,40 @@ impl<T: TrackValue> Track<T> {
         Self::default()
     }
 
-    /// A track from keys in any order. Errors on the first non-finite value or timing; keys at the same frame
-    /// merge, the later one in `keys` winning (as if inserted one by one).
+    /// A track from keys in any order, every side `AutoClamped`. Errors on the first non-finite value or
+    /// timing; keys at the same frame merge, the later one in `keys` winning (as if inserted one by one).
     pub fn from_keys(keys: impl IntoIterator<Item = Key<T>>) -> Result<Self, KeyframeError> {
-        let mut keys: Vec<Key<T>> = keys.into_iter().collect();
-        for k in &keys {
+        Self::from_records(
+            keys.into_iter()
+                .map(|k| KeyRecord::new(k, T::Handles::default())),
+        )
+    }
+
+    /// [`from_keys`](Self::from_keys) with each key's handles (the offsets of automatic sides are derived).
+    pub fn from_records(
+        keys: impl IntoIterator<Item = KeyRecord<T>>,
+    ) -> Result<Self, KeyframeError> {
+        let mut keys: Vec<(Key<T>, T::Handles)> =
+            keys.into_iter().map(|r| (r.key(), r.handles)).collect();
+        for (k, _) in &keys {
             validate(k)?;
         }
         // Stable sort keeps input order among equal frames; keep the last of each run.
-        keys.sort_by_key(|k| k.frame);
-        let mut merged: Vec<Key<T>> = Vec::with_capacity(keys.len());
+        keys.sort_by_key(|(k, _)| k.frame);
+        let mut merged: Vec<(Key<T>, T::Handles)> = Vec::with_capacity(keys.len());
         for k in keys {
             match merged.last_mut() {
-                Some(last) if last.frame == k.frame => *last = k,
+                Some(last) if last.0.frame == k.0.frame => *last = k,
                 _ => merged.push(k),
             }
         }
+        let needs_table = merged
+            .iter()
+            .any(|(k, h)| k.timing == Timing::Bezier || !h.is_default());
+        let handles = needs_table.then(|| merged.iter().map(|(_, h)| *h).collect());
         let mut track = Self {
-            keys: merged.into_boxed_slice(),
+            keys: merged.into_iter().map(|(k, _)| k).collect(),
+            handles: HandleTable(handles.map(Box::new)),
             cursor: Cursor::default(),
             play: PlayCache::default(),
         };
@@ -453,26 +531,72 @@ impl<T: TrackValue> Track<T> {
         Ok(track)
     }
 
-    /// Recomputes the derived handle sides ([`graph_curve::derive_sides`]) of keys `from..=to` (clamped to the
-    /// track) from their neighbours.
-    fn derive_handles(&mut self, from: usize, to: usize) {
-        let n = self.keys.len();
-        if n == 0 {
-            return;
+    /// The keys with their handles, in frame order (what serialising writes).
+    pub fn records(&self) -> impl Iterator<Item = KeyRecord<T>> + '_ {
+        (0..self.keys.len()).filter_map(|i| Some(KeyRecord::new(self.keys[i], self.handles(i)?)))
+    }
+
+    /// The graph handles of key `index`, derived sides current; `None` out of range.
+    pub fn handles(&self, index: usize) -> Option<T::Handles> {
+        if index >= self.keys.len() {
+            return None;
         }
-        let to = to.min(n - 1);
+        Some(match self.handles.get().and_then(|t| t.get(index)) {
+            Some(h) => *h,
+            None => {
+                let mut h = T::Handles::default();
+                self.derive_into(index, &mut h);
+                h
+            }
+        })
+    }
+
+    /// Whether the track keeps a handle table (for tests of the memory layout).
+    #[doc(hidden)]
+    pub fn has_handle_table(&self) -> bool {
+        self.handles.0.is_some()
+    }
+
+    /// The table, allocated (automatic sides, derived) if there was none.
+    fn handle_table(&mut self) -> &mut [T::Handles] {
+        if self.handles.0.is_none() {
+            self.handles.0 = Some(Box::new(
+                vec![T::Handles::default(); self.keys.len()].into_boxed_slice(),
+            ));
+            self.derive_handles(0, usize::MAX);
+        }
+        match self.handles.0.as_deref_mut() {
+            Some(t) => t,
+            None => &mut [],
+        }
+    }
+
+    /// Derives the automatic sides of `h`, the handles of key `i`, from its neighbours.
+    fn derive_into(&self, i: usize, h: &mut T::Handles) {
         let point = |k: &Key<T>, c: usize| (k.frame as f32, k.value.component(c));
-        for i in from..=to {
-            let components = self.keys[i].handles.sides().len();
-            for c in 0..components {
-                let prev = i.checked_sub(1).map(|p| point(&self.keys[p], c));
-                let next = self.keys.get(i + 1).map(|k| point(k, c));
-                let key = point(&self.keys[i], c);
-                if let Some(sides) = self.keys[i].handles.sides_mut().get_mut(c) {
-                    graph_curve::derive_sides(prev, key, next, sides);
-                }
+        let Some(key) = self.keys.get(i) else {
+            return;
+        };
+        for (c, sides) in h.sides_mut().iter_mut().enumerate() {
+            let prev = i.checked_sub(1).map(|p| point(&self.keys[p], c));
+            let next = self.keys.get(i + 1).map(|k| point(k, c));
+            graph_curve::derive_sides(prev, point(key, c), next, sides);
+        }
+    }
+
+    /// Recomputes the derived handle sides ([`graph_curve::derive_sides`]) of keys `from..=to` (clamped to the
+    /// track) from their neighbours, when there is a table.
+    fn derive_handles(&mut self, from: usize, to: usize) {
+        let Some(mut table) = self.handles.0.take() else {
+            return;
+        };
+        let n = self.keys.len().min(table.len());
+        if n > 0 {
+            for i in from..=to.min(n - 1) {
+                self.derive_into(i, &mut table[i]);
             }
         }
+        self.handles.0 = Some(table);
     }
 
     /// Derives the handles of the keys around index `i` (its neighbours' automatic sides depend on it).
@@ -485,11 +609,17 @@ impl<T: TrackValue> Track<T> {
         self.play = PlayCache::default();
     }
 
-    /// Edits the keys as a `Vec`, then stores them back (exact size) and drops the playback copy.
-    fn edit<R>(&mut self, f: impl FnOnce(&mut Vec<Key<T>>) -> R) -> R {
+    /// Edits the keys (and the handle table, when there is one, the same way) as `Vec`s, then stores them back
+    /// (exact size) and drops the playback copy.
+    fn edit<R>(
+        &mut self,
+        f: impl FnOnce(&mut Vec<Key<T>>) -> R,
+        g: impl FnOnce(&mut Vec<T::Handles>),
+    ) -> R {
         let mut keys = core::mem::take(&mut self.keys).into_vec();
         let r = f(&mut keys);
         self.keys = keys.into_boxed_slice();
+        self.handles.edit(g);
         self.refresh();
         r
     }
@@ -541,29 +671,43 @@ impl<T: TrackValue> Track<T> {
     }
 
     /// Inserts `key`; a key already at its frame is replaced (duplicates merge) and returned, so an undo can put
-    /// it back. Errors (track unchanged): non-finite value or timing.
+    /// it back. A replaced key's handle kinds stay (re-keying a value keeps its handle types, as in Blender); a
+    /// new key's sides are `AutoClamped`. Errors (track unchanged): non-finite value or timing.
     pub fn insert(&mut self, key: Key<T>) -> Result<Option<Key<T>>, KeyframeError> {
         validate(&key)?;
-        match self.search(key.frame) {
+        let bezier = key.timing == Timing::Bezier;
+        let old = match self.search(key.frame) {
             Ok(i) => {
                 let old = core::mem::replace(&mut self.keys[i], key);
                 self.derive_around(i);
                 self.refresh();
-                Ok(Some(old))
+                Some(old)
             }
             Err(i) => {
-                self.edit(|keys| keys.insert(i, key));
+                self.edit(
+                    |keys| keys.insert(i, key),
+                    |h| h.insert(i, T::Handles::default()),
+                );
                 self.derive_around(i);
-                Ok(None)
+                None
             }
+        };
+        if bezier {
+            self.handle_table();
         }
+        Ok(old)
     }
 
     /// Removes and returns the key at `frame`. Errors: no key there.
     pub fn remove(&mut self, frame: u32) -> Result<Key<T>, KeyframeError> {
         match self.search(frame) {
             Ok(i) => {
-                let key = self.edit(|keys| keys.remove(i));
+                let key = self.edit(
+                    |keys| keys.remove(i),
+                    |h| {
+                        h.remove(i);
+                    },
+                );
                 // Keys i - 1 and i are now neighbours.
                 self.derive_handles(i.saturating_sub(1), i);
                 Ok(key)
@@ -582,17 +726,33 @@ impl<T: TrackValue> Track<T> {
         if from == to {
             return Ok(None);
         }
-        let replaced = self.edit(|keys| {
-            let mut key = keys.remove(i);
-            key.frame = to;
-            match keys.binary_search_by_key(&to, |k| k.frame) {
-                Ok(j) => Some(core::mem::replace(&mut keys[j], key)),
-                Err(j) => {
-                    keys.insert(j, key);
-                    None
+        let mut key = self.keys[i];
+        key.frame = to;
+        // Where the key lands, in the list without it: replacing key `j`, or inserted at `j`.
+        let rest = |j: usize| if j > i { j - 1 } else { j };
+        let target = match self.search(to) {
+            Ok(j) => Ok(rest(j)),
+            Err(j) => Err(rest(j)),
+        };
+        let replaced = self.edit(
+            |keys| {
+                keys.remove(i);
+                match target {
+                    Ok(j) => Some(core::mem::replace(&mut keys[j], key)),
+                    Err(j) => {
+                        keys.insert(j, key);
+                        None
+                    }
                 }
-            }
-        });
+            },
+            |h| {
+                let moved = h.remove(i);
+                match target {
+                    Ok(j) => h[j] = moved,
+                    Err(j) => h.insert(j, moved),
+                }
+            },
+        );
         self.derive_handles(0, usize::MAX);
         Ok(replaced)
     }
@@ -607,6 +767,9 @@ impl<T: TrackValue> Track<T> {
             .search(frame)
             .map_err(|_| KeyframeError::NoKeyAt { frame })?;
         let old = core::mem::replace(&mut self.keys[i].timing, timing);
+        if timing == Timing::Bezier {
+            self.handle_table();
+        }
         self.refresh();
         Ok(old)
     }
@@ -662,7 +825,12 @@ impl<T: TrackValue> Track<T> {
         kind: HandleKind,
     ) -> Result<KeySides, KeyframeError> {
         let i = self.key_component(frame, component)?;
-        let sides = &mut self.keys[i].handles.sides_mut()[component];
+        let Some(sides) = self.handle_table()[i].sides_mut().get_mut(component) else {
+            return Err(KeyframeError::NoComponent {
+                component,
+                count: T::component_names().len(),
+            });
+        };
         let old = *sides;
         sides.get_mut(side).kind = kind;
         if kind == HandleKind::Aligned {
@@ -687,8 +855,9 @@ impl<T: TrackValue> Track<T> {
         let i = self
             .search(frame)
             .map_err(|_| KeyframeError::NoKeyAt { frame })?;
-        let old = self.keys[i].handles;
-        for sides in self.keys[i].handles.sides_mut() {
+        let handles = &mut self.handle_table()[i];
+        let old = *handles;
+        for sides in handles.sides_mut() {
             sides.left.kind = kind;
             sides.right.kind = kind;
             if kind == HandleKind::Aligned {
@@ -724,7 +893,12 @@ impl<T: TrackValue> Track<T> {
             return Err(KeyframeError::NonFiniteHandle { frame });
         }
         let i = self.key_component(frame, component)?;
-        let sides = &mut self.keys[i].handles.sides_mut()[component];
+        let Some(sides) = self.handle_table()[i].sides_mut().get_mut(component) else {
+            return Err(KeyframeError::NoComponent {
+                component,
+                count: T::component_names().len(),
+            });
+        };
         let old = *sides;
         let moved = sides.get_mut(side);
         let was = moved.kind;
@@ -760,7 +934,8 @@ impl<T: TrackValue> Track<T> {
     /// are current). `None` out of range.
     pub fn graph_key(&self, index: usize, component: usize) -> Option<GraphKey> {
         let k = self.keys.get(index)?;
-        let sides = k.handles.sides().get(component)?;
+        let handles = self.handles(index)?;
+        let sides = handles.sides().get(component)?;
         Some(GraphKey {
             frame: k.frame,
             value: k.value.component(component),
@@ -777,15 +952,37 @@ impl<T: TrackValue> Track<T> {
             .collect()
     }
 
+    /// The handles of keys `i` and `i + 1` for a Bezier segment (automatic when there is no table).
+    fn segment_handles(&self, i: usize) -> (T::Handles, T::Handles) {
+        match self.handles.get() {
+            Some(t) if i + 1 < t.len() => (t[i], t[i + 1]),
+            _ => (
+                self.handles(i).unwrap_or_default(),
+                self.handles(i + 1).unwrap_or_default(),
+            ),
+        }
+    }
+
+    /// [`bezier_between`] on segment `i`.
+    #[inline(never)]
+    fn bezier(&self, i: usize, frame: f32) -> T {
+        let (ha, hb) = self.segment_handles(i);
+        bezier_between(&self.keys[i], &self.keys[i + 1], &ha, &hb, frame)
+    }
+
     /// Removes every key.
     pub fn clear(&mut self) {
         self.keys = Box::default();
+        self.handles = HandleTable::default();
         self.refresh();
     }
 
-    /// Heap bytes held by the key storage (capacity, not length).
+    /// Heap bytes held by the key storage and the handle table, if any.
     pub fn heap_bytes(&self) -> usize {
-        self.keys.len() * core::mem::size_of::<Key<T>>()
+        let table = self.handles.get().map_or(0, |t| {
+            core::mem::size_of::<Box<[T::Handles]>>() + core::mem::size_of_val(t)
+        });
+        self.keys.len() * core::mem::size_of::<Key<T>>() + table
     }
 
     /// Where `frame` falls (see the module docs), or `None` on an empty track. Updates the playback cursor.
@@ -847,7 +1044,7 @@ impl<T: TrackValue> Track<T> {
             Segment::Between { index, .. } => {
                 let (a, b) = (&self.keys[index], &self.keys[index + 1]);
                 if a.timing == Timing::Bezier {
-                    bezier_between(a, b, frame)
+                    self.bezier(index, frame)
                 } else {
                     between(
                         a.frame as f32,
@@ -878,10 +1075,7 @@ impl<T: TrackValue> Track<T> {
                 Shape::Step => between(p.lo, p.hi, p.a, p.b, &Timing::Step, frame),
                 Shape::SineBlend => between(p.lo, p.hi, p.a, p.b, &Timing::SineBlend, frame),
                 Shape::Cubic => between(p.lo, p.hi, p.a, p.b, &Timing::Cubic, frame),
-                Shape::Bezier => {
-                    let i = p.index as usize;
-                    bezier_between(&self.keys[i], &self.keys[i + 1], frame)
-                }
+                Shape::Bezier => self.bezier(p.index as usize, frame),
                 // Eases and Bezier timings stay with their key (24 bytes each would double the copy).
                 Shape::Other => between(
                     p.lo,
@@ -929,7 +1123,7 @@ impl<T: TrackValue> Track<T> {
                         Shape::SineBlend => &Timing::SineBlend,
                         Shape::Cubic => &Timing::Cubic,
                         Shape::Bezier => {
-                            let v = bezier_between(&self.keys[i], k, frame);
+                            let v = self.bezier(i, frame);
                             return self.keep(v, play);
                         }
                         Shape::Hold | Shape::Other => &self.keys[i].timing,
@@ -984,7 +1178,7 @@ impl<T: TrackValue> Track<T> {
                     next: Shape::of(&b.timing),
                 };
                 let v = if a.timing == Timing::Bezier {
-                    bezier_between(a, b, frame)
+                    self.bezier(index, frame)
                 } else {
                     between(play.lo, play.hi, play.a, play.b, &a.timing, frame)
                 };
@@ -1057,16 +1251,22 @@ fn between<T: TrackValue>(lo: f32, hi: f32, a: T, b: T, timing: &Timing, frame: 
 
 /// The value between keys `a` and `b` (consecutive) when `a` leaves with [`Timing::Bezier`]: each component
 /// on its own cubic ([`graph_curve::segment_value`]), starting from the linear mix for any part of the value
-/// that is not a component (a path key's spatial handles). Exactly `a.value` at `a`'s frame. Out of line: the
-/// preset paths stay small where they are inlined.
-#[inline(never)]
-fn bezier_between<T: TrackValue>(a: &Key<T>, b: &Key<T>, frame: f32) -> T {
+/// that is not a component (a path key's spatial handles), with `a`'s handles `ha` and `b`'s `hb`. Exactly
+/// `a.value` at `a`'s frame. Called out of line ([`Track::bezier`]): the preset paths stay small where they
+/// are inlined.
+fn bezier_between<T: TrackValue>(
+    a: &Key<T>,
+    b: &Key<T>,
+    ha: &T::Handles,
+    hb: &T::Handles,
+    frame: f32,
+) -> T {
     let (lo, hi) = (a.frame as f32, b.frame as f32);
     if frame == lo {
         return a.value;
     }
     let mut out = T::lerp(a.value, b.value, (frame - lo) / (hi - lo));
-    for (c, (ra, lb)) in a.handles.sides().iter().zip(b.handles.sides()).enumerate() {
+    for (c, (ra, lb)) in ha.sides().iter().zip(hb.sides()).enumerate() {
         let (r, l) = (ra.right, lb.left);
         let v = graph_curve::segment_value(
             (lo, a.value.component(c)),

@@ -12,7 +12,7 @@ use inbetween_curves::{Channel, HandleKind, PathKey, Side, Srgba, Timing};
 
 use crate::channels::{FillTrack, RotationTrack, ScaleTrack, TranslationTrack, VerticesTrack};
 use crate::error::KeyframeError;
-use crate::track::{GraphKey, Key, Track, TrackValue};
+use crate::track::{GraphKey, Key, KeyRecord, Track, TrackValue};
 
 /// What a shape looks like at one moment: the values a key records.
 #[derive(Clone, Debug, PartialEq)]
@@ -238,12 +238,15 @@ fn retimed<T: TrackValue>(
     keys: &Track<T>,
     f: &mut dyn FnMut(u32) -> Option<u32>,
 ) -> Option<Track<T>> {
-    let mut out = Track::new();
-    for k in keys.keys() {
-        if let Some(frame) = f(k.frame) {
-            let _ = out.insert(Key { frame, ..*k });
-        }
-    }
+    // Keys carry their handles; a later key landing on an earlier one's frame wins, as an insert would.
+    let moved: Vec<KeyRecord<T>> = keys
+        .records()
+        .filter_map(|mut r| {
+            r.frame = f(r.frame)?;
+            Some(r)
+        })
+        .collect();
+    let out = Track::from_records(moved).ok()?;
     (!out.is_empty()).then_some(out)
 }
 
@@ -382,10 +385,11 @@ impl TrackSet {
                 };
                 let slot = C::slot_mut(self.0);
                 let base = slot.clone().unwrap_or_else(|| theirs.clone());
-                let mut keys = slot.as_ref().map(|t| t.track().clone()).unwrap_or_default();
-                for k in theirs.track().keys() {
-                    let _ = keys.insert(*k);
-                }
+                // Theirs after ours: where both have a key, theirs wins, handles and all.
+                let ours = slot.iter().flat_map(|t| t.track().records());
+                let Ok(keys) = Track::from_records(ours.chain(theirs.track().records())) else {
+                    return;
+                };
                 *slot = (!keys.is_empty()).then(|| base.with_track(keys));
             }
         }

@@ -19,9 +19,9 @@ use bevy::reflect::Reflect;
 use bevy::transform::components::Transform;
 use inbetween_ik::{IkChain, IkRestPose, IkSolver, Joint, authored_transform};
 use inbetween_keyframes::{
-    FillTrack, Handle, HandleKind, HandleSet, KeyframeError, PathKey, RotationTrack, ScaleTrack,
-    Side, SpeedProfile, Srgba, Track, TrackData, TrackSet, TranslationTiming, TranslationTrack,
-    VerticesTrack,
+    FillTrack, Handle, HandleKind, HandleSet, KeyRecord, KeyframeError, PathKey, RotationTrack,
+    ScaleTrack, Side, SpeedProfile, Srgba, Track, TrackData, TrackSet, TranslationTiming,
+    TranslationTrack, VerticesTrack,
 };
 use inbetween_shapes::{Fill, Shape, ShapeId};
 
@@ -571,9 +571,11 @@ fn keys_of<T: Copy, U: inbetween_keyframes::TrackValue>(
     keys: &[Key<T>],
     value: impl Fn(T) -> U,
 ) -> Result<Track<U>, KeyframeError> {
-    Track::from_keys(keys.iter().map(|k| {
-        inbetween_keyframes::Key::new(k.frame, value(k.value), k.timing)
-            .with_handles(handles_of(&k.handles))
+    Track::from_records(keys.iter().map(|k| {
+        KeyRecord::new(
+            inbetween_keyframes::Key::new(k.frame, value(k.value), k.timing),
+            handles_of(&k.handles),
+        )
     }))
 }
 
@@ -620,8 +622,7 @@ fn records_of<T: inbetween_keyframes::TrackValue, U>(
     value: impl Fn(T) -> U,
 ) -> Vec<Key<U>> {
     track
-        .keys()
-        .iter()
+        .records()
         .map(|k| {
             Key::new(k.frame, value(k.value), k.timing).with_handles(handle_records(&k.handles))
         })
@@ -644,20 +645,19 @@ fn put_track(set: &mut TrackSet, track: &TrackRecord) -> Result<(), KeyframeErro
             continuity,
             ..
         } => {
-            let keyed = Track::from_keys(keys.iter().enumerate().map(|(i, k)| {
+            let keyed = Track::from_records(keys.iter().enumerate().map(|(i, k)| {
                 let [handle_in, handle_out] = handles.get(i).copied().unwrap_or_default();
                 let continuity = continuity.get(i).copied().unwrap_or_default();
-                inbetween_keyframes::Key::new(
-                    k.frame,
-                    PathKey {
-                        position: k.value.into(),
-                        handle_in: handle_in.into(),
-                        handle_out: handle_out.into(),
-                        continuity,
-                    },
-                    k.timing,
+                let value = PathKey {
+                    position: k.value.into(),
+                    handle_in: handle_in.into(),
+                    handle_out: handle_out.into(),
+                    continuity,
+                };
+                KeyRecord::new(
+                    inbetween_keyframes::Key::new(k.frame, value, k.timing),
+                    handles_of(&k.handles),
                 )
-                .with_handles(handles_of(&k.handles))
             }))?;
             let mode = match timing {
                 TimingMode::ByKeyTimes => TranslationTiming::ByKeyTimes,
