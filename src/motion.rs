@@ -103,12 +103,15 @@ pub fn set_path_kind(track: &TranslationTrack, kind: PathKind) -> Result<Transla
                 PathKey {
                     handle_in: -out,
                     handle_out: out,
-                    continuity: Continuity::Mirrored,
                     ..*k
                 }
             })
             .collect();
         out = with_keys(&out, &filled);
+        // Smooth handles, tied as mirrored.
+        for k in track.keys().keys() {
+            let _ = out.set_continuity(k.frame, Continuity::Mirrored);
+        }
     }
     Ok(out)
 }
@@ -212,9 +215,9 @@ pub fn set_continuity(
 ) -> Option<TranslationTrack> {
     let key = track.keys().keys().get(index)?;
     let mut v = key.value;
-    v.continuity = continuity;
     v.handle_in = continuity.constrain(v.handle_out, v.handle_in);
     let mut out = track.clone();
+    out.set_continuity(key.frame, continuity).ok()?;
     out.set_value(key.frame, v).ok()?;
     Some(out)
 }
@@ -248,7 +251,7 @@ pub fn move_handle(
 ) -> Option<TranslationTrack> {
     let key = track.keys().keys().get(index)?;
     let mut v = key.value;
-    let c = v.continuity;
+    let c = track.continuity(index)?;
     match side {
         HandleSide::In => {
             v.handle_in = handle;

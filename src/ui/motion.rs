@@ -196,7 +196,7 @@ impl MotionSection {
                             for (i, k) in track.keys().keys().iter().enumerate() {
                                 ui.label(format!("Frame {}", k.frame));
                                 for (label, c) in CONTINUITIES {
-                                    let on = k.value.continuity == c;
+                                    let on = track.continuity(i) == Some(c);
                                     if ui.selectable_label(on, label).clicked()
                                         && !on
                                         && let Some(t) = set_continuity(track, i, c)

@@ -35,8 +35,8 @@ pub enum PathKind {
 }
 
 /// A key of a translation path: its position and two handles, as *offsets* from the position.
-/// Only [`PathKind::Bezier`] and [`PathKind::Hermite`] read the handles; `continuity` is how an
-/// editor ties them when one moves ([`Continuity::constrain`]), and sampling ignores it.
+/// Only [`PathKind::Bezier`] and [`PathKind::Hermite`] read the handles. How an editor ties them
+/// when one moves ([`Continuity`]) is authoring data kept beside the keys, not in them.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct PathKey {
     /// Where the path passes.
@@ -45,9 +45,6 @@ pub struct PathKey {
     pub handle_in: Vec2,
     /// Outgoing handle offset (Bezier: control point `position + handle_out`).
     pub handle_out: Vec2,
-    /// How the two handles are tied when one is moved.
-    #[serde(default)]
-    pub continuity: Continuity,
 }
 
 impl PathKey {
@@ -57,7 +54,6 @@ impl PathKey {
             position,
             handle_in: Vec2::ZERO,
             handle_out: Vec2::ZERO,
-            continuity: Continuity::Mirrored,
         }
     }
 }
@@ -145,7 +141,6 @@ impl Path2 {
                         position: p,
                         handle_in: -m / 3.0,
                         handle_out: m / 3.0,
-                        continuity: Continuity::Mirrored,
                     })
                     .collect();
                 return Self::from_keys(PathKind::Bezier, &keys);
@@ -352,7 +347,6 @@ impl BezierPath {
                 position: k.position,
                 handle_in: k.handle_in,
                 handle_out: k.handle_out,
-                continuity: k.continuity,
             })
             .collect();
         Path2::from_keys(PathKind::Bezier, &keys)

@@ -24,13 +24,13 @@ use bevy::prelude::{
 };
 use bevy_math::Vec2;
 use inbetween_curves::{
-    ConstantSpeed, HandleKind, KeySides, Path2, PathKey, PathKind, Side, SpeedProfile, Srgba,
-    Timing,
+    ConstantSpeed, Continuity, HandleKind, KeySides, Path2, PathKey, PathKind, Side, SpeedProfile,
+    Srgba, Timing,
 };
 use serde::{Deserialize, Serialize};
 
 use crate::error::KeyframeError;
-use crate::track::{Key, Segment, Track};
+use crate::track::{Key, PathHandles, Segment, Track};
 
 /// Relative accuracy of the arc-length table built for constant-speed and speed-graph timing.
 pub const ARC_LENGTH_ACCURACY: f64 = 1e-6;
@@ -343,10 +343,34 @@ impl TranslationTrack {
         &mut self,
         frame: u32,
         kind: HandleKind,
-    ) -> Result<[KeySides; 2], KeyframeError> {
+    ) -> Result<PathHandles, KeyframeError> {
         let r = self.keys.set_handle_kinds(frame, kind)?;
         self.invalidate();
         Ok(r)
+    }
+
+    /// How key `index`'s path handles are tied (`None` out of range).
+    pub fn continuity(&self, index: usize) -> Option<Continuity> {
+        self.keys.handles(index).map(|h| h.continuity)
+    }
+
+    /// Sets how the path handles of the key at `frame` are tied; returns the old mode. The handles
+    /// themselves are the caller's ([`Continuity::constrain`] gives the other one). Errors: no key
+    /// there.
+    pub fn set_continuity(
+        &mut self,
+        frame: u32,
+        continuity: Continuity,
+    ) -> Result<Continuity, KeyframeError> {
+        let i = self
+            .keys
+            .keys()
+            .binary_search_by_key(&frame, |k| k.frame)
+            .map_err(|_| KeyframeError::NoKeyAt { frame })?;
+        let mut h = self.keys.handles(i).unwrap_or_default();
+        let old = core::mem::replace(&mut h.continuity, continuity);
+        self.keys.set_handles(frame, h)?;
+        Ok(old)
     }
 
     /// See [`Track::move_handle`].

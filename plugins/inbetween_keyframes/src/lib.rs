@@ -88,8 +88,8 @@ pub use channels::{
 pub use clock::{FPS_RANGE, FrameRange, KeyframeClock, KeyframeClockData, LoopMode, fps_from_f64};
 pub use error::KeyframeError;
 pub use track::{
-    GraphKey, HandleSet, Key, KeyRecord, MAX_HANDLE_OFFSET, Segment, Track, TrackValue,
-    timing_is_finite,
+    GraphKey, HandleSet, Key, KeyRecord, MAX_HANDLE_OFFSET, PathHandles, Segment, Track,
+    TrackValue, timing_is_finite,
 };
 pub use track_set::{
     ChannelTrack, ChannelVisitor, GraphEdit, Pose, TrackData, TrackQuery, TrackSet, dispatch,
@@ -97,8 +97,8 @@ pub use track_set::{
 };
 
 pub use inbetween_curves::{
-    CatmullRomParam, Channel, CubicBezierTiming, Handle, HandleKind, KeySides, PathKey, PathKind,
-    Side, SpeedKey, SpeedProfile, Srgba, Timing,
+    CatmullRomParam, Channel, Continuity, CubicBezierTiming, Handle, HandleKind, KeySides, PathKey,
+    PathKind, Side, SpeedKey, SpeedProfile, Srgba, Timing,
 };
 
 /// `use inbetween_keyframes::prelude::*;`: the components, the clock, the plugin, and the curve types keys use.

@@ -223,7 +223,6 @@ fn path_keys() -> Vec<Key<PathKey>> {
                     position: pos,
                     handle_in: Vec2::new(-3.0, 1.0),
                     handle_out: Vec2::new(3.0, -1.0),
-                    continuity: Default::default(),
                 },
                 if i == 1 {
                     Timing::Ease(EaseFunction::SineInOut)
@@ -430,7 +429,6 @@ fn non_finite_input_is_refused_and_leaves_the_track_alone() {
         position: Vec2::ZERO,
         handle_in: Vec2::new(f32::NAN, 0.0),
         handle_out: Vec2::ZERO,
-        continuity: Default::default(),
     };
     assert!(tr.insert(Key::linear(0, bad_handle)).is_err());
     assert!(tr.keys().is_empty());
@@ -527,7 +525,7 @@ fn key_sizes_are_small() {
         size_of::<ScaleTrack>(),
     );
     assert!(
-        sizes.0 <= 128 && sizes.1 <= 56 && sizes.2 <= 64,
+        sizes.0 <= 120 && sizes.1 <= 56 && sizes.2 <= 64,
         "{sizes:?}"
     );
     let t = Track::from_keys((0..30).map(|i| Key::linear(i, i as f32))).expect("finite");

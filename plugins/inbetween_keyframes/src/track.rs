@@ -31,7 +31,7 @@ use core::sync::atomic::{AtomicU32, Ordering};
 
 use bevy_math::Vec2;
 use inbetween_curves::graph_curve::{self, Handle, HandleKind, KeySides, Side};
-use inbetween_curves::{Interpolate, PathKey, Srgba, Timing};
+use inbetween_curves::{Continuity, Interpolate, PathKey, Srgba, Timing};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -65,6 +65,32 @@ where
     #[inline]
     fn sides_mut(&mut self) -> &mut [KeySides] {
         self
+    }
+}
+
+/// A path key's handle settings: the graph sides of its x and y, and how its two spatial handles
+/// ([`PathKey::handle_in`], [`PathKey::handle_out`]) are tied when one moves. Authoring data that
+/// sampling never reads, so it lives in the track's handle table, not in the key.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PathHandles {
+    /// The graph sides of x and y.
+    pub graph: [KeySides; 2],
+    /// How the spatial handles are tied ([`Continuity::constrain`]).
+    #[serde(default)]
+    pub continuity: Continuity,
+}
+
+impl HandleSet for PathHandles {
+    #[inline]
+    fn sides(&self) -> &[KeySides] {
+        &self.graph
+    }
+    #[inline]
+    fn sides_mut(&mut self) -> &mut [KeySides] {
+        &mut self.graph
+    }
+    fn is_default(&self) -> bool {
+        self.continuity == Continuity::default() && self.graph.iter().all(KeySides::is_default)
     }
 }
 
@@ -207,9 +233,9 @@ impl TrackValue for Srgba {
 }
 
 impl TrackValue for PathKey {
-    /// The position's x and y. The path handles (`handle_in`, `handle_out`) are the motion path's shape in
-    /// space, not graph handles.
-    type Handles = [KeySides; 2];
+    /// The position's x and y, and the continuity of the path handles (`handle_in`, `handle_out`: the
+    /// motion path's shape in space, not graph handles).
+    type Handles = PathHandles;
     /// Positions (and handles) mix linearly; a path kind other than linear goes through [`inbetween_curves::Path2`]
     /// instead (see [`crate::TranslationTrack`]).
     #[inline]
@@ -218,7 +244,6 @@ impl TrackValue for PathKey {
             position: a.position + (b.position - a.position) * t,
             handle_in: a.handle_in + (b.handle_in - a.handle_in) * t,
             handle_out: a.handle_out + (b.handle_out - a.handle_out) * t,
-            continuity: a.continuity,
         }
     }
     fn is_finite(&self) -> bool {
@@ -867,6 +892,35 @@ impl<T: TrackValue> Track<T> {
                 (sides.right.dt, sides.right.dv) = (Side::Right.clamp_dt(dt), dv);
             }
         }
+        self.derive_handles(i, i);
+        self.refresh();
+        Ok(old)
+    }
+
+    /// Replaces the handle settings of the key at `frame` (the offsets of automatic sides are derived);
+    /// returns the old ones. Errors: no key there, or an offset not finite or larger than
+    /// [`MAX_HANDLE_OFFSET`].
+    pub fn set_handles(
+        &mut self,
+        frame: u32,
+        handles: T::Handles,
+    ) -> Result<T::Handles, KeyframeError> {
+        let i = self
+            .search(frame)
+            .map_err(|_| KeyframeError::NoKeyAt { frame })?;
+        let bad =
+            |h: &Handle| !(h.dt.abs() <= MAX_HANDLE_OFFSET && h.dv.abs() <= MAX_HANDLE_OFFSET);
+        if handles.sides().iter().any(|s| {
+            (!s.left.kind.is_automatic() && bad(&s.left))
+                || (!s.right.kind.is_automatic() && bad(&s.right))
+        }) {
+            return Err(KeyframeError::NonFiniteHandle { frame });
+        }
+        let old = self.handles(i).unwrap_or_default();
+        if self.handles.0.is_none() && handles.is_default() {
+            return Ok(old);
+        }
+        self.handle_table()[i] = handles;
         self.derive_handles(i, i);
         self.refresh();
         Ok(old)

@@ -19,9 +19,9 @@ use bevy::reflect::Reflect;
 use bevy::transform::components::Transform;
 use inbetween_ik::{IkChain, IkRestPose, IkSolver, Joint, authored_transform};
 use inbetween_keyframes::{
-    FillTrack, Handle, HandleKind, HandleSet, KeyRecord, KeyframeError, PathKey, RotationTrack,
-    ScaleTrack, Side, SpeedProfile, Srgba, Track, TrackData, TrackSet, TranslationTiming,
-    TranslationTrack, VerticesTrack,
+    FillTrack, Handle, HandleKind, HandleSet, KeyRecord, KeyframeError, PathHandles, PathKey,
+    RotationTrack, ScaleTrack, Side, SpeedProfile, Srgba, Track, TrackData, TrackSet,
+    TranslationTiming, TranslationTrack, VerticesTrack,
 };
 use inbetween_shapes::{Fill, Shape, ShapeId};
 
@@ -647,16 +647,16 @@ fn put_track(set: &mut TrackSet, track: &TrackRecord) -> Result<(), KeyframeErro
         } => {
             let keyed = Track::from_records(keys.iter().enumerate().map(|(i, k)| {
                 let [handle_in, handle_out] = handles.get(i).copied().unwrap_or_default();
-                let continuity = continuity.get(i).copied().unwrap_or_default();
                 let value = PathKey {
                     position: k.value.into(),
                     handle_in: handle_in.into(),
                     handle_out: handle_out.into(),
-                    continuity,
                 };
+                let mut graph: PathHandles = handles_of(&k.handles);
+                graph.continuity = continuity.get(i).copied().unwrap_or_default();
                 KeyRecord::new(
                     inbetween_keyframes::Key::new(k.frame, value, k.timing),
-                    handles_of(&k.handles),
+                    graph,
                 )
             }))?;
             let mode = match timing {
@@ -709,7 +709,7 @@ fn push_track_records(out: &mut Vec<TrackRecord>, shape: u64, set: &TrackSet) {
         if handles.iter().flatten().flatten().all(|&h| h == 0.0) {
             handles.clear();
         }
-        let mut continuity: Vec<_> = keys.keys().iter().map(|k| k.value.continuity).collect();
+        let mut continuity: Vec<_> = keys.records().map(|k| k.handles.continuity).collect();
         if continuity.iter().all(|c| *c == Default::default()) {
             continuity.clear();
         }
