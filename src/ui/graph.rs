@@ -92,6 +92,8 @@ pub struct DrawnHandle {
     pub pos: egui::Pos2,
     /// Whether it is selected.
     pub picked: bool,
+    /// Its kind.
+    pub kind: HandleKind,
 }
 
 impl DrawnHandle {
@@ -1087,7 +1089,7 @@ impl GraphPanel {
             new_keys = Some(self.pick([(d.key, d.index)]));
         }
         response.context_menu(|ui| {
-            ui.label("Leave the key with");
+            ui.label("Interpolation to the next key");
             for (label, timing) in super::timeline::timing_choices() {
                 if ui.button(label).clicked() {
                     out.push(UiIntent::Action(EditorAction::SetKeyTiming(timing)));
@@ -1141,6 +1143,19 @@ impl GraphPanel {
         )))
     }
 
+    /// The kind every handle the menu would set shares (the selected handles, else those drawn
+    /// for the selected keys), if they share one.
+    fn current_kind(&self) -> Option<HandleKind> {
+        let mut kinds = self
+            .layout
+            .handles
+            .iter()
+            .filter(|h| self.picked_handles.is_empty() || h.picked)
+            .map(|h| h.kind);
+        let first = kinds.next()?;
+        kinds.all(|k| k == first).then_some(first)
+    }
+
     /// The menu V or T opened: its entries at the pointer, until one is clicked, Escape, or a
     /// press elsewhere.
     fn key_menu(
@@ -1171,8 +1186,9 @@ impl GraphPanel {
                         } else {
                             "Handle type of the handles"
                         });
+                        let current = self.current_kind();
                         for kind in HandleKind::ALL {
-                            let r = ui.button(kind.label());
+                            let r = ui.selectable_label(current == Some(kind), kind.label());
                             items.push((kind.label().to_string(), r.rect));
                             if r.clicked() {
                                 chosen = Some(self.set_handle_kind(kind, shapes));
@@ -1180,7 +1196,7 @@ impl GraphPanel {
                         }
                     }
                     KeyMenu::Interpolation => {
-                        ui.label("Leave the keys with");
+                        ui.label("Interpolation to the next key");
                         for (label, timing) in super::timeline::timing_choices() {
                             let r = ui.button(label);
                             items.push((label.to_string(), r.rect));
@@ -1405,6 +1421,7 @@ impl GraphPanel {
                     offset: (h.dt, h.dv),
                     pos,
                     picked,
+                    kind: h.kind,
                 });
             }
         }

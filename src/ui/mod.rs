@@ -307,14 +307,15 @@ pub fn editor_ui(
                 let busy = panels.graph.busy();
                 let mut taken = Vec::new();
                 if hover || busy {
-                    taken.extend([
-                        KeyCode::KeyF,
-                        KeyCode::Home,
-                        KeyCode::KeyS,
-                        KeyCode::KeyX,
-                        KeyCode::KeyV,
-                        KeyCode::KeyT,
-                    ]);
+                    taken.extend([KeyCode::KeyF, KeyCode::Home, KeyCode::KeyS, KeyCode::KeyX]);
+                    // V and T open the graph's key menus only when there are keys to set; with
+                    // none, V still picks the select tool.
+                    let has_keys = keys
+                        .as_ref()
+                        .map_or(!key_selection.0.is_empty(), |k| !k.is_empty());
+                    if has_keys {
+                        taken.extend([KeyCode::KeyV, KeyCode::KeyT]);
+                    }
                 }
                 if busy {
                     // Escape cancels the gesture, not the shape selection; digits and the

@@ -611,7 +611,7 @@ impl TimelinePanel {
             }
         }
         response.context_menu(|ui| {
-            ui.label("Leave the key with");
+            ui.label("Interpolation to the next key");
             for (label, timing) in timing_choices() {
                 if ui.button(label).clicked() {
                     out.push(UiIntent::Action(EditorAction::SetKeyTiming(timing)));

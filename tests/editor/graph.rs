@@ -642,6 +642,14 @@ fn handles_are_picked_by_click_shift_click_and_box_v_sets_their_type_and_t_the_i
             .map(|k| (k.left.kind, k.right.kind))
             .collect::<Vec<_>>()
     };
+    // With no key selected, V over the graph is still the select tool's key.
+    editor.use_tool(KeyCode::KeyR, Tool::Rectangle);
+    editor.move_to(plot_corner(&editor));
+    editor.frames(1);
+    editor.tap(KeyCode::KeyV);
+    editor.frames(2);
+    assert_eq!(editor.tool(), Tool::Select);
+    assert!(layout(&editor).menu.is_none());
     // Every key, then T > Bezier: both segments become graph curves.
     let dots: Vec<Vec2> = [0, 12, 24].map(|f| key_at(&editor, key(f), 0)).to_vec();
     box_select(&mut editor, &dots);
