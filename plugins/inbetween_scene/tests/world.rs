@@ -255,7 +255,6 @@ mod migration_v1 {
                                             position: k.value.into(),
                                             handle_in: hi.into(),
                                             handle_out: ho.into(),
-                                            ..Default::default()
                                         },
                                         timing(k.timing),
                                     )
