@@ -283,6 +283,8 @@ const AXIS_WIDTH: f32 = 46.0;
 const RULER_HEIGHT: f32 = 18.0;
 const ROW_HEIGHT: f32 = 16.0;
 const KEY_RADIUS: f32 = 3.5;
+/// Pixels between curve samples.
+const CURVE_STEP_PX: f32 = 2.0;
 const PICK_RADIUS: f32 = 7.0;
 /// How near a curve (pixels) a Ctrl+click adds a key.
 const CURVE_PICK: f32 = 6.0;
@@ -614,7 +616,8 @@ impl GraphPanel {
             let s = &shapes[si];
             maps.push((s.id, c, map));
             let stroke = egui::Stroke::new(1.5, colour(c));
-            let cols = sample_columns(&view, plot.min.x, plot.max.x, 1.0, |f| {
+            // Every other pixel column: smooth to the eye, half the samples and points to draw.
+            let cols = sample_columns(&view, plot.min.x, plot.max.x, CURVE_STEP_PX, |f| {
                 channels::sample(&s.tracks, c, f as f32).map(|v| map.show(f64::from(v)))
             });
             let mut run: Vec<egui::Pos2> = Vec::new();
@@ -641,9 +644,9 @@ impl GraphPanel {
             let lo = key_buf.partition_point(|k| f64::from(k.0) < f_lo - 1.0);
             let hi = key_buf.partition_point(|k| f64::from(k.0) <= f_hi + 1.0);
             let locked = self.locked.contains(&(s.id, c.channel));
-            // Dots as one mesh per curve (two quads each: a dark rim, then the fill), at most
-            // one per pixel column and row: thousands of keys in view cost a few vertices each,
-            // not a tessellated circle each. Picked keys are drawn as circles on top.
+            // Dots as one mesh per curve (one quad each), at most one per pixel column and row:
+            // thousands of keys in view cost four vertices each, not a tessellated circle each.
+            // Picked keys are drawn as outlined circles on top.
             let mut mesh = egui::Mesh::default();
             let mut picked_dots = Vec::new();
             let mut last = egui::pos2(f32::NEG_INFINITY, f32::NEG_INFINITY);
@@ -658,7 +661,6 @@ impl GraphPanel {
                 } else if (pos.x - last.x).abs() >= 1.0 || (pos.y - last.y).abs() >= 1.0 {
                     last = pos;
                     let r = egui::Rect::from_center_size(pos, egui::Vec2::splat(2.0 * KEY_RADIUS));
-                    mesh.add_colored_rect(r.expand(1.0), egui::Color32::BLACK);
                     mesh.add_colored_rect(r, colour(c));
                 }
                 if !locked {
