@@ -139,6 +139,8 @@ pub struct GraphLayout {
     pub maps: Vec<(ShapeId, Component, Normalise)>,
     /// The menu V or T opened, and its entries' labels and screen rectangles.
     pub menu: Option<(KeyMenu, Vec<(String, egui::Rect)>)>,
+    /// How many curves were sampled anew this frame (the rest were kept from the last).
+    pub resampled: usize,
 }
 
 impl GraphLayout {
@@ -247,6 +249,85 @@ struct Snapshot {
     maps: Vec<(ShapeId, Component, Normalise)>,
 }
 
+/// The curves drawn last frame: per shape, the tracks they were sampled from; per component,
+/// the view and value map they were drawn for and their polylines.
+#[derive(Debug, Default)]
+struct CurveCache {
+    tracks: HashMap<ShapeId, TrackSet>,
+    lines: HashMap<(ShapeId, Component), (GraphView, Normalise, Vec<Vec<egui::Pos2>>)>,
+    resampled: usize,
+}
+
+impl CurveCache {
+    /// Forgets what changed: shapes no longer shown or whose tracks differ from `shapes`.
+    fn keep_unchanged(&mut self, shapes: &[GraphShape]) {
+        self.resampled = 0;
+        for s in shapes {
+            if self.tracks.get(&s.id) != Some(&s.tracks) {
+                self.lines.retain(|k, _| k.0 != s.id);
+                self.tracks.insert(s.id, s.tracks.clone());
+            }
+        }
+        self.tracks
+            .retain(|id, _| shapes.iter().any(|s| s.id == *id));
+        self.lines.retain(|k, _| shapes.iter().any(|s| s.id == k.0));
+    }
+
+    /// The polylines of `c` of shape `s`, sampled anew only when not kept.
+    fn lines_of(
+        &mut self,
+        s: &GraphShape,
+        c: Component,
+        view: &GraphView,
+        map: Normalise,
+    ) -> &[Vec<egui::Pos2>] {
+        let key = (s.id, c);
+        let fresh = self
+            .lines
+            .get(&key)
+            .is_some_and(|(v, m, _)| v == view && *m == map);
+        if !fresh {
+            self.resampled += 1;
+            let lines = polylines(s, c, view, map);
+            self.lines.insert(key, (*view, map, lines));
+        }
+        self.lines.get(&key).map_or(&[], |(_, _, l)| l.as_slice())
+    }
+}
+
+/// A curve sampled at every other pixel column of the plot, as runs of points (a gap where it
+/// has no value), with points on a straight run dropped.
+fn polylines(
+    s: &GraphShape,
+    c: Component,
+    view: &GraphView,
+    map: Normalise,
+) -> Vec<Vec<egui::Pos2>> {
+    let cols = sample_columns(view, view.rect[0], view.rect[2], CURVE_STEP_PX, |f| {
+        channels::sample(&s.tracks, c, f as f32).map(|v| map.show(f64::from(v)))
+    });
+    let mut out = Vec::new();
+    let mut run: Vec<egui::Pos2> = Vec::new();
+    for col in cols.into_iter().chain(std::iter::once(None)) {
+        match col {
+            Some((x, y)) => {
+                // A point on the line through its neighbours adds nothing: drop it, so flat and
+                // straight stretches cost two points, not one per column.
+                let p = egui::pos2(x, y);
+                if let [.., a, b] = run.as_slice()
+                    && on_line(*a, *b, p)
+                {
+                    run.pop();
+                }
+                run.push(p);
+            }
+            None if run.len() >= 2 => out.push(std::mem::take(&mut run)),
+            None => run.clear(),
+        }
+    }
+    out
+}
+
 /// Which components of the selected keys are picked. The shared selection names keys (shape,
 /// channel, frame); the graph also remembers which of a key's numbers were clicked, as long as
 /// the shared selection is still the one it made.
@@ -273,6 +354,9 @@ pub struct GraphPanel {
     picked_handles: HashSet<HandleRef>,
     /// The menu V or T opened, and where.
     menu: Option<(KeyMenu, egui::Pos2)>,
+    /// Each drawn curve's polylines on screen, kept while its shape's tracks, the view and its
+    /// value map stay as they were (an idle frame or a drag of another shape samples nothing).
+    curves: CurveCache,
     gesture: Gesture,
     /// Where things were drawn last frame.
     pub layout: GraphLayout,
@@ -607,7 +691,9 @@ impl GraphPanel {
             n += 1;
         }
 
-        // Curves, sampled at every pixel column in view, and their keys.
+        // Curves, sampled at every other pixel column in view (kept from the last frame where
+        // nothing they depend on changed), and their keys.
+        self.curves.keep_unchanged(shapes);
         let mut drawn = Vec::new();
         let mut handles = Vec::new();
         let mut maps = Vec::new();
@@ -616,29 +702,8 @@ impl GraphPanel {
             let s = &shapes[si];
             maps.push((s.id, c, map));
             let stroke = egui::Stroke::new(1.5, colour(c));
-            // Every other pixel column: smooth to the eye, half the samples and points to draw.
-            let cols = sample_columns(&view, plot.min.x, plot.max.x, CURVE_STEP_PX, |f| {
-                channels::sample(&s.tracks, c, f as f32).map(|v| map.show(f64::from(v)))
-            });
-            let mut run: Vec<egui::Pos2> = Vec::new();
-            for col in cols.into_iter().chain(std::iter::once(None)) {
-                match col {
-                    Some((x, y)) => {
-                        // A point on the line through its neighbours adds nothing: drop it, so
-                        // flat and straight stretches cost two points, not one per column.
-                        let p = egui::pos2(x, y);
-                        if let [.., a, b] = run.as_slice()
-                            && on_line(*a, *b, p)
-                        {
-                            run.pop();
-                        }
-                        run.push(p);
-                    }
-                    None if run.len() >= 2 => {
-                        plot_painter.line(std::mem::take(&mut run), stroke);
-                    }
-                    None => run.clear(),
-                }
+            for line in self.curves.lines_of(s, c, &view, map) {
+                plot_painter.line(line.clone(), stroke);
             }
             channels::keys_of(&s.tracks, c, &mut key_buf);
             let lo = key_buf.partition_point(|k| f64::from(k.0) < f_lo - 1.0);
@@ -732,6 +797,7 @@ impl GraphPanel {
             self.picked_handles
                 .retain(|h| handles.iter().any(|d| d.id() == *h));
         }
+        self.layout.resampled = self.curves.resampled;
         self.layout.keys = drawn;
         self.layout.handles = handles;
         self.layout.maps = maps;

@@ -358,12 +358,23 @@ fn dragging_a_bezier_handle_up_bends_the_segment_and_one_undo_restores_the_bytes
         "only selected keys show handles"
     );
     let from = Vec2::new(handle.x, handle.y);
+    // Nothing changed since the last frame: no curve is sampled again.
+    editor.frames(1);
+    assert_eq!(
+        layout(&editor).resampled,
+        0,
+        "an idle frame keeps the curves"
+    );
     // Press, move and check the live preview, then release.
     editor.move_to(from);
     editor.press(MouseButton::Left);
     for i in 1..=6 {
         editor.move_to(from - Vec2::new(0.0, 10.0 * i as f32));
     }
+    assert!(
+        layout(&editor).resampled >= 1,
+        "the preview's curve is sampled again"
+    );
     // Held still: the preview has caught up with the pointer.
     editor.frames(2);
     let live = sample(&tracks(&editor, id), ROT, 4.0).expect("a value");
