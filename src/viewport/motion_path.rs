@@ -34,8 +34,10 @@ pub const MAX_PATH_FRAMES: u32 = 20_000;
 
 /// Colour of paths and their dots.
 pub const PATH_COLOUR: Color = Color::srgb(1.0, 0.55, 0.12);
-/// Colour of key markers.
-pub const KEY_COLOUR: Color = Color::srgb(1.0, 0.95, 0.85);
+/// Colour of key markers: a light yellow that shows on the white page and on the dark canvas.
+pub const KEY_COLOUR: Color = Color::srgb(1.0, 0.82, 0.2);
+/// Side of a key marker, in pixels.
+pub const KEY_MARKER_PX: f32 = 8.0;
 /// Colour of handles.
 pub const HANDLE_COLOUR: Color = Color::srgb(0.15, 0.55, 1.0);
 /// Samples per segment of the drawn geometric path (speed-timed tracks, see [`MotionPath::outline`]).
@@ -44,6 +46,11 @@ const OUTLINE_SAMPLES: usize = 12;
 /// The dots' gizmo group: each dot is one short thick line.
 #[derive(Default, Reflect, GizmoConfigGroup)]
 pub struct MotionDotGizmos;
+
+/// The key markers' gizmo group: each marker is one line as thick as it is long, a square (two
+/// vertices, where two outlined rectangles took twelve: thousands are drawn every frame).
+#[derive(Default, Reflect, GizmoConfigGroup)]
+pub struct MotionKeyGizmos;
 
 /// The motion paths shown, and whether they are.
 #[derive(Resource, Debug)]
@@ -370,6 +377,7 @@ pub fn update_motion_paths(
 pub fn draw_motion_paths(
     mut gizmos: Gizmos,
     mut dots: Gizmos<MotionDotGizmos>,
+    mut markers: Gizmos<MotionKeyGizmos>,
     paths: Res<MotionPaths>,
     view: Res<CanvasView>,
 ) {
@@ -378,25 +386,34 @@ pub fn draw_motion_paths(
     }
     let px = view.pixel();
     let dot = Vec2::new(1.0 * px, 0.0);
-    let dot_colour = Color::srgb(0.85, 0.35, 0.0);
-    let line = PATH_COLOUR.with_alpha(0.8);
-    let key = Vec2::splat(HANDLE_RADIUS_PX * px * 1.1);
+    let half_marker = Vec2::new(0.5 * KEY_MARKER_PX * px, 0.0);
+    // Linear once here: gizmos convert every sRGB colour they are given (three `powf` each), and
+    // there are thousands of dots and markers.
+    let linear = |c: Color| Color::from(c.to_linear());
+    let dot_colour = linear(Color::srgb(0.85, 0.35, 0.0));
+    let line = linear(PATH_COLOUR.with_alpha(0.8));
+    let outline = linear(PATH_COLOUR.with_alpha(0.3));
+    let key_colour = linear(KEY_COLOUR);
+    let (ring, handle_line, handle_colour) = (
+        linear(HANDLE_RING),
+        linear(HANDLE_COLOUR.with_alpha(0.8)),
+        linear(HANDLE_COLOUR),
+    );
     for path in paths.paths.values() {
         if !path.outline.is_empty() {
-            gizmos.linestrip_2d(path.outline.iter().copied(), PATH_COLOUR.with_alpha(0.3));
+            gizmos.linestrip_2d(path.outline.iter().copied(), outline);
         }
         gizmos.linestrip_2d(path.points.iter().copied(), line);
         for p in &path.points {
             dots.line_2d(*p - dot, *p + dot, dot_colour);
         }
         for k in &path.keys {
-            gizmos.rect_2d(k.world, key, HANDLE_RING);
-            gizmos.rect_2d(k.world, key * 0.6, KEY_COLOUR);
+            markers.line_2d(k.world - half_marker, k.world + half_marker, key_colour);
             if let Some(handles) = k.handles {
                 for h in handles {
-                    gizmos.line_2d(k.world, h, HANDLE_COLOUR.with_alpha(0.8));
-                    gizmos.circle_2d(h, HANDLE_RADIUS_PX * 0.55 * px, HANDLE_RING);
-                    gizmos.circle_2d(h, HANDLE_RADIUS_PX * 0.35 * px, HANDLE_COLOUR);
+                    gizmos.line_2d(k.world, h, handle_line);
+                    gizmos.circle_2d(h, HANDLE_RADIUS_PX * 0.55 * px, ring);
+                    gizmos.circle_2d(h, HANDLE_RADIUS_PX * 0.35 * px, handle_colour);
                 }
             }
         }
@@ -432,6 +449,7 @@ impl Plugin for MotionPathPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<MotionPaths>()
             .init_gizmo_group::<MotionDotGizmos>()
+            .init_gizmo_group::<MotionKeyGizmos>()
             .add_systems(Startup, configure_dots)
             .add_systems(
                 PostUpdate,
@@ -449,4 +467,6 @@ impl Plugin for MotionPathPlugin {
 fn configure_dots(mut store: ResMut<GizmoConfigStore>) {
     let (config, _) = store.config_mut::<MotionDotGizmos>();
     config.line.width = 4.0;
+    let (config, _) = store.config_mut::<MotionKeyGizmos>();
+    config.line.width = KEY_MARKER_PX;
 }
