@@ -28,6 +28,21 @@ fn tracks(editor: &Editor, id: ShapeId) -> TrackSet {
     tracks_of(world, entity)
 }
 
+/// Runs frames until the view stops moving (egui spreads a wheel's scroll over real time, so a
+/// slow frame leaves some of it for the next ones), at most a second's worth.
+fn settle(editor: &mut Editor) {
+    let mut last = (f64::NAN, f32::NAN);
+    for _ in 0..60 {
+        editor.frames(1);
+        let l = layout(editor);
+        let now = (l.first_frame, l.px_per_frame);
+        if now == last {
+            return;
+        }
+        last = now;
+    }
+}
+
 fn layout(editor: &Editor) -> TimelineLayout {
     editor
         .app
@@ -369,6 +384,7 @@ fn the_wheel_scrolls_rows_and_zooms_and_pans_frames() {
     editor.wheel(-5.0);
     editor.frames(3);
     editor.key_up(KeyCode::ShiftLeft);
+    settle(&mut editor);
     let panned = layout(&editor);
     assert!(
         panned.first_frame > zoomed.first_frame,
