@@ -312,7 +312,10 @@ impl SpeedPanel {
                     );
                 }
             } else {
-                ui.weak("Speed implied by the key times (read-only). Choose Timing: Speed graph in the inspector to edit it.");
+                ui.weak(match track.timing_mode() {
+                    TranslationTiming::ConstantSpeed => "Constant speed along the path (read-only). Choose Timing: Speed graph in the inspector to edit it.",
+                    _ => "Speed implied by the key times (read-only). Choose Timing: Speed graph in the inspector to edit it.",
+                });
             }
         });
 
