@@ -1413,13 +1413,7 @@ impl GraphPanel {
     }
 
     fn hit_handle(&self, p: egui::Pos2) -> Option<DrawnHandle> {
-        let pts: Vec<(f32, f32)> = self
-            .layout
-            .handles
-            .iter()
-            .map(|h| (h.pos.x, h.pos.y))
-            .collect();
-        super::graph_view::nearest(&pts, (p.x, p.y), PICK_RADIUS).map(|i| self.layout.handles[i])
+        nearest_drawn(&self.layout.handles, |h| h.pos, p)
     }
 
     /// The handles of the picked keys of one curve whose segment on that side is Bezier: a line
@@ -1496,13 +1490,7 @@ impl GraphPanel {
     }
 
     fn hit(&self, p: egui::Pos2) -> Option<DrawnKey> {
-        let pts: Vec<(f32, f32)> = self
-            .layout
-            .keys
-            .iter()
-            .map(|d| (d.pos.x, d.pos.y))
-            .collect();
-        super::graph_view::nearest(&pts, (p.x, p.y), PICK_RADIUS).map(|i| self.layout.keys[i])
+        nearest_drawn(&self.layout.keys, |d| d.pos, p)
     }
 
     fn tree_click(&mut self, p: egui::Pos2, tree_rect: egui::Rect) {
@@ -1760,6 +1748,12 @@ impl GraphPanel {
 }
 
 /// Adds `v` to `set`, or removes it when it was there.
+/// The drawn item nearest `p` within the pick radius.
+fn nearest_drawn<T: Copy>(items: &[T], pos: impl Fn(&T) -> egui::Pos2, p: egui::Pos2) -> Option<T> {
+    let pts: Vec<(f32, f32)> = items.iter().map(|i| (pos(i).x, pos(i).y)).collect();
+    super::graph_view::nearest(&pts, (p.x, p.y), PICK_RADIUS).map(|i| items[i])
+}
+
 fn flip<T: std::hash::Hash + Eq>(set: &mut HashSet<T>, v: T) {
     if !set.remove(&v) {
         set.insert(v);

@@ -9,8 +9,8 @@ use inbetween::document::session::{document_file, document_text};
 use inbetween::export::frames::DocumentFrames;
 use inbetween::tools::Tool;
 use inbetween::ui::Panels;
+use inbetween_keyframes::Timing;
 use inbetween_keyframes::prelude::EaseFunction;
-use inbetween_keyframes::{KeyframeClock, Timing};
 use inbetween_shapes::ShapeId;
 
 use crate::harness::Editor;
@@ -24,17 +24,6 @@ fn tracks(editor: &Editor, id: ShapeId) -> TrackSet {
     let world = editor.app.world();
     let entity = world.resource::<ShapeIndex>().get(id).expect("shape");
     tracks_of(world, entity)
-}
-
-fn go_to(editor: &mut Editor, target: u32) {
-    let frame = |e: &Editor| e.app.world().resource::<KeyframeClock>().frame();
-    while frame(editor) < target {
-        editor.tap(KeyCode::ArrowRight);
-    }
-    while frame(editor) > target {
-        editor.tap(KeyCode::ArrowLeft);
-    }
-    editor.frames(1);
 }
 
 fn key_screen(editor: &Editor, id: ShapeId, frame: u32) -> Vec2 {
@@ -77,7 +66,7 @@ fn eased_rectangle() -> (Editor, ShapeId) {
     let shape = editor.draw_rectangle(Vec2::new(-50.0, -25.0), Vec2::new(50.0, 25.0));
     editor.use_tool(KeyCode::KeyV, Tool::Select);
     editor.tap(KeyCode::KeyK);
-    go_to(&mut editor, 12);
+    editor.go_to(12);
     editor.drag_world(Vec2::new(10.0, 10.0), Vec2::new(250.0, 10.0));
     assert_eq!(
         tracks(&editor, shape.id).frames(Channel::Translation),

@@ -13,7 +13,7 @@ use inbetween::ui::Panels;
 use inbetween::ui::graph::GraphLayout;
 use inbetween::ui::graph_channels::{Component, sample};
 use inbetween::ui::timeline::TimelineTab;
-use inbetween_keyframes::{HandleKind, Key, KeyframeClock, RotationTrack, Side, Timing, Track};
+use inbetween_keyframes::{HandleKind, Key, RotationTrack, Side, Timing, Track};
 use inbetween_shapes::ShapeId;
 
 use crate::harness::Editor;
@@ -50,20 +50,6 @@ fn open_graph(editor: &mut Editor) {
         editor.app.world().resource::<Panels>().timeline.tab,
         TimelineTab::Graph
     );
-}
-
-fn frame(editor: &Editor) -> u32 {
-    editor.app.world().resource::<KeyframeClock>().frame()
-}
-
-fn go_to(editor: &mut Editor, target: u32) {
-    while frame(editor) < target {
-        editor.tap(KeyCode::ArrowRight);
-    }
-    while frame(editor) > target {
-        editor.tap(KeyCode::ArrowLeft);
-    }
-    editor.frames(1);
 }
 
 /// The bouncing ball example open, the ball selected and the graph tab open.
@@ -191,7 +177,7 @@ fn box_selected_keys_drag_in_whole_frames_and_one_undo_restores_the_bytes() {
 #[test]
 fn s_scales_four_keys_by_two_about_the_playhead() {
     let (mut editor, id) = rotating_rectangle(&[10, 12, 14, 16]);
-    go_to(&mut editor, 10);
+    editor.go_to(10);
     let dots: Vec<Vec2> = [10, 12, 14, 16]
         .iter()
         .map(|f| key_at(&editor, (id, Channel::Rotation, *f), 0))
@@ -227,7 +213,7 @@ fn s_scales_four_keys_by_two_about_the_playhead() {
 #[test]
 fn s_scale_follows_the_pointer_and_a_click_applies_it() {
     let (mut editor, id) = rotating_rectangle(&[10, 12, 14, 16]);
-    go_to(&mut editor, 10);
+    editor.go_to(10);
     let dots: Vec<Vec2> = [10, 12, 14, 16]
         .iter()
         .map(|f| key_at(&editor, (id, Channel::Rotation, *f), 0))
@@ -238,7 +224,7 @@ fn s_scale_follows_the_pointer_and_a_click_applies_it() {
         .map(|f| (id, Channel::Rotation, *f))
         .collect();
     assert_eq!(selected(&editor), four);
-    assert_eq!(frame(&editor), 10);
+    assert_eq!(editor.current_frame(), 10);
     // From the playhead's distance d to 2 d, then a click.
     let l = layout(&editor);
     let x10 = l.view.x_of(10.0);

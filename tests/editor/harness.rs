@@ -215,6 +215,25 @@ impl Editor {
         self.key_up(key);
     }
 
+    /// The playhead's frame.
+    pub fn current_frame(&self) -> u32 {
+        self.app
+            .world()
+            .resource::<inbetween_keyframes::KeyframeClock>()
+            .frame()
+    }
+
+    /// Steps the playhead to `target` with the arrow keys, as a user would, then runs a frame.
+    pub fn go_to(&mut self, target: u32) {
+        while self.current_frame() < target {
+            self.tap(KeyCode::ArrowRight);
+        }
+        while self.current_frame() > target {
+            self.tap(KeyCode::ArrowLeft);
+        }
+        self.frames(1);
+    }
+
     /// Presses `key` with `modifier` held.
     pub fn chord(&mut self, modifier: KeyCode, key: KeyCode) {
         self.key_down(modifier);

@@ -18,10 +18,6 @@ fn act(editor: &mut Editor, action: EditorAction) {
     editor.frames(2);
 }
 
-fn frame(editor: &Editor) -> u32 {
-    editor.app.world().resource::<KeyframeClock>().frame()
-}
-
 fn tracks(editor: &Editor, id: ShapeId) -> TrackSet {
     let world = editor.app.world();
     let entity = world.resource::<ShapeIndex>().get(id).expect("shape");
@@ -62,16 +58,6 @@ fn x(editor: &mut Editor, id: ShapeId) -> f32 {
         .expect("shape")
 }
 
-fn go_to(editor: &mut Editor, target: u32) {
-    while frame(editor) < target {
-        editor.tap(KeyCode::ArrowRight);
-    }
-    while frame(editor) > target {
-        editor.tap(KeyCode::ArrowLeft);
-    }
-    editor.frames(1);
-}
-
 /// A rectangle at the origin keyed at frame 0, moved 240 units right and keyed at frame 12.
 fn animated_rectangle() -> (Editor, ShapeId) {
     let mut editor = Editor::new();
@@ -82,7 +68,7 @@ fn animated_rectangle() -> (Editor, ShapeId) {
         tracks(&editor, shape.id).frames(Channel::Translation),
         vec![0]
     );
-    go_to(&mut editor, 12);
+    editor.go_to(12);
     // The position channel is animated, so the move keys it at frame 12.
     editor.drag_world(Vec2::new(10.0, 10.0), Vec2::new(250.0, 10.0));
     assert_eq!(
@@ -106,7 +92,7 @@ fn key_screen(editor: &Editor, id: ShapeId, channel: Option<Channel>, frame: u32
 #[test]
 fn scrubbing_shows_the_in_between_pose_whichever_way_the_frame_is_reached() {
     let (mut editor, id) = animated_rectangle();
-    go_to(&mut editor, 6);
+    editor.go_to(6);
     let by_arrows = x(&mut editor, id);
     assert!(
         (by_arrows - 120.0).abs() < 1e-3,
@@ -114,11 +100,11 @@ fn scrubbing_shows_the_in_between_pose_whichever_way_the_frame_is_reached() {
     );
 
     // The ruler.
-    go_to(&mut editor, 0);
+    editor.go_to(0);
     let l = layout(&editor);
     editor.click(Vec2::new(l.x_of(6), (l.ruler[1] + l.ruler[3]) / 2.0));
     editor.frames(1);
-    assert_eq!(frame(&editor), 6);
+    assert_eq!(editor.current_frame(), 6);
     assert_eq!(x(&mut editor, id), by_arrows);
 
     // Playing: the clock reaches the same time.
@@ -169,7 +155,7 @@ fn clicked_keys_are_deleted_copied_and_pasted() {
     assert_eq!(selected.len(), 4, "{selected:?}");
 
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyC);
-    go_to(&mut editor, 30);
+    editor.go_to(30);
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyV);
     assert_eq!(
         tracks(&editor, id).frames(Channel::Translation),
@@ -203,7 +189,7 @@ fn interpolation_set_on_a_key_changes_the_in_betweens() {
         tracks(&editor, id).timing(Channel::Translation, 0),
         Some(Timing::Step)
     );
-    go_to(&mut editor, 6);
+    editor.go_to(6);
     assert!(
         (x(&mut editor, id) - 0.0).abs() < 1e-3,
         "a step key holds its value"
@@ -220,7 +206,7 @@ fn interpolation_set_on_a_key_changes_the_in_betweens() {
 fn editing_between_keys_keys_that_frame_and_leaves_the_neighbours() {
     let (mut editor, id) = animated_rectangle();
     let before = tracks(&editor, id);
-    go_to(&mut editor, 6);
+    editor.go_to(6);
     let here = x(&mut editor, id);
     editor.drag_world(Vec2::new(here, 0.0), Vec2::new(here, 80.0));
     let after = tracks(&editor, id);
@@ -229,8 +215,8 @@ fn editing_between_keys_keys_that_frame_and_leaves_the_neighbours() {
     let t12 = before.translation.as_ref().and_then(|t| t.sample(12.0));
     assert_eq!(after.translation.as_ref().and_then(|t| t.sample(0.0)), t0);
     assert_eq!(after.translation.as_ref().and_then(|t| t.sample(12.0)), t12);
-    go_to(&mut editor, 0);
-    go_to(&mut editor, 6);
+    editor.go_to(0);
+    editor.go_to(6);
     let y = editor.shapes()[0].transform.translation.y;
     assert!(
         (y - 80.0).abs() < 1e-2,
@@ -249,7 +235,7 @@ fn auto_key_records_edits_of_still_shapes() {
         "without auto-key an edit is just an edit"
     );
     act(&mut editor, EditorAction::ToggleAutoKey);
-    go_to(&mut editor, 5);
+    editor.go_to(5);
     editor.drag_world(Vec2::new(60.0, 0.0), Vec2::new(90.0, 0.0));
     assert_eq!(
         tracks(&editor, shape.id).frames(Channel::Translation),
@@ -396,7 +382,7 @@ fn the_wheel_scrolls_rows_and_zooms_and_pans_frames() {
     let target = panned.frame_at(ruler_point.x);
     editor.click(ruler_point);
     editor.frames(2);
-    assert_eq!(frame(&editor), target);
+    assert_eq!(editor.current_frame(), target);
 }
 
 #[test]
@@ -416,7 +402,7 @@ fn bezier_from_the_key_menu_bends_the_in_betweens_and_one_undo_restores_the_byte
     let (mut editor, id) = animated_rectangle();
     editor.frames(2);
     // The document holds the shape's live pose, so every text here is taken at frame 3.
-    go_to(&mut editor, 3);
+    editor.go_to(3);
     let before = document_text(editor.app.world_mut());
     assert!(
         (x(&mut editor, id) - 60.0).abs() < 1e-3,
@@ -425,7 +411,7 @@ fn bezier_from_the_key_menu_bends_the_in_betweens_and_one_undo_restores_the_byte
     // Select the keys at frame 0 and leave them with Bezier, as the menu's entry does.
     editor.click(key_screen(&editor, id, None, 0));
     act(&mut editor, EditorAction::SetKeyTiming(Timing::Bezier));
-    go_to(&mut editor, 3);
+    editor.go_to(3);
     // Automatic (clamped) handles are flat at the end keys: the cubic Hermite with zero end slopes,
     // 240 * (3 t^2 - 2 t^3) at t = 1/4.
     assert!(
@@ -442,7 +428,7 @@ fn bezier_from_the_key_menu_bends_the_in_betweens_and_one_undo_restores_the_byte
     editor.click(key_screen(&editor, id, None, 0));
     editor.key_up(KeyCode::ShiftLeft);
     act(&mut editor, EditorAction::SetKeyHandles(HandleKind::Vector));
-    go_to(&mut editor, 3);
+    editor.go_to(3);
     assert!(
         (x(&mut editor, id) - 60.0).abs() < 1e-2,
         "{}",
