@@ -157,18 +157,19 @@ fn sample_mut_matches_sample() {
         Timing::Cubic,
         Timing::Ease(EaseFunction::BackInOut),
         Timing::CubicBezier(CubicBezierTiming::EASE_OUT),
+        Timing::Bezier,
     ];
     let colours = Track::from_keys((0..12u32).map(|i| {
         let x = i as f32 / 11.0;
         Key::new(
             i * 3 + 2,
             Srgba::new(x, 1.0 - x, (x * 7.0).fract(), 1.0),
-            timings[i as usize % 6],
+            timings[i as usize % 7],
         )
     }))
     .expect("finite");
     let scalars = Track::from_keys(
-        (0..12u32).map(|i| Key::new(i * 3 + 2, (i as f32).sin(), timings[i as usize % 6])),
+        (0..12u32).map(|i| Key::new(i * 3 + 2, (i as f32).sin(), timings[i as usize % 7])),
     )
     .expect("finite");
     let one = Track::from_keys([Key::linear(4, 1.5f32)]).expect("finite");
@@ -525,7 +526,7 @@ fn key_sizes_are_small() {
         size_of::<ScaleTrack>(),
     );
     assert!(
-        sizes.0 <= 120 && sizes.1 <= 56 && sizes.2 <= 64,
+        sizes.0 <= 112 && sizes.1 <= 48 && sizes.2 <= 56,
         "{sizes:?}"
     );
     let t = Track::from_keys((0..30).map(|i| Key::linear(i, i as f32))).expect("finite");

@@ -27,6 +27,7 @@
 //! which makes forward playback O(1). The cursor changes speed only, never the result: the value depends on the
 //! frame alone.
 
+use core::num::NonZeroU32;
 use core::sync::atomic::{AtomicU32, Ordering};
 
 use bevy_math::Vec2;
@@ -1123,22 +1124,15 @@ impl<T: TrackValue> Track<T> {
             && p.lo <= frame
             && frame < p.hi
         {
-            return Some(match p.shape {
+            return Some(match p.shape() {
                 Shape::Hold => p.a,
                 Shape::Linear => between(p.lo, p.hi, p.a, p.b, &Timing::Linear, frame),
                 Shape::Step => between(p.lo, p.hi, p.a, p.b, &Timing::Step, frame),
                 Shape::SineBlend => between(p.lo, p.hi, p.a, p.b, &Timing::SineBlend, frame),
                 Shape::Cubic => between(p.lo, p.hi, p.a, p.b, &Timing::Cubic, frame),
-                Shape::Bezier => self.bezier(p.index as usize, frame),
+                Shape::Bezier => self.bezier(p.index(), frame),
                 // Eases and Bezier timings stay with their key (24 bytes each would double the copy).
-                Shape::Other => between(
-                    p.lo,
-                    p.hi,
-                    p.a,
-                    p.b,
-                    &self.keys[p.index as usize].timing,
-                    frame,
-                ),
+                Shape::Other => between(p.lo, p.hi, p.a, p.b, &self.keys[p.index()].timing, frame),
             });
         }
         self.sample_moved(frame)
@@ -1153,25 +1147,18 @@ impl<T: TrackValue> Track<T> {
         // key after it is read (the same segment and value as `segment` would give: the frame is past the first
         // key and before the last).
         if let Some(p) = &self.play.0
-            && p.shape != Shape::Hold
+            && p.shape() != Shape::Hold
             && frame >= p.hi
         {
-            let i = p.index as usize + 1;
+            let i = p.index() + 1;
             if i + 1 < n {
                 let k = &self.keys[i + 1];
                 let hi = k.frame as f32;
                 if frame < hi {
-                    let play = Playhead {
-                        lo: p.hi,
-                        hi,
-                        a: p.b,
-                        b: k.value,
-                        index: i as u32,
-                        shape: p.next,
-                        next: Shape::of(&k.timing),
-                    };
+                    let play =
+                        Playhead::new(p.hi, hi, p.b, k.value, i, p.next(), Shape::of(&k.timing));
                     self.cursor.set(i);
-                    let timing = match play.shape {
+                    let timing = match play.shape() {
                         Shape::Linear => &Timing::Linear,
                         Shape::Step => &Timing::Step,
                         Shape::SineBlend => &Timing::SineBlend,
@@ -1198,39 +1185,31 @@ impl<T: TrackValue> Track<T> {
                 } else {
                     // Exactly on an inner key: the segment it starts (sampled at `lo` it gives the key's value).
                     let b = &self.keys[i + 1];
-                    let play = Playhead {
-                        lo: k.frame as f32,
-                        hi: b.frame as f32,
-                        a: k.value,
-                        b: b.value,
-                        index: i as u32,
-                        shape: Shape::of(&k.timing),
-                        next: Shape::of(&b.timing),
-                    };
+                    let play = Playhead::new(
+                        k.frame as f32,
+                        b.frame as f32,
+                        k.value,
+                        b.value,
+                        i,
+                        Shape::of(&k.timing),
+                        Shape::of(&b.timing),
+                    );
                     return self.keep(k.value, play);
                 };
-                let play = Playhead {
-                    lo,
-                    hi,
-                    a: k.value,
-                    b: k.value,
-                    index: i as u32,
-                    shape: Shape::Hold,
-                    next: Shape::Hold,
-                };
+                let play = Playhead::new(lo, hi, k.value, k.value, i, Shape::Hold, Shape::Hold);
                 (k.value, play)
             }
             Segment::Between { index, .. } => {
                 let (a, b) = (&self.keys[index], &self.keys[index + 1]);
-                let play = Playhead {
-                    lo: a.frame as f32,
-                    hi: b.frame as f32,
-                    a: a.value,
-                    b: b.value,
-                    index: index as u32,
-                    shape: Shape::of(&a.timing),
-                    next: Shape::of(&b.timing),
-                };
+                let play = Playhead::new(
+                    a.frame as f32,
+                    b.frame as f32,
+                    a.value,
+                    b.value,
+                    index,
+                    Shape::of(&a.timing),
+                    Shape::of(&b.timing),
+                );
                 let v = if a.timing == Timing::Bezier {
                     self.bezier(index, frame)
                 } else {
@@ -1252,8 +1231,8 @@ impl<T: TrackValue> Track<T> {
             && p.lo <= frame
             && frame < p.hi
         {
-            return match p.shape {
-                Shape::Other | Shape::Bezier => self.keys[p.index as usize].frame,
+            return match p.shape() {
+                Shape::Other | Shape::Bezier => self.keys[p.index()].frame,
                 _ => 0,
             };
         }
@@ -1271,8 +1250,8 @@ impl<T: TrackValue> Track<T> {
             && p.lo <= frame
             && frame < p.hi
         {
-            if matches!(p.shape, Shape::Other | Shape::Bezier)
-                && let Some(k) = self.keys.get(p.index as usize)
+            if matches!(p.shape(), Shape::Other | Shape::Bezier)
+                && let Some(k) = self.keys.get(p.index())
             {
                 out[*len] = &k.frame;
                 *len += 1;
@@ -1288,7 +1267,7 @@ impl<T: TrackValue> Track<T> {
 
     #[inline]
     fn keep(&mut self, value: T, play: Playhead<T>) -> Option<T> {
-        self.play.0 = Some(play);
+        self.play.0 = (self.keys.len() <= MAX_PLAY_KEYS).then_some(play);
         Some(value)
     }
 }
@@ -1342,17 +1321,48 @@ struct Playhead<T> {
     hi: f32,
     a: T,
     b: T,
-    index: u32,
-    shape: Shape,
-    /// The shape of key `index + 1`'s timing (the next segment's), unless holding.
-    next: Shape,
+    /// `index << 6 | shape << 3 | next` (`next`: the shape of key `index + 1`'s timing, unless holding). One
+    /// word, not three fields: with the cursor beside it the copy fits where it did before graph handles, and
+    /// a shape is never 0, so `Option<Playhead>` needs no tag either.
+    tag: NonZeroU32,
 }
 
-/// The timing of a [`Playhead`] in one byte: the parameterless timings inline, the others read from the key.
+/// Tracks with more keys than this keep no playback copy (the index would not fit beside the shapes); they
+/// sample through [`Track::sample`], with the same values.
+const MAX_PLAY_KEYS: usize = 1 << 26;
+
+impl<T> Playhead<T> {
+    #[inline(always)]
+    fn new(lo: f32, hi: f32, a: T, b: T, index: usize, shape: Shape, next: Shape) -> Self {
+        let tag = (index as u32) << 6 | (shape as u32) << 3 | next as u32;
+        Self {
+            lo,
+            hi,
+            a,
+            b,
+            tag: NonZeroU32::new(tag).unwrap_or(NonZeroU32::MIN),
+        }
+    }
+    #[inline(always)]
+    fn index(&self) -> usize {
+        (self.tag.get() >> 6) as usize
+    }
+    #[inline(always)]
+    fn shape(&self) -> Shape {
+        Shape::from_bits(self.tag.get() >> 3)
+    }
+    #[inline(always)]
+    fn next(&self) -> Shape {
+        Shape::from_bits(self.tag.get())
+    }
+}
+
+/// The timing of a [`Playhead`] in three bits: the parameterless timings inline, the others read from the key.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
 enum Shape {
     /// Holds `a`.
-    Hold,
+    Hold = 1,
     Linear,
     Step,
     SineBlend,
@@ -1364,6 +1374,19 @@ enum Shape {
 }
 
 impl Shape {
+    #[inline(always)]
+    fn from_bits(bits: u32) -> Self {
+        match bits & 7 {
+            1 => Shape::Hold,
+            2 => Shape::Linear,
+            3 => Shape::Step,
+            4 => Shape::SineBlend,
+            5 => Shape::Cubic,
+            6 => Shape::Bezier,
+            _ => Shape::Other,
+        }
+    }
+
     #[inline]
     fn of(timing: &Timing) -> Self {
         match timing {
