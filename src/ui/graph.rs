@@ -22,8 +22,9 @@ use inbetween_shapes::ShapeId;
 
 use super::UiIntent;
 use super::graph_channels::{self as channels, Component};
+use super::graph_curves::{CurveCache, KEY_RADIUS, Tessellation, colour};
 use super::graph_edit::{self as edit, KeyComponent, Moves};
-use super::graph_view::{Bounds, GraphView, Normalise, nice_step, sample_columns, whole_frame};
+use super::graph_view::{Bounds, GraphView, Normalise, nice_step, whole_frame};
 use crate::actions::EditorAction;
 use crate::animation::{Channel, KeyRef, TrackSet, channel_label};
 use crate::history::{Change, EditorCommand, SubmitCommand};
@@ -249,85 +250,6 @@ struct Snapshot {
     maps: Vec<(ShapeId, Component, Normalise)>,
 }
 
-/// The curves drawn last frame: per shape, the tracks they were sampled from; per component,
-/// the view and value map they were drawn for and their polylines.
-#[derive(Debug, Default)]
-struct CurveCache {
-    tracks: HashMap<ShapeId, TrackSet>,
-    lines: HashMap<(ShapeId, Component), (GraphView, Normalise, Vec<Vec<egui::Pos2>>)>,
-    resampled: usize,
-}
-
-impl CurveCache {
-    /// Forgets what changed: shapes no longer shown or whose tracks differ from `shapes`.
-    fn keep_unchanged(&mut self, shapes: &[GraphShape]) {
-        self.resampled = 0;
-        for s in shapes {
-            if self.tracks.get(&s.id) != Some(&s.tracks) {
-                self.lines.retain(|k, _| k.0 != s.id);
-                self.tracks.insert(s.id, s.tracks.clone());
-            }
-        }
-        self.tracks
-            .retain(|id, _| shapes.iter().any(|s| s.id == *id));
-        self.lines.retain(|k, _| shapes.iter().any(|s| s.id == k.0));
-    }
-
-    /// The polylines of `c` of shape `s`, sampled anew only when not kept.
-    fn lines_of(
-        &mut self,
-        s: &GraphShape,
-        c: Component,
-        view: &GraphView,
-        map: Normalise,
-    ) -> &[Vec<egui::Pos2>] {
-        let key = (s.id, c);
-        let fresh = self
-            .lines
-            .get(&key)
-            .is_some_and(|(v, m, _)| v == view && *m == map);
-        if !fresh {
-            self.resampled += 1;
-            let lines = polylines(s, c, view, map);
-            self.lines.insert(key, (*view, map, lines));
-        }
-        self.lines.get(&key).map_or(&[], |(_, _, l)| l.as_slice())
-    }
-}
-
-/// A curve sampled at every other pixel column of the plot, as runs of points (a gap where it
-/// has no value), with points on a straight run dropped.
-fn polylines(
-    s: &GraphShape,
-    c: Component,
-    view: &GraphView,
-    map: Normalise,
-) -> Vec<Vec<egui::Pos2>> {
-    let cols = sample_columns(view, view.rect[0], view.rect[2], CURVE_STEP_PX, |f| {
-        channels::sample(&s.tracks, c, f as f32).map(|v| map.show(f64::from(v)))
-    });
-    let mut out = Vec::new();
-    let mut run: Vec<egui::Pos2> = Vec::new();
-    for col in cols.into_iter().chain(std::iter::once(None)) {
-        match col {
-            Some((x, y)) => {
-                // A point on the line through its neighbours adds nothing: drop it, so flat and
-                // straight stretches cost two points, not one per column.
-                let p = egui::pos2(x, y);
-                if let [.., a, b] = run.as_slice()
-                    && on_line(*a, *b, p)
-                {
-                    run.pop();
-                }
-                run.push(p);
-            }
-            None if run.len() >= 2 => out.push(std::mem::take(&mut run)),
-            None => run.clear(),
-        }
-    }
-    out
-}
-
 /// Which components of the selected keys are picked. The shared selection names keys (shape,
 /// channel, frame); the graph also remembers which of a key's numbers were clicked, as long as
 /// the shared selection is still the one it made.
@@ -335,6 +257,27 @@ fn polylines(
 struct Picked {
     for_keys: Vec<KeyRef>,
     values: HashSet<KeyComponent>,
+}
+
+/// The picked keys of one frame by curve, as sorted frames: asked per curve and per key while
+/// drawing, where a lookup in the shared selection per key would cost a hash per key drawn.
+struct Picks {
+    /// The graph's own component picks are the selection (else every component of a shared key).
+    by_component: bool,
+    frames: HashMap<(ShapeId, Channel, Option<u8>), Vec<u32>>,
+}
+
+impl Picks {
+    fn frames(&self, id: ShapeId, channel: Channel, index: u8) -> &[u32] {
+        let key = (id, channel, self.by_component.then_some(index));
+        self.frames.get(&key).map_or(&[], Vec::as_slice)
+    }
+
+    fn contains(&self, key: KeyRef, index: u8) -> bool {
+        self.frames(key.0, key.1, index)
+            .binary_search(&key.2)
+            .is_ok()
+    }
 }
 
 /// The graph's state across frames.
@@ -366,20 +309,12 @@ const TREE_WIDTH: f32 = 170.0;
 const AXIS_WIDTH: f32 = 46.0;
 const RULER_HEIGHT: f32 = 18.0;
 const ROW_HEIGHT: f32 = 16.0;
-const KEY_RADIUS: f32 = 3.5;
-/// Pixels between curve samples.
-const CURVE_STEP_PX: f32 = 2.0;
 const PICK_RADIUS: f32 = 7.0;
 /// How near a curve (pixels) a Ctrl+click adds a key.
 const CURVE_PICK: f32 = 6.0;
 /// How far outside the picked dots the selection box runs.
 const BOX_MARGIN: f32 = 8.0;
 const SELECTED: egui::Color32 = egui::Color32::from_rgb(255, 190, 60);
-
-fn colour(c: Component) -> egui::Color32 {
-    let [r, g, b] = channels::colour(c);
-    egui::Color32::from_rgb(r, g, b)
-}
 
 impl GraphPanel {
     /// Whether a gesture is under way or a menu of V or T is open (so Escape and the keys they
@@ -402,6 +337,32 @@ impl GraphPanel {
             && self.picked.for_keys.iter().all(|k| shared.contains(k))
     }
 
+    /// The picked keys by curve, for drawing and for walks over every drawn key.
+    fn picks(&self, shared: &HashSet<KeyRef>) -> Picks {
+        let by_component = self.picked_valid(shared);
+        let mut frames: HashMap<(ShapeId, Channel, Option<u8>), Vec<u32>> = HashMap::new();
+        if by_component {
+            for &((id, channel, frame), index) in &self.picked.values {
+                frames
+                    .entry((id, channel, Some(index)))
+                    .or_default()
+                    .push(frame);
+            }
+        } else {
+            for &(id, channel, frame) in shared {
+                frames.entry((id, channel, None)).or_default().push(frame);
+            }
+        }
+        for f in frames.values_mut() {
+            f.sort_unstable();
+            f.dedup();
+        }
+        Picks {
+            by_component,
+            frames,
+        }
+    }
+
     /// Picks `values` and returns the shared selection they make.
     fn pick(&mut self, values: impl IntoIterator<Item = KeyComponent>) -> Vec<KeyRef> {
         self.picked.values = values.into_iter().collect();
@@ -415,11 +376,12 @@ impl GraphPanel {
     /// The picked components, as drawn (every component of each shared key when the graph did
     /// not make the selection).
     fn picked_values(&self, shared: &HashSet<KeyRef>) -> Vec<KeyComponent> {
+        let picks = self.picks(shared);
         let mut out: Vec<KeyComponent> = self
             .layout
             .keys
             .iter()
-            .filter(|d| self.is_picked(shared, d.key, d.index))
+            .filter(|d| picks.contains(d.key, d.index))
             .map(|d| (d.key, d.index))
             .collect();
         out.sort_unstable();
@@ -691,56 +653,36 @@ impl GraphPanel {
             n += 1;
         }
 
-        // Curves, sampled at every other pixel column in view (kept from the last frame where
-        // nothing they depend on changed), and their keys.
+        // Curves and their keys, kept from the last frame where nothing they depend on changed.
         self.curves.keep_unchanged(shapes);
+        let tessellation = Tessellation::of(ui.ctx());
+        let picks = self.picks(&shared);
         let mut drawn = Vec::new();
         let mut handles = Vec::new();
         let mut maps = Vec::new();
-        let (f_lo, f_hi) = (view.first_frame, view.first_frame + view.frame_span);
+        let mut picked_pts = Vec::new();
         for &(si, c, map) in &curves {
             let s = &shapes[si];
             maps.push((s.id, c, map));
-            let stroke = egui::Stroke::new(1.5, colour(c));
-            for line in self.curves.lines_of(s, c, &view, map) {
-                plot_painter.line(line.clone(), stroke);
-            }
-            channels::keys_of(&s.tracks, c, &mut key_buf);
-            let lo = key_buf.partition_point(|k| f64::from(k.0) < f_lo - 1.0);
-            let hi = key_buf.partition_point(|k| f64::from(k.0) <= f_hi + 1.0);
+            let picked = picks.frames(s.id, c.channel, c.index);
+            let curve = self.curves.curve(s, c, &view, map, &tessellation, picked);
+            plot_painter.add(egui::Shape::Mesh(curve.line.clone()));
+            plot_painter.add(egui::Shape::Mesh(curve.dots.clone()));
             let locked = self.locked.contains(&(s.id, c.channel));
-            // Dots as one mesh per curve (one quad each), at most one per pixel column and row:
-            // thousands of keys in view cost four vertices each, not a tessellated circle each.
-            // Picked keys are drawn as outlined circles on top.
-            let mut mesh = egui::Mesh::default();
-            let mut picked_dots = Vec::new();
-            let mut last = egui::pos2(f32::NEG_INFINITY, f32::NEG_INFINITY);
-            for &(frame, value) in &key_buf[lo..hi] {
-                let pos = egui::pos2(
-                    view.x_of(f64::from(frame)),
-                    view.y_of(map.show(f64::from(value))),
-                );
-                let key = (s.id, c.channel, frame);
-                if self.is_picked(&shared, key, c.index) {
-                    picked_dots.push(pos);
-                } else if (pos.x - last.x).abs() >= 1.0 || (pos.y - last.y).abs() >= 1.0 {
-                    last = pos;
-                    let r = egui::Rect::from_center_size(pos, egui::Vec2::splat(2.0 * KEY_RADIUS));
-                    mesh.add_colored_rect(r, colour(c));
-                }
-                if !locked {
-                    drawn.push(DrawnKey {
-                        key,
-                        index: c.index,
-                        pos,
-                    });
-                }
+            if !locked {
+                drawn.extend(curve.keys.iter().map(|&(frame, pos)| DrawnKey {
+                    key: (s.id, c.channel, frame),
+                    index: c.index,
+                    pos,
+                }));
             }
-            if !mesh.is_empty() {
-                plot_painter.add(egui::Shape::mesh(mesh));
-            }
-            if !locked && s.tracks.graph_editable(c.channel) {
-                self.draw_handles(&plot_painter, &view, s, c, map, &shared, &mut handles);
+            // Picked keys: outlined circles on top of the handles.
+            let picked_dots: Vec<egui::Pos2> = curve.picked_positions().collect();
+            if !locked {
+                picked_pts.extend(&picked_dots);
+                if s.tracks.graph_editable(c.channel) {
+                    self.draw_handles(&plot_painter, &view, s, c, map, picked, &mut handles);
+                }
             }
             for pos in picked_dots {
                 plot_painter.circle_filled(pos, KEY_RADIUS + 0.5, SELECTED);
@@ -752,11 +694,6 @@ impl GraphPanel {
             }
         }
         // The box around the picked keys, with a handle mid-side.
-        let picked_pts: Vec<egui::Pos2> = drawn
-            .iter()
-            .filter(|d| self.is_picked(&shared, d.key, d.index))
-            .map(|d| d.pos)
-            .collect();
         self.layout.selection_box = None;
         if picked_pts.len() >= 2 {
             let r = egui::Rect::from_points(&picked_pts);
@@ -1426,10 +1363,10 @@ impl GraphPanel {
         s: &GraphShape,
         c: Component,
         map: Normalise,
-        shared: &HashSet<KeyRef>,
+        picked: &[u32],
         handles: &mut Vec<DrawnHandle>,
     ) {
-        if !shared.iter().any(|k| k.0 == s.id && k.1 == c.channel) {
+        if picked.is_empty() {
             return;
         }
         let gks = s.tracks.graph_keys(c.channel, usize::from(c.index));
@@ -1438,7 +1375,7 @@ impl GraphPanel {
         };
         for (i, gk) in gks.iter().enumerate() {
             let key = (s.id, c.channel, gk.frame);
-            if !self.is_picked(shared, key, c.index) {
+            if picked.binary_search(&gk.frame).is_err() {
                 continue;
             }
             let left = i > 0 && matches!(gks[i - 1].timing, Timing::Bezier);
@@ -1778,17 +1715,6 @@ fn full_changes(snapshot: &Snapshot, changes: Vec<Change<TrackSet>>) -> Vec<Chan
                 })
         })
         .collect()
-}
-
-/// Whether `b` lies within a quarter of a pixel of the line from `a` to `c` (x increasing, at most
-/// 6 pixels apart, so points dropped one after another cannot drift far from a slow bend).
-fn on_line(a: egui::Pos2, b: egui::Pos2, c: egui::Pos2) -> bool {
-    let dx = c.x - a.x;
-    if dx <= 0.0 || dx > 6.0 {
-        return false;
-    }
-    let y = a.y + (c.y - a.y) * (b.x - a.x) / dx;
-    (y - b.y).abs() < 0.25
 }
 
 fn map_of(maps: &[(ShapeId, Component, Normalise)], id: ShapeId, c: Component) -> Normalise {

@@ -9,6 +9,7 @@ pub mod export;
 pub mod files;
 pub mod graph;
 pub mod graph_channels;
+pub mod graph_curves;
 pub mod graph_edit;
 pub mod graph_view;
 pub mod inspector;

@@ -1,0 +1,252 @@
+//! The graph's curves as retained meshes: each curve's line and key dots are tessellated once and
+//! kept while what they were drawn from stays the same (the shape's tracks, the view, the value
+//! map, the pixel scale, and for the dots which keys are picked). An idle frame hands egui the
+//! kept meshes; a drag rebuilds only the dragged shape's curves.
+//!
+//! Immediate drawing re-tessellated every line and rebuilt every dot quad each frame, which for
+//! thousands of keys in view was most of the panel's cost.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use bevy_egui::egui;
+use inbetween_shapes::ShapeId;
+
+use super::graph::GraphShape;
+use super::graph_channels::{self as channels, Component};
+use super::graph_view::{GraphView, Normalise, sample_columns};
+use crate::animation::TrackSet;
+
+/// Pixels between curve samples.
+pub const CURVE_STEP_PX: f32 = 2.0;
+/// Half the side of a key dot's square.
+pub const KEY_RADIUS: f32 = 3.5;
+
+/// What a curve's line was drawn for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct LineInputs {
+    view: GraphView,
+    map: Normalise,
+    pixels_per_point: f32,
+}
+
+/// One curve as drawn: its line, its keys in view and their dots.
+#[derive(Debug)]
+pub struct DrawnCurve {
+    inputs: LineInputs,
+    /// The tessellated line (1.5 px, anti-aliased as egui strokes it).
+    pub line: Arc<egui::Mesh>,
+    /// The keys within the view's frames (one frame either side), with their screen positions.
+    pub keys: Vec<(u32, egui::Pos2)>,
+    /// The frames of the picked keys, which the dot mesh leaves out (they are drawn on top).
+    picked: Vec<u32>,
+    /// One quad per unpicked key, at most one per pixel column and row.
+    pub dots: Arc<egui::Mesh>,
+}
+
+impl DrawnCurve {
+    /// The screen positions of the picked keys in view.
+    pub fn picked_positions(&self) -> impl Iterator<Item = egui::Pos2> + '_ {
+        self.keys
+            .iter()
+            .filter(|(f, _)| self.picked.binary_search(f).is_ok())
+            .map(|(_, p)| *p)
+    }
+}
+
+/// The curves drawn last frame: per shape, the tracks they were drawn from; per component,
+/// the curve as drawn.
+#[derive(Debug, Default)]
+pub struct CurveCache {
+    tracks: HashMap<ShapeId, TrackSet>,
+    curves: HashMap<(ShapeId, Component), DrawnCurve>,
+    /// Curves whose line was sampled anew this frame.
+    pub resampled: usize,
+}
+
+impl CurveCache {
+    /// Forgets what changed: shapes no longer shown or whose tracks differ from `shapes`.
+    pub fn keep_unchanged(&mut self, shapes: &[GraphShape]) {
+        self.resampled = 0;
+        for s in shapes {
+            if self.tracks.get(&s.id) != Some(&s.tracks) {
+                self.curves.retain(|k, _| k.0 != s.id);
+                self.tracks.insert(s.id, s.tracks.clone());
+            }
+        }
+        self.tracks
+            .retain(|id, _| shapes.iter().any(|s| s.id == *id));
+        self.curves
+            .retain(|k, _| shapes.iter().any(|s| s.id == k.0));
+    }
+
+    /// Component `c` of shape `s` as drawn in `view` under `map`, with the keys at `picked`
+    /// (sorted frames) left out of the dots; rebuilt only where its inputs changed.
+    pub fn curve(
+        &mut self,
+        s: &GraphShape,
+        c: Component,
+        view: &GraphView,
+        map: Normalise,
+        tessellator: &Tessellation,
+        picked: &[u32],
+    ) -> &DrawnCurve {
+        let inputs = LineInputs {
+            view: *view,
+            map,
+            pixels_per_point: tessellator.pixels_per_point,
+        };
+        let colour = colour(c);
+        let entry = match self.curves.entry((s.id, c)) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(e) => e.insert(DrawnCurve {
+                // Never equal to a real view: the line is built below.
+                inputs: LineInputs {
+                    pixels_per_point: f32::NAN,
+                    ..inputs
+                },
+                line: Arc::default(),
+                keys: Vec::new(),
+                picked: Vec::new(),
+                dots: Arc::default(),
+            }),
+        };
+        let line_fresh = entry.inputs == inputs;
+        if !line_fresh {
+            self.resampled += 1;
+            entry.inputs = inputs;
+            entry.line = Arc::new(tessellator.line(&polylines(&s.tracks, c, view, map), colour));
+            entry.keys = keys_in_view(&s.tracks, c, view, map);
+        }
+        if !line_fresh || entry.picked != picked {
+            entry.picked = picked.to_vec();
+            entry.dots = Arc::new(dots(&entry.keys, picked, colour));
+        }
+        entry
+    }
+}
+
+/// egui's tessellator as this frame's context sets it up (pixel scale, feathering), for lines
+/// tessellated ahead of the frame's own pass.
+pub struct Tessellation {
+    pixels_per_point: f32,
+    options: egui::epaint::TessellationOptions,
+}
+
+impl Tessellation {
+    /// The settings of `ctx`.
+    pub fn of(ctx: &egui::Context) -> Self {
+        Self {
+            pixels_per_point: ctx.pixels_per_point(),
+            options: ctx.tessellation_options(|o| *o),
+        }
+    }
+
+    fn line(&self, lines: &[Vec<egui::Pos2>], colour: egui::Color32) -> egui::Mesh {
+        // Lines need neither the font texture's size nor the prepared discs (circles only).
+        let mut t =
+            egui::epaint::Tessellator::new(self.pixels_per_point, self.options, [1, 1], Vec::new());
+        let mut mesh = egui::Mesh::default();
+        for line in lines {
+            t.tessellate_shape(
+                egui::Shape::line(line.clone(), egui::Stroke::new(1.5, colour)),
+                &mut mesh,
+            );
+        }
+        mesh
+    }
+}
+
+/// The colour of a component's curve.
+pub fn colour(c: Component) -> egui::Color32 {
+    let [r, g, b] = channels::colour(c);
+    egui::Color32::from_rgb(r, g, b)
+}
+
+/// The keys of `c` within the view's frames (one frame either side), on screen.
+fn keys_in_view(
+    tracks: &TrackSet,
+    c: Component,
+    view: &GraphView,
+    map: Normalise,
+) -> Vec<(u32, egui::Pos2)> {
+    let mut keys = Vec::new();
+    channels::keys_of(tracks, c, &mut keys);
+    let (f_lo, f_hi) = (view.first_frame, view.first_frame + view.frame_span);
+    let lo = keys.partition_point(|k| f64::from(k.0) < f_lo - 1.0);
+    let hi = keys.partition_point(|k| f64::from(k.0) <= f_hi + 1.0);
+    keys[lo..hi]
+        .iter()
+        .map(|&(frame, value)| {
+            let pos = egui::pos2(
+                view.x_of(f64::from(frame)),
+                view.y_of(map.show(f64::from(value))),
+            );
+            (frame, pos)
+        })
+        .collect()
+}
+
+/// A quad per key not in `picked`, skipping one within a pixel of the last drawn: thousands of
+/// keys cost four vertices each, not a tessellated circle each.
+fn dots(keys: &[(u32, egui::Pos2)], picked: &[u32], colour: egui::Color32) -> egui::Mesh {
+    let mut mesh = egui::Mesh::default();
+    mesh.reserve_vertices(keys.len() * 4);
+    mesh.reserve_triangles(keys.len() * 2);
+    let mut last = egui::pos2(f32::NEG_INFINITY, f32::NEG_INFINITY);
+    for &(frame, pos) in keys {
+        if picked.binary_search(&frame).is_ok() {
+            continue;
+        }
+        if (pos.x - last.x).abs() >= 1.0 || (pos.y - last.y).abs() >= 1.0 {
+            last = pos;
+            let r = egui::Rect::from_center_size(pos, egui::Vec2::splat(2.0 * KEY_RADIUS));
+            mesh.add_colored_rect(r, colour);
+        }
+    }
+    mesh
+}
+
+/// A curve sampled at every other pixel column of the plot, as runs of points (a gap where it
+/// has no value), with points on a straight run dropped.
+fn polylines(
+    tracks: &TrackSet,
+    c: Component,
+    view: &GraphView,
+    map: Normalise,
+) -> Vec<Vec<egui::Pos2>> {
+    let cols = sample_columns(view, view.rect[0], view.rect[2], CURVE_STEP_PX, |f| {
+        channels::sample(tracks, c, f as f32).map(|v| map.show(f64::from(v)))
+    });
+    let mut out = Vec::new();
+    let mut run: Vec<egui::Pos2> = Vec::new();
+    for col in cols.into_iter().chain(std::iter::once(None)) {
+        match col {
+            Some((x, y)) => {
+                // A point on the line through its neighbours adds nothing: drop it, so flat and
+                // straight stretches cost two points, not one per column.
+                let p = egui::pos2(x, y);
+                if let [.., a, b] = run.as_slice()
+                    && on_line(*a, *b, p)
+                {
+                    run.pop();
+                }
+                run.push(p);
+            }
+            None if run.len() >= 2 => out.push(std::mem::take(&mut run)),
+            None => run.clear(),
+        }
+    }
+    out
+}
+
+/// Whether `b` lies within a quarter of a pixel of the line from `a` to `c` (x increasing, at most
+/// 6 pixels apart, so points dropped one after another cannot drift far from a slow bend).
+fn on_line(a: egui::Pos2, b: egui::Pos2, c: egui::Pos2) -> bool {
+    let dx = c.x - a.x;
+    if dx <= 0.0 || dx > 6.0 {
+        return false;
+    }
+    let y = a.y + (c.y - a.y) * (b.x - a.x) / dx;
+    (y - b.y).abs() < 0.25
+}
