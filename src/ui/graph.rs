@@ -661,28 +661,44 @@ impl GraphPanel {
         let mut handles = Vec::new();
         let mut maps = Vec::new();
         let mut picked_pts = Vec::new();
+        let mut order = Vec::with_capacity(curves.len());
+        let mut on_top = Vec::new();
         for &(si, c, map) in &curves {
             let s = &shapes[si];
             maps.push((s.id, c, map));
+            order.push((s.id, c));
             let picked = picks.frames(s.id, c.channel, c.index);
             let curve = self.curves.curve(s, c, &view, map, &tessellation, picked);
-            plot_painter.add(egui::Shape::Mesh(curve.line.clone()));
-            plot_painter.add(egui::Shape::Mesh(curve.dots.clone()));
             let locked = self.locked.contains(&(s.id, c.channel));
+            let picked_dots: Vec<egui::Pos2> = curve.picked_positions().collect();
             if !locked {
                 drawn.extend(curve.keys.iter().map(|&(frame, pos)| DrawnKey {
                     key: (s.id, c.channel, frame),
                     index: c.index,
                     pos,
                 }));
-            }
-            // Picked keys: outlined circles on top of the handles.
-            let picked_dots: Vec<egui::Pos2> = curve.picked_positions().collect();
-            if !locked {
                 picked_pts.extend(&picked_dots);
-                if s.tracks.graph_editable(c.channel) {
-                    self.draw_handles(&plot_painter, &view, s, c, map, picked, &mut handles);
-                }
+            }
+            on_top.push((s, c, map, locked, picked_dots));
+        }
+        // The curves' lines and dots: those unchanged for a while joined in one mesh, under a
+        // clip rectangle of its own (a thousandth of a pixel inside the plot's, the same pixels),
+        // so egui gives it an output mesh of its own and copies it once; among other shapes it
+        // would grow (and copy again) an output mesh around it. The curves being edited follow,
+        // under a second such rectangle.
+        let clip = plot_painter.clip_rect();
+        let meshes = self.curves.meshes(&order);
+        for (i, mesh) in meshes.into_iter().enumerate() {
+            let inset = if i == 0 { 1.0e-3 } else { 2.0e-3 };
+            plot_painter
+                .with_clip_rect(clip.shrink(inset))
+                .add(egui::Shape::Mesh(mesh));
+        }
+        // Over them, the picked keys' handles, and the picked keys as outlined circles.
+        for (s, c, map, locked, picked_dots) in on_top {
+            if !locked && s.tracks.graph_editable(c.channel) {
+                let picked = picks.frames(s.id, c.channel, c.index);
+                self.draw_handles(&plot_painter, &view, s, c, map, picked, &mut handles);
             }
             for pos in picked_dots {
                 plot_painter.circle_filled(pos, KEY_RADIUS + 0.5, SELECTED);

@@ -1,7 +1,8 @@
 //! The graph's curves as retained meshes: each curve's line and key dots are tessellated once and
 //! kept while what they were drawn from stays the same (the shape's tracks, the view, the value
-//! map, the pixel scale, and for the dots which keys are picked). An idle frame hands egui the
-//! kept meshes; a drag rebuilds only the dragged shape's curves.
+//! map, the pixel scale, and for the dots which keys are picked). The curves that have not changed
+//! for a while are kept joined as one mesh; an idle frame hands egui that mesh, and a drag rebuilds
+//! only the dragged shape's curves, drawn as meshes of their own over it.
 //!
 //! Immediate drawing re-tessellated every line and rebuilt every dot quad each frame, which for
 //! thousands of keys in view was most of the panel's cost.
@@ -35,13 +36,17 @@ struct LineInputs {
 pub struct DrawnCurve {
     inputs: LineInputs,
     /// The tessellated line (1.5 px, anti-aliased as egui strokes it).
-    pub line: Arc<egui::Mesh>,
+    line: egui::Mesh,
     /// The keys within the view's frames (one frame either side), with their screen positions.
     pub keys: Vec<(u32, egui::Pos2)>,
     /// The frames of the picked keys, which the dot mesh leaves out (they are drawn on top).
     picked: Vec<u32>,
     /// One quad per unpicked key, at most one per pixel column and row.
-    pub dots: Arc<egui::Mesh>,
+    dots: egui::Mesh,
+    /// The line and the dots as one mesh.
+    mesh: Arc<egui::Mesh>,
+    /// The cache's frame count when this curve was last rebuilt.
+    rebuilt_at: u64,
 }
 
 impl DrawnCurve {
@@ -62,12 +67,22 @@ pub struct CurveCache {
     curves: HashMap<(ShapeId, Component), DrawnCurve>,
     /// Curves whose line was sampled anew this frame.
     pub resampled: usize,
+    /// Frames drawn (counts `keep_unchanged` calls).
+    frame: u64,
+    /// The curves joined last, in order, and their joined mesh.
+    still: Vec<(ShapeId, Component)>,
+    joined: Arc<egui::Mesh>,
 }
+
+/// Frames a curve stays apart from the joined mesh after a rebuild: a drag rebuilds the same
+/// curves frame after frame, and the joined mesh is rebuilt only when a curve joins or leaves it.
+const LIVE_FRAMES: u64 = 30;
 
 impl CurveCache {
     /// Forgets what changed: shapes no longer shown or whose tracks differ from `shapes`.
     pub fn keep_unchanged(&mut self, shapes: &[GraphShape]) {
         self.resampled = 0;
+        self.frame += 1;
         for s in shapes {
             if self.tracks.get(&s.id) != Some(&s.tracks) {
                 self.curves.retain(|k, _| k.0 != s.id);
@@ -105,25 +120,66 @@ impl CurveCache {
                     pixels_per_point: f32::NAN,
                     ..inputs
                 },
-                line: Arc::default(),
+                line: egui::Mesh::default(),
                 keys: Vec::new(),
                 picked: Vec::new(),
-                dots: Arc::default(),
+                dots: egui::Mesh::default(),
+                mesh: Arc::default(),
+                rebuilt_at: 0,
             }),
         };
         let line_fresh = entry.inputs == inputs;
         if !line_fresh {
             self.resampled += 1;
             entry.inputs = inputs;
-            entry.line = Arc::new(tessellator.line(&polylines(&s.tracks, c, view, map), colour));
+            entry.line = tessellator.line(&polylines(&s.tracks, c, view, map), colour);
             entry.keys = keys_in_view(&s.tracks, c, view, map);
         }
         if !line_fresh || entry.picked != picked {
             entry.picked = picked.to_vec();
-            entry.dots = Arc::new(dots(&entry.keys, picked, colour));
+            entry.dots = dots(&entry.keys, picked, colour);
+            entry.mesh = Arc::new(join([&entry.line, &entry.dots]));
+            entry.rebuilt_at = self.frame;
         }
         entry
     }
+
+    /// The meshes to draw the curves `order` names, in that order: those not rebuilt for a
+    /// while joined into one (kept until a curve joins or leaves it), then the others.
+    pub fn meshes(&mut self, order: &[(ShapeId, Component)]) -> Vec<Arc<egui::Mesh>> {
+        let live = |c: &DrawnCurve| self.frame.saturating_sub(c.rebuilt_at) < LIVE_FRAMES;
+        let (mut still, mut out) = (Vec::new(), vec![Arc::default()]);
+        for k in order {
+            match self.curves.get(k) {
+                Some(c) if live(c) => out.push(c.mesh.clone()),
+                Some(_) => still.push(*k),
+                None => {}
+            }
+        }
+        if still != self.still {
+            self.joined = Arc::new(join(
+                still
+                    .iter()
+                    .filter_map(|k| self.curves.get(k))
+                    .map(|c| &*c.mesh),
+            ));
+            self.still = still;
+        }
+        out[0] = self.joined.clone();
+        out
+    }
+}
+
+/// `parts` as one mesh, in order, allocated once.
+fn join<'a>(parts: impl IntoIterator<Item = &'a egui::Mesh> + Clone) -> egui::Mesh {
+    let mut mesh = egui::Mesh::default();
+    mesh.reserve_vertices(parts.clone().into_iter().map(|m| m.vertices.len()).sum());
+    mesh.indices
+        .reserve(parts.clone().into_iter().map(|m| m.indices.len()).sum());
+    for part in parts {
+        mesh.append_ref(part);
+    }
+    mesh
 }
 
 /// egui's tessellator as this frame's context sets it up (pixel scale, feathering), for lines
