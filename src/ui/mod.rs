@@ -135,6 +135,12 @@ pub fn editor_ui(
 ) -> Result {
     index_source.refresh(&mut timeline_index);
     let ctx = contexts.ctx_mut()?;
+    // No bounding box per shape before tessellating: the panels paint inside their clip
+    // rectangles, and the graph's curves are one mesh of thousands of vertices that is always in
+    // view, whose bounds egui would otherwise recompute every frame.
+    if ctx.tessellation_options(|o| o.coarse_tessellation_culling) {
+        ctx.tessellation_options_mut(|o| o.coarse_tessellation_culling = false);
+    }
     let mut root = egui::Ui::new(
         ctx.clone(),
         "inbetween_root".into(),
