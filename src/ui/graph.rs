@@ -16,6 +16,7 @@
 //! selection.
 
 use std::collections::{HashMap, HashSet};
+use std::sync::Arc;
 
 use bevy_egui::egui;
 use inbetween_shapes::ShapeId;
@@ -38,7 +39,39 @@ pub struct GraphShape {
     /// Its name.
     pub name: String,
     /// Its tracks as they are now (live, so a drag's preview shows).
-    pub tracks: TrackSet,
+    pub tracks: Arc<TrackSet>,
+}
+
+/// When each of a shape's five track components last changed (`None`: it has none).
+pub type TrackTicks = [Option<u32>; 5];
+
+/// The shown shapes' tracks, rebuilt from the world only when their change ticks moved: an idle
+/// frame clones no track.
+#[derive(Debug, Default)]
+pub struct TrackCache(HashMap<ShapeId, (TrackTicks, Arc<TrackSet>)>);
+
+impl TrackCache {
+    /// Shape `id`'s tracks, from `build` when `ticks` differ from the kept ones.
+    pub fn get(
+        &mut self,
+        id: ShapeId,
+        ticks: TrackTicks,
+        build: impl FnOnce() -> TrackSet,
+    ) -> Arc<TrackSet> {
+        match self.0.get(&id) {
+            Some((t, tracks)) if *t == ticks => tracks.clone(),
+            _ => {
+                let tracks = Arc::new(build());
+                self.0.insert(id, (ticks, tracks.clone()));
+                tracks
+            }
+        }
+    }
+
+    /// Forgets the shapes not shown.
+    pub fn keep(&mut self, shapes: &[GraphShape]) {
+        self.0.retain(|id, _| shapes.iter().any(|s| s.id == *id));
+    }
 }
 
 /// The keys the graph reacts to, pressed this frame (read from the keyboard by the caller, so
@@ -1143,7 +1176,7 @@ impl GraphPanel {
         let before: Vec<(ShapeId, TrackSet)> = shapes
             .iter()
             .filter(|s| self.picked_handles.iter().any(|h| h.0.0 == s.id))
-            .map(|s| (s.id, s.tracks.clone()))
+            .map(|s| (s.id, TrackSet::clone(&s.tracks)))
             .collect();
         let mut handles: Vec<HandleRef> = self.picked_handles.iter().copied().collect();
         handles.sort_unstable_by_key(|((id, ch, f), i, side)| (*id, *ch, *f, *i, *side as u8));
@@ -1539,7 +1572,7 @@ impl GraphPanel {
             before: shapes
                 .iter()
                 .filter(|s| ids.contains(&s.id))
-                .map(|s| (s.id, s.tracks.clone()))
+                .map(|s| (s.id, TrackSet::clone(&s.tracks)))
                 .collect(),
             values: self
                 .picked_values(shared)

@@ -63,7 +63,7 @@ impl DrawnCurve {
 /// the curve as drawn.
 #[derive(Debug, Default)]
 pub struct CurveCache {
-    tracks: HashMap<ShapeId, TrackSet>,
+    tracks: HashMap<ShapeId, Arc<TrackSet>>,
     curves: HashMap<(ShapeId, Component), DrawnCurve>,
     /// Curves whose line was sampled anew this frame.
     pub resampled: usize,
@@ -84,7 +84,12 @@ impl CurveCache {
         self.resampled = 0;
         self.frame += 1;
         for s in shapes {
-            if self.tracks.get(&s.id) != Some(&s.tracks) {
+            // The same shared tracks are unchanged without comparing them.
+            let same = self
+                .tracks
+                .get(&s.id)
+                .is_some_and(|t| Arc::ptr_eq(t, &s.tracks) || t == &s.tracks);
+            if !same {
                 self.curves.retain(|k, _| k.0 != s.id);
                 self.tracks.insert(s.id, s.tracks.clone());
             }

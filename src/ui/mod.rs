@@ -58,6 +58,8 @@ pub struct Panels {
     pub timeline: timeline::TimelinePanel,
     /// The timeline's graph tab.
     pub graph: graph::GraphPanel,
+    /// The tracks of the shapes the graph shows.
+    pub graph_tracks: graph::TrackCache,
     /// File > Export's dialog.
     pub export: export::ExportDialog,
     /// View > Onion Skin Settings.
@@ -90,6 +92,7 @@ pub struct UiData<'w, 's> {
     recovery: Option<Res<'w, crate::document::session::Recovery>>,
     index: Res<'w, crate::document::ShapeIndex>,
     tracks: crate::animation::TrackQuery<'w, 's>,
+    track_ticks: Query<'w, 's, TrackTicksQuery>,
     clock: Option<Res<'w, inbetween_keyframes::KeyframeClock>>,
     auto_key: Res<'w, crate::animation::AutoKey>,
     export: Res<'w, crate::export::task::ExportTask>,
@@ -97,7 +100,33 @@ pub struct UiData<'w, 's> {
     motion_paths: Res<'w, crate::viewport::motion_path::MotionPaths>,
 }
 
+/// The change ticks of a shape's track components (sampling bypasses change detection, so
+/// they move only on edits).
+type TrackTicksQuery = (
+    Option<Ref<'static, inbetween_keyframes::TranslationTrack>>,
+    Option<Ref<'static, inbetween_keyframes::RotationTrack>>,
+    Option<Ref<'static, inbetween_keyframes::ScaleTrack>>,
+    Option<Ref<'static, inbetween_keyframes::VerticesTrack>>,
+    Option<Ref<'static, inbetween_keyframes::FillTrack>>,
+);
+
 impl UiData<'_, '_> {
+    /// Which track components `entity` has and when each last changed.
+    fn track_ticks(&self, entity: Entity) -> graph::TrackTicks {
+        let tick = |r: Option<bevy::ecs::change_detection::Tick>| r.map(|t| t.get());
+        self.track_ticks
+            .get(entity)
+            .map_or([None; 5], |(t, r, s, v, f)| {
+                [
+                    tick(t.map(|c| c.last_changed())),
+                    tick(r.map(|c| c.last_changed())),
+                    tick(s.map(|c| c.last_changed())),
+                    tick(v.map(|c| c.last_changed())),
+                    tick(f.map(|c| c.last_changed())),
+                ]
+            })
+    }
+
     fn shape_data(&self, id: ShapeId) -> Option<ShapeData> {
         let entity = self.index.get(id)?;
         self.shapes
@@ -249,18 +278,23 @@ pub fn editor_ui(
             intents.extend(timeline_intents);
             let mut keys = keys;
             if panels.timeline.tab == timeline::TimelineTab::Graph {
+                let graph_tracks = &mut panels.graph_tracks;
                 let shapes: Vec<graph::GraphShape> = selection
                     .iter()
                     .filter_map(|id| {
                         let e = data.index.get(*id)?;
                         let name = data.shapes.get(e).ok()?.1.to_string();
+                        let tracks = graph_tracks.get(*id, data.track_ticks(e), || {
+                            crate::animation::tracks_in(&data.tracks, e)
+                        });
                         Some(graph::GraphShape {
                             id: *id,
                             name,
-                            tracks: crate::animation::tracks_in(&data.tracks, e),
+                            tracks,
                         })
                     })
                     .collect();
+                graph_tracks.keep(&shapes);
                 // The graph's keys act while the pointer is over it, or while a gesture of its
                 // own (an S scale) runs.
                 let hover = ui.rect_contains_pointer(ui.available_rect_before_wrap());
