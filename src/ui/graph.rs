@@ -14,6 +14,10 @@
 //! one `EditorCommand::SetTracks` when it ends; Escape cancels and restores. Middle-drag pans,
 //! the wheel zooms time and Ctrl+wheel values about the pointer, Home frames every curve, F the
 //! selection.
+//!
+//! Drawing is retained where it can be: the curves and their dots come from meshes kept between
+//! frames ([`super::graph_curves`]), and each shape's tracks from a copy kept while their change
+//! ticks stay ([`TrackCache`]).
 
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
