@@ -1080,7 +1080,9 @@ impl GraphPanel {
                 }
             }
             Gesture::Idle => {
-                if let Some(p) = pointer
+                // With a V or T menu open, a press elsewhere only closes it (below).
+                if self.menu.is_none()
+                    && let Some(p) = pointer
                     && (response.drag_started_by(egui::PointerButton::Primary)
                         || response.clicked())
                 {
@@ -1273,7 +1275,12 @@ impl GraphPanel {
             out.push(intent);
             self.menu = None;
         } else if elsewhere {
+            // As a click outside a menu does: it closes the menu and does nothing else, so the
+            // rest of the press (its release, a drag) is ignored.
             self.menu = None;
+            if matches!(self.gesture, Gesture::Idle) {
+                self.gesture = Gesture::Ignore;
+            }
         } else {
             self.layout.menu = Some((menu, items));
         }

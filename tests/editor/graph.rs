@@ -729,6 +729,26 @@ fn handles_are_picked_by_click_shift_click_and_box_v_sets_their_type_and_t_the_i
     editor.frames(2);
     assert!(layout(&editor).menu.is_none());
     assert_eq!(document_text(editor.app.world_mut()), now);
+    // A click on empty plot space outside an open menu closes it and does nothing else (it would
+    // otherwise clear the key selection).
+    // (The menu opens at the pointer, bottom left; the curve rises to the right, so the bottom
+    // right is empty.)
+    editor.tap(KeyCode::KeyV);
+    editor.frames(2);
+    assert!(layout(&editor).menu.is_some());
+    let r = layout(&editor).view.rect;
+    let empty = Vec2::new(r[2] - 20.0, r[3] - 12.0);
+    editor.click(empty);
+    editor.frames(2);
+    assert!(layout(&editor).menu.is_none(), "the click closed the menu");
+    assert_eq!(selected(&editor), vec![key(12)], "and left the selection");
+    editor.click(empty);
+    editor.frames(2);
+    assert!(
+        selected(&editor).is_empty(),
+        "with no menu open the same click deselects"
+    );
+    assert_eq!(document_text(editor.app.world_mut()), now);
     for _ in 0..3 {
         editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
         editor.frames(1);
