@@ -246,7 +246,12 @@ pub fn editor_ui(
             let status = timeline::Status {
                 tool: data.active.0,
                 zoom: view.zoom,
-                cursor: data.pointer.screen.map(|s| view.screen_to_world(s)),
+                // Page coordinates only where they mean something: over the canvas.
+                cursor: data
+                    .pointer
+                    .screen
+                    .filter(|_| data.pointer.over_canvas)
+                    .map(|s| view.screen_to_world(s)),
                 error: data.history.last_error.clone(),
             };
             let transport = timeline::Transport {
