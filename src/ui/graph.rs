@@ -718,15 +718,13 @@ impl GraphPanel {
             }
             on_top.push((s, c, map, locked, picked_dots));
         }
-        // The curves' lines and dots: those unchanged for a while joined in one mesh, under a
-        // clip rectangle of its own (a thousandth of a pixel inside the plot's, the same pixels),
-        // so egui gives it an output mesh of its own and copies it once; among other shapes it
-        // would grow (and copy again) an output mesh around it. The curves being edited follow,
-        // under a second such rectangle.
+        // The curves' lines and dots, runs of those unchanged for a while joined in one mesh. Each
+        // mesh has a clip rectangle other than its neighbours' (a thousandth of a pixel inside the
+        // plot's, the same pixels), so egui gives it an output mesh of its own and copies it once;
+        // among other shapes it would grow (and copy again) an output mesh around it.
         let clip = plot_painter.clip_rect();
-        let meshes = self.curves.meshes(&order);
-        for (i, mesh) in meshes.into_iter().enumerate() {
-            let inset = if i == 0 { 1.0e-3 } else { 2.0e-3 };
+        for (i, mesh) in self.curves.meshes(&order).into_iter().enumerate() {
+            let inset = if i % 2 == 0 { 1.0e-3 } else { 2.0e-3 };
             plot_painter
                 .with_clip_rect(clip.shrink(inset))
                 .add(egui::Shape::Mesh(mesh));

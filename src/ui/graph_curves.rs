@@ -1,8 +1,8 @@
 //! The graph's curves as retained meshes: each curve's line and key dots are tessellated once and
 //! kept while what they were drawn from stays the same (the shape's tracks, the view, the value
-//! map, the pixel scale, and for the dots which keys are picked). The curves that have not changed
-//! for a while are kept joined as one mesh; an idle frame hands egui that mesh, and a drag rebuilds
-//! only the dragged shape's curves, drawn as meshes of their own over it.
+//! map, the pixel scale, and for the dots which keys are picked). Runs of curves that have not
+//! changed for a while are kept joined, one mesh per run; an idle frame hands egui one mesh, and a
+//! drag rebuilds only the dragged shape's curves, drawn as meshes of their own in their places.
 //!
 //! Immediate drawing re-tessellated every line and rebuilt every dot quad each frame, which for
 //! thousands of keys in view was most of the panel's cost.
@@ -69,13 +69,12 @@ pub struct CurveCache {
     pub resampled: usize,
     /// Frames drawn (counts `keep_unchanged` calls).
     frame: u64,
-    /// The curves joined last, in order, and their joined mesh.
-    still: Vec<(ShapeId, Component)>,
-    joined: Arc<egui::Mesh>,
+    /// The runs of unchanged curves joined last frame, by the curves they hold, in order.
+    runs: HashMap<Vec<(ShapeId, Component)>, Arc<egui::Mesh>>,
 }
 
-/// Frames a curve stays apart from the joined mesh after a rebuild: a drag rebuilds the same
-/// curves frame after frame, and the joined mesh is rebuilt only when a curve joins or leaves it.
+/// Frames a curve stays apart from the joined meshes after a rebuild: a drag rebuilds the same
+/// curves frame after frame, and a joined mesh is rebuilt only when a curve joins or leaves it.
 const LIVE_FRAMES: u64 = 30;
 
 impl CurveCache {
@@ -149,29 +148,49 @@ impl CurveCache {
         entry
     }
 
-    /// The meshes to draw the curves `order` names, in that order: those not rebuilt for a
-    /// while joined into one (kept until a curve joins or leaves it), then the others.
+    /// The meshes to draw the curves `order` names, in that order (so curves stack the same
+    /// whichever was edited): each run of curves not rebuilt for a while joined into one mesh
+    /// (kept while the run stays the same), each other curve on its own.
     pub fn meshes(&mut self, order: &[(ShapeId, Component)]) -> Vec<Arc<egui::Mesh>> {
-        let live = |c: &DrawnCurve| self.frame.saturating_sub(c.rebuilt_at) < LIVE_FRAMES;
-        let (mut still, mut out) = (Vec::new(), vec![Arc::default()]);
+        let mut kept = std::mem::take(&mut self.runs);
+        let mut out = Vec::new();
+        let mut run: Vec<(ShapeId, Component)> = Vec::new();
         for k in order {
-            match self.curves.get(k) {
-                Some(c) if live(c) => out.push(c.mesh.clone()),
-                Some(_) => still.push(*k),
-                None => {}
+            let Some(c) = self.curves.get(k) else {
+                continue;
+            };
+            if self.frame.saturating_sub(c.rebuilt_at) < LIVE_FRAMES {
+                let mesh = c.mesh.clone();
+                self.end_run(&mut run, &mut kept, &mut out);
+                out.push(mesh);
+            } else {
+                run.push(*k);
             }
         }
-        if still != self.still {
-            self.joined = Arc::new(join(
-                still
-                    .iter()
+        self.end_run(&mut run, &mut kept, &mut out);
+        out
+    }
+
+    /// Draws `run` (from `kept` when it was joined last frame), and keeps it for the next.
+    fn end_run(
+        &mut self,
+        run: &mut Vec<(ShapeId, Component)>,
+        kept: &mut HashMap<Vec<(ShapeId, Component)>, Arc<egui::Mesh>>,
+        out: &mut Vec<Arc<egui::Mesh>>,
+    ) {
+        if run.is_empty() {
+            return;
+        }
+        let run = std::mem::take(run);
+        let mesh = kept.remove(&run).unwrap_or_else(|| {
+            Arc::new(join(
+                run.iter()
                     .filter_map(|k| self.curves.get(k))
                     .map(|c| &*c.mesh),
-            ));
-            self.still = still;
-        }
-        out[0] = self.joined.clone();
-        out
+            ))
+        });
+        out.push(mesh.clone());
+        self.runs.insert(run, mesh);
     }
 }
 
@@ -310,4 +329,88 @@ fn on_line(a: egui::Pos2, b: egui::Pos2, c: egui::Pos2) -> bool {
     }
     let y = a.y + (c.y - a.y) * (b.x - a.x) / dx;
     (y - b.y).abs() < 0.25
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::animation::Channel;
+    use inbetween_keyframes::{Key, RotationTrack, Timing, Track};
+
+    fn shape(id: u64, values: &[f32]) -> GraphShape {
+        let track = Track::from_keys(
+            values
+                .iter()
+                .enumerate()
+                .map(|(i, v)| Key::new(i as u32 * 10, *v, Timing::Linear)),
+        )
+        .expect("keys");
+        GraphShape {
+            id: ShapeId(id),
+            name: format!("shape {id}"),
+            tracks: Arc::new(TrackSet {
+                rotation: Some(RotationTrack(track)),
+                ..Default::default()
+            }),
+        }
+    }
+
+    fn vertices(meshes: &[Arc<egui::Mesh>]) -> Vec<egui::Pos2> {
+        meshes
+            .iter()
+            .flat_map(|m| m.vertices.iter().map(|v| v.pos))
+            .collect()
+    }
+
+    #[test]
+    fn curves_keep_their_places_whichever_was_rebuilt() {
+        let rot = Component {
+            channel: Channel::Rotation,
+            index: 0,
+        };
+        let mut shapes = vec![
+            shape(1, &[0.0, 0.5, -0.5]),
+            shape(2, &[0.2, -0.2, 0.9]),
+            shape(3, &[-0.8, 0.1, 0.3]),
+        ];
+        let view = GraphView::default();
+        let tess = Tessellation {
+            pixels_per_point: 1.0,
+            options: egui::epaint::TessellationOptions::default(),
+        };
+        let order: Vec<_> = shapes.iter().map(|s| (s.id, rot)).collect();
+        let mut cache = CurveCache::default();
+        let draw = |cache: &mut CurveCache, shapes: &[GraphShape]| {
+            cache.keep_unchanged(shapes);
+            for s in shapes {
+                cache.curve(s, rot, &view, Normalise::IDENTITY, &tess, &[]);
+            }
+            cache.meshes(&order)
+        };
+        for _ in 0..=LIVE_FRAMES {
+            draw(&mut cache, &shapes);
+        }
+        let settled = draw(&mut cache, &shapes);
+        assert_eq!(settled.len(), 1, "unchanged curves are one mesh");
+        assert_eq!(cache.resampled, 0, "and are not sampled again");
+        // Edit the middle shape: its curve is rebuilt and drawn on its own, between the others.
+        shapes[1] = shape(2, &[0.9, 0.9, -0.9]);
+        let edited = draw(&mut cache, &shapes);
+        assert_eq!(cache.resampled, 1);
+        assert_eq!(edited.len(), 3, "run, edited curve, run");
+        let mut fresh = CurveCache::default();
+        let expected = draw(&mut fresh, &shapes);
+        assert_eq!(
+            vertices(&edited),
+            vertices(&expected),
+            "the same stacking as a cache that rebuilt everything"
+        );
+        // Once it settles, one mesh again, in the same order.
+        for _ in 0..=LIVE_FRAMES {
+            draw(&mut cache, &shapes);
+        }
+        let again = draw(&mut cache, &shapes);
+        assert_eq!(again.len(), 1);
+        assert_eq!(vertices(&again), vertices(&expected));
+    }
 }
