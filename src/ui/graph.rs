@@ -334,8 +334,8 @@ pub struct GraphPanel {
     picked_handles: HashSet<HandleRef>,
     /// The menu V or T opened, and where.
     menu: Option<(KeyMenu, egui::Pos2)>,
-    /// Each drawn curve's polylines on screen, kept while its shape's tracks, the view and its
-    /// value map stay as they were (an idle frame or a drag of another shape samples nothing).
+    /// Each drawn curve's line and dots as meshes, kept while what they were drawn from stays
+    /// as it was (an idle frame or a drag of another shape samples and tessellates nothing).
     curves: CurveCache,
     gesture: Gesture,
     /// Where things were drawn last frame.
@@ -1742,13 +1742,13 @@ impl GraphPanel {
     }
 }
 
-/// Adds `v` to `set`, or removes it when it was there.
 /// The drawn item nearest `p` within the pick radius.
 fn nearest_drawn<T: Copy>(items: &[T], pos: impl Fn(&T) -> egui::Pos2, p: egui::Pos2) -> Option<T> {
     let pts: Vec<(f32, f32)> = items.iter().map(|i| (pos(i).x, pos(i).y)).collect();
     super::graph_view::nearest(&pts, (p.x, p.y), PICK_RADIUS).map(|i| items[i])
 }
 
+/// Adds `v` to `set`, or removes it when it was there.
 fn flip<T: std::hash::Hash + Eq>(set: &mut HashSet<T>, v: T) {
     if !set.remove(&v) {
         set.insert(v);

@@ -519,7 +519,8 @@ fn key_sizes_are_small() {
         size_of::<Key<PathKey>>()
     );
     // Components stay small: sampling streams through them every frame.
-    // (The playback copy keeps a one-byte timing shape, not the 24-byte `Timing`.)
+    // (The playback copy keeps its key index and two timing shapes in one word, not the 24-byte
+    // `Timing`.)
     let sizes = (
         size_of::<TranslationTrack>(),
         size_of::<RotationTrack>(),
