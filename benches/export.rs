@@ -136,6 +136,7 @@ fn thousand_shapes() -> SceneFile {
     };
     let mut doc = SceneFile {
         page_size: [1920.0, 1080.0],
+        page_color: inbetween_scene::PAGE_WHITE,
         fps: 24,
         frames: 48,
         ..SceneFile::default()

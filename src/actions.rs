@@ -429,10 +429,24 @@ fn save_to(world: &mut World, path: &std::path::Path) -> bool {
     }
 }
 
-/// Abandons any tool drag, applying the previews that restore the document. True if there was one.
+/// Abandons every gesture when the window loses focus (the button's release goes elsewhere).
+pub fn cancel_on_focus_loss(
+    world: &mut World,
+    mut cursor: Local<bevy::ecs::message::MessageCursor<bevy::window::WindowFocused>>,
+) {
+    let lost = world
+        .get_resource::<Messages<bevy::window::WindowFocused>>()
+        .is_some_and(|m| cursor.read(m).any(|m| !m.focused));
+    if lost {
+        cancel_drags(world);
+    }
+}
+
+/// Abandons every gesture (tools and panels), applying the previews that restore the document.
+/// True if there was one.
 pub fn cancel_drags(world: &mut World) -> bool {
     let mut restore = Vec::new();
-    let any = crate::tools::cancel_all(world, &mut restore);
+    let any = crate::edit_session::cancel_all(world, &mut restore);
     for mut s in restore {
         let _ = s.command.apply(world);
     }

@@ -42,6 +42,12 @@ pub struct CaptureRequest {
 }
 
 impl CaptureRequest {
+    /// Whether frames must still run for it: until the capture is asked for, and, when it quits
+    /// once saved, until then.
+    pub fn waiting(&self) -> bool {
+        !self.requested || self.exit
+    }
+
     /// A request for `target`.
     pub fn new(target: CaptureTarget, path: Option<PathBuf>, exit: bool) -> Self {
         Self {
@@ -73,6 +79,12 @@ impl PipelinesReady {
     /// The current count.
     pub fn frames(&self) -> u32 {
         self.0.load(Ordering::Relaxed)
+    }
+
+    /// Whether pipelines compiled lately: until they have settled, frames still change on their
+    /// own (a shape appears once its pipeline is ready).
+    pub fn settling(&self) -> bool {
+        self.frames() < READY_FRAMES
     }
 }
 

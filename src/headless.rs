@@ -40,6 +40,7 @@ fn build(size: UVec2, autosave: Autosave, threads: Option<usize>, render: bool) 
     app.add_plugins(
         DefaultPlugins
             .set(task_pool)
+            .set(crate::no_asset_watching())
             .set(RenderPlugin {
                 render_creation: wgpu.into(),
                 ..default()

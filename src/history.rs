@@ -100,6 +100,13 @@ pub enum EditorCommand {
         /// After.
         after: (u32, u32),
     },
+    /// Set the page's colour (what export draws behind the shapes), as sRGB with straight alpha.
+    SetPageColour {
+        /// Before.
+        before: Color,
+        /// After.
+        after: Color,
+    },
     /// Set the document's onion-skin settings.
     SetOnion {
         /// Before.
@@ -158,6 +165,9 @@ pub enum CommandError {
     /// A frame rate outside 1 to 240 or a length of zero frames.
     #[error("the frame rate must be 1 to 240 and the length at least one frame")]
     InvalidTiming,
+    /// A page colour with a component that is not a number in 0 to 1.
+    #[error("the page colour's components must be numbers from 0 to 1")]
+    InvalidPageColour,
     /// The command carries a NaN, an infinity, a zero scale or an out-of-range coordinate.
     #[error("refused a non-finite or out-of-range value for shape {0:?}")]
     InvalidValue(ShapeId),
@@ -212,6 +222,7 @@ impl EditorCommand {
             }
             EditorCommand::SetIkChains { .. } => "Edit IK Chain".into(),
             EditorCommand::SetTiming { .. } => "Set Frame Rate and Length".into(),
+            EditorCommand::SetPageColour { .. } => "Set Page Colour".into(),
             EditorCommand::SetOnion { before, after } if before.enabled != after.enabled => {
                 if after.enabled {
                     "Show Onion Skins".into()
@@ -350,6 +361,14 @@ impl EditorCommand {
                     Err(CommandError::InvalidTiming)
                 }
             }
+            EditorCommand::SetPageColour { after, .. } => {
+                let c = after.to_srgba().to_f32_array();
+                if c.iter().all(|v| (0.0..=1.0).contains(v)) {
+                    Ok(())
+                } else {
+                    Err(CommandError::InvalidPageColour)
+                }
+            }
             EditorCommand::SetOnion { after, .. } => after.validate().map_err(|problems| {
                 let text: Vec<String> = problems.iter().map(|p| p.kind.to_string()).collect();
                 CommandError::InvalidOnion(text.join("; "))
@@ -431,6 +450,7 @@ impl EditorCommand {
                 crate::chains::set_chain_records(world, after)
             }
             EditorCommand::SetTiming { after, .. } => set_timing(world, *after),
+            EditorCommand::SetPageColour { after, .. } => set_page_colour(world, *after),
             EditorCommand::SetOnion { after, .. } => {
                 world.resource_mut::<crate::onion::OnionSkins>().0 = *after;
             }
@@ -495,6 +515,7 @@ impl EditorCommand {
                 crate::chains::set_chain_records(world, before)
             }
             EditorCommand::SetTiming { before, .. } => set_timing(world, *before),
+            EditorCommand::SetPageColour { before, .. } => set_page_colour(world, *before),
             EditorCommand::SetOnion { before, .. } => {
                 world.resource_mut::<crate::onion::OnionSkins>().0 = *before;
             }
@@ -512,6 +533,12 @@ fn set_timing(world: &mut World, (fps, frames): (u32, u32)) {
     let mut settings = world.resource_mut::<crate::document::DocumentSettings>();
     settings.fps = fps;
     settings.frames = frames;
+}
+
+fn set_page_colour(world: &mut World, colour: Color) {
+    world
+        .resource_mut::<crate::document::DocumentSettings>()
+        .page_color = colour;
 }
 
 fn set_tracks(world: &mut World, changes: &[Change<crate::animation::TrackSet>], forward: bool) {

@@ -5,6 +5,7 @@
 //! canvas keeps the pointer until the button is released, even over a panel.
 
 use bevy::input::ButtonState;
+use bevy::input::keyboard::KeyboardInput;
 use bevy::input::mouse::MouseScrollUnit;
 use bevy::prelude::*;
 use bevy::window::WindowEvent;
@@ -302,38 +303,98 @@ pub fn read_pointer(
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct PanelKeys(pub Vec<KeyCode>);
 
+/// The modifiers as the keyboard's press and release messages left them, in the order they
+/// came: a chord pressed and released within one frame still sees Ctrl held when its key goes
+/// down (the `ButtonInput` state at the end of that frame has already forgotten it).
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct HeldModifiers {
+    shift: [bool; 2],
+    alt: [bool; 2],
+    ctrl: [bool; 4],
+}
+
+impl HeldModifiers {
+    /// Records a press or release; false when `key` is no modifier.
+    fn track(&mut self, key: KeyCode, down: bool) -> bool {
+        let slot = match key {
+            KeyCode::ShiftLeft => &mut self.shift[0],
+            KeyCode::ShiftRight => &mut self.shift[1],
+            KeyCode::AltLeft => &mut self.alt[0],
+            KeyCode::AltRight => &mut self.alt[1],
+            KeyCode::ControlLeft => &mut self.ctrl[0],
+            KeyCode::ControlRight => &mut self.ctrl[1],
+            KeyCode::SuperLeft => &mut self.ctrl[2],
+            KeyCode::SuperRight => &mut self.ctrl[3],
+            _ => return false,
+        };
+        *slot = down;
+        true
+    }
+
+    /// The modifiers held now.
+    pub fn now(&self) -> Modifiers {
+        Modifiers {
+            shift: self.shift.contains(&true),
+            alt: self.alt.contains(&true),
+            ctrl: self.ctrl.contains(&true),
+        }
+    }
+
+    /// Forgets modifiers the window no longer holds (focus lost, a release never delivered).
+    fn settle(&mut self, keys: &ButtonInput<KeyCode>) {
+        let held = Modifiers::read(keys);
+        if !held.shift {
+            self.shift = [false; 2];
+        }
+        if !held.alt {
+            self.alt = [false; 2];
+        }
+        if !held.ctrl {
+            self.ctrl = [false; 4];
+        }
+    }
+}
+
 /// Turns key presses into actions through the [`Keymap`], unless egui has the keyboard (a text
 /// field has focus) or a panel took the key ([`PanelKeys`]).
 ///
+/// Reads the keyboard's messages in order, each press with the modifiers held when it came
+/// ([`HeldModifiers`]), so a chord faster than a frame is not lost. Auto-repeats are ignored.
 /// Space plays and pauses when it is let go without having panned the canvas (Space + drag pans).
 pub fn read_shortcuts(
+    mut keyboard: MessageReader<KeyboardInput>,
     keys: Res<ButtonInput<KeyCode>>,
     keymap: Res<Keymap>,
     egui: Option<Res<EguiWantsInput>>,
+    mut held: ResMut<HeldModifiers>,
     mut pointer: ResMut<PointerState>,
     mut actions: MessageWriter<EditorAction>,
     panel_keys: Option<Res<PanelKeys>>,
 ) {
-    if egui.is_some_and(|e| e.wants_any_keyboard_input()) {
-        return;
-    }
-    if keys.just_pressed(KeyCode::Space) {
-        pointer.space_panned = false;
-    }
-    if keys.just_released(KeyCode::Space) && !pointer.space_panned {
-        actions.write(EditorAction::PlayPause);
-    }
-    let modifiers = Modifiers::read(&keys);
+    let egui_has_keyboard = egui.is_some_and(|e| e.wants_any_keyboard_input());
     let taken = panel_keys.as_deref().map_or(&[][..], |p| p.0.as_slice());
-    for key in keys.get_just_pressed() {
-        // Only the plain key: Ctrl+S still saves over the graph.
-        if taken.contains(key) && !modifiers.ctrl {
+    for input in keyboard.read() {
+        let down = input.state == ButtonState::Pressed;
+        if held.track(input.key_code, down) || input.repeat || egui_has_keyboard {
             continue;
         }
-        if let Some(action) = keymap.lookup(*key, modifiers) {
-            actions.write(action.clone());
+        let modifiers = held.now();
+        match (input.key_code, down) {
+            (KeyCode::Space, true) => pointer.space_panned = false,
+            (KeyCode::Space, false) if !pointer.space_panned => {
+                actions.write(EditorAction::PlayPause);
+            }
+            (_, false) => {}
+            // Only the plain key: Ctrl+S still saves over the graph.
+            (key, true) if taken.contains(&key) && !modifiers.ctrl => {}
+            (key, true) => {
+                if let Some(action) = keymap.lookup(key, modifiers) {
+                    actions.write(action.clone());
+                }
+            }
         }
     }
+    held.settle(&keys);
 }
 
 /// A file dropped on the window opens it; the window's close button quits (both ask first when

@@ -16,6 +16,7 @@ pub mod bake;
 pub mod capture;
 pub mod chains;
 pub mod document;
+pub mod edit_session;
 pub mod export;
 pub mod headless;
 pub mod history;
@@ -23,6 +24,7 @@ pub mod input;
 pub mod motion;
 pub mod onion;
 pub mod pivot;
+pub mod redraw;
 pub mod selection;
 pub mod tools;
 pub mod ui;
@@ -30,8 +32,18 @@ pub mod viewport;
 
 use bevy::prelude::*;
 use bevy_egui::{EguiPlugin, EguiPostUpdateSet, EguiPrimaryContextPass};
+use edit_session::AddGestures;
 use inbetween_shapes::ShapesPlugin;
 use tools::AddTool;
+
+/// Bevy's asset plugin with watching off: the editor reads and writes documents itself, and the
+/// file watcher is only built in so that the run and test builds share one Bevy (Cargo.toml).
+pub fn no_asset_watching() -> bevy::asset::AssetPlugin {
+    bevy::asset::AssetPlugin {
+        watch_for_changes_override: Some(false),
+        ..default()
+    }
+}
 
 /// The editor's system sets, in frame order.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -81,12 +93,14 @@ impl Plugin for EditorPlugin {
             .init_resource::<history::History>()
             .init_resource::<selection::Selection>()
             .init_resource::<input::PointerState>()
+            .init_resource::<input::HeldModifiers>()
             .init_resource::<input::Keymap>()
             .init_resource::<input::PanelKeys>()
             .init_resource::<tools::ActiveTool>()
             .init_resource::<tools::ToolSettings>()
             .init_resource::<viewport::CanvasView>()
             .init_resource::<ui::Panels>()
+            .add_gestures::<ui::Panels>()
             .init_resource::<ui::timeline_index::TimelineIndex>()
             .init_resource::<export::task::ExportTask>()
             .add_message::<input::PointerEvent>()
@@ -130,8 +144,15 @@ impl Plugin for EditorPlugin {
                 (input::read_pointer, input::read_shortcuts).in_set(EditorSystems::Input),
             )
             .add_systems(
+                PreUpdate,
+                redraw::drop_unchanged_modifier_events
+                    .after(bevy_egui::EguiPreUpdateSet::ProcessInput)
+                    .before(bevy_egui::EguiPreUpdateSet::BeginPass),
+            )
+            .add_systems(
                 Update,
                 (
+                    actions::cancel_on_focus_loss,
                     actions::handle_actions,
                     history::apply_submitted_commands,
                     export::task::poll_export,
@@ -141,7 +162,10 @@ impl Plugin for EditorPlugin {
             )
             .add_systems(
                 PostUpdate,
-                viewport::overlay::draw_overlays.in_set(EditorSystems::Gizmos),
+                (
+                    viewport::overlay::draw_overlays.in_set(EditorSystems::Gizmos),
+                    redraw::request_redraw_while_busy,
+                ),
             )
             .add_systems(EguiPrimaryContextPass, ui::editor_ui)
             .add_systems(

@@ -107,21 +107,26 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     }
     let mut app = App::new();
-    app.add_plugins(DefaultPlugins.set(WindowPlugin {
-        primary_window: Some(Window {
-            title: "Inbetween".into(),
-            resolution: WindowResolution::new(args.size.0, args.size.1),
-            ..default()
-        }),
-        // The editor asks about unsaved changes before it closes.
-        close_when_requested: false,
-        ..default()
-    }))
+    app.add_plugins(
+        DefaultPlugins
+            .set(inbetween::no_asset_watching())
+            .set(WindowPlugin {
+                primary_window: Some(Window {
+                    title: "Inbetween".into(),
+                    resolution: WindowResolution::new(args.size.0, args.size.1),
+                    ..default()
+                }),
+                // The editor asks about unsaved changes before it closes.
+                close_when_requested: false,
+                ..default()
+            }),
+    )
     .insert_resource(if args.autosave_seconds == 0 {
         Autosave::in_folder(None, Duration::MAX)
     } else {
         Autosave::default().every(Duration::from_secs(args.autosave_seconds))
     })
+    .insert_resource(inbetween::redraw::update_mode())
     .add_plugins((EditorPlugin, CapturePlugin));
     if args.demo {
         app.add_systems(Startup, inbetween::document::spawn_demo_shapes);

@@ -6,6 +6,9 @@
 //! The previous file is kept beside it as `NAME.bak` (copied, never moved, so the target never
 //! disappears).
 //!
+//! A save that was killed leaves its temporary file (`.NAME.save-PID.tmp`); the next save of
+//! that document removes those of processes no longer running.
+//!
 //! A save keeps the file's identity: through a symbolic link it writes the link's target (the
 //! temporary file goes in the target's folder) and the link stays; the new file gets the old
 //! one's permissions, and its owner and group where the system permits. A hard link is not
@@ -98,10 +101,55 @@ pub fn write_atomic_with(
         }
         Ok(())
     })();
-    if result.is_err() {
-        let _ = fs::remove_file(&temp);
+    match &result {
+        Ok(()) => remove_dead_temporaries(path),
+        Err(_) => {
+            let _ = fs::remove_file(&temp);
+        }
     }
     result
+}
+
+/// Removes this document's temporaries left by saves whose process was killed (their process id
+/// names no running process). Where that cannot be told (not Linux), they are left.
+fn remove_dead_temporaries(path: &Path) {
+    let (Some(folder), Some(name)) = (path.parent(), path.file_name()) else {
+        return;
+    };
+    let folder = if folder.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        folder
+    };
+    let prefix = format!(".{}.", name.to_string_lossy());
+    let Ok(entries) = fs::read_dir(folder) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let file = file.to_string_lossy();
+        let Some((tag, pid)) = file
+            .strip_prefix(&prefix)
+            .and_then(|rest| rest.strip_suffix(".tmp"))
+            .and_then(|rest| rest.rsplit_once('-'))
+        else {
+            continue;
+        };
+        let Ok(pid) = pid.parse::<u32>() else {
+            continue;
+        };
+        if matches!(tag, "save" | "bak") && pid != std::process::id() && !is_running(pid) {
+            let _ = fs::remove_file(entry.path());
+        }
+    }
+}
+
+fn is_running(pid: u32) -> bool {
+    if cfg!(target_os = "linux") {
+        Path::new("/proc").join(pid.to_string()).exists()
+    } else {
+        true
+    }
 }
 
 /// Copies the current file to `NAME.bak` (through a temporary file, so a crash leaves either the

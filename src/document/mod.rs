@@ -14,12 +14,16 @@ use inbetween_shapes::{Fill, Shape, ShapeId};
 /// range, so sub-pixel precision survives (f32 has ~1e-2 resolution at 1e5).
 pub const MAX_COORDINATE: f32 = 1.0e5;
 
+/// The default page colour, as sRGB: `Color::WHITE` is linear and comes back from `to_srgba` as
+/// 0.99999994, which a save would write as a colour of its own.
+pub const PAGE_WHITE: Color = Color::srgb(1.0, 1.0, 1.0);
+
 /// Document-wide settings.
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct DocumentSettings {
     /// The page (the exported frame), in world units, centred on the origin.
     pub page_size: Vec2,
-    /// Background colour of the page.
+    /// Background colour of the page, sRGB as the file stores it (see [`PAGE_WHITE`]).
     pub page_color: Color,
     /// Frames per second of playback, 1 to 240 (the format's and the clock's rule).
     pub fps: u32,
@@ -31,7 +35,7 @@ impl Default for DocumentSettings {
     fn default() -> Self {
         Self {
             page_size: Vec2::new(1280.0, 720.0),
-            page_color: Color::WHITE,
+            page_color: PAGE_WHITE,
             fps: 24,
             frames: 48,
         }

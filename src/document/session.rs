@@ -68,6 +68,7 @@ pub fn document_file(world: &mut World) -> inbetween_scene::SceneFile {
     let collect = inbetween_scene::CollectSettings {
         root: None,
         page_size: settings.page_size.to_array(),
+        page_color: settings.page_color.to_srgba().to_f32_array(),
         fps: settings.fps,
         frames: settings.frames,
         onion: world
@@ -105,6 +106,7 @@ pub fn replace_document(world: &mut World, file: &inbetween_scene::SceneFile) {
     {
         let mut settings = world.resource_mut::<DocumentSettings>();
         settings.page_size = Vec2::from_array(file.page_size);
+        settings.page_color = Color::Srgba(Srgba::from_f32_array(file.page_color));
         settings.fps = file.fps;
         settings.frames = file.frames;
     }

@@ -12,7 +12,6 @@ use inbetween_export::{Background, Looping};
 use super::bake::{BakeFormat, bake};
 use super::frames::DocumentFrames;
 use super::job::{ExportFormat, ExportRequest, JobError, OutputSize};
-use crate::document::DocumentSettings;
 use crate::document::session::read_document;
 
 /// `inbetween export FILE -o OUT`.
@@ -186,7 +185,7 @@ pub fn run_export(args: &ExportArgs) -> ExitCode {
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let page = DocumentSettings::default().page_color;
+    let page = Color::Srgba(Srgba::from_f32_array(file.page_color));
     let result = request.run(&file, page, &AtomicBool::new(false), |p| {
         bar.set_length(u64::from(p.total));
         bar.set_position(u64::from(p.done));

@@ -2,8 +2,8 @@
 //! the editor keeps drawing, the dialog reads the progress and can cancel.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::thread::JoinHandle;
 
 use bevy::prelude::*;
@@ -19,6 +19,59 @@ struct Running {
     cancel: Arc<AtomicBool>,
     thread: JoinHandle<Result<(), String>>,
     outputs: Vec<PathBuf>,
+}
+
+/// Frames an export may render, handed out by whoever drives it (tests), so what the dialog
+/// shows follows the frames they run and not the speed of the machine. After each frame the
+/// export waits for a step, or for Cancel.
+#[derive(Debug, Default)]
+pub struct ExportSteps {
+    state: Mutex<StepState>,
+    changed: Condvar,
+}
+
+#[derive(Debug, Default)]
+struct StepState {
+    allowed: u32,
+    waiting: bool,
+    stopped: bool,
+}
+
+impl ExportSteps {
+    /// Lets the export render `frames` more frames.
+    pub fn allow(&self, frames: u32) {
+        self.update(|s| s.allowed = s.allowed.saturating_add(frames));
+    }
+
+    /// Blocks until the export waits for a step or has ended.
+    pub fn until_waiting(&self) {
+        let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
+        while !(state.stopped || state.waiting && state.allowed == 0) {
+            state = self
+                .changed
+                .wait(state)
+                .unwrap_or_else(PoisonError::into_inner);
+        }
+    }
+
+    fn take(&self, cancel: &AtomicBool) {
+        let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
+        state.waiting = true;
+        self.changed.notify_all();
+        while state.allowed == 0 && !cancel.load(Ordering::Relaxed) {
+            state = self
+                .changed
+                .wait(state)
+                .unwrap_or_else(PoisonError::into_inner);
+        }
+        state.allowed = state.allowed.saturating_sub(1);
+        state.waiting = false;
+    }
+
+    fn update(&self, change: impl FnOnce(&mut StepState)) {
+        change(&mut self.state.lock().unwrap_or_else(PoisonError::into_inner));
+        self.changed.notify_all();
+    }
 }
 
 /// How the last export ended.
@@ -43,6 +96,8 @@ pub struct ExportTask {
     /// Where the dialog keeps its last choices between sessions ([`super::prefs`]); `None`
     /// keeps them for this session only. Read when the dialog first opens.
     pub prefs_file: Option<PathBuf>,
+    /// When set, exports wait for these steps between frames (see [`ExportSteps`]).
+    pub steps: Option<Arc<ExportSteps>>,
 }
 
 impl Default for ExportTask {
@@ -52,6 +107,7 @@ impl Default for ExportTask {
             outcome: None,
             dialog_open: false,
             prefs_file: super::prefs::default_location(),
+            steps: None,
         }
     }
 }
@@ -71,6 +127,9 @@ impl ExportTask {
     pub fn cancel(&self) {
         if let Some(r) = &self.running {
             r.cancel.store(true, Ordering::Relaxed);
+            if let Some(steps) = &self.steps {
+                steps.update(|_| {});
+            }
         }
     }
 }
@@ -95,16 +154,24 @@ pub fn start_export(world: &mut World, request: ExportRequest) {
     let total = Arc::new(AtomicU32::new(plan.count));
     let cancel = Arc::new(AtomicBool::new(false));
     let outputs = request.outputs();
+    let steps = task.steps.clone();
     let thread = {
         let (done, total, cancel) = (done.clone(), total.clone(), cancel.clone());
         std::thread::spawn(move || {
-            request
+            let result = request
                 .run(&file, page, &cancel, |p| {
                     total.store(p.total, Ordering::Relaxed);
                     done.store(p.done, Ordering::Relaxed);
+                    if let Some(steps) = &steps {
+                        steps.take(&cancel);
+                    }
                 })
                 .map(|_| ())
-                .map_err(|e| e.to_string())
+                .map_err(|e| e.to_string());
+            if let Some(steps) = &steps {
+                steps.update(|s| s.stopped = true);
+            }
+            result
         })
     };
     task.outcome = None;

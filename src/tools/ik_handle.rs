@@ -17,6 +17,7 @@ use inbetween_shapes::ShapeId;
 
 use super::{ActiveTool, ShapeQuery, Tool, ancestors, entity_of, topmost_at, world_affine};
 use crate::actions::EditorAction;
+use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::selection::Selection;
@@ -81,6 +82,8 @@ pub enum IkHandleTool {
         target: Vec2,
         /// What the last solve did.
         outcome: Option<IkOutcome>,
+        /// The drag's preview.
+        edit: EditSession,
     },
 }
 
@@ -128,16 +131,18 @@ pub fn solve_chain(
     Some((out, outcome))
 }
 
-fn changes(chain: &[ChainLink], pose: &[Transform], forward: bool) -> EditorCommand {
+/// The chain's links set to `pose`; with `only_moved`, only the links it moves (a preview sets
+/// every link, so that one back where it began is put back too).
+fn changes(chain: &[ChainLink], pose: &[Transform], only_moved: bool) -> EditorCommand {
     EditorCommand::SetTransforms(
         chain
             .iter()
             .zip(pose)
-            .filter(|(l, t)| l.original != **t)
+            .filter(|(l, t)| !only_moved || l.original != **t)
             .map(|(l, t)| Change {
                 id: l.id,
-                before: if forward { l.original } else { *t },
-                after: if forward { *t } else { l.original },
+                before: l.original,
+                after: *t,
             })
             .collect(),
     )
@@ -219,6 +224,7 @@ pub fn run_ik_tool(
                                     grab: pivot - p,
                                     target: pivot,
                                     outcome: None,
+                                    edit: EditSession::default(),
                                 }
                             }
                             None => IkHandleTool::Ready,
@@ -238,18 +244,20 @@ pub fn run_ik_tool(
                     current,
                     target,
                     outcome,
+                    mut edit,
                 },
             ) => {
                 let goal = p + grab;
                 match solve_chain(&chain, &current, goal, &settings, &mut workspace) {
                     Some((pose, result)) => {
-                        submit.write(SubmitCommand::preview(changes(&chain, &pose, true)));
+                        submit.write(edit.preview(changes(&chain, &pose, false)));
                         IkHandleTool::Dragging {
                             chain,
                             grab,
                             current: pose,
                             target: goal,
                             outcome: Some(result),
+                            edit,
                         }
                     }
                     None => IkHandleTool::Dragging {
@@ -258,12 +266,21 @@ pub fn run_ik_tool(
                         current,
                         target,
                         outcome,
+                        edit,
                     },
                 }
             }
-            (PointerKind::Release, IkHandleTool::Dragging { chain, current, .. }) => {
+            (
+                PointerKind::Release,
+                IkHandleTool::Dragging {
+                    chain,
+                    current,
+                    mut edit,
+                    ..
+                },
+            ) => {
                 if chain.iter().zip(&current).any(|(l, t)| l.original != *t) {
-                    submit.write(SubmitCommand::record(changes(&chain, &current, true)));
+                    submit.write(edit.commit(changes(&chain, &current, true)));
                 }
                 IkHandleTool::Ready
             }
@@ -282,8 +299,8 @@ impl super::ToolState for IkHandleTool {
 /// Escape: puts the chain back as it was before the drag. Returns true if a drag was in progress.
 pub fn cancel(state: &mut IkHandleTool, submit: &mut Vec<SubmitCommand>) -> bool {
     match std::mem::take(state) {
-        IkHandleTool::Dragging { chain, current, .. } => {
-            submit.push(SubmitCommand::preview(changes(&chain, &current, false)));
+        IkHandleTool::Dragging { mut edit, .. } => {
+            edit.cancel_into(submit);
             true
         }
         IkHandleTool::Ready => false,

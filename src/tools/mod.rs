@@ -4,7 +4,7 @@
 //! A tool's state is a resource implementing [`ToolState`] (how to abandon its drag), and the tool
 //! is registered by one call, [`AddTool::add_tool`], with the system that runs it and the one
 //! that draws its overlay; Escape, undo
-//! and opening a document cancel every registered tool through [`cancel_all`] without naming any.
+//! and opening a document cancel every registered tool through `edit_session::cancel_all` without naming any.
 //!
 //! [`PointerEvent`]: crate::input::PointerEvent
 
@@ -104,12 +104,6 @@ pub trait ToolState:
     fn cancel(&mut self, restore: &mut Vec<crate::history::SubmitCommand>) -> bool;
 }
 
-/// The registered tools' cancel functions.
-#[derive(Resource, Default)]
-pub struct ToolRegistry {
-    cancels: Vec<fn(&mut World, &mut Vec<crate::history::SubmitCommand>) -> bool>,
-}
-
 fn cancel_state<S: ToolState>(
     world: &mut World,
     restore: &mut Vec<crate::history::SubmitCommand>,
@@ -117,19 +111,6 @@ fn cancel_state<S: ToolState>(
     world
         .get_resource_mut::<S>()
         .is_some_and(|mut s| s.cancel(restore))
-}
-
-/// Abandons the drag of every registered tool; true when any had one.
-pub fn cancel_all(world: &mut World, restore: &mut Vec<crate::history::SubmitCommand>) -> bool {
-    let cancels = world
-        .get_resource::<ToolRegistry>()
-        .map(|r| r.cancels.clone())
-        .unwrap_or_default();
-    let mut any = false;
-    for cancel in cancels {
-        any |= cancel(world, restore);
-    }
-    any
 }
 
 /// A system, as `add_tool` takes them.
@@ -161,11 +142,11 @@ impl AddTool for App {
         run: impl ToolSystem<M1>,
         overlay: impl ToolSystem<M2>,
     ) -> &mut Self {
-        self.init_resource::<S>().init_resource::<ToolRegistry>();
+        self.init_resource::<S>()
+            .init_resource::<crate::edit_session::GestureRegistry>();
         self.world_mut()
-            .resource_mut::<ToolRegistry>()
-            .cancels
-            .push(cancel_state::<S>);
+            .resource_mut::<crate::edit_session::GestureRegistry>()
+            .register(cancel_state::<S>);
         self.add_systems(Update, run.in_set(crate::EditorSystems::Tools))
             .add_systems(PostUpdate, overlay.in_set(crate::EditorSystems::Gizmos))
     }

@@ -15,6 +15,7 @@ use inbetween_shapes::ShapeId;
 use super::{ActiveTool, HANDLE_RADIUS_PX, Tool};
 use crate::animation::{TrackQuery, TrackSet, tracks_in};
 use crate::document::ShapeIndex;
+use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::motion::{HandleSide, handle_stored, move_handle, move_key};
@@ -51,6 +52,8 @@ pub struct PathDrag {
     before: TrackSet,
     /// As last previewed.
     current: TrackSet,
+    /// The drag's preview.
+    edit: EditSession,
 }
 
 /// State of path editing.
@@ -165,6 +168,7 @@ pub fn run_path_edit(
                                     kind: path.kind,
                                     current: before.clone(),
                                     before,
+                                    edit: EditSession::default(),
                                 }))
                             }
                             _ => PathEdit::Ready,
@@ -175,22 +179,16 @@ pub fn run_path_edit(
             }
             (PointerKind::Move, PathEdit::Dragging(mut drag)) => {
                 if let Some(after) = dragged(&drag, event.world - drag.grab) {
-                    submit.write(SubmitCommand::preview(command(
-                        drag.id,
-                        &drag.before,
-                        &after,
-                    )));
+                    let preview = command(drag.id, &drag.before, &after);
+                    submit.write(drag.edit.preview(preview));
                     drag.current = after;
                 }
                 PathEdit::Dragging(drag)
             }
-            (PointerKind::Release, PathEdit::Dragging(drag)) => {
+            (PointerKind::Release, PathEdit::Dragging(mut drag)) => {
                 if drag.current != drag.before {
-                    submit.write(SubmitCommand::record(command(
-                        drag.id,
-                        &drag.before,
-                        &drag.current,
-                    )));
+                    let done = command(drag.id, &drag.before, &drag.current);
+                    submit.write(drag.edit.commit(done));
                 }
                 PathEdit::Ready
             }
@@ -203,12 +201,8 @@ pub fn run_path_edit(
 impl super::ToolState for PathEdit {
     fn cancel(&mut self, restore: &mut Vec<SubmitCommand>) -> bool {
         match std::mem::take(self) {
-            PathEdit::Dragging(drag) => {
-                restore.push(SubmitCommand::preview(command(
-                    drag.id,
-                    &drag.current,
-                    &drag.before,
-                )));
+            PathEdit::Dragging(mut drag) => {
+                drag.edit.cancel_into(restore);
                 true
             }
             PathEdit::Ready => false,

@@ -20,6 +20,7 @@ use super::{
 };
 use crate::animation::{TrackQuery, TrackSet, tracks_in};
 use crate::document::DocumentSettings;
+use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::selection::Selection;
@@ -64,6 +65,8 @@ pub enum SelectTool {
         originals: Vec<FrameShape>,
         /// The last previewed transforms.
         current: Vec<Transform>,
+        /// The drag's preview.
+        edit: EditSession,
     },
     /// Dragging a scale handle.
     Scaling {
@@ -75,6 +78,8 @@ pub enum SelectTool {
         originals: Vec<FrameShape>,
         /// The last previewed transforms.
         current: Vec<Transform>,
+        /// The drag's preview.
+        edit: EditSession,
     },
     /// Dragging the rotate handle.
     Rotating {
@@ -86,6 +91,8 @@ pub enum SelectTool {
         originals: Vec<FrameShape>,
         /// The last previewed transforms.
         current: Vec<Transform>,
+        /// The drag's preview.
+        edit: EditSession,
     },
     /// Dragging the pivot of a single shape (Alt+drag on the pivot marker).
     MovingPivot {
@@ -98,6 +105,8 @@ pub enum SelectTool {
         children: Vec<PivotChild>,
         /// The last previewed transform and geometry.
         current: Option<(Transform, Shape)>,
+        /// The drag's preview.
+        edit: EditSession,
     },
     /// Dragging a selection box (world corners).
     BoxSelecting {
@@ -110,19 +119,15 @@ pub enum SelectTool {
     },
 }
 
-fn transform_changes(
-    originals: &[FrameShape],
-    current: &[Transform],
-    forward: bool,
-) -> EditorCommand {
+fn transform_changes(originals: &[FrameShape], current: &[Transform]) -> EditorCommand {
     EditorCommand::SetTransforms(
         originals
             .iter()
             .zip(current)
             .map(|(o, c)| Change {
                 id: o.id,
-                before: if forward { o.transform } else { *c },
-                after: if forward { *c } else { o.transform },
+                before: o.transform,
+                after: *c,
             })
             .collect(),
     )
@@ -283,12 +288,14 @@ pub fn run_select_tool(
                         frame,
                         current: current.iter().map(|s| s.transform).collect(),
                         originals: current,
+                        edit: EditSession::default(),
                     },
                     (Some(HandleKind::Rotate), Some(frame)) => SelectTool::Rotating {
                         start: p,
                         frame,
                         current: current.iter().map(|s| s.transform).collect(),
                         originals: current,
+                        edit: EditSession::default(),
                     },
                     (Some(HandleKind::Pivot), Some(_)) if all.len() == 1 => {
                         SelectTool::MovingPivot {
@@ -300,6 +307,7 @@ pub fn run_select_tool(
                             ),
                             original: all[0].clone(),
                             current: None,
+                            edit: EditSession::default(),
                         }
                     }
                     _ => {
@@ -345,13 +353,13 @@ pub fn run_select_tool(
                         PressTarget::Shape { id, .. } if selection.contains(&id) => {
                             let originals = transform_roots(&shapes, &selection);
                             let current = frame::translated(&originals, p - world);
-                            submit.write(SubmitCommand::preview(transform_changes(
-                                &originals, &current, true,
-                            )));
+                            let mut edit = EditSession::default();
+                            submit.write(edit.preview(transform_changes(&originals, &current)));
                             SelectTool::Translating {
                                 start: world,
                                 originals,
                                 current,
+                                edit,
                             }
                         }
                         PressTarget::Shape { .. } => SelectTool::Ready,
@@ -366,17 +374,19 @@ pub fn run_select_tool(
             (
                 PointerKind::Move,
                 SelectTool::Translating {
-                    start, originals, ..
+                    start,
+                    originals,
+                    mut edit,
+                    ..
                 },
             ) => {
                 let current = frame::translated(&originals, p - start);
-                submit.write(SubmitCommand::preview(transform_changes(
-                    &originals, &current, true,
-                )));
+                submit.write(edit.preview(transform_changes(&originals, &current)));
                 SelectTool::Translating {
                     start,
                     originals,
                     current,
+                    edit,
                 }
             }
             (
@@ -386,6 +396,7 @@ pub fn run_select_tool(
                     frame,
                     originals,
                     current,
+                    mut edit,
                 },
             ) => {
                 let current = match frame.scale_factors(
@@ -397,14 +408,13 @@ pub fn run_select_tool(
                     Some((f, anchor)) => frame.scaled(&originals, f, anchor),
                     None => current,
                 };
-                submit.write(SubmitCommand::preview(transform_changes(
-                    &originals, &current, true,
-                )));
+                submit.write(edit.preview(transform_changes(&originals, &current)));
                 SelectTool::Scaling {
                     handle,
                     frame,
                     originals,
                     current,
+                    edit,
                 }
             }
             (
@@ -413,19 +423,19 @@ pub fn run_select_tool(
                     start,
                     frame,
                     originals,
+                    mut edit,
                     ..
                 },
             ) => {
                 let delta = frame.rotation_delta(&originals, start, p, event.modifiers.shift);
                 let current = frame.rotated(&originals, delta);
-                submit.write(SubmitCommand::preview(transform_changes(
-                    &originals, &current, true,
-                )));
+                submit.write(edit.preview(transform_changes(&originals, &current)));
                 SelectTool::Rotating {
                     start,
                     frame,
                     originals,
                     current,
+                    edit,
                 }
             }
             (
@@ -435,22 +445,19 @@ pub fn run_select_tool(
                     tracks,
                     children,
                     current,
+                    mut edit,
                 },
             ) => {
                 let current = frame::move_pivot(&original, p).or(current);
                 if let Some((t, s)) = &current {
-                    submit.write(SubmitCommand::preview(pivot_command(
-                        &original,
-                        &children,
-                        *t,
-                        s.clone(),
-                    )));
+                    submit.write(edit.preview(pivot_command(&original, &children, *t, s.clone())));
                 }
                 SelectTool::MovingPivot {
                     original,
                     tracks,
                     children,
                     current,
+                    edit,
                 }
             }
             (
@@ -478,13 +485,22 @@ pub fn run_select_tool(
             (
                 PointerKind::Release,
                 SelectTool::Translating {
-                    originals, current, ..
+                    originals,
+                    current,
+                    mut edit,
+                    ..
                 }
                 | SelectTool::Scaling {
-                    originals, current, ..
+                    originals,
+                    current,
+                    mut edit,
+                    ..
                 }
                 | SelectTool::Rotating {
-                    originals, current, ..
+                    originals,
+                    current,
+                    mut edit,
+                    ..
                 },
             ) => {
                 if originals
@@ -492,9 +508,7 @@ pub fn run_select_tool(
                     .zip(&current)
                     .any(|(o, c)| o.transform != *c)
                 {
-                    submit.write(SubmitCommand::record(transform_changes(
-                        &originals, &current, true,
-                    )));
+                    submit.write(edit.commit(transform_changes(&originals, &current)));
                 }
                 SelectTool::Ready
             }
@@ -505,10 +519,11 @@ pub fn run_select_tool(
                     tracks,
                     children,
                     current,
+                    mut edit,
                 },
             ) => {
                 if let Some((t, s)) = current {
-                    submit.write(SubmitCommand::record(pivot_record(
+                    submit.write(edit.commit(pivot_record(
                         &original,
                         &tracks,
                         &children,
@@ -557,52 +572,15 @@ impl super::ToolState for SelectTool {
 
 /// Escape: abandons a drag in progress, restoring what it previewed. Returns true if there was one.
 pub fn cancel(state: &mut SelectTool, submit: &mut Vec<SubmitCommand>) -> bool {
-    let was = std::mem::take(state);
-    match was {
-        SelectTool::Translating {
-            originals, current, ..
-        }
-        | SelectTool::Scaling {
-            originals, current, ..
-        }
-        | SelectTool::Rotating {
-            originals, current, ..
-        } => {
-            submit.push(SubmitCommand::preview(transform_changes(
-                &originals, &current, false,
-            )));
-            true
-        }
-        SelectTool::MovingPivot {
-            original,
-            children,
-            current,
-            ..
-        } => {
-            if let Some((t, s)) = current {
-                let mut back = pivot_command(&original, &children, t, s);
-                if let EditorCommand::Group { commands, .. } = &mut back {
-                    for c in commands.iter_mut() {
-                        swap_change(c);
-                    }
-                }
-                submit.push(SubmitCommand::preview(back));
-            }
+    match std::mem::take(state) {
+        SelectTool::Translating { mut edit, .. }
+        | SelectTool::Scaling { mut edit, .. }
+        | SelectTool::Rotating { mut edit, .. }
+        | SelectTool::MovingPivot { mut edit, .. } => {
+            edit.cancel_into(submit);
             true
         }
         SelectTool::BoxSelecting { .. } | SelectTool::Pressed { .. } => true,
         SelectTool::Ready => false,
-    }
-}
-
-fn swap_change(c: &mut EditorCommand) {
-    match c {
-        EditorCommand::SetShapes(v) => v
-            .iter_mut()
-            .for_each(|c| std::mem::swap(&mut c.before, &mut c.after)),
-        EditorCommand::SetTransforms(v) => v
-            .iter_mut()
-            .for_each(|c| std::mem::swap(&mut c.before, &mut c.after)),
-        _ => {}
     }
 }

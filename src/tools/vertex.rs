@@ -5,6 +5,7 @@ use bevy::prelude::*;
 use inbetween_shapes::{Shape, ShapeId};
 
 use super::{ActiveTool, HANDLE_RADIUS_PX, ShapeQuery, Tool, entity_of, topmost_at, world_affine};
+use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::selection::Selection;
@@ -28,6 +29,8 @@ pub enum VertexTool {
         to_local: bevy::math::Affine2,
         /// The last previewed geometry.
         current: Shape,
+        /// The drag's preview.
+        edit: EditSession,
     },
 }
 
@@ -92,6 +95,7 @@ pub fn run_vertex_tool(
                         original: shape.clone(),
                         to_local: a.inverse(),
                         current: shape.clone(),
+                        edit: EditSession::default(),
                     })
                 });
                 match grabbed {
@@ -109,22 +113,20 @@ pub fn run_vertex_tool(
                     index,
                     original,
                     to_local,
+                    mut edit,
                     ..
                 },
             ) => {
                 let local = to_local.transform_point2(p);
                 let current = with_vertex(&original, index, local);
-                submit.write(SubmitCommand::preview(change(
-                    id,
-                    original.clone(),
-                    current.clone(),
-                )));
+                submit.write(edit.preview(change(id, original.clone(), current.clone())));
                 *state = VertexTool::Dragging {
                     id,
                     index,
                     original,
                     to_local,
                     current,
+                    edit,
                 };
             }
             (
@@ -133,11 +135,12 @@ pub fn run_vertex_tool(
                     id,
                     original,
                     current,
+                    mut edit,
                     ..
                 },
             ) => {
                 if current != original {
-                    submit.write(SubmitCommand::record(change(id, original, current)));
+                    submit.write(edit.commit(change(id, original, current)));
                 }
             }
             (_, other) => *state = other,
@@ -154,13 +157,8 @@ impl super::ToolState for VertexTool {
 /// Escape: puts the dragged vertex back. Returns true if a drag was in progress.
 pub fn cancel(state: &mut VertexTool, submit: &mut Vec<SubmitCommand>) -> bool {
     match std::mem::take(state) {
-        VertexTool::Dragging {
-            id,
-            original,
-            current,
-            ..
-        } => {
-            submit.push(SubmitCommand::preview(change(id, current, original)));
+        VertexTool::Dragging { mut edit, .. } => {
+            edit.cancel_into(submit);
             true
         }
         VertexTool::Ready => false,

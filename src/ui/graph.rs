@@ -321,6 +321,8 @@ impl Picks {
 #[derive(Debug, Default)]
 pub struct GraphPanel {
     view: GraphView,
+    /// The drag's (or the modal scale's) preview.
+    edit: crate::edit_session::EditSession,
     /// The shapes the view was last framed for; another selection frames again.
     framed_for: Option<Vec<ShapeId>>,
     collapsed: HashSet<ShapeId>,
@@ -354,6 +356,16 @@ const BOX_MARGIN: f32 = 8.0;
 const SELECTED: egui::Color32 = egui::Color32::from_rgb(255, 190, 60);
 
 impl GraphPanel {
+    /// Abandons a key, handle or scale gesture (Escape, focus lost, undo): the keys go back and
+    /// the rest of the drag is ignored.
+    pub fn cancel(&mut self, restore: &mut Vec<SubmitCommand>) -> bool {
+        let open = self.edit.cancel_into(restore);
+        if open {
+            self.gesture = Gesture::Ignore;
+        }
+        open
+    }
+
     /// Whether a gesture is under way or a menu of V or T is open (so Escape and the keys they
     /// use belong to the graph, wherever the pointer is).
     pub fn busy(&self) -> bool {
@@ -895,10 +907,11 @@ impl GraphPanel {
                         Gesture::Idle
                     };
                 } else if done {
+                    self.edit.close();
                     if !changes.is_empty() {
-                        out.push(UiIntent::Submit(SubmitCommand::record(
-                            EditorCommand::SetTracks(changes),
-                        )));
+                        out.push(UiIntent::Submit(
+                            self.edit.commit(EditorCommand::SetTracks(changes)),
+                        ));
                     }
                     new_keys = Some(self.after_moves(&snapshot, &moves));
                     self.gesture = if any_down {
@@ -907,7 +920,7 @@ impl GraphPanel {
                         Gesture::Idle
                     };
                 } else {
-                    out.push(UiIntent::Submit(SubmitCommand::preview(
+                    out.push(UiIntent::Submit(self.edit.preview(
                         EditorCommand::SetTracks(full_changes(&snapshot, changes)),
                     )));
                     new_keys = Some(self.after_moves(&snapshot, &moves));
@@ -952,15 +965,16 @@ impl GraphPanel {
                     self.restore(&snapshot, &mut out, &mut new_keys);
                     self.gesture = Gesture::Ignore;
                 } else if response.drag_stopped() || !any_down {
+                    self.edit.close();
                     if !changes.is_empty() {
-                        out.push(UiIntent::Submit(SubmitCommand::record(
-                            EditorCommand::SetTracks(changes),
-                        )));
+                        out.push(UiIntent::Submit(
+                            self.edit.commit(EditorCommand::SetTracks(changes)),
+                        ));
                     }
                     new_keys = Some(self.after_moves(&snapshot, &moves));
                 } else {
                     if last != Some((dframe, dpx)) {
-                        out.push(UiIntent::Submit(SubmitCommand::preview(
+                        out.push(UiIntent::Submit(self.edit.preview(
                             EditorCommand::SetTracks(full_changes(&snapshot, changes)),
                         )));
                         new_keys = Some(self.after_moves(&snapshot, &moves));
@@ -1011,14 +1025,15 @@ impl GraphPanel {
                     self.restore(&snapshot, &mut out, &mut new_keys);
                     self.gesture = Gesture::Ignore;
                 } else if response.drag_stopped() || !any_down {
+                    self.edit.close();
                     if !changes.is_empty() {
-                        out.push(UiIntent::Submit(SubmitCommand::record(
-                            EditorCommand::SetTracks(changes),
-                        )));
+                        out.push(UiIntent::Submit(
+                            self.edit.commit(EditorCommand::SetTracks(changes)),
+                        ));
                     }
                 } else {
                     if last != Some(dpx) {
-                        out.push(UiIntent::Submit(SubmitCommand::preview(
+                        out.push(UiIntent::Submit(self.edit.preview(
                             EditorCommand::SetTracks(full_changes(&snapshot, changes)),
                         )));
                     }
@@ -1662,9 +1677,7 @@ impl GraphPanel {
         out: &mut Vec<UiIntent>,
         new_keys: &mut Option<Vec<KeyRef>>,
     ) {
-        out.push(UiIntent::Submit(SubmitCommand::preview(
-            EditorCommand::SetTracks(full_changes(snapshot, Vec::new())),
-        )));
+        out.extend(self.edit.cancel().map(UiIntent::Submit));
         *new_keys = Some(self.after_moves(snapshot, &Moves::new()));
     }
 

@@ -16,6 +16,7 @@ use inbetween_shapes::Shape;
 use super::UiIntent;
 use super::chains::{ChainEdit, ChainsInfo, chain_section};
 use crate::document::{MAX_COORDINATE, ShapeData, sanitize};
+use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::tools::frame::angle_of;
 use crate::tools::ik_handle::{IkToolSettings, SOLVERS};
@@ -47,7 +48,17 @@ pub struct InspectorPanel {
     joint_session: Option<(ShapeId, Option<Joint>, Option<Joint>)>,
     /// The chain edit in progress: the document's chains before and now.
     chain_session: Option<(Vec<IkRecord>, Vec<IkRecord>)>,
+    /// The page colour edit in progress: the colour before and now.
+    page_session: Option<(Color, Color)>,
+    /// The previews of the four edits above: fields, joint, chains, page colour.
+    edits: [EditSession; 4],
 }
+
+/// Which of [`InspectorPanel::edits`] an edit previews through.
+const FIELDS: usize = 0;
+const JOINT: usize = 1;
+const CHAINS: usize = 2;
+const PAGE: usize = 3;
 
 /// The joint of the selected shape, as the inspector shows it.
 #[derive(Clone, Debug, PartialEq)]
@@ -327,7 +338,9 @@ fn fill_fields(ui: &mut egui::Ui, fill: Color) -> Option<Color> {
 
 impl InspectorPanel {
     /// Draws the inspector for `selected` and returns the commands its edits make.
-    pub fn ui(&mut self, ui: &mut egui::Ui, selected: &[ShapeData]) -> Vec<UiIntent> {
+    ///
+    /// With nothing selected it shows the document's own settings: the page colour.
+    pub fn ui(&mut self, ui: &mut egui::Ui, selected: &[ShapeData], page: Color) -> Vec<UiIntent> {
         let mut out = Vec::new();
         // An edit of another selection ends here.
         if let Some((before, _)) = &self.session
@@ -342,6 +355,22 @@ impl InspectorPanel {
         match edited.as_mut_slice() {
             [] => {
                 ui.weak("Nothing selected.");
+                ui.separator();
+                ui.strong("Document");
+                ui.horizontal(|ui| {
+                    ui.label("Page colour");
+                    let tip = Some("The colour export draws behind the shapes");
+                    if let Some(picked) = super::colour::colour_button(ui, page, tip) {
+                        let (before, after) = self.page_session.get_or_insert((page, page));
+                        *after = picked;
+                        out.push(UiIntent::Submit(self.edits[PAGE].preview(
+                            EditorCommand::SetPageColour {
+                                before: *before,
+                                after: picked,
+                            },
+                        )));
+                    }
+                });
             }
             [one] => {
                 ui.horizontal(|ui| {
@@ -377,14 +406,15 @@ impl InspectorPanel {
                     ui.label("Joint");
                     ui.weak("Position, rotation and scale above are in the parent's space.");
                     if let Some(joint) = joint_fields(ui, &info) {
-                        let (_, _, after) = self
+                        let (_, before, after) = self
                             .joint_session
                             .get_or_insert((info.id, info.joint, info.joint));
                         *after = Some(joint);
-                        out.push(UiIntent::Submit(SubmitCommand::preview(
+                        let before = *before;
+                        out.push(UiIntent::Submit(self.edits[JOINT].preview(
                             EditorCommand::SetJoint(Change {
                                 id: info.id,
-                                before: info.joint,
+                                before,
                                 after: Some(joint),
                             }),
                         )));
@@ -420,7 +450,7 @@ impl InspectorPanel {
                     .chain_session
                     .get_or_insert_with(|| (self.rig.chains.all.clone(), Vec::new()));
                 *now = after.clone();
-                out.push(UiIntent::Submit(SubmitCommand::preview(
+                out.push(UiIntent::Submit(self.edits[CHAINS].preview(
                     EditorCommand::SetIkChains {
                         before: before.clone(),
                         after,
@@ -444,17 +474,56 @@ impl InspectorPanel {
                 .get_or_insert_with(|| (selected.to_vec(), selected.to_vec()));
             *after = edited;
             if let Some(command) = diff(before, after) {
-                out.push(UiIntent::Submit(SubmitCommand::preview(command)));
+                out.push(UiIntent::Submit(self.edits[FIELDS].preview(command)));
             }
         }
-        let interacting =
-            ui.ctx().input(|i| i.pointer.any_down()) || ui.ctx().memory(|m| m.focused().is_some());
+        let down = ui.ctx().input(|i| i.pointer.any_down());
+        let held = self
+            .edits
+            .iter_mut()
+            .fold(false, |held, e| e.held_after_cancel(down) | held);
+        if held {
+            // The widget dragged when the edit was cancelled still moves: it changes nothing.
+            out.retain(|i| !matches!(i, UiIntent::Submit(s) if s.preview));
+            (self.session, self.joint_session) = (None, None);
+            (self.chain_session, self.page_session) = (None, None);
+            self.edits.iter_mut().for_each(EditSession::close);
+        }
+        let interacting = down || ui.ctx().memory(|m| m.focused().is_some());
         if !interacting {
             self.flush(&mut out);
             self.flush_joint(&mut out);
             self.flush_chains(&mut out);
+            self.flush_page(&mut out);
         }
         out
+    }
+
+    /// Records the page colour edit in progress as one command.
+    fn flush_page(&mut self, out: &mut Vec<UiIntent>) {
+        if let Some((before, after)) = self.page_session.take()
+            && before != after
+        {
+            out.push(UiIntent::Submit(
+                self.edits[PAGE].commit(EditorCommand::SetPageColour { before, after }),
+            ));
+        }
+        self.edits[PAGE].close();
+    }
+
+    /// Abandons every edit in progress (Escape, focus lost, undo): fields, joint, chains and
+    /// page colour go back, the last begun first.
+    pub fn cancel(&mut self, restore: &mut Vec<SubmitCommand>) -> bool {
+        self.session = None;
+        self.joint_session = None;
+        self.chain_session = None;
+        self.page_session = None;
+        self.name = None;
+        let mut any = false;
+        for edit in self.edits.iter_mut().rev() {
+            any |= edit.cancel_into(restore);
+        }
+        any
     }
 
     /// Records the chain edit in progress as one command.
@@ -462,10 +531,11 @@ impl InspectorPanel {
         if let Some((before, after)) = self.chain_session.take()
             && before != after
         {
-            out.push(UiIntent::Submit(SubmitCommand::record(
-                EditorCommand::SetIkChains { before, after },
-            )));
+            out.push(UiIntent::Submit(
+                self.edits[CHAINS].commit(EditorCommand::SetIkChains { before, after }),
+            ));
         }
+        self.edits[CHAINS].close();
     }
 
     /// Records the joint edit in progress as one command.
@@ -473,10 +543,11 @@ impl InspectorPanel {
         if let Some((id, before, after)) = self.joint_session.take()
             && before != after
         {
-            out.push(UiIntent::Submit(SubmitCommand::record(
-                EditorCommand::SetJoint(Change { id, before, after }),
-            )));
+            out.push(UiIntent::Submit(
+                self.edits[JOINT].commit(EditorCommand::SetJoint(Change { id, before, after })),
+            ));
         }
+        self.edits[JOINT].close();
     }
 
     /// Records the edit in progress as one command.
@@ -484,8 +555,9 @@ impl InspectorPanel {
         if let Some((before, after)) = self.session.take()
             && let Some(command) = diff(&before, &after)
         {
-            out.push(UiIntent::Submit(SubmitCommand::record(command)));
+            out.push(UiIntent::Submit(self.edits[FIELDS].commit(command)));
         }
+        self.edits[FIELDS].close();
     }
 }
 

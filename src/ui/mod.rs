@@ -68,6 +68,17 @@ pub struct Panels {
     pub motion: motion::MotionSection,
 }
 
+impl crate::edit_session::CancelGestures for Panels {
+    fn cancel_gestures(&mut self, restore: &mut Vec<SubmitCommand>) -> bool {
+        // Each panel's own edits; `|` so that every one is cancelled.
+        self.inspector.cancel(restore)
+            | self.timeline.cancel(restore)
+            | self.graph.cancel(restore)
+            | self.onion.cancel(restore)
+            | self.motion.cancel(restore)
+    }
+}
+
 /// What the panels read.
 #[derive(SystemParam)]
 pub struct UiData<'w, 's> {
@@ -208,7 +219,7 @@ pub fn editor_ui(
     egui::Panel::right("inspector")
         .exact_size(270.0)
         .show(&mut root, |ui| {
-            intents.extend(panels.inspector.ui(ui, &selected));
+            intents.extend(panels.inspector.ui(ui, &selected, document.page_color));
             let motion = match selection.as_slice() {
                 [id] => data
                     .index

@@ -64,6 +64,8 @@ pub fn path_kind_label(kind: PathKind) -> &'static str {
 pub struct MotionSection {
     /// The shape, its tracks when the drag began and as last previewed.
     session: Option<(ShapeId, TrackSet, TrackSet)>,
+    /// The tension drag's preview.
+    edit: crate::edit_session::EditSession,
 }
 
 fn set(id: ShapeId, before: &TrackSet, track: TranslationTrack) -> EditorCommand {
@@ -130,7 +132,10 @@ impl MotionSection {
                     .text("Tension")
                     .clamping(egui::SliderClamping::Never),
             );
-            if response.changed() && t != tension {
+            let held = self
+                .edit
+                .held_after_cancel(ui.ctx().input(|i| i.pointer.any_down()));
+            if response.changed() && t != tension && !held {
                 let before = self
                     .session
                     .get_or_insert_with(|| (id, tracks.clone(), tracks.clone()))
@@ -144,7 +149,7 @@ impl MotionSection {
                         {
                             s.2 = c[0].after.clone();
                         }
-                        out.push(UiIntent::Submit(SubmitCommand::preview(command)));
+                        out.push(UiIntent::Submit(self.edit.preview(command)));
                     }
                     Err(e) => out.push(UiIntent::Action(EditorAction::Refused(e))),
                 }
@@ -224,9 +229,16 @@ impl MotionSection {
         if let Some((id, before, after)) = self.session.take()
             && before != after
         {
-            out.push(UiIntent::Submit(SubmitCommand::record(
+            out.push(UiIntent::Submit(self.edit.commit(
                 EditorCommand::SetTracks(vec![Change { id, before, after }]),
             )));
         }
+        self.edit.close();
+    }
+
+    /// Abandons the tension drag (Escape, focus lost, undo): the path goes back.
+    pub fn cancel(&mut self, restore: &mut Vec<SubmitCommand>) -> bool {
+        self.session = None;
+        self.edit.cancel_into(restore)
     }
 }

@@ -5,6 +5,7 @@
 use bevy_egui::egui;
 
 use super::UiIntent;
+use crate::edit_session::EditSession;
 use crate::history::{EditorCommand, SubmitCommand};
 use crate::onion::{MAX_ONION_GHOSTS, OnionRecord};
 
@@ -15,6 +16,8 @@ pub struct OnionPanel {
     pub open: bool,
     /// The settings when the change under way began (a drag, a colour pick).
     start: Option<OnionRecord>,
+    /// The change under way.
+    edit: EditSession,
 }
 
 /// A colour button for an sRGBA tint in `0..=1` (egui's sRGB-byte editor, so the swatch shows
@@ -63,30 +66,40 @@ impl OnionPanel {
                 ui.small("The tint's alpha is the nearest ghost's opacity; farther ones fade.");
             });
         self.open = open;
+        let down = ctx.input(|i| i.pointer.any_down());
+        if self.edit.held_after_cancel(down) {
+            return out;
+        }
         let changed = edit != *current;
         if changed {
-            self.start.get_or_insert(*current);
-            out.push(UiIntent::Submit(SubmitCommand::preview(
+            let start = *self.start.get_or_insert(*current);
+            out.push(UiIntent::Submit(self.edit.preview(
                 EditorCommand::SetOnion {
-                    before: *current,
+                    before: start,
                     after: edit,
                 },
             )));
         }
         // Recorded once the pointer is let go: a drag or a pick is one history entry.
-        if !ctx.input(|i| i.pointer.any_down())
-            && let Some(start) = self.start.take()
-        {
+        if !down && let Some(start) = self.start.take() {
             let after = if changed { edit } else { *current };
             if start != after {
-                out.push(UiIntent::Submit(SubmitCommand::record(
+                out.push(UiIntent::Submit(self.edit.commit(
                     EditorCommand::SetOnion {
                         before: start,
                         after,
                     },
                 )));
+            } else {
+                self.edit.close();
             }
         }
         out
+    }
+
+    /// Abandons the change under way (Escape, focus lost, undo): the settings go back.
+    pub fn cancel(&mut self, restore: &mut Vec<SubmitCommand>) -> bool {
+        self.start = None;
+        self.edit.cancel_into(restore)
     }
 }

@@ -99,6 +99,8 @@ pub struct SpeedPanel {
     /// The Speed tab is shown instead of the dope sheet.
     pub shown: bool,
     drag: Option<SpeedDrag>,
+    /// The drag's preview.
+    edit: crate::edit_session::EditSession,
     /// The speed key whose numbers are shown (shape, index).
     selected: Option<(ShapeId, usize)>,
     /// The v axis keeps its scale during a drag (so the key stays under the pointer).
@@ -512,7 +514,11 @@ impl SpeedPanel {
             return out;
         }
         let press = ui.input(|i| i.pointer.press_origin());
+        let held = self
+            .edit
+            .held_after_cancel(ui.input(|i| i.pointer.any_down()));
         if response.drag_started()
+            && !held
             && let Some(i) = press.and_then(near)
         {
             self.selected = Some((id, i));
@@ -537,7 +543,7 @@ impl SpeedPanel {
                 .and_then(|keys| with_speed_keys(&track, keys))
             {
                 let after = with_track(&drag.before, new);
-                out.push(UiIntent::Submit(SubmitCommand::preview(command(
+                out.push(UiIntent::Submit(self.edit.preview(command(
                     drag.id,
                     &drag.before,
                     &after,
@@ -561,10 +567,17 @@ impl SpeedPanel {
         }) = self.drag.take()
             && before != after
         {
-            out.push(UiIntent::Submit(SubmitCommand::record(command(
-                id, &before, &after,
-            ))));
+            out.push(UiIntent::Submit(
+                self.edit.commit(command(id, &before, &after)),
+            ));
         }
         self.drag = None;
+        self.edit.close();
+    }
+
+    /// Abandons the speed key drag (Escape, focus lost, undo): the keys go back.
+    pub fn cancel(&mut self, restore: &mut Vec<SubmitCommand>) -> bool {
+        self.drag = None;
+        self.edit.cancel_into(restore)
     }
 }

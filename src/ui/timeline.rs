@@ -126,6 +126,8 @@ pub struct TimelinePanel {
     pub tab: TimelineTab,
     expanded: HashSet<ShapeId>,
     retime: Option<Retime>,
+    /// The retime drag's preview.
+    edit: crate::edit_session::EditSession,
     box_start: Option<egui::Pos2>,
     view: FrameView,
     /// The first line (shape or channel row) shown; the wheel scrolls it.
@@ -207,6 +209,13 @@ fn label_step(px_per_frame: f32, min_px: f32) -> u64 {
 type Line = (usize, Option<Channel>);
 
 impl TimelinePanel {
+    /// Abandons the retime drag and the speed key drag (Escape, focus lost, undo).
+    pub fn cancel(&mut self, restore: &mut Vec<SubmitCommand>) -> bool {
+        self.retime = None;
+        let retiming = self.edit.cancel_into(restore);
+        self.speed.cancel(restore) | retiming
+    }
+
     /// Draws the timeline; returns actions, commands and selection changes.
     pub fn ui(
         &mut self,
@@ -542,7 +551,7 @@ impl TimelinePanel {
                     if delta != retime.delta {
                         retime.delta = delta;
                         if let Some(c) = retimed_command(retime, keys) {
-                            out.push(UiIntent::Submit(SubmitCommand::preview(c)));
+                            out.push(UiIntent::Submit(self.edit.preview(c)));
                         }
                     }
                 }
@@ -557,11 +566,13 @@ impl TimelinePanel {
                 }
             }
             if response.drag_stopped() {
+                // A drag back to where it began previewed the keys where they were.
+                self.edit.close();
                 if let Some(retime) = self.retime.take()
                     && retime.delta != 0
                     && let Some(c) = retimed_command(&retime, keys)
                 {
-                    out.push(UiIntent::Submit(SubmitCommand::record(c)));
+                    out.push(UiIntent::Submit(self.edit.commit(c)));
                     // The moved keys stay selected at their new frames.
                     new_keys = Some(
                         keys.iter()

@@ -66,13 +66,22 @@ pub fn spawn_page_and_grid(
     ));
 }
 
-/// Keeps the page sized to the document.
-pub fn sync_page(settings: Res<DocumentSettings>, mut pages: Query<&mut Transform, With<Page>>) {
+/// Keeps the page sized and coloured as the document says.
+pub fn sync_page(
+    settings: Res<DocumentSettings>,
+    mut materials: ResMut<Assets<ColorMaterial>>,
+    mut pages: Query<(&mut Transform, &MeshMaterial2d<ColorMaterial>), With<Page>>,
+) {
     if !settings.is_changed() {
         return;
     }
-    for mut t in &mut pages {
+    for (mut t, material) in &mut pages {
         t.scale = settings.page_size.extend(1.0);
+        if let Some(mut m) = materials.get_mut(&material.0)
+            && m.color != settings.page_color
+        {
+            m.color = settings.page_color;
+        }
     }
 }
 

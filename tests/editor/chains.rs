@@ -72,7 +72,7 @@ fn inspector_of(editor: &mut Editor) -> Harness<'static, State> {
         .with_size(egui::vec2(320.0, 900.0))
         .build_ui_state(
             |ui, state: &mut State| {
-                let intents = state.0.ui(ui, &state.1);
+                let intents = state.0.ui(ui, &state.1, Color::WHITE);
                 state.2.extend(intents);
             },
             (panel, selected, Vec::new()),

@@ -258,37 +258,86 @@ fn quitting_cleanly_asks_then_removes_the_autosave() {
     assert!(!editor.app.world().contains_resource::<Recovery>());
 }
 
-/// Entry point for the child process of the kill test: saves alternating documents to the path
-/// in `INBETWEEN_SAVE_LOOP` until it is killed. Run only by that test (`--ignored`).
+/// The two documents the kill test's child saves in turn: a small one and a large one.
+/// What the kill test's child prints once it stopped inside a save.
+const PAUSED: &str = "inbetween-kill-test: paused inside the save";
+
+fn kill_test_content(save: u32) -> Vec<u8> {
+    if save.is_multiple_of(2) {
+        vec![b'A'; 1 << 20]
+    } else {
+        vec![b'B'; 8 << 20]
+    }
+}
+
+/// Entry point for the child process of the kill test: saves the test's documents in turn to
+/// the path in `INBETWEEN_SAVE_LOOP`; in save number `INBETWEEN_PAUSE_SAVE` it writes
+/// `INBETWEEN_PAUSE_PERMILLE` thousandths of the bytes, prints [`PAUSED`] on standard output and
+/// waits to be killed. Run only by that test (`--ignored`).
 #[test]
 #[ignore = "run by a_save_killed_halfway_leaves_the_old_file_or_the_new_one as its child"]
 fn save_loop_child() {
+    use std::io::Write;
     let Some(path) = std::env::var_os("INBETWEEN_SAVE_LOOP") else {
         return;
     };
+    let number = |name: &str| -> u32 {
+        std::env::var(name)
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .expect("a number")
+    };
+    let (pause_save, permille) = (
+        number("INBETWEEN_PAUSE_SAVE"),
+        number("INBETWEEN_PAUSE_PERMILLE"),
+    );
     let path = PathBuf::from(path);
-    let small = "A".repeat(1 << 20);
-    let large = "B".repeat(8 << 20);
-    for i in 0.. {
-        let text = if i % 2 == 0 { &small } else { &large };
-        inbetween::document::files::write_atomic(&path, text.as_bytes()).expect("save");
+    for save in 1.. {
+        let bytes = kill_test_content(save);
+        inbetween::document::files::write_atomic_with(&path, &bytes, |file, bytes| {
+            if save != pause_save {
+                return file.write_all(bytes);
+            }
+            let part = bytes.len() * permille as usize / 1000;
+            file.write_all(&bytes[..part])?;
+            file.flush()?;
+            // libtest may have printed the test's name on this line already.
+            println!("\n{PAUSED}");
+            std::io::stdout().flush()?;
+            loop {
+                std::thread::park();
+            }
+        })
+        .expect("save");
     }
 }
 
 #[test]
 fn a_save_killed_halfway_leaves_the_old_file_or_the_new_one() {
+    use std::io::BufRead;
     let dir = fresh_dir("kill");
     let path = dir.join("doc.inb.ron");
-    inbetween::document::files::write_atomic(&path, "A".repeat(1 << 20).as_bytes())
-        .expect("first save");
+    let bak = inbetween::document::files::backup_path(&path);
+    let mut current = kill_test_content(0);
+    let mut previous: Option<Vec<u8>> = None;
+    inbetween::document::files::write_atomic(&path, &current).expect("first save");
     let exe = std::env::current_exe().expect("test binary");
-    let is_whole = |bytes: &[u8]| {
-        let whole_a = bytes.len() == 1 << 20 && bytes.iter().all(|b| *b == b'A');
-        let whole_b = bytes.len() == 8 << 20 && bytes.iter().all(|b| *b == b'B');
-        (whole_a || whole_b, whole_b)
+    let temporaries = || -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .expect("folder")
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".tmp"))
+            .collect();
+        names.sort();
+        names
     };
-    let mut saw_new = 0;
-    for round in 0..8 {
+    // Each round kills the child inside a save it has provably begun: the child stops there
+    // and says so. Rounds differ in which save (small over large, large over small) and how
+    // much of it was on disk.
+    for round in 0..8u32 {
+        let pause_save = 1 + round % 3;
+        let permille: u32 = [0, 250, 500, 999, 1000][round as usize % 5];
         let mut child = std::process::Command::new(&exe)
             .args([
                 "--exact",
@@ -298,44 +347,54 @@ fn a_save_killed_halfway_leaves_the_old_file_or_the_new_one() {
                 "--test-threads=1",
             ])
             .env("INBETWEEN_SAVE_LOOP", &path)
-            .stdout(std::process::Stdio::null())
+            .env("INBETWEEN_PAUSE_SAVE", pause_save.to_string())
+            .env("INBETWEEN_PAUSE_PERMILLE", permille.to_string())
+            .stdout(std::process::Stdio::piped())
             .stderr(std::process::Stdio::null())
             .spawn()
             .expect("child");
-        // Wait until the child has saved the new content once (so the kill below lands in a
-        // running save loop, not before the child got going), checking every read on the way.
-        let started = std::time::Instant::now();
-        loop {
-            let bytes = std::fs::read(&path).expect("the file is always there");
-            let (whole, new) = is_whole(&bytes);
-            assert!(
-                whole,
-                "round {round}: a partial file of {} bytes",
-                bytes.len()
-            );
-            if new {
-                saw_new += 1;
-                break;
-            }
-            if started.elapsed() > Duration::from_secs(30) {
-                let _ = child.kill();
-                let _ = child.wait();
-                panic!("round {round}: the child never saved the new content");
-            }
-            std::thread::sleep(Duration::from_millis(2));
-        }
-        std::thread::sleep(Duration::from_millis(40 + 37 * round));
+        let pid = child.id();
+        let stdout = child.stdout.take().expect("piped");
+        let paused = std::io::BufReader::new(stdout)
+            .lines()
+            .map_while(Result::ok)
+            .any(|line| line == PAUSED);
         child.kill().expect("killed");
         let _ = child.wait();
-        let bytes = std::fs::read(&path).expect("the file is always there");
-        let (whole, _) = is_whole(&bytes);
+        assert!(paused, "round {round}: the child never reached its save");
+        // The kill landed in save `pause_save`: the document is the last whole save before
+        // it, and the backup the one before that.
+        let saves: Vec<Vec<u8>> = (1..pause_save).map(kill_test_content).collect();
+        let (document, backup) = match saves.as_slice() {
+            [] => (current.clone(), previous.clone()),
+            [one] => (one.clone(), Some(current.clone())),
+            [.., before, last] => (last.clone(), Some(before.clone())),
+        };
         assert!(
-            whole,
-            "round {round}: a partial file of {} bytes",
-            bytes.len()
+            std::fs::read(&path).expect("the file is always there") == document,
+            "round {round}: the document is not the last whole save"
         );
+        assert!(
+            std::fs::read(&bak).ok() == backup,
+            "round {round}: the backup is not the save before it"
+        );
+        // The half-written save is the one temporary left, of the child's, at the size it got to.
+        let left = temporaries();
+        let own = format!(".doc.inb.ron.save-{pid}.tmp");
+        assert_eq!(left, vec![own.clone()], "round {round}");
+        let partial = std::fs::metadata(dir.join(&own))
+            .expect("the temporary")
+            .len();
+        let size = kill_test_content(pause_save).len() as u64;
+        assert_eq!(partial, size * u64::from(permille) / 1000, "round {round}");
+        // The next save completes, and takes the dead save's temporary away.
+        let next = kill_test_content(round);
+        inbetween::document::files::write_atomic(&path, &next).expect("the next save");
+        assert!(std::fs::read(&path).expect("the file") == next);
+        assert!(std::fs::read(&bak).expect("the backup") == document);
+        assert_eq!(temporaries(), Vec::<String>::new(), "round {round}");
+        (previous, current) = (Some(document), next);
     }
-    assert_eq!(saw_new, 8, "every round saw the child's new content");
 }
 
 #[test]
@@ -372,4 +431,79 @@ fn inbetween_check_reports_bad_files_and_passes_good_ones() {
         stdout.contains("bad.inb.ron") && stdout.contains("999"),
         "{stdout}"
     );
+}
+
+/// The page colour is part of the document: it is saved (and only when not white), opened again,
+/// undone in one step, and the canvas's page shows it.
+#[test]
+fn the_page_colour_is_saved_opened_and_undone() {
+    use inbetween::document::{DocumentSettings, PAGE_WHITE};
+    use inbetween::history::{EditorCommand, SubmitCommand};
+    let page_colour = |editor: &mut Editor| {
+        let world = editor.app.world_mut();
+        let mut pages = world.query_filtered::<&MeshMaterial2d<ColorMaterial>, With<
+            inbetween::viewport::page::Page,
+        >>();
+        let handle = pages.single(world).expect("one page").0.clone();
+        world
+            .resource::<Assets<ColorMaterial>>()
+            .get(&handle)
+            .expect("the page's material")
+            .color
+    };
+    let mut editor = Editor::new();
+    sketch(&mut editor);
+    let dir = fresh_dir("page-colour");
+    let white = dir.join("white.inb.ron");
+    save_as(&mut editor, &white);
+    let white_text = std::fs::read_to_string(&white).expect("saved");
+    assert!(!white_text.contains("page_color"), "{white_text}");
+
+    // What the inspector sends while the picker is dragged, then once when it is let go.
+    let grey = Color::srgb(0.3, 0.35, 0.4);
+    let mid = Color::srgb(0.5, 0.5, 0.5);
+    for (command, preview) in [(mid, true), (grey, true), (grey, false)] {
+        let command = EditorCommand::SetPageColour {
+            before: PAGE_WHITE,
+            after: command,
+        };
+        let submit = if preview {
+            SubmitCommand::preview(command)
+        } else {
+            SubmitCommand::record(command)
+        };
+        editor.app.world_mut().write_message(submit);
+        editor.frames(1);
+    }
+    assert_eq!(
+        editor.app.world().resource::<DocumentSettings>().page_color,
+        grey
+    );
+    assert_eq!(page_colour(&mut editor), grey);
+    let grey_path = dir.join("grey.inb.ron");
+    act(&mut editor, EditorAction::SaveTo(grey_path.clone()));
+    let grey_text = std::fs::read_to_string(&grey_path).expect("saved");
+    assert!(
+        grey_text.contains("  page_color: (0.3, 0.35, 0.4, 1.0),\n"),
+        "{grey_text}"
+    );
+
+    // One undo step back to white, the bytes of the white save.
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    assert_eq!(
+        editor.app.world().resource::<DocumentSettings>().page_color,
+        PAGE_WHITE
+    );
+    assert_eq!(page_colour(&mut editor), PAGE_WHITE);
+    let again = dir.join("again.inb.ron");
+    act(&mut editor, EditorAction::SaveTo(again.clone()));
+    assert_eq!(std::fs::read_to_string(&again).expect("saved"), white_text);
+
+    // Opening the grey document brings its colour back.
+    act(&mut editor, EditorAction::OpenPath(grey_path));
+    assert_eq!(
+        editor.app.world().resource::<DocumentSettings>().page_color,
+        grey
+    );
+    assert_eq!(page_colour(&mut editor), grey);
 }

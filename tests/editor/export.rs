@@ -10,7 +10,7 @@ use inbetween::document::session::read_document;
 use inbetween::document::{DocumentSettings, ShapeData};
 use inbetween::export::frames::DocumentFrames;
 use inbetween::export::render_page;
-use inbetween::export::task::{ExportOutcome, ExportTask};
+use inbetween::export::task::{ExportOutcome, ExportSteps, ExportTask};
 use inbetween::ui::Panels;
 use inbetween::ui::export::{BackgroundChoice, ExportChoices};
 use inbetween_shapes::ShapeId;
@@ -99,6 +99,38 @@ fn a_png_sequence_has_every_frame_with_shapes_where_the_keyframes_put_them() {
                 );
             }
         }
+    }
+}
+
+/// A document's page colour is the CLI export's background: the page shows it where no shape is.
+#[test]
+fn cli_export_draws_the_documents_page_colour() {
+    let dir = fresh_dir("export-page-colour");
+    let mut file = read_document(&example("bouncing_ball")).expect("example");
+    file.page_color = [0.2, 0.6, 0.4, 1.0];
+    let doc = dir.join("green.inb.ron");
+    std::fs::write(&doc, inbetween_scene::to_ron_string(&file)).expect("write");
+    let out = dir.join("frames");
+    let (code, err) = inbetween(
+        &[
+            "export",
+            s(&doc),
+            "-o",
+            s(&out),
+            "--frames",
+            "0..1",
+            "--quiet",
+        ],
+        None,
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let frames = files_in(&out);
+    assert_eq!(frames.len(), 1, "{frames:?}");
+    // The top-left corner of the page is empty in the bouncing ball.
+    let px = read_png(&frames[0]).get_pixel(2, 2).0;
+    let want = [51u8, 153, 102, 255];
+    for i in 0..4 {
+        assert!(px[i].abs_diff(want[i]) <= 1, "corner {px:?}, want {want:?}");
     }
 }
 
@@ -582,6 +614,8 @@ fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
     let prefs = fresh_dir("export-dialog-prefs").join("export.ron");
     let mut editor = dialog_session(&prefs, &example("walk_cycle"));
     assert!(editor.app.world().resource::<ExportTask>().dialog_open);
+    let steps = std::sync::Arc::new(ExportSteps::default());
+    editor.app.world_mut().resource_mut::<ExportTask>().steps = Some(steps.clone());
     let out = dir.join("walk.apng");
     let choose = |editor: &mut Editor, scale: f32| {
         let mut panels = editor.app.world_mut().resource_mut::<Panels>();
@@ -604,14 +638,30 @@ fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
         .buttons
         .export;
     click(&mut editor, export);
+    editor.frames(1);
+    assert!(
+        editor
+            .app
+            .world()
+            .resource::<ExportTask>()
+            .progress()
+            .is_some()
+    );
+    // The export renders a frame, then waits for a step: the dialog sees each frame land.
     let mut seen = Vec::new();
-    for _ in 0..2000 {
+    while editor
+        .app
+        .world()
+        .resource::<ExportTask>()
+        .progress()
+        .is_some()
+    {
+        steps.until_waiting();
         editor.frames(1);
-        let task = editor.app.world().resource::<ExportTask>();
-        match task.progress() {
-            Some((done, _)) => seen.push(done),
-            None => break,
+        if let Some((done, _)) = editor.app.world().resource::<ExportTask>().progress() {
+            seen.push(done);
         }
+        steps.allow(1);
     }
     let task = editor.app.world().resource::<ExportTask>();
     assert_eq!(
@@ -636,7 +686,16 @@ fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
         .buttons
         .export;
     click(&mut editor, export);
+    // No step is given: the export cannot end before Cancel.
     editor.frames(1);
+    assert!(
+        editor
+            .app
+            .world()
+            .resource::<ExportTask>()
+            .progress()
+            .is_some()
+    );
     let cancel = editor
         .app
         .world()
@@ -645,21 +704,25 @@ fn the_export_dialog_exports_in_the_background_and_cancels_cleanly() {
         .buttons
         .cancel;
     click(&mut editor, cancel);
-    for _ in 0..2000 {
-        editor.frames(1);
-        if editor
-            .app
-            .world()
-            .resource::<ExportTask>()
-            .progress()
-            .is_none()
-        {
-            break;
-        }
-    }
+    finish(&mut editor);
     let task = editor.app.world().resource::<ExportTask>();
     assert_eq!(task.outcome, Some(ExportOutcome::Cancelled));
     assert_eq!(files_in(&dir), Vec::<PathBuf>::new(), "nothing left behind");
+}
+
+/// Runs frames until the editor has collected the export's outcome (its thread has ended: it
+/// was cancelled, or given every step).
+fn finish(editor: &mut Editor) {
+    while editor
+        .app
+        .world()
+        .resource::<ExportTask>()
+        .progress()
+        .is_some()
+    {
+        std::thread::yield_now();
+        editor.frames(1);
+    }
 }
 
 /// A new editor session whose export choices live in `prefs`, with `document` open and File >

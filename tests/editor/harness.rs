@@ -20,6 +20,9 @@ use inbetween_shapes::ShapeId;
 /// Window size of the test editor.
 pub const WINDOW: Vec2 = Vec2::new(1280.0, 800.0);
 
+/// How long one frame of the test clock lasts (60 frames a second).
+pub const FRAME: std::time::Duration = std::time::Duration::from_micros(16_667);
+
 /// A headless editor.
 pub struct Editor {
     pub app: App,
@@ -54,8 +57,11 @@ impl Editor {
         ))
     }
 
-    /// Drives `app`, an editor app.
-    pub fn with_app(app: App) -> Self {
+    /// Drives `app`, an editor app, on a test clock: every frame is [`FRAME`] long, whatever the
+    /// wall clock says, so playback, egui's double clicks and its smooth scrolling advance by
+    /// frames and a slow machine sees the same frames as a quick one.
+    pub fn with_app(mut app: App) -> Self {
+        app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(FRAME));
         let mut editor = Self {
             app,
             window: Entity::PLACEHOLDER,
@@ -179,6 +185,12 @@ impl Editor {
     }
 
     fn key_event(&mut self, key: KeyCode, state: ButtonState) {
+        self.send_key(key, state);
+        self.app.update();
+    }
+
+    /// Writes a key press or release as winit does, without running a frame.
+    pub fn send_key(&mut self, key: KeyCode, state: ButtonState) {
         let logical_key = match key {
             KeyCode::Escape => Key::Escape,
             KeyCode::Delete => Key::Delete,
@@ -196,7 +208,6 @@ impl Editor {
             repeat: false,
             window: self.window,
         });
-        self.app.update();
     }
 
     /// Holds a key down (a modifier, or Space) and runs a frame.
@@ -232,6 +243,20 @@ impl Editor {
             self.tap(KeyCode::ArrowLeft);
         }
         self.frames(1);
+    }
+
+    /// Presses and releases `modifier` + `key` within one frame, as a quick keystroke on a slow
+    /// frame arrives.
+    pub fn chord_in_one_frame(&mut self, modifier: KeyCode, key: KeyCode) {
+        for (k, state) in [
+            (modifier, ButtonState::Pressed),
+            (key, ButtonState::Pressed),
+            (key, ButtonState::Released),
+            (modifier, ButtonState::Released),
+        ] {
+            self.send_key(k, state);
+        }
+        self.app.update();
     }
 
     /// Presses `key` with `modifier` held.

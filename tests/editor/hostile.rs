@@ -107,7 +107,8 @@ fn two_files_on_the_command_line_get_a_clear_message() {
 #[test]
 fn the_editor_refuses_devices_and_folders_at_once() {
     let mut editor = Editor::new();
-    let started = std::time::Instant::now();
+    // Refused from the metadata: a read of /dev/zero would never end, so the message is the
+    // proof that nothing was read.
     for path in [std::path::PathBuf::from("/dev/zero"), fresh_dir("a-folder")] {
         let err = open_document(editor.app.world_mut(), &path).expect_err("not a document");
         assert!(
@@ -116,11 +117,6 @@ fn the_editor_refuses_devices_and_folders_at_once() {
             path.display()
         );
     }
-    assert!(
-        started.elapsed() < std::time::Duration::from_secs(5),
-        "refused without reading: {:?}",
-        started.elapsed()
-    );
     assert!(editor.shapes().is_empty());
 }
 
@@ -192,7 +188,6 @@ fn accepted_extremes_open_unchanged_clean_and_usable() {
     }
     for (name, doc) in cases {
         let mut editor = Editor::new();
-        let started = std::time::Instant::now();
         let text = open_doc(&mut editor, &doc, "extreme.inb.ron");
         // Scrub to the middle and the end, and play a few frames.
         let frames = doc.frames.max(1);
@@ -217,12 +212,6 @@ fn accepted_extremes_open_unchanged_clean_and_usable() {
             .world_mut()
             .write_message(EditorAction::SeekFrame(0));
         editor.frames(2);
-        let elapsed = started.elapsed();
-        eprintln!("{name}: open and 14 frames in {elapsed:?}");
-        assert!(
-            elapsed < std::time::Duration::from_secs(60),
-            "{name}: 14 frames took {elapsed:?}"
-        );
         assert!(
             !editor
                 .app

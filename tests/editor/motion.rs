@@ -188,11 +188,10 @@ fn constant_speed_on_a_catmull_rom_path_moves_evenly() {
 fn double_click(editor: &mut Editor) {
     use bevy::input::ButtonState;
     use bevy::input::mouse::MouseButtonInput;
-    // egui counts clicks by real time: let an earlier click (the drag's release) age past its
-    // double-click window, so these two make a double click and not the tail of a triple.
-    editor.frames(1);
-    std::thread::sleep(std::time::Duration::from_millis(400));
-    editor.frames(1);
+    // egui counts clicks by its input time, the test clock's: let an earlier click (the drag's
+    // release) age past its double-click window (0.3 s), so these two make a double click and
+    // not the tail of a triple.
+    editor.frames(30);
     for state in [
         ButtonState::Pressed,
         ButtonState::Released,

@@ -20,6 +20,7 @@ use crate::harness::{Editor, WINDOW, fresh_dir};
 fn three_frames() -> SceneFile {
     SceneFile {
         page_size: [800.0, 400.0],
+        page_color: inbetween_scene::PAGE_WHITE,
         frames: 3,
         shapes: vec![ShapeRecord {
             id: 1,

@@ -87,7 +87,7 @@ mod inspector_fields {
             .with_size(egui::vec2(300.0, 500.0))
             .build_ui_state(
                 |ui, state: &mut State| {
-                    let intents = state.0.ui(ui, &state.1);
+                    let intents = state.0.ui(ui, &state.1, Color::WHITE);
                     state.2.extend(intents);
                 },
                 (InspectorPanel::default(), vec![shape], Vec::new()),

@@ -567,7 +567,7 @@ mod inspector_joint {
             .with_size(egui::vec2(300.0, 700.0))
             .build_ui_state(
                 |ui, state: &mut State| {
-                    let intents = state.0.ui(ui, &state.1);
+                    let intents = state.0.ui(ui, &state.1, Color::WHITE);
                     state.2.extend(intents);
                 },
                 (panel, vec![shape], Vec::new()),

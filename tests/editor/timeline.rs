@@ -24,8 +24,9 @@ fn tracks(editor: &Editor, id: ShapeId) -> TrackSet {
     tracks_of(world, entity)
 }
 
-/// Runs frames until the view stops moving (egui spreads a wheel's scroll over real time, so a
-/// slow frame leaves some of it for the next ones), at most a second's worth.
+/// Runs frames until the view stops moving (egui spreads a wheel's scroll over its input time,
+/// the harness's test clock, so the same frames settle it on any machine), at most a second's
+/// worth.
 fn settle(editor: &mut Editor) {
     let mut last = (f64::NAN, f32::NAN);
     for _ in 0..60 {

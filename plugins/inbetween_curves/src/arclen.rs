@@ -173,9 +173,8 @@ const GL32: [(f64, f64); 16] = [
 /// The rules the one-shot inverse tries on `[0, t0]`, in turn, before choosing: 12 points (enough for 60% of
 /// random queries), then 32 (a further 23%). Two tests whose outcomes the branch predictor mostly guesses,
 /// instead of a choice among seven whose jump it mostly misses; the second is the largest rule, so the choice
-/// that follows it is left with the pieces that must be split (17%; see [`Curve::split_start`]). (Measured against 16 points then the
-/// choice, both with f64 square roots: about 2% less time, 20 fewer instructions per query. With f32 square
-/// roots 16 then 32, 12 then 24 and 8 then 32 measured the same to within the noise, 2%.)
+/// that follows it is left with the pieces that must be split (17%; see [`Curve::split_start`]). BENCHMARKS.md
+/// ("inbetween_curves") compares this pair with other first rules.
 const FIRST_RULES: [usize; 2] = [3, 6];
 /// The cells of the rough profile: the 8-point rule's weights (halved, for `[0, 1]`) in the order of its nodes.
 const CELL_WIDTH: [f64; 8] = {

@@ -80,9 +80,8 @@ impl CubicPoly {
     /// Evaluated as `p(t) = (a + c t^2) + (b + d t^2) t`, the even/odd split of Estrin's scheme (Knuth, *TAOCP*
     /// vol. 2, 4.6.4), on four lanes: `t` is broadcast and clamped in all lanes, `[a + c t^2, b + d t^2]` is one
     /// four-lane multiply-add of `[c, d]` and `[a, b]` (read straight from memory, the struct being 16-byte
-    /// aligned), and the odd half times `t` is added to the even half. In the benchmark loop this compiles to 18
-    /// instructions per sample on x86-64 against 20 for bevy_math's unclamped Horner form (`CubicSegment::position`);
-    /// Horner's form with a scalar clamp took 1.21-1.32x bevy_math's time, this form about 1.0x (BENCHMARKS.md).
+    /// aligned), and the odd half times `t` is added to the even half. It is chosen over Horner's form with a scalar
+    /// clamp, which is slower than bevy_math's unclamped `CubicSegment::position` (BENCHMARKS.md, "inbetween_curves").
     ///
     /// The lane-wise clamp relies on SSE's `maxps` returning its second operand (0) when the first is NaN, as
     /// glam's `Vec4::max` does on x86 (and its scalar and `core::simd` back ends do too); elsewhere (NEON's

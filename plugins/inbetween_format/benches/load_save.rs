@@ -508,5 +508,44 @@ fn bench(c: &mut Criterion) {
     print_rows(name, &rows);
 }
 
-criterion_group!(benches, bench);
+/// Hostile files are refused quickly: the inputs of `tests/format/hostile.rs`, timed here
+/// rather than asserted there.
+fn hostile(c: &mut Criterion) {
+    let shape = |id: u64, parent: Option<u64>| ShapeRecord {
+        id,
+        parent,
+        ..ShapeRecord::default()
+    };
+    let doc = |shapes: Vec<ShapeRecord>| SceneFile {
+        shapes,
+        ..SceneFile::default()
+    };
+    let deep = doc((0..10_000u64).map(|i| shape(i, i.checked_sub(1))).collect());
+    let cycle = doc((0..20_000u64)
+        .map(|i| shape(i, Some((i + 1) % 20_000)))
+        .collect());
+    let deep_text = to_ron_string(&deep);
+    let cycle_text = to_ron_string(&cycle);
+    let brackets = "[".repeat(100_000_000);
+    let mut g = c.benchmark_group("hostile");
+    g.sample_size(10);
+    g.bench_function("validate a 10000-deep parent chain", |b| {
+        b.iter(|| deep.validate().is_err())
+    });
+    g.bench_function("parse a 10000-deep parent chain", |b| {
+        b.iter(|| parse(&deep_text).is_err())
+    });
+    g.bench_function("validate a 20000-long cycle", |b| {
+        b.iter(|| cycle.validate().is_err())
+    });
+    g.bench_function("parse a 20000-long cycle", |b| {
+        b.iter(|| parse(&cycle_text).is_err())
+    });
+    g.bench_function("parse 100 MB of brackets", |b| {
+        b.iter(|| parse(&brackets).is_err())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, hostile);
 criterion_main!(benches);

@@ -28,9 +28,8 @@
 //!   writes, but written by our own serializer ([`number_text`], two threads) and read
 //!   by our own deserializer for the plain subset we write (two threads, verified split), with
 //!   `ron` itself as the fallback for everything else and for every error (its place, in our
-//!   words: the fast reader accepts only what `ron` accepts, with the same value). A document of
-//!   10,000 shapes and 2.5 million keys (119 MB) loads about 13x and saves about 6x faster than
-//!   through `ron` (BENCHMARKS.md).
+//!   words: the fast reader accepts only what `ron` accepts, with the same value). BENCHMARKS.md
+//!   compares both paths with `ron`'s on large documents.
 //!
 //! ```
 //! use inbetween_format::*;

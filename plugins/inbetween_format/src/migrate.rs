@@ -367,6 +367,7 @@ pub mod v1 {
             schema::SceneFile {
                 format: 2,
                 page_size: self.page_size,
+                page_color: schema::PAGE_WHITE,
                 fps: self.fps,
                 frames: self.frames,
                 shapes: self.shapes,

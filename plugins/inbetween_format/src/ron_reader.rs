@@ -2,7 +2,7 @@
 //! that keep to the same plain subset.
 //!
 //! `ron`'s parser copies every number into a `String` and tries six literals (`inf`, `NaN`, ...)
-//! before it; it reads 30-45 MB/s, and documents with millions of keys are a hundred MB. This
+//! before it, too slow for documents with millions of keys (a hundred MB; BENCHMARKS.md). This
 //! is a serde `Deserializer` over bytes that reads the subset this crate writes (structs with or
 //! without their name, tuples, lists, enums, `Some`/`None`, decimal numbers, strings with the
 //! common escapes, `//` and `/* */` comments) and nothing else. Anything outside it, and any
@@ -80,6 +80,7 @@ pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
     r.open(b'(')?;
     let mut format = None;
     let mut page_size = None;
+    let mut page_color = None;
     let mut fps = None;
     let mut frames = None;
     let mut shapes = None;
@@ -93,6 +94,7 @@ pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
         match key {
             "format" => once(&mut format, u32::deserialize(&mut *r)?)?,
             "page_size" => once(&mut page_size, <[f32; 2]>::deserialize(&mut *r)?)?,
+            "page_color" => once(&mut page_color, <[f32; 4]>::deserialize(&mut *r)?)?,
             "fps" => once(&mut fps, u32::deserialize(&mut *r)?)?,
             "frames" => once(&mut frames, u32::deserialize(&mut *r)?)?,
             "shapes" => once(&mut shapes, r.list(|r| Deserialize::deserialize(r))?)?,
@@ -108,6 +110,7 @@ pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
     Ok(SceneFile {
         format: format.ok_or(Bail)?,
         page_size: page_size.ok_or(Bail)?,
+        page_color: page_color.unwrap_or(crate::schema::PAGE_WHITE),
         fps: fps.ok_or(Bail)?,
         frames: frames.ok_or(Bail)?,
         shapes: shapes.ok_or(Bail)?,

@@ -61,6 +61,7 @@ fn document_in(doc: &SceneFile, room: f64) -> Result<String> {
     let SceneFile {
         format,
         page_size,
+        page_color,
         fps,
         frames,
         shapes,
@@ -84,6 +85,9 @@ fn document_in(doc: &SceneFile, room: f64) -> Result<String> {
     w.out.push_str("format: ");
     format.serialize(&mut w)?;
     w.field("page_size", page_size)?;
+    if *page_color != crate::schema::PAGE_WHITE {
+        w.field("page_color", page_color)?;
+    }
     w.field("fps", fps)?;
     w.field("frames", frames)?;
     w.list_field("shapes", shapes, |_| SHAPE_BYTES, |w, s| s.serialize(w))?;

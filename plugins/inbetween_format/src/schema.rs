@@ -48,6 +48,11 @@ pub struct SceneFile {
     pub format: u32,
     /// Width and height of the page (the exported frame), world units.
     pub page_size: [f32; 2],
+    /// The page's colour, sRGBA in `0..=1`: what the editor's page and an export's background
+    /// show. Written only when it is not [`PAGE_WHITE`], so documents that never set it keep
+    /// their bytes.
+    #[serde(default = "page_white", skip_serializing_if = "is_page_white")]
+    pub page_color: [f32; 4],
     /// Frames per second, a whole number in `1..=240` (the keyframe clock's range).
     #[serde(deserialize_with = "whole::fps")]
     pub fps: u32,
@@ -69,12 +74,24 @@ pub struct SceneFile {
     pub onion: OnionRecord,
 }
 
+/// The page colour of a document that sets none: opaque white.
+pub const PAGE_WHITE: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
+
+fn page_white() -> [f32; 4] {
+    PAGE_WHITE
+}
+
+fn is_page_white(colour: &[f32; 4]) -> bool {
+    *colour == PAGE_WHITE
+}
+
 impl Default for SceneFile {
     /// An empty 1280x720 page at 24 fps, 48 frames long.
     fn default() -> Self {
         SceneFile {
             format: FORMAT,
             page_size: [1280.0, 720.0],
+            page_color: PAGE_WHITE,
             fps: 24,
             frames: 48,
             shapes: Vec::new(),

@@ -4,7 +4,7 @@
 //! * **Sizes**: at most `max_shapes` shapes (100,000), `max_tracks` tracks (500,000),
 //!   `max_ik_chains` chains (10,000), `max_keys_per_track` keys in a track or speed graph
 //!   (100,000), `max_name_bytes` bytes in a name (1,024).
-//! * **Header**: `page_size` positive; `fps` in [`FPS_RANGE`] (1 to 240); `frames` in
+//! * **Header**: `page_size` positive; `page_color` components in `0..=1`; `fps` in [`FPS_RANGE`] (1 to 240); `frames` in
 //!   `1..=max_frames` (10,000,000).
 //! * **Numbers**: every float finite (no NaN, no infinity) and within `±max_abs` (1e9).
 //! * **Shapes**: ids unique; a parent exists, no parent chain is a cycle (a shape that is its own
@@ -557,6 +557,10 @@ impl Validator<'_> {
     fn document(&mut self, doc: &SceneFile) {
         let d = Place::Document;
         self.nums(&d, "page_size", &doc.page_size);
+        self.nums(&d, "page_color", &doc.page_color);
+        if doc.page_color.iter().all(|c| c.is_finite()) {
+            self.colour(d, "page_color", &doc.page_color);
+        }
         for (i, &v) in doc.page_size.iter().enumerate() {
             if v.is_finite() && v <= 0.0 {
                 let field = if i == 0 { "page width" } else { "page height" };

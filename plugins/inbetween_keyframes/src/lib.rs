@@ -218,13 +218,19 @@ impl Plugin for KeyframePlugin {
     }
 }
 
+/// Advances a playing clock by the frame's delta. The frame playback starts on does not
+/// advance: its delta is the time since the frame before, which in an app that waits for input
+/// (the editor, idle) can be seconds of not playing.
 fn advance_clock(
     mut clock: ResMut<KeyframeClock>,
     settings: Res<KeyframeSettings>,
     real: Res<Time<Real>>,
     virt: Res<Time<Virtual>>,
+    mut was_playing: Local<bool>,
 ) {
-    if !clock.is_playing() {
+    let started = !*was_playing;
+    *was_playing = clock.is_playing();
+    if !clock.is_playing() || started {
         return;
     }
     let dt = match settings.time_source {

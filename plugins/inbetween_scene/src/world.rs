@@ -432,6 +432,8 @@ pub struct CollectSettings {
     pub root: Option<Entity>,
     /// Page size to write.
     pub page_size: [f32; 2],
+    /// Page colour to write (sRGBA).
+    pub page_color: [f32; 4],
     /// Frame rate to write.
     pub fps: u32,
     /// Length to write.
@@ -446,6 +448,7 @@ impl CollectSettings {
         CollectSettings {
             root: None,
             page_size: file.page_size,
+            page_color: file.page_color,
             fps: file.fps,
             frames: file.frames,
             onion: file.onion,
@@ -517,6 +520,7 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
     let mut file = SceneFile {
         format: FORMAT,
         page_size: settings.page_size,
+        page_color: settings.page_color,
         fps: settings.fps,
         frames: settings.frames,
         shapes: Vec::with_capacity(ids.len()),

@@ -36,6 +36,7 @@ pub fn sample() -> SceneFile {
     SceneFile {
         format: FORMAT,
         page_size: [640.0, 480.0],
+        page_color: inbetween_format::PAGE_WHITE,
         fps: 24,
         frames: 48,
         shapes: vec![
@@ -476,6 +477,7 @@ pub fn scene_file() -> impl Strategy<Value = SceneFile> {
                         SceneFile {
                             format: FORMAT,
                             page_size: [w, h],
+                            page_color: inbetween_format::PAGE_WHITE,
                             fps,
                             frames,
                             shapes,

@@ -41,6 +41,7 @@ pub fn bouncing_ball() -> SceneFile {
     SceneFile {
         format: FORMAT,
         page_size: [800.0, 600.0],
+        page_color: inbetween_format::PAGE_WHITE,
         fps: 24,
         frames: 24,
         shapes: vec![
@@ -124,6 +125,7 @@ pub fn two_link_arm() -> SceneFile {
     SceneFile {
         format: FORMAT,
         page_size: [800.0, 600.0],
+        page_color: inbetween_format::PAGE_WHITE,
         fps: 24,
         frames: 96,
         shapes: vec![
@@ -249,6 +251,7 @@ pub fn walk_cycle() -> SceneFile {
     SceneFile {
         format: FORMAT,
         page_size: [800.0, 600.0],
+        page_color: inbetween_format::PAGE_WHITE,
         fps: 24,
         frames: 24,
         shapes: vec![

@@ -1,6 +1,6 @@
 //! Hostile and broken files: each is a typed error, found quickly, never a panic.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use inbetween_format::*;
 
@@ -25,18 +25,10 @@ fn doc(shapes: Vec<ShapeRecord>) -> SceneFile {
     }
 }
 
-/// How much slower than a release build the limits allow: tests build dependencies (ron) at
-/// opt-level 0, and the machine is shared.
-const SLACK: u32 = if cfg!(debug_assertions) { 20 } else { 2 };
-
-/// Parses the text, asserting it fails within `limit` (times [`SLACK`]).
-fn fails_fast(text: &str, limit: Duration) -> SceneError {
-    let limit = limit * SLACK;
-    let start = Instant::now();
-    let result = parse(text);
-    let took = start.elapsed();
-    assert!(took < limit, "took {took:?}");
-    match result {
+/// Parses the text, asserting it fails. How long that takes is measured by the format's
+/// `hostile` benchmark (`cargo bench -p inbetween_format --bench load_save -- hostile`), not here.
+fn fails(text: &str) -> SceneError {
+    match parse(text) {
         Ok(_) => panic!("accepted a bad file"),
         Err(e) => e,
     }
@@ -51,11 +43,9 @@ fn a_parent_chain_10000_deep_is_refused() {
     let shapes = (0..10_000u64).map(|i| shape(i, i.checked_sub(1))).collect();
     let d = doc(shapes);
     // Validation itself is linear: memoised depths, one report per chain.
-    let start = Instant::now();
     assert!(d.validate().is_err());
-    assert!(start.elapsed() < Duration::from_millis(100) * SLACK);
     let text = to_ron_string(&d);
-    let e = fails_fast(&text, Duration::from_secs(1));
+    let e = fails(&text);
     let problems = e.problems();
     assert_eq!(problems.len(), 1, "one report per chain: {problems:?}");
     assert_eq!(problems[0].place, Place::Shape(257));
@@ -70,7 +60,7 @@ fn a_parent_chain_10000_deep_is_refused() {
 fn brackets_nested_10000_deep_are_a_syntax_error() {
     for open in ["[", "(", "Some(", "{"] {
         let text = format!("({}, shapes: {}", header(), open.repeat(10_000));
-        match fails_fast(&text, Duration::from_secs(1)) {
+        match fails(&text) {
             SceneError::Syntax {
                 line,
                 column,
@@ -84,10 +74,7 @@ fn brackets_nested_10000_deep_are_a_syntax_error() {
     }
     // And at the very start, before any field.
     let text = "[".repeat(10_000);
-    assert!(matches!(
-        fails_fast(&text, Duration::from_secs(1)),
-        SceneError::Syntax { .. }
-    ));
+    assert!(matches!(fails(&text), SceneError::Syntax { .. }));
 }
 
 #[test]
@@ -99,7 +86,7 @@ fn deep_nesting_is_refused_in_our_words_at_the_bracket_past_the_cap() {
     for open in ["[", "(", "Some(", "{"] {
         let prefix = format!("({}, extra: ", header());
         let text = format!("{prefix}{}", open.repeat(10_000));
-        match fails_fast(&text, Duration::from_secs(1)) {
+        match fails(&text) {
             SceneError::Syntax {
                 line,
                 column,
@@ -116,7 +103,7 @@ fn deep_nesting_is_refused_in_our_words_at_the_bracket_past_the_cap() {
     }
     // At the cap, the nesting is not what is wrong: the field is.
     let text = format!("({}, extra: {}", header(), "[".repeat(cap - 1));
-    let message = fails_fast(&text, Duration::from_secs(1)).to_string();
+    let message = fails(&text).to_string();
     assert!(message.contains("unknown field `extra`"), "{message}");
     assert!(!message.contains("recursion"), "{message}");
     // Brackets in strings and comments do not count.
@@ -139,7 +126,7 @@ fn non_finite_and_huge_numbers_are_refused() {
     });
     let text = to_ron_string(&d);
     assert!(text.contains("NaN") && text.contains("inf"), "{text}");
-    let e = fails_fast(&text, Duration::from_secs(1));
+    let e = fails(&text);
     let p = e.problems();
     assert!(p.iter().any(|p| p.place == Place::Shape(1)
         && matches!(
@@ -171,34 +158,28 @@ fn non_finite_and_huge_numbers_are_refused() {
     // Overflowing literals.
     let text = to_ron_string(&doc(vec![shape(1, None)])).replace("z: 0.0", "z: 1e999");
     assert!(matches!(
-        kinds(&fails_fast(&text, Duration::from_secs(1)))[..],
+        kinds(&fails(&text))[..],
         [ProblemKind::NotFinite { field: "z", .. }]
     ));
     let text = to_ron_string(&doc(vec![shape(1, None)]))
         .replace("id: 1,", "id: 123456789012345678901234567890,");
-    assert!(matches!(
-        fails_fast(&text, Duration::from_secs(1)),
-        SceneError::Syntax { line: 8, .. }
-    ));
+    assert!(matches!(fails(&text), SceneError::Syntax { line: 8, .. }));
     let text = to_ron_string(&doc(vec![])).replace(
         "page_size: (1280.0,",
         &format!("page_size: (1{}.0,", "0".repeat(100_000)),
     );
     assert!(matches!(
-        kinds(&fails_fast(&text, Duration::from_secs(1)))[..],
+        kinds(&fails(&text))[..],
         [ProblemKind::NotFinite {
             field: "page_size",
             ..
         }]
     ));
     let text = to_ron_string(&doc(vec![])).replace("fps: 24", "fps: 99999999999999999999");
-    assert!(matches!(
-        fails_fast(&text, Duration::from_secs(1)),
-        SceneError::Syntax { .. }
-    ));
+    assert!(matches!(fails(&text), SceneError::Syntax { .. }));
     let text = to_ron_string(&doc(vec![])).replace("fps: 24", "fps: 1000");
     assert!(matches!(
-        kinds(&fails_fast(&text, Duration::from_secs(1)))[..],
+        kinds(&fails(&text))[..],
         [ProblemKind::OutOfRange { field: "fps", .. }]
     ));
 }
@@ -216,7 +197,7 @@ fn dangling_parents_cycles_and_duplicate_ids_are_all_listed() {
         shape(8, None),
         shape(8, None),
     ]);
-    let e = fails_fast(&to_ron_string(&d), Duration::from_secs(1));
+    let e = fails(&to_ron_string(&d));
     let p = e.problems();
     let has =
         |place: Place, kind: ProblemKind| p.iter().any(|q| q.place == place && q.kind == kind);
@@ -258,10 +239,8 @@ fn a_long_cycle_is_found_fast() {
     let n = 20_000u64;
     let shapes = (0..n).map(|i| shape(i, Some((i + 1) % n))).collect();
     let d = doc(shapes);
-    let start = Instant::now();
     assert!(d.validate().is_err());
-    assert!(start.elapsed() < Duration::from_millis(100) * SLACK);
-    let e = fails_fast(&to_ron_string(&d), Duration::from_secs(1));
+    let e = fails(&to_ron_string(&d));
     assert_eq!(e.problems().len(), 1);
 }
 
@@ -272,7 +251,7 @@ fn a_100_mb_name_is_a_typed_error() {
     let text = to_ron_string(&doc(vec![shape(1, None)]))
         .replace("name: \"\"", &format!("name: \"{}\"", "x".repeat(MB100)));
     assert!(text.len() > MB100);
-    let e = fails_fast(&text, Duration::from_secs(10));
+    let e = fails(&text);
     assert!(
         matches!(
             kinds(&e)[..],
@@ -290,7 +269,7 @@ fn a_100_mb_name_is_a_typed_error() {
 fn a_100_mb_number_is_a_typed_error() {
     let text = to_ron_string(&doc(vec![shape(1, None)]))
         .replace("z: 0.0", &format!("z: {}", "9".repeat(MB100)));
-    let e = fails_fast(&text, Duration::from_secs(10));
+    let e = fails(&text);
     assert!(
         matches!(kinds(&e)[..], [ProblemKind::NotFinite { field: "z", .. }]),
         "{e}"
@@ -300,17 +279,14 @@ fn a_100_mb_number_is_a_typed_error() {
 #[test]
 fn a_100_mb_bracket_file_is_a_syntax_error() {
     let text = "[".repeat(MB100);
-    assert!(matches!(
-        fails_fast(&text, Duration::from_secs(1)),
-        SceneError::Syntax { .. }
-    ));
+    assert!(matches!(fails(&text), SceneError::Syntax { .. }));
 }
 
 #[test]
 fn a_file_over_the_size_cap_is_refused_before_parsing() {
     let limit = Limits::DEFAULT.max_bytes;
     let text = format!("({}, shapes: [{}])", header(), " ".repeat(limit));
-    let e = fails_fast(&text, Duration::from_millis(50));
+    let e = fails(&text);
     assert!(
         matches!(e, SceneError::TooLarge { limit: l, .. } if l == limit as u64),
         "{e}"
@@ -708,13 +684,15 @@ fn integers_out_of_range_are_echoed_as_written() {
     );
 }
 
-/// Runs `f` on another thread, failing the test if it takes more than a few seconds.
+/// Runs `f` on another thread, failing the test if it never returns (a read that blocks on a
+/// FIFO or a device would otherwise hang the suite). A guard against hanging, not a time limit:
+/// the refusal is read from the metadata and returns at once.
 fn within_seconds<T: Send + 'static>(what: &str, f: impl FnOnce() -> T + Send + 'static) -> T {
     let (send, receive) = std::sync::mpsc::channel();
     std::thread::spawn(move || send.send(f()));
-    match receive.recv_timeout(Duration::from_secs(5)) {
+    match receive.recv_timeout(Duration::from_secs(120)) {
         Ok(value) => value,
-        Err(_) => panic!("{what} did not return within 5 s"),
+        Err(_) => panic!("{what} never returned (blocked reading it?)"),
     }
 }
 

@@ -203,3 +203,51 @@ fn format_1_upgrades_and_refuses_format_2_features() {
         }
     }
 }
+
+/// The page colour: written after `page_size` only when it is not white (so documents that never
+/// set it keep their bytes), read back the same by both readers, and refused when not a colour.
+#[test]
+fn page_colour_round_trips_and_white_is_not_written() {
+    let white = common::sample();
+    let text = to_ron_string(&white);
+    assert!(!text.contains("page_color"), "{text}");
+    assert_eq!(parse(&text).expect("valid").page_color, PAGE_WHITE);
+
+    let mut grey = common::sample();
+    grey.page_color = [0.25, 0.5, 0.75, 1.0];
+    let text = to_ron_string(&grey);
+    assert!(
+        text.contains("  page_size: (640.0, 480.0),\n  page_color: (0.25, 0.5, 0.75, 1.0),\n"),
+        "{text}"
+    );
+    assert_eq!(text, to_ron_string_with_ron(&grey));
+    let fast = ron_reader::document(&text, 32).expect("the fast reader reads page_color");
+    let slow: SceneFile = ron::from_str(&text).expect("ron reads page_color");
+    assert_eq!(fast, grey);
+    assert_eq!(slow, grey);
+    assert_eq!(to_ron_string(&parse(&text).expect("valid")), text);
+
+    for (bad, kind) in [
+        ("NaN", "not finite"),
+        ("1.5", "out of range"),
+        ("-0.5", "out of range"),
+    ] {
+        let text = text.replace("page_color: (0.25,", &format!("page_color: ({bad},"));
+        let e = parse(&text).expect_err(bad);
+        let problems = e.problems();
+        assert!(
+            problems.iter().any(|p| p.place == Place::Document
+                && matches!(
+                    p.kind,
+                    ProblemKind::NotFinite {
+                        field: "page_color",
+                        ..
+                    } | ProblemKind::Colour {
+                        field: "page_color",
+                        ..
+                    }
+                )),
+            "{bad} ({kind}): {e}"
+        );
+    }
+}
