@@ -165,6 +165,7 @@ impl Plugin for EditorPlugin {
                 (
                     viewport::overlay::draw_overlays.in_set(EditorSystems::Gizmos),
                     redraw::request_redraw_while_busy,
+                    redraw::wake_for_timers,
                 ),
             )
             .add_systems(EguiPrimaryContextPass, ui::editor_ui)

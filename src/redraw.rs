@@ -20,14 +20,46 @@ use inbetween_keyframes::KeyframeClock;
 use crate::capture::{CaptureRequest, PipelinesReady};
 use crate::export::task::ExportTask;
 
-/// The longest an idle editor sleeps: timers (autosave) are checked at least this often.
-pub const IDLE_WAKE: Duration = Duration::from_secs(1);
+/// The longest an idle editor sleeps when no timer is due (a safety net: every wake-up it
+/// needs comes from input, a redraw request or [`wake_for_timers`]).
+pub const IDLE_WAKE: Duration = Duration::from_secs(60);
 
-/// How the editor's window loop runs: only when something happened, focused or not.
-pub fn update_mode() -> WinitSettings {
+/// How the editor's window loop runs: only when something happened, focused or not, or when
+/// `wait` has passed.
+pub fn update_mode_waiting(wait: Duration) -> WinitSettings {
     WinitSettings {
-        focused_mode: UpdateMode::reactive(IDLE_WAKE),
-        unfocused_mode: UpdateMode::reactive_low_power(IDLE_WAKE),
+        focused_mode: UpdateMode::reactive(wait),
+        unfocused_mode: UpdateMode::reactive_low_power(wait),
+    }
+}
+
+/// The binary's starting mode: nothing due yet.
+pub fn update_mode() -> WinitSettings {
+    update_mode_waiting(IDLE_WAKE)
+}
+
+/// Sets the window loop's wait to the next timer: the autosave, when there is a change it has
+/// not written (a frame in a debug build on a software renderer costs a fifth of a second, so
+/// waking once a second would cost a fifth of a core).
+pub fn wake_for_timers(
+    autosave: Res<crate::document::session::Autosave>,
+    history: Res<crate::history::History>,
+    recovery: Option<Res<crate::document::session::Recovery>>,
+    settings: Option<ResMut<WinitSettings>>,
+) {
+    let Some(mut settings) = settings else {
+        return;
+    };
+    let due = if recovery.is_some() {
+        None
+    } else {
+        autosave.until_due(&history, std::time::Instant::now())
+    };
+    // At least a frame's time, so a late autosave does not spin.
+    let wait = due.map_or(IDLE_WAKE, |d| d.clamp(Duration::from_millis(16), IDLE_WAKE));
+    let mode = update_mode_waiting(wait);
+    if settings.focused_mode != mode.focused_mode {
+        *settings = mode;
     }
 }
 

@@ -260,6 +260,18 @@ impl Autosave {
         self
     }
 
+    /// How long until [`autosave`] has something to write at `now`: `None` while there is
+    /// nothing to protect (autosave off, or no change since the last autosave or save).
+    pub fn until_due(&self, history: &History, now: Instant) -> Option<Duration> {
+        self.dir.as_ref()?;
+        if !history.is_dirty() || self.written == Some(history.state()) {
+            return None;
+        }
+        Some(self.last.map_or(Duration::ZERO, |t| {
+            self.interval.saturating_sub(now.duration_since(t))
+        }))
+    }
+
     /// The autosave file.
     pub fn file(&self) -> Option<PathBuf> {
         self.dir.as_ref().map(|d| d.join("autosave.inb.ron"))

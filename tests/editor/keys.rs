@@ -79,3 +79,47 @@ fn an_idle_editor_asks_for_no_frames_and_playback_asks_for_every_one() {
         assert_eq!(redraws_requested(&editor), 0, "paused");
     }
 }
+
+fn wait_of(editor: &Editor) -> std::time::Duration {
+    match editor
+        .app
+        .world()
+        .resource::<bevy::winit::WinitSettings>()
+        .focused_mode
+    {
+        bevy::winit::UpdateMode::Reactive { wait, .. } => wait,
+        other => panic!("the editor spins: {other:?}"),
+    }
+}
+
+/// The window loop sleeps until input, or until the autosave has a change to write: an
+/// unchanged document sets no timer, an unsaved change one no longer than the interval.
+#[test]
+fn the_idle_wait_is_the_autosave_when_there_is_a_change_to_protect() {
+    use inbetween::redraw::IDLE_WAKE;
+    let dir = crate::harness::fresh_dir("idle-wait");
+    let interval = std::time::Duration::from_secs(10);
+    let mut app = inbetween::headless::headless_editor(
+        crate::harness::WINDOW.as_uvec2(),
+        inbetween::document::session::Autosave::in_folder(Some(dir.clone()), interval),
+        None,
+    );
+    app.insert_resource(inbetween::redraw::update_mode());
+    let mut editor = Editor::with_app(app);
+    editor.frames(2);
+    assert_eq!(wait_of(&editor), IDLE_WAKE, "nothing to protect");
+    editor.draw_rectangle(Vec2::ZERO, Vec2::new(40.0, 30.0));
+    let wait = wait_of(&editor);
+    assert!(
+        wait <= interval && wait > std::time::Duration::ZERO,
+        "an unsaved change wakes for the autosave: {wait:?}"
+    );
+    editor
+        .app
+        .world_mut()
+        .write_message(inbetween::actions::EditorAction::SaveTo(
+            dir.join("saved.inb.ron"),
+        ));
+    editor.frames(2);
+    assert_eq!(wait_of(&editor), IDLE_WAKE, "saved: nothing to protect");
+}
