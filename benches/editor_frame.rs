@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 use bevy::prelude::*;
 use criterion::{Criterion, criterion_group, criterion_main};
 use inbetween::actions::EditorAction;
-use inbetween::document::session::{Autosave, open_document};
+use inbetween::document_session::{Autosave, open_document};
 use inbetween::headless::{generated_document, headless_editor};
 
 /// Frames run after an open, for the panels to lay out and draw the document once.

@@ -27,7 +27,7 @@ use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
 use cpu_time::ProcessTime;
 use inbetween::capture::{CapturePlugin, PipelinesReady, READY_FRAMES};
-use inbetween::document::session::read_document;
+use inbetween::document_session::read_document;
 use inbetween::export::frames::DocumentFrames;
 use inbetween::export::job::{ExportFormat, ExportRequest, OutputSize};
 use inbetween_export::{Background, FrameScene, Looping, Rasterizer, RenderOptions, RgbaFrame};

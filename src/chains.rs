@@ -10,7 +10,6 @@ use inbetween_scene::schema::IkRecord;
 use inbetween_shapes::ShapeId;
 
 use crate::document::ShapeIndex;
-use crate::history::{CommandError, EditorCommand};
 
 /// Largest iteration cap a chain may have (the file format's).
 pub const MAX_ITERATIONS: u32 = 10_000;
@@ -73,17 +72,27 @@ fn is_below(world: &World, mut entity: Entity, ancestor: Entity) -> bool {
     false
 }
 
+/// Why a chain cannot be used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ChainError {
+    /// One of its shapes does not exist.
+    MissingShape(ShapeId),
+    /// Its effector (named) does not hang from its root, its target is one of its joints, or a
+    /// number is unusable.
+    Invalid(ShapeId),
+}
+
 /// Checks a chain against the live document: its shapes exist, the effector hangs from the root
 /// (at least one link), the target is not one of the chain's joints, and its numbers are usable.
-pub fn validate_chain(world: &World, c: &IkRecord) -> Result<(), CommandError> {
+pub fn validate_chain(world: &World, c: &IkRecord) -> Result<(), ChainError> {
     let index = world.resource::<ShapeIndex>();
     let entity = |id: u64| {
         index
             .get(ShapeId(id))
-            .ok_or(CommandError::MissingShape(ShapeId(id)))
+            .ok_or(ChainError::MissingShape(ShapeId(id)))
     };
     let (root, effector, target) = (entity(c.root)?, entity(c.effector)?, entity(c.target)?);
-    let invalid = CommandError::InvalidChain(ShapeId(c.effector));
+    let invalid = ChainError::Invalid(ShapeId(c.effector));
     if root == effector || !is_below(world, effector, root) {
         return Err(invalid);
     }
@@ -97,26 +106,4 @@ pub fn validate_chain(world: &World, c: &IkRecord) -> Result<(), CommandError> {
         return Err(invalid);
     }
     Ok(())
-}
-
-/// After a command that changed the hierarchy (link, unlink), the command that removes the chains
-/// it broke (an effector no longer below its root); `None` when every chain still holds.
-pub fn repair_after(world: &mut World, command: &EditorCommand) -> Option<EditorCommand> {
-    fn relinks(c: &EditorCommand) -> bool {
-        match c {
-            EditorCommand::LinkJoint { .. } | EditorCommand::UnlinkJoint { .. } => true,
-            EditorCommand::Group { commands, .. } => commands.iter().any(relinks),
-            _ => false,
-        }
-    }
-    if !relinks(command) {
-        return None;
-    }
-    let before = chain_records(world);
-    let after: Vec<IkRecord> = before
-        .iter()
-        .filter(|c| validate_chain(world, c).is_ok())
-        .cloned()
-        .collect();
-    (after != before).then_some(EditorCommand::SetIkChains { before, after })
 }

@@ -8,7 +8,7 @@ use bevy::window::{ExitCondition, WindowResolution};
 use bevy::winit::WinitPlugin;
 
 use crate::EditorPlugin;
-use crate::document::session::Autosave;
+use crate::document_session::Autosave;
 
 /// The editor app with a `size` window that no window system backs, no GPU, `autosave` as its
 /// data folder, and `threads` task-pool threads (`None`: Bevy's default, one per core).

@@ -110,9 +110,9 @@ pub enum EditorCommand {
     /// Set the document's onion-skin settings.
     SetOnion {
         /// Before.
-        before: crate::onion::OnionRecord,
+        before: inbetween_scene::schema::OnionRecord,
         /// After.
-        after: crate::onion::OnionRecord,
+        after: inbetween_scene::schema::OnionRecord,
     },
     /// Several commands as one history entry; reverts in reverse order.
     Group {
@@ -353,7 +353,7 @@ impl EditorCommand {
             EditorCommand::SetTracks(changes) => changes.iter().try_for_each(|c| exists(c.id)),
             EditorCommand::SetIkChains { after, .. } => after
                 .iter()
-                .try_for_each(|c| crate::chains::validate_chain(world, c)),
+                .try_for_each(|c| crate::chains::validate_chain(world, c).map_err(Into::into)),
             EditorCommand::SetTiming { after, .. } => {
                 if inbetween_keyframes::FPS_RANGE.contains(&after.0) && after.1 >= 1 {
                     Ok(())
@@ -452,7 +452,7 @@ impl EditorCommand {
             EditorCommand::SetTiming { after, .. } => set_timing(world, *after),
             EditorCommand::SetPageColour { after, .. } => set_page_colour(world, *after),
             EditorCommand::SetOnion { after, .. } => {
-                world.resource_mut::<crate::onion::OnionSkins>().0 = *after;
+                world.resource_mut::<crate::document::OnionSkins>().0 = *after;
             }
             EditorCommand::Group { commands, .. } => {
                 for i in 0..commands.len() {
@@ -517,7 +517,7 @@ impl EditorCommand {
             EditorCommand::SetTiming { before, .. } => set_timing(world, *before),
             EditorCommand::SetPageColour { before, .. } => set_page_colour(world, *before),
             EditorCommand::SetOnion { before, .. } => {
-                world.resource_mut::<crate::onion::OnionSkins>().0 = *before;
+                world.resource_mut::<crate::document::OnionSkins>().0 = *before;
             }
             EditorCommand::Group { commands, .. } => {
                 for c in commands.iter_mut().rev() {
@@ -553,7 +553,7 @@ fn set_tracks(world: &mut World, changes: &[Change<crate::animation::TrackSet>],
 /// hierarchy counts as hanging, so nothing links into it).
 fn hangs_from(world: &World, entity: Entity, ancestor: Entity) -> bool {
     let mut current = Some(entity);
-    for _ in 0..crate::tools::MAX_DEPTH {
+    for _ in 0..crate::document::MAX_DEPTH {
         match current {
             Some(e) if e == ancestor => return true,
             Some(e) => current = world.get::<ChildOf>(e).map(ChildOf::parent),
@@ -764,7 +764,7 @@ pub fn execute(world: &mut World, mut command: EditorCommand) -> Result<(), Comm
     let mut result = command.apply(world);
     // A hierarchy edit that breaks an IK chain removes the chain: one history entry for both.
     if result.is_ok()
-        && let Some(mut repair) = crate::chains::repair_after(world, &command)
+        && let Some(mut repair) = repair_after(world, &command)
     {
         result = repair.apply(world);
         if result.is_ok() {
@@ -778,7 +778,7 @@ pub fn execute(world: &mut World, mut command: EditorCommand) -> Result<(), Comm
     }
     // An edit of an animated channel also keys it at the playhead: one history entry for both.
     if result.is_ok()
-        && let Some(mut keys) = crate::animation::keys_for_edit(world, &command)
+        && let Some(mut keys) = keys_for_edit(world, &command)
     {
         result = keys.apply(world);
         if result.is_ok() {
@@ -873,4 +873,122 @@ pub fn current<T: Component + Clone>(world: &World, id: ShapeId) -> Option<T> {
 /// Convenience for tests and tools: the data of a live shape.
 pub fn shape_data(world: &World, id: ShapeId) -> Option<ShapeData> {
     crate::document::shape_view(world, id)
+}
+
+// Auto-key: executing an edit of an animated channel keys it at the playhead.
+
+/// The channels a recorded command changed, per shape.
+fn edited_channels(command: &EditorCommand, out: &mut Vec<(ShapeId, crate::animation::Channel)>) {
+    use EditorCommand as C;
+    match command {
+        C::SetTransforms(changes) => {
+            for c in changes {
+                if c.before.translation.truncate() != c.after.translation.truncate() {
+                    out.push((c.id, crate::animation::Channel::Translation));
+                }
+                if c.before.rotation != c.after.rotation {
+                    out.push((c.id, crate::animation::Channel::Rotation));
+                }
+                if c.before.scale != c.after.scale {
+                    out.push((c.id, crate::animation::Channel::Scale));
+                }
+            }
+        }
+        C::SetShapes(changes) => out.extend(
+            changes
+                .iter()
+                .map(|c| (c.id, crate::animation::Channel::Vertices)),
+        ),
+        C::SetFills(changes) => out.extend(
+            changes
+                .iter()
+                .map(|c| (c.id, crate::animation::Channel::Fill)),
+        ),
+        C::Group { commands, .. } => commands.iter().for_each(|c| edited_channels(c, out)),
+        _ => {}
+    }
+}
+
+/// The shapes whose tracks a command sets.
+fn tracks_set_by(command: &EditorCommand, out: &mut Vec<ShapeId>) {
+    use EditorCommand as C;
+    match command {
+        C::SetTracks(changes) => out.extend(changes.iter().map(|c| c.id)),
+        C::Group { commands, .. } => commands.iter().for_each(|c| tracks_set_by(c, out)),
+        _ => {}
+    }
+}
+
+/// The keys an edit makes: an edit of an animated channel (or of any channel with auto-key on)
+/// sets that channel's key at the playhead, so scrubbing back shows the edit and the neighbouring
+/// keys stay as they were. A shape whose tracks the command itself sets is left to the command.
+/// Call after the edit applied; `None` when nothing is keyed.
+pub fn keys_for_edit(world: &World, command: &EditorCommand) -> Option<EditorCommand> {
+    let clock = world.get_resource::<inbetween_keyframes::KeyframeClock>()?;
+    let frame = clock.frame();
+    let auto = world
+        .get_resource::<crate::animation::AutoKey>()
+        .is_some_and(|a| a.0);
+    let mut edited = Vec::new();
+    edited_channels(command, &mut edited);
+    // A command that sets a shape's tracks has keyed that shape as it means to (a pivot move
+    // rewrites every key so the drawing stays put): no key at the playhead on top.
+    let mut keyed = Vec::new();
+    tracks_set_by(command, &mut keyed);
+    edited.retain(|(id, _)| !keyed.contains(id));
+    let mut ids: Vec<ShapeId> = edited.iter().map(|(id, _)| *id).collect();
+    ids.sort();
+    ids.dedup();
+    let mut changes = Vec::new();
+    for id in ids {
+        let entity = world.resource::<ShapeIndex>().get(id)?;
+        let before = crate::animation::tracks_of(world, entity);
+        let animated = before.channels();
+        let channels: Vec<crate::animation::Channel> = edited
+            .iter()
+            .filter(|(i, c)| *i == id && (auto || animated.contains(c)))
+            .map(|(_, c)| *c)
+            .collect();
+        if channels.is_empty() {
+            continue;
+        }
+        let pose = crate::animation::pose_of(world, id)?;
+        let mut after = before.clone();
+        after.record(frame, &pose, &channels);
+        if after != before {
+            changes.push(Change { id, before, after });
+        }
+    }
+    (!changes.is_empty()).then_some(EditorCommand::SetTracks(changes))
+}
+
+/// After a command that changed the hierarchy (link, unlink), the command that removes the chains
+/// it broke (an effector no longer below its root); `None` when every chain still holds.
+fn repair_after(world: &mut World, command: &EditorCommand) -> Option<EditorCommand> {
+    fn relinks(c: &EditorCommand) -> bool {
+        match c {
+            EditorCommand::LinkJoint { .. } | EditorCommand::UnlinkJoint { .. } => true,
+            EditorCommand::Group { commands, .. } => commands.iter().any(relinks),
+            _ => false,
+        }
+    }
+    if !relinks(command) {
+        return None;
+    }
+    let before = crate::chains::chain_records(world);
+    let after: Vec<IkRecord> = before
+        .iter()
+        .filter(|c| crate::chains::validate_chain(world, c).is_ok())
+        .cloned()
+        .collect();
+    (after != before).then_some(EditorCommand::SetIkChains { before, after })
+}
+
+impl From<crate::chains::ChainError> for CommandError {
+    fn from(e: crate::chains::ChainError) -> Self {
+        match e {
+            crate::chains::ChainError::MissingShape(id) => CommandError::MissingShape(id),
+            crate::chains::ChainError::Invalid(id) => CommandError::InvalidChain(id),
+        }
+    }
 }

@@ -12,7 +12,7 @@ use bevy::window::WindowEvent;
 use bevy_egui::input::EguiWantsInput;
 
 use crate::actions::EditorAction;
-use crate::viewport::CanvasView;
+use crate::view::CanvasView;
 
 /// Modifier keys held with a pointer event.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -125,7 +125,7 @@ pub struct Keymap(pub Vec<KeyBinding>);
 
 impl Default for Keymap {
     fn default() -> Self {
-        use crate::tools::Tool;
+        use crate::actions::Tool;
         use EditorAction as A;
         Keymap(vec![
             KeyBinding::new(KeyCode::KeyV, A::SelectTool(Tool::Select)),

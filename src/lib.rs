@@ -15,12 +15,15 @@ pub mod animation;
 pub mod bake;
 pub mod capture;
 pub mod chains;
+pub mod dispatch;
 pub mod document;
+pub mod document_session;
 pub mod edit_session;
 pub mod export;
 pub mod headless;
 pub mod history;
 pub mod input;
+pub mod keys;
 pub mod motion;
 pub mod onion;
 pub mod pivot;
@@ -28,6 +31,7 @@ pub mod redraw;
 pub mod selection;
 pub mod tools;
 pub mod ui;
+pub mod view;
 pub mod viewport;
 
 use bevy::prelude::*;
@@ -56,6 +60,8 @@ pub enum EditorSystems {
     Apply,
     /// `Update`: what follows the applied commands (the inspector's rig view, title, autosave).
     Overlay,
+    /// `EguiPrimaryContextPass`: the panels (menus, tool box, inspector, timeline, graph).
+    Panels,
     /// `PostUpdate`: the camera, page and grid follow the view.
     View,
     /// `PostUpdate`, after sampling, IK and transform propagation: overlays are drawn on the pose
@@ -83,7 +89,7 @@ impl Plugin for EditorPlugin {
             app.add_plugins(ShapesPlugin);
         }
         app.add_plugins((
-            document::session::DocumentPlugin,
+            document_session::DocumentPlugin,
             animation::TimelinePlugin,
             onion::OnionPlugin,
         ));
@@ -139,9 +145,17 @@ impl Plugin for EditorPlugin {
                     fit_page_on_start,
                 ),
             )
+            .init_resource::<actions::FileFlow>()
+            .add_observer(dispatch::drop_gestures_of_replaced_document)
+            .add_observer(viewport::fit_replaced_document)
             .add_systems(
                 PreUpdate,
-                (input::read_pointer, input::read_shortcuts).in_set(EditorSystems::Input),
+                (
+                    input::read_pointer,
+                    input::read_shortcuts,
+                    input::read_window_requests,
+                )
+                    .in_set(EditorSystems::Input),
             )
             .add_systems(
                 PreUpdate,
@@ -152,8 +166,8 @@ impl Plugin for EditorPlugin {
             .add_systems(
                 Update,
                 (
-                    actions::cancel_on_focus_loss,
-                    actions::handle_actions,
+                    dispatch::cancel_on_focus_loss,
+                    dispatch::handle_actions,
                     history::apply_submitted_commands,
                     export::task::poll_export,
                 )
@@ -163,12 +177,15 @@ impl Plugin for EditorPlugin {
             .add_systems(
                 PostUpdate,
                 (
-                    viewport::overlay::draw_overlays.in_set(EditorSystems::Gizmos),
+                    tools::overlay::draw_overlays.in_set(EditorSystems::Gizmos),
                     redraw::request_redraw_while_busy,
                     redraw::wake_for_timers,
                 ),
             )
-            .add_systems(EguiPrimaryContextPass, ui::editor_ui)
+            .add_systems(
+                EguiPrimaryContextPass,
+                ui::editor_ui.in_set(EditorSystems::Panels),
+            )
             .add_systems(
                 PostUpdate,
                 (
@@ -186,8 +203,8 @@ impl Plugin for EditorPlugin {
                     .before(bevy::camera::visibility::VisibilitySystems::UpdateFrusta),
             );
         // The tools: one line each (state, system; cancelled together by Escape and undo).
-        // Joints and the IK handle share the bones overlay (viewport::bones), drawn for both.
-        use viewport::overlay as o;
+        // Joints and the IK handle share the bones overlay (tools::bones), drawn for both.
+        use tools::overlay as o;
         app.add_tool::<tools::select::SelectTool, _, _>(
             tools::select::run_select_tool,
             o::select_overlay,
@@ -221,7 +238,7 @@ impl Plugin for EditorPlugin {
             )
             .add_systems(
                 PostUpdate,
-                viewport::bones::draw_bones.in_set(EditorSystems::Gizmos),
+                tools::bones::draw_bones.in_set(EditorSystems::Gizmos),
             );
     }
 }

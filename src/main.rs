@@ -11,7 +11,7 @@ use clap::{Args, Parser, Subcommand};
 use inbetween::EditorPlugin;
 use inbetween::actions::EditorAction;
 use inbetween::capture::{CapturePlugin, CaptureRequest, CaptureTarget};
-use inbetween::document::session::Autosave;
+use inbetween::document_session::Autosave;
 
 /// Inbetween: a 2D keyframe animation editor.
 #[derive(Parser, Debug)]

@@ -28,9 +28,7 @@ use crate::selection::Selection;
 /// The onion-skin settings as the file stores them.
 pub use inbetween_scene::schema::{MAX_ONION_GHOSTS, OnionRecord};
 
-/// The open document's onion-skin settings.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Deref, DerefMut)]
-pub struct OnionSkins(pub OnionRecord);
+pub use crate::document::OnionSkins;
 
 /// Which side of the current frame a ghost is on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -149,7 +147,7 @@ pub fn key_frames_by_shape(file: &inbetween_scene::SceneFile) -> HashMap<u64, Ve
         let mut frames = Vec::new();
         let mut at = Some(s.id);
         // Bounded: a valid document's parent chains are acyclic and at most 256 deep.
-        for _ in 0..=crate::tools::MAX_DEPTH {
+        for _ in 0..=crate::document::MAX_DEPTH {
             let Some(id) = at else { break };
             frames.extend(own.get(&id).into_iter().flatten());
             at = parents.get(&id).copied().flatten();
@@ -276,7 +274,7 @@ pub fn update_onion_skins(world: &mut World) {
         return;
     }
     if world.resource::<OnionCache>().document != Some(document) {
-        let file = crate::document::session::document_file(world);
+        let file = crate::document_session::document_file(world);
         match DocumentFrames::new(&file, Color::WHITE, false) {
             Ok(s) => world.insert_non_send(OnionSampler(s)),
             Err(e) => {
@@ -415,6 +413,11 @@ impl Plugin for OnionPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<OnionSkins>()
             .init_resource::<OnionCache>()
+            .add_observer(
+                |_: On<crate::document_session::DocumentReplaced>, mut commands: Commands| {
+                    commands.queue(forget);
+                },
+            )
             .add_systems(
                 PostUpdate,
                 update_onion_skins

@@ -24,7 +24,7 @@ use bevy::prelude::*;
 use inbetween_keyframes::{Key, PathKey, PathKind, Timing, TranslationTiming, TranslationTrack};
 
 use crate::animation::TrackSet;
-use crate::tools::frame::angle_of;
+use crate::document::angle_of;
 
 /// Largest difference, in world units, between where the drawing was and where it is after the
 /// pivot move that counts as "the same place".
@@ -43,7 +43,7 @@ pub fn pivot_offset(angle: f32, scale: Vec2, delta: Vec2) -> Vec2 {
 /// where it was at every whole frame `0..frames` (and at every key beyond). `rest` is the shape's
 /// transform, which gives the values of the channels it does not animate.
 ///
-/// The shape's `Transform` and geometry at the playhead change as [`crate::tools::frame::move_pivot`]
+/// The shape's `Transform` and geometry at the playhead change as the select tool's pivot drag
 /// says; this only rewrites keys.
 pub fn pivot_tracks(tracks: &TrackSet, rest: &Transform, delta: Vec2, frames: u32) -> TrackSet {
     let mut out = tracks.clone();

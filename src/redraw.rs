@@ -42,9 +42,9 @@ pub fn update_mode() -> WinitSettings {
 /// not written (a frame in a debug build on a software renderer costs a fifth of a second, so
 /// waking once a second would cost a fifth of a core).
 pub fn wake_for_timers(
-    autosave: Res<crate::document::session::Autosave>,
+    autosave: Res<crate::document_session::Autosave>,
     history: Res<crate::history::History>,
-    recovery: Option<Res<crate::document::session::Recovery>>,
+    recovery: Option<Res<crate::document_session::Recovery>>,
     settings: Option<ResMut<WinitSettings>>,
 ) {
     let Some(mut settings) = settings else {

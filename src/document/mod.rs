@@ -2,7 +2,6 @@
 //! and files move them with.
 
 pub mod files;
-pub mod session;
 
 use std::collections::HashMap;
 
@@ -13,6 +12,28 @@ use inbetween_shapes::{Fill, Shape, ShapeId};
 /// Largest coordinate a stored position may have; anything larger is clamped. Far inside f32's
 /// range, so sub-pixel precision survives (f32 has ~1e-2 resolution at 1e5).
 pub const MAX_COORDINATE: f32 = 1.0e5;
+
+/// The 2D angle of a transform's rotation about z.
+pub fn angle_of(t: &Transform) -> f32 {
+    let (z, _, _) = t.rotation.to_euler(bevy::math::EulerRot::ZYX);
+    z
+}
+
+/// The 2D affine map of a transform (translation, rotation about z, scale).
+pub fn affine_of(t: &Transform) -> bevy::math::Affine2 {
+    bevy::math::Affine2::from_scale_angle_translation(
+        t.scale.truncate(),
+        angle_of(t),
+        t.translation.truncate(),
+    )
+}
+
+/// Longest parent walk before a hierarchy is treated as broken (guards against cycles).
+pub const MAX_DEPTH: usize = 4096;
+
+/// The open document's onion-skin settings (the file's record; the onion module draws them).
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Deref, DerefMut)]
+pub struct OnionSkins(pub inbetween_scene::schema::OnionRecord);
 
 /// The default page colour, as sRGB: `Color::WHITE` is linear and comes back from `to_srgba` as
 /// 0.99999994, which a save would write as a colour of its own.
@@ -60,6 +81,25 @@ pub struct ShapeData {
 }
 
 impl ShapeData {
+    /// What the editor shows of a shape, from its components: the authored pose (not what an
+    /// IK chain solved it to this frame). The one place a `ShapeData` is built from the world.
+    pub fn of(
+        id: ShapeId,
+        name: Option<&Name>,
+        transform: &Transform,
+        rest: Option<&inbetween_ik::IkRestPose>,
+        shape: &Shape,
+        fill: Option<&Fill>,
+    ) -> Self {
+        Self {
+            id,
+            name: name.map(|n| n.to_string()).unwrap_or_default(),
+            transform: inbetween_ik::authored_transform(transform, rest),
+            shape: shape.clone(),
+            fill: fill.map_or(Color::WHITE, |f| f.0),
+        }
+    }
+
     /// The record of a new top-level shape with this data.
     pub fn to_record(&self) -> ShapeRecord {
         ShapeRecord {
@@ -152,17 +192,14 @@ pub fn collect_shape(world: &World, id: ShapeId) -> Option<ShapeRecord> {
 pub fn shape_view(world: &World, id: ShapeId) -> Option<ShapeData> {
     let entity = world.resource::<ShapeIndex>().get(id)?;
     let e = world.get_entity(entity).ok()?;
-    Some(ShapeData {
+    Some(ShapeData::of(
         id,
-        name: e.get::<Name>().map(|n| n.to_string()).unwrap_or_default(),
-        // The authored pose, not what an IK chain solved it to this frame.
-        transform: inbetween_ik::authored_transform(
-            e.get::<Transform>()?,
-            e.get::<inbetween_ik::IkRestPose>(),
-        ),
-        shape: e.get::<Shape>()?.clone(),
-        fill: e.get::<Fill>().map(|f| f.0).unwrap_or(Color::WHITE),
-    })
+        e.get::<Name>(),
+        e.get::<Transform>()?,
+        e.get::<inbetween_ik::IkRestPose>(),
+        e.get::<Shape>()?,
+        e.get::<Fill>(),
+    ))
 }
 
 /// Despawns a shape and forgets its id. Returns its record, or `None` if it did not exist.

@@ -12,7 +12,7 @@ use inbetween_export::{Background, Looping};
 use super::bake::{BakeFormat, bake};
 use super::frames::DocumentFrames;
 use super::job::{ExportFormat, ExportRequest, JobError, OutputSize};
-use crate::document::session::read_document;
+use crate::document_session::read_document;
 
 /// `inbetween export FILE -o OUT`.
 #[derive(Args, Debug)]

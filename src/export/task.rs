@@ -139,7 +139,7 @@ pub fn start_export(world: &mut World, request: ExportRequest) {
     if world.resource::<ExportTask>().running.is_some() {
         return;
     }
-    let file = crate::document::session::document_file(world);
+    let file = crate::document_session::document_file(world);
     let page = world.resource::<DocumentSettings>().page_color;
     let mut task = world.resource_mut::<ExportTask>();
     // Checked here, so a bad range or size shows at once, not from the thread.

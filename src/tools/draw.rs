@@ -9,7 +9,7 @@ use crate::document::{MAX_COORDINATE, ShapeData, ShapeIndex, sanitize};
 use crate::history::{EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::selection::Selection;
-use crate::viewport::CanvasView;
+use crate::view::CanvasView;
 
 /// State of the drawing tools.
 #[derive(Resource, Default, Debug, Clone, PartialEq)]

@@ -90,16 +90,7 @@ impl FrameShape {
     }
 }
 
-/// The 2D angle of a transform's rotation about z.
-pub fn angle_of(t: &Transform) -> f32 {
-    let (z, _, _) = t.rotation.to_euler(bevy::math::EulerRot::ZYX);
-    z
-}
-
-/// The 2D affine map of a transform (translation, rotation about z, scale).
-pub fn affine_of(t: &Transform) -> Affine2 {
-    Affine2::from_scale_angle_translation(t.scale.truncate(), angle_of(t), t.translation.truncate())
-}
+pub use crate::document::{affine_of, angle_of};
 
 /// The box handles sit on, and where it is.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -8,11 +8,13 @@
 //!
 //! [`PointerEvent`]: crate::input::PointerEvent
 
+pub mod bones;
 pub mod draw;
 pub mod fill;
 pub mod frame;
 pub mod ik_handle;
 pub mod joint;
+pub mod overlay;
 pub mod path_edit;
 pub mod select;
 pub mod vertex;
@@ -23,73 +25,13 @@ use inbetween_shapes::{Shape, ShapeId};
 
 use frame::{FrameShape, affine_of};
 
-/// Handle hit radius in screen pixels.
-pub const HANDLE_RADIUS_PX: f32 = 7.0;
+pub use crate::view::HANDLE_RADIUS_PX;
 /// Distance of the rotate handle above the frame, in screen pixels.
 pub const ROTATE_OFFSET_PX: f32 = 28.0;
 /// A press becomes a drag once the pointer has moved this far, in screen pixels.
 pub const DRAG_THRESHOLD_PX: f32 = 3.0;
 
-/// The tools in the tool box.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Tool {
-    /// Select, move, scale, rotate; Alt+drag the pivot marker to move the pivot.
-    #[default]
-    Select,
-    /// Draw rectangles (quads).
-    Rectangle,
-    /// Draw ellipses.
-    Ellipse,
-    /// Drag a quad's vertices.
-    Vertex,
-    /// Click a shape to give it the current fill colour.
-    Fill,
-    /// Click a parent, then a child, to link them with a joint (Alt-click a child to unlink it).
-    Joint,
-    /// Drag an end effector; its chain of joints follows (inverse kinematics).
-    IkHandle,
-}
-
-impl Tool {
-    /// Every tool, in tool-box order.
-    pub const ALL: [Tool; 7] = [
-        Tool::Select,
-        Tool::Rectangle,
-        Tool::Ellipse,
-        Tool::Vertex,
-        Tool::Fill,
-        Tool::Joint,
-        Tool::IkHandle,
-    ];
-
-    /// The name shown in tooltips.
-    pub fn name(self) -> &'static str {
-        match self {
-            Tool::Select => "Select and transform",
-            Tool::Rectangle => "Rectangle",
-            Tool::Ellipse => "Ellipse",
-            Tool::Vertex => "Edit vertices",
-            Tool::Fill => "Fill colour",
-            Tool::Joint => "Link joints",
-            Tool::IkHandle => "IK handle",
-        }
-    }
-
-    /// How to use the tool, for the status line.
-    pub fn hint(self) -> &'static str {
-        match self {
-            Tool::Select => {
-                "Drag a shape to move it; handles scale (Shift: aspect, Alt: from centre) and \
-                 rotate (Shift: 15°); Alt+drag the pivot marker to move the pivot"
-            }
-            Tool::Rectangle | Tool::Ellipse => "Drag to draw",
-            Tool::Vertex => "Drag a vertex of the selected quad",
-            Tool::Fill => "Click a shape to give it the fill colour",
-            Tool::Joint => "Click a parent, then a child; Alt-click a child to unlink it",
-            Tool::IkHandle => "Drag an end effector; its chain follows",
-        }
-    }
-}
+pub use crate::actions::Tool;
 
 /// The active tool.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -128,7 +70,7 @@ impl<M, T> ToolSystem<M> for T where
 pub trait AddTool {
     /// Adds tool state `S` (initialised, cancelled with the others), the system that turns
     /// pointer events into commands (in `EditorSystems::Tools`) and the one that draws its
-    /// overlay (in `EditorSystems::Gizmos`; `viewport::overlay::no_overlay` for none).
+    /// overlay (in `EditorSystems::Gizmos`; `tools::overlay::no_overlay` for none).
     fn add_tool<S: ToolState, M1, M2>(
         &mut self,
         run: impl ToolSystem<M1>,
@@ -172,8 +114,7 @@ impl Default for ToolSettings {
     }
 }
 
-/// Longest parent walk before a hierarchy is treated as broken (guards against cycles).
-pub const MAX_DEPTH: usize = 4096;
+pub use crate::document::MAX_DEPTH;
 
 /// The shapes on the canvas, as tools read them: entity, id, geometry, local transform and parent.
 ///

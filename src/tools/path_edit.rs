@@ -19,7 +19,7 @@ use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::motion::{HandleSide, handle_stored, move_handle, move_key};
-use crate::viewport::CanvasView;
+use crate::view::CanvasView;
 use crate::viewport::motion_path::MotionPaths;
 
 /// What a press on a path took hold of.

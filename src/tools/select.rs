@@ -24,7 +24,7 @@ use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::selection::Selection;
-use crate::viewport::CanvasView;
+use crate::view::CanvasView;
 
 /// What a press landed on.
 #[derive(Clone, Debug, PartialEq)]

@@ -9,7 +9,7 @@ use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
 use crate::selection::Selection;
-use crate::viewport::CanvasView;
+use crate::view::CanvasView;
 
 /// State of the vertex tool.
 #[derive(Resource, Default, Debug, Clone, PartialEq)]

@@ -72,7 +72,7 @@ impl FileDialogs {
         flow: &FileFlow,
         document_name: &str,
         document_path: Option<&PathBuf>,
-        recovery: Option<&crate::document::session::Recovery>,
+        recovery: Option<&crate::document_session::Recovery>,
     ) -> Vec<UiIntent> {
         let mut out = Vec::new();
         if let Some(error) = &flow.error {

@@ -32,7 +32,7 @@ use crate::history::{History, SubmitCommand};
 use crate::input::{Keymap, PointerState};
 use crate::selection::Selection;
 use crate::tools::{ActiveTool, ToolSettings};
-use crate::viewport::CanvasView;
+use crate::view::CanvasView;
 
 /// What a panel asks for.
 #[derive(Clone, Debug)]
@@ -91,6 +91,7 @@ pub struct UiData<'w, 's> {
             &'static Transform,
             &'static Shape,
             &'static Fill,
+            Option<&'static inbetween_ik::IkRestPose>,
         ),
     >,
     history: Res<'w, History>,
@@ -98,9 +99,9 @@ pub struct UiData<'w, 's> {
     active: Res<'w, ActiveTool>,
     pointer: Res<'w, PointerState>,
     flow: Res<'w, crate::actions::FileFlow>,
-    document: Res<'w, crate::document::session::OpenDocument>,
-    recent: Res<'w, crate::document::session::RecentFiles>,
-    recovery: Option<Res<'w, crate::document::session::Recovery>>,
+    document: Res<'w, crate::document_session::OpenDocument>,
+    recent: Res<'w, crate::document_session::RecentFiles>,
+    recovery: Option<Res<'w, crate::document_session::Recovery>>,
     index: Res<'w, crate::document::ShapeIndex>,
     tracks: crate::animation::TrackQuery<'w, 's>,
     track_ticks: Query<'w, 's, TrackTicksQuery>,
@@ -143,12 +144,8 @@ impl UiData<'_, '_> {
         self.shapes
             .get(entity)
             .ok()
-            .map(|(id, name, t, shape, fill)| ShapeData {
-                id: *id,
-                name: name.to_string(),
-                transform: *t,
-                shape: shape.clone(),
-                fill: fill.0,
+            .map(|(id, name, t, shape, fill, rest)| {
+                ShapeData::of(*id, Some(name), t, rest, shape, Some(fill))
             })
     }
 }

@@ -21,13 +21,13 @@ use inbetween_keyframes::{PathKind, RotationTrack, ScaleTrack, TranslationTrack}
 use inbetween_shapes::ShapeId;
 
 use crate::document::ShapeIndex;
+use crate::document::{MAX_DEPTH, angle_of};
 use crate::input::PointerState;
 use crate::motion::{handle_display, uses_handles};
 use crate::selection::Selection;
-use crate::tools::frame::angle_of;
-use crate::tools::{HANDLE_RADIUS_PX, MAX_DEPTH};
-use crate::viewport::CanvasView;
-use crate::viewport::overlay::HANDLE_RING;
+use crate::view::CanvasView;
+use crate::view::HANDLE_RADIUS_PX;
+use crate::view::HANDLE_RING;
 
 /// Most frames one path samples (a longer key span is drawn up to here).
 pub const MAX_PATH_FRAMES: u32 = 20_000;
@@ -459,7 +459,7 @@ impl Plugin for MotionPathPlugin {
             )
             .add_systems(
                 bevy_egui::EguiPrimaryContextPass,
-                draw_hover_label.after(crate::ui::editor_ui),
+                draw_hover_label.after(crate::EditorSystems::Panels),
             );
     }
 }

@@ -5,7 +5,7 @@ use bevy::prelude::*;
 use inbetween::actions::EditorAction;
 use inbetween::animation::{Channel, KeySelection, TrackSet, tracks_of};
 use inbetween::document::ShapeIndex;
-use inbetween::document::session::{document_file, document_text};
+use inbetween::document_session::{document_file, document_text};
 use inbetween::export::frames::DocumentFrames;
 use inbetween::tools::Tool;
 use inbetween::ui::Panels;

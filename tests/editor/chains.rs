@@ -8,7 +8,7 @@ use bevy_egui::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use inbetween::document::ShapeData;
-use inbetween::document::session::{document_text, new_document, open_document, save_document};
+use inbetween::document_session::{document_text, new_document, open_document, save_document};
 use inbetween::history::{EditorCommand, execute};
 use inbetween::selection::Selection;
 use inbetween::ui::inspector::{InspectorPanel, RigInfo};

@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use bevy::prelude::*;
 use inbetween::actions::{EditorAction, FileDialogRequest, FileFlow, Guarded};
-use inbetween::document::session::{Autosave, OpenDocument, Recovery};
+use inbetween::document_session::{Autosave, OpenDocument, Recovery};
 use inbetween::history::History;
 use inbetween::tools::Tool;
 

@@ -121,7 +121,7 @@ fn clock_frame(app: &App) -> u32 {
 fn check_document(doc: &SceneFile, path: &Path) -> usize {
     std::fs::write(path, to_ron_string(doc)).expect("write the document");
     let mut editor = Editor::new();
-    inbetween::document::session::open_document(editor.app.world_mut(), path)
+    inbetween::document_session::open_document(editor.app.world_mut(), path)
         .expect("the editor opens the document");
     let mut game = game(doc);
     hand_clock(&mut editor.app);

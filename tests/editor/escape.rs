@@ -13,7 +13,7 @@ use inbetween_shapes::ShapeId;
 use crate::harness::{Editor, world_corners};
 
 fn document_bytes(editor: &mut Editor) -> String {
-    let doc = inbetween::document::session::document_file(editor.app.world_mut());
+    let doc = inbetween::document_session::document_file(editor.app.world_mut());
     inbetween_scene::to_ron_string(&doc)
 }
 

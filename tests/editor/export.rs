@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use bevy::prelude::*;
-use inbetween::document::session::read_document;
 use inbetween::document::{DocumentSettings, ShapeData};
+use inbetween::document_session::read_document;
 use inbetween::export::frames::DocumentFrames;
 use inbetween::export::render_page;
 use inbetween::export::task::{ExportOutcome, ExportSteps, ExportTask};
@@ -734,7 +734,7 @@ fn dialog_session(prefs: &Path, document: &Path) -> Editor {
         .world_mut()
         .resource_mut::<ExportTask>()
         .prefs_file = Some(prefs.to_path_buf());
-    inbetween::document::session::open_document(editor.app.world_mut(), document).expect("opens");
+    inbetween::document_session::open_document(editor.app.world_mut(), document).expect("opens");
     editor.frames(2);
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyE);
     editor.frames(2);

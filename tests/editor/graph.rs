@@ -6,7 +6,7 @@ use bevy::prelude::*;
 use inbetween::actions::EditorAction;
 use inbetween::animation::{Channel, KeyRef, KeySelection, TrackSet, tracks_of};
 use inbetween::document::ShapeIndex;
-use inbetween::document::session::{document_text, open_document};
+use inbetween::document_session::{document_text, open_document};
 use inbetween::history::{Change, EditorCommand};
 use inbetween::tools::Tool;
 use inbetween::ui::Panels;

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicU32, Ordering};
 
 use inbetween::document::ShapeData;
-use inbetween::document::session::Autosave;
+use inbetween::document_session::Autosave;
 use inbetween::history::shape_data;
 use inbetween::selection::Selection;
 use inbetween::tools::{ActiveTool, Tool};

@@ -2,7 +2,7 @@
 //! message.
 
 use bevy::prelude::*;
-use inbetween::document::session::{document_text, open_document};
+use inbetween::document_session::{document_text, open_document};
 use inbetween_scene::schema::*;
 
 use crate::harness::{Editor, fresh_dir};

@@ -4,7 +4,7 @@
 use bevy::input::ButtonState;
 use bevy::prelude::*;
 use bevy::window::RequestRedraw;
-use inbetween::document::session::document_text;
+use inbetween::document_session::document_text;
 
 use crate::harness::Editor;
 
@@ -101,7 +101,7 @@ fn the_idle_wait_is_the_autosave_when_there_is_a_change_to_protect() {
     let interval = std::time::Duration::from_secs(10);
     let mut app = inbetween::headless::headless_editor(
         crate::harness::WINDOW.as_uvec2(),
-        inbetween::document::session::Autosave::in_folder(Some(dir.clone()), interval),
+        inbetween::document_session::Autosave::in_folder(Some(dir.clone()), interval),
         None,
     );
     app.insert_resource(inbetween::redraw::update_mode());

@@ -14,6 +14,7 @@ mod graph;
 mod history;
 mod hostile;
 mod keys;
+mod layers;
 mod motion;
 mod onion;
 mod panels;

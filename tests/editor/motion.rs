@@ -58,7 +58,7 @@ fn translation(editor: &Editor, id: ShapeId) -> TranslationTrack {
 }
 
 fn document_bytes(editor: &mut Editor) -> String {
-    let doc = inbetween::document::session::document_file(editor.app.world_mut());
+    let doc = inbetween::document_session::document_file(editor.app.world_mut());
     inbetween_scene::to_ron_string(&doc)
 }
 

@@ -7,7 +7,7 @@ use bevy::prelude::*;
 use bevy::render::render_resource::{TextureFormat, TextureUsages};
 use inbetween::actions::EditorAction;
 use inbetween::capture::{CaptureRequest, CaptureTarget, CapturedFrame};
-use inbetween::document::session::{document_text, open_document, save_document};
+use inbetween::document_session::{document_text, open_document, save_document};
 use inbetween::history::{EditorCommand, History};
 use inbetween::onion::{Ghost, OnionCache, OnionRecord, OnionSkins};
 use inbetween::viewport::camera::CanvasCamera;

@@ -2,7 +2,7 @@
 //! frame of an animation, one undo; a plain drag on the marker moves the shape.
 
 use bevy::prelude::*;
-use inbetween::document::session::document_text;
+use inbetween::document_session::document_text;
 use inbetween::tools::Tool;
 use inbetween_keyframes::KeyframeClock;
 use inbetween_shapes::ShapeId;

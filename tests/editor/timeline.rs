@@ -328,7 +328,7 @@ fn the_wheel_scrolls_rows_and_zooms_and_pans_frames() {
     let doc = inbetween::headless::generated_document(300, 400);
     let path = crate::harness::fresh_dir("timeline-nav").join("many.inb.ron");
     std::fs::write(&path, inbetween_scene::to_ron_string(&doc)).expect("write");
-    inbetween::document::session::open_document(editor.app.world_mut(), &path).expect("opens");
+    inbetween::document_session::open_document(editor.app.world_mut(), &path).expect("opens");
     editor.frames(5);
     let before = layout(&editor);
     assert!(before.rows.len() >= 3, "{:?}", before.rows);
@@ -388,7 +388,7 @@ fn the_wheel_scrolls_rows_and_zooms_and_pans_frames() {
 
 #[test]
 fn bezier_from_the_key_menu_bends_the_in_betweens_and_one_undo_restores_the_bytes() {
-    use inbetween::document::session::document_text;
+    use inbetween::document_session::document_text;
     use inbetween::ui::timeline::timing_choices;
     use inbetween_keyframes::HandleKind;
     // The dope sheet's menu offers the graph editor's interpolations.

@@ -116,7 +116,7 @@ fn the_page_stays_behind_and_the_camera_sees_shapes_at_any_z() {
     }
     let path = crate::harness::fresh_dir("far-z").join("far.inb.ron");
     std::fs::write(&path, inbetween_scene::to_ron_string(&doc)).expect("write");
-    inbetween::document::session::open_document(editor.app.world_mut(), &path).expect("opens");
+    inbetween::document_session::open_document(editor.app.world_mut(), &path).expect("opens");
     editor.frames(3);
     let world = editor.app.world_mut();
     let page_z = world

@@ -11,11 +11,10 @@ use crate::tools::vertex::vertex_handles;
 use crate::tools::{
     ActiveTool, HANDLE_RADIUS_PX, ROTATE_OFFSET_PX, ShapeQuery, Tool, frame_shapes,
 };
-use crate::viewport::CanvasView;
+use crate::view::CanvasView;
 
 pub(crate) const ACCENT: Color = Color::srgb(0.05, 0.5, 1.0);
-/// Handles have a dark ring so they show on light and dark fills alike.
-pub(crate) const HANDLE_RING: Color = Color::srgb(0.08, 0.08, 0.1);
+pub(crate) use crate::view::HANDLE_RING;
 
 fn closed(points: &[Vec2]) -> impl Iterator<Item = Vec2> + '_ {
     points.iter().copied().chain(points.first().copied())

@@ -7,8 +7,8 @@ use std::time::{Duration, Instant};
 use bevy::prelude::*;
 use inbetween_shapes::ShapeId;
 
-use super::files::write_atomic;
-use super::{DocumentSettings, ShapeIndex};
+use crate::document::files::write_atomic;
+use crate::document::{DocumentSettings, ShapeIndex};
 use crate::history::History;
 use crate::selection::Selection;
 
@@ -72,7 +72,7 @@ pub fn document_file(world: &mut World) -> inbetween_scene::SceneFile {
         fps: settings.fps,
         frames: settings.frames,
         onion: world
-            .get_resource::<crate::onion::OnionSkins>()
+            .get_resource::<crate::document::OnionSkins>()
             .map(|o| o.0)
             .unwrap_or_default(),
     };
@@ -110,22 +110,31 @@ pub fn replace_document(world: &mut World, file: &inbetween_scene::SceneFile) {
         settings.fps = file.fps;
         settings.frames = file.frames;
     }
-    if let Some(mut onion) = world.get_resource_mut::<crate::onion::OnionSkins>() {
+    if let Some(mut onion) = world.get_resource_mut::<crate::document::OnionSkins>() {
         onion.0 = file.onion;
     }
-    crate::onion::forget(world);
     world.resource_mut::<History>().reset();
     world.resource_mut::<Selection>().clear();
-    crate::actions::cancel_drags(world);
-    // Another document starts at its first frame, with its page in view.
+    // Another document starts at its first frame.
     if let Some(mut clock) = world.get_resource_mut::<inbetween_keyframes::KeyframeClock>() {
         clock.pause();
         clock.seek_frame(0);
         clock.request_resample();
     }
-    if let Some(mut view) = world.get_resource_mut::<crate::viewport::CanvasView>() {
-        view.fit(Vec2::from_array(file.page_size));
-    }
+    // What shows or edits the old document lets go of it (gestures, ghosts, the view).
+    world.trigger(DocumentReplaced {
+        page_size: Vec2::from_array(file.page_size),
+    });
+    world.flush();
+}
+
+/// Triggered when another document has replaced the open one (open, new, recover). Observers
+/// above the model let go of the old one: gestures are dropped (not restored: their shapes are
+/// gone), onion skins forget their cache, the view fits the new page.
+#[derive(Event, Debug, Clone, Copy)]
+pub struct DocumentReplaced {
+    /// The new document's page size.
+    pub page_size: Vec2,
 }
 
 /// Starts a new, empty document.
@@ -412,12 +421,7 @@ impl Plugin for DocumentPlugin {
         app.init_resource::<OpenDocument>()
             .init_resource::<RecentFiles>()
             .init_resource::<Autosave>()
-            .init_resource::<crate::actions::FileFlow>()
             .add_systems(Startup, (load_recent, find_recovery))
-            .add_systems(
-                PreUpdate,
-                crate::input::read_window_requests.in_set(crate::EditorSystems::Input),
-            )
             .add_systems(
                 Update,
                 (update_title, autosave).in_set(crate::EditorSystems::Overlay),

@@ -8,11 +8,11 @@
 use bevy::prelude::*;
 use inbetween_ik::Joint;
 
-use super::CanvasView;
 use super::overlay::{ACCENT, HANDLE_RING};
 use crate::tools::ik_handle::{IkHandleTool, IkToolSettings};
 use crate::tools::joint::{JointTool, picked_parent};
 use crate::tools::{ActiveTool, ShapeQuery, Tool};
+use crate::view::CanvasView;
 
 /// Bone colour.
 const BONE: Color = Color::srgb(1.0, 0.62, 0.12);
