@@ -6,7 +6,14 @@
 //! its translation track sampled at `f` and `W_parent(f) = L_root(f) * ... * L_parent(f)` the
 //! ancestors' local transforms, each composed from its own tracks sampled at `f` (its current
 //! `Transform` for a channel it does not animate), exactly as `KeyframePlugin` and Bevy's
-//! propagation would place it at that frame. IK chains, solved after sampling, are not replayed.
+//! propagation would place it at that frame.
+//!
+//! A shape an IK chain moves (a link of a chain or a shape hanging from one) is placed where IK
+//! puts it: its dots come from the sampler export, bake and onion skins use
+//! ([`crate::export::frames::DocumentFrames`]: keyframes, then IK, then propagation, as a game
+//! runs them), for every frame of the document, and a selected chain link shows its path even
+//! without a translation track. Those paths are sampled again when the history changes, not on
+//! every preview of a drag (sampling the whole document is too slow for that).
 //!
 //! Each path is cached per shape with a stamp of what it depends on (the change ticks of the
 //! tracks of the shape and its ancestors, and the ancestors' unanimated channels), and rebuilt
@@ -442,18 +449,154 @@ pub fn draw_hover_label(mut contexts: EguiContexts, paths: Res<MotionPaths>) -> 
     Ok(())
 }
 
+/// The IK-driven paths last sampled, and what they were sampled from.
+#[derive(Resource, Default)]
+pub struct IkPathCache {
+    /// The history state and the shapes sampled; `None` after another document replaced it.
+    key: Option<((Option<u64>, usize), Vec<ShapeId>)>,
+    /// Each shape's world pivot at every frame from 0.
+    points: HashMap<ShapeId, Vec<Vec2>>,
+    /// How many times the document was sampled (for tests: not every frame).
+    pub samplings: u64,
+}
+
+/// The selected shapes an IK chain moves: links from each chain's effector up to its root, and
+/// the shapes hanging from them.
+fn ik_driven(world: &mut World, selected: &[ShapeId]) -> Vec<ShapeId> {
+    let chains = crate::chains::chain_records(world);
+    if chains.is_empty() {
+        return Vec::new();
+    }
+    let index = world.resource::<ShapeIndex>();
+    let parent = |e: Entity| world.get::<ChildOf>(e).map(|c| c.parent());
+    let mut links = std::collections::HashSet::new();
+    for c in &chains {
+        let (Some(mut e), Some(root)) =
+            (index.get(ShapeId(c.effector)), index.get(ShapeId(c.root)))
+        else {
+            continue;
+        };
+        for _ in 0..MAX_DEPTH {
+            links.insert(e);
+            if e == root {
+                break;
+            }
+            match parent(e) {
+                Some(p) => e = p,
+                None => break,
+            }
+        }
+    }
+    let mut out: Vec<ShapeId> = selected
+        .iter()
+        .copied()
+        .filter(|id| {
+            let Some(mut e) = index.get(*id) else {
+                return false;
+            };
+            for _ in 0..MAX_DEPTH {
+                if links.contains(&e) {
+                    return true;
+                }
+                match parent(e) {
+                    Some(p) => e = p,
+                    None => return false,
+                }
+            }
+            false
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// Places the paths of IK-driven shapes where IK puts them (see the module docs), sampling the
+/// document again only when the history or the shapes shown changed.
+pub fn sample_ik_driven_paths(world: &mut World) {
+    if !world.resource::<MotionPaths>().enabled {
+        return;
+    }
+    let selected = world.resource::<Selection>().0.clone();
+    let driven = ik_driven(world, &selected);
+    if driven.is_empty() {
+        return;
+    }
+    let key = (
+        world.resource::<crate::history::History>().state(),
+        driven.clone(),
+    );
+    if world.resource::<IkPathCache>().key.as_ref() != Some(&key) {
+        let file = crate::document_session::document_file(world);
+        let mut points: HashMap<ShapeId, Vec<Vec2>> = HashMap::new();
+        match crate::export::frames::DocumentFrames::new(&file, Color::WHITE, false) {
+            Ok(mut sampler) => {
+                for f in 0..file.frames.min(MAX_PATH_FRAMES) {
+                    for s in sampler.sample(f64::from(f)) {
+                        if driven.contains(&ShapeId(s.id)) {
+                            points
+                                .entry(ShapeId(s.id))
+                                .or_default()
+                                .push(s.translation.truncate());
+                        }
+                    }
+                }
+            }
+            Err(e) => warn!("motion paths: {e}"),
+        }
+        let mut cache = world.resource_mut::<IkPathCache>();
+        cache.key = Some(key);
+        cache.points = points;
+        cache.samplings += 1;
+    }
+    let cache = world.resource::<IkPathCache>();
+    let sampled: Vec<(ShapeId, Vec<Vec2>)> = driven
+        .iter()
+        .filter_map(|id| cache.points.get(id).map(|p| (*id, p.clone())))
+        .collect();
+    let mut paths = world.resource_mut::<MotionPaths>();
+    for (id, points) in sampled {
+        let path = paths.paths.entry(id).or_insert_with(|| MotionPath {
+            stamp: Vec::new(),
+            kind: PathKind::Linear,
+            first_frame: 0,
+            points: Vec::new(),
+            outline: Vec::new(),
+            keys: Vec::new(),
+        });
+        // The keys sit on the sampled dots of their frames (where the shape is at that frame).
+        for k in &mut path.keys {
+            if let Some(p) = points.get(k.frame as usize) {
+                k.world = *p;
+            }
+        }
+        path.first_frame = 0;
+        path.points = points;
+    }
+}
+
 /// Motion paths: the cache, its drawing and the hover label.
 pub struct MotionPathPlugin;
 
 impl Plugin for MotionPathPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<MotionPaths>()
+            .init_resource::<IkPathCache>()
+            .add_observer(
+                |_: On<crate::document_session::DocumentReplaced>,
+                 mut cache: ResMut<IkPathCache>| {
+                    cache.key = None;
+                },
+            )
             .init_gizmo_group::<MotionDotGizmos>()
             .init_gizmo_group::<MotionKeyGizmos>()
             .add_systems(Startup, configure_dots)
             .add_systems(
                 PostUpdate,
-                (update_motion_paths, draw_motion_paths)
+                (
+                    update_motion_paths,
+                    sample_ik_driven_paths,
+                    draw_motion_paths,
+                )
                     .chain()
                     .in_set(crate::EditorSystems::Gizmos),
             )

@@ -541,3 +541,54 @@ fn bad_motion_input_is_refused_or_stays_finite() {
     editor.frames(1);
     assert_eq!(editor.last_error(), Some(reason));
 }
+
+/// The hand of the two-link arm is moved by IK only (it has no translation track): selected, it
+/// shows a path, and its dots are where the sampler export and bake use puts it at each frame,
+/// keyframes then IK. The document is sampled once, not every frame.
+#[test]
+fn an_ik_driven_shape_shows_where_ik_puts_it() {
+    use inbetween::viewport::motion_path::IkPathCache;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/examples/two_link_arm.inb.ron");
+    let file = inbetween::document_session::read_document(&path).expect("the example");
+    let mut editor = Editor::new();
+    editor
+        .app
+        .world_mut()
+        .write_message(inbetween::actions::EditorAction::OpenPath(path));
+    editor.frames(2);
+    let hand = ShapeId(4);
+    editor
+        .app
+        .world_mut()
+        .resource_mut::<inbetween::selection::Selection>()
+        .set_single(hand);
+    editor.frames(3);
+    let points = editor.app.world().resource::<MotionPaths>().paths[&hand]
+        .points
+        .clone();
+    assert_eq!(points.len() as u32, file.frames);
+    let mut sampler =
+        inbetween::export::frames::DocumentFrames::new(&file, Color::WHITE, false).expect("frames");
+    for (f, p) in points.iter().enumerate() {
+        let at = sampler
+            .sample(f as f64)
+            .into_iter()
+            .find(|s| s.id == hand.0)
+            .expect("the hand")
+            .translation
+            .truncate();
+        assert_near(*p, at, 1e-3);
+    }
+    let (lo, hi) = points.iter().fold((points[0], points[0]), |(lo, hi), p| {
+        (lo.min(*p), hi.max(*p))
+    });
+    assert!(hi.distance(lo) > 20.0, "IK moves the hand: {lo} to {hi}");
+    let samplings = editor.app.world().resource::<IkPathCache>().samplings;
+    editor.frames(10);
+    assert_eq!(
+        editor.app.world().resource::<IkPathCache>().samplings,
+        samplings,
+        "sampled again only when the document changes"
+    );
+}
