@@ -756,3 +756,86 @@ fn handles_are_picked_by_click_shift_click_and_box_v_sets_their_type_and_t_the_i
     editor.frames(1);
     assert_eq!(document_text(editor.app.world_mut()), text);
 }
+
+/// A modal S scale and a handle drag, each abandoned halfway (Escape, then the window losing
+/// focus), leave the document's bytes and the history as they were.
+#[test]
+fn a_scale_or_a_handle_drag_cancelled_halfway_changes_nothing() {
+    let history = |editor: &Editor| {
+        editor
+            .app
+            .world()
+            .resource::<inbetween::history::History>()
+            .len()
+    };
+    let (mut editor, id) = rotating_rectangle(&[10, 12, 14, 16]);
+    editor.go_to(10);
+    let dots: Vec<Vec2> = [10, 12, 14, 16]
+        .iter()
+        .map(|f| key_at(&editor, (id, Channel::Rotation, *f), 0))
+        .collect();
+    box_select(&mut editor, &dots);
+    editor.frames(1);
+    let text = document_text(editor.app.world_mut());
+    let entries = history(&editor);
+    let l = layout(&editor);
+    let x10 = l.view.x_of(10.0);
+    let y = (l.view.rect[1] + l.view.rect[3]) / 2.0 + 40.0;
+    let d = 2.0 * l.view.px_per_frame() as f32;
+    editor.move_to(Vec2::new(x10 + d, y));
+    editor.tap(KeyCode::KeyS);
+    editor.move_to(Vec2::new(x10 + 2.0 * d, y));
+    editor.frames(1);
+    assert_ne!(
+        document_text(editor.app.world_mut()),
+        text,
+        "the scale previews"
+    );
+    editor.tap(KeyCode::Escape);
+    editor.frames(2);
+    assert!(
+        document_text(editor.app.world_mut()) == text,
+        "Escape: the keys are back"
+    );
+    assert_eq!(history(&editor), entries);
+
+    // A Bezier handle of the first key, dragged halfway, then the window loses focus.
+    let first = (id, Channel::Rotation, 10);
+    editor.click(key_at(&editor, first, 0));
+    editor
+        .app
+        .world_mut()
+        .write_message(EditorAction::SetKeyTiming(Timing::Bezier));
+    editor.frames(3);
+    let text = document_text(editor.app.world_mut());
+    let entries = history(&editor);
+    let handle = layout(&editor)
+        .handle_pos(first, 0, Side::Right)
+        .expect("the selected Bezier key's handle");
+    let from = Vec2::new(handle.x, handle.y);
+    editor.move_to(from);
+    editor.press(MouseButton::Left);
+    for i in 1..=4 {
+        editor.move_to(from - Vec2::new(0.0, 10.0 * i as f32));
+    }
+    editor.frames(2);
+    assert_ne!(
+        document_text(editor.app.world_mut()),
+        text,
+        "the handle previews"
+    );
+    let window = editor.window();
+    editor.send(bevy::window::WindowFocused {
+        window,
+        focused: false,
+    });
+    editor.frames(1);
+    editor.move_to(from - Vec2::new(0.0, 60.0));
+    editor.release(MouseButton::Left);
+    editor.frames(2);
+    assert!(
+        document_text(editor.app.world_mut()) == text,
+        "focus lost: the handle is back"
+    );
+    assert_eq!(history(&editor), entries);
+}
