@@ -8,7 +8,6 @@ use inbetween::document::ShapeIndex;
 use inbetween::document_session::{document_file, document_text};
 use inbetween::export::frames::DocumentFrames;
 use inbetween::tools::Tool;
-use inbetween::ui::Panels;
 use inbetween_keyframes::Timing;
 use inbetween_keyframes::prelude::EaseFunction;
 use inbetween_shapes::ShapeId;
@@ -27,20 +26,7 @@ fn tracks(editor: &Editor, id: ShapeId) -> TrackSet {
 }
 
 fn key_screen(editor: &Editor, id: ShapeId, frame: u32) -> Vec2 {
-    let l = editor
-        .app
-        .world()
-        .resource::<Panels>()
-        .timeline
-        .layout
-        .clone();
-    let (_, _, y) = l
-        .rows
-        .iter()
-        .find(|(i, c, _)| *i == id && c.is_none())
-        .copied()
-        .expect("the shape's row");
-    Vec2::new(l.x_of(frame), y)
+    editor.dope_sheet_key(id, frame)
 }
 
 /// World positions of the shape at `frames`, as a game computes them.

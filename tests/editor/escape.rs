@@ -6,7 +6,6 @@ use bevy::prelude::*;
 use bevy::window::WindowFocused;
 use inbetween::history::History;
 use inbetween::tools::Tool;
-use inbetween::ui::Panels;
 use inbetween_keyframes::Channel;
 use inbetween_shapes::ShapeId;
 
@@ -151,21 +150,8 @@ fn a_timeline_retime_cancelled_halfway_changes_nothing() {
         editor.go_to(12);
         editor.drag_world(Vec2::new(10.0, 10.0), Vec2::new(250.0, 10.0));
         editor.frames(2);
-        let layout = editor
-            .app
-            .world()
-            .resource::<Panels>()
-            .timeline
-            .layout
-            .clone();
-        let (_, _, y) = layout
-            .rows
-            .iter()
-            .find(|(i, c, _)| *i == id && c.is_none())
-            .copied()
-            .expect("the shape's row");
-        let from = Vec2::new(layout.x_of(12), y);
-        let to = Vec2::new(layout.x_of(36), y);
+        let from = editor.dope_sheet_key(id, 12);
+        let to = editor.dope_sheet_key(id, 36);
         cancelled_halfway(&mut editor, "retime", from, to, how);
         let keys = inbetween::animation::tracks_of(editor.app.world(), editor.entity(id));
         assert_eq!(keys.frames(Channel::Translation), vec![0, 12]);

@@ -415,6 +415,24 @@ impl Editor {
             .clone()
     }
 
+    /// Where the dope sheet draws the key of `id`'s shape row at `frame` (screen).
+    pub fn dope_sheet_key(&self, id: ShapeId, frame: u32) -> Vec2 {
+        let l = self
+            .app
+            .world()
+            .resource::<inbetween::ui::Panels>()
+            .timeline
+            .layout
+            .clone();
+        let (_, _, y) = l
+            .rows
+            .iter()
+            .find(|(i, c, _)| *i == id && c.is_none())
+            .copied()
+            .expect("the shape's row");
+        Vec2::new(l.x_of(frame), y)
+    }
+
     /// Applies and records a command, as a panel would (for setting up a scene).
     pub fn execute(&mut self, command: inbetween::history::EditorCommand) {
         inbetween::history::execute(self.app.world_mut(), command).expect("the command applies");
