@@ -61,11 +61,13 @@ impl EditSession {
             .map(SubmitCommand::preview)
     }
 
-    /// True while the drag of a cancelled gesture goes on (`button_down`): a widget still being
-    /// dragged must not start the gesture again until the button is let go.
+    /// True while the drag of a cancelled gesture goes on, up to and including the frame its
+    /// button comes up (`button_down` false): a widget still being dragged, or reporting the
+    /// drag's last change on release, must not start the gesture again.
     pub fn held_after_cancel(&mut self, button_down: bool) -> bool {
+        let held = self.cancelled;
         self.cancelled &= button_down;
-        self.cancelled
+        held
     }
 
     /// [`cancel`](Self::cancel) into `restore`; true when a gesture was open.
@@ -231,6 +233,20 @@ mod tests {
             s.cancel().is_none(),
             "a committed gesture has nothing to cancel"
         );
+    }
+
+    #[test]
+    fn a_cancelled_drag_is_held_through_its_release() {
+        let mut s = EditSession::default();
+        assert!(!s.held_after_cancel(true), "nothing was cancelled");
+        s.preview(EditorCommand::SetTiming {
+            before: (24, 10),
+            after: (30, 10),
+        });
+        s.cancel();
+        assert!(s.held_after_cancel(true), "still dragging");
+        assert!(s.held_after_cancel(false), "the release frame");
+        assert!(!s.held_after_cancel(false), "after the release");
     }
 
     #[test]

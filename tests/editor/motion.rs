@@ -592,3 +592,89 @@ fn an_ik_driven_shape_shows_where_ik_puts_it() {
         "sampled again only when the document changes"
     );
 }
+
+/// A drag of the Cardinal tension slider previews; cancelled halfway (what Escape and focus loss
+/// do through `cancel_all`), it gives the preview that puts the track back, and the rest of the
+/// drag records nothing.
+#[test]
+fn a_tension_drag_cancelled_halfway_restores_and_records_nothing() {
+    let mut editor = Editor::new();
+    let id = animated_shape(
+        &mut editor,
+        &[
+            (0, Vec2::ZERO),
+            (12, Vec2::new(120.0, 60.0)),
+            (24, Vec2::new(240.0, 0.0)),
+        ],
+    );
+    choose(&mut editor, id, "Linear", "Cardinal");
+    let before = tracks(&editor, id);
+    let state: State = (MotionSection::default(), id, before.clone(), Vec::new());
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(300.0, 500.0))
+        .build_ui_state(
+            |ui, s: &mut State| {
+                let intents = s.0.ui(ui, Some((s.1, &s.2)), true);
+                s.3.extend(intents);
+            },
+            state,
+        );
+    harness.run();
+    let at = harness
+        .get_all_by_role(egui::accesskit::Role::Slider)
+        .next()
+        .expect("the tension slider")
+        .rect()
+        .center();
+    let button = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    harness.event(egui::Event::PointerMoved(at));
+    harness.event(button(at, true));
+    harness.run();
+    for dx in [15.0, 30.0] {
+        harness.event(egui::Event::PointerMoved(at + egui::vec2(dx, 0.0)));
+        harness.run();
+    }
+    assert!(
+        harness
+            .state()
+            .3
+            .iter()
+            .any(|i| matches!(i, UiIntent::Submit(s) if s.preview)),
+        "the drag previews"
+    );
+    let mut restore = Vec::new();
+    assert!(
+        harness.state_mut().0.cancel(&mut restore),
+        "a gesture was open"
+    );
+    match restore.as_slice() {
+        [r] => {
+            assert!(r.preview);
+            let EditorCommand::SetTracks(c) = &r.command else {
+                panic!("{:?}", r.command)
+            };
+            assert_eq!(c[0].after, before, "the track as it was");
+        }
+        other => panic!("one restore, got {other:?}"),
+    }
+    harness.state_mut().3.clear();
+    harness.event(egui::Event::PointerMoved(at + egui::vec2(45.0, 0.0)));
+    harness.run();
+    harness.event(button(at + egui::vec2(45.0, 0.0), false));
+    harness.run();
+    harness.run();
+    assert!(
+        harness
+            .state()
+            .3
+            .iter()
+            .all(|i| !matches!(i, UiIntent::Submit(_))),
+        "after the cancel the drag changes nothing: {:?}",
+        harness.state().3
+    );
+}

@@ -337,3 +337,89 @@ fn settings_survive_save_and_load_and_a_document_without_them_saves_byte_identic
     act(&mut other, EditorAction::SelectAll);
     assert!(!ghosts(&mut other).is_empty());
 }
+
+/// A drag of an onion-skin slider previews; cancelled halfway (Escape, focus loss), it gives the
+/// preview that puts the settings back, and the rest of the drag records nothing.
+#[test]
+fn an_onion_slider_drag_cancelled_halfway_restores_and_records_nothing() {
+    use bevy_egui::egui;
+    use egui_kittest::Harness;
+    use egui_kittest::kittest::Queryable;
+    use inbetween::ui::UiIntent;
+    use inbetween::ui::onion::OnionPanel;
+    type State = (OnionPanel, OnionRecord, Vec<UiIntent>);
+    let current = OnionRecord {
+        enabled: true,
+        ..OnionRecord::default()
+    };
+    let mut panel = OnionPanel::default();
+    panel.open = true;
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(700.0, 500.0))
+        .build_ui_state(
+            |ui, s: &mut State| {
+                let intents = s.0.ui(ui.ctx(), &s.1);
+                s.2.extend(intents);
+            },
+            (panel, current, Vec::new()),
+        );
+    harness.run();
+    let at = harness
+        .get_all_by_role(egui::accesskit::Role::Slider)
+        .next()
+        .expect("the ghosts-before slider")
+        .rect()
+        .center();
+    let button = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    harness.event(egui::Event::PointerMoved(at));
+    harness.event(button(at, true));
+    harness.run();
+    for dx in [20.0, 40.0] {
+        harness.event(egui::Event::PointerMoved(at + egui::vec2(dx, 0.0)));
+        harness.run();
+    }
+    assert!(
+        harness
+            .state()
+            .2
+            .iter()
+            .any(|i| matches!(i, UiIntent::Submit(s) if s.preview)),
+        "the drag previews"
+    );
+    let mut restore = Vec::new();
+    assert!(
+        harness.state_mut().0.cancel(&mut restore),
+        "a gesture was open"
+    );
+    match restore.as_slice() {
+        [r] => {
+            assert!(r.preview);
+            assert!(
+                matches!(r.command, EditorCommand::SetOnion { after, .. } if after == current),
+                "{:?}",
+                r.command
+            );
+        }
+        other => panic!("one restore, got {other:?}"),
+    }
+    harness.state_mut().2.clear();
+    harness.event(egui::Event::PointerMoved(at + egui::vec2(60.0, 0.0)));
+    harness.run();
+    harness.event(button(at + egui::vec2(60.0, 0.0), false));
+    harness.run();
+    harness.run();
+    assert!(
+        harness
+            .state()
+            .2
+            .iter()
+            .all(|i| !matches!(i, UiIntent::Submit(_))),
+        "after the cancel the drag changes nothing: {:?}",
+        harness.state().2
+    );
+}
