@@ -18,6 +18,9 @@ pub enum EditorAction {
     DeleteSelection,
     /// Abandon the drag in progress, or else clear the selection (Escape).
     Cancel,
+    /// Abandon the gestures in progress and keep the selection (Escape while a panel has the
+    /// keyboard: a field being edited, a graph being dragged).
+    CancelGestures,
     /// Undo the last command.
     Undo,
     /// Redo the last undone command.

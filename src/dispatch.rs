@@ -47,6 +47,9 @@ pub fn handle_actions(world: &mut World) {
                     }
                 }
             }
+            EditorAction::CancelGestures => {
+                cancel_drags(world);
+            }
             EditorAction::Cancel => {
                 if !cancel_drags(world) {
                     world.resource_mut::<Selection>().clear();
@@ -312,6 +315,14 @@ pub fn drop_gestures_of_replaced_document(
 /// Abandons every gesture (tools and panels), applying the previews that restore the document.
 /// True if there was one.
 pub fn cancel_drags(world: &mut World) -> bool {
+    // Previews still queued (a panel sends its own in its pass, applied the next frame) belong
+    // to the gestures being cancelled: applied after the restores, they would undo them.
+    if let Some(mut queued) = world.get_resource_mut::<Messages<crate::history::SubmitCommand>>() {
+        let kept: Vec<_> = queued.drain().filter(|s| !s.preview).collect();
+        for s in kept {
+            queued.write(s);
+        }
+    }
     let mut restore = Vec::new();
     let any = crate::edit_session::cancel_all(world, &mut restore);
     for mut s in restore {

@@ -375,7 +375,15 @@ pub fn read_shortcuts(
     let taken = panel_keys.as_deref().map_or(&[][..], |p| p.0.as_slice());
     for input in keyboard.read() {
         let down = input.state == ButtonState::Pressed;
-        if held.track(input.key_code, down) || input.repeat || egui_has_keyboard {
+        if held.track(input.key_code, down) || input.repeat {
+            continue;
+        }
+        if egui_has_keyboard {
+            // A panel has the keys; Escape still abandons the gesture under way (a widget with
+            // the keyboard cannot see the canvas's or the other panels' gestures).
+            if down && input.key_code == KeyCode::Escape {
+                actions.write(EditorAction::CancelGestures);
+            }
             continue;
         }
         let modifiers = held.now();

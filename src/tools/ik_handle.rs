@@ -16,7 +16,6 @@ use inbetween_ik::{IkOutcome, IkSolver, IkWorkspace, Joint, Rig, SolveParams, Ta
 use inbetween_shapes::ShapeId;
 
 use super::{ActiveTool, ShapeQuery, Tool, ancestors, entity_of, topmost_at, world_affine};
-use crate::actions::EditorAction;
 use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
 use crate::input::{PointerEvent, PointerKind};
@@ -177,7 +176,6 @@ fn chain_of(
 pub fn run_ik_tool(
     mut state: ResMut<IkHandleTool>,
     mut events: MessageReader<PointerEvent>,
-    mut actions: MessageReader<EditorAction>,
     shapes: ShapeQuery,
     joints: Query<&Joint>,
     settings: Res<IkToolSettings>,
@@ -186,23 +184,8 @@ pub fn run_ik_tool(
     mut workspace: Local<IkWorkspace>,
     mut submit: MessageWriter<SubmitCommand>,
 ) {
-    // Escape, another tool, undo or redo abandon the drag.
-    let abandon = actions.read().any(|a| {
-        matches!(
-            a,
-            EditorAction::Cancel
-                | EditorAction::SelectTool(_)
-                | EditorAction::Undo
-                | EditorAction::Redo
-        )
-    });
-    if abandon || active.0 != Tool::IkHandle {
-        let mut restore = Vec::new();
-        cancel(&mut state, &mut restore);
-        for s in restore {
-            submit.write(s);
-        }
-    }
+    // Escape, another tool, undo and redo abandon the drag through `cancel_all`, with every
+    // other gesture.
     if active.0 != Tool::IkHandle {
         events.clear();
         return;

@@ -678,3 +678,64 @@ fn a_tension_drag_cancelled_halfway_restores_and_records_nothing() {
         harness.state().3
     );
 }
+
+/// A speed key dragged halfway, then Escape: the document's bytes and the history are as before.
+#[test]
+fn a_speed_key_drag_cancelled_halfway_changes_nothing() {
+    let mut editor = Editor::new();
+    let id = animated_shape(
+        &mut editor,
+        &[(0, Vec2::new(-300.0, 0.0)), (40, Vec2::new(300.0, 0.0))],
+    );
+    choose(&mut editor, id, "By key times", "Speed graph");
+    let tabs = editor
+        .app
+        .world()
+        .resource::<inbetween::ui::Panels>()
+        .timeline
+        .speed
+        .layout
+        .tabs;
+    let [x0, y0, x1, y1] = tabs[1];
+    editor.click(Vec2::new((x0 + x1) / 2.0, (y0 + y1) / 2.0));
+    editor.frames(2);
+    let layout = editor
+        .app
+        .world()
+        .resource::<inbetween::ui::Panels>()
+        .timeline
+        .speed
+        .layout
+        .clone();
+    let bytes = document_bytes(&mut editor);
+    let history = editor
+        .app
+        .world()
+        .resource::<inbetween::history::History>()
+        .len();
+    let from = speed_key_screen(&editor, profile_keys(&editor, id)[0]);
+    let to = Vec2::new(from.x, layout.y_of_speed(5.0));
+    editor.move_to(from);
+    editor.press(MouseButton::Left);
+    for i in 1..=4 {
+        editor.move_to(from.lerp(to, i as f32 / 8.0));
+    }
+    editor.frames(1);
+    assert_ne!(document_bytes(&mut editor), bytes, "the drag previews");
+    editor.tap(KeyCode::Escape);
+    editor.move_to(to);
+    editor.release(MouseButton::Left);
+    editor.frames(2);
+    assert!(
+        document_bytes(&mut editor) == bytes,
+        "Escape: the speed key is back"
+    );
+    assert_eq!(
+        editor
+            .app
+            .world()
+            .resource::<inbetween::history::History>()
+            .len(),
+        history
+    );
+}
