@@ -602,6 +602,78 @@ mod inspector_joint {
         );
     }
 
+    /// A drag on the joint's Min limit previews a `SetJoint`; cancelled halfway (Escape, focus
+    /// loss), it gives the preview that puts the joint back, and the release records nothing.
+    #[test]
+    fn a_joint_limit_drag_cancelled_halfway_restores_and_records_nothing() {
+        let limited = Some(inbetween_ik::Joint::Revolute {
+            limits: Some((-std::f32::consts::FRAC_PI_2, std::f32::consts::FRAC_PI_2)),
+        });
+        let mut harness = harness();
+        if let Some(j) = harness.state_mut().0.rig.joint.as_mut() {
+            j.joint = limited;
+        }
+        harness.run();
+        let at = harness
+            .get_all_by_role(egui::accesskit::Role::SpinButton)
+            .find(|n| n.value().is_some_and(|v| v.starts_with("-90")))
+            .expect("the Min limit field")
+            .rect()
+            .center();
+        let button = |pos, pressed| egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        };
+        harness.event(egui::Event::PointerMoved(at));
+        harness.event(button(at, true));
+        harness.run();
+        for dx in [10.0, 20.0] {
+            harness.event(egui::Event::PointerMoved(at + egui::vec2(dx, 0.0)));
+            harness.run();
+        }
+        assert!(
+            harness.state().2.iter().any(|i| matches!(
+                i,
+                UiIntent::Submit(s) if s.preview && matches!(s.command, EditorCommand::SetJoint(_))
+            )),
+            "the drag previews: {:?}",
+            harness.state().2
+        );
+        let mut restore = Vec::new();
+        assert!(
+            harness.state_mut().0.cancel(&mut restore),
+            "a gesture was open"
+        );
+        match restore.as_slice() {
+            [r] => {
+                assert!(r.preview);
+                assert!(
+                    matches!(&r.command, EditorCommand::SetJoint(c) if c.after == limited),
+                    "{:?}",
+                    r.command
+                );
+            }
+            other => panic!("one restore, got {other:?}"),
+        }
+        harness.state_mut().2.clear();
+        harness.event(egui::Event::PointerMoved(at + egui::vec2(30.0, 0.0)));
+        harness.run();
+        harness.event(button(at + egui::vec2(30.0, 0.0), false));
+        harness.run();
+        harness.run();
+        assert!(
+            harness
+                .state()
+                .2
+                .iter()
+                .all(|i| !matches!(i, UiIntent::Submit(_))),
+            "after the cancel the drag changes nothing: {:?}",
+            harness.state().2
+        );
+    }
+
     #[test]
     fn turning_on_limits_records_one_set_joint() {
         let mut harness = harness();
