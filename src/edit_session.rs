@@ -41,11 +41,6 @@ impl EditSession {
         SubmitCommand::record(command)
     }
 
-    /// Ends the gesture by recording its last preview, if it showed one.
-    pub fn commit_shown(&mut self) -> Option<SubmitCommand> {
-        self.shown.take().map(|c| SubmitCommand::record(*c))
-    }
-
     /// Ends the gesture without a change it would record: forgets the preview, which the caller
     /// has already undone or which showed nothing.
     pub fn close(&mut self) {
@@ -226,7 +221,7 @@ mod tests {
         );
         assert!(!s.is_open());
         s.preview(move_to(3.0));
-        let done = s.commit_shown().expect("the last preview");
+        let done = s.commit(move_to(3.0));
         assert!(!done.preview);
         assert_eq!(done.command, move_to(3.0));
         assert!(

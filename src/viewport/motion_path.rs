@@ -452,10 +452,11 @@ pub fn draw_hover_label(mut contexts: EguiContexts, paths: Res<MotionPaths>) -> 
 /// The IK-driven paths last sampled, and what they were sampled from.
 #[derive(Resource, Default)]
 pub struct IkPathCache {
-    /// The history state and the shapes sampled; `None` after another document replaced it.
+    /// The history state and the selection they were found for; `None` after another document
+    /// replaced it.
     key: Option<((Option<u64>, usize), Vec<ShapeId>)>,
-    /// Each shape's world pivot at every frame from 0.
-    points: HashMap<ShapeId, Vec<Vec2>>,
+    /// Each IK-driven selected shape's world pivot at every frame from 0.
+    points: Vec<(ShapeId, Vec<Vec2>)>,
     /// How many times the document was sampled (for tests: not every frame).
     pub samplings: u64,
 }
@@ -510,49 +511,25 @@ fn ik_driven(world: &mut World, selected: &[ShapeId]) -> Vec<ShapeId> {
     out
 }
 
-/// Places the paths of IK-driven shapes where IK puts them (see the module docs), sampling the
-/// document again only when the history or the shapes shown changed.
+/// Places the paths of IK-driven shapes where IK puts them (see the module docs). Which shapes
+/// IK drives, and their dots, are found again only when the history or the selection changed.
 pub fn sample_ik_driven_paths(world: &mut World) {
-    if !world.resource::<MotionPaths>().enabled {
-        return;
-    }
-    let selected = world.resource::<Selection>().0.clone();
-    let driven = ik_driven(world, &selected);
-    if driven.is_empty() {
+    let selected = &world.resource::<Selection>().0;
+    if selected.is_empty() || !world.resource::<MotionPaths>().enabled {
         return;
     }
     let key = (
         world.resource::<crate::history::History>().state(),
-        driven.clone(),
+        selected.clone(),
     );
     if world.resource::<IkPathCache>().key.as_ref() != Some(&key) {
-        let file = crate::document_session::document_file(world);
-        let mut points: HashMap<ShapeId, Vec<Vec2>> = HashMap::new();
-        match crate::export::frames::DocumentFrames::new(&file, Color::WHITE, false) {
-            Ok(mut sampler) => {
-                for f in 0..file.frames.min(MAX_PATH_FRAMES) {
-                    for s in sampler.sample(f64::from(f)) {
-                        if driven.contains(&ShapeId(s.id)) {
-                            points
-                                .entry(ShapeId(s.id))
-                                .or_default()
-                                .push(s.translation.truncate());
-                        }
-                    }
-                }
-            }
-            Err(e) => warn!("motion paths: {e}"),
-        }
+        let points = sample_driven(world, &key.1);
         let mut cache = world.resource_mut::<IkPathCache>();
+        cache.samplings += u64::from(!points.is_empty());
         cache.key = Some(key);
         cache.points = points;
-        cache.samplings += 1;
     }
-    let cache = world.resource::<IkPathCache>();
-    let sampled: Vec<(ShapeId, Vec<Vec2>)> = driven
-        .iter()
-        .filter_map(|id| cache.points.get(id).map(|p| (*id, p.clone())))
-        .collect();
+    let sampled = world.resource::<IkPathCache>().points.clone();
     let mut paths = world.resource_mut::<MotionPaths>();
     for (id, points) in sampled {
         let path = paths.paths.entry(id).or_insert_with(|| MotionPath {
@@ -572,6 +549,31 @@ pub fn sample_ik_driven_paths(world: &mut World) {
         path.first_frame = 0;
         path.points = points;
     }
+}
+
+/// The world pivots at every frame of the selected shapes IK drives, from the one sampler.
+fn sample_driven(world: &mut World, selected: &[ShapeId]) -> Vec<(ShapeId, Vec<Vec2>)> {
+    let driven = ik_driven(world, selected);
+    if driven.is_empty() {
+        return Vec::new();
+    }
+    let file = crate::document_session::document_file(world);
+    let mut sampler = match crate::export::frames::DocumentFrames::new(&file, Color::WHITE, false) {
+        Ok(s) => s,
+        Err(e) => {
+            warn!("motion paths: {e}");
+            return Vec::new();
+        }
+    };
+    let mut points: Vec<(ShapeId, Vec<Vec2>)> = driven.iter().map(|id| (*id, Vec::new())).collect();
+    for f in 0..file.frames.min(MAX_PATH_FRAMES) {
+        for s in sampler.sample(f64::from(f)) {
+            if let Some((_, p)) = points.iter_mut().find(|(id, _)| id.0 == s.id) {
+                p.push(s.translation.truncate());
+            }
+        }
+    }
+    points
 }
 
 /// Motion paths: the cache, its drawing and the hover label.

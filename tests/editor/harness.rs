@@ -439,3 +439,56 @@ impl Editor {
         self.frames(1);
     }
 }
+
+/// Drags the panel widget at `at` halfway (press, two steps right), checks the drag previewed,
+/// abandons it through `cancel` (what `cancel_all` calls on Escape or focus loss), then drags on
+/// and releases and checks that nothing more was sent. Returns the one restore the cancel gave,
+/// for the caller to check against the value before the drag.
+pub fn widget_drag_cancelled_halfway<S>(
+    harness: &mut egui_kittest::Harness<'_, S>,
+    at: bevy_egui::egui::Pos2,
+    intents: impl Fn(&mut S) -> &mut Vec<inbetween::ui::UiIntent>,
+    cancel: impl FnOnce(&mut S, &mut Vec<inbetween::history::SubmitCommand>) -> bool,
+) -> inbetween::history::SubmitCommand {
+    use bevy_egui::egui;
+    use inbetween::ui::UiIntent;
+    let button = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    harness.event(egui::Event::PointerMoved(at));
+    harness.event(button(at, true));
+    harness.run();
+    for dx in [15.0, 30.0] {
+        harness.event(egui::Event::PointerMoved(at + egui::vec2(dx, 0.0)));
+        harness.run();
+    }
+    let sent = intents(harness.state_mut());
+    assert!(
+        sent.iter()
+            .any(|i| matches!(i, UiIntent::Submit(s) if s.preview)),
+        "the drag previews: {sent:?}"
+    );
+    let mut restore = Vec::new();
+    assert!(
+        cancel(harness.state_mut(), &mut restore),
+        "a gesture was open"
+    );
+    let [restore] = <[_; 1]>::try_from(restore).unwrap_or_else(|r| panic!("one restore: {r:?}"));
+    assert!(restore.preview, "a restore is not recorded");
+    intents(harness.state_mut()).clear();
+    let end = at + egui::vec2(45.0, 0.0);
+    harness.event(egui::Event::PointerMoved(end));
+    harness.run();
+    harness.event(button(end, false));
+    harness.run();
+    harness.run();
+    let sent = intents(harness.state_mut());
+    assert!(
+        sent.iter().all(|i| !matches!(i, UiIntent::Submit(_))),
+        "after the cancel the drag changes nothing: {sent:?}"
+    );
+    restore
+}

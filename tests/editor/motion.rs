@@ -64,6 +64,19 @@ fn document_bytes(editor: &mut Editor) -> String {
 
 type State = (MotionSection, ShapeId, TrackSet, Vec<UiIntent>);
 
+/// The inspector's Motion section alone, for the shape `id` with `tracks`.
+fn motion_section(id: ShapeId, tracks: TrackSet) -> Harness<'static, State> {
+    Harness::builder()
+        .with_size(egui::vec2(300.0, 500.0))
+        .build_ui_state(
+            |ui, s: &mut State| {
+                let intents = s.0.ui(ui, Some((s.1, &s.2)), true);
+                s.3.extend(intents);
+            },
+            (MotionSection::default(), id, tracks, Vec::new()),
+        )
+}
+
 /// Opens one of the Motion section's menus (the combo box showing `current`) and picks `choice`
 /// in it, with the shape's tracks as the editor has them; returns the recorded commands.
 fn pick_in_motion_section(
@@ -72,16 +85,7 @@ fn pick_in_motion_section(
     current: &str,
     choice: &str,
 ) -> Vec<EditorCommand> {
-    let state: State = (MotionSection::default(), id, tracks(editor, id), Vec::new());
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(300.0, 500.0))
-        .build_ui_state(
-            |ui, s: &mut State| {
-                let intents = s.0.ui(ui, Some((s.1, &s.2)), true);
-                s.3.extend(intents);
-            },
-            state,
-        );
+    let mut harness = motion_section(id, tracks(editor, id));
     harness.run();
     harness
         .get_all_by_role(egui::accesskit::Role::ComboBox)
@@ -220,6 +224,24 @@ fn speed_key_screen(editor: &Editor, key: SpeedKey) -> Vec2 {
         .point_of(key)
 }
 
+/// Opens the Speed tab by its tab button; returns where it drew the graphs.
+fn open_speed_tab(editor: &mut Editor) -> inbetween::ui::speed::SpeedLayout {
+    let speed = |editor: &Editor| {
+        editor
+            .app
+            .world()
+            .resource::<inbetween::ui::Panels>()
+            .timeline
+            .speed
+            .layout
+            .clone()
+    };
+    let [x0, y0, x1, y1] = speed(editor).tabs[1];
+    editor.click(Vec2::new((x0 + x1) / 2.0, (y0 + y1) / 2.0));
+    editor.frames(2);
+    speed(editor)
+}
+
 fn profile_keys(editor: &Editor, id: ShapeId) -> Vec<SpeedKey> {
     match translation(editor, id).timing_mode() {
         TranslationTiming::SpeedGraph(p) => p.keys().to_vec(),
@@ -239,26 +261,7 @@ fn the_speed_graph_sets_the_speed_frame_by_frame() {
     let keys = profile_keys(&editor, id);
     assert_eq!(keys.len(), 2);
     assert!((keys[0].speed - 15.0).abs() < 1e-3, "{keys:?}");
-    // The Speed tab, by its tab button.
-    let tabs = editor
-        .app
-        .world()
-        .resource::<inbetween::ui::Panels>()
-        .timeline
-        .speed
-        .layout
-        .tabs;
-    let [x0, y0, x1, y1] = tabs[1];
-    editor.click(Vec2::new((x0 + x1) / 2.0, (y0 + y1) / 2.0));
-    editor.frames(2);
-    let layout = editor
-        .app
-        .world()
-        .resource::<inbetween::ui::Panels>()
-        .timeline
-        .speed
-        .layout
-        .clone();
+    let layout = open_speed_tab(&mut editor);
     assert!(
         layout.speed[2] > layout.speed[0],
         "the speed graph was laid out: {layout:?}"
@@ -609,16 +612,7 @@ fn a_tension_drag_cancelled_halfway_restores_and_records_nothing() {
     );
     choose(&mut editor, id, "Linear", "Cardinal");
     let before = tracks(&editor, id);
-    let state: State = (MotionSection::default(), id, before.clone(), Vec::new());
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(300.0, 500.0))
-        .build_ui_state(
-            |ui, s: &mut State| {
-                let intents = s.0.ui(ui, Some((s.1, &s.2)), true);
-                s.3.extend(intents);
-            },
-            state,
-        );
+    let mut harness = motion_section(id, before.clone());
     harness.run();
     let at = harness
         .get_all_by_role(egui::accesskit::Role::Slider)
@@ -626,57 +620,16 @@ fn a_tension_drag_cancelled_halfway_restores_and_records_nothing() {
         .expect("the tension slider")
         .rect()
         .center();
-    let button = |pos, pressed| egui::Event::PointerButton {
-        pos,
-        button: egui::PointerButton::Primary,
-        pressed,
-        modifiers: egui::Modifiers::NONE,
+    let restore = crate::harness::widget_drag_cancelled_halfway(
+        &mut harness,
+        at,
+        |s| &mut s.3,
+        |s, r| s.0.cancel(r),
+    );
+    let EditorCommand::SetTracks(c) = &restore.command else {
+        panic!("{:?}", restore.command)
     };
-    harness.event(egui::Event::PointerMoved(at));
-    harness.event(button(at, true));
-    harness.run();
-    for dx in [15.0, 30.0] {
-        harness.event(egui::Event::PointerMoved(at + egui::vec2(dx, 0.0)));
-        harness.run();
-    }
-    assert!(
-        harness
-            .state()
-            .3
-            .iter()
-            .any(|i| matches!(i, UiIntent::Submit(s) if s.preview)),
-        "the drag previews"
-    );
-    let mut restore = Vec::new();
-    assert!(
-        harness.state_mut().0.cancel(&mut restore),
-        "a gesture was open"
-    );
-    match restore.as_slice() {
-        [r] => {
-            assert!(r.preview);
-            let EditorCommand::SetTracks(c) = &r.command else {
-                panic!("{:?}", r.command)
-            };
-            assert_eq!(c[0].after, before, "the track as it was");
-        }
-        other => panic!("one restore, got {other:?}"),
-    }
-    harness.state_mut().3.clear();
-    harness.event(egui::Event::PointerMoved(at + egui::vec2(45.0, 0.0)));
-    harness.run();
-    harness.event(button(at + egui::vec2(45.0, 0.0), false));
-    harness.run();
-    harness.run();
-    assert!(
-        harness
-            .state()
-            .3
-            .iter()
-            .all(|i| !matches!(i, UiIntent::Submit(_))),
-        "after the cancel the drag changes nothing: {:?}",
-        harness.state().3
-    );
+    assert_eq!(c[0].after, before, "the track as it was");
 }
 
 /// A speed key dragged halfway, then Escape: the document's bytes and the history are as before.
@@ -688,25 +641,7 @@ fn a_speed_key_drag_cancelled_halfway_changes_nothing() {
         &[(0, Vec2::new(-300.0, 0.0)), (40, Vec2::new(300.0, 0.0))],
     );
     choose(&mut editor, id, "By key times", "Speed graph");
-    let tabs = editor
-        .app
-        .world()
-        .resource::<inbetween::ui::Panels>()
-        .timeline
-        .speed
-        .layout
-        .tabs;
-    let [x0, y0, x1, y1] = tabs[1];
-    editor.click(Vec2::new((x0 + x1) / 2.0, (y0 + y1) / 2.0));
-    editor.frames(2);
-    let layout = editor
-        .app
-        .world()
-        .resource::<inbetween::ui::Panels>()
-        .timeline
-        .speed
-        .layout
-        .clone();
+    let layout = open_speed_tab(&mut editor);
     let bytes = document_bytes(&mut editor);
     let history = editor
         .app

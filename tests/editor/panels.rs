@@ -183,59 +183,15 @@ mod inspector_fields {
             .expect("the X field")
             .rect()
             .center();
-        harness.event(egui::Event::PointerMoved(x));
-        harness.event(egui::Event::PointerButton {
-            pos: x,
-            button: egui::PointerButton::Primary,
-            pressed: true,
-            modifiers: egui::Modifiers::NONE,
-        });
-        harness.run();
-        for dx in [10.0, 20.0, 30.0] {
-            harness.event(egui::Event::PointerMoved(x + egui::vec2(dx, 0.0)));
-            harness.run();
-        }
-        let previewed = harness.state().2.iter().any(|i| {
-            matches!(i, UiIntent::Submit(s) if s.preview
-                && matches!(&s.command, EditorCommand::SetTransforms(c) if c[0].after.translation.x != 12.0))
-        });
-        assert!(previewed, "the drag previews: {:?}", harness.state().2);
-        let mut restore = Vec::new();
-        assert!(
-            harness.state_mut().0.cancel(&mut restore),
-            "a gesture was open"
+        let restore = crate::harness::widget_drag_cancelled_halfway(
+            &mut harness,
+            x,
+            |s| &mut s.2,
+            |s, r| s.0.cancel(r),
         );
-        match restore.as_slice() {
-            [r] => {
-                assert!(r.preview, "a restore is not recorded");
-                let EditorCommand::SetTransforms(c) = &r.command else {
-                    panic!("{:?}", r.command)
-                };
-                assert_eq!(c[0].after, Transform::from_xyz(12.0, 34.0, 1.0));
-            }
-            other => panic!("one restore, got {other:?}"),
-        }
-        harness.state_mut().2.clear();
-        for dx in [40.0, 50.0] {
-            harness.event(egui::Event::PointerMoved(x + egui::vec2(dx, 0.0)));
-            harness.run();
-        }
-        harness.event(egui::Event::PointerButton {
-            pos: x + egui::vec2(50.0, 0.0),
-            button: egui::PointerButton::Primary,
-            pressed: false,
-            modifiers: egui::Modifiers::NONE,
-        });
-        harness.run();
-        harness.run();
-        assert!(
-            harness
-                .state()
-                .2
-                .iter()
-                .all(|i| !matches!(i, UiIntent::Submit(_))),
-            "after the cancel the drag changes nothing: {:?}",
-            harness.state().2
-        );
+        let EditorCommand::SetTransforms(c) = &restore.command else {
+            panic!("{:?}", restore.command)
+        };
+        assert_eq!(c[0].after, Transform::from_xyz(12.0, 34.0, 1.0));
     }
 }

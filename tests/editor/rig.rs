@@ -620,57 +620,16 @@ mod inspector_joint {
             .expect("the Min limit field")
             .rect()
             .center();
-        let button = |pos, pressed| egui::Event::PointerButton {
-            pos,
-            button: egui::PointerButton::Primary,
-            pressed,
-            modifiers: egui::Modifiers::NONE,
-        };
-        harness.event(egui::Event::PointerMoved(at));
-        harness.event(button(at, true));
-        harness.run();
-        for dx in [10.0, 20.0] {
-            harness.event(egui::Event::PointerMoved(at + egui::vec2(dx, 0.0)));
-            harness.run();
-        }
-        assert!(
-            harness.state().2.iter().any(|i| matches!(
-                i,
-                UiIntent::Submit(s) if s.preview && matches!(s.command, EditorCommand::SetJoint(_))
-            )),
-            "the drag previews: {:?}",
-            harness.state().2
+        let restore = crate::harness::widget_drag_cancelled_halfway(
+            &mut harness,
+            at,
+            |s| &mut s.2,
+            |s, r| s.0.cancel(r),
         );
-        let mut restore = Vec::new();
         assert!(
-            harness.state_mut().0.cancel(&mut restore),
-            "a gesture was open"
-        );
-        match restore.as_slice() {
-            [r] => {
-                assert!(r.preview);
-                assert!(
-                    matches!(&r.command, EditorCommand::SetJoint(c) if c.after == limited),
-                    "{:?}",
-                    r.command
-                );
-            }
-            other => panic!("one restore, got {other:?}"),
-        }
-        harness.state_mut().2.clear();
-        harness.event(egui::Event::PointerMoved(at + egui::vec2(30.0, 0.0)));
-        harness.run();
-        harness.event(button(at + egui::vec2(30.0, 0.0), false));
-        harness.run();
-        harness.run();
-        assert!(
-            harness
-                .state()
-                .2
-                .iter()
-                .all(|i| !matches!(i, UiIntent::Submit(_))),
-            "after the cancel the drag changes nothing: {:?}",
-            harness.state().2
+            matches!(&restore.command, EditorCommand::SetJoint(c) if c.after == limited),
+            "{:?}",
+            restore.command
         );
     }
 
