@@ -143,7 +143,10 @@ fn bench_motion(c: &mut Criterion) {
         .get(id)
         .expect("shape 1");
     let before = inbetween::animation::tracks_of(app.world(), entity);
-    let track: TranslationTrack = before.translation.clone().expect("a translation track");
+    let track: TranslationTrack = before
+        .get::<TranslationTrack>()
+        .cloned()
+        .expect("a translation track");
     let mut step = 0u32;
     let mut drag = |app: &mut App| {
         step += 1;
@@ -154,7 +157,7 @@ fn bench_motion(c: &mut Criterion) {
         )
         .expect("key 25 moves");
         let mut after = before.clone();
-        after.translation = Some(moved);
+        after.put(moved);
         app.world_mut()
             .write_message(SubmitCommand::preview(EditorCommand::SetTracks(vec![
                 Change {

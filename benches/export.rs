@@ -184,10 +184,11 @@ fn thousand_shapes() -> SceneFile {
             handles: Vec::new(),
             continuity: Vec::new(),
         });
-        doc.tracks.push(TrackRecord::Rotation {
-            shape: id,
-            keys: vec![Key::linear(0, angle), Key::linear(47, angle + 1.0)],
-        });
+        doc.tracks.push(TrackRecord::keyed(
+            Channel::Rotation,
+            id,
+            KeyList::Scalar(vec![Key::linear(0, angle), Key::linear(47, angle + 1.0)]),
+        ));
     }
     doc
 }

@@ -7,8 +7,11 @@
 //! `KeyframePlugin` plays, in the editor and in a game.
 
 use bevy::prelude::*;
-use inbetween_keyframes::{KeyframeClock, Srgba};
-use inbetween_shapes::{Fill, Shape, ShapeId};
+use inbetween_keyframes::{
+    FillTrack, KeyframeClock, PathKey, RotationTrack, ScaleTrack, Srgba, TranslationTrack,
+    VerticesTrack,
+};
+use inbetween_shapes::{Shape, ShapeId};
 
 use crate::document::ShapeIndex;
 use crate::document::angle_of;
@@ -17,39 +20,69 @@ use crate::document::angle_of;
 /// are one list in one order.
 pub use inbetween_scene::schema::Channel;
 
-/// A channel's row label on the timeline.
+/// A channel's row label on the timeline (the registered channel's label).
 pub fn channel_label(channel: Channel) -> &'static str {
-    match channel {
-        Channel::Translation => "Position",
-        Channel::Rotation => "Rotation",
-        Channel::Scale => "Scale",
-        Channel::Vertices => "Vertices",
-        Channel::Fill => "Fill",
-    }
+    inbetween_curves_info(channel).map_or(channel.name(), |c| c.label)
+}
+
+fn inbetween_curves_info(channel: Channel) -> Option<inbetween_keyframes::ChannelInfo> {
+    inbetween_keyframes::registry::entry(channel).map(|e| e.info)
 }
 
 /// A shape's tracks as one value, and what a key records: `inbetween_keyframes`' own types, whose
 /// key edits are written once for every channel.
-pub use inbetween_keyframes::{Pose, TrackQuery, TrackSet, tracks_in, unwrap_near};
+pub use inbetween_keyframes::{Pose, TrackSet, unwrap_near};
 
-/// The pose of a shape from its components.
+/// Every shape's tracks as the tools and panels read them: refreshed from the world before the
+/// tools and before the panels each frame ([`refresh_track_sets`]), each shape's set read again
+/// only when its edit stamp moved. (A system cannot query every registered channel's component
+/// while it also writes others; this is one read of the world per frame instead.)
+#[derive(Resource, Default, Debug)]
+pub struct TrackSets(std::collections::HashMap<Entity, ((u32, u64), TrackSet)>);
+
+impl TrackSets {
+    /// The tracks of `entity` (empty for an entity that is not a shape).
+    pub fn of(&self, entity: Entity) -> TrackSet {
+        self.0
+            .get(&entity)
+            .map(|(_, t)| t.clone())
+            .unwrap_or_default()
+    }
+
+    /// The edit stamp of `entity`'s tracks when they were read.
+    pub fn stamp(&self, entity: Entity) -> (u32, u64) {
+        self.0.get(&entity).map_or((0, 0), |(s, _)| *s)
+    }
+}
+
+/// Brings [`TrackSets`] up to date with the world.
+pub fn refresh_track_sets(world: &mut World) {
+    let mut sets = world.remove_resource::<TrackSets>().unwrap_or_default();
+    let mut shapes = world.query_filtered::<EntityRef, With<ShapeId>>();
+    let mut seen = std::collections::HashSet::new();
+    for e in shapes.iter(world) {
+        let stamp = inbetween_keyframes::registry::edit_stamp(&e);
+        seen.insert(e.id());
+        if sets.0.get(&e.id()).is_none_or(|(s, _)| *s != stamp) {
+            sets.0.insert(e.id(), (stamp, TrackSet::of(&e)));
+        }
+    }
+    sets.0.retain(|e, _| seen.contains(e));
+    world.insert_resource(sets);
+}
+
+/// The pose of a shape from its transform, geometry and fill (no other channel's value).
 pub fn pose_from(transform: &Transform, shape: &Shape, fill: Color) -> Pose {
     let c = fill.to_srgba();
-    Pose {
-        translation: transform.translation.truncate(),
-        rotation: angle_of(transform),
-        scale: transform.scale.truncate(),
-        vertices: match shape {
-            Shape::Quad { vertices } => Some(*vertices),
-            Shape::Ellipse { .. } => None,
-        },
-        fill: Srgba {
-            r: c.red,
-            g: c.green,
-            b: c.blue,
-            a: c.alpha,
-        },
+    let mut pose = Pose::new()
+        .with::<TranslationTrack>(PathKey::at(transform.translation.truncate()))
+        .with::<RotationTrack>(angle_of(transform))
+        .with::<ScaleTrack>(transform.scale.truncate())
+        .with::<FillTrack>(Srgba::new(c.red, c.green, c.blue, c.alpha));
+    if let Shape::Quad { vertices } = shape {
+        pose.set::<VerticesTrack>(*vertices);
     }
+    pose
 }
 
 /// Reads a shape's tracks.
@@ -75,11 +108,7 @@ pub fn set_tracks(world: &mut World, entity: Entity, tracks: &TrackSet) {
 pub fn pose_of(world: &World, id: ShapeId) -> Option<Pose> {
     let entity = world.resource::<ShapeIndex>().get(id)?;
     let e = world.get_entity(entity).ok()?;
-    Some(pose_from(
-        e.get::<Transform>()?,
-        e.get::<Shape>()?,
-        e.get::<Fill>().map_or(Color::WHITE, |f| f.0),
-    ))
+    e.contains::<Shape>().then(|| Pose::of(&e))
 }
 
 /// Whether edits record keys on channels that are not animated yet.
@@ -91,18 +120,14 @@ mod tests {
     use super::*;
 
     fn pose(x: f32) -> Pose {
-        Pose {
-            translation: Vec2::new(x, 0.0),
-            rotation: 0.0,
-            scale: Vec2::ONE,
-            vertices: None,
-            fill: Srgba {
-                r: 1.0,
-                g: 1.0,
-                b: 1.0,
-                a: 1.0,
+        pose_from(
+            &Transform::from_xyz(x, 0.0, 0.0),
+            &Shape::Ellipse {
+                center: Vec2::ZERO,
+                radii: Vec2::ONE,
             },
-        }
+            Color::WHITE,
+        )
     }
 
     #[test]
@@ -117,7 +142,7 @@ mod tests {
         // Moving onto an occupied frame replaces that key.
         t.shift(Channel::Translation, &[15], 5);
         assert_eq!(t.frames(Channel::Translation), vec![0, 20]);
-        let sample = t.translation.as_ref().and_then(|t| t.sample(20.0));
+        let sample = t.get::<TranslationTrack>().and_then(|t| t.sample(20.0));
         assert_eq!(sample, Some(Vec2::new(10.0, 0.0)), "the moved key won");
         let clip = t.extract(&[(Channel::Translation, 0), (Channel::Translation, 20)]);
         t.paste(&clip, 30);
@@ -130,13 +155,12 @@ mod tests {
     fn rotation_keys_unwrap_to_the_short_way() {
         let mut t = TrackSet::default();
         let mut p = pose(0.0);
-        p.rotation = 170f32.to_radians();
+        p.set::<RotationTrack>(170f32.to_radians());
         t.record(0, &p, &[Channel::Rotation]);
-        p.rotation = -170f32.to_radians();
+        p.set::<RotationTrack>(-170f32.to_radians());
         t.record(10, &p, &[Channel::Rotation]);
         let k = t
-            .rotation
-            .as_ref()
+            .get::<RotationTrack>()
             .and_then(|r| r.get(10))
             .map(|k| k.value.to_degrees());
         assert!((k.unwrap_or(0.0) - 190.0).abs() < 1e-3, "{k:?}");

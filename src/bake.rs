@@ -20,8 +20,7 @@
 
 use bevy::prelude::*;
 use inbetween_keyframes::{
-    ChannelTrack, ChannelVisitor, FillTrack, Key, KeyRecord, PathKey, RotationTrack, ScaleTrack,
-    Timing, Track, TrackValue, TranslationTiming, TranslationTrack, VerticesTrack, dispatch,
+    AnyTrack, ChannelTrack, NumberKey, Timing, TranslationTiming, TranslationTrack,
 };
 use inbetween_shapes::ShapeId;
 
@@ -32,41 +31,6 @@ use crate::selection::Selection;
 
 /// The largest N a bake takes (every N-th frame).
 pub const MAX_EVERY: u32 = 1000;
-
-/// A channel track that can say what it shows at a frame, as playback samples it.
-pub trait SampleAt: ChannelTrack {
-    /// The key value that holds the track's value at `frame` (`None` on an empty track).
-    fn value_at_frame(&self, frame: u32) -> Option<Self::Value>;
-    /// The track to bake and the span to bake it over, for a requested span (see the module docs).
-    fn prepare(&self, span: (u32, u32)) -> (Self, (u32, u32)) {
-        (self.clone(), span)
-    }
-}
-
-impl SampleAt for TranslationTrack {
-    fn value_at_frame(&self, frame: u32) -> Option<PathKey> {
-        self.sample(frame as f32).map(PathKey::at)
-    }
-    fn prepare(&self, span: (u32, u32)) -> (Self, (u32, u32)) {
-        if matches!(self.timing_mode(), TranslationTiming::ByKeyTimes) {
-            return (self.clone(), span);
-        }
-        // Sampled under its own timing, then timed by key times.
-        let whole = self.keys().frame_span().unwrap_or(span);
-        (self.clone(), (whole.0.min(span.0), whole.1.max(span.1)))
-    }
-}
-
-macro_rules! sample_at {
-    ($($t:ty),*) => {$(
-        impl SampleAt for $t {
-            fn value_at_frame(&self, frame: u32) -> Option<Self::Value> {
-                self.0.sample(frame as f32)
-            }
-        }
-    )*};
-}
-sample_at!(RotationTrack, ScaleTrack, VerticesTrack, FillTrack);
 
 /// The frames a bake keys over `first..=last` every `every` frames: `first, first + every, ...`
 /// and `last`. Empty when `first > last`; `every` is taken in `1..=`[`MAX_EVERY`].
@@ -82,104 +46,126 @@ pub fn bake_frames(first: u32, last: u32, every: u32) -> Vec<u32> {
 
 /// `keys` baked over `first..=last` on N's (`every`), sampling with `sample` (the smooth motion,
 /// before the change). See the module docs.
-pub fn bake_keys<T: TrackValue>(
-    keys: &Track<T>,
+pub fn bake_keys(
+    keys: &[NumberKey],
     (first, last): (u32, u32),
     every: u32,
-    sample: impl Fn(u32) -> Option<T>,
-) -> Option<Track<T>> {
+    sample: impl Fn(u32) -> Option<Vec<f32>>,
+) -> Option<Vec<NumberKey>> {
     if keys.is_empty() || first >= last {
         return None;
     }
     let frames = bake_frames(first, last, every);
+    let key = |frame: u32, timing: Timing| -> Option<NumberKey> {
+        Some(NumberKey {
+            frame,
+            value: sample(frame)?,
+            timing,
+            sides: Vec::new(),
+        })
+    };
     // Keys outside the span and the key at its end stay as they were, graph handles and all.
-    let mut baked: Vec<KeyRecord<T>> = keys
-        .records()
+    let mut baked: Vec<NumberKey> = keys
+        .iter()
         .filter(|k| k.frame < first || k.frame >= last)
+        .cloned()
         .collect();
     for &frame in &frames[..frames.len() - 1] {
-        let key = Key::new(frame, sample(frame)?, Timing::Step);
-        baked.push(KeyRecord::new(key, Default::default()));
+        baked.push(key(frame, Timing::Step)?);
     }
     // The span's end, when no key was there: the value there leaving as that segment did.
-    if keys.get(last).is_none() {
-        let timing = keys.prev_key(last).map_or(Timing::Linear, |k| k.timing);
-        let key = Key::new(last, sample(last)?, timing);
-        baked.push(KeyRecord::new(key, Default::default()));
+    if !keys.iter().any(|k| k.frame == last) {
+        let timing = keys
+            .iter()
+            .rev()
+            .find(|k| k.frame < last)
+            .map_or(Timing::Linear, |k| k.timing);
+        baked.push(key(last, timing)?);
     }
     baked.sort_by_key(|k| k.frame);
-    Track::from_records(baked).ok()
+    Some(baked)
 }
 
-/// `track` baked over `span` on N's; `None` when there is nothing to bake (an empty track, a span
-/// of one frame).
-pub fn bake_track<C: SampleAt>(track: &C, span: (u32, u32), every: u32) -> Option<C> {
-    let (source, span) = track.prepare(span);
-    let keys = bake_keys(track.track(), span, every, |f| source.value_at_frame(f))?;
-    Some(track.with_track(keys))
-}
-
-/// The keys of `track` at `frames` that leave with [`Timing::Step`] switched to linear.
-pub fn unbake_track<C: ChannelTrack>(track: &C, frames: Option<&[u32]>) -> C {
-    let keys = track.track().records().map(|mut k| {
-        let chosen = frames.is_none_or(|f| f.contains(&k.frame));
-        if chosen && k.timing == Timing::Step {
-            k.timing = Timing::Linear;
-        }
-        k
-    });
-    match Track::from_records(keys) {
-        Ok(keys) => track.with_track(keys),
-        Err(_) => track.clone(),
+/// `track` baked over `span` on N's, whichever channel; `None` when there is nothing to bake
+/// (an empty track, a span of one frame). Each baked value is the track's own sample (a
+/// translation's along its path and timing mode).
+pub fn bake_any(track: &dyn AnyTrack, span: (u32, u32), every: u32) -> Option<Box<dyn AnyTrack>> {
+    let translation = track.as_any().downcast_ref::<TranslationTrack>();
+    let mut span = span;
+    if let Some(t) = translation
+        && !matches!(t.timing_mode(), TranslationTiming::ByKeyTimes)
+    {
+        // Sampled under its own timing over its whole span, then timed by key times.
+        let whole = t.keys().frame_span().unwrap_or(span);
+        span = (whole.0.min(span.0), whole.1.max(span.1));
     }
+    let n = track.component_count();
+    let sample = |f: u32| -> Option<Vec<f32>> {
+        (0..n)
+            .map(|i| track.sample_component(i, f as f32))
+            .collect()
+    };
+    let keys = bake_keys(&track.number_keys(), span, every, sample)?;
+    let baked = track.with_number_keys(keys).ok()?;
+    match baked.as_any().downcast_ref::<TranslationTrack>() {
+        Some(t) => Some(Box::new(
+            t.clone().with_timing_mode(TranslationTiming::ByKeyTimes),
+        )),
+        None => Some(baked),
+    }
+}
+
+/// [`bake_any`] of a typed track.
+pub fn bake_track<C: ChannelTrack>(track: &C, span: (u32, u32), every: u32) -> Option<C> {
+    bake_any(track, span, every)?
+        .as_any()
+        .downcast_ref::<C>()
+        .cloned()
+}
+
+/// The keys at `frames` (every key for `None`) that leave with [`Timing::Step`] switched to
+/// linear.
+pub fn unbake_any(track: &dyn AnyTrack, frames: Option<&[u32]>) -> Option<Box<dyn AnyTrack>> {
+    let keys = track
+        .number_keys()
+        .into_iter()
+        .map(|mut k| {
+            let chosen = frames.is_none_or(|f| f.contains(&k.frame));
+            if chosen && k.timing == Timing::Step {
+                k.timing = Timing::Linear;
+            }
+            k
+        })
+        .collect();
+    track.with_number_keys(keys).ok()
+}
+
+/// [`unbake_any`] of a typed track.
+pub fn unbake_track<C: ChannelTrack>(track: &C, frames: Option<&[u32]>) -> C {
+    unbake_any(track, frames)
+        .and_then(|t| t.as_any().downcast_ref::<C>().cloned())
+        .unwrap_or_else(|| track.clone())
 }
 
 /// One channel of a [`TrackSet`] baked over `span`. Returns whether it changed.
 pub fn bake_channel(set: &mut TrackSet, channel: Channel, span: (u32, u32), every: u32) -> bool {
-    fn go<C: SampleAt>(slot: &mut Option<C>, span: (u32, u32), every: u32) -> bool {
-        let Some(track) = slot.as_ref() else {
-            return false;
-        };
-        match bake_track(track, span, every) {
-            Some(baked) if &baked != track => {
-                *slot = Some(baked);
-                true
-            }
-            _ => false,
+    let Some(track) = set.track(channel) else {
+        return false;
+    };
+    match bake_any(track, span, every) {
+        Some(baked) if !baked.same(track) => {
+            set.put_any(baked);
+            true
         }
-    }
-    // One arm per channel, like `inbetween_keyframes::dispatch`, with the sampling bound.
-    match channel {
-        Channel::Translation => {
-            let changed = go(&mut set.translation, span, every);
-            if changed && let Some(t) = set.translation.as_mut() {
-                t.set_timing_mode(TranslationTiming::ByKeyTimes);
-            }
-            changed
-        }
-        Channel::Rotation => go(&mut set.rotation, span, every),
-        Channel::Scale => go(&mut set.scale, span, every),
-        Channel::Vertices => go(&mut set.vertices, span, every),
-        Channel::Fill => go(&mut set.fill, span, every),
+        _ => false,
     }
 }
 
 /// One channel of a [`TrackSet`] unbaked at `frames` (every key for `None`).
 pub fn unbake_channel(set: &mut TrackSet, channel: Channel, frames: Option<&[u32]>) {
-    struct Unbake<'a, 'b> {
-        set: &'a mut TrackSet,
-        frames: Option<&'b [u32]>,
+    if let Some(after) = set.track(channel).and_then(|t| unbake_any(t, frames)) {
+        set.put_any(after);
     }
-    impl ChannelVisitor for Unbake<'_, '_> {
-        type Output = ();
-        fn visit<C: ChannelTrack>(self) {
-            if let Some(track) = C::slot(self.set).as_ref() {
-                let after = unbake_track(track, self.frames);
-                *C::slot_mut(self.set) = Some(after);
-            }
-        }
-    }
-    dispatch(channel, Unbake { set, frames });
 }
 
 /// What a bake or unbake works on: per shape, per channel, the chosen key frames (`None`: the
@@ -312,8 +298,8 @@ pub fn unbake_selected(world: &mut World) {
 mod tests {
     use super::*;
     use bevy::math::Vec2;
-    use inbetween_keyframes::PathKind;
     use inbetween_keyframes::prelude::EaseFunction;
+    use inbetween_keyframes::{Key, PathKind, RotationTrack, ScaleTrack, Track};
 
     #[test]
     fn frames_on_ones_twos_threes_keep_the_end() {
@@ -368,12 +354,9 @@ mod tests {
         // Constant speed ignores key times: baked over the whole track, then timed by key times.
         let frames: Vec<u32> = baked.keys().keys().iter().map(|k| k.frame).collect();
         assert_eq!(frames, [0, 3, 6, 9, 12]);
-        let mut set = TrackSet {
-            translation: Some(smooth.clone()),
-            ..default()
-        };
+        let mut set = TrackSet::default().with(smooth.clone());
         assert!(bake_channel(&mut set, Channel::Translation, (0, 6), 3));
-        let baked = set.translation.expect("track");
+        let baked = set.get::<TranslationTrack>().cloned().expect("track");
         assert_eq!(baked.timing_mode(), &TranslationTiming::ByKeyTimes);
         for f in [0u32, 3, 6, 9, 12] {
             let (a, b) = (baked.sample(f as f32), smooth.sample(f as f32));

@@ -124,12 +124,15 @@ pub fn generated_document(shapes: usize, keys: usize) -> inbetween_scene::SceneF
             handles: Vec::new(),
             continuity: vec![],
         });
-        doc.tracks.push(TrackRecord::Rotation {
-            shape: id,
-            keys: (0..keys)
-                .map(|k| Key::linear(frame(k), (k % 4) as f32 * 0.3))
-                .collect(),
-        });
+        doc.tracks.push(TrackRecord::keyed(
+            Channel::Rotation,
+            id,
+            KeyList::Scalar(
+                (0..keys)
+                    .map(|k| Key::linear(frame(k), (k % 4) as f32 * 0.3))
+                    .collect(),
+            ),
+        ));
     }
     doc
 }

@@ -75,7 +75,7 @@ pub fn delete(world: &mut World) {
             continue;
         };
         let mut after = before.clone();
-        for channel in Channel::ALL {
+        for channel in Channel::all() {
             let frames: Vec<u32> = keys
                 .iter()
                 .filter(|(c, _)| *c == channel)

@@ -182,9 +182,16 @@ impl Plugin for EditorPlugin {
                     redraw::wake_for_timers,
                 ),
             )
+            .init_resource::<animation::TrackSets>()
+            .add_systems(
+                Update,
+                animation::refresh_track_sets.before(EditorSystems::Tools),
+            )
             .add_systems(
                 EguiPrimaryContextPass,
-                ui::editor_ui.in_set(EditorSystems::Panels),
+                (animation::refresh_track_sets, ui::editor_ui)
+                    .chain()
+                    .in_set(EditorSystems::Panels),
             )
             .add_systems(
                 PostUpdate,

@@ -162,12 +162,8 @@ pub fn key_frames_by_shape(file: &inbetween_scene::SceneFile) -> HashMap<u64, Ve
 fn track_frames(track: &inbetween_scene::schema::TrackRecord) -> Vec<u32> {
     use inbetween_scene::schema::TrackRecord as T;
     match track {
-        T::Translation { keys, .. } | T::Scale { keys, .. } => {
-            keys.iter().map(|k| k.frame).collect()
-        }
-        T::Rotation { keys, .. } => keys.iter().map(|k| k.frame).collect(),
-        T::Vertices { keys, .. } => keys.iter().map(|k| k.frame).collect(),
-        T::Fill { keys, .. } => keys.iter().map(|k| k.frame).collect(),
+        T::Translation { keys, .. } => keys.iter().map(|k| k.frame).collect(),
+        T::Keyed(k) => k.keys.numbered().iter().map(|k| k.0).collect(),
     }
 }
 

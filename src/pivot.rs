@@ -21,7 +21,10 @@
 //! as the geometry and transform changes, so one undo restores all of it.
 
 use bevy::prelude::*;
-use inbetween_keyframes::{Key, PathKey, PathKind, Timing, TranslationTiming, TranslationTrack};
+use inbetween_keyframes::{
+    Key, PathKey, PathKind, RotationTrack, ScaleTrack, Timing, TranslationTiming, TranslationTrack,
+    VerticesTrack,
+};
 
 use crate::animation::TrackSet;
 use crate::document::angle_of;
@@ -51,7 +54,7 @@ pub fn pivot_tracks(tracks: &TrackSet, rest: &Transform, delta: Vec2, frames: u3
         return out;
     }
     // Vertices: the geometry moves by -delta in local space, at every key.
-    if let Some(v) = out.vertices.as_mut() {
+    if let Some(v) = out.get_mut::<VerticesTrack>() {
         let keys: Vec<Key<[Vec2; 4]>> = v.keys().to_vec();
         for k in keys {
             let _ = v.set_value(k.frame, k.value.map(|p| p - delta));
@@ -62,13 +65,11 @@ pub fn pivot_tracks(tracks: &TrackSet, rest: &Transform, delta: Vec2, frames: u3
     let rest_scale = rest.scale.truncate();
     let offset = |f: u32| {
         let angle = tracks
-            .rotation
-            .as_ref()
+            .get::<RotationTrack>()
             .and_then(|r| r.sample(f as f32))
             .unwrap_or(rest_angle);
         let scale = tracks
-            .scale
-            .as_ref()
+            .get::<ScaleTrack>()
             .and_then(|s| s.sample(f as f32))
             .unwrap_or(rest_scale);
         pivot_offset(angle, scale, delta)
@@ -84,7 +85,7 @@ pub fn pivot_tracks(tracks: &TrackSet, rest: &Transform, delta: Vec2, frames: u3
 
     if constant {
         // One offset for every key: the whole path moves, so every time is exact.
-        if let Some(t) = out.translation.as_mut() {
+        if let Some(t) = out.get_mut::<TranslationTrack>() {
             let keys: Vec<Key<PathKey>> = t.keys().keys().to_vec();
             for k in keys {
                 let _ = t.set_value(
@@ -102,16 +103,15 @@ pub fn pivot_tracks(tracks: &TrackSet, rest: &Transform, delta: Vec2, frames: u3
     let rest_position = rest.translation.truncate();
     let before = |f: u32| {
         tracks
-            .translation
-            .as_ref()
+            .get::<TranslationTrack>()
             .and_then(|t| t.sample(f as f32))
             .unwrap_or(rest_position)
     };
     let target: Vec<Vec2> = (0..end).map(|f| before(f) + offsets[f as usize]).collect();
-    let plain = tracks.translation.as_ref().filter(|t| {
+    let plain = tracks.get::<TranslationTrack>().filter(|t| {
         t.path_kind() == PathKind::Linear && *t.timing_mode() == TranslationTiming::ByKeyTimes
     });
-    out.translation = Some(match plain {
+    out.put(match plain {
         Some(track) => keep_linear_track_still(track, &target, &offset),
         None => baked(&target),
     });
@@ -183,7 +183,7 @@ fn baked(target: &[Vec2]) -> TranslationTrack {
 /// time).
 pub fn child_tracks(tracks: &TrackSet, delta: Vec2) -> TrackSet {
     let mut out = tracks.clone();
-    if let Some(t) = out.translation.as_mut() {
+    if let Some(t) = out.get_mut::<TranslationTrack>() {
         let keys: Vec<Key<PathKey>> = t.keys().keys().to_vec();
         for k in keys {
             let _ = t.set_value(
@@ -205,32 +205,26 @@ mod tests {
     use inbetween_keyframes::Srgba;
 
     fn pose(x: f32, angle: f32, scale: f32) -> Pose {
-        Pose {
-            translation: Vec2::new(x, 10.0),
-            rotation: angle,
-            scale: Vec2::splat(scale),
-            vertices: Some([
+        Pose::new()
+            .with::<TranslationTrack>(PathKey::at(Vec2::new(x, 10.0)))
+            .with::<RotationTrack>(angle)
+            .with::<ScaleTrack>(Vec2::splat(scale))
+            .with::<VerticesTrack>([
                 Vec2::new(-50.0, -20.0),
                 Vec2::new(50.0, -20.0),
                 Vec2::new(50.0, 20.0),
                 Vec2::new(-50.0, 20.0),
-            ]),
-            fill: Srgba {
-                r: 1.0,
-                g: 1.0,
-                b: 1.0,
-                a: 1.0,
-            },
-        }
+            ])
+            .with::<inbetween_keyframes::FillTrack>(Srgba::new(1.0, 1.0, 1.0, 1.0))
     }
 
     /// World corners of a track set at a frame (what sampling then propagation draws).
     fn outline(t: &TrackSet, rest: &Transform, f: u32) -> Vec<Vec2> {
         let at = f as f32;
-        let p = t.translation.as_ref().and_then(|t| t.sample(at));
-        let a = t.rotation.as_ref().and_then(|t| t.sample(at));
-        let s = t.scale.as_ref().and_then(|t| t.sample(at));
-        let v = t.vertices.as_ref().and_then(|t| t.sample(at));
+        let p = t.get::<TranslationTrack>().and_then(|t| t.sample(at));
+        let a = t.get::<RotationTrack>().and_then(|t| t.sample(at));
+        let s = t.get::<ScaleTrack>().and_then(|t| t.sample(at));
+        let v = t.get::<VerticesTrack>().and_then(|t| t.sample(at));
         let affine = bevy::math::Affine2::from_scale_angle_translation(
             s.unwrap_or(rest.scale.truncate()),
             a.unwrap_or(angle_of(rest)),
@@ -256,8 +250,8 @@ mod tests {
     #[test]
     fn a_constant_angle_shifts_every_key_by_one_offset() {
         let mut t = TrackSet::default();
-        t.record(0, &pose(0.0, 0.4, 2.0), &Channel::ALL);
-        t.record(24, &pose(200.0, 0.4, 2.0), &Channel::ALL);
+        t.record(0, &pose(0.0, 0.4, 2.0), &Channel::all());
+        t.record(24, &pose(200.0, 0.4, 2.0), &Channel::all());
         let rest = Transform::default();
         let moved = check(&t, &rest, Vec2::new(30.0, -5.0), 48);
         assert_eq!(
@@ -270,8 +264,8 @@ mod tests {
     #[test]
     fn a_turning_shape_gets_keys_where_it_turns() {
         let mut t = TrackSet::default();
-        t.record(0, &pose(0.0, 0.0, 1.0), &Channel::ALL);
-        t.record(24, &pose(150.0, 1.2, 1.5), &Channel::ALL);
+        t.record(0, &pose(0.0, 0.0, 1.0), &Channel::all());
+        t.record(24, &pose(150.0, 1.2, 1.5), &Channel::all());
         let rest = Transform::default();
         let moved = check(&t, &rest, Vec2::new(-40.0, 12.0), 48);
         // Keyed through the turn; after the last key the pose holds, so no keys are needed there.
@@ -292,7 +286,7 @@ mod tests {
         t.record(10, &pose(0.0, 2.0, 1.0), &[Channel::Rotation]);
         let rest = Transform::from_xyz(5.0, 6.0, 1.0);
         let moved = check(&t, &rest, Vec2::new(20.0, 0.0), 12);
-        assert!(moved.translation.is_some());
+        assert!(moved.has(Channel::Translation));
     }
 
     #[test]
@@ -300,7 +294,7 @@ mod tests {
         let mut t = TrackSet::default();
         t.record(0, &pose(10.0, 0.0, 1.0), &[Channel::Translation]);
         let moved = child_tracks(&t, Vec2::new(3.0, 4.0));
-        let p = moved.translation.as_ref().and_then(|t| t.sample(0.0));
+        let p = moved.get::<TranslationTrack>().and_then(|t| t.sample(0.0));
         assert_eq!(p, Some(Vec2::new(7.0, 6.0)));
     }
 }

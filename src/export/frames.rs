@@ -6,7 +6,7 @@ use bevy::prelude::*;
 use inbetween_export::{DrawShape, FrameScene, ViewRect};
 use inbetween_keyframes::{KeyframeClock, KeyframePlugin, KeyframeSettings};
 use inbetween_scene::SceneFile;
-use inbetween_shapes::{Fill, Shape, ShapeId};
+use inbetween_shapes::{Fill, Opacity, Shape, ShapeId};
 
 /// A document loaded for export: seek a frame, get the page and shapes as plain values.
 pub struct DocumentFrames {
@@ -93,10 +93,17 @@ impl DocumentFrames {
         }
         self.app.update();
         let world = self.app.world_mut();
-        let mut query = world.query::<(&ShapeId, &Name, &Shape, &Fill, &GlobalTransform)>();
+        let mut query = world.query::<(
+            &ShapeId,
+            &Name,
+            &Shape,
+            &Fill,
+            Option<&Opacity>,
+            &GlobalTransform,
+        )>();
         let mut shapes = Vec::with_capacity(self.order.len());
         for entity in &self.order {
-            let Ok((id, name, shape, fill, global)) = query.get(world, *entity) else {
+            let Ok((id, name, shape, fill, opacity, global)) = query.get(world, *entity) else {
                 continue;
             };
             let (scale, rotation, translation) = global.to_scale_rotation_translation();
@@ -117,7 +124,8 @@ impl DocumentFrames {
                 rotation: (rotation * Vec3::X).truncate().to_angle(),
                 scale: scale.truncate(),
                 outline,
-                fill: fill.0.to_srgba().to_f32_array(),
+                // As the canvas draws it: the fill's alpha times the opacity.
+                fill: Opacity::apply(opacity, fill.0).to_srgba().to_f32_array(),
             });
         }
         shapes

@@ -9,11 +9,11 @@
 
 use bevy::math::Affine2;
 use bevy::prelude::*;
-use inbetween_keyframes::PathKind;
+use inbetween_keyframes::{PathKind, TranslationTrack};
 use inbetween_shapes::ShapeId;
 
 use super::{ActiveTool, HANDLE_RADIUS_PX, Tool};
-use crate::animation::{TrackQuery, TrackSet, tracks_in};
+use crate::animation::{TrackSet, TrackSets};
 use crate::document::ShapeIndex;
 use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
@@ -116,7 +116,7 @@ fn dragged(drag: &PathDrag, target: Vec2) -> Option<TrackSet> {
     if !local.is_finite() {
         return None;
     }
-    let track = drag.before.translation.as_ref()?;
+    let track = drag.before.get::<TranslationTrack>()?;
     let moved = match drag.part {
         PathPart::Key => move_key(track, drag.index, local)?,
         PathPart::Handle(side) => move_handle(
@@ -127,7 +127,7 @@ fn dragged(drag: &PathDrag, target: Vec2) -> Option<TrackSet> {
         )?,
     };
     let mut out = drag.before.clone();
-    out.translation = Some(moved);
+    out.put(moved);
     Some(out)
 }
 
@@ -140,7 +140,7 @@ pub fn run_path_edit(
     view: Res<CanvasView>,
     active: Res<ActiveTool>,
     index: Res<ShapeIndex>,
-    tracks: TrackQuery,
+    tracks: Res<TrackSets>,
     mut submit: MessageWriter<SubmitCommand>,
 ) {
     if active.0 != Tool::Select || !paths.enabled {
@@ -157,7 +157,7 @@ pub fn run_path_edit(
                         let marker = path.keys.iter().find(|k| k.index == key);
                         match (index.get(id), marker) {
                             (Some(entity), Some(marker)) => {
-                                let before = tracks_in(&tracks, entity);
+                                let before = tracks.of(entity);
                                 PathEdit::Dragging(Box::new(PathDrag {
                                     id,
                                     index: key,

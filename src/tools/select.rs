@@ -18,7 +18,7 @@ use super::{
     ActiveTool, DRAG_THRESHOLD_PX, HANDLE_RADIUS_PX, ROTATE_OFFSET_PX, ShapeQuery, Tool, entity_of,
     frame_shape, frame_shapes, topmost_at, transform_roots,
 };
-use crate::animation::{TrackQuery, TrackSet, tracks_in};
+use crate::animation::{TrackSet, TrackSets};
 use crate::document::DocumentSettings;
 use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
@@ -219,7 +219,7 @@ fn pivot_record(
 }
 
 /// The children of a shape with their local transforms and keys.
-fn children_of(shapes: &ShapeQuery, tracks: &TrackQuery, id: ShapeId) -> Vec<PivotChild> {
+fn children_of(shapes: &ShapeQuery, tracks: &TrackSets, id: ShapeId) -> Vec<PivotChild> {
     let Some(parent) = entity_of(shapes, id) else {
         return Vec::new();
     };
@@ -229,7 +229,7 @@ fn children_of(shapes: &ShapeQuery, tracks: &TrackQuery, id: ShapeId) -> Vec<Piv
         .map(|(e, id, _, t, _)| PivotChild {
             id: *id,
             transform: *t,
-            tracks: tracks_in(tracks, e),
+            tracks: tracks.of(e),
         })
         .collect()
 }
@@ -253,7 +253,7 @@ pub fn run_select_tool(
     mut state: ResMut<SelectTool>,
     mut events: MessageReader<PointerEvent>,
     shapes: ShapeQuery,
-    tracks: TrackQuery,
+    tracks: Res<TrackSets>,
     settings: Res<DocumentSettings>,
     view: Res<CanvasView>,
     mut selection: ResMut<Selection>,
@@ -302,7 +302,7 @@ pub fn run_select_tool(
                             children: children_of(&shapes, &tracks, all[0].id),
                             tracks: Box::new(
                                 entity_of(&shapes, all[0].id)
-                                    .map(|e| tracks_in(&tracks, e))
+                                    .map(|e| tracks.of(e))
                                     .unwrap_or_default(),
                             ),
                             original: all[0].clone(),

@@ -348,10 +348,7 @@ mod tests {
         GraphShape {
             id: ShapeId(id),
             name: format!("shape {id}"),
-            tracks: Arc::new(TrackSet {
-                rotation: Some(RotationTrack(track)),
-                ..Default::default()
-            }),
+            tracks: Arc::new(TrackSet::default().with(RotationTrack(track))),
         }
     }
 

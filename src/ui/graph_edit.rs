@@ -80,7 +80,7 @@ pub fn move_keys(
             }
         }
         if dframe != 0 {
-            for channel in Channel::ALL {
+            for channel in Channel::all() {
                 if let Some(frames) = by_channel.get(&(id, channel)) {
                     set.shift(channel, frames, dframe);
                 }
@@ -115,7 +115,7 @@ pub fn scale_time(
         }
     }
     let changes = changes_of(before, |id, set| {
-        for channel in Channel::ALL {
+        for channel in Channel::all() {
             let Some(frames) = by_channel.get(&(id, channel)) else {
                 continue;
             };
@@ -219,10 +219,7 @@ mod tests {
     fn rotation(frames: &[(u32, f32)]) -> TrackSet {
         let track = Track::from_keys(frames.iter().map(|(f, v)| Key::new(*f, *v, Timing::Linear)))
             .expect("keys");
-        TrackSet {
-            rotation: Some(RotationTrack(track)),
-            ..Default::default()
-        }
+        TrackSet::default().with(RotationTrack(track))
     }
 
     const ID: ShapeId = ShapeId(7);
@@ -283,10 +280,7 @@ mod tests {
             Key::new(12, 1.0, Timing::Linear),
         ])
         .expect("keys");
-        let set = TrackSet {
-            rotation: Some(RotationTrack(track)),
-            ..Default::default()
-        };
+        let set = TrackSet::default().with(RotationTrack(track));
         let before = vec![(ID, set)];
         let edit = |dt: f32, dv: f32| GraphEdit::MoveHandle {
             frame: 0,

@@ -13,6 +13,7 @@ pub mod graph_curves;
 pub mod graph_edit;
 pub mod graph_view;
 pub mod inspector;
+pub mod keyed_values;
 pub mod menu;
 pub mod motion;
 pub mod onion;
@@ -66,6 +67,8 @@ pub struct Panels {
     pub onion: onion::OnionPanel,
     /// The inspector's Motion section.
     pub motion: motion::MotionSection,
+    /// The inspector's Keyed values section.
+    pub keyed_values: keyed_values::KeyedValuesSection,
 }
 
 impl crate::edit_session::CancelGestures for Panels {
@@ -76,6 +79,7 @@ impl crate::edit_session::CancelGestures for Panels {
             | self.graph.cancel(restore)
             | self.onion.cancel(restore)
             | self.motion.cancel(restore)
+            | self.keyed_values.cancel(restore)
     }
 }
 
@@ -103,8 +107,7 @@ pub struct UiData<'w, 's> {
     recent: Res<'w, crate::document_session::RecentFiles>,
     recovery: Option<Res<'w, crate::document_session::Recovery>>,
     index: Res<'w, crate::document::ShapeIndex>,
-    tracks: crate::animation::TrackQuery<'w, 's>,
-    track_ticks: Query<'w, 's, TrackTicksQuery>,
+    tracks: Res<'w, crate::animation::TrackSets>,
     clock: Option<Res<'w, inbetween_keyframes::KeyframeClock>>,
     auto_key: Res<'w, crate::animation::AutoKey>,
     export: Res<'w, crate::export::task::ExportTask>,
@@ -112,31 +115,10 @@ pub struct UiData<'w, 's> {
     motion_paths: Res<'w, crate::viewport::motion_path::MotionPaths>,
 }
 
-/// The change ticks of a shape's track components (sampling bypasses change detection, so
-/// they move only on edits).
-type TrackTicksQuery = (
-    Option<Ref<'static, inbetween_keyframes::TranslationTrack>>,
-    Option<Ref<'static, inbetween_keyframes::RotationTrack>>,
-    Option<Ref<'static, inbetween_keyframes::ScaleTrack>>,
-    Option<Ref<'static, inbetween_keyframes::VerticesTrack>>,
-    Option<Ref<'static, inbetween_keyframes::FillTrack>>,
-);
-
 impl UiData<'_, '_> {
     /// Which track components `entity` has and when each last changed.
     fn track_ticks(&self, entity: Entity) -> graph::TrackTicks {
-        let tick = |r: Option<bevy::ecs::change_detection::Tick>| r.map(|t| t.get());
-        self.track_ticks
-            .get(entity)
-            .map_or([None; 5], |(t, r, s, v, f)| {
-                [
-                    tick(t.map(|c| c.last_changed())),
-                    tick(r.map(|c| c.last_changed())),
-                    tick(s.map(|c| c.last_changed())),
-                    tick(v.map(|c| c.last_changed())),
-                    tick(f.map(|c| c.last_changed())),
-                ]
-            })
+        self.tracks.stamp(entity)
     }
 
     fn shape_data(&self, id: ShapeId) -> Option<ShapeData> {
@@ -218,16 +200,18 @@ pub fn editor_ui(
         .show(&mut root, |ui| {
             intents.extend(panels.inspector.ui(ui, &selected, document.page_color));
             let motion = match selection.as_slice() {
-                [id] => data
-                    .index
-                    .get(*id)
-                    .map(|e| (*id, crate::animation::tracks_in(&data.tracks, e))),
+                [id] => data.index.get(*id).map(|e| (*id, data.tracks.of(e))),
                 _ => None,
             };
             intents.extend(panels.motion.ui(
                 ui,
                 motion.as_ref().map(|(id, t)| (*id, t)),
                 data.motion_paths.enabled,
+            ));
+            intents.extend(panels.keyed_values.ui(
+                ui,
+                motion.as_ref().map(|(id, t)| (*id, t)),
+                data.clock.as_ref().map_or(0, |c| c.frame()),
             ));
         });
     // The graph and speed tabs need room for curves; the dope sheet keeps its rows compact.
@@ -274,11 +258,7 @@ pub fn editor_ui(
                 auto_key: data.auto_key.0,
             };
             // The tracks of a shape, cloned only when a key drag starts.
-            let tracks_of = |id: ShapeId| {
-                data.index
-                    .get(id)
-                    .map(|e| crate::animation::tracks_in(&data.tracks, e))
-            };
+            let tracks_of = |id: ShapeId| data.index.get(id).map(|e| data.tracks.of(e));
             let (timeline_intents, keys) = panels.timeline.ui(
                 ui,
                 &timeline_index,
@@ -297,9 +277,8 @@ pub fn editor_ui(
                     .filter_map(|id| {
                         let e = data.index.get(*id)?;
                         let name = data.shapes.get(e).ok()?.1.to_string();
-                        let tracks = graph_tracks.get(*id, data.track_ticks(e), || {
-                            crate::animation::tracks_in(&data.tracks, e)
-                        });
+                        let tracks =
+                            graph_tracks.get(*id, data.track_ticks(e), || data.tracks.of(e));
                         Some(graph::GraphShape {
                             id: *id,
                             name,

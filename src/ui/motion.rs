@@ -70,7 +70,7 @@ pub struct MotionSection {
 
 fn set(id: ShapeId, before: &TrackSet, track: TranslationTrack) -> EditorCommand {
     let mut after = before.clone();
-    after.translation = Some(track);
+    after.put(track);
     EditorCommand::SetTracks(vec![Change {
         id,
         before: before.clone(),
@@ -98,7 +98,10 @@ impl MotionSection {
             self.flush(&mut out);
             return out;
         };
-        let Some(track) = tracks.translation.as_ref().filter(|t| !t.keys().is_empty()) else {
+        let Some(track) = tracks
+            .get::<TranslationTrack>()
+            .filter(|t| !t.keys().is_empty())
+        else {
             ui.weak("No position keys: key the position (K) to give it a path.");
             self.flush(&mut out);
             return out;

@@ -127,7 +127,7 @@ fn command(id: ShapeId, before: &TrackSet, after: &TrackSet) -> EditorCommand {
 
 fn with_track(tracks: &TrackSet, track: TranslationTrack) -> TrackSet {
     let mut out = tracks.clone();
-    out.translation = Some(track);
+    out.put(track);
     out
 }
 
@@ -244,7 +244,11 @@ impl SpeedPanel {
             ui.weak("Select one shape to see its speed.");
             return out;
         };
-        let Some(track) = tracks.translation.clone().filter(|t| !t.keys().is_empty()) else {
+        let Some(track) = tracks
+            .get::<TranslationTrack>()
+            .cloned()
+            .filter(|t| !t.keys().is_empty())
+        else {
             self.finish_drag(&mut out);
             ui.weak("This shape has no position keys.");
             return out;
@@ -534,8 +538,10 @@ impl SpeedPanel {
         if let Some(drag) = &mut self.drag
             && response.dragged()
             && let Some(p) = response.interact_pointer_pos()
-            && let Some(TranslationTiming::SpeedGraph(before)) =
-                drag.before.translation.as_ref().map(|t| t.timing_mode())
+            && let Some(TranslationTiming::SpeedGraph(before)) = drag
+                .before
+                .get::<TranslationTrack>()
+                .map(|t| t.timing_mode())
         {
             let t = (l.time_at(p.x) * 10.0).round() / 10.0;
             let v = l.speed_at(p.y).clamp(0.0, v_max);

@@ -176,18 +176,13 @@ fn refs_of(
     channel: Option<Channel>,
     frame: u32,
 ) -> impl Iterator<Item = KeyRef> + '_ {
-    let channels: &[Channel] = match channel {
-        Some(_) => &[],
-        None => &Channel::ALL,
+    let channels: Vec<Channel> = match channel {
+        Some(_) => Vec::new(),
+        None => Channel::all(),
     };
     channel
         .into_iter()
-        .chain(
-            channels
-                .iter()
-                .copied()
-                .filter(move |c| keys.has(*c, frame)),
-        )
+        .chain(channels.into_iter().filter(move |c| keys.has(*c, frame)))
         .map(move |c| (id, c, frame))
 }
 
@@ -831,7 +826,7 @@ fn retimed_command(retime: &Retime, keys: &[KeyRef]) -> Option<EditorCommand> {
         .iter()
         .map(|(id, before)| {
             let mut after = before.clone();
-            for channel in Channel::ALL {
+            for channel in Channel::all() {
                 let frames: Vec<u32> = keys
                     .iter()
                     .filter(|k| k.0 == *id && k.1 == channel)

@@ -9,10 +9,9 @@ use std::collections::HashMap;
 
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
-use inbetween_keyframes::{FillTrack, RotationTrack, ScaleTrack, TranslationTrack, VerticesTrack};
 use inbetween_shapes::ShapeId;
 
-use crate::animation::{Channel, TrackQuery, TrackSet, tracks_in};
+use crate::animation::{Channel, TrackSet, TrackSets};
 
 /// One shape's row.
 #[derive(Clone, Debug, PartialEq)]
@@ -77,6 +76,8 @@ pub struct TimelineIndex {
     rows: Vec<OutlineRow>,
     keys: HashMap<Entity, RowKeys>,
     z: HashMap<Entity, f32>,
+    /// Each shape's track edit stamp when its keys were read.
+    stamps: HashMap<Entity, (u32, u64)>,
     built: bool,
 }
 
@@ -123,29 +124,7 @@ pub struct IndexSource<'w, 's> {
     moved: Query<'w, 's, (Entity, &'static Transform), (With<ShapeId>, Changed<Transform>)>,
     removed_shapes: RemovedComponents<'w, 's, ShapeId>,
     removed_parents: RemovedComponents<'w, 's, ChildOf>,
-    tracks: TrackQuery<'w, 's>,
-    changed_tracks: Query<
-        'w,
-        's,
-        Entity,
-        (
-            With<ShapeId>,
-            Or<(
-                Changed<TranslationTrack>,
-                Changed<RotationTrack>,
-                Changed<ScaleTrack>,
-                Changed<VerticesTrack>,
-                Changed<FillTrack>,
-            )>,
-        ),
-    >,
-    removed_tracks: (
-        RemovedComponents<'w, 's, TranslationTrack>,
-        RemovedComponents<'w, 's, RotationTrack>,
-        RemovedComponents<'w, 's, ScaleTrack>,
-        RemovedComponents<'w, 's, VerticesTrack>,
-        RemovedComponents<'w, 's, FillTrack>,
-    ),
+    tracks: Res<'w, TrackSets>,
 }
 
 impl IndexSource<'_, '_> {
@@ -164,21 +143,24 @@ impl IndexSource<'_, '_> {
             self.rebuild_rows(index);
         }
 
-        let mut stale: Vec<Entity> = self.changed_tracks.iter().collect();
-        let (a, b, c, d, e) = &mut self.removed_tracks;
-        stale.extend(a.read().chain(b.read()).chain(c.read()).chain(d.read()));
-        stale.extend(e.read());
-        if !index.built {
-            stale = index.rows.iter().map(|r| r.entity).collect();
+        // A shape's keys are read again when its tracks' edit stamp moved (any channel's).
+        let mut stale: Vec<Entity> = Vec::new();
+        for row in &index.rows {
+            let now = self.tracks.stamp(row.entity);
+            if !index.built || index.stamps.get(&row.entity) != Some(&now) {
+                index.stamps.insert(row.entity, now);
+                stale.push(row.entity);
+            }
         }
         for entity in stale {
             if self.shapes.contains(entity) {
-                let keys = RowKeys::of(&tracks_in(&self.tracks, entity));
+                let keys = RowKeys::of(&self.tracks.of(entity));
                 index.keys.insert(entity, keys);
             }
         }
         if removed {
             index.keys.retain(|e, _| self.shapes.contains(*e));
+            index.stamps.retain(|e, _| self.shapes.contains(*e));
         }
         index.built = true;
     }
@@ -235,6 +217,7 @@ impl IndexSource<'_, '_> {
 mod tests {
     use super::*;
     use inbetween_keyframes::{Key, PathKey, Timing, Track};
+    use inbetween_keyframes::{RotationTrack, TranslationTrack};
 
     #[test]
     fn row_keys_are_sorted_once_each_and_found_by_search() {
@@ -246,11 +229,9 @@ mod tests {
         for f in [5, 7] {
             let _ = rotation.insert(Key::new(f, 0.0, Timing::Linear));
         }
-        let tracks = TrackSet {
-            translation: Some(TranslationTrack::from_track(translation)),
-            rotation: Some(RotationTrack(rotation)),
-            ..default()
-        };
+        let tracks = TrackSet::default()
+            .with(TranslationTrack::from_track(translation))
+            .with(RotationTrack(rotation));
         let keys = RowKeys::of(&tracks);
         assert_eq!(keys.all, vec![0, 5, 7, 10]);
         assert_eq!(keys.frames(Some(Channel::Translation)), &[0, 5, 10]);

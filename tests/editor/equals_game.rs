@@ -1,5 +1,5 @@
 //! The editor shows what a game plays: every bundled example and a set of generated documents
-//! (hierarchies, revolute and prismatic joints, IK chains with keyframed targets, every channel,
+//! (hierarchies, revolute and prismatic joints, IK chains with keyframed targets, every registered channel,
 //! path kind and timing mode) are stepped through one loop and its wrap in a headless editor
 //! (opened through its own document code) and in a headless game (`InbetweenPlugins` and an
 //! `InbetweenSceneRoot`), and every shape's world transform, geometry and fill are compared at
@@ -16,7 +16,7 @@ use bevy::winit::WinitPlugin;
 use inbetween_keyframes::{KeyframeClock, KeyframeSettings};
 use inbetween_scene::prelude::*;
 use inbetween_scene::schema::*;
-use inbetween_shapes::{Fill, Shape, ShapeId};
+use inbetween_shapes::{Fill, Opacity, Shape, ShapeId};
 
 use crate::harness::{Editor, fresh_dir};
 
@@ -24,13 +24,12 @@ use crate::harness::{Editor, fresh_dir};
 type Frame = BTreeMap<u64, (Mat4, Shape, [f32; 4])>;
 
 fn snapshot(world: &mut World) -> Frame {
-    let mut q = world.query::<(&ShapeId, &GlobalTransform, &Shape, &Fill)>();
+    let mut q = world.query::<(&ShapeId, &GlobalTransform, &Shape, &Fill, Option<&Opacity>)>();
     q.iter(world)
-        .map(|(id, g, s, f)| {
-            (
-                id.0,
-                (g.to_matrix(), s.clone(), f.0.to_srgba().to_f32_array()),
-            )
+        .map(|(id, g, s, f, o)| {
+            // The colour drawn: the fill with its alpha times the opacity.
+            let drawn = Opacity::apply(o, f.0).to_srgba().to_f32_array();
+            (id.0, (g.to_matrix(), s.clone(), drawn))
         })
         .collect()
 }
@@ -387,66 +386,98 @@ fn generated(seed: u64) -> SceneFile {
         continuity: vec![],
     });
     let kf = key_frames(&mut rng, frames);
-    doc.tracks.push(TrackRecord::Rotation {
-        shape: free,
-        keys: kf
-            .iter()
-            .map(|&f| Key::new(f, rng.range(-7.0, 7.0), timing(&mut rng)))
-            .collect(),
-    });
+    doc.tracks.push(TrackRecord::keyed(
+        Channel::Rotation,
+        free,
+        KeyList::Scalar(
+            kf.iter()
+                .map(|&f| Key::new(f, rng.range(-7.0, 7.0), timing(&mut rng)))
+                .collect(),
+        ),
+    ));
     let kf = key_frames(&mut rng, frames);
-    doc.tracks.push(TrackRecord::Scale {
-        shape: free,
-        keys: kf
-            .iter()
-            .map(|&f| {
-                Key::new(
-                    f,
-                    [rng.range(0.3, 2.0), rng.range(0.3, 2.0)],
-                    timing(&mut rng),
-                )
-            })
-            .collect(),
-    });
+    doc.tracks.push(TrackRecord::keyed(
+        Channel::Scale,
+        free,
+        KeyList::Pair(
+            kf.iter()
+                .map(|&f| {
+                    Key::new(
+                        f,
+                        [rng.range(0.3, 2.0), rng.range(0.3, 2.0)],
+                        timing(&mut rng),
+                    )
+                })
+                .collect(),
+        ),
+    ));
     let kf = key_frames(&mut rng, frames);
-    doc.tracks.push(TrackRecord::Vertices {
-        shape: free,
-        keys: kf
-            .iter()
-            .map(|&f| {
-                let w = rng.range(20.0, 80.0);
-                let h = rng.range(10.0, 40.0);
-                Key::new(
-                    f,
-                    [[-w, -h], [w, -h], [w + rng.range(-10.0, 10.0), h], [-w, h]],
-                    timing(&mut rng),
-                )
-            })
-            .collect(),
-    });
+    doc.tracks.push(TrackRecord::keyed(
+        Channel::Vertices,
+        free,
+        KeyList::Quad(
+            kf.iter()
+                .map(|&f| {
+                    let w = rng.range(20.0, 80.0);
+                    let h = rng.range(10.0, 40.0);
+                    Key::new(
+                        f,
+                        [[-w, -h], [w, -h], [w + rng.range(-10.0, 10.0), h], [-w, h]],
+                        timing(&mut rng),
+                    )
+                })
+                .collect(),
+        ),
+    ));
     let kf = key_frames(&mut rng, frames);
-    doc.tracks.push(TrackRecord::Fill {
-        shape: free,
-        keys: kf
-            .iter()
-            .map(|&f| {
-                let c = [
-                    rng.range(0.0, 1.0),
-                    rng.range(0.0, 1.0),
-                    rng.range(0.0, 1.0),
-                ];
-                Key::new(f, [c[0], c[1], c[2], rng.range(0.3, 1.0)], timing(&mut rng))
-            })
-            .collect(),
-    });
+    doc.tracks.push(TrackRecord::keyed(
+        Channel::Fill,
+        free,
+        KeyList::Colour(
+            kf.iter()
+                .map(|&f| {
+                    let c = [
+                        rng.range(0.0, 1.0),
+                        rng.range(0.0, 1.0),
+                        rng.range(0.0, 1.0),
+                    ];
+                    Key::new(f, [c[0], c[1], c[2], rng.range(0.3, 1.0)], timing(&mut rng))
+                })
+                .collect(),
+        ),
+    ));
+    // Every other registered channel (opacity, and whatever is registered next): values drawn
+    // in its range.
+    for entry in inbetween_keyframes::registry::entries() {
+        let info = entry.info;
+        if doc.tracks.iter().any(|t| t.channel() == info.channel) {
+            continue;
+        }
+        let [lo, hi] = info.range.unwrap_or([-1.0, 1.0]);
+        let kf = key_frames(&mut rng, frames);
+        let keys = kf.iter().map(|&f| {
+            let value = (0..info.kind.components())
+                .map(|_| rng.range(lo, hi))
+                .collect();
+            (f, value, timing(&mut rng), Vec::new())
+        });
+        let keys: Vec<_> = keys.collect();
+        doc.tracks.push(TrackRecord::keyed(
+            info.channel,
+            free,
+            KeyList::from_numbered(info.kind, keys),
+        ));
+    }
     let kf = key_frames(&mut rng, frames);
-    doc.tracks.push(TrackRecord::Rotation {
-        shape: free + 1,
-        keys: kf
-            .iter()
-            .map(|&f| Key::new(f, rng.range(-3.0, 3.0), timing(&mut rng)))
-            .collect(),
-    });
+    doc.tracks.push(TrackRecord::keyed(
+        Channel::Rotation,
+        free + 1,
+        KeyList::Scalar(
+            kf.iter()
+                .map(|&f| Key::new(f, rng.range(-3.0, 3.0), timing(&mut rng)))
+                .collect(),
+        ),
+    ));
     doc.canonicalize();
     doc
 }

@@ -80,10 +80,7 @@ fn rotating_rectangle(frames: &[u32]) -> (Editor, ShapeId) {
             .map(|(i, f)| Key::new(*f, i as f32 * 0.1, Timing::Linear)),
     )
     .expect("keys");
-    let after = TrackSet {
-        rotation: Some(RotationTrack(track)),
-        ..Default::default()
-    };
+    let after = TrackSet::default().with(RotationTrack(track));
     editor.execute(EditorCommand::SetTracks(vec![Change {
         id: shape.id,
         before: tracks(&editor, shape.id),
@@ -409,8 +406,7 @@ fn ctrl_click_adds_a_key_on_the_curve_delete_removes_it_escape_cancels_a_drag() 
     let set = tracks(&editor, id);
     assert_eq!(set.frames(Channel::Rotation), vec![0, 10, 15, 20]);
     assert_eq!(
-        set.rotation
-            .as_ref()
+        set.get::<inbetween_keyframes::RotationTrack>()
             .and_then(|r| r.get(15))
             .map(|k| k.value),
         Some(at)

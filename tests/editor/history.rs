@@ -233,7 +233,7 @@ fn command(world: &mut World, edit: &Edit) -> Option<EditorCommand> {
             let before = tracks_of(world, e);
             let mut after = before.clone();
             let pose = pose_from(&s.transform, &s.shape, s.fill);
-            after.record(*frame, &pose, &Channel::ALL);
+            after.record(*frame, &pose, &Channel::all());
             (after != before).then_some(EditorCommand::SetTracks(vec![Change {
                 id: s.id,
                 before,

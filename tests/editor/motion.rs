@@ -38,7 +38,7 @@ fn animated_shape(editor: &mut Editor, keys: &[(u32, Vec2)]) -> ShapeId {
             .expect("valid keys");
     let before = tracks(editor, shape.id);
     let mut after = before.clone();
-    after.translation = Some(track);
+    after.put(track);
     editor.execute(EditorCommand::SetTracks(vec![Change {
         id: shape.id,
         before,
@@ -54,7 +54,10 @@ fn tracks(editor: &Editor, id: ShapeId) -> TrackSet {
 }
 
 fn translation(editor: &Editor, id: ShapeId) -> TranslationTrack {
-    tracks(editor, id).translation.expect("a translation track")
+    tracks(editor, id)
+        .get::<TranslationTrack>()
+        .cloned()
+        .expect("a translation track")
 }
 
 fn document_bytes(editor: &mut Editor) -> String {
@@ -479,7 +482,7 @@ fn a_child_path_is_drawn_in_world_space() {
     let before = tracks(&editor, child.id);
     let mut after = before.clone();
     let local = editor.local(child.id).translation.truncate();
-    after.translation = Some(
+    after.put(
         TranslationTrack::from_positions([
             (0, local, Timing::Linear),
             (10, local + Vec2::new(0.0, 50.0), Timing::Linear),

@@ -8,7 +8,7 @@ use inbetween::document::ShapeIndex;
 use inbetween::tools::Tool;
 use inbetween::ui::Panels;
 use inbetween::ui::timeline::TimelineLayout;
-use inbetween_keyframes::{KeyframeClock, Timing};
+use inbetween_keyframes::{KeyframeClock, Timing, TranslationTrack};
 use inbetween_shapes::ShapeId;
 
 use crate::harness::Editor;
@@ -212,10 +212,18 @@ fn editing_between_keys_keys_that_frame_and_leaves_the_neighbours() {
     editor.drag_world(Vec2::new(here, 0.0), Vec2::new(here, 80.0));
     let after = tracks(&editor, id);
     assert_eq!(after.frames(Channel::Translation), vec![0, 6, 12]);
-    let t0 = before.translation.as_ref().and_then(|t| t.sample(0.0));
-    let t12 = before.translation.as_ref().and_then(|t| t.sample(12.0));
-    assert_eq!(after.translation.as_ref().and_then(|t| t.sample(0.0)), t0);
-    assert_eq!(after.translation.as_ref().and_then(|t| t.sample(12.0)), t12);
+    let t0 = before.get::<TranslationTrack>().and_then(|t| t.sample(0.0));
+    let t12 = before
+        .get::<TranslationTrack>()
+        .and_then(|t| t.sample(12.0));
+    assert_eq!(
+        after.get::<TranslationTrack>().and_then(|t| t.sample(0.0)),
+        t0
+    );
+    assert_eq!(
+        after.get::<TranslationTrack>().and_then(|t| t.sample(12.0)),
+        t12
+    );
     editor.go_to(0);
     editor.go_to(6);
     let y = editor.shapes()[0].transform.translation.y;

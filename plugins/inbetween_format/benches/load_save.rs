@@ -310,29 +310,37 @@ fn document_of(shapes: u64, keys: usize, round: bool) -> SceneFile {
             handles: Vec::new(),
             continuity: vec![],
         });
-        doc.tracks.push(TrackRecord::Rotation {
-            shape: id,
-            keys: (0..keys).map(|k| key(k, rng.value(-6.0, 6.0))).collect(),
-        });
-        doc.tracks.push(TrackRecord::Scale {
-            shape: id,
-            keys: (0..keys).map(|k| key(k, v2(&mut rng, 0.5, 2.0))).collect(),
-        });
-        doc.tracks.push(TrackRecord::Vertices {
-            shape: id,
-            keys: (0..keys)
-                .map(|k| {
-                    let d = rng.value(-5.0, 5.0);
-                    key(k, [[-w + d, -h], [w, -h - d], [w, h], [-w, h + d]])
-                })
-                .collect(),
-        });
-        doc.tracks.push(TrackRecord::Fill {
-            shape: id,
-            keys: (0..keys)
-                .map(|k| key(k, [rng.unit(), rng.unit(), rng.unit(), 1.0]))
-                .collect(),
-        });
+        doc.tracks.push(TrackRecord::keyed(
+            Channel::Rotation,
+            id,
+            KeyList::Scalar((0..keys).map(|k| key(k, rng.value(-6.0, 6.0))).collect()),
+        ));
+        doc.tracks.push(TrackRecord::keyed(
+            Channel::Scale,
+            id,
+            KeyList::Pair((0..keys).map(|k| key(k, v2(&mut rng, 0.5, 2.0))).collect()),
+        ));
+        doc.tracks.push(TrackRecord::keyed(
+            Channel::Vertices,
+            id,
+            KeyList::Quad(
+                (0..keys)
+                    .map(|k| {
+                        let d = rng.value(-5.0, 5.0);
+                        key(k, [[-w + d, -h], [w, -h - d], [w, h], [-w, h + d]])
+                    })
+                    .collect(),
+            ),
+        ));
+        doc.tracks.push(TrackRecord::keyed(
+            Channel::Fill,
+            id,
+            KeyList::Colour(
+                (0..keys)
+                    .map(|k| key(k, [rng.unit(), rng.unit(), rng.unit(), 1.0]))
+                    .collect(),
+            ),
+        ));
     }
     doc
 }

@@ -54,6 +54,7 @@ pub mod ron_reader;
 pub mod ron_writer;
 pub mod schema;
 mod text_buf;
+mod track_serde;
 pub mod validate;
 mod whole;
 

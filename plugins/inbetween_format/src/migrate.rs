@@ -325,6 +325,8 @@ pub mod v1 {
 
     impl TrackRecord {
         fn upgrade(self) -> schema::TrackRecord {
+            use schema::{Channel, KeyList, TrackRecord as Now};
+            let keyed = Now::keyed;
             match self {
                 TrackRecord::Translation {
                     shape,
@@ -340,22 +342,19 @@ pub mod v1 {
                     handles,
                     continuity: Vec::new(),
                 },
-                TrackRecord::Rotation { shape, keys: k } => schema::TrackRecord::Rotation {
-                    shape,
-                    keys: keys(k),
-                },
-                TrackRecord::Scale { shape, keys: k } => schema::TrackRecord::Scale {
-                    shape,
-                    keys: keys(k),
-                },
-                TrackRecord::Vertices { shape, keys: k } => schema::TrackRecord::Vertices {
-                    shape,
-                    keys: keys(k),
-                },
-                TrackRecord::Fill { shape, keys: k } => schema::TrackRecord::Fill {
-                    shape,
-                    keys: keys(k),
-                },
+                // Format 1 knew exactly these channels; its schema here is frozen history.
+                TrackRecord::Rotation { shape, keys: k } => {
+                    keyed(Channel::Rotation, shape, KeyList::Scalar(keys(k)))
+                }
+                TrackRecord::Scale { shape, keys: k } => {
+                    keyed(Channel::Scale, shape, KeyList::Pair(keys(k)))
+                }
+                TrackRecord::Vertices { shape, keys: k } => {
+                    keyed(Channel::Vertices, shape, KeyList::Quad(keys(k)))
+                }
+                TrackRecord::Fill { shape, keys: k } => {
+                    keyed(Channel::Fill, shape, KeyList::Colour(keys(k)))
+                }
             }
         }
     }
@@ -390,10 +389,12 @@ pub mod v1 {
                 schema::TrackRecord::Translation {
                     keys, continuity, ..
                 } => plain(keys) && continuity.is_empty(),
-                schema::TrackRecord::Scale { keys, .. } => plain(keys),
-                schema::TrackRecord::Rotation { keys, .. } => plain(keys),
-                schema::TrackRecord::Vertices { keys, .. } => plain(keys),
-                schema::TrackRecord::Fill { keys, .. } => plain(keys),
+                schema::TrackRecord::Keyed(k) => match &k.keys {
+                    schema::KeyList::Scalar(keys) => plain(keys),
+                    schema::KeyList::Pair(keys) => plain(keys),
+                    schema::KeyList::Colour(keys) => plain(keys),
+                    schema::KeyList::Quad(keys) => plain(keys),
+                },
             })
     }
 }

@@ -22,7 +22,10 @@
 
 use serde::de::{self, Deserialize, DeserializeSeed, IntoDeserializer, Visitor};
 
-use crate::schema::{HandleRecord, Key, PathKind, SceneFile, Timing, TimingMode, TrackRecord};
+use crate::schema::{
+    Channel, HandleRecord, Key, KeyList, PathKind, SceneFile, Timing, TimingMode, TrackRecord,
+    ValueKind,
+};
 
 /// Not read here: not in the subset, or not valid. The caller asks `ron`, which says why; so
 /// this carries nothing (and a `Result` of it fits in registers, which the hot path feels).
@@ -258,6 +261,10 @@ impl<'de> Reader<'de> {
         let Some(variant) = self.identifier()? else {
             return bail("expected a track");
         };
+        let Some(info) = inbetween_curves::channel::find(variant) else {
+            return bail("unknown track");
+        };
+        let translation = info.channel == Channel::Translation;
         if self.peek() != Some(b'(') {
             return bail("expected `(` after the variant");
         }
@@ -267,61 +274,45 @@ impl<'de> Reader<'de> {
         let mut timing: Option<TimingMode> = None;
         let mut handles = None;
         let mut continuity = None;
-        let mut scalar = None;
         let mut pair = None;
-        let mut quad = None;
-        let mut colour = None;
+        let mut keys = None;
         let mut fields = Items::new(self, b')');
         while fields.more()? {
             let r = &mut *fields.reader;
             let key = r.field_name()?;
-            match (variant, key) {
+            match (translation, key) {
                 (_, "shape") => once(&mut shape, u64::deserialize(&mut *r)?)?,
-                ("Translation", "path") => once(&mut path, Deserialize::deserialize(&mut *r)?)?,
-                ("Translation", "timing") => once(&mut timing, Deserialize::deserialize(&mut *r)?)?,
-                ("Translation", "handles") => {
-                    once(&mut handles, Deserialize::deserialize(&mut *r)?)?
+                (true, "path") => once(&mut path, Deserialize::deserialize(&mut *r)?)?,
+                (true, "timing") => once(&mut timing, Deserialize::deserialize(&mut *r)?)?,
+                (true, "handles") => once(&mut handles, Deserialize::deserialize(&mut *r)?)?,
+                (true, "continuity") => once(&mut continuity, Deserialize::deserialize(&mut *r)?)?,
+                (true, "keys") => once(&mut pair, r.keys()?)?,
+                (false, "keys") => {
+                    let list = match info.kind {
+                        ValueKind::Scalar => KeyList::Scalar(r.keys()?),
+                        ValueKind::Pair => KeyList::Pair(r.keys()?),
+                        ValueKind::Colour => KeyList::Colour(r.keys()?),
+                        ValueKind::Quad => KeyList::Quad(r.keys()?),
+                    };
+                    once(&mut keys, list)?
                 }
-                ("Translation", "continuity") => {
-                    once(&mut continuity, Deserialize::deserialize(&mut *r)?)?
-                }
-                ("Translation" | "Scale", "keys") => once(&mut pair, r.keys()?)?,
-                ("Rotation", "keys") => once(&mut scalar, r.keys()?)?,
-                ("Vertices", "keys") => once(&mut quad, r.keys()?)?,
-                ("Fill", "keys") => once(&mut colour, r.keys()?)?,
                 _ => return bail("unknown field"),
             }
         }
         fields.finish()?;
         self.close(b')')?;
         let shape = shape.ok_or(Bail)?;
-        Ok(match variant {
-            "Translation" => TrackRecord::Translation {
+        if translation {
+            return Ok(TrackRecord::Translation {
                 shape,
                 path: path.ok_or(Bail)?,
                 timing: timing.ok_or(Bail)?,
                 keys: pair.ok_or(Bail)?,
                 handles: handles.unwrap_or_default(),
                 continuity: continuity.unwrap_or_default(),
-            },
-            "Rotation" => TrackRecord::Rotation {
-                shape,
-                keys: scalar.ok_or(Bail)?,
-            },
-            "Scale" => TrackRecord::Scale {
-                shape,
-                keys: pair.ok_or(Bail)?,
-            },
-            "Vertices" => TrackRecord::Vertices {
-                shape,
-                keys: quad.ok_or(Bail)?,
-            },
-            "Fill" => TrackRecord::Fill {
-                shape,
-                keys: colour.ok_or(Bail)?,
-            },
-            _ => return bail("unknown track"),
-        })
+            });
+        }
+        Ok(TrackRecord::keyed(info.channel, shape, keys.ok_or(Bail)?))
     }
 
     /// `[key, ...]`, sized from its line count.

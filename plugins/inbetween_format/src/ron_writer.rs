@@ -17,7 +17,7 @@
 
 use serde::ser::{self, Serialize};
 
-use crate::schema::{Key, SceneFile, Timing, TrackRecord};
+use crate::schema::{Key, KeyList, KeyedRecord, SceneFile, Timing, TrackRecord};
 use crate::text_buf::TextBuf;
 
 /// Levels of nesting written one item per line ([`crate::pretty_config`]'s `depth_limit`).
@@ -117,10 +117,8 @@ const ONION_BYTES: usize = 320;
 /// part of the buffer (it would continue in a `Vec` of its own, then be copied).
 fn track_bytes(track: &TrackRecord) -> usize {
     let numbers = match track {
-        TrackRecord::Translation { .. } | TrackRecord::Scale { .. } => 2,
-        TrackRecord::Rotation { .. } => 1,
-        TrackRecord::Vertices { .. } => 8,
-        TrackRecord::Fill { .. } => 4,
+        TrackRecord::Translation { .. } => 2,
+        TrackRecord::Keyed(k) => k.keys.kind().components(),
     };
     100 + track.key_count() * (24 + 11 * numbers)
 }
@@ -364,14 +362,7 @@ fn needs_raw(name: &str) -> bool {
 /// of a document, and serde's calls per number were a quarter of the time.
 fn track(w: &mut Writer<'_>, track: &TrackRecord) -> Result {
     use ser::{SerializeStructVariant as _, Serializer as _};
-    let variant = match track {
-        TrackRecord::Translation { .. } => "Translation",
-        TrackRecord::Rotation { .. } => "Rotation",
-        TrackRecord::Scale { .. } => "Scale",
-        TrackRecord::Vertices { .. } => "Vertices",
-        TrackRecord::Fill { .. } => "Fill",
-    };
-    let mut fields = w.serialize_struct_variant("TrackRecord", 0, variant, 2)?;
+    let mut fields = w.serialize_struct_variant("TrackRecord", 0, track.channel().name(), 2)?;
     // Every field named, so that a new one fails to compile here rather than go missing.
     match track {
         TrackRecord::Translation {
@@ -393,21 +384,18 @@ fn track(w: &mut Writer<'_>, track: &TrackRecord) -> Result {
                 fields.serialize_field("continuity", continuity)?;
             }
         }
-        TrackRecord::Rotation { shape, keys } => {
+        TrackRecord::Keyed(KeyedRecord {
+            channel: _,
+            shape,
+            keys,
+        }) => {
             fields.serialize_field("shape", shape)?;
-            fields.keys(keys)?;
-        }
-        TrackRecord::Scale { shape, keys } => {
-            fields.serialize_field("shape", shape)?;
-            fields.keys(keys)?;
-        }
-        TrackRecord::Vertices { shape, keys } => {
-            fields.serialize_field("shape", shape)?;
-            fields.keys(keys)?;
-        }
-        TrackRecord::Fill { shape, keys } => {
-            fields.serialize_field("shape", shape)?;
-            fields.keys(keys)?;
+            match keys {
+                KeyList::Scalar(k) => fields.keys(k)?,
+                KeyList::Pair(k) => fields.keys(k)?,
+                KeyList::Colour(k) => fields.keys(k)?,
+                KeyList::Quad(k) => fields.keys(k)?,
+            }
         }
     }
     fields.end()
@@ -787,23 +775,30 @@ mod tests {
                 };
                 Key::new(k * 3, x(id * 100 + u64::from(k)), timing)
             });
-            doc.tracks.push(TrackRecord::Rotation {
-                shape: id,
-                keys: keys.clone().collect(),
-            });
-            doc.tracks.push(TrackRecord::Vertices {
-                shape: id,
-                keys: keys
-                    .clone()
-                    .map(|k| Key::new(k.frame, [[k.value; 2]; 4], k.timing))
+            doc.tracks.push(TrackRecord::keyed(
+                Channel::Rotation,
+                id,
+                KeyList::Scalar(keys.clone().collect()),
+            ));
+            doc.tracks.push(TrackRecord::keyed(
+                Channel::Vertices,
+                id,
+                KeyList::Quad(
+                    keys.clone()
+                        .map(|k| Key::new(k.frame, [[k.value; 2]; 4], k.timing))
+                        .collect(),
+                ),
+            ));
+            doc.tracks.push(TrackRecord::keyed(
+                Channel::Fill,
+                id,
+                KeyList::Colour(
+                    keys.map(|k| {
+                        Key::new(k.frame, [k.value.fract().abs(), 0.5, 0.1, 1.0], k.timing)
+                    })
                     .collect(),
-            });
-            doc.tracks.push(TrackRecord::Fill {
-                shape: id,
-                keys: keys
-                    .map(|k| Key::new(k.frame, [k.value.fract().abs(), 0.5, 0.1, 1.0], k.timing))
-                    .collect(),
-            });
+                ),
+            ));
         }
         doc
     }

@@ -245,19 +245,18 @@ pub enum JointRecord {
 }
 
 /// The channel a track animates (shared with `inbetween_keyframes`, so both name channels alike).
-pub use inbetween_curves::Channel;
+pub use inbetween_curves::{Channel, ChannelInfo, ValueKind};
 
 /// One keyframe track: the keys of one channel of one shape, sorted by frame (at most one key
-/// per frame). Spawned as the `inbetween_keyframes` component of the channel
-/// (`TranslationTrack`, `RotationTrack`, `ScaleTrack`, `VerticesTrack`, `FillTrack`).
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-#[serde(deny_unknown_fields)]
+/// per frame). Written with the channel's name as the variant: `Translation(...)` with its path
+/// and timing, every other channel `Name(shape: 1, keys: [...])`. Spawned as the
+/// `inbetween_keyframes` component of the channel (`TranslationTrack`, `RotationTrack`, ...).
+#[derive(Clone, Debug, PartialEq)]
 pub enum TrackRecord {
     /// The shape's translation (`[x, y]`; `z`, the stacking, is not animated), along a path,
     /// with a timing mode.
     Translation {
         /// The animated shape's id.
-        #[serde(deserialize_with = "whole::shape")]
         shape: u64,
         /// How the path goes through the keys.
         path: PathKind,
@@ -267,68 +266,167 @@ pub enum TrackRecord {
         keys: Vec<Key<[f32; 2]>>,
         /// Bezier/Hermite handles of each key as `[in, out]` offsets from the key's position:
         /// empty (all zero), or one pair per key. Canonical: empty when every handle is zero.
-        #[serde(default, skip_serializing_if = "Vec::is_empty")]
         handles: Vec<[[f32; 2]; 2]>,
         /// How each key's two handles are tied when one moves (an editor's setting; sampling
         /// ignores it): empty (every key `Mirrored`, the default), or one per key. Canonical:
         /// empty when every key is `Mirrored`.
-        #[serde(default, skip_serializing_if = "Vec::is_empty")]
         continuity: Vec<Continuity>,
     },
-    /// The shape's rotation angle in radians (unwrapped: 0 to `2 pi` is a full turn).
-    Rotation {
-        /// The animated shape's id.
-        #[serde(deserialize_with = "whole::shape")]
-        shape: u64,
-        /// The keys, sorted by frame.
-        keys: Vec<Key<f32>>,
-    },
-    /// The shape's scale `[x, y]`.
-    Scale {
-        /// The animated shape's id.
-        #[serde(deserialize_with = "whole::shape")]
-        shape: u64,
-        /// The keys, sorted by frame.
-        keys: Vec<Key<[f32; 2]>>,
-    },
-    /// The four vertices of a quad shape (an ellipse ignores this track).
-    Vertices {
-        /// The animated shape's id.
-        #[serde(deserialize_with = "whole::shape")]
-        shape: u64,
-        /// The keys, sorted by frame.
-        keys: Vec<Key<[[f32; 2]; 4]>>,
-    },
-    /// The shape's fill colour (sRGBA in `0..=1`, mixed in Oklab).
-    Fill {
-        /// The animated shape's id.
-        #[serde(deserialize_with = "whole::shape")]
-        shape: u64,
-        /// The keys, sorted by frame.
-        keys: Vec<Key<[f32; 4]>>,
-    },
+    /// Any other registered channel: keyed values of the channel's [`ValueKind`].
+    Keyed(KeyedRecord),
+}
+
+/// The keys of one registered channel of one shape (every channel but translation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeyedRecord {
+    /// The channel (its name is the record's variant in the file).
+    pub channel: Channel,
+    /// The animated shape's id.
+    pub shape: u64,
+    /// The keys, sorted by frame, of the channel's value kind.
+    pub keys: KeyList,
+}
+
+/// Keys of one value kind ([`ValueKind`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum KeyList {
+    /// One number per key.
+    Scalar(Vec<Key<f32>>),
+    /// `(x, y)` per key.
+    Pair(Vec<Key<[f32; 2]>>),
+    /// `(r, g, b, a)` per key.
+    Colour(Vec<Key<[f32; 4]>>),
+    /// Four points per key.
+    Quad(Vec<Key<[[f32; 2]; 4]>>),
+}
+
+impl KeyList {
+    /// No keys of `kind`.
+    pub fn empty(kind: ValueKind) -> Self {
+        match kind {
+            ValueKind::Scalar => KeyList::Scalar(Vec::new()),
+            ValueKind::Pair => KeyList::Pair(Vec::new()),
+            ValueKind::Colour => KeyList::Colour(Vec::new()),
+            ValueKind::Quad => KeyList::Quad(Vec::new()),
+        }
+    }
+
+    /// The kind of value.
+    pub fn kind(&self) -> ValueKind {
+        match self {
+            KeyList::Scalar(_) => ValueKind::Scalar,
+            KeyList::Pair(_) => ValueKind::Pair,
+            KeyList::Colour(_) => ValueKind::Colour,
+            KeyList::Quad(_) => ValueKind::Quad,
+        }
+    }
+
+    /// Number of keys.
+    pub fn len(&self) -> usize {
+        match self {
+            KeyList::Scalar(k) => k.len(),
+            KeyList::Pair(k) => k.len(),
+            KeyList::Colour(k) => k.len(),
+            KeyList::Quad(k) => k.len(),
+        }
+    }
+
+    /// True with no keys.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Every key as `(frame, numbers, timing, handles)`, the value flattened.
+    pub fn numbered(&self) -> Vec<(u32, Vec<f32>, Timing, &[HandleRecord])> {
+        fn go<T>(
+            keys: &[Key<T>],
+            flat: impl Fn(&T) -> Vec<f32>,
+        ) -> Vec<(u32, Vec<f32>, Timing, &[HandleRecord])> {
+            keys.iter()
+                .map(|k| (k.frame, flat(&k.value), k.timing, k.handles.as_slice()))
+                .collect()
+        }
+        match self {
+            KeyList::Scalar(k) => go(k, |v| vec![*v]),
+            KeyList::Pair(k) => go(k, |v| v.to_vec()),
+            KeyList::Colour(k) => go(k, |v| v.to_vec()),
+            KeyList::Quad(k) => go(k, |v| v.as_flattened().to_vec()),
+        }
+    }
+}
+
+/// `Key<[f32; N]>`-shaped values as flat numbers: how the scene crate turns any channel's keys
+/// into its track without knowing the channel.
+pub trait KeyNumbers: Sized {
+    /// The value from `numbers` (missing numbers are 0).
+    fn from_numbers(numbers: &[f32]) -> Self;
+}
+
+impl KeyNumbers for f32 {
+    fn from_numbers(numbers: &[f32]) -> Self {
+        numbers.first().copied().unwrap_or(0.0)
+    }
+}
+
+impl<const N: usize> KeyNumbers for [f32; N] {
+    fn from_numbers(numbers: &[f32]) -> Self {
+        std::array::from_fn(|i| numbers.get(i).copied().unwrap_or(0.0))
+    }
+}
+
+impl KeyNumbers for [[f32; 2]; 4] {
+    fn from_numbers(numbers: &[f32]) -> Self {
+        std::array::from_fn(|i| <[f32; 2]>::from_numbers(numbers.get(2 * i..).unwrap_or(&[])))
+    }
+}
+
+impl KeyList {
+    /// Keys of `kind` from `(frame, numbers, timing, handles)`.
+    pub fn from_numbered(
+        kind: ValueKind,
+        keys: impl IntoIterator<Item = (u32, Vec<f32>, Timing, Vec<HandleRecord>)>,
+    ) -> Self {
+        fn go<T: KeyNumbers>(
+            keys: impl IntoIterator<Item = (u32, Vec<f32>, Timing, Vec<HandleRecord>)>,
+        ) -> Vec<Key<T>> {
+            keys.into_iter()
+                .map(|(frame, v, timing, handles)| {
+                    Key::new(frame, T::from_numbers(&v), timing).with_handles(handles)
+                })
+                .collect()
+        }
+        match kind {
+            ValueKind::Scalar => KeyList::Scalar(go(keys)),
+            ValueKind::Pair => KeyList::Pair(go(keys)),
+            ValueKind::Colour => KeyList::Colour(go(keys)),
+            ValueKind::Quad => KeyList::Quad(go(keys)),
+        }
+    }
 }
 
 impl TrackRecord {
+    /// A keyed track of `channel` (every channel but translation).
+    pub fn keyed(channel: Channel, shape: u64, keys: KeyList) -> Self {
+        TrackRecord::Keyed(KeyedRecord {
+            channel,
+            shape,
+            keys,
+        })
+    }
+
     /// The id of the animated shape.
     pub fn shape(&self) -> u64 {
         match self {
-            TrackRecord::Translation { shape, .. }
-            | TrackRecord::Rotation { shape, .. }
-            | TrackRecord::Scale { shape, .. }
-            | TrackRecord::Vertices { shape, .. }
-            | TrackRecord::Fill { shape, .. } => *shape,
+            TrackRecord::Translation { shape, .. } => *shape,
+            TrackRecord::Keyed(k) => k.shape,
         }
     }
 
     /// Sets the id of the animated shape.
     pub fn set_shape(&mut self, id: u64) {
         match self {
-            TrackRecord::Translation { shape, .. }
-            | TrackRecord::Rotation { shape, .. }
-            | TrackRecord::Scale { shape, .. }
-            | TrackRecord::Vertices { shape, .. }
-            | TrackRecord::Fill { shape, .. } => *shape = id,
+            TrackRecord::Translation { shape, .. } => *shape = id,
+            TrackRecord::Keyed(k) => k.shape = id,
         }
     }
 
@@ -336,20 +434,15 @@ impl TrackRecord {
     pub fn channel(&self) -> Channel {
         match self {
             TrackRecord::Translation { .. } => Channel::Translation,
-            TrackRecord::Rotation { .. } => Channel::Rotation,
-            TrackRecord::Scale { .. } => Channel::Scale,
-            TrackRecord::Vertices { .. } => Channel::Vertices,
-            TrackRecord::Fill { .. } => Channel::Fill,
+            TrackRecord::Keyed(k) => k.channel,
         }
     }
 
     /// Number of keys.
     pub fn key_count(&self) -> usize {
         match self {
-            TrackRecord::Translation { keys, .. } | TrackRecord::Scale { keys, .. } => keys.len(),
-            TrackRecord::Rotation { keys, .. } => keys.len(),
-            TrackRecord::Vertices { keys, .. } => keys.len(),
-            TrackRecord::Fill { keys, .. } => keys.len(),
+            TrackRecord::Translation { keys, .. } => keys.len(),
+            TrackRecord::Keyed(k) => k.keys.len(),
         }
     }
 }

@@ -539,6 +539,29 @@ impl Validator<'_> {
         }
     }
 
+    /// Every finite component of every key in `lo..=hi` (non-finite ones are already refused).
+    fn in_range(
+        &mut self,
+        place: &Place,
+        keys: &KeyList,
+        [lo, hi]: [f32; 2],
+        key_place: &dyn Fn(usize, Option<TrackPart>) -> Place,
+    ) {
+        let _ = place;
+        for (k, (_, numbers, _, _)) in keys.numbered().into_iter().enumerate() {
+            for v in numbers {
+                if v.is_finite() && !(lo..=hi).contains(&v) {
+                    self.out_of_range(
+                        key_place(k, None),
+                        "value",
+                        v,
+                        format!("must be in {lo}..={hi}"),
+                    );
+                }
+            }
+        }
+    }
+
     fn nums(&mut self, place: &Place, field: &'static str, values: &[f32]) {
         for &v in values {
             self.num(place, field, v);
@@ -1051,13 +1074,22 @@ impl Validator<'_> {
                     }
                 }
             }
-            TrackRecord::Rotation { keys, .. } => self.keys(&place, keys, true),
-            TrackRecord::Scale { keys, .. } => self.keys(&place, keys, true),
-            TrackRecord::Vertices { keys, .. } => self.keys(&place, keys, true),
-            TrackRecord::Fill { keys, .. } => {
-                self.keys(&place, keys, false);
-                for (k, key) in keys.iter().enumerate() {
-                    self.colour(key_place(k, None), "fill", &key.value);
+            TrackRecord::Keyed(KeyedRecord { channel, keys, .. }) => {
+                // A channel the file names is registered (the reader refuses others).
+                let range = inbetween_curves::channel::info(*channel).and_then(|c| c.range);
+                match keys {
+                    KeyList::Scalar(k) => self.keys(&place, k, true),
+                    KeyList::Pair(k) => self.keys(&place, k, true),
+                    KeyList::Quad(k) => self.keys(&place, k, true),
+                    KeyList::Colour(k) => {
+                        self.keys(&place, k, false);
+                        for (i, key) in k.iter().enumerate() {
+                            self.colour(key_place(i, None), "fill", &key.value);
+                        }
+                    }
+                }
+                if let (Some(range), false) = (range, matches!(keys, KeyList::Colour(_))) {
+                    self.in_range(&place, keys, range, &key_place);
                 }
             }
         }

@@ -526,3 +526,153 @@ impl TranslationTrack {
         self.keys.heap_bytes() + cache
     }
 }
+
+// The built-in channels' Bevy halves: the component, what a key records, what the entity shows
+// now and what plays it. Translation, rotation and scale are played together by the plugin's
+// transform sampler (one pass over `Transform`); the others by `registry::sample_channel`.
+
+use bevy::ecs::world::EntityRef;
+#[cfg(feature = "shapes")]
+use bevy::prelude::DetectChangesMut;
+use bevy::prelude::{App, Transform};
+use inbetween_curves::channel::{FillSpec, RotationSpec, ScaleSpec, TranslationSpec, VerticesSpec};
+
+use crate::track_set::{ChannelTrack, Pose, unwrap_near};
+
+fn transform_of(entity: &EntityRef) -> Option<Transform> {
+    entity.get::<Transform>().copied()
+}
+
+impl ChannelTrack for TranslationTrack {
+    type Spec = TranslationSpec;
+    type Value = PathKey;
+    fn track(&self) -> &Track<PathKey> {
+        self.keys()
+    }
+    fn with_track(&self, keys: Track<PathKey>) -> Self {
+        // The kind was accepted once, so it is accepted again; keep the keys either way.
+        TranslationTrack::from_track(keys.clone())
+            .with_path_kind(self.path_kind())
+            .unwrap_or_else(|_| TranslationTrack::from_track(keys))
+            .with_timing_mode(self.timing_mode().clone())
+    }
+    fn current(entity: &EntityRef) -> Option<PathKey> {
+        transform_of(entity).map(|t| PathKey::at(t.translation.truncate()))
+    }
+    fn sample_component(&self, component: usize, frame: f32) -> Option<f32> {
+        self.sample(frame)
+            .map(|p| crate::TrackValue::component(&p, component))
+    }
+    fn graph_editable(&self) -> bool {
+        TranslationTrack::graph_editable(self)
+    }
+}
+
+impl ChannelTrack for RotationTrack {
+    type Spec = RotationSpec;
+    type Value = f32;
+    fn track(&self) -> &Track<f32> {
+        &self.0
+    }
+    fn with_track(&self, keys: Track<f32>) -> Self {
+        RotationTrack(keys)
+    }
+    fn value_at(&self, frame: u32, pose: &Pose) -> Option<f32> {
+        let angle = pose.get::<Self>()?;
+        // Unwrapped next to its neighbour, so the turn to it is the short way.
+        let reference = self
+            .prev_key(frame)
+            .or(self.next_key(frame))
+            .map(|k| k.value);
+        Some(reference.map_or(angle, |r| unwrap_near(angle, r)))
+    }
+    fn current(entity: &EntityRef) -> Option<f32> {
+        transform_of(entity).map(|t| t.rotation.to_euler(bevy_math::EulerRot::ZYX).0)
+    }
+}
+
+impl ChannelTrack for ScaleTrack {
+    type Spec = ScaleSpec;
+    type Value = Vec2;
+    fn track(&self) -> &Track<Vec2> {
+        &self.0
+    }
+    fn with_track(&self, keys: Track<Vec2>) -> Self {
+        ScaleTrack(keys)
+    }
+    fn current(entity: &EntityRef) -> Option<Vec2> {
+        transform_of(entity).map(|t| t.scale.truncate())
+    }
+}
+
+impl ChannelTrack for VerticesTrack {
+    type Spec = VerticesSpec;
+    type Value = [Vec2; 4];
+    fn track(&self) -> &Track<[Vec2; 4]> {
+        &self.0
+    }
+    fn with_track(&self, keys: Track<[Vec2; 4]>) -> Self {
+        VerticesTrack(keys)
+    }
+    #[cfg(feature = "shapes")]
+    fn current(entity: &EntityRef) -> Option<[Vec2; 4]> {
+        match entity.get::<inbetween_shapes::Shape>()? {
+            inbetween_shapes::Shape::Quad { vertices } => Some(*vertices),
+            inbetween_shapes::Shape::Ellipse { .. } => None,
+        }
+    }
+    #[cfg(feature = "shapes")]
+    fn install(app: &mut App) {
+        crate::registry::add_sampler::<Self>(app);
+    }
+}
+
+#[cfg(feature = "shapes")]
+impl crate::registry::Sampled for VerticesTrack {
+    type Target = inbetween_shapes::Shape;
+    fn sample_mut(&mut self, frame: f32) -> Option<[Vec2; 4]> {
+        self.0.sample_mut(frame)
+    }
+    fn apply(value: [Vec2; 4], target: &mut bevy::prelude::Mut<inbetween_shapes::Shape>) {
+        // Only a quad has vertices; an unchanged quad is not marked changed (no mesh rebuild).
+        if let inbetween_shapes::Shape::Quad { vertices } = target.bypass_change_detection()
+            && *vertices != value
+        {
+            *vertices = value;
+            target.set_changed();
+        }
+    }
+}
+
+impl ChannelTrack for FillTrack {
+    type Spec = FillSpec;
+    type Value = Srgba;
+    fn track(&self) -> &Track<Srgba> {
+        &self.0
+    }
+    fn with_track(&self, keys: Track<Srgba>) -> Self {
+        FillTrack(keys)
+    }
+    #[cfg(feature = "shapes")]
+    fn current(entity: &EntityRef) -> Option<Srgba> {
+        let c = entity.get::<inbetween_shapes::Fill>()?.0.to_srgba();
+        Some(Srgba::new(c.red, c.green, c.blue, c.alpha))
+    }
+    #[cfg(feature = "shapes")]
+    fn install(app: &mut App) {
+        crate::registry::add_sampler::<Self>(app);
+    }
+}
+
+#[cfg(feature = "shapes")]
+impl crate::registry::Sampled for FillTrack {
+    type Target = inbetween_shapes::Fill;
+    fn sample_mut(&mut self, frame: f32) -> Option<Srgba> {
+        self.0.sample_mut(frame)
+    }
+    fn apply(c: Srgba, target: &mut bevy::prelude::Mut<inbetween_shapes::Fill>) {
+        target.set_if_neq(inbetween_shapes::Fill(bevy::color::Color::srgba(
+            c.r, c.g, c.b, c.a,
+        )));
+    }
+}

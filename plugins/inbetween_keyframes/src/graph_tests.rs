@@ -331,16 +331,13 @@ fn translation_follows_the_graph_only_on_a_linear_path() {
 #[test]
 fn track_set_edits_by_channel() {
     use inbetween_curves::Channel;
-    let mut set = TrackSet {
-        scale: Some(crate::ScaleTrack(
-            Track::from_keys([
-                Key::new(0, Vec2::ONE, Timing::Bezier),
-                Key::new(10, Vec2::splat(2.0), Timing::Bezier),
-            ])
-            .unwrap(),
-        )),
-        ..TrackSet::default()
-    };
+    let mut set = TrackSet::default().with(crate::ScaleTrack(
+        Track::from_keys([
+            Key::new(0, Vec2::ONE, Timing::Bezier),
+            Key::new(10, Vec2::splat(2.0), Timing::Bezier),
+        ])
+        .unwrap(),
+    ));
     let before = set.sample_component(Channel::Scale, 1, 3.0).unwrap();
     let x_before = set.sample_component(Channel::Scale, 0, 3.0).unwrap();
     set.edit_graph(
@@ -449,10 +446,7 @@ fn records_round_trip_the_handles() {
     let rebuilt = Track::from_records(t.records()).unwrap();
     assert_eq!(rebuilt.handles(0), t.handles(0));
     // Retiming through a track set keeps them too.
-    let mut set = TrackSet {
-        rotation: Some(crate::RotationTrack(t.clone())),
-        ..TrackSet::default()
-    };
+    let mut set = TrackSet::default().with(crate::RotationTrack(t.clone()));
     set.shift(inbetween_curves::Channel::Rotation, &[0, 12], 3);
     let k = set.graph_keys(inbetween_curves::Channel::Rotation, 0)[0];
     assert_eq!(

@@ -78,6 +78,8 @@
 pub mod channels;
 pub mod clock;
 pub mod error;
+pub mod opacity;
+pub mod registry;
 pub mod track;
 pub mod track_set;
 
@@ -87,18 +89,19 @@ pub use channels::{
 };
 pub use clock::{FPS_RANGE, FrameRange, KeyframeClock, KeyframeClockData, LoopMode, fps_from_f64};
 pub use error::KeyframeError;
+pub use opacity::{OpacitySpec, OpacityTrack};
+pub use registry::{ChannelEntry, RegisterChannel, Sampled, TrackEdited};
 pub use track::{
     GraphKey, HandleSet, Key, KeyRecord, MAX_HANDLE_OFFSET, PathHandles, Segment, Track,
     TrackValue, timing_is_finite,
 };
 pub use track_set::{
-    ChannelTrack, ChannelVisitor, GraphEdit, Pose, TrackData, TrackQuery, TrackSet, dispatch,
-    tracks_in, unwrap_near,
+    AnyTrack, ChannelTrack, GraphEdit, NumberKey, Pose, TrackData, TrackSet, unwrap_near,
 };
 
 pub use inbetween_curves::{
-    CatmullRomParam, Channel, Continuity, CubicBezierTiming, Handle, HandleKind, KeySides, PathKey,
-    PathKind, Side, SpeedKey, SpeedProfile, Srgba, Timing,
+    CatmullRomParam, Channel, ChannelInfo, ChannelSpec, Continuity, CubicBezierTiming, Handle,
+    HandleKind, KeySides, PathKey, PathKind, Side, SpeedKey, SpeedProfile, Srgba, Timing,
 };
 
 /// `use inbetween_keyframes::prelude::*;`: the components, the clock, the plugin, and the curve types keys use.
@@ -106,9 +109,9 @@ pub mod prelude {
     #[doc(hidden)]
     pub use crate::{
         CatmullRomParam, CubicBezierTiming, FillTrack, FrameRange, Key, KeyframeClock,
-        KeyframeError, KeyframePlugin, KeyframeSettings, KeyframeSystems, LoopMode, PathKey,
-        PathKind, RotationTrack, ScaleTrack, SpeedKey, SpeedProfile, Srgba, TimeSource, Timing,
-        Track, TranslationTiming, TranslationTrack, VerticesTrack,
+        KeyframeError, KeyframePlugin, KeyframeSettings, KeyframeSystems, LoopMode, OpacityTrack,
+        PathKey, PathKind, RegisterChannel, RotationTrack, ScaleTrack, SpeedKey, SpeedProfile,
+        Srgba, TimeSource, Timing, Track, TranslationTiming, TranslationTrack, VerticesTrack,
     };
     #[doc(hidden)]
     pub use bevy_math::curve::EaseFunction;
@@ -182,11 +185,6 @@ impl Plugin for KeyframePlugin {
             .init_resource::<KeyframeSettings>()
             .register_type::<KeyframeClock>()
             .register_type::<KeyframeSettings>()
-            .register_type::<TranslationTrack>()
-            .register_type::<RotationTrack>()
-            .register_type::<ScaleTrack>()
-            .register_type::<VerticesTrack>()
-            .register_type::<FillTrack>()
             .configure_sets(
                 PostUpdate,
                 (KeyframeSystems::Advance, KeyframeSystems::Sample)
@@ -210,11 +208,12 @@ impl Plugin for KeyframePlugin {
         app.configure_sets(
             PostUpdate,
             KeyframeSystems::Sample.before(inbetween_shapes::ShapesSystems::Sync),
-        )
-        .add_systems(
-            PostUpdate,
-            (shapes::sample_vertices, shapes::sample_fills).in_set(KeyframeSystems::Sample),
         );
+        // Every registered channel's reflection, edit reports and sampling (translation,
+        // rotation and scale are sampled together above).
+        for entry in registry::entries() {
+            registry::install(app, entry);
+        }
     }
 }
 
@@ -241,9 +240,13 @@ fn advance_clock(
 }
 
 /// The sampled frame and resample generation last written; a track writes when this changes or it changed.
-type Stamp = Option<(u32, u64)>;
+pub(crate) type Stamp = Option<(u32, u64)>;
 
-fn stamp(clock: &KeyframeClock, settings: &KeyframeSettings, last: &mut Stamp) -> (f32, bool) {
+pub(crate) fn stamp(
+    clock: &KeyframeClock,
+    settings: &KeyframeSettings,
+    last: &mut Stamp,
+) -> (f32, bool) {
     let frame = clock.sample_frame(settings.subframe);
     let now = Some((frame.to_bits(), clock.resample_generation()));
     let all = *last != now;
@@ -409,60 +412,6 @@ fn pose(
         next.scale.y = s.y;
     }
     next
-}
-
-#[cfg(feature = "shapes")]
-mod shapes {
-    use bevy::prelude::*;
-    use inbetween_shapes::{Fill, Shape};
-
-    use super::{KeyframeClock, KeyframeSettings, Stamp, stamp};
-    use crate::{FillTrack, VerticesTrack};
-
-    pub(super) fn sample_vertices(
-        clock: Res<KeyframeClock>,
-        settings: Res<KeyframeSettings>,
-        mut last: Local<Stamp>,
-        mut query: Query<(&mut Shape, &mut VerticesTrack)>,
-    ) {
-        let (frame, all) = stamp(&clock, &settings, &mut last);
-        for (mut shape, mut track) in &mut query {
-            if !all && !track.is_changed() {
-                continue;
-            }
-            let Some(v) = track.bypass_change_detection().sample_mut(frame) else {
-                continue;
-            };
-            // Only a quad has vertices; an unchanged quad is not marked changed (no mesh rebuild).
-            let mut wrote = false;
-            if let Shape::Quad { vertices } = shape.bypass_change_detection()
-                && *vertices != v
-            {
-                *vertices = v;
-                wrote = true;
-            }
-            if wrote {
-                shape.set_changed();
-            }
-        }
-    }
-
-    pub(super) fn sample_fills(
-        clock: Res<KeyframeClock>,
-        settings: Res<KeyframeSettings>,
-        mut last: Local<Stamp>,
-        mut query: Query<(&mut Fill, &mut FillTrack)>,
-    ) {
-        let (frame, all) = stamp(&clock, &settings, &mut last);
-        for (mut fill, mut track) in &mut query {
-            if !all && !track.is_changed() {
-                continue;
-            }
-            if let Some(c) = track.bypass_change_detection().sample_mut(frame) {
-                fill.set_if_neq(Fill(Color::srgba(c.r, c.g, c.b, c.a)));
-            }
-        }
-    }
 }
 
 #[cfg(test)]

@@ -109,6 +109,23 @@ pub trait TrackValue: Copy + PartialEq + core::fmt::Debug {
     fn component(&self, i: usize) -> f32;
     /// Sets component `i` (nothing when `i` is out of range).
     fn set_component(&mut self, i: usize, v: f32);
+    /// The value whose components are all 0.
+    fn zero() -> Self;
+    /// The value with components `c` (missing ones 0): how a channel's keys come from a file
+    /// and a pose's numbers become a key.
+    fn from_components(c: &[f32]) -> Self {
+        let mut v = Self::zero();
+        for (i, x) in c.iter().enumerate() {
+            v.set_component(i, *x);
+        }
+        v
+    }
+    /// Every component, in index order.
+    fn components(&self) -> Vec<f32> {
+        (0..Self::component_names().len())
+            .map(|i| self.component(i))
+            .collect()
+    }
     /// The value a Bezier segment gives once every component is set: as is, or clamped to its domain
     /// (a colour's channels to `[0, 1]`).
     #[inline]
@@ -118,6 +135,9 @@ pub trait TrackValue: Copy + PartialEq + core::fmt::Debug {
 }
 
 impl TrackValue for f32 {
+    fn zero() -> Self {
+        0.0
+    }
     type Handles = [KeySides; 1];
     #[inline]
     fn lerp(a: Self, b: Self, t: f32) -> Self {
@@ -142,6 +162,9 @@ impl TrackValue for f32 {
 }
 
 impl TrackValue for Vec2 {
+    fn zero() -> Self {
+        Vec2::ZERO
+    }
     type Handles = [KeySides; 2];
     #[inline]
     fn lerp(a: Self, b: Self, t: f32) -> Self {
@@ -168,6 +191,9 @@ impl TrackValue for Vec2 {
 }
 
 impl TrackValue for [Vec2; 4] {
+    fn zero() -> Self {
+        [Vec2::ZERO; 4]
+    }
     type Handles = [KeySides; 8];
     #[inline]
     fn lerp(a: Self, b: Self, t: f32) -> Self {
@@ -195,6 +221,9 @@ impl TrackValue for [Vec2; 4] {
 }
 
 impl TrackValue for Srgba {
+    fn zero() -> Self {
+        Srgba::new(0.0, 0.0, 0.0, 0.0)
+    }
     type Handles = [KeySides; 4];
     /// Oklab mixing ([`inbetween_curves::value`]), clamped to `[0, 1]` per channel.
     #[inline]
@@ -234,6 +263,9 @@ impl TrackValue for Srgba {
 }
 
 impl TrackValue for PathKey {
+    fn zero() -> Self {
+        PathKey::at(Vec2::ZERO)
+    }
     /// The position's x and y, and the continuity of the path handles (`handle_in`, `handle_out`: the
     /// motion path's shape in space, not graph handles).
     type Handles = PathHandles;

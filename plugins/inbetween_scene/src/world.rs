@@ -19,9 +19,9 @@ use bevy::reflect::Reflect;
 use bevy::transform::components::Transform;
 use inbetween_ik::{IkChain, IkRestPose, IkSolver, Joint, authored_transform};
 use inbetween_keyframes::{
-    FillTrack, Handle, HandleKind, HandleSet, KeyRecord, KeyframeError, PathHandles, PathKey,
-    RotationTrack, ScaleTrack, Side, SpeedProfile, Srgba, Track, TrackData, TrackSet,
-    TranslationTiming, TranslationTrack, VerticesTrack,
+    Handle, HandleKind, HandleSet, KeyRecord, KeySides, KeyframeError, NumberKey, PathHandles,
+    PathKey, Side, SpeedProfile, Track, TrackData, TrackSet, TranslationTiming, TranslationTrack,
+    registry,
 };
 use inbetween_shapes::{Fill, Shape, ShapeId};
 
@@ -62,18 +62,27 @@ impl StaticValues {
     /// The static values of `s` for the channels `set` animates.
     pub fn of(s: &ShapeRecord, set: &TrackSet) -> Self {
         Self {
-            translation: set.translation.is_some().then_some(s.transform.translation),
-            rotation: set.rotation.is_some().then_some(s.transform.rotation),
-            scale: set.scale.is_some().then_some(s.transform.scale),
-            shape: set.vertices.is_some().then(|| shape_of(&s.geometry)),
-            fill: set.fill.is_some().then_some(s.fill),
+            translation: set
+                .has(Channel::Translation)
+                .then_some(s.transform.translation),
+            rotation: set.has(Channel::Rotation).then_some(s.transform.rotation),
+            scale: set.has(Channel::Scale).then_some(s.transform.scale),
+            shape: set.has(Channel::Vertices).then(|| shape_of(&s.geometry)),
+            fill: set.has(Channel::Fill).then_some(s.fill),
         }
     }
 
-    /// `record` with these values for the animated channels: `[translation, rotation, scale,
-    /// vertices, fill]`, in `Channel::ALL`'s order.
-    fn keep_animated(&self, record: &mut ShapeRecord, animated: [bool; 5]) {
-        let [translation, rotation, scale, vertices, fill] = animated;
+    /// `record` with these values for the channels `set` animates. (The record's static
+    /// fields are these five; a channel with no static value, such as opacity, has nothing here.)
+    fn keep_animated(&self, record: &mut ShapeRecord, set: &TrackSet) {
+        let [translation, rotation, scale, vertices, fill] = [
+            Channel::Translation,
+            Channel::Rotation,
+            Channel::Scale,
+            Channel::Vertices,
+            Channel::Fill,
+        ]
+        .map(|c| set.has(c));
         if translation && let Some(v) = self.translation {
             record.transform.translation = v;
         }
@@ -293,16 +302,7 @@ pub fn shape_record_of(
         entity.get::<IkRestPose>(),
     );
     if let Some(statics) = entity.get::<StaticValues>() {
-        statics.keep_animated(
-            &mut record,
-            [
-                entity.contains::<TranslationTrack>(),
-                entity.contains::<RotationTrack>(),
-                entity.contains::<ScaleTrack>(),
-                entity.contains::<VerticesTrack>(),
-                entity.contains::<FillTrack>(),
-            ],
-        );
+        statics.keep_animated(&mut record, &TrackSet::of(entity));
     }
     Some(record)
 }
@@ -545,20 +545,13 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
             child_of.and_then(|c| ids.get(&c.parent()).copied()),
             rest,
         );
-        let tracks = tracks_q.get(world, e).ok();
-        if let (Some(statics), Some(t)) = (statics, tracks) {
-            let animated = [
-                t.0.is_some(),
-                t.1.is_some(),
-                t.2.is_some(),
-                t.3.is_some(),
-                t.4.is_some(),
-            ];
-            statics.keep_animated(&mut record, animated);
+        let tracks = tracks_q.get(world, e).ok().map(|t| TrackSet::of(&t));
+        if let (Some(statics), Some(t)) = (statics, &tracks) {
+            statics.keep_animated(&mut record, t);
         }
         file.shapes.push(record);
         if let Some(tracks) = tracks {
-            push_track_records(&mut file.tracks, id.0, &TrackSet::from_item(tracks));
+            push_track_records(&mut file.tracks, id.0, &tracks);
         }
     }
     let mut chains = world.query::<&IkChain>();
@@ -571,22 +564,27 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
     file
 }
 
-fn keys_of<T: Copy, U: inbetween_keyframes::TrackValue>(
-    keys: &[Key<T>],
-    value: impl Fn(T) -> U,
-) -> Result<Track<U>, KeyframeError> {
-    Track::from_records(keys.iter().map(|k| {
-        KeyRecord::new(
-            inbetween_keyframes::Key::new(k.frame, value(k.value), k.timing),
-            handles_of(&k.handles),
-        )
-    }))
+/// The sides of a key's `components` values from its handle records.
+fn sides_of(records: &[HandleRecord], components: usize) -> Vec<KeySides> {
+    let mut sides = vec![KeySides::default(); components];
+    put_handles(&mut sides, records);
+    sides
+}
+
+fn inbetween_curves_info(channel: Channel) -> Option<ChannelInfo> {
+    registry::entry(channel).map(|e| e.info)
 }
 
 /// A key's graph handles from its records (validation has checked the components; any other is
 /// ignored). Sides not named stay `AutoClamped`.
 fn handles_of<H: HandleSet>(records: &[HandleRecord]) -> H {
     let mut handles = H::default();
+    put_handles(handles.sides_mut(), records);
+    handles
+}
+
+/// Sets the sides `records` name (others stay as they are).
+fn put_handles(sides_of: &mut [KeySides], records: &[HandleRecord]) {
     for &HandleRecord(component, side, spec) in records {
         let (kind, (dt, dv)) = match spec {
             HandleSpec::Auto => (HandleKind::Auto, (0.0, 0.0)),
@@ -594,18 +592,17 @@ fn handles_of<H: HandleSet>(records: &[HandleRecord]) -> H {
             HandleSpec::Aligned(dt, dv) => (HandleKind::Aligned, (dt, dv)),
             HandleSpec::Free(dt, dv) => (HandleKind::Free, (dt, dv)),
         };
-        if let Some(sides) = handles.sides_mut().get_mut(component as usize) {
+        if let Some(sides) = sides_of.get_mut(component as usize) {
             *sides.get_mut(side) = Handle::new(kind, dt, dv);
         }
     }
-    handles
 }
 
 /// The records of a key's graph handles: every side that is not `AutoClamped`, by component,
 /// left before right (the offsets of the stored kinds only).
-fn handle_records<H: HandleSet>(handles: &H) -> Vec<HandleRecord> {
+fn handle_records(handles: &[KeySides]) -> Vec<HandleRecord> {
     let mut out = Vec::new();
-    for (c, sides) in handles.sides().iter().enumerate() {
+    for (c, sides) in handles.iter().enumerate() {
         for side in [Side::Left, Side::Right] {
             let h = sides.get(side);
             let spec = match h.kind {
@@ -628,13 +625,10 @@ fn records_of<T: inbetween_keyframes::TrackValue, U>(
     track
         .records()
         .map(|k| {
-            Key::new(k.frame, value(k.value), k.timing).with_handles(handle_records(&k.handles))
+            Key::new(k.frame, value(k.value), k.timing)
+                .with_handles(handle_records(k.handles.sides()))
         })
         .collect()
-}
-
-fn srgba([r, g, b, a]: [f32; 4]) -> Srgba {
-    Srgba { r, g, b, a }
 }
 
 /// Puts the keyframe component a track record makes into `set` (the format's conversion, one arm
@@ -674,36 +668,37 @@ fn put_track(set: &mut TrackSet, track: &TrackRecord) -> Result<(), KeyframeErro
                     )?)
                 }
             };
-            set.translation = Some(
+            set.put(
                 TranslationTrack::from_track(keyed)
                     .with_path_kind(*path)?
                     .with_timing_mode(mode),
             );
         }
-        TrackRecord::Rotation { keys, .. } => {
-            set.rotation = Some(RotationTrack(keys_of(keys, |v| v)?));
+        TrackRecord::Keyed(k) => {
+            // The reader only makes records of registered channels.
+            let Some(entry) = registry::entry(k.channel) else {
+                return Ok(());
+            };
+            let keys = k
+                .keys
+                .numbered()
+                .into_iter()
+                .map(|(frame, value, timing, handles)| NumberKey {
+                    sides: sides_of(handles, value.len()),
+                    frame,
+                    value,
+                    timing,
+                })
+                .collect();
+            set.put_any((entry.from_keys)(keys)?);
         }
-        TrackRecord::Scale { keys, .. } => set.scale = Some(ScaleTrack(keys_of(keys, Vec2::from)?)),
-        TrackRecord::Vertices { keys, .. } => {
-            set.vertices = Some(VerticesTrack(keys_of(keys, |v: [[f32; 2]; 4]| {
-                v.map(Vec2::from)
-            })?));
-        }
-        TrackRecord::Fill { keys, .. } => set.fill = Some(FillTrack(keys_of(keys, srgba)?)),
     }
     Ok(())
 }
 
 /// Appends the records of a shape's keyframe components, in channel order.
 fn push_track_records(out: &mut Vec<TrackRecord>, shape: u64, set: &TrackSet) {
-    let TrackSet {
-        translation,
-        rotation,
-        scale,
-        vertices,
-        fill,
-    } = set;
-    if let Some(t) = translation {
+    if let Some(t) = set.get::<TranslationTrack>() {
         let keys = t.keys();
         let mut handles: Vec<[[f32; 2]; 2]> = keys
             .keys()
@@ -732,28 +727,21 @@ fn push_track_records(out: &mut Vec<TrackRecord>, shape: u64, set: &TrackSet) {
             continuity,
         });
     }
-    if let Some(t) = rotation {
-        out.push(TrackRecord::Rotation {
-            shape,
-            keys: records_of(&t.0, |v| v),
+    for channel in set.channels() {
+        let (Some(track), Some(info)) = (set.track(channel), inbetween_curves_info(channel)) else {
+            continue;
+        };
+        if channel == Channel::Translation {
+            continue;
+        }
+        let keys = track.number_keys().into_iter().map(|k| {
+            let handles = handle_records(&k.sides);
+            (k.frame, k.value, k.timing, handles)
         });
-    }
-    if let Some(t) = scale {
-        out.push(TrackRecord::Scale {
+        out.push(TrackRecord::keyed(
+            channel,
             shape,
-            keys: records_of(&t.0, |v: Vec2| v.to_array()),
-        });
-    }
-    if let Some(t) = vertices {
-        out.push(TrackRecord::Vertices {
-            shape,
-            keys: records_of(&t.0, |v: [Vec2; 4]| v.map(|p| p.to_array())),
-        });
-    }
-    if let Some(t) = fill {
-        out.push(TrackRecord::Fill {
-            shape,
-            keys: records_of(&t.0, |c: Srgba| [c.r, c.g, c.b, c.a]),
-        });
+            KeyList::from_numbered(info.kind, keys),
+        ));
     }
 }

@@ -33,10 +33,12 @@ mod plugin;
 
 pub use depth::DepthSpan;
 pub use geometry::Shape;
-pub use plugin::{Fill, ShapeId, ShapeMaterial, ShapesPlugin, ShapesSystems, fill_material};
+pub use plugin::{
+    Fill, Opacity, ShapeId, ShapeMaterial, ShapesPlugin, ShapesSystems, fill_material,
+};
 
 /// `use inbetween_shapes::prelude::*;` brings the components and the plugin.
 pub mod prelude {
     #[doc(hidden)]
-    pub use crate::{Fill, Shape, ShapeId, ShapesPlugin, ShapesSystems};
+    pub use crate::{Fill, Opacity, Shape, ShapeId, ShapesPlugin, ShapesSystems};
 }

@@ -63,6 +63,31 @@ impl Default for Fill {
     }
 }
 
+/// A multiplier on a shape's fill alpha, in `0..=1` (1 when absent): what fades a part in and
+/// out without touching its colour. Drawn as `Fill`'s alpha times this.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
+pub struct Opacity(pub f32);
+
+impl Default for Opacity {
+    fn default() -> Self {
+        Opacity(1.0)
+    }
+}
+
+impl Opacity {
+    /// `fill` as drawn under `opacity` (absent: 1); a non-finite opacity draws as 1.
+    pub fn apply(opacity: Option<&Opacity>, fill: Color) -> Color {
+        let o = opacity.map_or(1.0, |o| o.0);
+        let o = if o.is_finite() {
+            o.clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        fill.with_alpha(fill.alpha() * o)
+    }
+}
+
 /// A stable identifier for a shape, used by files and by the editor's history (an `Entity` is only
 /// valid while the app runs).
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
@@ -89,6 +114,7 @@ impl Plugin for ShapesPlugin {
         app.add_plugins(Material2dPlugin::<ShapeMaterial>::default())
             .register_type::<Shape>()
             .register_type::<Fill>()
+            .register_type::<Opacity>()
             .register_type::<ShapeId>()
             .configure_sets(
                 PostUpdate,
@@ -145,16 +171,34 @@ pub fn fill_material(colour: Color) -> ColorMaterial {
 fn sync_fill_materials(
     mut commands: Commands,
     mut materials: ResMut<Assets<ShapeMaterial>>,
-    fills: Query<(Entity, &Fill, Option<&MeshMaterial2d<ShapeMaterial>>), Changed<Fill>>,
+    fills: Query<
+        (
+            Entity,
+            &Fill,
+            Option<&Opacity>,
+            Option<&MeshMaterial2d<ShapeMaterial>>,
+        ),
+        Or<(Changed<Fill>, Changed<Opacity>)>,
+    >,
+    mut faded: RemovedComponents<Opacity>,
+    all: Query<(
+        Entity,
+        &Fill,
+        Option<&Opacity>,
+        Option<&MeshMaterial2d<ShapeMaterial>>,
+    )>,
 ) {
-    for (entity, fill, material) in &fills {
+    let unfaded: Vec<Entity> = faded.read().collect();
+    let removed = unfaded.iter().filter_map(|e| all.get(*e).ok());
+    for (entity, fill, opacity, material) in fills.iter().chain(removed) {
+        let colour = Opacity::apply(opacity, fill.0);
         if let Some(mut existing) = material.and_then(|m| materials.get_mut(&m.0)) {
-            existing.color = fill.0.into();
+            existing.color = colour.into();
             continue;
         }
         commands
             .entity(entity)
-            .insert(MeshMaterial2d(materials.add(ShapeMaterial::new(fill.0))));
+            .insert(MeshMaterial2d(materials.add(ShapeMaterial::new(colour))));
     }
 }
 

@@ -18,8 +18,8 @@ pub struct GraphShape {
     pub tracks: Arc<TrackSet>,
 }
 
-/// When each of a shape's five track components last changed (`None`: it has none).
-pub type TrackTicks = [Option<u32>; 5];
+/// When a shape's tracks last changed, and which it has (`inbetween_keyframes::registry::edit_stamp`).
+pub type TrackTicks = (u32, u64);
 
 /// The shown shapes' tracks, rebuilt from the world only when their change ticks moved: an idle
 /// frame clones no track.

@@ -114,9 +114,10 @@ pub fn sample() -> SceneFile {
                     Continuity::Mirrored,
                 ],
             },
-            TrackRecord::Rotation {
-                shape: 1,
-                keys: vec![
+            TrackRecord::keyed(
+                Channel::Rotation,
+                1,
+                KeyList::Scalar(vec![
                     Key::new(
                         0,
                         0.0,
@@ -132,29 +133,28 @@ pub fn sample() -> SceneFile {
                         HandleRecord(0, Side::Right, HandleSpec::Free(4.5, -0.25)),
                     ]),
                     Key::linear(48, std::f32::consts::TAU),
-                ],
-            },
-            TrackRecord::Scale {
-                shape: 2,
-                keys: vec![
-                    Key::new(0, [1.0, 1.0], Timing::Step).with_handles(vec![HandleRecord(
-                        1,
-                        Side::Left,
-                        HandleSpec::Aligned(-2.0, 0.5),
-                    )]),
-                ],
-            },
-            TrackRecord::Vertices {
-                shape: 2,
-                keys: vec![Key::linear(
+                ]),
+            ),
+            TrackRecord::keyed(
+                Channel::Scale,
+                2,
+                KeyList::Pair(vec![Key::new(0, [1.0, 1.0], Timing::Step).with_handles(
+                    vec![HandleRecord(1, Side::Left, HandleSpec::Aligned(-2.0, 0.5))],
+                )]),
+            ),
+            TrackRecord::keyed(
+                Channel::Vertices,
+                2,
+                KeyList::Quad(vec![Key::linear(
                     3,
                     [[-10.0, -5.0], [12.0, -5.0], [10.0, 5.0], [-10.0, 5.0]],
-                )],
-            },
-            TrackRecord::Fill {
-                shape: 3,
-                keys: vec![Key::linear(0, [1.0, 1.0, 1.0, 0.5])],
-            },
+                )]),
+            ),
+            TrackRecord::keyed(
+                Channel::Fill,
+                3,
+                KeyList::Colour(vec![Key::linear(0, [1.0, 1.0, 1.0, 0.5])]),
+            ),
             TrackRecord::Translation {
                 shape: 7,
                 path: PathKind::CatmullRom(CatmullRomParam::Centripetal),
@@ -383,16 +383,18 @@ fn track(shape: u64, quad: bool, channel: u8) -> BoxedStrategy<TrackRecord> {
             })
             .boxed(),
         1 => keys(num())
-            .prop_map(move |keys| TrackRecord::Rotation { shape, keys })
+            .prop_map(move |keys| {
+                TrackRecord::keyed(Channel::Rotation, shape, KeyList::Scalar(keys))
+            })
             .boxed(),
         2 => keys(v2())
-            .prop_map(move |keys| TrackRecord::Scale { shape, keys })
+            .prop_map(move |keys| TrackRecord::keyed(Channel::Scale, shape, KeyList::Pair(keys)))
             .boxed(),
         3 if quad => keys([v2(), v2(), v2(), v2()])
-            .prop_map(move |keys| TrackRecord::Vertices { shape, keys })
+            .prop_map(move |keys| TrackRecord::keyed(Channel::Vertices, shape, KeyList::Quad(keys)))
             .boxed(),
         _ => keys([unit(), unit(), unit(), unit()])
-            .prop_map(move |keys| TrackRecord::Fill { shape, keys })
+            .prop_map(move |keys| TrackRecord::keyed(Channel::Fill, shape, KeyList::Colour(keys)))
             .boxed(),
     }
 }

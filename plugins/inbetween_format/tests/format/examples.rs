@@ -85,32 +85,35 @@ pub fn bouncing_ball() -> SceneFile {
                 handles: vec![],
                 continuity: vec![],
             },
-            TrackRecord::Scale {
-                shape: 3,
-                keys: vec![
+            TrackRecord::keyed(
+                Channel::Scale,
+                3,
+                KeyList::Pair(vec![
                     Key::new(0, [1.0, 1.0], ease_in),
                     Key::linear(10, [0.85, 1.2]),
                     Key::linear(12, [1.35, 0.65]),
                     Key::new(14, [0.9, 1.15], ease_out),
                     Key::linear(20, [1.0, 1.0]),
-                ],
-            },
-            TrackRecord::Scale {
-                shape: 2,
-                keys: vec![
+                ]),
+            ),
+            TrackRecord::keyed(
+                Channel::Scale,
+                2,
+                KeyList::Pair(vec![
                     Key::new(0, [0.5, 0.5], ease_in),
                     Key::new(12, [1.3, 1.0], ease_out),
                     Key::linear(24, [0.5, 0.5]),
-                ],
-            },
-            TrackRecord::Fill {
-                shape: 2,
-                keys: vec![
+                ]),
+            ),
+            TrackRecord::keyed(
+                Channel::Fill,
+                2,
+                KeyList::Colour(vec![
                     Key::new(0, [0.0, 0.0, 0.0, 0.1], ease_in),
                     Key::new(12, [0.0, 0.0, 0.0, 0.35], ease_out),
                     Key::linear(24, [0.0, 0.0, 0.0, 0.1]),
-                ],
-            },
+                ]),
+            ),
         ],
         ik: vec![],
         onion: OnionRecord::default(),
@@ -209,23 +212,33 @@ pub fn two_link_arm() -> SceneFile {
 pub fn walk_cycle() -> SceneFile {
     let limb = |width: f32, length: f32| quad([-width / 2.0, -length], [width / 2.0, 0.0]);
     let sine = Timing::SineBlend;
-    let swing = |shape: u64, amplitude: f32, phase: f32| TrackRecord::Rotation {
-        shape,
-        keys: (0..=4)
-            .map(|i| {
-                // Extremes (contact poses) on frames 0 and 12, passing poses on 6 and 18.
-                let a = phase + i as f32 * std::f32::consts::FRAC_PI_2;
-                Key::new(i * 6, amplitude * a.cos(), sine)
-            })
-            .collect(),
+    let swing = |shape: u64, amplitude: f32, phase: f32| {
+        TrackRecord::keyed(
+            Channel::Rotation,
+            shape,
+            KeyList::Scalar(
+                (0..=4)
+                    .map(|i| {
+                        // Extremes (contact poses) on frames 0 and 12, passing poses on 6 and 18.
+                        let a = phase + i as f32 * std::f32::consts::FRAC_PI_2;
+                        Key::new(i * 6, amplitude * a.cos(), sine)
+                    })
+                    .collect(),
+            ),
+        )
     };
     // A knee or elbow bends on one passing pose (frame 6 or 18) and straightens to `rest` between.
-    let bend = |shape: u64, rest: f32, bent: f32, passing: u32| TrackRecord::Rotation {
-        shape,
-        keys: [0, 6, 12, 18, 24]
-            .into_iter()
-            .map(|f| Key::new(f, if f == passing { bent } else { rest }, sine))
-            .collect(),
+    let bend = |shape: u64, rest: f32, bent: f32, passing: u32| {
+        TrackRecord::keyed(
+            Channel::Rotation,
+            shape,
+            KeyList::Scalar(
+                [0, 6, 12, 18, 24]
+                    .into_iter()
+                    .map(|f| Key::new(f, if f == passing { bent } else { rest }, sine))
+                    .collect(),
+            ),
+        )
     };
     let part = |id: u64,
                 name: &str,

@@ -120,10 +120,11 @@ fn non_finite_and_huge_numbers_are_refused() {
     d.shapes[0].transform.rotation = f32::NAN;
     d.shapes[1].transform.translation = [f32::INFINITY, 0.0];
     d.shapes[2].transform.scale = [1.0e30, 1.0];
-    d.tracks.push(TrackRecord::Rotation {
-        shape: 1,
-        keys: vec![Key::linear(0, 0.0), Key::linear(1, f32::NEG_INFINITY)],
-    });
+    d.tracks.push(TrackRecord::keyed(
+        Channel::Rotation,
+        1,
+        KeyList::Scalar(vec![Key::linear(0, 0.0), Key::linear(1, f32::NEG_INFINITY)]),
+    ));
     let text = to_ron_string(&d);
     assert!(text.contains("NaN") && text.contains("inf"), "{text}");
     let e = fails(&text);
@@ -332,10 +333,11 @@ fn caps_on_counts_and_names() {
     ));
 
     let mut d = doc(vec![shape(1, None)]);
-    d.tracks.push(TrackRecord::Rotation {
-        shape: 1,
-        keys: (0..10).map(|i| Key::linear(i, 0.0)).collect(),
-    });
+    d.tracks.push(TrackRecord::keyed(
+        Channel::Rotation,
+        1,
+        KeyList::Scalar((0..10).map(|i| Key::linear(i, 0.0)).collect()),
+    ));
     let limits = Limits {
         max_keys_per_track: 5,
         ..Limits::DEFAULT
@@ -354,15 +356,16 @@ fn caps_on_counts_and_names() {
 #[test]
 fn unsorted_and_duplicate_keys_name_the_shape_and_key() {
     let mut d = doc(vec![shape(4, None)]);
-    d.tracks.push(TrackRecord::Scale {
-        shape: 4,
-        keys: vec![
+    d.tracks.push(TrackRecord::keyed(
+        Channel::Scale,
+        4,
+        KeyList::Pair(vec![
             Key::linear(0, [1.0, 1.0]),
             Key::linear(5, [1.0, 1.0]),
             Key::linear(5, [2.0, 1.0]),
             Key::linear(3, [1.0, 1.0]),
-        ],
-    });
+        ]),
+    ));
     let e = parse(&to_ron_string(&d)).expect_err("unsorted");
     let lines = e.messages();
     assert_eq!(
@@ -379,14 +382,16 @@ fn unsorted_and_duplicate_keys_name_the_shape_and_key() {
 #[test]
 fn tracks_and_chains_must_refer_to_real_shapes() {
     let mut d = common::sample();
-    d.tracks.push(TrackRecord::Rotation {
-        shape: 42,
-        keys: vec![],
-    });
-    d.tracks.push(TrackRecord::Fill {
-        shape: 3,
-        keys: vec![],
-    });
+    d.tracks.push(TrackRecord::keyed(
+        Channel::Rotation,
+        42,
+        KeyList::Scalar(vec![]),
+    ));
+    d.tracks.push(TrackRecord::keyed(
+        Channel::Fill,
+        3,
+        KeyList::Colour(vec![]),
+    ));
     d.ik.push(IkRecord {
         root: 3,
         effector: 1,
@@ -594,10 +599,11 @@ fn check_file_lists_every_problem_with_the_path() {
 /// A document whose one track's one key has this timing.
 fn with_timing(timing: &str) -> String {
     let d = SceneFile {
-        tracks: vec![TrackRecord::Rotation {
-            shape: 1,
-            keys: vec![Key::new(0, 0.0, Timing::SineBlend)],
-        }],
+        tracks: vec![TrackRecord::keyed(
+            Channel::Rotation,
+            1,
+            KeyList::Scalar(vec![Key::new(0, 0.0, Timing::SineBlend)]),
+        )],
         ..doc(vec![shape(1, None)])
     };
     let text = to_ron_string(&d);

@@ -126,9 +126,10 @@ fn load_of_save_is_identity() {
 #[test]
 fn graph_handles_round_trip_in_both_readers() {
     let mut doc = common::sample();
-    doc.tracks.push(TrackRecord::Fill {
-        shape: 2,
-        keys: vec![
+    doc.tracks.push(TrackRecord::keyed(
+        Channel::Fill,
+        2,
+        KeyList::Colour(vec![
             Key::new(0, [0.1, 0.2, 0.3, 1.0], Timing::Bezier).with_handles(vec![HandleRecord(
                 3,
                 Side::Right,
@@ -139,8 +140,8 @@ fn graph_handles_round_trip_in_both_readers() {
                 Side::Left,
                 HandleSpec::Auto,
             )]),
-        ],
-    });
+        ]),
+    ));
     let doc = doc.canonical();
     let text = to_ron_string(&doc);
     assert!(
