@@ -1,5 +1,5 @@
-//! The inspector's Keyed values section: every registered channel that no other field edits
-//! (opacity, and whatever channel is registered next), for the single selected shape. Each shows
+//! The inspector's Keyed values section: every registered channel whose value lives only in its
+//! keys (opacity, and whatever such channel is registered next), for the single selected shape. Each shows
 //! its value at the playhead (the track's, or the channel's default when it has none), one
 //! number per component; dragging a number keys the channel at the playhead with the new value
 //! (previewed while dragging, one `SetTracks` command on release; Escape puts it back), and the
@@ -14,16 +14,6 @@ use crate::animation::{Channel, TrackSet};
 use crate::edit_session::EditSession;
 use crate::history::{Change, EditorCommand, SubmitCommand};
 
-/// The channels the inspector's other fields edit (position, rotation, scale, geometry, fill),
-/// which this section leaves out.
-const EDITED_ELSEWHERE: [Channel; 5] = [
-    Channel::Translation,
-    Channel::Rotation,
-    Channel::Scale,
-    Channel::Vertices,
-    Channel::Fill,
-];
-
 /// The section's state across frames: a drag in progress.
 #[derive(Default, Debug)]
 pub struct KeyedValuesSection {
@@ -32,12 +22,14 @@ pub struct KeyedValuesSection {
     edit: EditSession,
 }
 
-/// The channels this section shows, in the canonical order.
+/// The channels this section shows, in the canonical order: those with a default value, whose
+/// value lives in their keys alone. (The others are the shape record's own position,
+/// rotation, scale, geometry and fill, which the inspector's fields above edit.)
 pub fn shown_channels() -> Vec<ChannelInfo> {
     inbetween_keyframes::registry::entries()
         .iter()
         .map(|e| e.info)
-        .filter(|i| !EDITED_ELSEWHERE.contains(&i.channel))
+        .filter(|i| !i.default.is_empty())
         .collect()
 }
 

@@ -63,7 +63,7 @@ fn frames_differ(a: &Frame, b: &Frame, eps: f32) -> Option<String> {
 
 /// A headless game: Bevy's default plugins with no window system and no GPU, plus
 /// `InbetweenPlugins`, playing `doc` under a scene root.
-fn game(doc: &SceneFile) -> App {
+pub(crate) fn game(doc: &SceneFile) -> App {
     let mut app = App::new();
     app.add_plugins(
         DefaultPlugins
@@ -95,7 +95,7 @@ fn game(doc: &SceneFile) -> App {
 }
 
 /// Drives a clock by hand, one frame per update, the same way in both apps.
-fn hand_clock(app: &mut App) {
+pub(crate) fn hand_clock(app: &mut App) {
     app.world_mut()
         .resource_mut::<KeyframeSettings>()
         .auto_advance = false;

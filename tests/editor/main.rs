@@ -17,6 +17,7 @@ mod keys;
 mod layers;
 mod motion;
 mod onion;
+mod opacity;
 mod panels;
 mod pivot;
 mod render;

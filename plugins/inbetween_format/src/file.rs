@@ -209,6 +209,9 @@ pub fn parse_with(text: &str, limits: &Limits) -> Result<SceneFile, SceneError> 
     let doc = parse_unvalidated(text, limits)?;
     doc.validate_with(limits).map_err(|mut problems| {
         messages::echo_as_written(text, &mut problems);
+        for p in &mut problems {
+            p.at = crate::locate::locate(text, &p.place);
+        }
         SceneError::Invalid(problems)
     })?;
     Ok(doc)
@@ -416,6 +419,13 @@ pub fn check_file(path: impl AsRef<Path>) -> Vec<String> {
         Err(SceneError::NotRegularFile { kind, .. }) => vec![format!(
             "{shown}: not a regular file ({kind}); only regular files can be opened"
         )],
+        Err(SceneError::Invalid(problems)) => problems
+            .iter()
+            .map(|p| match p.at {
+                Some((line, column)) => format!("{shown}:{line}:{column}: {p}"),
+                None => format!("{shown}: {p}"),
+            })
+            .collect(),
         Err(error) => error
             .messages()
             .into_iter()

@@ -46,6 +46,7 @@
 //! ```
 
 pub mod file;
+mod locate;
 mod messages;
 pub mod migrate;
 pub mod number_text;

@@ -340,7 +340,7 @@ pub(crate) fn too_deep(text: &str, max: usize) -> Option<usize> {
 }
 
 /// Past the closing quote of a string whose contents start at `i`; `None` if it never closes.
-fn skip_string(b: &[u8], mut i: usize) -> Option<usize> {
+pub(crate) fn skip_string(b: &[u8], mut i: usize) -> Option<usize> {
     while i < b.len() {
         match b[i] {
             b'"' => return Some(i + 1),

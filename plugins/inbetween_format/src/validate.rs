@@ -374,6 +374,9 @@ pub struct Problem {
     pub place: Place,
     /// What.
     pub kind: ProblemKind,
+    /// Where in the text, `(line, column)`, when [`crate::parse`] could find it (a track or a
+    /// key of one); not part of the message.
+    pub at: Option<(usize, usize)>,
 }
 
 impl SceneFile {
@@ -494,7 +497,11 @@ const BROKEN: u32 = u32::MAX - 2;
 
 impl Validator<'_> {
     fn push(&mut self, place: Place, kind: ProblemKind) {
-        self.problems.push(Problem { place, kind });
+        self.problems.push(Problem {
+            place,
+            kind,
+            at: None,
+        });
     }
 
     fn out_of_range(

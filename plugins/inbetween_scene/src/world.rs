@@ -376,6 +376,7 @@ pub fn spawn_scene_commands(
                 kind: ProblemKind::Rejected {
                     reason: e.to_string(),
                 },
+                at: None,
             }]));
         }
     }
