@@ -2,8 +2,8 @@
 //! keys (opacity, and whatever such channel is registered next), for the single selected shape. Each shows
 //! its value at the playhead (the track's, or the channel's default when it has none), one
 //! number per component; dragging a number keys the channel at the playhead with the new value
-//! (previewed while dragging, one `SetTracks` command on release; Escape puts it back), and the
-//! ◆ button keys the value shown.
+//! (previewed while dragging, one `SetTracks` command on release; Escape puts it back), and its
+//! Key button (lit when a key is at the playhead) keys the value shown.
 
 use bevy_egui::egui;
 use inbetween_keyframes::{ChannelInfo, Pose};
@@ -94,10 +94,10 @@ impl KeyedValuesSection {
                     let response = ui.add(drag).on_hover_text(info.component_label(i));
                     changed |= response.changed();
                 }
+                // Shown selected when a key is at the playhead.
                 let keyed_here = shown.frames(info.channel).contains(&frame);
-                let mark = if keyed_here { "◆" } else { "◇" };
                 if ui
-                    .button(mark)
+                    .selectable_label(keyed_here, "Key")
                     .on_hover_text("Key this value at the playhead")
                     .clicked()
                 {

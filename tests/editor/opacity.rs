@@ -271,7 +271,7 @@ fn the_inspector_keys_opacity_and_a_cancelled_drag_restores_it() {
         Some("0.60"),
         "the value at frame 5"
     );
-    harness.get_by_label("◇").click();
+    harness.get_by_label("Key").click();
     harness.run();
     let recorded: Vec<_> = harness
         .state()
