@@ -172,6 +172,7 @@ fn thousand_shapes() -> SceneFile {
             },
             geometry,
             fill,
+            images: Vec::new(),
         });
         doc.tracks.push(TrackRecord::Translation {
             shape: id,
@@ -208,7 +209,13 @@ fn request(output: PathBuf, format: ExportFormat, width: u32, height: u32) -> Ex
 /// Runs an export end to end, as `inbetween export` does (the document already read).
 fn export(file: &SceneFile, request: &ExportRequest) {
     request
-        .run(file, Color::WHITE, &AtomicBool::new(false), |_| {})
+        .run(
+            file,
+            Color::WHITE,
+            &Default::default(),
+            &AtomicBool::new(false),
+            |_| {},
+        )
         .expect("the bench export runs");
 }
 

@@ -27,6 +27,22 @@ pub enum EditorAction {
     Redo,
     /// Select every shape.
     SelectAll,
+    /// Move the selected shapes in the draw order.
+    Order(crate::draw_order::OrderStep),
+    /// Duplicate the selected shapes with their children, keys and IK chains (Ctrl+D).
+    Duplicate,
+    /// Copy the selected shapes (or the selected keys) to the clipboard.
+    Copy,
+    /// Copy the selected shapes to the clipboard and delete them.
+    Cut,
+    /// Paste shapes from the clipboard (or copied keys at the playhead).
+    Paste,
+    /// Paste this document text's shapes (what the clipboard held).
+    PasteText(String),
+    /// Put the playhead on the first frame.
+    FirstFrame,
+    /// Put the playhead on the last frame.
+    LastFrame,
     /// Zoom in about the canvas centre.
     ZoomIn,
     /// Zoom out about the canvas centre.
@@ -100,6 +116,17 @@ pub enum EditorAction {
         /// Length in frames.
         frames: u32,
     },
+    /// Choose image files to import as image parts (File > Import Images).
+    ImportImages,
+    /// Choose a folder whose PNG images to import as image parts (File > Import Image Folder).
+    ImportImageFolder,
+    /// Import these image files or folders as image parts (chosen in the dialog, or dropped on
+    /// the canvas).
+    ImportImagesFrom(Vec<PathBuf>),
+    /// Choose image files to add to an image part (its other mouths, hands, blinks).
+    AddPartImages(inbetween_shapes::ShapeId),
+    /// Add these image files to an image part.
+    AddPartImagesFrom(inbetween_shapes::ShapeId, Vec<PathBuf>),
     /// Show File > Export's dialog.
     ShowExport,
     /// Hide it (cancelling an export that runs).
@@ -154,6 +181,12 @@ pub enum FileDialogRequest {
     Open,
     /// Pick where to save, then do this.
     SaveAs(Option<Guarded>),
+    /// Pick image files to import.
+    ImportImages,
+    /// Pick a folder whose images to import.
+    ImportImageFolder,
+    /// Pick images to add to an image part.
+    AddPartImages(inbetween_shapes::ShapeId),
 }
 
 /// The tools in the tool box.

@@ -7,14 +7,10 @@
 //! `KeyframePlugin` plays, in the editor and in a game.
 
 use bevy::prelude::*;
-use inbetween_keyframes::{
-    FillTrack, KeyframeClock, PathKey, RotationTrack, ScaleTrack, Srgba, TranslationTrack,
-    VerticesTrack,
-};
+use inbetween_keyframes::KeyframeClock;
 use inbetween_shapes::{Shape, ShapeId};
 
 use crate::document::ShapeIndex;
-use crate::document::angle_of;
 
 /// An animated channel of a shape: the file format's, so the timeline's rows and a file's tracks
 /// are one list in one order.
@@ -71,20 +67,6 @@ pub fn refresh_track_sets(world: &mut World) {
     world.insert_resource(sets);
 }
 
-/// The pose of a shape from its transform, geometry and fill (no other channel's value).
-pub fn pose_from(transform: &Transform, shape: &Shape, fill: Color) -> Pose {
-    let c = fill.to_srgba();
-    let mut pose = Pose::new()
-        .with::<TranslationTrack>(PathKey::at(transform.translation.truncate()))
-        .with::<RotationTrack>(angle_of(transform))
-        .with::<ScaleTrack>(transform.scale.truncate())
-        .with::<FillTrack>(Srgba::new(c.red, c.green, c.blue, c.alpha));
-    if let Shape::Quad { vertices } = shape {
-        pose.set::<VerticesTrack>(*vertices);
-    }
-    pose
-}
-
 /// Reads a shape's tracks.
 pub fn tracks_of(world: &World, entity: Entity) -> TrackSet {
     world
@@ -119,15 +101,16 @@ pub struct AutoKey(pub bool);
 mod tests {
     use super::*;
 
+    use inbetween_keyframes::{
+        FillTrack, PathKey, RotationTrack, ScaleTrack, Srgba, TranslationTrack,
+    };
+
     fn pose(x: f32) -> Pose {
-        pose_from(
-            &Transform::from_xyz(x, 0.0, 0.0),
-            &Shape::Ellipse {
-                center: Vec2::ZERO,
-                radii: Vec2::ONE,
-            },
-            Color::WHITE,
-        )
+        Pose::new()
+            .with::<TranslationTrack>(PathKey::at(Vec2::new(x, 0.0)))
+            .with::<RotationTrack>(0.0)
+            .with::<ScaleTrack>(Vec2::ONE)
+            .with::<FillTrack>(Srgba::new(1.0, 1.0, 1.0, 1.0))
     }
 
     #[test]

@@ -73,6 +73,70 @@ pub fn handle_actions(world: &mut World) {
                     .collect();
                 world.resource_mut::<Selection>().0 = all;
             }
+            EditorAction::Order(step) => {
+                cancel_drags(world);
+                let selected = world.resource::<Selection>().0.clone();
+                if let Some(command) = crate::draw_order::order_command(world, &selected, step) {
+                    let _ = history::execute(world, command);
+                }
+            }
+            EditorAction::Duplicate => {
+                cancel_drags(world);
+                if let Err(e) = crate::clipboard::duplicate(world) {
+                    world.resource_mut::<FileFlow>().error = Some(e);
+                }
+            }
+            EditorAction::Copy => {
+                // Selected keys are copied before shapes; Paste pastes what was copied last.
+                let keys = !world.resource::<KeySelection>().is_empty();
+                if keys {
+                    keys::copy(world);
+                } else if !crate::clipboard::copy(world) {
+                    continue;
+                }
+                world
+                    .resource_mut::<crate::clipboard::ShapeClipboard>()
+                    .keys_last = keys;
+            }
+            EditorAction::Cut => {
+                cancel_drags(world);
+                crate::clipboard::cut(world);
+            }
+            EditorAction::Paste => {
+                cancel_drags(world);
+                // Copied keys paste at the playhead, copied shapes as new shapes.
+                if world
+                    .resource::<crate::clipboard::ShapeClipboard>()
+                    .keys_last
+                {
+                    keys::paste(world);
+                } else if let Err(e) = crate::clipboard::paste(world) {
+                    world.resource_mut::<FileFlow>().error = Some(e);
+                }
+            }
+            EditorAction::PasteText(text) => {
+                cancel_drags(world);
+                let result = crate::clipboard::read_clipboard_text(&text).and_then(|file| {
+                    crate::clipboard::insert_copies(world, &file, &Vec::new(), "Paste")
+                });
+                if let Err(e) = result {
+                    world.resource_mut::<FileFlow>().error = Some(e);
+                }
+            }
+            EditorAction::FirstFrame => {
+                let mut clock = world.resource_mut::<KeyframeClock>();
+                clock.pause();
+                clock.seek_frame(0);
+            }
+            EditorAction::LastFrame => {
+                let last = world
+                    .resource::<DocumentSettings>()
+                    .frames
+                    .saturating_sub(1);
+                let mut clock = world.resource_mut::<KeyframeClock>();
+                clock.pause();
+                clock.seek_frame(last);
+            }
             EditorAction::ZoomIn | EditorAction::ZoomOut => {
                 let factor = if action == EditorAction::ZoomIn {
                     ZOOM_STEP
@@ -100,6 +164,36 @@ pub fn handle_actions(world: &mut World) {
             }
             EditorAction::Save => {
                 save_then(world, None);
+            }
+            EditorAction::ImportImages => {
+                world.resource_mut::<FileFlow>().dialog = Some(FileDialogRequest::ImportImages);
+            }
+            EditorAction::AddPartImages(id) => {
+                world.resource_mut::<FileFlow>().dialog =
+                    Some(FileDialogRequest::AddPartImages(id));
+            }
+            EditorAction::AddPartImagesFrom(id, paths) => {
+                world.resource_mut::<FileFlow>().dialog = None;
+                if let Err(e) = crate::images::add_part_images(world, id, &paths) {
+                    world.resource_mut::<FileFlow>().error = Some(e);
+                }
+            }
+            EditorAction::ImportImageFolder => {
+                world.resource_mut::<FileFlow>().dialog =
+                    Some(FileDialogRequest::ImportImageFolder);
+            }
+            EditorAction::ImportImagesFrom(paths) => {
+                if matches!(
+                    world.resource::<FileFlow>().dialog,
+                    Some(FileDialogRequest::ImportImages | FileDialogRequest::ImportImageFolder)
+                ) {
+                    world.resource_mut::<FileFlow>().dialog = None;
+                }
+                cancel_drags(world);
+                let (_, problems) = crate::images::import_images(world, &paths);
+                if !problems.is_empty() {
+                    world.resource_mut::<FileFlow>().error = Some(problems.join("\n"));
+                }
             }
             EditorAction::ShowExport => {
                 world
@@ -283,6 +377,24 @@ fn save_to(world: &mut World, path: &std::path::Path) -> bool {
             world.resource_mut::<FileFlow>().error = Some(e.to_string());
             false
         }
+    }
+}
+
+/// Shows the image files that could not be read (a missing file, a corrupt or too large
+/// image) in the file flow's message, unless another message is showing.
+pub fn report_image_problems(
+    mut library: ResMut<crate::images::ImageLibrary>,
+    mut flow: ResMut<FileFlow>,
+) {
+    if flow.error.is_some() {
+        return;
+    }
+    let problems = library.take_problems();
+    if !problems.is_empty() {
+        flow.error = Some(format!(
+            "{}\n\nThese parts show a checkerboard instead; saving keeps their paths.",
+            problems.join("\n")
+        ));
     }
 }
 

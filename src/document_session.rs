@@ -96,6 +96,10 @@ pub fn replace_document(world: &mut World, file: &inbetween_scene::SceneFile) {
         }
     }
     *world.resource_mut::<ShapeIndex>() = ShapeIndex::default();
+    // Another document's images are read afresh (a file changed on disk shows its new pixels).
+    if let Some(mut library) = world.get_resource_mut::<crate::images::ImageLibrary>() {
+        library.clear();
+    }
     if let Err(e) = inbetween_scene::spawn_scene(world, file, None) {
         // Files are validated before they get here; this is a bug, not a bad file.
         error!("could not spawn the document: {e}");
@@ -145,7 +149,8 @@ pub fn new_document(world: &mut World) {
 
 /// Opens `path`, replacing the open document. On error nothing changes.
 pub fn open_document(world: &mut World, path: &Path) -> Result<(), DocumentError> {
-    let file = read_document(path)?;
+    let mut file = read_document(path)?;
+    crate::images::paths_absolute(&mut file, &crate::images::document_folder(path));
     replace_document(world, &file);
     world.resource_mut::<OpenDocument>().path = Some(path.to_path_buf());
     remember_recent(world, path);
@@ -171,7 +176,8 @@ pub fn read_document(path: &Path) -> Result<inbetween_scene::SceneFile, Document
 /// Saves the document to `path` atomically (the previous file is kept as `NAME.bak`) and marks
 /// it saved. On error the document stays open and unsaved and the old file is intact.
 pub fn save_document(world: &mut World, path: &Path) -> Result<(), DocumentError> {
-    let file = document_file(world);
+    let mut file = document_file(world);
+    crate::images::paths_relative(&mut file, &crate::images::document_folder(path));
     // Never write a file that would not open again; the document stays open and unsaved.
     if let Err(problems) = file.validate() {
         let message = inbetween_scene::SceneError::Invalid(problems)
@@ -321,7 +327,8 @@ pub fn find_recovery(mut commands: Commands, autosave: Res<Autosave>) {
         return;
     }
     match read_document(&file) {
-        Ok(doc) => {
+        Ok(mut doc) => {
+            crate::images::paths_absolute(&mut doc, &crate::images::document_folder(&file));
             let source = autosave
                 .source_file()
                 .and_then(|f| std::fs::read_to_string(f).ok())
@@ -356,9 +363,14 @@ pub fn autosave(world: &mut World) {
     if world.resource::<Autosave>().written == Some(state) {
         return;
     }
-    let text = document_text(world);
-    let source = world.resource::<OpenDocument>().path.clone();
     let autosave = world.resource::<Autosave>().clone();
+    // Image paths relative to the autosave's folder, as in any document file.
+    let mut file = document_file(world);
+    if let Some(dir) = &autosave.dir {
+        crate::images::paths_relative(&mut file, dir);
+    }
+    let text = inbetween_scene::to_ron_string(&file);
+    let source = world.resource::<OpenDocument>().path.clone();
     let (Some(dir), Some(file), Some(source_file)) = (
         autosave.dir.clone(),
         autosave.file(),

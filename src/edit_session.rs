@@ -151,6 +151,7 @@ impl EditorCommand {
             EditorCommand::SetTransforms(c) => EditorCommand::SetTransforms(swapped(c)),
             EditorCommand::SetShapes(c) => EditorCommand::SetShapes(swapped(c)),
             EditorCommand::SetFills(c) => EditorCommand::SetFills(swapped(c)),
+            EditorCommand::SetImages(c) => EditorCommand::SetImages(swapped(c)),
             EditorCommand::Rename(c) => {
                 EditorCommand::Rename(swapped(std::slice::from_ref(c)).pop()?)
             }

@@ -107,6 +107,7 @@ pub fn generated_document(shapes: usize, keys: usize) -> inbetween_scene::SceneF
                 vertices: [[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]],
             },
             fill: [0.2, 0.4 + (i % 5) as f32 * 0.1, 0.7, 1.0],
+            images: Vec::new(),
         });
         let frame = |k: usize| k as u32 * step;
         doc.tracks.push(TrackRecord::Translation {

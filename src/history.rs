@@ -14,8 +14,10 @@ use crate::document::{
     ShapeData, ShapeIndex, collect_shape, despawn_shape, spawn_shape, transform_is_valid,
 };
 use crate::selection::Selection;
+use inbetween_curves::ChannelSpec;
 use inbetween_scene::ShapeRecord;
 use inbetween_scene::schema::IkRecord;
+use inbetween_scene::schema::ImageRecord;
 
 /// One property of one shape, before and after a change.
 #[derive(Clone, Debug, PartialEq)]
@@ -50,6 +52,8 @@ pub enum EditorCommand {
     SetShapes(Vec<Change<Shape>>),
     /// Set the fill colour of shapes.
     SetFills(Vec<Change<Color>>),
+    /// Set the images of image parts (add, rename, reorder, remove).
+    SetImages(Vec<Change<inbetween_scene::PartImages>>),
     /// Rename a shape.
     Rename(Change<String>),
     /// Make a top-level shape the child of another through Bevy's `ChildOf`, with a joint.
@@ -133,7 +137,7 @@ pub struct DeletedShape {
 }
 
 /// `ids` and every shape below them in the hierarchy, parents before children, each once.
-fn with_descendants(world: &World, ids: &[ShapeId]) -> Vec<ShapeId> {
+pub fn with_descendants(world: &World, ids: &[ShapeId]) -> Vec<ShapeId> {
     let index = world.resource::<ShapeIndex>();
     let mut out: Vec<ShapeId> = Vec::new();
     let mut queue: std::collections::VecDeque<ShapeId> = ids.iter().copied().collect();
@@ -209,6 +213,7 @@ impl EditorCommand {
             EditorCommand::SetTransforms(_) => "Transform".into(),
             EditorCommand::SetShapes(_) => "Edit Geometry".into(),
             EditorCommand::SetFills(_) => "Set Fill".into(),
+            EditorCommand::SetImages(_) => "Edit Images".into(),
             EditorCommand::Rename(_) => "Rename".into(),
             EditorCommand::LinkJoint { .. } => "Link Joint".into(),
             EditorCommand::UnlinkJoint { .. } => "Unlink Joint".into(),
@@ -350,6 +355,17 @@ impl EditorCommand {
                 }
             }),
             EditorCommand::Rename(c) => exists(c.id),
+            EditorCommand::SetImages(changes) => changes.iter().try_for_each(|c| {
+                exists(c.id)?;
+                let bad = c.after.0.iter().any(|i| {
+                    i.name.trim().is_empty() || ImageRecord::path_problem(&i.path).is_some()
+                });
+                if bad {
+                    Err(CommandError::InvalidValue(c.id))
+                } else {
+                    Ok(())
+                }
+            }),
             EditorCommand::SetTracks(changes) => changes.iter().try_for_each(|c| exists(c.id)),
             EditorCommand::SetIkChains { after, .. } => after
                 .iter()
@@ -422,6 +438,7 @@ impl EditorCommand {
             EditorCommand::SetTransforms(changes) => set_all(world, changes, true, |t| t),
             EditorCommand::SetShapes(changes) => set_all(world, changes, true, |s| s),
             EditorCommand::SetFills(changes) => set_all(world, changes, true, Fill),
+            EditorCommand::SetImages(changes) => set_all(world, changes, true, |i| i),
             EditorCommand::Rename(c) => set_all(world, std::slice::from_ref(c), true, Name::new),
             EditorCommand::LinkJoint {
                 child,
@@ -500,6 +517,7 @@ impl EditorCommand {
             EditorCommand::SetTransforms(changes) => set_all(world, changes, false, |t| t),
             EditorCommand::SetShapes(changes) => set_all(world, changes, false, |s| s),
             EditorCommand::SetFills(changes) => set_all(world, changes, false, Fill),
+            EditorCommand::SetImages(changes) => set_all(world, changes, false, |i| i),
             EditorCommand::Rename(c) => set_all(world, std::slice::from_ref(c), false, Name::new),
             EditorCommand::LinkJoint { child, before, .. } => link(world, *child, None, *before),
             EditorCommand::UnlinkJoint {
@@ -891,6 +909,9 @@ fn edited_channels(command: &EditorCommand, out: &mut Vec<(ShapeId, crate::anima
                 }
                 if c.before.scale != c.after.scale {
                     out.push((c.id, crate::animation::Channel::Scale));
+                }
+                if c.before.translation.z != c.after.translation.z {
+                    out.push((c.id, inbetween_keyframes::DrawOrderSpec::CHANNEL));
                 }
             }
         }

@@ -126,6 +126,7 @@ pub struct Keymap(pub Vec<KeyBinding>);
 impl Default for Keymap {
     fn default() -> Self {
         use crate::actions::Tool;
+        use crate::draw_order::OrderStep;
         use EditorAction as A;
         Keymap(vec![
             KeyBinding::new(KeyCode::KeyV, A::SelectTool(Tool::Select)),
@@ -142,6 +143,15 @@ impl Default for Keymap {
             KeyBinding::ctrl(KeyCode::KeyZ, A::Undo),
             KeyBinding::ctrl(KeyCode::KeyY, A::Redo),
             KeyBinding::ctrl(KeyCode::KeyA, A::SelectAll),
+            KeyBinding::ctrl_shift(KeyCode::BracketRight, A::Order(OrderStep::ToFront)),
+            KeyBinding::ctrl_shift(KeyCode::BracketLeft, A::Order(OrderStep::ToBack)),
+            KeyBinding::ctrl(KeyCode::BracketRight, A::Order(OrderStep::Raise)),
+            KeyBinding::ctrl(KeyCode::BracketLeft, A::Order(OrderStep::Lower)),
+            KeyBinding::new(KeyCode::PageUp, A::Order(OrderStep::Raise)),
+            KeyBinding::new(KeyCode::PageDown, A::Order(OrderStep::Lower)),
+            KeyBinding::ctrl(KeyCode::KeyD, A::Duplicate),
+            KeyBinding::ctrl(KeyCode::KeyX, A::Cut),
+            KeyBinding::new(KeyCode::End, A::LastFrame),
             KeyBinding::new(KeyCode::Equal, A::ZoomIn),
             KeyBinding::new(KeyCode::NumpadAdd, A::ZoomIn),
             KeyBinding::new(KeyCode::Minus, A::ZoomOut),
@@ -153,8 +163,8 @@ impl Default for Keymap {
             KeyBinding::ctrl(KeyCode::KeyS, A::Save),
             KeyBinding::ctrl(KeyCode::KeyE, A::ShowExport),
             KeyBinding::ctrl(KeyCode::KeyQ, A::Quit),
-            KeyBinding::ctrl(KeyCode::KeyC, A::CopyKeys),
-            KeyBinding::ctrl(KeyCode::KeyV, A::PasteKeys),
+            KeyBinding::ctrl(KeyCode::KeyC, A::Copy),
+            KeyBinding::ctrl(KeyCode::KeyV, A::Paste),
             KeyBinding::new(KeyCode::KeyK, A::RecordKey),
             KeyBinding::new(KeyCode::KeyO, A::ToggleOnionSkins),
             KeyBinding {
@@ -191,7 +201,11 @@ impl Keymap {
     pub fn shortcut(&self, action: &EditorAction) -> Option<String> {
         let b = self.0.iter().find(|b| &b.action == action)?;
         let key = format!("{:?}", b.key);
-        let key = key.strip_prefix("Key").unwrap_or(&key).to_string();
+        let key = match b.key {
+            KeyCode::BracketLeft => "[".to_string(),
+            KeyCode::BracketRight => "]".to_string(),
+            _ => key.strip_prefix("Key").unwrap_or(&key).to_string(),
+        };
         Some(match (b.ctrl, b.shift) {
             (true, true) => format!("Ctrl+Shift+{key}"),
             (true, false) => format!("Ctrl+{key}"),
@@ -411,18 +425,27 @@ pub fn read_window_requests(
     mut window_events: MessageReader<WindowEvent>,
     mut actions: MessageWriter<EditorAction>,
 ) {
+    // Files dropped together are imported together, as one step.
+    let mut images = Vec::new();
     for event in window_events.read() {
         match event {
             WindowEvent::FileDragAndDrop(bevy::window::FileDragAndDrop::DroppedFile {
                 path_buf,
                 ..
             }) => {
-                actions.write(EditorAction::OpenPath(path_buf.clone()));
+                if path_buf.to_string_lossy().ends_with(".ron") {
+                    actions.write(EditorAction::OpenPath(path_buf.clone()));
+                } else {
+                    images.push(path_buf.clone());
+                }
             }
             WindowEvent::WindowCloseRequested(_) => {
                 actions.write(EditorAction::Quit);
             }
             _ => {}
         }
+    }
+    if !images.is_empty() {
+        actions.write(EditorAction::ImportImagesFrom(images));
     }
 }

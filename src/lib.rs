@@ -15,13 +15,16 @@ pub mod animation;
 pub mod bake;
 pub mod capture;
 pub mod chains;
+pub mod clipboard;
 pub mod dispatch;
 pub mod document;
 pub mod document_session;
+pub mod draw_order;
 pub mod edit_session;
 pub mod export;
 pub mod headless;
 pub mod history;
+pub mod images;
 pub mod input;
 pub mod keys;
 pub mod motion;
@@ -146,6 +149,17 @@ impl Plugin for EditorPlugin {
                 ),
             )
             .init_resource::<actions::FileFlow>()
+            .init_resource::<images::ImageLibrary>()
+            .init_resource::<clipboard::ShapeClipboard>()
+            .add_systems(
+                Update,
+                (
+                    images::attach_part_textures,
+                    dispatch::report_image_problems,
+                )
+                    .chain()
+                    .in_set(EditorSystems::Overlay),
+            )
             .add_observer(dispatch::drop_gestures_of_replaced_document)
             .add_observer(viewport::fit_replaced_document)
             .add_systems(

@@ -110,6 +110,7 @@ impl ShapeData {
             transform: inbetween_scene::world::transform_record(&self.transform, None),
             geometry: inbetween_scene::world::geometry_of(&self.shape),
             fill: self.fill.to_srgba().to_f32_array(),
+            images: Vec::new(),
         }
     }
 }

@@ -186,7 +186,12 @@ pub fn run_export(args: &ExportArgs) -> ExitCode {
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     let page = Color::Srgba(Srgba::from_f32_array(file.page_color));
-    let result = request.run(&file, page, &AtomicBool::new(false), |p| {
+    let (images, problems) =
+        crate::images::read_file_images(&file, &crate::images::document_folder(&args.file));
+    for problem in problems {
+        eprintln!("warning: {problem} (drawn as a checkerboard)");
+    }
+    let result = request.run(&file, page, &images, &AtomicBool::new(false), |p| {
         bar.set_length(u64::from(p.total));
         bar.set_position(u64::from(p.done));
     });

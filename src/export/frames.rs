@@ -3,10 +3,12 @@
 //! sampled at exactly `frame / fps` by seeking the keyframe clock, never by reading time.
 
 use bevy::prelude::*;
-use inbetween_export::{DrawShape, FrameScene, ViewRect};
+use inbetween_export::{DrawShape, FrameScene, ShapeTexture, ViewRect};
 use inbetween_keyframes::{KeyframeClock, KeyframePlugin, KeyframeSettings};
-use inbetween_scene::SceneFile;
-use inbetween_shapes::{Fill, Opacity, Shape, ShapeId};
+use inbetween_scene::{PartImages, SceneFile};
+use inbetween_shapes::{Fill, Opacity, Shape, ShapeId, ShownImage};
+
+pub use crate::images::Images;
 
 /// A document loaded for export: seek a frame, get the page and shapes as plain values.
 pub struct DocumentFrames {
@@ -15,6 +17,8 @@ pub struct DocumentFrames {
     page_colour: [f32; 4],
     /// Shape entities in document order.
     order: Vec<Entity>,
+    /// The pixels of the images image parts show, by their path in the document.
+    images: Images,
 }
 
 impl DocumentFrames {
@@ -63,7 +67,16 @@ impl DocumentFrames {
             view: ViewRect::from_center_size(Vec2::ZERO, size),
             page_colour: page_colour.to_srgba().to_f32_array(),
             order,
+            images: Images::new(),
         })
+    }
+
+    /// The same frames with the pixels of the document's images, by their path in the document
+    /// (the editor's image cache, or the files next to the document for the CLI). An image part
+    /// whose image is not given draws flat in its fill.
+    pub fn with_images(mut self, images: Images) -> Self {
+        self.images = images;
+        self
     }
 
     /// Widens the view around the page to the aspect of a `width` x `height` image, so the page
@@ -100,10 +113,14 @@ impl DocumentFrames {
             &Fill,
             Option<&Opacity>,
             &GlobalTransform,
+            Option<&PartImages>,
+            Option<&ShownImage>,
         )>();
         let mut shapes = Vec::with_capacity(self.order.len());
         for entity in &self.order {
-            let Ok((id, name, shape, fill, opacity, global)) = query.get(world, *entity) else {
+            let Ok((id, name, shape, fill, opacity, global, images, shown)) =
+                query.get(world, *entity)
+            else {
                 continue;
             };
             let (scale, rotation, translation) = global.to_scale_rotation_translation();
@@ -126,6 +143,7 @@ impl DocumentFrames {
                 outline,
                 // As the canvas draws it: the fill's alpha times the opacity.
                 fill: Opacity::apply(opacity, fill.0).to_srgba().to_f32_array(),
+                image: images.and_then(|i| i.shown(shown)).map(|i| i.path.clone()),
             });
         }
         shapes
@@ -146,9 +164,21 @@ impl DocumentFrames {
             page_color: self.page_colour,
             shapes: shapes
                 .into_iter()
-                .map(|s| DrawShape {
-                    outline: s.outline,
-                    fill: s.fill,
+                .map(|s| {
+                    let texture =
+                        s.image
+                            .as_ref()
+                            .and_then(|path| self.images.get(path))
+                            .map(|image| ShapeTexture {
+                                image: image.clone(),
+                                uvs: s.shape.uvs(&s.shape.outline()),
+                                triangles: s.shape.outline_triangles(),
+                            });
+                    DrawShape {
+                        outline: s.outline,
+                        fill: s.fill,
+                        texture,
+                    }
                 })
                 .collect(),
         }
@@ -176,4 +206,7 @@ pub struct SampledShape {
     pub outline: Vec<Vec2>,
     /// The fill, sRGBA.
     pub fill: [f32; 4],
+    /// The path of the image an image part shows, as the document lists it; `None` on a flat
+    /// shape.
+    pub image: Option<String>,
 }

@@ -276,13 +276,15 @@ impl ExportRequest {
         &self,
         file: &SceneFile,
         page_colour: Color,
+        images: &crate::images::Images,
         cancel: &AtomicBool,
         progress: impl FnMut(Progress),
     ) -> Result<ExportPlan, JobError> {
         let plan = self.plan(file)?;
         let subframe = plan.fps != file.fps;
-        let mut frames =
-            DocumentFrames::new(file, page_colour, subframe).map_err(JobError::Document)?;
+        let mut frames = DocumentFrames::new(file, page_colour, subframe)
+            .map_err(JobError::Document)?
+            .with_images(images.clone());
         let options = RenderOptions::new(plan.width, plan.height).with_background(self.background);
         frames.fit_view(plan.width, plan.height);
         let scene_at = |i: u32| frames.scene_at(plan.document_frame(i, file.fps));

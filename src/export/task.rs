@@ -141,6 +141,7 @@ pub fn start_export(world: &mut World, request: ExportRequest) {
     }
     let file = crate::document_session::document_file(world);
     let page = world.resource::<DocumentSettings>().page_color;
+    let images = world.resource::<crate::images::ImageLibrary>().pixels();
     let mut task = world.resource_mut::<ExportTask>();
     // Checked here, so a bad range or size shows at once, not from the thread.
     let plan = match request.plan(&file) {
@@ -159,7 +160,7 @@ pub fn start_export(world: &mut World, request: ExportRequest) {
         let (done, total, cancel) = (done.clone(), total.clone(), cancel.clone());
         std::thread::spawn(move || {
             let result = request
-                .run(&file, page, &cancel, |p| {
+                .run(&file, page, &images, &cancel, |p| {
                     total.store(p.total, Ordering::Relaxed);
                     done.store(p.done, Ordering::Relaxed);
                     if let Some(steps) = &steps {

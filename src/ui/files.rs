@@ -23,11 +23,17 @@ impl std::fmt::Debug for FileDialogs {
     }
 }
 
-fn new_dialog(start: Option<&PathBuf>) -> FileDialog {
-    let mut dialog = FileDialog::new()
-        .add_file_filter_extensions("Inbetween documents", vec!["ron"])
-        .default_file_filter("Inbetween documents")
-        .default_file_name("untitled.inb.ron");
+fn new_dialog(start: Option<&PathBuf>, request: &FileDialogRequest) -> FileDialog {
+    let mut dialog = match request {
+        FileDialogRequest::ImportImageFolder => FileDialog::new(),
+        FileDialogRequest::ImportImages | FileDialogRequest::AddPartImages(_) => FileDialog::new()
+            .add_file_filter_extensions("PNG images", vec!["png", "PNG"])
+            .default_file_filter("PNG images"),
+        _ => FileDialog::new()
+            .add_file_filter_extensions("Inbetween documents", vec!["ron"])
+            .default_file_filter("Inbetween documents")
+            .default_file_name("untitled.inb.ron"),
+    };
     if let Some(dir) = start.and_then(|p| p.parent()) {
         dialog = dialog.initial_directory(dir.to_path_buf());
     }
@@ -129,10 +135,14 @@ impl FileDialogs {
         if let Some(request) = &flow.dialog
             && self.open.as_ref().is_none_or(|(_, r)| r != request)
         {
-            let mut dialog = new_dialog(document_path);
+            let mut dialog = new_dialog(document_path, request);
             match request {
                 FileDialogRequest::Open => dialog.pick_file(),
                 FileDialogRequest::SaveAs(_) => dialog.save_file(),
+                FileDialogRequest::ImportImages | FileDialogRequest::AddPartImages(_) => {
+                    dialog.pick_multiple()
+                }
+                FileDialogRequest::ImportImageFolder => dialog.pick_directory(),
             }
             self.open = Some((dialog, request.clone()));
         }
@@ -141,15 +151,29 @@ impl FileDialogs {
         }
         if let Some((dialog, request)) = &mut self.open {
             dialog.update(ctx);
-            if let Some(mut path) = dialog.take_picked() {
+            if let FileDialogRequest::ImportImages | FileDialogRequest::AddPartImages(_) = request {
+                if let Some(paths) = dialog.take_picked_multiple() {
+                    out.push(action(match request {
+                        FileDialogRequest::AddPartImages(id) => {
+                            EditorAction::AddPartImagesFrom(*id, paths)
+                        }
+                        _ => EditorAction::ImportImagesFrom(paths),
+                    }));
+                    self.open = None;
+                } else if matches!(dialog.state(), egui_file_dialog::DialogState::Cancelled) {
+                    out.push(action(EditorAction::CancelDialog));
+                    self.open = None;
+                }
+            } else if let Some(path) = dialog.take_picked() {
                 match request {
                     FileDialogRequest::Open => out.push(action(EditorAction::OpenChosen(path))),
                     FileDialogRequest::SaveAs(_) => {
-                        if !path.to_string_lossy().ends_with(".ron") {
-                            path.set_extension("inb.ron");
-                        }
-                        out.push(action(EditorAction::SaveTo(path)));
+                        out.push(action(EditorAction::SaveTo(document_path_of(path))));
                     }
+                    FileDialogRequest::ImportImageFolder => {
+                        out.push(action(EditorAction::ImportImagesFrom(vec![path])));
+                    }
+                    FileDialogRequest::ImportImages | FileDialogRequest::AddPartImages(_) => {}
                 }
                 self.open = None;
             } else if matches!(dialog.state(), egui_file_dialog::DialogState::Cancelled) {
@@ -158,5 +182,34 @@ impl FileDialogs {
             }
         }
         out
+    }
+}
+
+/// The file a name typed in the Save dialog saves to: `.inb.ron` added unless the name ends in it
+/// (a bare `.ron`, which the file filter may add, becomes `.inb.ron` too), so a game's loader,
+/// registered for `inb.ron`, finds it.
+pub fn document_path_of(path: PathBuf) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    if name.ends_with(".inb.ron") {
+        return path;
+    }
+    let stem = name.strip_suffix(".ron").unwrap_or(&name);
+    path.with_file_name(format!("{stem}.inb.ron"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_saved_name_always_ends_in_inb_ron() {
+        let p = |s: &str| document_path_of(PathBuf::from(s));
+        assert_eq!(p("/d/walk"), PathBuf::from("/d/walk.inb.ron"));
+        assert_eq!(p("/d/walk.ron"), PathBuf::from("/d/walk.inb.ron"));
+        assert_eq!(p("/d/walk.inb.ron"), PathBuf::from("/d/walk.inb.ron"));
+        assert_eq!(p("/d/walk.v2"), PathBuf::from("/d/walk.v2.inb.ron"));
     }
 }

@@ -65,6 +65,23 @@ impl MenuBar {
                 ui.separator();
                 item(
                     ui,
+                    "Import Images…",
+                    EditorAction::ImportImages,
+                    keymap,
+                    true,
+                    &mut out,
+                );
+                item(
+                    ui,
+                    "Import Image Folder…",
+                    EditorAction::ImportImageFolder,
+                    keymap,
+                    true,
+                    &mut out,
+                );
+                ui.separator();
+                item(
+                    ui,
                     "Export…",
                     EditorAction::ShowExport,
                     keymap,
@@ -98,6 +115,14 @@ impl MenuBar {
                     &mut out,
                 );
                 ui.separator();
+                for (label, action) in [
+                    ("Cut", EditorAction::Cut),
+                    ("Copy", EditorAction::Copy),
+                    ("Duplicate", EditorAction::Duplicate),
+                ] {
+                    item(ui, label, action, keymap, has_selection, &mut out);
+                }
+                item(ui, "Paste", EditorAction::Paste, keymap, true, &mut out);
                 item(
                     ui,
                     "Delete",
@@ -106,6 +131,17 @@ impl MenuBar {
                     has_selection,
                     &mut out,
                 );
+                ui.separator();
+                use crate::draw_order::OrderStep;
+                for step in [
+                    OrderStep::ToFront,
+                    OrderStep::Raise,
+                    OrderStep::Lower,
+                    OrderStep::ToBack,
+                ] {
+                    let action = EditorAction::Order(step);
+                    item(ui, step.label(), action, keymap, has_selection, &mut out);
+                }
                 item(
                     ui,
                     "Select All",

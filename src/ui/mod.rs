@@ -12,6 +12,7 @@ pub mod graph_channels;
 pub mod graph_curves;
 pub mod graph_edit;
 pub mod graph_view;
+pub mod images;
 pub mod inspector;
 pub mod keyed_values;
 pub mod menu;
@@ -69,6 +70,8 @@ pub struct Panels {
     pub motion: motion::MotionSection,
     /// The inspector's Keyed values section.
     pub keyed_values: keyed_values::KeyedValuesSection,
+    /// The inspector's Images section.
+    pub images: images::ImagesSection,
 }
 
 impl crate::edit_session::CancelGestures for Panels {
@@ -113,6 +116,14 @@ pub struct UiData<'w, 's> {
     export: Res<'w, crate::export::task::ExportTask>,
     onion: Res<'w, crate::onion::OnionSkins>,
     motion_paths: Res<'w, crate::viewport::motion_path::MotionPaths>,
+    parts: Query<
+        'w,
+        's,
+        (
+            &'static inbetween_scene::PartImages,
+            Option<&'static inbetween_shapes::ShownImage>,
+        ),
+    >,
 }
 
 impl UiData<'_, '_> {
@@ -208,10 +219,27 @@ pub fn editor_ui(
                 motion.as_ref().map(|(id, t)| (*id, t)),
                 data.motion_paths.enabled,
             ));
+            let frame = data.clock.as_ref().map_or(0, |c| c.frame());
+            let part = motion.as_ref().and_then(|(id, tracks)| {
+                let (images, shown) = data.parts.get(data.index.get(*id)?).ok()?;
+                Some(images::PartView {
+                    id: *id,
+                    images,
+                    shown: shown
+                        .copied()
+                        .unwrap_or_default()
+                        .index(images.0.len())
+                        .unwrap_or(0),
+                    tracks,
+                    frame,
+                    auto_key: data.auto_key.0,
+                })
+            });
+            intents.extend(panels.images.ui(ui, part));
             intents.extend(panels.keyed_values.ui(
                 ui,
                 motion.as_ref().map(|(id, t)| (*id, t)),
-                data.clock.as_ref().map_or(0, |c| c.frame()),
+                frame,
             ));
         });
     // The graph and speed tabs need room for curves; the dope sheet keeps its rows compact.
@@ -364,8 +392,20 @@ pub fn editor_ui(
                 if panel_keys.0 != taken {
                     panel_keys.0 = taken;
                 }
-            } else if !panel_keys.0.is_empty() {
-                panel_keys.0.clear();
+            } else {
+                // Over the dope sheet, Home goes to the first frame (End to the last is global);
+                // elsewhere it fits the page.
+                let taken = if over_timeline {
+                    if pressed(KeyCode::Home) {
+                        intents.push(UiIntent::Action(crate::actions::EditorAction::FirstFrame));
+                    }
+                    vec![KeyCode::Home]
+                } else {
+                    Vec::new()
+                };
+                if panel_keys.0 != taken {
+                    panel_keys.0 = taken;
+                }
             }
             if let Some(keys) = keys {
                 // The key selection is editor state, not the document.

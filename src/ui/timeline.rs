@@ -668,6 +668,13 @@ impl TimelinePanel {
             act(
                 ui,
                 "⏮",
+                "First frame (Home over the timeline)",
+                EditorAction::FirstFrame,
+                out,
+            );
+            act(
+                ui,
+                "◀◀",
                 "Previous key (Shift+Left)",
                 EditorAction::PrevKey,
                 out,
@@ -695,11 +702,12 @@ impl TimelinePanel {
             );
             act(
                 ui,
-                "⏭",
+                "▶▶",
                 "Next key (Shift+Right)",
                 EditorAction::NextKey,
                 out,
             );
+            act(ui, "⏭", "Last frame (End)", EditorAction::LastFrame, out);
             if ui
                 .selectable_label(t.looping, "Loop")
                 .on_hover_text("Loop playback")

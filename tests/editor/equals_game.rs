@@ -89,7 +89,7 @@ pub(crate) fn game(doc: &SceneFile) -> App {
     let handle = app
         .world_mut()
         .resource_mut::<Assets<InbetweenScene>>()
-        .add(InbetweenScene(doc.clone()));
+        .add(InbetweenScene::new(doc.clone()));
     app.world_mut().spawn(InbetweenSceneRoot(handle));
     app
 }
@@ -264,6 +264,7 @@ fn shape(id: u64, parent: Option<u64>, joint: Option<JointRecord>, t: [f32; 2]) 
             vertices: [[0.0, -8.0], [60.0, -8.0], [60.0, 8.0], [0.0, 8.0]],
         },
         fill: [0.2, 0.5, 0.8, 1.0],
+        images: Vec::new(),
     }
 }
 

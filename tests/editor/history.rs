@@ -3,7 +3,7 @@
 
 use bevy::ecs::system::SystemState;
 use bevy::prelude::*;
-use inbetween::animation::{Channel, pose_from, tracks_of};
+use inbetween::animation::{Channel, pose_of, tracks_of};
 use inbetween::chains::chain_records;
 use inbetween::document::{DocumentSettings, ShapeData, ShapeIndex, shape_view};
 use inbetween::document_session::document_file;
@@ -232,7 +232,7 @@ fn command(world: &mut World, edit: &Edit) -> Option<EditorCommand> {
             let e = entity(world, s.id)?;
             let before = tracks_of(world, e);
             let mut after = before.clone();
-            let pose = pose_from(&s.transform, &s.shape, s.fill);
+            let pose = pose_of(world, s.id)?;
             after.record(*frame, &pose, &Channel::all());
             (after != before).then_some(EditorCommand::SetTracks(vec![Change {
                 id: s.id,

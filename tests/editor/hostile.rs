@@ -23,6 +23,7 @@ fn one_shape(id: u64) -> ShapeRecord {
             vertices: [[-10.0, -10.0], [10.0, -10.0], [10.0, 10.0], [-10.0, 10.0]],
         },
         fill: [0.2, 0.4, 0.6, 1.0],
+        images: Vec::new(),
     }
 }
 

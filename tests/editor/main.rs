@@ -13,6 +13,7 @@ mod export;
 mod graph;
 mod history;
 mod hostile;
+mod images;
 mod keys;
 mod layers;
 mod motion;

@@ -29,6 +29,7 @@ fn quad(transform: Affine2, size: Vec2, fill: [f32; 4]) -> DrawShape {
         .map(|p| transform.transform_point2(p))
         .collect(),
         fill,
+        texture: None,
     }
 }
 
@@ -41,6 +42,7 @@ fn ellipse(transform: Affine2, radii: Vec2, fill: [f32; 4]) -> DrawShape {
             })
             .collect(),
         fill,
+        texture: None,
     }
 }
 

@@ -123,6 +123,44 @@ impl LinearCanvas {
         }
     }
 
+    /// Composites a colour that varies per pixel (an image part's filtered texture): `colour(x,
+    /// y)` gives the premultiplied linear colour `p` at the pixel's centre, and
+    /// `dst = dst * (1 - p.a * cov) + p * cov`, the same source-over as [`Self::composite`].
+    pub(crate) fn composite_varying(
+        &mut self,
+        x0: u32,
+        y0: u32,
+        block_width: u32,
+        coverage: &[u8],
+        mut colour: impl FnMut(u32, u32) -> [f32; 4],
+    ) {
+        if block_width == 0 {
+            return;
+        }
+        let bw = block_width as usize;
+        for (row, cov_row) in coverage.chunks_exact(bw).enumerate() {
+            let Some(first) = cov_row.iter().position(|c| *c != 0) else {
+                continue;
+            };
+            let last = cov_row.iter().rposition(|c| *c != 0).unwrap_or(first);
+            let y = y0 + row as u32;
+            self.claim(y, x0 + first as u32, x0 + last as u32 + 1);
+            let start = y as usize * self.width as usize + x0 as usize;
+            for (i, &cov) in cov_row.iter().enumerate().take(last + 1).skip(first) {
+                if cov == 0 {
+                    continue;
+                }
+                let p = colour(x0 + i as u32, y);
+                let c = cov as f32 / 255.0;
+                let keep = 1.0 - p[3] * c;
+                let d = &mut self.pixels[start + i];
+                for (d, s) in d.iter_mut().zip(p) {
+                    *d = *d * keep + s * c;
+                }
+            }
+        }
+    }
+
     /// One pixel to sRGB8 with straight alpha.
     #[inline]
     fn convert(&self, table: &[u8], px: &[f32; 4]) -> [u8; 4] {

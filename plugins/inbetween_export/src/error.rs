@@ -80,6 +80,16 @@ pub enum ExportError {
         /// Its exit status and the last lines it printed.
         message: String,
     },
+    /// An image's bytes do not match its size.
+    #[error("an image of {width}x{height} needs {} bytes of RGBA8, it has {bytes}", *width as u64 * *height as u64 * 4)]
+    BadTexture {
+        /// The width given.
+        width: u32,
+        /// The height given.
+        height: u32,
+        /// The number of bytes given.
+        bytes: usize,
+    },
     /// The export was cancelled; nothing was left behind.
     #[error("export cancelled")]
     Cancelled,

@@ -31,6 +31,7 @@
 //!             Vec2::new(-50.0 + i as f32, 50.0),
 //!         ],
 //!         fill: [1.0, 0.0, 0.0, 1.0],
+//!         texture: None,
 //!     }],
 //! };
 //! let options = RenderOptions::new(64, 64);
@@ -54,6 +55,7 @@ mod frame;
 pub mod raster;
 mod scene;
 mod sink;
+pub mod texture;
 
 pub use driver::{Progress, export, export_rendered};
 pub use encode::apng::ApngSink;
@@ -66,6 +68,7 @@ pub use frame::RgbaFrame;
 pub use raster::{Rasterizer, check_size, render_frame};
 pub use scene::{Background, DrawShape, FrameScene, MAX_SIDE, RenderOptions, ViewRect};
 pub use sink::{FrameSink, Looping, MAX_FPS, SequenceInfo};
+pub use texture::{ShapeTexture, Texture};
 
 /// `use inbetween_export::prelude::*;` brings the scene types, the rasteriser, the sinks and
 /// the driver.
@@ -73,7 +76,8 @@ pub mod prelude {
     #[doc(hidden)]
     pub use crate::{
         ApngSink, Background, DrawShape, ExportError, FrameScene, FrameSink, GifOptions, GifSink,
-        Looping, PngSequenceSink, Progress, Rasterizer, RenderOptions, RgbaFrame, SheetOptions,
-        SpriteSheetSink, VideoContainer, VideoOptions, VideoSink, ViewRect, export, render_frame,
+        Looping, PngSequenceSink, Progress, Rasterizer, RenderOptions, RgbaFrame, ShapeTexture,
+        SheetOptions, SpriteSheetSink, Texture, VideoContainer, VideoOptions, VideoSink, ViewRect,
+        export, render_frame,
     };
 }

@@ -14,6 +14,7 @@ use crate::composite::LinearCanvas;
 use crate::error::ExportError;
 use crate::frame::RgbaFrame;
 use crate::scene::{Background, DrawShape, FrameScene, MAX_SIDE, RenderOptions, ViewRect};
+use crate::texture::ShapeTexture;
 
 /// How far (in pixels) a polygon may reach past the image before it is clipped to the image
 /// first. Clipping keeps huge shapes (a background rectangle a million units wide) inside the
@@ -44,6 +45,7 @@ pub struct Rasterizer {
     coverage: Vec<u8>,
     points: Vec<[f64; 2]>,
     scratch: Vec<[f64; 2]>,
+    triangles: Vec<TexturedTriangle>,
 }
 
 /// Maps world space (y up) to pixel space (y down, pixel `i` spans `i..i + 1`).
@@ -91,6 +93,7 @@ impl Rasterizer {
             coverage: Vec::new(),
             points: Vec::new(),
             scratch: Vec::new(),
+            triangles: Vec::new(),
         })
     }
 
@@ -186,6 +189,11 @@ impl Rasterizer {
         let Some(size) = IntSize::from_wh(bw, bh) else {
             return;
         };
+        if let Some(texture) = &shape.texture
+            && !self.map_texture(shape, texture, map)
+        {
+            return;
+        }
         let mut data = std::mem::take(&mut self.coverage);
         data.clear();
         data.resize(bw as usize * bh as usize, 0);
@@ -193,8 +201,45 @@ impl Rasterizer {
             return;
         };
         mask.fill_path(&path, FillRule::EvenOdd, true, Transform::identity());
-        self.canvas.composite(x0, y0, bw, mask.data(), color);
+        match &shape.texture {
+            None => self.canvas.composite(x0, y0, bw, mask.data(), color),
+            Some(texture) => {
+                let triangles = &self.triangles;
+                self.canvas
+                    .composite_varying(x0, y0, bw, mask.data(), |x, y| {
+                        let centre = [x as f64 + 0.5, y as f64 + 0.5];
+                        let uv = uv_at(triangles, centre);
+                        let t = texture.image.sample(uv);
+                        std::array::from_fn(|k| t[k] * color[k])
+                    });
+            }
+        }
         self.coverage = mask.take();
+    }
+
+    /// Maps an image part's triangles to pixel space; false when the texture does not fit the
+    /// outline (a coordinate or index per point missing), which skips the shape.
+    fn map_texture(&mut self, shape: &DrawShape, texture: &ShapeTexture, map: &PixelMap) -> bool {
+        self.triangles.clear();
+        if texture.uvs.len() != shape.outline.len() {
+            return false;
+        }
+        for tri in &texture.triangles {
+            let Some(corners) = tri
+                .iter()
+                .map(|&i| {
+                    let i = i as usize;
+                    Some((map.apply(*shape.outline.get(i)?), *texture.uvs.get(i)?))
+                })
+                .collect::<Option<Vec<_>>>()
+            else {
+                return false;
+            };
+            if let Some(t) = TexturedTriangle::new([corners[0], corners[1], corners[2]]) {
+                self.triangles.push(t);
+            }
+        }
+        !self.triangles.is_empty()
     }
 
     /// The polygon in `points` as a closed tiny-skia path relative to the block at (`x0`, `y0`);
@@ -211,6 +256,70 @@ impl Rasterizer {
         builder.close();
         builder.finish()
     }
+}
+
+/// One triangle of an image part in pixel space, with the affine map from a pixel to its texture
+/// coordinate: barycentric weights `(1 - s - t, s, t)` of the corners `a`, `b`, `c`, where
+/// `(s, t)` solves `p - a = s (b - a) + t (c - a)`. Each triangle is mapped affinely, as the
+/// GPU interpolates a mesh's UVs on screen (no perspective in 2D).
+#[derive(Clone, Copy, Debug)]
+struct TexturedTriangle {
+    a: [f64; 2],
+    e1: [f64; 2],
+    e2: [f64; 2],
+    inv_det: f64,
+    uv: [Vec2; 3],
+}
+
+impl TexturedTriangle {
+    /// `None` for a triangle with no area.
+    fn new(corners: [([f64; 2], Vec2); 3]) -> Option<Self> {
+        let [(a, ua), (b, ub), (c, uc)] = corners;
+        let e1 = [b[0] - a[0], b[1] - a[1]];
+        let e2 = [c[0] - a[0], c[1] - a[1]];
+        let det = e1[0] * e2[1] - e1[1] * e2[0];
+        if det.abs() < 1e-12 || !det.is_finite() {
+            return None;
+        }
+        Some(Self {
+            a,
+            e1,
+            e2,
+            inv_det: 1.0 / det,
+            uv: [ua, ub, uc],
+        })
+    }
+
+    /// The point's `(s, t)`.
+    fn weights(&self, p: [f64; 2]) -> (f64, f64) {
+        let q = [p[0] - self.a[0], p[1] - self.a[1]];
+        let s = (q[0] * self.e2[1] - q[1] * self.e2[0]) * self.inv_det;
+        let t = (self.e1[0] * q[1] - self.e1[1] * q[0]) * self.inv_det;
+        (s, t)
+    }
+
+    fn uv(&self, (s, t): (f64, f64)) -> Vec2 {
+        let [ua, ub, uc] = self.uv;
+        ua + (ub - ua) * s as f32 + (uc - ua) * t as f32
+    }
+}
+
+/// The texture coordinate at pixel-space point `p`: from the triangle that holds it, or, for an
+/// anti-aliased edge pixel whose centre lies just outside, the one it is least outside of
+/// (extrapolated; the sampler clamps to the image's edge).
+fn uv_at(triangles: &[TexturedTriangle], p: [f64; 2]) -> Vec2 {
+    let mut best = (f64::NEG_INFINITY, Vec2::ZERO);
+    for tri in triangles {
+        let (s, t) = tri.weights(p);
+        let inside = s.min(t).min(1.0 - s - t);
+        if inside >= 0.0 {
+            return tri.uv((s, t));
+        }
+        if inside > best.0 {
+            best = (inside, tri.uv((s, t)));
+        }
+    }
+    best.1
 }
 
 /// The smallest and largest coordinates of `points`.

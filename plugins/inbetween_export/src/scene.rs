@@ -2,6 +2,8 @@
 
 use bevy_math::Vec2;
 
+use crate::texture::ShapeTexture;
+
 /// The largest image side the exporter renders, in pixels (the smallest is 1).
 pub const MAX_SIDE: u32 = 8192;
 
@@ -69,8 +71,11 @@ pub struct DrawShape {
     /// non-finite coordinate is skipped.
     pub outline: Vec<Vec2>,
     /// The fill: sRGB components and straight alpha, as the document stores it (`Fill`). A
-    /// non-finite component skips the shape; the others are clamped to 0..=1.
+    /// non-finite component skips the shape; the others are clamped to 0..=1. On an image part
+    /// it tints the texture (white shows the image as it is).
     pub fill: [f32; 4],
+    /// An image part's texture and how it lies on the outline; `None` for a flat fill.
+    pub texture: Option<ShapeTexture>,
 }
 
 /// What lies under the shapes.

@@ -191,22 +191,27 @@ fn bad_outlines_are_skipped() {
         DrawShape {
             outline: vec![],
             fill: RED,
+            texture: None,
         },
         DrawShape {
             outline: vec![Vec2::ZERO, Vec2::ONE],
             fill: RED,
+            texture: None,
         },
         DrawShape {
             outline: vec![Vec2::ZERO, Vec2::ONE, nan],
             fill: RED,
+            texture: None,
         },
         DrawShape {
             outline: vec![Vec2::ZERO, Vec2::ONE, inf],
             fill: RED,
+            texture: None,
         },
         DrawShape {
             outline: vec![Vec2::ZERO, Vec2::ONE, Vec2::splat(2.0)],
             fill: RED,
+            texture: None,
         },
         rect(
             Vec2::splat(-10.0),
@@ -282,4 +287,75 @@ fn srgb_round_trip_of_the_page() {
     let px = render(&s).pixel(0, 0).expect("in the image");
     assert_eq!(px, [srgb8(0.2), srgb8(0.4), srgb8(0.6), 255]);
     assert!((srgb_to_linear(1.0) - 1.0).abs() < 1e-6);
+}
+
+/// A 4 x 4 image part covering a 4 x 4 render of a 4 x 4 page: a texel per pixel.
+fn textured_page(texels: &[[u8; 4]; 16], fill: [f32; 4]) -> FrameScene {
+    use inbetween_export::{ShapeTexture, Texture};
+    let image = Texture::from_srgba8(4, 4, texels.concat()).expect("a 4 x 4 image");
+    FrameScene {
+        view: ViewRect::from_center_size(Vec2::ZERO, Vec2::splat(4.0)),
+        page_color: [1.0; 4],
+        shapes: vec![DrawShape {
+            // A quad's vertices as the editor draws them: bottom-left first, counter-clockwise.
+            outline: vec![
+                Vec2::new(-2.0, -2.0),
+                Vec2::new(2.0, -2.0),
+                Vec2::new(2.0, 2.0),
+                Vec2::new(-2.0, 2.0),
+            ],
+            fill,
+            texture: Some(ShapeTexture {
+                image: std::sync::Arc::new(image),
+                uvs: vec![
+                    Vec2::new(0.0, 1.0),
+                    Vec2::new(1.0, 1.0),
+                    Vec2::new(1.0, 0.0),
+                    Vec2::new(0.0, 0.0),
+                ],
+                triangles: vec![[0, 1, 2], [0, 2, 3]],
+            }),
+        }],
+    }
+}
+
+#[test]
+fn an_image_part_shows_its_image_upright_texel_for_texel() {
+    // Every texel different: row r, column c holds (40 c + 10, 40 r + 10, 200, 255).
+    let texels: [[u8; 4]; 16] =
+        std::array::from_fn(|i| [(i % 4) as u8 * 40 + 10, (i / 4) as u8 * 40 + 10, 200, 255]);
+    let frame =
+        render_frame(&textured_page(&texels, WHITE), &RenderOptions::new(4, 4)).expect("renders");
+    for y in 0..4u32 {
+        for x in 0..4u32 {
+            assert_eq!(
+                frame.pixel(x, y),
+                Some(texels[(y * 4 + x) as usize]),
+                "pixel ({x}, {y}) is the texel under its centre, the image's top row on top"
+            );
+        }
+    }
+}
+
+#[test]
+fn an_image_part_is_tinted_by_its_fill_and_blends_premultiplied() {
+    // A white image whose right half is transparent black; a half-transparent red tint.
+    let texels: [[u8; 4]; 16] =
+        std::array::from_fn(|i| if i % 4 < 2 { [255; 4] } else { [0, 0, 0, 0] });
+    let tint = [1.0, 0.0, 0.0, 0.5];
+    let frame =
+        render_frame(&textured_page(&texels, tint), &RenderOptions::new(8, 8)).expect("renders");
+    // Inside the opaque half: red at alpha 0.5 over the white page, blended in linear light.
+    let expected = [255, over(1.0, 0.0, 0.5), over(1.0, 0.0, 0.5), 255];
+    assert_eq!(frame.pixel(1, 4), Some(expected));
+    // The transparent half shows the page untouched.
+    assert_eq!(frame.pixel(7, 4), Some([255; 4]));
+    // At the boundary the filter halves the alpha, never darkens: no channel goes below what
+    // half the tint would give (straight-alpha filtering would pull in the black).
+    let edge = frame.pixel(4, 4).expect("in the image");
+    assert_eq!(edge[0], 255, "red stays full at the edge");
+    assert!(
+        edge[1] >= expected[1],
+        "the edge is lighter than the inside, not darker: {edge:?}"
+    );
 }

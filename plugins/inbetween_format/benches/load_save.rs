@@ -298,6 +298,7 @@ fn document_of(shapes: u64, keys: usize, round: bool) -> SceneFile {
                 vertices: [[-w, -h], [w, -h], [w, h], [-w, h]],
             },
             fill: [rng.unit(), rng.unit(), rng.unit(), 1.0],
+            images: Vec::new(),
         });
         let v2 = |rng: &mut Rng, lo, hi| [rng.value(lo, hi), rng.value(lo, hi)];
         doc.tracks.push(TrackRecord::Translation {

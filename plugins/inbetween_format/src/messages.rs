@@ -182,9 +182,8 @@ fn struct_place(outer: Option<&str>) -> String {
         Some("CubicBezierTiming") => "a CubicBezier timing".into(),
         Some(v @ ("Quad" | "Ellipse")) => format!("{v} geometry"),
         Some(v @ ("Revolute" | "Prismatic")) => format!("a {v} joint"),
-        Some(v @ ("Translation" | "Rotation" | "Scale" | "Vertices" | "Fill")) => {
-            format!("a {v} track")
-        }
+        Some("ImageRecord") => "an image part's image".into(),
+        Some(v) if inbetween_curves::channel::find(v).is_some() => format!("a {v} track"),
         Some("Cardinal") => "a Cardinal path".into(),
         Some(other) => format!("`{other}`"),
         None => "a record".into(),

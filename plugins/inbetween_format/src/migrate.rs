@@ -149,6 +149,7 @@ pub mod v0 {
                         },
                         geometry: s.geometry,
                         fill: s.color,
+                        images: Vec::new(),
                     })
                     .collect(),
                 tracks: Vec::new(),

@@ -766,6 +766,7 @@ mod tests {
                     vertices: [[-1.0, -1.0], [x(id), -1.0], [1.0, 1.0], [-1.0, 1.0]],
                 },
                 fill: [0.25, x(id).abs().fract(), 0.5, 1.0],
+                images: Vec::new(),
             });
             let keys = (0..(id % 40) as u32).map(|k| {
                 let timing = if k % 3 == 0 {

@@ -159,8 +159,52 @@ pub struct ShapeRecord {
     pub transform: TransformRecord,
     /// Geometry in local space.
     pub geometry: Geometry,
-    /// Fill colour, sRGBA in `0..=1`.
+    /// Fill colour, sRGBA in `0..=1`. On an image part, a tint: the image's colours times this
+    /// (white draws the image as it is).
     pub fill: [f32; 4],
+    /// The images of an image part (a textured quad), the first one shown; empty for a flat
+    /// shape. Written only when not empty, so flat documents keep their bytes.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub images: Vec<ImageRecord>,
+}
+
+/// One image of an image part: the file, relative to the document's folder, and its content
+/// hash, so a changed or replaced file is noticed.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Eq, Hash)]
+#[serde(deny_unknown_fields)]
+pub struct ImageRecord {
+    /// A name for the image (a mouth shape, "open", "closed"); the file's stem on import.
+    pub name: String,
+    /// The file, relative to the document's folder, with `/` between folders (the editor writes
+    /// it so). It may climb out of the document's folder (`../art/head.png`, art kept beside
+    /// the animation), but a game loads only what lies inside its assets folder and refuses the
+    /// rest (`../../etc/passwd`, an absolute path) with a message naming it.
+    pub path: String,
+    /// The BLAKE3 hash of the file's bytes, 64 lower-case hex digits, or empty when unknown.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub hash: String,
+}
+
+impl ImageRecord {
+    /// Why `path` is not an image path, if it is not: empty, a backslash (folders are
+    /// separated by `/`), a `#`, a control character, or no file name at its end. (Where it may
+    /// point is the reader's call: a game refuses what lies outside its assets folder.)
+    pub fn path_problem(path: &str) -> Option<&'static str> {
+        if path.is_empty() {
+            return Some("is empty");
+        }
+        if path.contains('\\') {
+            return Some("must have / between folders, not \\");
+        }
+        if path.contains('#') {
+            return Some("has a #, which a game's asset path reads as a label");
+        }
+        if path.chars().any(char::is_control) {
+            return Some("has a control character");
+        }
+        let last = path.rsplit('/').next().unwrap_or_default();
+        matches!(last, "" | "." | "..").then_some("names no file")
+    }
 }
 
 impl Default for ShapeRecord {
@@ -176,6 +220,7 @@ impl Default for ShapeRecord {
                 vertices: [[-50.0, -50.0], [50.0, -50.0], [50.0, 50.0], [-50.0, 50.0]],
             },
             fill: [0.8, 0.8, 0.8, 1.0],
+            images: Vec::new(),
         }
     }
 }

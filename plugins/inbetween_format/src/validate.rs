@@ -44,6 +44,9 @@ use thiserror::Error;
 use crate::file::Limits;
 use crate::schema::*;
 
+/// The longest image path a document may hold, in bytes (a path longer than any file system's).
+const MAX_PATH_BYTES: usize = 4096;
+
 /// Where in the document a [`Problem`] is.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Place {
@@ -251,6 +254,14 @@ pub enum ProblemKind {
         count: usize,
         /// The limit.
         limit: usize,
+    },
+    /// An image part's image record is unusable: its path or hash, or a part that is not a quad.
+    #[error("image {path:?} {why}")]
+    Image {
+        /// The image's path as in the file.
+        path: String,
+        /// What is wrong with it.
+        why: &'static str,
     },
     /// A key's timing is unusable for another reason than a non-finite parameter (those are
     /// [`ProblemKind::NotFinite`] with the field `"timing"`): a `Steps` count out of range.
@@ -698,8 +709,37 @@ impl Validator<'_> {
             }
         }
         self.colour(p, "fill", &s.fill);
+        for image in &s.images {
+            self.image(p, image, &s.geometry);
+        }
         if let Some(joint) = &s.joint {
             self.joint(&p, joint);
+        }
+    }
+
+    /// An image record: a document-relative path, a BLAKE3 hex hash or none, on a quad.
+    fn image(&mut self, p: Place, image: &ImageRecord, geometry: &Geometry) {
+        let bad = |why| ProblemKind::Image {
+            path: image.path.clone(),
+            why,
+        };
+        if image.name.len() > self.limits.max_name_bytes || image.path.len() > MAX_PATH_BYTES {
+            self.push(p, bad("has a name or path too long"));
+        } else if let Some(why) = ImageRecord::path_problem(&image.path) {
+            self.push(p, bad(why));
+        }
+        let hex = |c: char| c.is_ascii_digit() || ('a'..='f').contains(&c);
+        if !image.hash.is_empty() && (image.hash.len() != 64 || !image.hash.chars().all(hex)) {
+            self.push(
+                p,
+                bad("has a hash that is not 64 lower-case hex digits (BLAKE3)"),
+            );
+        }
+        if !matches!(geometry, Geometry::Quad { .. }) {
+            self.push(
+                p,
+                bad("is on a shape that is not a quad (an image part is a quad)"),
+            );
         }
     }
 

@@ -77,7 +77,9 @@
 
 pub mod channels;
 pub mod clock;
+pub mod draw_order;
 pub mod error;
+pub mod image_swap;
 pub mod opacity;
 pub mod registry;
 pub mod track;
@@ -88,7 +90,9 @@ pub use channels::{
     TranslationTrackData, VerticesTrack,
 };
 pub use clock::{FPS_RANGE, FrameRange, KeyframeClock, KeyframeClockData, LoopMode, fps_from_f64};
+pub use draw_order::{DrawOrderSpec, DrawOrderTrack};
 pub use error::KeyframeError;
+pub use image_swap::{ImageSpec, ImageTrack};
 pub use opacity::{OpacitySpec, OpacityTrack};
 pub use registry::{ChannelEntry, RegisterChannel, Sampled, TrackEdited};
 pub use track::{

@@ -74,6 +74,8 @@ fn builtin() -> Vec<ChannelEntry> {
         ChannelEntry::of::<crate::VerticesTrack>(),
         ChannelEntry::of::<crate::FillTrack>(),
         ChannelEntry::of::<crate::OpacityTrack>(),
+        ChannelEntry::of::<crate::ImageTrack>(),
+        ChannelEntry::of::<crate::DrawOrderTrack>(),
     ]
 }
 

@@ -708,6 +708,15 @@ impl<T: TrackValue> Track<T> {
         self.search(frame).ok().map(|i| &self.keys[i])
     }
 
+    /// The value held at `frame`: the last key's at or before it (the first key's before the
+    /// first), whatever the keys' timing says. What switches rather than moves (which image shows,
+    /// the draw order) plays this way, as Spine's attachment and draw-order keys do.
+    pub fn held(&self, frame: f32) -> Option<T> {
+        let frame = if frame.is_finite() { frame } else { 0.0 };
+        let i = self.keys.partition_point(|k| k.frame as f32 <= frame);
+        self.keys.get(i.saturating_sub(1)).map(|k| k.value)
+    }
+
     /// The last key strictly before `frame` (for "jump to previous key").
     pub fn prev_key(&self, frame: u32) -> Option<&Key<T>> {
         let i = self.keys.partition_point(|k| k.frame < frame);

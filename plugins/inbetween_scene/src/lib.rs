@@ -58,8 +58,8 @@ pub use plugin::{
     SceneSystems,
 };
 pub use world::{
-    CollectSettings, RotationAngle, SceneInfo, SpawnedScene, StaticValues, collect_scene,
-    ik_chain_of, ik_record_of, shape_components, shape_record_of, spawn_scene,
+    CollectSettings, PartImage, PartImages, RotationAngle, SceneInfo, SpawnedScene, StaticValues,
+    collect_scene, ik_chain_of, ik_record_of, shape_components, shape_record_of, spawn_scene,
     spawn_scene_commands,
 };
 

@@ -16,19 +16,34 @@ use bevy::asset::{
 };
 use bevy::camera::visibility::Visibility;
 use bevy::ecs::prelude::*;
+use bevy::image::Image;
 use bevy::log::{error, info};
 use bevy::prelude::ReflectDefault;
 use bevy::reflect::{Reflect, TypePath};
 use bevy::transform::components::Transform;
 use inbetween_keyframes::KeyframeClock;
+use inbetween_shapes::PartTextures;
 
 use crate::file::{Limits, SceneError, parse_bytes};
 use crate::schema::SceneFile;
 use crate::world::{RotationAngle, SceneInfo, SpawnedScene, spawn_scene_commands};
 
-/// A loaded `*.inb.ron` document (validated).
+/// A loaded `*.inb.ron` document (validated), and the images its image parts show, loaded as
+/// its dependencies (so `LoadedWithDependencies` means the pixels are there too, and a changed
+/// PNG hot-reloads in place), keyed by their path in the document.
 #[derive(Asset, TypePath, Clone, Debug, PartialEq)]
-pub struct InbetweenScene(pub SceneFile);
+pub struct InbetweenScene(
+    pub SceneFile,
+    #[dependency] pub bevy::platform::collections::HashMap<String, Handle<Image>>,
+);
+
+impl InbetweenScene {
+    /// A document with no images loaded (an app that inserts documents into `Assets` itself;
+    /// its image parts draw flat, in their fill).
+    pub fn new(file: SceneFile) -> Self {
+        InbetweenScene(file, Default::default())
+    }
+}
 
 /// Loads `*.inb.ron` files: reads at most [`Limits::max_bytes`], then parses, migrates and
 /// validates them ([`crate::parse`]). A bad file is a [`SceneError`], which Bevy reports as an
@@ -48,11 +63,34 @@ impl AssetLoader for InbetweenSceneLoader {
         &self,
         reader: &mut dyn Reader,
         _settings: &(),
-        _load_context: &mut LoadContext<'_>,
+        load_context: &mut LoadContext<'_>,
     ) -> Result<InbetweenScene, SceneError> {
         let mut bytes = Vec::new();
         reader.read_to_end(&mut bytes).await?;
-        parse_bytes(&bytes, &self.limits).map(InbetweenScene)
+        let file = parse_bytes(&bytes, &self.limits)?;
+        // An image outside the assets folder (an absolute path, or one that climbs out) is
+        // refused here, by name, and its part draws flat.
+        let mut images = bevy::platform::collections::HashMap::default();
+        for s in &file.shapes {
+            for image in &s.images {
+                if images.contains_key(&image.path) {
+                    continue;
+                }
+                let document = load_context.path().clone_owned();
+                match document.resolve_embed_str(&image.path) {
+                    Ok(path) if !path.is_unapproved() => {
+                        images.insert(image.path.clone(), load_context.load::<Image>(path));
+                    }
+                    Ok(_) => error!(
+                        "{document}: image {:?} of shape {} lies outside the assets folder; \
+                         move it inside (next to the document) and import it again",
+                        image.path, s.id
+                    ),
+                    Err(e) => error!("{document}: image {:?} of shape {}: {e}", image.path, s.id),
+                }
+            }
+        }
+        Ok(InbetweenScene(file, images))
     }
 
     fn extensions(&self) -> &[&str] {
@@ -114,6 +152,7 @@ impl Plugin for InbetweenScenePlugin {
             .register_type::<SceneInstance>()
             .register_type::<SceneInfo>()
             .register_type::<RotationAngle>()
+            .register_type::<crate::world::PartImages>()
             .register_type::<crate::world::StaticValues>()
             .init_asset::<InbetweenScene>()
             .register_asset_loader(InbetweenSceneLoader::default())
@@ -172,6 +211,12 @@ fn spawn_scene_roots(
         }
         match spawn_scene_commands(&mut commands, &scene.0, Some(root)) {
             Ok(spawned) => {
+                for s in scene.0.shapes.iter().filter(|s| !s.images.is_empty()) {
+                    if let Some(&e) = spawned.shapes.get(&s.id) {
+                        let textures = s.images.iter().map(|i| scene.1.get(&i.path).cloned());
+                        commands.entity(e).insert(PartTextures(textures.collect()));
+                    }
+                }
                 if let (true, Some(clock)) = (settings.drive_clock, clock.as_deref_mut()) {
                     let doc = &scene.0;
                     if let Err(e) = clock.set_document_timing(doc.fps, doc.frames) {

@@ -272,7 +272,17 @@ fn solver_record(s: IkSolver) -> SolverRecord {
 
 /// The components a shape record puts on its entity (its joint and parent link apart): what
 /// spawning a document, and an editor's undo of a delete, insert.
-pub fn shape_components(s: &ShapeRecord) -> (ShapeId, Name, Shape, Fill, Transform, RotationAngle) {
+pub fn shape_components(
+    s: &ShapeRecord,
+) -> (
+    ShapeId,
+    Name,
+    Shape,
+    Fill,
+    Transform,
+    RotationAngle,
+    PartImages,
+) {
     (
         ShapeId(s.id),
         Name::new(s.name.clone()),
@@ -280,7 +290,62 @@ pub fn shape_components(s: &ShapeRecord) -> (ShapeId, Name, Shape, Fill, Transfo
         Fill(Color::srgba(s.fill[0], s.fill[1], s.fill[2], s.fill[3])),
         transform_of(&s.transform),
         RotationAngle(s.transform.rotation),
+        PartImages::of(&s.images),
     )
+}
+
+/// The images of an image part as its document lists them; empty on a flat shape. The one shown
+/// is the first, or what the image channel keys (`inbetween_shapes::ShownImage`). The pixels
+/// come as `inbetween_shapes::PartTextures`, set by whoever reads the files:
+/// [`crate::InbetweenScenePlugin`] in a game, the editor from its image library.
+#[derive(Component, Clone, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
+pub struct PartImages(pub Vec<PartImage>);
+
+/// One image of an image part (the document's [`ImageRecord`]).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash, Reflect)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub struct PartImage {
+    /// Its name.
+    pub name: String,
+    /// The file, relative to the document's folder.
+    pub path: String,
+    /// The BLAKE3 hash of the file's bytes (hex), or empty.
+    pub hash: String,
+}
+
+impl PartImages {
+    /// The component of a record's images.
+    pub fn of(images: &[ImageRecord]) -> Self {
+        PartImages(
+            images
+                .iter()
+                .map(|i| PartImage {
+                    name: i.name.clone(),
+                    path: i.path.clone(),
+                    hash: i.hash.clone(),
+                })
+                .collect(),
+        )
+    }
+
+    /// The records of these images.
+    pub fn records(&self) -> Vec<ImageRecord> {
+        self.0
+            .iter()
+            .map(|i| ImageRecord {
+                name: i.name.clone(),
+                path: i.path.clone(),
+                hash: i.hash.clone(),
+            })
+            .collect()
+    }
+
+    /// The image `shown` picks (the last past the end), if this is an image part.
+    pub fn shown(&self, shown: Option<&inbetween_shapes::ShownImage>) -> Option<&PartImage> {
+        let i = shown.copied().unwrap_or_default().index(self.0.len())?;
+        self.0.get(i)
+    }
 }
 
 /// The record of a live shape: its authored pose (not what an IK chain solved it to), its
@@ -300,6 +365,7 @@ pub fn shape_record_of(
         entity.get::<Joint>(),
         entity.get::<ChildOf>().and_then(|c| parent_id(c.parent())),
         entity.get::<IkRestPose>(),
+        entity.get::<PartImages>(),
     );
     if let Some(statics) = entity.get::<StaticValues>() {
         statics.keep_animated(&mut record, &TrackSet::of(entity));
@@ -318,6 +384,7 @@ fn shape_record(
     joint: Option<&Joint>,
     parent: Option<u64>,
     rest: Option<&IkRestPose>,
+    images: Option<&PartImages>,
 ) -> ShapeRecord {
     ShapeRecord {
         id: id.0,
@@ -335,6 +402,7 @@ fn shape_record(
             .0
             .to_srgba()
             .to_f32_array(),
+        images: images.map(PartImages::records).unwrap_or_default(),
     }
 }
 
@@ -510,6 +578,7 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         Option<&ChildOf>,
         Option<&IkRestPose>,
         Option<&StaticValues>,
+        Option<&PartImages>,
     )>();
     let mut tracks_q = world.query::<TrackData>();
     let mut ids: HashMap<Entity, u64> = HashMap::with_capacity(entities.len());
@@ -530,7 +599,7 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         onion: settings.onion,
     };
     for &e in &entities {
-        let Ok((id, shape, name, transform, angle, fill, joint, child_of, rest, statics)) =
+        let Ok((id, shape, name, transform, angle, fill, joint, child_of, rest, statics, images)) =
             shapes_q.get(world, e)
         else {
             continue;
@@ -545,6 +614,7 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
             joint,
             child_of.and_then(|c| ids.get(&c.parent()).copied()),
             rest,
+            images,
         );
         let tracks = tracks_q.get(world, e).ok().map(|t| TrackSet::of(&t));
         if let (Some(statics), Some(t)) = (statics, &tracks) {

@@ -192,3 +192,118 @@ fn hot_reload_respawns_and_a_broken_save_keeps_the_last_good_version() {
         "the old chain was despawned"
     );
 }
+
+/// A 2 x 1 RGBA8 PNG, red then blue, put together chunk by chunk (a stored zlib block, so no
+/// encoder is needed here).
+fn two_texel_png() -> Vec<u8> {
+    // One row: filter type 0, then the two texels.
+    let raw = [0u8, 255, 0, 0, 255, 0, 0, 255, 255];
+    let mut out = b"\x89PNG\r\n\x1a\n".to_vec();
+    let chunk = |out: &mut Vec<u8>, kind: &[u8], data: &[u8]| {
+        out.extend((data.len() as u32).to_be_bytes());
+        let start = out.len();
+        out.extend(kind);
+        out.extend(data);
+        let crc = crc32(&out[start..]);
+        out.extend(crc.to_be_bytes());
+    };
+    let mut ihdr = Vec::new();
+    ihdr.extend(2u32.to_be_bytes());
+    ihdr.extend(1u32.to_be_bytes());
+    ihdr.extend([8, 6, 0, 0, 0]);
+    chunk(&mut out, b"IHDR", &ihdr);
+    chunk(&mut out, b"IDAT", &stored_zlib(&raw));
+    chunk(&mut out, b"IEND", &[]);
+    out
+}
+
+/// `data` as a zlib stream of one stored (uncompressed) block (RFC 1950 and 1951).
+fn stored_zlib(data: &[u8]) -> Vec<u8> {
+    let mut out = vec![0x78, 0x01, 0x01];
+    let len = data.len() as u16;
+    out.extend(len.to_le_bytes());
+    out.extend((!len).to_le_bytes());
+    out.extend(data);
+    let (mut a, mut b) = (1u32, 0u32);
+    for &d in data {
+        a = (a + d as u32) % 65521;
+        b = (b + a) % 65521;
+    }
+    out.extend(((b << 16) | a).to_be_bytes());
+    out
+}
+
+/// CRC-32 as PNG chunks use it (ISO 3309), bit by bit.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = 0xffff_ffffu32;
+    for &b in bytes {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xedb8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+#[test]
+fn image_parts_load_their_images_as_dependencies_and_refuse_paths_outside_the_assets() {
+    let dir = TempAssets::new("images");
+    std::fs::create_dir_all(dir.0.join("hero/art")).expect("art folder");
+    std::fs::write(dir.0.join("hero/art/head.png"), two_texel_png()).expect("png");
+    let part = |id: u64, path: &str| ShapeRecord {
+        id,
+        geometry: Geometry::Quad {
+            vertices: [[-1.0, -0.5], [1.0, -0.5], [1.0, 0.5], [-1.0, 0.5]],
+        },
+        fill: [1.0; 4],
+        images: vec![ImageRecord {
+            name: "head".into(),
+            path: path.into(),
+            hash: String::new(),
+        }],
+        ..ShapeRecord::default()
+    };
+    let file = SceneFile {
+        shapes: vec![part(1, "art/head.png"), part(2, "../../etc/passwd")],
+        ..SceneFile::default()
+    };
+    dir.write("hero/hero.inb.ron", &to_ron_string(&file));
+    let mut app = app(&dir);
+    // What a game's renderer registers: the Image asset and its loader (PNG only here).
+    app.add_plugins(bevy::image::ImagePlugin::default())
+        .register_asset_loader(bevy::image::ImageLoader::new(
+            bevy::image::CompressedImageFormats::empty(),
+        ));
+    let server = app.world().resource::<AssetServer>().clone();
+    let scene: Handle<InbetweenScene> = server.load("hero/hero.inb.ron");
+    app.world_mut().spawn(InbetweenSceneRoot(scene.clone()));
+    run_until(&mut app, "the scene and its image", |app| {
+        server.is_loaded_with_dependencies(&scene) && shape_ids(app) == vec![1, 2]
+    });
+    let mut q = app
+        .world_mut()
+        .query::<(&ShapeId, Option<&inbetween_shapes::PartTextures>)>();
+    let textures: Vec<(u64, Option<Handle<Image>>)> = q
+        .iter(app.world())
+        .map(|(id, t)| (id.0, t.and_then(|t| t.0.first().cloned().flatten())))
+        .collect();
+    let head = textures
+        .iter()
+        .find(|(id, _)| *id == 1)
+        .and_then(|(_, t)| t.clone())
+        .expect("the part inside the assets shows its image");
+    let image = app
+        .world()
+        .resource::<Assets<Image>>()
+        .get(&head)
+        .expect("loaded");
+    assert_eq!(image.size(), UVec2::new(2, 1));
+    assert!(
+        textures.iter().any(|(id, t)| *id == 2 && t.is_none()),
+        "the part whose path leaves the assets folder draws flat"
+    );
+}

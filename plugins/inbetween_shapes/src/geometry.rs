@@ -159,6 +159,52 @@ impl Shape {
     }
 }
 
+/// The texture coordinates of a quad's four vertices: the first vertex takes the image's
+/// bottom-left corner and the rest go round as a freshly drawn rectangle's do (u right, v down,
+/// as images and Bevy's UVs run). Moving a vertex drags its corner of the image with it.
+pub const QUAD_UVS: [Vec2; 4] = [
+    Vec2::new(0.0, 1.0),
+    Vec2::new(1.0, 1.0),
+    Vec2::new(1.0, 0.0),
+    Vec2::new(0.0, 0.0),
+];
+
+impl Shape {
+    /// Triangles over the points of [`Shape::outline`] (indices into it): a quad's two, split
+    /// as its mesh is ([`quad_triangles`]), so an image part's texture lies on the export's
+    /// outline exactly as on the canvas's mesh; an ellipse's fan from its first point.
+    pub fn outline_triangles(&self) -> Vec<[u32; 3]> {
+        match self {
+            Shape::Quad { vertices } => {
+                let t = quad_triangles(vertices);
+                vec![[t[0], t[1], t[2]], [t[3], t[4], t[5]]]
+            }
+            Shape::Ellipse { .. } => (1..ELLIPSE_SEGMENTS as u32 - 1)
+                .map(|i| [0, i, i + 1])
+                .collect(),
+        }
+    }
+
+    /// The texture coordinates of the points [`Shape::triangulate`] gives: a quad's corners
+    /// ([`QUAD_UVS`]); an ellipse's points over its local bounds.
+    pub fn uvs(&self, points: &[Vec2]) -> Vec<Vec2> {
+        match self {
+            Shape::Quad { .. } if points.len() == 4 => QUAD_UVS.to_vec(),
+            _ => {
+                let bounds = self.local_bounds();
+                let size = bounds.size().max(Vec2::splat(f32::MIN_POSITIVE));
+                points
+                    .iter()
+                    .map(|p| {
+                        let uv = (*p - bounds.min) / size;
+                        Vec2::new(uv.x, 1.0 - uv.y)
+                    })
+                    .collect()
+            }
+        }
+    }
+}
+
 /// Crossing-number point-in-polygon test (even-odd rule).
 ///
 /// Source: W. R. Franklin, "PNPOLY - Point Inclusion in Polygon Test" (1970s, public note).

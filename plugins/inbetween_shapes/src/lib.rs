@@ -1,4 +1,5 @@
-//! Inbetween's shapes: quads with four editable vertices and ellipses, as Bevy components.
+//! Inbetween's shapes: quads with four editable vertices and ellipses, as Bevy components, and
+//! image parts: quads that show a texture ([`PartTexture`]).
 //!
 //! A shape is an entity with a [`Shape`] (its geometry in local space, kept apart from its position),
 //! a [`Fill`] colour and a `Transform`. [`ShapesPlugin`] builds the entity's `Mesh2d` and
@@ -34,11 +35,15 @@ mod plugin;
 pub use depth::DepthSpan;
 pub use geometry::Shape;
 pub use plugin::{
-    Fill, Opacity, ShapeId, ShapeMaterial, ShapesPlugin, ShapesSystems, fill_material,
+    Fill, Opacity, PartTexture, PartTextures, ShapeId, ShapeMaterial, ShapesPlugin, ShapesSystems,
+    ShownImage, fill_material,
 };
 
 /// `use inbetween_shapes::prelude::*;` brings the components and the plugin.
 pub mod prelude {
     #[doc(hidden)]
-    pub use crate::{Fill, Opacity, Shape, ShapeId, ShapesPlugin, ShapesSystems};
+    pub use crate::{
+        Fill, Opacity, PartTexture, PartTextures, Shape, ShapeId, ShapesPlugin, ShapesSystems,
+        ShownImage,
+    };
 }

@@ -11,25 +11,64 @@ use bevy::sprite_render::{
 use crate::order::depth_biases;
 use crate::{Shape, mesh::shape_mesh};
 
-/// A shape's material: its fill, always blended, and the depth bias that orders it among shapes
-/// at the same world z (see [`crate::order`]). Draws what `ColorMaterial` of the same colour
-/// draws.
+/// A shape's material: its fill (a tint on an image part's texture), always blended, and the
+/// depth bias that orders it among shapes at the same world z (see [`crate::order`]). A flat
+/// shape draws what `ColorMaterial` of the same colour draws.
 #[derive(Asset, TypePath, AsBindGroup, Clone, Debug, PartialEq)]
 pub struct ShapeMaterial {
     /// The fill in linear light, straight alpha (what `ColorMaterial` hands its shader).
     #[uniform(0)]
     pub color: LinearRgba,
+    /// An image part's texture (sRGB, straight alpha), filtered in the shader with premultiplied
+    /// bilinear weights; `None` for a flat shape (Bevy's white fallback).
+    #[texture(1)]
+    pub texture: Option<Handle<Image>>,
     /// Added to the world z in Bevy's back-to-front sort only; never to a transform.
     pub depth_bias: f32,
 }
 
 impl ShapeMaterial {
-    /// The material of a fill, with no bias.
+    /// The material of a fill, with no texture and no bias.
     pub fn new(colour: Color) -> Self {
         Self {
             color: colour.into(),
+            texture: None,
             depth_bias: 0.0,
         }
+    }
+}
+
+/// The image an image part shows: a texture stretched over its quad, corner to corner (the
+/// quad's first vertex takes the image's bottom-left corner). Whoever knows where the image
+/// comes from sets it: the scene plugin from the document's folder in a game, the editor from
+/// its image cache. The shape's [`Fill`] tints it (white shows it as it is).
+#[derive(Component, Clone, Debug, Default, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
+pub struct PartTexture(pub Handle<Image>);
+
+/// The textures of an image part's images, in the document's order (`None` for one that could
+/// not be loaded, which draws the part flat); [`ShownImage`] picks the one [`PartTexture`]
+/// draws. A game's scene plugin and the editor's image library set it.
+#[derive(Component, Clone, Debug, Default, PartialEq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
+pub struct PartTextures(pub Vec<Option<Handle<Image>>>);
+
+/// Which of an image part's images shows: an index into its list (past the end shows the last).
+/// Keyed by the image channel; without keys, the first.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
+pub struct ShownImage(pub u32);
+
+impl ShownImage {
+    /// The image a keyed value picks: rounded to the nearest index, negative and NaN as 0.
+    pub fn of(value: f32) -> Self {
+        // `as` saturates: NaN and negatives give 0.
+        ShownImage(value.round() as u32)
+    }
+
+    /// The index into a list of `len` images (the last one past the end); `None` when empty.
+    pub fn index(self, len: usize) -> Option<usize> {
+        len.checked_sub(1).map(|last| (self.0 as usize).min(last))
     }
 }
 
@@ -116,6 +155,9 @@ impl Plugin for ShapesPlugin {
             .register_type::<Fill>()
             .register_type::<Opacity>()
             .register_type::<ShapeId>()
+            .register_type::<PartTexture>()
+            .register_type::<PartTextures>()
+            .register_type::<ShownImage>()
             .configure_sets(
                 PostUpdate,
                 (
@@ -129,7 +171,14 @@ impl Plugin for ShapesPlugin {
             .add_systems(
                 PostUpdate,
                 (
-                    (sync_shape_meshes, sync_fill_materials).in_set(ShapesSystems::Sync),
+                    (
+                        show_part_images,
+                        sync_shape_meshes,
+                        sync_fill_materials,
+                        sync_part_textures,
+                    )
+                        .chain()
+                        .in_set(ShapesSystems::Sync),
                     order_equal_depths.in_set(ShapesSystems::Order),
                 ),
             );
@@ -199,6 +248,64 @@ fn sync_fill_materials(
         commands
             .entity(entity)
             .insert(MeshMaterial2d(materials.add(ShapeMaterial::new(colour))));
+    }
+}
+
+/// Sets each image part's [`PartTexture`] to the texture of the image it shows.
+fn show_part_images(
+    mut commands: Commands,
+    parts: Query<
+        (
+            Entity,
+            &PartTextures,
+            Option<&ShownImage>,
+            Option<&PartTexture>,
+        ),
+        Or<(Changed<PartTextures>, Changed<ShownImage>)>,
+    >,
+) {
+    for (entity, textures, shown, current) in &parts {
+        let shown = shown.copied().unwrap_or_default();
+        let texture = shown
+            .index(textures.0.len())
+            .and_then(|i| textures.0[i].as_ref());
+        match texture {
+            Some(t) if current.is_none_or(|c| &c.0 != t) => {
+                commands.entity(entity).insert(PartTexture(t.clone()));
+            }
+            None if current.is_some() => {
+                commands.entity(entity).remove::<PartTexture>();
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Gives each image part's material its texture (and a part that lost its texture none). Runs
+/// after [`sync_fill_materials`], which gives a new shape its material.
+fn sync_part_textures(
+    mut materials: ResMut<Assets<ShapeMaterial>>,
+    parts: Query<
+        (&PartTexture, &MeshMaterial2d<ShapeMaterial>),
+        Or<(Changed<PartTexture>, Changed<MeshMaterial2d<ShapeMaterial>>)>,
+    >,
+    mut removed: RemovedComponents<PartTexture>,
+    flat: Query<&MeshMaterial2d<ShapeMaterial>, Without<PartTexture>>,
+) {
+    for (texture, material) in &parts {
+        let unchanged = materials
+            .get(&material.0)
+            .is_none_or(|m| m.texture.as_ref() == Some(&texture.0));
+        if !unchanged && let Some(mut m) = materials.get_mut(&material.0) {
+            m.texture = Some(texture.0.clone());
+        }
+    }
+    for entity in removed.read() {
+        if let Ok(material) = flat.get(entity)
+            && let Some(mut m) = materials.get_mut(&material.0)
+        {
+            m.texture = None;
+        }
     }
 }
 

@@ -18,6 +18,7 @@ pub fn rect(min: Vec2, max: Vec2, fill: [f32; 4]) -> DrawShape {
     DrawShape {
         outline: vec![min, Vec2::new(max.x, min.y), max, Vec2::new(min.x, max.y)],
         fill,
+        texture: None,
     }
 }
 
@@ -30,6 +31,7 @@ pub fn ellipse(center: Vec2, radii: Vec2, fill: [f32; 4]) -> DrawShape {
             })
             .collect(),
         fill,
+        texture: None,
     }
 }
 

@@ -459,6 +459,7 @@ pub fn scene_file() -> impl Strategy<Value = SceneFile> {
                             transform,
                             geometry,
                             fill,
+                            images: Vec::new(),
                         }
                     })
                     .collect();

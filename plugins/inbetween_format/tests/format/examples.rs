@@ -148,6 +148,7 @@ pub fn two_link_arm() -> SceneFile {
                 transform: at(0.0, 0.0, 1.0),
                 geometry: limb(140.0),
                 fill: [0.25, 0.5, 0.85, 1.0],
+                images: Vec::new(),
             },
             ShapeRecord {
                 id: 3,
@@ -159,6 +160,7 @@ pub fn two_link_arm() -> SceneFile {
                 transform: at(140.0, 0.0, 1.0),
                 geometry: limb(120.0),
                 fill: [0.35, 0.65, 0.95, 1.0],
+                images: Vec::new(),
             },
             ShapeRecord {
                 id: 4,
@@ -255,6 +257,7 @@ pub fn walk_cycle() -> SceneFile {
         transform: at(x, y, z),
         geometry,
         fill,
+        images: Vec::new(),
     };
     let skin = [0.96, 0.8, 0.64, 1.0];
     let shirt = [0.2, 0.45, 0.8, 1.0];

@@ -1,0 +1,174 @@
+//! Images for image parts, sampled as the canvas's shader samples them.
+//!
+//! A [`Texture`] keeps the decoded sRGB8 bytes with straight alpha (what a PNG holds and what
+//! Bevy uploads as `Rgba8UnormSrgb`). [`Texture::sample`] is the shader's filter
+//! (`inbetween_shapes`' `shape_material.wgsl`): bilinear over premultiplied linear-light texels,
+//! clamped to the edge, texel centres at `(i + 0.5) / size` (OpenGL 4.6 core, section 8.14.2):
+//!
+//! ```text
+//! p = uv * size - 0.5,  i = floor(p),  f = p - i
+//! t = lerp(lerp(P(i), P(i + (1, 0)), f.x), lerp(P(i + (0, 1)), P(i + (1, 1)), f.x), f.y)
+//! P(x, y) = (lin(rgb) * a, a) of the texel at (x, y), clamped to the image
+//! ```
+//!
+//! Premultiplying before filtering is what keeps a transparent texel's colour (often black) out
+//! of an edge: filtering straight alpha would darken every anti-aliased outline of the art.
+
+use std::sync::LazyLock;
+
+use bevy_math::Vec2;
+
+use crate::colour::srgb_to_linear;
+use crate::error::ExportError;
+
+/// sRGB8 to linear light, one entry per byte.
+static SRGB8_TO_LINEAR: LazyLock<[f32; 256]> =
+    LazyLock::new(|| std::array::from_fn(|i| srgb_to_linear(i as f32 / 255.0)));
+
+/// A decoded image: `width` x `height` texels of sRGB8 with straight alpha, rows top to bottom.
+#[derive(Clone, PartialEq, Eq)]
+pub struct Texture {
+    width: u32,
+    height: u32,
+    bytes: Vec<u8>,
+}
+
+impl std::fmt::Debug for Texture {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Texture({} x {})", self.width, self.height)
+    }
+}
+
+impl Texture {
+    /// An image of `width` x `height` from its RGBA8 bytes (sRGB, straight alpha, rows top to
+    /// bottom). An error when a side is 0 or the bytes are not `width * height * 4`.
+    pub fn from_srgba8(width: u32, height: u32, bytes: Vec<u8>) -> Result<Self, ExportError> {
+        let expected = width as usize * height as usize * 4;
+        if width == 0 || height == 0 || bytes.len() != expected {
+            return Err(ExportError::BadTexture {
+                width,
+                height,
+                bytes: bytes.len(),
+            });
+        }
+        Ok(Self {
+            width,
+            height,
+            bytes,
+        })
+    }
+
+    /// The image's width in texels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// The image's height in texels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The RGBA8 bytes, rows top to bottom.
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+
+    /// The texel at (`x`, `y`) clamped to the image, premultiplied linear light.
+    #[inline]
+    fn texel(&self, table: &[f32; 256], x: i64, y: i64) -> [f32; 4] {
+        let x = x.clamp(0, self.width as i64 - 1) as usize;
+        let y = y.clamp(0, self.height as i64 - 1) as usize;
+        let i = (y * self.width as usize + x) * 4;
+        let px = &self.bytes[i..i + 4];
+        let a = px[3] as f32 / 255.0;
+        [
+            table[px[0] as usize] * a,
+            table[px[1] as usize] * a,
+            table[px[2] as usize] * a,
+            a,
+        ]
+    }
+
+    /// The filtered colour at `uv` (0..=1 across the image, v down), premultiplied linear light:
+    /// the module's formula. A non-finite `uv` samples the first texel.
+    pub fn sample(&self, uv: Vec2) -> [f32; 4] {
+        let table = &*SRGB8_TO_LINEAR;
+        let (u, v) = if uv.is_finite() {
+            (uv.x as f64, uv.y as f64)
+        } else {
+            (0.0, 0.0)
+        };
+        let px = u * self.width as f64 - 0.5;
+        let py = v * self.height as f64 - 0.5;
+        let (ix, iy) = (px.floor(), py.floor());
+        let (fx, fy) = ((px - ix) as f32, (py - iy) as f32);
+        // Far outside the image every texel clamps to an edge; keep the integers in range.
+        let limit = 1i64 << 40;
+        let (ix, iy) = (
+            (ix as i64).clamp(-limit, limit),
+            (iy as i64).clamp(-limit, limit),
+        );
+        let lerp = |a: [f32; 4], b: [f32; 4], t: f32| -> [f32; 4] {
+            std::array::from_fn(|k| a[k] + (b[k] - a[k]) * t)
+        };
+        let bottom = lerp(self.texel(table, ix, iy), self.texel(table, ix + 1, iy), fx);
+        let top = lerp(
+            self.texel(table, ix, iy + 1),
+            self.texel(table, ix + 1, iy + 1),
+            fx,
+        );
+        lerp(bottom, top, fy)
+    }
+}
+
+/// How an image part's texture lies on its outline: a texture coordinate per outline point, and
+/// the triangles (indices into the outline) each mapped affinely, as the canvas's mesh maps them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShapeTexture {
+    /// The image, shared by every part and frame that shows it.
+    pub image: std::sync::Arc<Texture>,
+    /// One texture coordinate per outline point (0..=1, v down).
+    pub uvs: Vec<Vec2>,
+    /// Triangles over the outline points, the mesh's split.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn texture(width: u32, height: u32, texels: &[[u8; 4]]) -> Texture {
+        Texture::from_srgba8(width, height, texels.concat()).expect("a valid texture")
+    }
+
+    #[test]
+    fn a_texel_centre_samples_that_texel_exactly() {
+        let t = texture(2, 1, &[[255, 0, 0, 255], [0, 0, 255, 255]]);
+        assert_eq!(t.sample(Vec2::new(0.25, 0.5)), [1.0, 0.0, 0.0, 1.0]);
+        assert_eq!(t.sample(Vec2::new(0.75, 0.5)), [0.0, 0.0, 1.0, 1.0]);
+        // Clamped to the edge beyond the outer centres.
+        assert_eq!(t.sample(Vec2::new(0.0, 0.5)), [1.0, 0.0, 0.0, 1.0]);
+        assert_eq!(t.sample(Vec2::new(7.0, -3.0)), [0.0, 0.0, 1.0, 1.0]);
+    }
+
+    #[test]
+    fn halfway_to_a_transparent_texel_keeps_the_colour_and_halves_the_alpha() {
+        // Straight-alpha filtering would give half black here: the fringe this filter avoids.
+        let t = texture(2, 1, &[[255, 255, 255, 255], [0, 0, 0, 0]]);
+        let s = t.sample(Vec2::new(0.5, 0.5));
+        assert_eq!(s, [0.5, 0.5, 0.5, 0.5]);
+        assert_eq!(s[0] / s[3], 1.0, "the straight colour stays white");
+    }
+
+    #[test]
+    fn bad_sizes_and_non_finite_coordinates_are_handled() {
+        assert!(Texture::from_srgba8(0, 1, Vec::new()).is_err());
+        assert!(Texture::from_srgba8(2, 2, vec![0; 15]).is_err());
+        let t = texture(1, 1, &[[0, 255, 0, 255]]);
+        assert_eq!(
+            t.sample(Vec2::new(f32::NAN, f32::INFINITY)),
+            [0.0, 1.0, 0.0, 1.0]
+        );
+        assert_eq!(t.sample(Vec2::splat(1e30)), [0.0, 1.0, 0.0, 1.0]);
+    }
+}

@@ -1,0 +1,236 @@
+//! Image parts: dropping PNG files on the canvas makes parts of their pixel size, the document
+//! keeps their paths relative and their hashes, export samples their pixels, and a missing or
+//! hostile image opens as a placeholder with a message, never a panic.
+
+use std::path::{Path, PathBuf};
+
+use bevy::prelude::*;
+use bevy::window::FileDragAndDrop;
+use inbetween::document_session::{document_file, open_document, save_document};
+use inbetween::export::frames::DocumentFrames;
+use inbetween::images::ImageLibrary;
+use inbetween_export::{RenderOptions, render_frame};
+use inbetween_scene::PartImages;
+use inbetween_shapes::{Fill, PartTexture, Shape, ShapeId};
+
+use crate::harness::*;
+
+/// Writes a `width` x `height` PNG whose texel (x, y) is `colour(x, y)`.
+fn write_png(path: &Path, width: u32, height: u32, colour: impl Fn(u32, u32) -> [u8; 4]) {
+    let image = image::RgbaImage::from_fn(width, height, |x, y| image::Rgba(colour(x, y)));
+    image.save(path).expect("a PNG written");
+}
+
+/// Four texels: red, green on top; blue, white below.
+fn quadrants(x: u32, y: u32) -> [u8; 4] {
+    match (x < 2, y < 1) {
+        (true, true) => [255, 0, 0, 255],
+        (false, true) => [0, 255, 0, 255],
+        (true, false) => [0, 0, 255, 255],
+        (false, false) => [255, 255, 255, 255],
+    }
+}
+
+fn drop_files(editor: &mut Editor, paths: &[PathBuf]) {
+    let window = editor.window();
+    for path in paths {
+        editor.send(FileDragAndDrop::DroppedFile {
+            window,
+            path_buf: path.clone(),
+        });
+    }
+    editor.frames(2);
+}
+
+fn parts(editor: &mut Editor) -> Vec<(ShapeId, PartImages, Shape)> {
+    let world = editor.app.world_mut();
+    let mut q = world.query::<(&ShapeId, &PartImages, &Shape)>();
+    let mut out: Vec<_> = q
+        .iter(world)
+        .filter(|(_, images, _)| !images.0.is_empty())
+        .map(|(id, images, shape)| (*id, images.clone(), shape.clone()))
+        .collect();
+    out.sort_by_key(|(id, ..)| id.0);
+    out
+}
+
+#[test]
+fn dropped_images_become_parts_that_save_relative_and_export_their_pixels() {
+    let dir = fresh_dir("images");
+    std::fs::create_dir_all(dir.join("art")).expect("art folder");
+    let head = dir.join("art/head.png");
+    let hand = dir.join("art/hand.png");
+    write_png(&head, 4, 2, quadrants);
+    write_png(&hand, 3, 5, |_, _| [10, 200, 30, 255]);
+    let mut editor = Editor::new();
+    drop_files(&mut editor, &[head.clone(), hand.clone()]);
+
+    let parts_now = parts(&mut editor);
+    let flow = editor
+        .app
+        .world()
+        .resource::<inbetween::actions::FileFlow>();
+    assert_eq!(
+        parts_now.len(),
+        2,
+        "one part per dropped image ({:?})",
+        flow.error
+    );
+    let (head_id, head_images, head_shape) = &parts_now[0];
+    assert_eq!(head_images.0[0].name, "head");
+    assert_eq!(Path::new(&head_images.0[0].path), head.as_path());
+    assert_eq!(head_images.0[0].hash.len(), 64, "a BLAKE3 hash is kept");
+    // The image's pixel size, pivot at its centre.
+    assert_eq!(head_shape.local_bounds().size(), Vec2::new(4.0, 2.0));
+    assert_eq!(head_shape.local_bounds().center(), Vec2::ZERO);
+    assert_eq!(parts_now[1].2.local_bounds().size(), Vec2::new(3.0, 5.0));
+    let world = editor.app.world();
+    let entity = editor.entity(*head_id);
+    assert_eq!(
+        world
+            .get::<Fill>(entity)
+            .map(|f| f.0.to_srgba().to_f32_array()),
+        Some([1.0; 4]),
+        "untinted"
+    );
+    assert!(
+        world.get::<PartTexture>(entity).is_some(),
+        "the canvas draws the image"
+    );
+    assert_eq!(
+        editor.selection(),
+        vec![parts_now[0].0, parts_now[1].0],
+        "the new parts are selected"
+    );
+
+    // Saved: the paths relative to the document, the hashes kept; reopened: the same parts.
+    let doc = dir.join("anim/walk.inb.ron");
+    std::fs::create_dir_all(doc.parent().expect("a folder")).expect("anim folder");
+    save_document(editor.app.world_mut(), &doc).expect("saved");
+    let text = std::fs::read_to_string(&doc).expect("the file");
+    assert!(text.contains("path: \"../art/head.png\""), "{text}");
+    assert!(text.contains(&head_images.0[0].hash));
+    let mut reopened = Editor::new();
+    open_document(reopened.app.world_mut(), &doc).expect("opens");
+    reopened.frames(2);
+    let again = parts(&mut reopened);
+    assert_eq!(again.len(), 2);
+    assert_eq!(Path::new(&again[0].1.0[0].path), head.as_path());
+    assert!(
+        reopened
+            .app
+            .world()
+            .resource::<inbetween::actions::FileFlow>()
+            .error
+            .is_none(),
+        "no problem reported"
+    );
+
+    // Export samples the image: a 4 x 2 render of a 4 x 2 page over the head part alone.
+    let mut file = document_file(reopened.app.world_mut());
+    file.shapes.retain(|s| s.id == again[0].0.0);
+    file.page_size = [4.0, 2.0];
+    let images = reopened.app.world().resource::<ImageLibrary>().pixels();
+    let mut frames = DocumentFrames::new(&file, Color::WHITE, false)
+        .expect("frames")
+        .with_images(images);
+    let frame = render_frame(&frames.scene_at(0.0), &RenderOptions::new(4, 2)).expect("renders");
+    for y in 0..2 {
+        for x in 0..4 {
+            assert_eq!(
+                frame.pixel(x, y),
+                Some(quadrants(x, y)),
+                "exported pixel ({x}, {y}) is the image's"
+            );
+        }
+    }
+
+    // One undo takes the whole import away.
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    assert!(parts(&mut editor).is_empty());
+}
+
+#[test]
+fn a_missing_or_hostile_image_opens_as_a_placeholder_with_a_message_and_saves_unchanged() {
+    let dir = fresh_dir("bad-images");
+    std::fs::write(dir.join("corrupt.png"), b"\x89PNG\r\n\x1a\nnot really").expect("written");
+    // A PNG header claiming 20000 x 20000: refused before anything is decoded.
+    let mut bomb = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut bomb, 1, 1);
+        encoder.set_color(png::ColorType::Rgba);
+        let mut writer = encoder.write_header().expect("header");
+        writer.write_image_data(&[0; 4]).expect("data");
+    }
+    // Patch the IHDR's width and height (bytes 16..24) and its CRC (bytes 29..33).
+    bomb[16..20].copy_from_slice(&20_000u32.to_be_bytes());
+    bomb[20..24].copy_from_slice(&20_000u32.to_be_bytes());
+    let crc = crc32(&bomb[12..29]);
+    bomb[29..33].copy_from_slice(&crc.to_be_bytes());
+    std::fs::write(dir.join("bomb.png"), &bomb).expect("written");
+    let quad = |id: u64, path: &str| {
+        format!(
+            "(id: {id}, name: \"p{id}\", parent: None, joint: None, transform: (translation: (0.0, 0.0), z: 1.0, rotation: 0.0, scale: (1.0, 1.0)), geometry: Quad(vertices: ((-5.0, -5.0), (5.0, -5.0), (5.0, 5.0), (-5.0, 5.0))), fill: (1.0, 1.0, 1.0, 1.0), images: [(name: \"x\", path: \"{path}\")])"
+        )
+    };
+    let text = format!(
+        "(format: 2, page_size: (100.0, 100.0), fps: 24, frames: 24, shapes: [{}, {}, {}])",
+        quad(1, "gone.png"),
+        quad(2, "corrupt.png"),
+        quad(3, "bomb.png")
+    );
+    let doc = dir.join("parts.inb.ron");
+    std::fs::write(&doc, &text).expect("written");
+    let mut editor = Editor::new();
+    open_document(editor.app.world_mut(), &doc).expect("a document with bad images still opens");
+    editor.frames(2);
+    let error = editor
+        .app
+        .world()
+        .resource::<inbetween::actions::FileFlow>()
+        .error
+        .clone()
+        .expect("a message");
+    for name in ["gone.png", "corrupt.png", "bomb.png", "16384"] {
+        assert!(error.contains(name), "the message names {name}: {error}");
+    }
+    // Every part shows the placeholder, on the canvas and in export.
+    let found = parts(&mut editor);
+    assert_eq!(found.len(), 3);
+    for (id, ..) in &found {
+        assert!(
+            editor
+                .app
+                .world()
+                .get::<PartTexture>(editor.entity(*id))
+                .is_some()
+        );
+    }
+    let pixels = editor.app.world().resource::<ImageLibrary>().pixels();
+    let placeholder = inbetween::images::placeholder();
+    assert_eq!(pixels.len(), 3);
+    assert!(pixels.values().all(|p| **p == placeholder));
+    // Saving keeps the references as they were.
+    let copy = dir.join("copy.inb.ron");
+    save_document(editor.app.world_mut(), &copy).expect("saved");
+    let saved = std::fs::read_to_string(&copy).expect("read");
+    for name in ["\"gone.png\"", "\"corrupt.png\"", "\"bomb.png\""] {
+        assert!(saved.contains(name), "{saved}");
+    }
+}
+
+/// CRC-32 (ISO 3309, the PNG chunk checksum), bit by bit.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = 0xffff_ffffu32;
+    for &b in bytes {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xedb8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
