@@ -77,6 +77,11 @@ impl ShapeClipboard {
             .or_else(|| self.text.clone())
     }
 
+    /// What was copied last in this editor.
+    pub fn text(&self) -> Option<&str> {
+        self.text.as_deref()
+    }
+
     /// Forgets which text came from the open document (another document replaced it).
     pub fn forget_document(&mut self) {
         self.own = None;

@@ -930,6 +930,18 @@ fn edited_channels(command: &EditorCommand, out: &mut Vec<(ShapeId, crate::anima
     }
 }
 
+/// The depth a command moved shape `id` from.
+fn depth_before(command: &EditorCommand, id: ShapeId) -> Option<f32> {
+    match command {
+        EditorCommand::SetTransforms(changes) => changes
+            .iter()
+            .find(|c| c.id == id)
+            .map(|c| c.before.translation.z),
+        EditorCommand::Group { commands, .. } => commands.iter().find_map(|c| depth_before(c, id)),
+        _ => None,
+    }
+}
+
 /// The shapes whose tracks a command sets.
 fn tracks_set_by(command: &EditorCommand, out: &mut Vec<ShapeId>) {
     use EditorCommand as C;
@@ -975,6 +987,18 @@ pub fn keys_for_edit(world: &World, command: &EditorCommand) -> Option<EditorCom
         }
         let pose = crate::animation::pose_of(world, id)?;
         let mut after = before.clone();
+        // A first draw-order key after frame 0 also keys frame 0 with the depth before the edit,
+        // so the reorder happens on its frame (draw-order keys hold until the next one).
+        let order = inbetween_keyframes::DrawOrderSpec::CHANNEL;
+        if frame > 0
+            && channels.contains(&order)
+            && before.frames(order).is_empty()
+            && let Some(z) = depth_before(command, id)
+        {
+            let mut earlier = inbetween_keyframes::Pose::new();
+            earlier.set_numbers(order, vec![z]);
+            after.record(0, &earlier, &[order]);
+        }
         after.record(frame, &pose, &channels);
         if after != before {
             changes.push(Change { id, before, after });

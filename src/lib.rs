@@ -151,6 +151,12 @@ impl Plugin for EditorPlugin {
             .init_resource::<actions::FileFlow>()
             .init_resource::<images::ImageLibrary>()
             .init_resource::<clipboard::ShapeClipboard>()
+            .add_observer(
+                |_: On<document_session::DocumentReplaced>,
+                 mut clipboard: ResMut<clipboard::ShapeClipboard>| {
+                    clipboard.forget_document();
+                },
+            )
             .add_systems(
                 Update,
                 (

@@ -276,6 +276,14 @@ fn shape_fields(ui: &mut egui::Ui, data: &mut ShapeData) -> bool {
             }
             ui.end_row();
 
+            // Depth is the draw order: higher draws in front (Ctrl+] and Ctrl+[ step it).
+            let mut z = t.translation.z;
+            if number(ui, "Depth", &mut z, 0.1) {
+                t.translation.z = sanitize(z, t.translation.z, MAX_COORDINATE);
+                changed = true;
+            }
+            ui.end_row();
+
             let mut degrees = angle_of(t).to_degrees();
             if number(ui, "Rotation", &mut degrees, 1.0) && degrees.is_finite() {
                 t.rotation = Quat::from_rotation_z(degrees.clamp(-1.0e6, 1.0e6).to_radians());

@@ -3,6 +3,7 @@
 
 mod harness;
 
+mod arrange;
 mod bake;
 mod chains;
 mod documents;
@@ -23,6 +24,7 @@ mod panels;
 mod pivot;
 mod render;
 mod rig;
+
 mod robustness;
 mod swatches;
 mod timeline;
