@@ -2,6 +2,8 @@
 
 #[path = "../../inbetween_format/tests/format/common.rs"]
 mod common;
+#[path = "examples/cutout.rs"]
+mod cutout;
 
 use bevy::prelude::*;
 use inbetween_ik::{IkChain, Joint};
