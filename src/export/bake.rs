@@ -27,6 +27,9 @@ struct BakedShape<'a> {
     scale: [f32; 2],
     vertices: Vec<[f32; 2]>,
     fill: [f32; 4],
+    /// The image an image part shows (its path in the document); absent on a flat shape.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    image: Option<&'a str>,
 }
 
 impl<'a> From<&'a SampledShape> for BakedShape<'a> {
@@ -41,6 +44,7 @@ impl<'a> From<&'a SampledShape> for BakedShape<'a> {
             scale: s.scale.to_array(),
             vertices: s.outline.iter().map(|p| p.to_array()).collect(),
             fill: s.fill,
+            image: s.image.as_deref(),
         }
     }
 }
@@ -84,7 +88,7 @@ pub fn bake(
             let mut csv = csv::Writer::from_writer(out);
             csv.write_record([
                 "frame", "time", "id", "name", "x", "y", "z", "rotation", "scale_x", "scale_y",
-                "fill_r", "fill_g", "fill_b", "fill_a", "vertices",
+                "fill_r", "fill_g", "fill_b", "fill_a", "vertices", "image",
             ])?;
             for f in first..=last {
                 for s in frames.sample(f64::from(f)) {
@@ -113,6 +117,7 @@ pub fn bake(
                         .map(|v| v.to_string()),
                     );
                     row.push(vertices.join(" "));
+                    row.push(s.image.clone().unwrap_or_default());
                     csv.write_record(&row)?;
                 }
             }

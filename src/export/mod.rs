@@ -44,6 +44,18 @@ pub fn render_page(
     shapes: &[ShapeData],
     size: UVec2,
 ) -> Result<image::RgbaImage, RenderError> {
+    let records: Vec<_> = shapes.iter().map(ShapeData::to_record).collect();
+    render_records(settings, &records, &Default::default(), size)
+}
+
+/// [`render_page`] of shape records, image parts showing their first image's pixels from
+/// `images` (by path; a part whose image is not there draws flat).
+pub fn render_records(
+    settings: &DocumentSettings,
+    shapes: &[inbetween_scene::ShapeRecord],
+    images: &crate::images::Images,
+    size: UVec2,
+) -> Result<image::RgbaImage, RenderError> {
     if size.x == 0 || size.y == 0 || size.x > 8192 || size.y > 8192 {
         return Err(RenderError::BadSize(size.x, size.y));
     }
@@ -78,7 +90,7 @@ pub fn render_page(
     // Every shape's z between the clip planes (shapes are blended, ordered by z, so any z draws).
     // A child's world z is a sum of local z's, so it lies between the sums of the negative and of
     // the positive ones.
-    let zs = || shapes.iter().map(|s| s.transform.translation.z);
+    let zs = || shapes.iter().map(|s| s.transform.z);
     let (near, far) = DepthSpan::of([
         zs().filter(|z| *z < 0.0).sum::<f32>(),
         zs().filter(|z| *z > 0.0).sum::<f32>(),
@@ -95,7 +107,21 @@ pub fn render_page(
         }),
     ));
     for shape in shapes {
-        spawn_shape(app.world_mut(), &shape.to_record());
+        let entity = spawn_shape(app.world_mut(), shape);
+        let textures: Vec<Option<Handle<Image>>> = shape
+            .images
+            .iter()
+            .map(|i| {
+                let pixels = images.get(&i.path)?;
+                let image = crate::images::bevy_image(pixels);
+                Some(app.world_mut().resource_mut::<Assets<Image>>().add(image))
+            })
+            .collect();
+        if !textures.is_empty() {
+            app.world_mut()
+                .entity_mut(entity)
+                .insert(inbetween_shapes::PartTextures(textures));
+        }
     }
     app.insert_resource(CaptureRequest::new(
         CaptureTarget::Image(handle),

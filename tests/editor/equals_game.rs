@@ -14,22 +14,36 @@ use bevy::render::settings::WgpuSettings;
 use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
 use inbetween_keyframes::{KeyframeClock, KeyframeSettings};
+use inbetween_scene::PartImages;
 use inbetween_scene::prelude::*;
 use inbetween_scene::schema::*;
-use inbetween_shapes::{Fill, Opacity, Shape, ShapeId};
+use inbetween_shapes::{Fill, Opacity, Shape, ShapeId, ShownImage};
 
 use crate::harness::{Editor, fresh_dir};
 
-/// What one frame looks like: per shape id, its world matrix, geometry and fill.
-type Frame = BTreeMap<u64, (Mat4, Shape, [f32; 4])>;
+/// What one frame looks like: per shape id, its world matrix (its z the draw order), geometry,
+/// fill, and the image it shows (an image part's path, or none).
+type Frame = BTreeMap<u64, (Mat4, Shape, [f32; 4], Option<String>)>;
 
 fn snapshot(world: &mut World) -> Frame {
-    let mut q = world.query::<(&ShapeId, &GlobalTransform, &Shape, &Fill, Option<&Opacity>)>();
+    let mut q = world.query::<(
+        &ShapeId,
+        &GlobalTransform,
+        &Shape,
+        &Fill,
+        Option<&Opacity>,
+        Option<&PartImages>,
+        Option<&ShownImage>,
+    )>();
     q.iter(world)
-        .map(|(id, g, s, f, o)| {
+        .map(|(id, g, s, f, o, images, shown)| {
             // The colour drawn: the fill with its alpha times the opacity.
             let drawn = Opacity::apply(o, f.0).to_srgba().to_f32_array();
-            (id.0, (g.to_matrix(), s.clone(), drawn))
+            let image = images.and_then(|i| i.shown(shown)).map(|i| {
+                // The editor holds absolute paths; compare the file names.
+                i.path.rsplit('/').next().unwrap_or_default().to_string()
+            });
+            (id.0, (g.to_matrix(), s.clone(), drawn, image))
         })
         .collect()
 }
@@ -38,7 +52,10 @@ fn frames_differ(a: &Frame, b: &Frame, eps: f32) -> Option<String> {
     if a.len() != b.len() {
         return Some(format!("{} shapes vs {}", a.len(), b.len()));
     }
-    for ((ia, (ma, sa, fa)), (ib, (mb, sb, fb))) in a.iter().zip(b) {
+    for ((ia, (ma, sa, fa, ima)), (ib, (mb, sb, fb, imb))) in a.iter().zip(b) {
+        if ima != imb {
+            return Some(format!("shape {ia}: image {ima:?} vs {imb:?}"));
+        }
         if ia != ib {
             return Some(format!("shape {ia} vs {ib}"));
         }
@@ -186,8 +203,13 @@ fn the_editor_plays_every_bundled_example_as_a_game_does() {
     let dir = fresh_dir("equals-game");
     let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples");
     let mut checked = 0;
-    for entry in std::fs::read_dir(&examples).expect("examples folder") {
-        let path = entry.expect("entry").path();
+    let mut paths: Vec<std::path::PathBuf> = std::fs::read_dir(&examples)
+        .expect("examples folder")
+        .map(|e| e.expect("entry").path())
+        .collect();
+    // The cut-out character has a folder of its own, with its art.
+    paths.push(examples.join("cutout/pip.inb.ron"));
+    for path in paths {
         let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
             continue;
         };
@@ -199,7 +221,7 @@ fn the_editor_plays_every_bundled_example_as_a_game_does() {
         assert_eq!(frames, doc.frames as usize + 2, "{name}");
         checked += 1;
     }
-    assert!(checked >= 3, "found {checked} bundled examples");
+    assert!(checked >= 4, "found {checked} bundled examples");
 }
 
 /// A small deterministic generator (xorshift64*), so a failure names a seed that reproduces.

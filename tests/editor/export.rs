@@ -9,15 +9,15 @@ use bevy::prelude::*;
 use inbetween::document::{DocumentSettings, ShapeData};
 use inbetween::document_session::read_document;
 use inbetween::export::frames::DocumentFrames;
-use inbetween::export::render_page;
 use inbetween::export::task::{ExportOutcome, ExportSteps, ExportTask};
 use inbetween::ui::Panels;
 use inbetween::ui::export::{BackgroundChoice, ExportChoices};
+use inbetween_scene::ShapeRecord;
 use inbetween_shapes::ShapeId;
 
 use crate::harness::{Editor, fresh_dir};
 
-const EXAMPLES: [&str; 3] = ["bouncing_ball", "walk_cycle", "two_link_arm"];
+const EXAMPLES: [&str; 4] = ["bouncing_ball", "walk_cycle", "two_link_arm", "cutout/pip"];
 
 fn example(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -250,18 +250,31 @@ fn gif_apng_and_sheet_decode_to_the_frames_and_repeat_byte_for_byte() {
 fn the_cpu_picture_matches_the_canvas() {
     let size = UVec2::new(320, 240);
     for name in EXAMPLES {
-        let file = read_document(&example(name)).expect("example");
+        let path = example(name);
+        let file = read_document(&path).expect("example");
         let settings = DocumentSettings {
             page_size: Vec2::from_array(file.page_size),
             page_color: Color::WHITE,
             ..default()
         };
-        let mut source = DocumentFrames::new(&file, Color::WHITE, false).expect("frames");
+        // The cut-out character's image parts: the same pixels for the canvas and the CPU.
+        let (images, problems) =
+            inbetween::images::read_file_images(&file, &inbetween::images::document_folder(&path));
+        assert!(problems.is_empty(), "{problems:?}");
+        let mut source = DocumentFrames::new(&file, Color::WHITE, false)
+            .expect("frames")
+            .with_images(images.clone());
         source.fit_view(size.x, size.y);
         let scale = (settings.page_size / size.as_vec2()).max_element();
         for f in [0, file.frames / 3, file.frames - 1] {
             let sampled = source.sample(f64::from(f));
-            let bevy = render_page(&settings, &world_shapes(&sampled), size).expect("rendered");
+            let bevy = inbetween::export::render_records(
+                &settings,
+                &world_records(&sampled),
+                &images,
+                size,
+            )
+            .expect("rendered");
             let scene = source.scene_at(f64::from(f));
             let cpu = inbetween_export::render_frame(
                 &scene,
@@ -311,15 +324,29 @@ fn the_cpu_picture_matches_the_canvas() {
 /// The sampled shapes for Bevy: each at its world transform (exactly, no nudge), with no parents
 /// and its own id. Shapes at the same world z (two_link_arm's hand and target) draw by id on the
 /// canvas and in export alike, so the comparison covers ties.
-fn world_shapes(sampled: &[inbetween::export::frames::SampledShape]) -> Vec<ShapeData> {
+fn world_records(sampled: &[inbetween::export::frames::SampledShape]) -> Vec<ShapeRecord> {
     sampled
         .iter()
-        .map(|s| ShapeData {
-            id: ShapeId(s.id),
-            name: s.name.clone(),
-            transform: s.world,
-            shape: s.shape.clone(),
-            fill: Color::srgba(s.fill[0], s.fill[1], s.fill[2], s.fill[3]),
+        .map(|s| {
+            let mut record = ShapeData {
+                id: ShapeId(s.id),
+                name: s.name.clone(),
+                transform: s.world,
+                shape: s.shape.clone(),
+                fill: Color::srgba(s.fill[0], s.fill[1], s.fill[2], s.fill[3]),
+            }
+            .to_record();
+            // The image it shows now, as its only one.
+            record.images = s
+                .image
+                .iter()
+                .map(|path| inbetween_scene::schema::ImageRecord {
+                    name: "shown".into(),
+                    path: path.clone(),
+                    hash: String::new(),
+                })
+                .collect();
+            record
         })
         .collect()
 }
@@ -603,6 +630,37 @@ fn bake_writes_every_shape_at_every_frame() {
     assert!(
         text.starts_with("frame,time,id,name,x,y,z,rotation"),
         "{text}"
+    );
+
+    // The cut-out character: which image each part shows, at the frames its swaps are keyed.
+    let pip = example("cutout/pip");
+    let json_path = dir.join("pip.json");
+    let (code, err) = inbetween(
+        &["bake", s(&pip), "--format", "json", "-o", s(&json_path)],
+        None,
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json_path).expect("json")).expect("JSON");
+    let shown = |frame: usize, name: &str| {
+        json["frames"][frame]["shapes"]
+            .as_array()
+            .expect("shapes")
+            .iter()
+            .find(|s| s["name"] == name)
+            .map(|s| s["image"].clone())
+    };
+    assert_eq!(shown(0, "eye"), Some("art/eye_open.png".into()));
+    assert_eq!(
+        shown(19, "eye"),
+        Some("art/eye_closed.png".into()),
+        "the blink"
+    );
+    assert_eq!(shown(8, "mouth"), Some("art/mouth_open.png".into()));
+    assert_eq!(
+        shown(0, "ground"),
+        Some(serde_json::Value::Null),
+        "a flat shape shows no image"
     );
 }
 

@@ -237,10 +237,16 @@ pub fn pip() -> SceneFile {
                 shape: 2,
                 path: PathKind::Linear,
                 timing: TimingMode::ByKeyTimes,
-                keys: [(0, -20.0), (6, -13.0), (12, -20.0), (18, -13.0), (24, -20.0)]
-                    .into_iter()
-                    .map(|(f, y)| Key::new(f, [0.0, y], sine))
-                    .collect(),
+                keys: [
+                    (0, -20.0),
+                    (6, -13.0),
+                    (12, -20.0),
+                    (18, -13.0),
+                    (24, -20.0),
+                ]
+                .into_iter()
+                .map(|(f, y)| Key::new(f, [0.0, y], sine))
+                .collect(),
                 handles: vec![],
                 continuity: vec![],
             },
@@ -251,7 +257,11 @@ pub fn pip() -> SceneFile {
             swing(12, 0.5, std::f32::consts::PI),
             swing(6, 0.5, 0.0),
             // The front arm swings behind the body on its back swing.
-            held(DrawOrderSpec::CHANNEL, 12, &[(0, 3.0), (6, -1.0), (18, 3.0)]),
+            held(
+                DrawOrderSpec::CHANNEL,
+                12,
+                &[(0, 3.0), (6, -1.0), (18, 3.0)],
+            ),
             // A blink, and a word.
             held(ImageSpec::CHANNEL, 4, &[(0, 0.0), (19, 1.0), (21, 0.0)]),
             held(ImageSpec::CHANNEL, 5, &[(0, 0.0), (8, 1.0), (14, 0.0)]),
