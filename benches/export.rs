@@ -30,7 +30,10 @@ use inbetween::capture::{CapturePlugin, PipelinesReady, READY_FRAMES};
 use inbetween::document_session::read_document;
 use inbetween::export::frames::DocumentFrames;
 use inbetween::export::job::{ExportFormat, ExportRequest, OutputSize};
-use inbetween_export::{Background, FrameScene, Looping, Rasterizer, RenderOptions, RgbaFrame};
+use inbetween_export::{
+    Background, ExportError, FrameScene, FrameSink, Looping, Rasterizer, RenderOptions, RgbaFrame,
+    SequenceInfo, export_threaded,
+};
 use inbetween_keyframes::{KeyframeClock, KeyframeSettings};
 use inbetween_scene::SceneFile;
 use inbetween_shapes::DepthSpan;
@@ -203,6 +206,7 @@ fn request(output: PathBuf, format: ExportFormat, width: u32, height: u32) -> Ex
         size: OutputSize::Pixels(width, height),
         background: Background::Page,
         looping: Looping::Forever,
+        threads: Some(1),
     }
 }
 
@@ -226,10 +230,18 @@ struct BevyPages {
     app: App,
     target: Handle<Image>,
     slot: Arc<Mutex<Option<Image>>>,
+    /// `app.update()` calls that rendering frames took, and the frames (the renders a frame
+    /// costs: pipelined rendering hands a frame's pixels back a few updates later).
+    updates: (u64, u64),
 }
 
 impl BevyPages {
     fn new(file: &SceneFile, size: UVec2) -> Self {
+        Self::with_images(file, size, &Default::default())
+    }
+
+    /// The pages of `file`, its image parts showing `images` (by path).
+    fn with_images(file: &SceneFile, size: UVec2, images: &inbetween::images::Images) -> Self {
         let mut app = App::new();
         app.add_plugins(
             DefaultPlugins
@@ -274,7 +286,21 @@ impl BevyPages {
                 ..OrthographicProjection::default_2d()
             }),
         ));
-        inbetween_scene::spawn_scene(app.world_mut(), file, None).expect("the document spawns");
+        let spawned =
+            inbetween_scene::spawn_scene(app.world_mut(), file, None).expect("the document spawns");
+        for s in file.shapes.iter().filter(|s| !s.images.is_empty()) {
+            let textures: Vec<Option<Handle<Image>>> = s
+                .images
+                .iter()
+                .map(|i| {
+                    let image = inbetween::images::bevy_image(images.get(&i.path)?);
+                    Some(app.world_mut().resource_mut::<Assets<Image>>().add(image))
+                })
+                .collect();
+            app.world_mut()
+                .entity_mut(spawned.shapes[&s.id])
+                .insert(inbetween_shapes::PartTextures(textures));
+        }
         {
             let mut clock = app.world_mut().resource_mut::<KeyframeClock>();
             clock
@@ -286,6 +312,7 @@ impl BevyPages {
             app,
             target,
             slot: Arc::default(),
+            updates: (0, 0),
         };
         // Pipelines compile asynchronously: wait until none has been waiting for a while, then
         // take one frame so the first measured frame is a steady one.
@@ -296,6 +323,7 @@ impl BevyPages {
             }
         }
         pages.render(0);
+        pages.updates = (0, 0);
         pages
     }
 
@@ -317,7 +345,9 @@ impl BevyPages {
             });
         for _ in 0..100 {
             self.app.update();
+            self.updates.0 += 1;
             if let Some(image) = self.slot.lock().ok().and_then(|mut s| s.take()) {
+                self.updates.1 += 1;
                 return image;
             }
         }
@@ -379,6 +409,10 @@ fn main() {
         run,
     );
     println!(
+        "| (Bevy: {:.2} `app.update()` renders per frame until its pixels are back) | | | | | |",
+        pages.updates.0 as f64 / pages.updates.1.max(1) as f64
+    );
+    println!(
         "| (Bevy app start-up until its pipelines are ready: {:.2} s, once) | | | | | |",
         startup.as_secs_f64()
     );
@@ -411,5 +445,115 @@ fn main() {
         "1,000 shapes 1920x1080: PNG sequence end to end",
         ">= 10",
         run,
+    );
+    cutout(&dir, repeats, quick);
+}
+
+/// A sink that drops the frames: the rasteriser's and the threads' cost alone.
+struct Discard;
+
+impl FrameSink for Discard {
+    fn begin(&mut self, _info: &SequenceInfo) -> Result<(), ExportError> {
+        Ok(())
+    }
+    fn push_frame(&mut self, frame: &RgbaFrame) -> Result<(), ExportError> {
+        black_box(frame.as_bytes()[0]);
+        Ok(())
+    }
+    fn finish(&mut self) -> Result<(), ExportError> {
+        Ok(())
+    }
+}
+
+/// The bundled cut-out character at 1920x1080: textured against flat fills, on 1, 2 and every
+/// core, and against Bevy's render of the same frames with the same textures.
+fn cutout(dir: &tempfile::TempDir, repeats: usize, quick: bool) {
+    let path = example("cutout/pip");
+    let pip = read_document(&path).expect("the cut-out character reads");
+    let (images, problems) =
+        inbetween::images::read_file_images(&pip, &inbetween::images::document_folder(&path));
+    assert!(problems.is_empty(), "{problems:?}");
+    let mut flat = pip.clone();
+    flat.shapes.iter_mut().for_each(|s| s.images.clear());
+    let n = pip.frames;
+    let options = RenderOptions::new(1920, 1080);
+    let scenes_of = |file: &SceneFile| -> Vec<FrameScene> {
+        let mut source = DocumentFrames::new(file, Color::WHITE, false)
+            .expect("frames")
+            .with_images(images.clone());
+        source.fit_view(1920, 1080);
+        (0..n).map(|f| source.scene_at(f64::from(f))).collect()
+    };
+    let (textured, flat_scenes) = (scenes_of(&pip), scenes_of(&flat));
+    let all = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let mut threads = vec![1, 2];
+    if all > 2 {
+        threads.push(all);
+    }
+    for (name, scenes) in [("image parts", &textured), ("flat fills", &flat_scenes)] {
+        for &t in &threads {
+            if name == "flat fills" && t > 1 {
+                continue;
+            }
+            let run = best(repeats, n, || {
+                export_threaded(
+                    &options,
+                    pip.fps,
+                    n,
+                    |i| scenes[i as usize].clone(),
+                    Discard,
+                    &AtomicBool::new(false),
+                    |_| {},
+                    t,
+                )
+                .expect("renders");
+            });
+            let target = if name == "image parts" && t == 1 {
+                ">= 60"
+            } else {
+                "-"
+            };
+            row(
+                &format!("pip 1920x1080, {name}: rasterise on {t} thread(s)"),
+                target,
+                run,
+            );
+        }
+    }
+    let mut seq = request(
+        dir.path().join("pip"),
+        ExportFormat::PngSequence,
+        1920,
+        1080,
+    );
+    for t in threads {
+        seq.threads = Some(t);
+        let run = best(repeats, n, || {
+            seq.run(&pip, Color::WHITE, &images, &AtomicBool::new(false), |_| {})
+                .expect("exports");
+        });
+        row(
+            &format!("pip 1920x1080: PNG sequence end to end, {t} thread(s)"),
+            "-",
+            run,
+        );
+    }
+    if quick {
+        return;
+    }
+    let mut pages = BevyPages::with_images(&pip, UVec2::new(1920, 1080), &images);
+    let run = best(repeats, n, || {
+        for f in 0..n {
+            black_box(pages.render(f).data.as_ref().map(Vec::len));
+        }
+    });
+    row(
+        "pip 1920x1080: Bevy headless render + read back (reference)",
+        "-",
+        run,
+    );
+    println!(
+        "| (Bevy: {:.2} `app.update()` renders per frame until its pixels are back) | | | | | |",
+        pages.updates.0 as f64 / pages.updates.1.max(1) as f64
     );
 }

@@ -44,6 +44,9 @@ pub struct ExportArgs {
     /// How many times a GIF or APNG plays (0: forever, the default).
     #[arg(long = "loop", value_name = "N", default_value_t = 0)]
     pub looping: u16,
+    /// Threads that rasterise frames (default: every core); the output is the same bytes.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -150,6 +153,10 @@ impl ExportArgs {
             looping: match self.looping {
                 0 => Looping::Forever,
                 n => Looping::Plays(n),
+            },
+            threads: match self.threads {
+                Some(0) => return Err("--threads 0: give at least 1".into()),
+                t => t,
             },
         })
     }

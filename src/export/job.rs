@@ -124,6 +124,8 @@ pub struct ExportRequest {
     pub background: Background,
     /// How often a GIF or APNG plays.
     pub looping: Looping,
+    /// Threads that rasterise frames (`None`: every core).
+    pub threads: Option<usize>,
 }
 
 /// Why an export was refused or failed.
@@ -288,9 +290,12 @@ impl ExportRequest {
         let options = RenderOptions::new(plan.width, plan.height).with_background(self.background);
         frames.fit_view(plan.width, plan.height);
         let scene_at = |i: u32| frames.scene_at(plan.document_frame(i, file.fps));
+        let threads = self.threads.unwrap_or_else(|| {
+            std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+        });
         let go = |sink: Box<dyn FrameSink>| {
-            inbetween_export::export(
-                &options, plan.fps, plan.count, scene_at, sink, cancel, progress,
+            inbetween_export::export_threaded(
+                &options, plan.fps, plan.count, scene_at, sink, cancel, progress, threads,
             )
         };
         let stem = self

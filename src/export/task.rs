@@ -16,6 +16,7 @@ use crate::document::DocumentSettings;
 struct Running {
     done: Arc<AtomicU32>,
     total: Arc<AtomicU32>,
+    passes: Arc<AtomicU32>,
     cancel: Arc<AtomicBool>,
     thread: JoinHandle<Result<(), String>>,
     outputs: Vec<PathBuf>,
@@ -113,13 +114,22 @@ impl Default for ExportTask {
 }
 
 impl ExportTask {
-    /// Frames done and in all, while an export runs.
+    /// Frames done and in all (over both passes of a GIF), while an export runs.
     pub fn progress(&self) -> Option<(u32, u32)> {
         self.running.as_ref().map(|r| {
             (
                 r.done.load(Ordering::Relaxed),
                 r.total.load(Ordering::Relaxed),
             )
+        })
+    }
+
+    /// The progress of the running export, passes and all.
+    pub fn progress_detail(&self) -> Option<inbetween_export::Progress> {
+        self.running.as_ref().map(|r| inbetween_export::Progress {
+            done: r.done.load(Ordering::Relaxed),
+            total: r.total.load(Ordering::Relaxed),
+            passes: r.passes.load(Ordering::Relaxed),
         })
     }
 
@@ -153,15 +163,18 @@ pub fn start_export(world: &mut World, request: ExportRequest) {
     };
     let done = Arc::new(AtomicU32::new(0));
     let total = Arc::new(AtomicU32::new(plan.count));
+    let passes = Arc::new(AtomicU32::new(1));
     let cancel = Arc::new(AtomicBool::new(false));
     let outputs = request.outputs();
     let steps = task.steps.clone();
     let thread = {
         let (done, total, cancel) = (done.clone(), total.clone(), cancel.clone());
+        let passes = passes.clone();
         std::thread::spawn(move || {
             let result = request
                 .run(&file, page, &images, &cancel, |p| {
                     total.store(p.total, Ordering::Relaxed);
+                    passes.store(p.passes, Ordering::Relaxed);
                     done.store(p.done, Ordering::Relaxed);
                     if let Some(steps) = &steps {
                         steps.take(&cancel);
@@ -179,6 +192,7 @@ pub fn start_export(world: &mut World, request: ExportRequest) {
     task.running = Some(Running {
         done,
         total,
+        passes,
         cancel,
         thread,
         outputs,

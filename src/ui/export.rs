@@ -99,6 +99,7 @@ impl ExportChoices {
                 0 => Looping::Forever,
                 n => Looping::Plays(n),
             },
+            threads: None,
         }
     }
 
@@ -246,7 +247,7 @@ impl ExportDialog {
                 c.last = last_frame;
             }
         }
-        let running = task.progress();
+        let running = task.progress_detail();
         let mut open = true;
         egui::Window::new("Export")
             .open(&mut open)
@@ -340,13 +341,25 @@ impl ExportDialog {
                         });
                 });
                 ui.separator();
-                if let Some((done, total)) = running {
-                    let share = if total == 0 {
+                if let Some(progress) = running {
+                    let share = if progress.total == 0 {
                         0.0
                     } else {
-                        done as f32 / total as f32
+                        progress.done as f32 / progress.total as f32
                     };
-                    ui.add(egui::ProgressBar::new(share).text(format!("{done} / {total} frames")));
+                    // A GIF looks at every frame twice (its colours, then the frames): the bar
+                    // counts frames of the pass under way.
+                    let (pass, done) = progress.in_pass();
+                    let frames = progress.frames();
+                    let text = if progress.passes > 1 {
+                        format!(
+                            "{done} / {frames} frames (pass {pass} of {})",
+                            progress.passes
+                        )
+                    } else {
+                        format!("{done} / {frames} frames")
+                    };
+                    ui.add(egui::ProgressBar::new(share).text(text));
                     let cancel = ui.button("Cancel");
                     buttons.cancel = Some(cancel.rect);
                     if cancel.clicked() {

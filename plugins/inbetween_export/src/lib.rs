@@ -57,7 +57,7 @@ mod scene;
 mod sink;
 pub mod texture;
 
-pub use driver::{Progress, export, export_rendered};
+pub use driver::{Progress, export, export_rendered, export_threaded};
 pub use encode::apng::ApngSink;
 pub use encode::gif::{GifOptions, GifQuantizer, GifSink};
 pub use encode::png::{PngSequenceSink, encode_png, write_png};

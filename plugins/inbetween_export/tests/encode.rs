@@ -6,6 +6,7 @@ use std::io::Cursor;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use bevy_math::Vec2;
 use common::*;
 use inbetween_export::*;
 
@@ -488,7 +489,8 @@ fn cancel_leaves_nothing() {
         last,
         Some(Progress {
             done: 2 * FRAMES,
-            total: 2 * FRAMES
+            total: 2 * FRAMES,
+            passes: 2,
         })
     );
 }
@@ -611,5 +613,81 @@ mod video {
             Some(VideoContainer::WebM)
         );
         assert_eq!(VideoContainer::from_path(Path::new("a.gif")), None);
+    }
+}
+
+/// Frames rasterised on several threads come out in order and are the same bytes as on one,
+/// for a sink of one pass (APNG) and of two (GIF); progress counts each pass's frames.
+#[test]
+fn exports_on_several_threads_are_the_bytes_of_one() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // More frames than one batch, and textured parts, so the threads have work to share.
+    let frames = 13;
+    let texture = std::sync::Arc::new(
+        Texture::from_srgba8(
+            2,
+            2,
+            [[255, 0, 0, 255], [0, 255, 0, 128], [0, 0, 255, 255], [0; 4]].concat(),
+        )
+        .expect("texture"),
+    );
+    let scene = |i: u32| {
+        let mut s = moving(i);
+        let mut part = rect(
+            Vec2::new(-30.0, -30.0),
+            Vec2::new(30.0 - i as f32, 30.0),
+            WHITE,
+        );
+        part.texture = Some(ShapeTexture {
+            image: texture.clone(),
+            uvs: vec![
+                Vec2::new(0.0, 1.0),
+                Vec2::new(1.0, 1.0),
+                Vec2::new(1.0, 0.0),
+                Vec2::new(0.0, 0.0),
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        });
+        s.shapes.push(part);
+        s
+    };
+    for (name, make) in [
+        (
+            "a.apng",
+            (|p: &Path| Box::new(ApngSink::new(p, Looping::Forever)) as Box<dyn FrameSink>)
+                as fn(&Path) -> Box<dyn FrameSink>,
+        ),
+        ("a.gif", |p: &Path| {
+            Box::new(GifSink::new(p, GifOptions::default())) as Box<dyn FrameSink>
+        }),
+    ] {
+        let mut bytes = Vec::new();
+        for threads in [1, 2, 3] {
+            let path = dir.path().join(format!("{threads}-{name}"));
+            let mut last = None;
+            export_threaded(
+                &options(),
+                FPS,
+                frames,
+                scene,
+                make(&path),
+                &no_cancel(),
+                |p| last = Some(p),
+                threads,
+            )
+            .expect("exports");
+            let last = last.expect("progress");
+            assert_eq!(last.frames(), frames);
+            assert_eq!(
+                last.in_pass(),
+                (last.passes, frames),
+                "{name}: the last pass ends on its last frame"
+            );
+            bytes.push(std::fs::read(&path).expect("written"));
+        }
+        assert!(
+            bytes.windows(2).all(|w| w[0] == w[1]),
+            "{name}: the same bytes on 1, 2 and 3 threads"
+        );
     }
 }
