@@ -238,8 +238,8 @@ impl Tool {
     pub fn hint(self) -> &'static str {
         match self {
             Tool::Select => {
-                "Drag a shape to move it; handles scale (Shift: aspect, Alt: from centre) and \
-                 rotate (Shift: 15°); Alt+drag the pivot marker to move the pivot"
+                "Drag to move; handles scale (Shift: aspect, Alt: centre) and rotate \
+                 (Shift: 15°); Alt+drag the pivot marker to move the pivot"
             }
             Tool::Rectangle | Tool::Ellipse => "Drag to draw",
             Tool::Vertex => "Drag a vertex of the selected quad",

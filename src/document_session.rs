@@ -306,6 +306,8 @@ impl Autosave {
     /// Deletes the autosave (after a save or a clean exit).
     pub fn clear(&mut self) {
         for f in [self.file(), self.source_file()].into_iter().flatten() {
+            // The atomic write keeps the previous autosave as `NAME.bak`: it goes too.
+            let _ = std::fs::remove_file(crate::document::files::backup_path(&f));
             let _ = std::fs::remove_file(f);
         }
         self.written = None;

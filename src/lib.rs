@@ -150,6 +150,9 @@ impl Plugin for EditorPlugin {
             )
             .init_resource::<actions::FileFlow>()
             .init_resource::<images::ImageLibrary>()
+            .init_resource::<tools::prefs::ToolPrefsFile>()
+            .add_systems(PostStartup, tools::prefs::load_tool_prefs)
+            .add_systems(Last, tools::prefs::save_tool_prefs)
             .init_resource::<clipboard::ShapeClipboard>()
             .add_observer(
                 |_: On<document_session::DocumentReplaced>,

@@ -130,7 +130,9 @@ fn main() -> ExitCode {
         Autosave::default().every(Duration::from_secs(args.autosave_seconds))
     })
     .insert_resource(inbetween::redraw::update_mode())
-    .add_plugins((EditorPlugin, CapturePlugin));
+    .add_plugins((EditorPlugin, CapturePlugin))
+    // The tool box's colour is remembered between runs.
+    .insert_resource(inbetween::tools::prefs::ToolPrefsFile::in_config_folder());
     if args.demo {
         app.add_systems(Startup, inbetween::document::spawn_demo_shapes);
     }

@@ -16,6 +16,7 @@ pub mod ik_handle;
 pub mod joint;
 pub mod overlay;
 pub mod path_edit;
+pub mod prefs;
 pub mod select;
 pub mod vertex;
 

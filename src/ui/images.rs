@@ -71,6 +71,11 @@ fn remapped(tracks: &TrackSet, map: impl Fn(usize) -> Option<usize>) -> TrackSet
     after
 }
 
+/// A symbol in the monospace font, which has the shapes the proportional fonts lack.
+fn symbol(s: &str) -> egui::RichText {
+    egui::RichText::new(s).monospace()
+}
+
 impl ImagesSection {
     /// Draws the section for `part` (`None`: no single image part selected).
     pub fn ui(&mut self, ui: &mut egui::Ui, part: Option<PartView>) -> Vec<UiIntent> {
@@ -109,7 +114,7 @@ impl ImagesSection {
             ui.horizontal(|ui| {
                 let shown = i == part.shown;
                 if ui
-                    .selectable_label(shown, if shown { "●" } else { "○" })
+                    .selectable_label(shown, symbol(if shown { "●" } else { "○" }))
                     .on_hover_text(if keyed_part || part.auto_key {
                         "Show this image from the playhead on (a key)"
                     } else {
@@ -177,21 +182,21 @@ impl ImagesSection {
                     set_images(after, Some(tracks))
                 };
                 if ui
-                    .add_enabled(i > 0, egui::Button::new("▲").small())
+                    .add_enabled(i > 0, egui::Button::new(symbol("▲")).small())
                     .on_hover_text("Move up")
                     .clicked()
                 {
                     out.push(record(swap(i, i - 1)));
                 }
                 if ui
-                    .add_enabled(i + 1 < n, egui::Button::new("▼").small())
+                    .add_enabled(i + 1 < n, egui::Button::new(symbol("▼")).small())
                     .on_hover_text("Move down")
                     .clicked()
                 {
                     out.push(record(swap(i, i + 1)));
                 }
                 if ui
-                    .add_enabled(n > 1, egui::Button::new("✕").small())
+                    .add_enabled(n > 1, egui::Button::new(symbol("×")).small())
                     .on_hover_text("Remove this image from the part")
                     .clicked()
                 {

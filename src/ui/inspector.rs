@@ -284,7 +284,11 @@ fn shape_fields(ui: &mut egui::Ui, data: &mut ShapeData) -> bool {
             }
             ui.end_row();
 
+            // Below the field's last decimal a rotation shows as 0, never "-0".
             let mut degrees = angle_of(t).to_degrees();
+            if degrees.abs() < 5e-4 {
+                degrees = 0.0;
+            }
             if number(ui, "Rotation", &mut degrees, 1.0) && degrees.is_finite() {
                 t.rotation = Quat::from_rotation_z(degrees.clamp(-1.0e6, 1.0e6).to_radians());
                 changed = true;

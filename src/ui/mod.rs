@@ -162,6 +162,7 @@ pub fn editor_ui(
         ResMut<crate::input::PanelKeys>,
     ),
     mut fitted: Local<bool>,
+    mut was_tall: Local<bool>,
 ) -> Result {
     index_source.refresh(&mut timeline_index);
     let ctx = contexts.ctx_mut()?;
@@ -432,12 +433,14 @@ pub fn editor_ui(
     let canvas = Rect::new(canvas.min.x, canvas.min.y, canvas.max.x, canvas.max.y);
     if canvas.width() >= 1.0 && canvas.height() >= 1.0 && view.viewport != canvas {
         view.viewport = canvas;
-        // The page is fitted once the canvas has its real size, on the first layout.
-        if !*fitted {
+        // The page is fitted once the canvas has its real size, on the first layout, and again
+        // when the timeline grows or shrinks with its tab (the canvas changes height under it).
+        if !*fitted || *was_tall != tall_tab {
             view.fit(document.page_size);
             *fitted = true;
         }
     }
+    *was_tall = tall_tab;
 
     // Tab is the tab switch here, not egui's focus walk (a focused button would hold the keys
     // from the shortcuts).

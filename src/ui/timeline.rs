@@ -237,9 +237,12 @@ impl TimelinePanel {
                     ui.separator();
                     ui.colored_label(egui::Color32::from_rgb(230, 120, 80), e);
                 }
-                // Last, so a narrow window cuts the hint rather than the numbers.
+                // Last, so a narrow window shortens the hint rather than the numbers; the whole
+                // hint shows on hover.
                 ui.separator();
-                ui.weak(status.tool.hint());
+                let hint = status.tool.hint();
+                ui.add(egui::Label::new(egui::RichText::new(hint).weak()).truncate())
+                    .on_hover_text(hint);
             });
         });
         self.transport(ui, transport, &mut out);
@@ -392,17 +395,27 @@ impl TimelinePanel {
                 );
             }
             let indent = 8.0 + row.depth as f32 * 12.0 + if channel.is_some() { 16.0 } else { 0.0 };
+            // The expander in the monospace font: the proportional fonts have no "▼".
             let label = match channel {
                 Some(c) => channel_label(c).to_string(),
                 None => {
                     let arrow = if row_keys.all.is_empty() {
-                        "  "
+                        None
                     } else if self.expanded.contains(&row.id) {
-                        "▼ "
+                        Some("▼")
                     } else {
-                        "▶ "
+                        Some("▶")
                     };
-                    format!("{arrow}{}", row.name)
+                    if let Some(arrow) = arrow {
+                        painter.text(
+                            egui::pos2(area.min.x + indent, cy),
+                            egui::Align2::LEFT_CENTER,
+                            arrow,
+                            egui::FontId::monospace(11.0),
+                            visuals.text_color(),
+                        );
+                    }
+                    format!("    {}", row.name)
                 }
             };
             painter.text(
@@ -716,7 +729,11 @@ impl TimelinePanel {
                 out.push(UiIntent::Action(EditorAction::ToggleLoop));
             }
             ui.separator();
-            ui.label(format!("Frame {}", t.frame));
+            // A fixed width, so the controls after it stay put as the number gains digits.
+            ui.add_sized(
+                [72.0, ui.spacing().interact_size.y],
+                egui::Label::new(format!("Frame {}", t.frame)),
+            );
             ui.separator();
             let mut fps = f64::from(t.fps);
             ui.label("FPS");
@@ -725,6 +742,7 @@ impl TimelinePanel {
                     egui::DragValue::new(&mut fps)
                         .range(1.0..=240.0)
                         .clamp_existing_to_range(false)
+                        .fixed_decimals(0)
                         .speed(0.2),
                 )
                 .changed();
@@ -736,6 +754,7 @@ impl TimelinePanel {
                         .range(1.0..=crate::animation::MAX_FRAMES as f64)
                         // A loaded length beyond what the field offers stays as the file has it.
                         .clamp_existing_to_range(false)
+                        .fixed_decimals(0)
                         .speed(0.5),
                 )
                 .changed();

@@ -249,10 +249,22 @@ fn quitting_cleanly_asks_then_removes_the_autosave() {
     editor.draw_rectangle(Vec2::ZERO, Vec2::new(40.0, 40.0));
     editor.frames(2);
     assert!(data.join("autosave.inb.ron").exists());
+    // A second autosave keeps the first as its backup.
+    editor.draw_rectangle(Vec2::new(50.0, 0.0), Vec2::new(90.0, 40.0));
+    editor.frames(2);
+    assert!(data.join("autosave.inb.ron.bak").exists());
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyQ);
     assert_eq!(flow(&editor).confirm, Some(Guarded::Quit));
     act(&mut editor, EditorAction::ConfirmDiscard);
-    assert!(!data.join("autosave.inb.ron").exists());
+    let left: Vec<_> = std::fs::read_dir(&data)
+        .expect("the data folder")
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.starts_with("autosave"))
+        .collect();
+    assert!(
+        left.is_empty(),
+        "Don't Save leaves no autosave behind: {left:?}"
+    );
     drop(editor);
     let editor = Editor::with_data_dir(data);
     assert!(!editor.app.world().contains_resource::<Recovery>());

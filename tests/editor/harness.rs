@@ -434,6 +434,44 @@ impl Editor {
     }
 
     /// Applies and records a command, as a panel would (for setting up a scene).
+    /// Points the canvas camera at an image the size of the window (a rendering editor), for
+    /// [`Editor::capture`].
+    pub fn canvas_target(&mut self) -> Handle<Image> {
+        use bevy::render::render_resource::{TextureFormat, TextureUsages};
+        let size = WINDOW.as_uvec2();
+        let mut image =
+            Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None);
+        image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+        let world = self.app.world_mut();
+        let target = world.resource_mut::<Assets<Image>>().add(image);
+        let camera = world
+            .query_filtered::<Entity, With<inbetween::viewport::camera::CanvasCamera>>()
+            .single(world)
+            .expect("the canvas camera");
+        world
+            .entity_mut(camera)
+            .insert(bevy::camera::RenderTarget::Image(target.clone().into()));
+        target
+    }
+
+    /// What the canvas camera draws into `target`, once its pipelines are ready.
+    pub fn capture(&mut self, target: &Handle<Image>) -> image::RgbaImage {
+        use inbetween::capture::{CaptureRequest, CaptureTarget, CapturedFrame};
+        self.app.insert_resource(CaptureRequest::new(
+            CaptureTarget::Image(target.clone()),
+            None,
+            false,
+        ));
+        let frame = self.app.world().resource::<CapturedFrame>().clone();
+        for _ in 0..4000 {
+            self.app.update();
+            if let Some(image) = frame.take() {
+                return image;
+            }
+        }
+        panic!("no frame was captured");
+    }
+
     pub fn execute(&mut self, command: inbetween::history::EditorCommand) {
         inbetween::history::execute(self.app.world_mut(), command).expect("the command applies");
         self.frames(1);

@@ -2,19 +2,15 @@
 //! current frame where the shape is at the neighbouring frames (through the real renderer), they
 //! are rebuilt only when something they show changes, and the settings travel with the document.
 
-use bevy::camera::RenderTarget;
 use bevy::prelude::*;
-use bevy::render::render_resource::{TextureFormat, TextureUsages};
 use inbetween::actions::EditorAction;
-use inbetween::capture::{CaptureRequest, CaptureTarget, CapturedFrame};
 use inbetween::document_session::{document_text, open_document, save_document};
 use inbetween::history::{EditorCommand, History};
 use inbetween::onion::{Ghost, OnionCache, OnionRecord, OnionSkins};
-use inbetween::viewport::camera::CanvasCamera;
 use inbetween_keyframes::KeyframeClock;
 use inbetween_scene::schema::*;
 
-use crate::harness::{Editor, WINDOW, fresh_dir};
+use crate::harness::{Editor, fresh_dir};
 
 /// A 60-unit blue square at x = -200, 0 and 200 at frames 0, 1 and 2 (linear), on a white page.
 fn three_frames() -> SceneFile {
@@ -76,23 +72,6 @@ fn act(editor: &mut Editor, action: EditorAction) {
     editor.frames(2);
 }
 
-/// What the canvas camera draws, once its pipelines are ready.
-fn capture(editor: &mut Editor, target: &Handle<Image>) -> image::RgbaImage {
-    editor.app.insert_resource(CaptureRequest::new(
-        CaptureTarget::Image(target.clone()),
-        None,
-        false,
-    ));
-    let frame = editor.app.world().resource::<CapturedFrame>().clone();
-    for _ in 0..4000 {
-        editor.app.update();
-        if let Some(image) = frame.take() {
-            return image;
-        }
-    }
-    panic!("no frame was captured");
-}
-
 fn pixel(image: &image::RgbaImage, at: Vec2) -> [u8; 3] {
     let p = image.get_pixel(at.x.round() as u32, at.y.round() as u32).0;
     [p[0], p[1], p[2]]
@@ -102,23 +81,7 @@ fn pixel(image: &image::RgbaImage, at: Vec2) -> [u8; 3] {
 fn ghosts_render_tinted_where_the_shape_is_at_the_neighbouring_frames() {
     let mut editor = Editor::rendering();
     open(&mut editor, &three_frames(), "three.inb.ron");
-    // The canvas camera draws into an image the size of the window.
-    let size = WINDOW.as_uvec2();
-    let mut image = Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None);
-    image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
-    let target = editor
-        .app
-        .world_mut()
-        .resource_mut::<Assets<Image>>()
-        .add(image);
-    let world = editor.app.world_mut();
-    let camera = world
-        .query_filtered::<Entity, With<CanvasCamera>>()
-        .single(world)
-        .expect("the canvas camera");
-    world
-        .entity_mut(camera)
-        .insert(RenderTarget::Image(target.clone().into()));
+    let target = editor.canvas_target();
     // Frame 1, with the arrow key.
     editor.tap(KeyCode::ArrowRight);
     assert_eq!(editor.app.world().resource::<KeyframeClock>().frame(), 1);
@@ -126,7 +89,7 @@ fn ghosts_render_tinted_where_the_shape_is_at_the_neighbouring_frames() {
     let middle = editor.screen_of(Vec2::ZERO);
     let right = editor.screen_of(Vec2::new(200.0, 0.0));
 
-    let off = capture(&mut editor, &target);
+    let off = editor.capture(&target);
     off.save(std::env::temp_dir().join("inbetween-onion-off.png"))
         .ok();
     let white = [255, 255, 255];
@@ -144,7 +107,7 @@ fn ghosts_render_tinted_where_the_shape_is_at_the_neighbouring_frames() {
 
     editor.tap(KeyCode::KeyO);
     assert!(onion(&editor).enabled, "O shows onion skins");
-    let on = capture(&mut editor, &target);
+    let on = editor.capture(&target);
     on.save(std::env::temp_dir().join("inbetween-onion-on.png"))
         .ok();
     // Before: the default red-ish tint at half opacity over the white page.
@@ -170,7 +133,7 @@ fn ghosts_render_tinted_where_the_shape_is_at_the_neighbouring_frames() {
     // O again: gone.
     editor.tap(KeyCode::KeyO);
     assert!(ghosts(&mut editor).is_empty());
-    let again = capture(&mut editor, &target);
+    let again = editor.capture(&target);
     assert_eq!(pixel(&again, left), white);
 }
 

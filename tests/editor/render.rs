@@ -95,3 +95,36 @@ fn shapes_far_out_in_z_draw_in_order_over_the_page() {
     assert_colour(pixel(&image, 200 + 80, 100), [0, 255, 0]);
     assert_colour(pixel(&image, 200, 100 + 80), [255, 255, 255]);
 }
+
+/// A shape raised above another on the canvas draws in front from then on: the canvas follows
+/// depth changes (Bevy queues a 2D mesh's depth only when it queues the mesh), as export does.
+#[test]
+fn the_canvas_redraws_in_the_new_order_after_a_raise() {
+    let mut editor = crate::harness::Editor::rendering();
+    let mut square = |half: f32, colour: Color| {
+        let shape = editor.draw_rectangle(Vec2::splat(-half), Vec2::splat(half));
+        editor.execute(inbetween::history::EditorCommand::SetFills(vec![
+            inbetween::history::Change {
+                id: shape.id,
+                before: shape.fill,
+                after: colour,
+            },
+        ]));
+        shape.id
+    };
+    let red = square(60.0, Color::srgb(1.0, 0.0, 0.0));
+    square(40.0, Color::srgb(0.0, 0.0, 1.0));
+    let target = editor.canvas_target();
+    let centre = editor.screen_of(Vec2::ZERO);
+    let at = |image: &image::RgbaImage| pixel(image, centre.x as u32, centre.y as u32);
+    assert_colour(at(&editor.capture(&target)), [0, 0, 255]);
+    editor
+        .app
+        .world_mut()
+        .resource_mut::<inbetween::selection::Selection>()
+        .0 = vec![red];
+    editor.chord(KeyCode::ControlLeft, KeyCode::BracketRight);
+    assert_colour(at(&editor.capture(&target)), [255, 0, 0]);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    assert_colour(at(&editor.capture(&target)), [0, 0, 255]);
+}

@@ -112,3 +112,49 @@ fn distinct(colours: &[[u8; 3]]) -> Vec<[u8; 3]> {
     out.dedup();
     out
 }
+
+/// The tool box's colour is remembered between sessions (the binary names the file; a corrupt
+/// file gives the default).
+#[test]
+fn the_tool_colour_is_kept_between_sessions() {
+    use inbetween::tools::prefs::ToolPrefsFile;
+    let file = crate::harness::fresh_dir("tool-prefs").join("tools.ron");
+    let session = |file: &std::path::Path| {
+        let mut app = inbetween::headless::headless_editor(
+            crate::harness::WINDOW.as_uvec2(),
+            inbetween::document_session::Autosave::in_folder(None, std::time::Duration::MAX),
+            None,
+        );
+        app.insert_resource(ToolPrefsFile(Some(file.to_path_buf())));
+        crate::harness::Editor::with_app(app)
+    };
+    let fill = |editor: &crate::harness::Editor| {
+        editor
+            .app
+            .world()
+            .resource::<inbetween::tools::ToolSettings>()
+            .fill
+    };
+    let mut first = session(&file);
+    let default = fill(&first);
+    let red = Color::srgba(0.8, 0.1, 0.1, 1.0);
+    assert_ne!(default, red);
+    first
+        .app
+        .world_mut()
+        .resource_mut::<inbetween::tools::ToolSettings>()
+        .fill = red;
+    first.frames(1);
+    drop(first);
+    assert_eq!(
+        fill(&session(&file)),
+        red,
+        "the next session starts with it"
+    );
+    std::fs::write(&file, "(fill: Some((2.0, nan").expect("written");
+    assert_eq!(
+        fill(&session(&file)),
+        default,
+        "a broken file gives the default"
+    );
+}

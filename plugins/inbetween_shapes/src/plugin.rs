@@ -179,7 +179,9 @@ impl Plugin for ShapesPlugin {
                     )
                         .chain()
                         .in_set(ShapesSystems::Sync),
-                    order_equal_depths.in_set(ShapesSystems::Order),
+                    (requeue_changed_depths, order_equal_depths)
+                        .chain()
+                        .in_set(ShapesSystems::Order),
                 ),
             );
     }
@@ -305,6 +307,32 @@ fn sync_part_textures(
             && let Some(mut m) = materials.get_mut(&material.0)
         {
             m.texture = None;
+        }
+    }
+}
+
+/// Bevy 0.19 takes a blended 2D mesh's sort key (its world z) when it queues the mesh, and
+/// queues it again only when its mesh or material changes: a shape whose world z changed (a
+/// draw-order key, Raise or Lower, a parent's depth) would keep drawing at its old depth. Marking
+/// its material component changed queues it again with the new one. Moves in x and y, which
+/// leave the key alone, do not.
+fn requeue_changed_depths(
+    mut queued: Local<bevy::ecs::entity::EntityHashMap<f32>>,
+    mut shapes: Query<
+        (Entity, &GlobalTransform, &mut MeshMaterial2d<ShapeMaterial>),
+        (With<ShapeId>, Changed<GlobalTransform>),
+    >,
+    mut removed: RemovedComponents<ShapeId>,
+) {
+    for entity in removed.read() {
+        queued.remove(&entity);
+    }
+    for (entity, global, mut material) in &mut shapes {
+        let z = global.translation().z;
+        if let Some(old) = queued.insert(entity, z)
+            && old.to_bits() != z.to_bits()
+        {
+            material.set_changed();
         }
     }
 }

@@ -99,6 +99,10 @@ fn bundled_examples_are_read_the_same_fast() {
     let mut n = 0;
     for entry in std::fs::read_dir(&dir).expect("assets/examples") {
         let path = entry.expect("entry").path();
+        // The cut-out character's folder: its channels are the keyframe crate's (tested there).
+        if path.is_dir() {
+            continue;
+        }
         let text = std::fs::read_to_string(&path).expect("readable");
         let fast = fast_reads(&text).unwrap_or_else(|| panic!("{} read fast", path.display()));
         assert_eq!(Ok(fast), ron_reads(&text), "{}", path.display());
