@@ -795,3 +795,67 @@ fn bad_graph_handles_are_refused_with_their_place() {
         .expect_err("fraction");
     assert!(e.to_string().contains("handle component = 0.5"), "{e}");
 }
+
+/// Image records a file may not hold: each is refused with the image's path and why, and the
+/// document's other problems are listed with them.
+#[test]
+fn bad_image_records_are_refused_by_path() {
+    let image = |path: &str, hash: &str| ImageRecord {
+        name: "mouth".into(),
+        path: path.into(),
+        hash: hash.into(),
+    };
+    let part = |id: u64, images: Vec<ImageRecord>| ShapeRecord {
+        images,
+        ..shape(id, None)
+    };
+    let long = "a/".repeat(3000) + "x.png";
+    let cases: Vec<(ImageRecord, &str)> = vec![
+        (image("", ""), "is empty"),
+        (image("art\\mouth.png", ""), "/ between folders"),
+        (image("mouth.png#open", ""), "label"),
+        (image("art/\u{7}bell.png", ""), "control character"),
+        (image("art/", ""), "names no file"),
+        (image("../..", ""), "names no file"),
+        (image(&long, ""), "too long"),
+        (image("mouth.png", "abc"), "64 lower-case hex"),
+        (image("mouth.png", &"G".repeat(64)), "64 lower-case hex"),
+    ];
+    for (i, (bad, why)) in cases.iter().enumerate() {
+        let d = doc(vec![part(i as u64 + 1, vec![bad.clone()])]);
+        let problems = d.validate().expect_err("refused");
+        let text = problems
+            .iter()
+            .map(ToString::to_string)
+            .collect::<Vec<_>>()
+            .join("\n");
+        assert!(
+            problems
+                .iter()
+                .any(|p| matches!(&p.kind, ProblemKind::Image { why: w, .. } if w.contains(why))),
+            "{:?}: {text}",
+            bad.path
+        );
+    }
+    // An image on an ellipse: image parts are quads.
+    let mut round = part(1, vec![image("mouth.png", "")]);
+    round.geometry = Geometry::Ellipse {
+        center: [0.0, 0.0],
+        radii: [5.0, 5.0],
+    };
+    let problems = doc(vec![round]).validate().expect_err("refused");
+    assert!(problems.iter().any(|p| p.to_string().contains("not a quad")));
+    // Paths that leave the folder are the reader's call (a game refuses them), not the file's.
+    assert!(
+        doc(vec![part(1, vec![image("../../etc/passwd", &"a".repeat(64))])])
+            .validate()
+            .is_ok()
+    );
+    // Through the text reader: an unknown field in an image record is named.
+    let text = format!(
+        "({}, shapes: [(id: 1, name: \"m\", parent: None, joint: None, transform: (translation: (0.0, 0.0), z: 0.0, rotation: 0.0, scale: (1.0, 1.0)), geometry: Quad(vertices: ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0))), fill: (1.0, 1.0, 1.0, 1.0), images: [(name: \"m\", path: \"m.png\", size: 3)])])",
+        header()
+    );
+    let e = fails(&text);
+    assert!(e.to_string().contains("size"), "{e}");
+}
