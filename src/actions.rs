@@ -120,6 +120,10 @@ pub enum EditorAction {
     ImportImages,
     /// Choose a folder whose PNG images to import as image parts (File > Import Image Folder).
     ImportImageFolder,
+    /// Choose a PSD file to import, a part per layer (File > Import PSD).
+    ImportPsd,
+    /// Import this PSD file, a part per layer.
+    ImportPsdFrom(PathBuf),
     /// Import these image files or folders as image parts (chosen in the dialog, or dropped on
     /// the canvas).
     ImportImagesFrom(Vec<PathBuf>),
@@ -185,6 +189,8 @@ pub enum FileDialogRequest {
     ImportImages,
     /// Pick a folder whose images to import.
     ImportImageFolder,
+    /// Pick a PSD file to import.
+    ImportPsd,
     /// Pick images to add to an image part.
     AddPartImages(inbetween_shapes::ShapeId),
 }

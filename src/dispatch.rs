@@ -178,6 +178,16 @@ pub fn handle_actions(world: &mut World) {
                     world.resource_mut::<FileFlow>().error = Some(e);
                 }
             }
+            EditorAction::ImportPsd => {
+                world.resource_mut::<FileFlow>().dialog = Some(FileDialogRequest::ImportPsd);
+            }
+            EditorAction::ImportPsdFrom(path) => {
+                world.resource_mut::<FileFlow>().dialog = None;
+                cancel_drags(world);
+                if let Err(e) = crate::psd_import::import_psd(world, &path) {
+                    world.resource_mut::<FileFlow>().error = Some(e);
+                }
+            }
             EditorAction::ImportImageFolder => {
                 world.resource_mut::<FileFlow>().dialog =
                     Some(FileDialogRequest::ImportImageFolder);

@@ -433,8 +433,11 @@ pub fn read_window_requests(
                 path_buf,
                 ..
             }) => {
-                if path_buf.to_string_lossy().ends_with(".ron") {
+                let name = path_buf.to_string_lossy().to_lowercase();
+                if name.ends_with(".ron") {
                     actions.write(EditorAction::OpenPath(path_buf.clone()));
+                } else if name.ends_with(".psd") {
+                    actions.write(EditorAction::ImportPsdFrom(path_buf.clone()));
                 } else {
                     images.push(path_buf.clone());
                 }

@@ -30,6 +30,7 @@ pub mod keys;
 pub mod motion;
 pub mod onion;
 pub mod pivot;
+pub mod psd_import;
 pub mod redraw;
 pub mod selection;
 pub mod tools;

@@ -26,6 +26,9 @@ impl std::fmt::Debug for FileDialogs {
 fn new_dialog(start: Option<&PathBuf>, request: &FileDialogRequest) -> FileDialog {
     let mut dialog = match request {
         FileDialogRequest::ImportImageFolder => FileDialog::new(),
+        FileDialogRequest::ImportPsd => FileDialog::new()
+            .add_file_filter_extensions("Photoshop files", vec!["psd", "PSD"])
+            .default_file_filter("Photoshop files"),
         FileDialogRequest::ImportImages | FileDialogRequest::AddPartImages(_) => FileDialog::new()
             .add_file_filter_extensions("PNG images", vec!["png", "PNG"])
             .default_file_filter("PNG images"),
@@ -143,6 +146,7 @@ impl FileDialogs {
                     dialog.pick_multiple()
                 }
                 FileDialogRequest::ImportImageFolder => dialog.pick_directory(),
+                FileDialogRequest::ImportPsd => dialog.pick_file(),
             }
             self.open = Some((dialog, request.clone()));
         }
@@ -172,6 +176,9 @@ impl FileDialogs {
                     }
                     FileDialogRequest::ImportImageFolder => {
                         out.push(action(EditorAction::ImportImagesFrom(vec![path])));
+                    }
+                    FileDialogRequest::ImportPsd => {
+                        out.push(action(EditorAction::ImportPsdFrom(path)));
                     }
                     FileDialogRequest::ImportImages | FileDialogRequest::AddPartImages(_) => {}
                 }

@@ -79,6 +79,14 @@ impl MenuBar {
                     true,
                     &mut out,
                 );
+                item(
+                    ui,
+                    "Import PSD…",
+                    EditorAction::ImportPsd,
+                    keymap,
+                    true,
+                    &mut out,
+                );
                 ui.separator();
                 item(
                     ui,

@@ -234,3 +234,214 @@ fn crc32(bytes: &[u8]) -> u32 {
     }
     !crc
 }
+
+/// A layered PSD as Photoshop writes one (8-bit RGB, raw channels), built here byte by byte:
+/// `layers` bottom to top, each `(name, left, top, width, height, rgba, hidden)`, and a group
+/// around the ones whose name starts with `"arm/"` (written as Photoshop does: a bounding
+/// divider below its layers, the folder record above).
+fn psd_file(
+    width: u32,
+    height: u32,
+    layers: &[(&str, u32, u32, u32, u32, [u8; 4], bool)],
+) -> Vec<u8> {
+    struct Record {
+        name: String,
+        rect: [u32; 4],
+        colour: [u8; 4],
+        hidden: bool,
+        divider: Option<i32>,
+    }
+    let mut records = Vec::new();
+    let mut in_group = false;
+    for &(name, left, top, w, h, colour, hidden) in layers {
+        let grouped = name.starts_with("arm/");
+        if grouped && !in_group {
+            records.push(Record {
+                name: "</Layer group>".into(),
+                rect: [0; 4],
+                colour: [0; 4],
+                hidden: false,
+                divider: Some(3),
+            });
+        }
+        if !grouped && in_group {
+            records.push(Record {
+                name: "arm".into(),
+                rect: [0; 4],
+                colour: [0; 4],
+                hidden: false,
+                divider: Some(1),
+            });
+        }
+        in_group = grouped;
+        records.push(Record {
+            name: name.trim_start_matches("arm/").into(),
+            rect: [top, left, top + h, left + w],
+            colour,
+            hidden,
+            divider: None,
+        });
+    }
+    if in_group {
+        records.push(Record {
+            name: "arm".into(),
+            rect: [0; 4],
+            colour: [0; 4],
+            hidden: false,
+            divider: Some(1),
+        });
+    }
+    let be32 = |v: u32| v.to_be_bytes();
+    let mut info = Vec::new();
+    info.extend((records.len() as i16).to_be_bytes());
+    let mut channels = Vec::new();
+    for r in &records {
+        let [top, left, bottom, right] = r.rect;
+        let pixels = ((bottom - top) * (right - left)) as usize;
+        for v in r.rect {
+            info.extend(be32(v));
+        }
+        info.extend(4u16.to_be_bytes());
+        for (id, c) in [(0i16, 0usize), (1, 1), (2, 2), (-1, 3)] {
+            info.extend(id.to_be_bytes());
+            info.extend(be32(2 + pixels as u32));
+            channels.extend(0u16.to_be_bytes());
+            channels.extend(std::iter::repeat_n(r.colour[c], pixels));
+        }
+        info.extend(b"8BIMnorm");
+        info.extend([255, 0, if r.hidden { 0x0a } else { 0x08 }, 0]);
+        let mut extra = Vec::new();
+        extra.extend(be32(0));
+        extra.extend(be32(0));
+        let mut name = vec![r.name.len() as u8];
+        name.extend(r.name.as_bytes());
+        while name.len() % 4 != 0 {
+            name.push(0);
+        }
+        extra.extend(name);
+        if let Some(kind) = r.divider {
+            extra.extend(b"8BIMlsct");
+            extra.extend(be32(4));
+            extra.extend(kind.to_be_bytes());
+        }
+        info.extend(be32(extra.len() as u32));
+        info.extend(extra);
+    }
+    info.extend(channels);
+    if info.len() % 2 == 1 {
+        info.push(0);
+    }
+    let mut section = Vec::new();
+    section.extend(be32(info.len() as u32));
+    section.extend(info);
+    section.extend(be32(0));
+    let mut out = b"8BPS".to_vec();
+    out.extend(1u16.to_be_bytes());
+    out.extend([0; 6]);
+    out.extend(3u16.to_be_bytes());
+    out.extend(be32(height));
+    out.extend(be32(width));
+    out.extend(8u16.to_be_bytes());
+    out.extend(3u16.to_be_bytes());
+    out.extend(be32(0));
+    out.extend(be32(0));
+    out.extend(be32(section.len() as u32));
+    out.extend(section);
+    out.extend(0u16.to_be_bytes());
+    out.extend(std::iter::repeat_n(255u8, (width * height * 3) as usize));
+    out
+}
+
+#[test]
+fn a_psd_becomes_a_part_per_layer_in_place_stacked_and_grouped() {
+    let dir = fresh_dir("psd");
+    let psd = dir.join("hero.psd");
+    std::fs::write(
+        &psd,
+        psd_file(
+            10,
+            8,
+            &[
+                ("body", 1, 1, 4, 4, [255, 0, 0, 255], false),
+                ("arm/ghost", 6, 5, 2, 2, [0, 0, 255, 255], true),
+                ("arm/hand", 5, 2, 2, 2, [0, 255, 0, 255], false),
+            ],
+        ),
+    )
+    .expect("written");
+    let mut editor = Editor::new();
+    let window = editor.window();
+    editor.send(FileDragAndDrop::DroppedFile {
+        window,
+        path_buf: psd.clone(),
+    });
+    editor.frames(2);
+    let error = editor
+        .app
+        .world()
+        .resource::<inbetween::actions::FileFlow>()
+        .error
+        .clone();
+    assert!(error.is_none(), "{error:?}");
+    let shapes = editor.shapes();
+    let by_name = |name: &str| {
+        shapes
+            .iter()
+            .find(|s| s.name == name)
+            .unwrap_or_else(|| panic!("a part named {name}"))
+            .clone()
+    };
+    let (body, hand, ghost, arm) = (
+        by_name("body"),
+        by_name("hand"),
+        by_name("ghost"),
+        by_name("arm"),
+    );
+    // In place: the 10 x 8 canvas centred on the page, a pixel a unit, y up.
+    editor.frames(1);
+    let centre = |s: &inbetween::document::ShapeData| editor.global(s.id).translation();
+    assert_eq!(centre(&body).truncate(), Vec2::new(-2.0, 1.0));
+    assert_eq!(centre(&hand).truncate(), Vec2::new(1.0, 1.0));
+    assert_eq!(body.shape.local_bounds().size(), Vec2::new(4.0, 4.0));
+    // The group is the layers' parent; the layers stack as in the file.
+    assert_eq!(editor.parent_of(hand.id), Some(arm.id));
+    assert_eq!(editor.parent_of(ghost.id), Some(arm.id));
+    assert_eq!(editor.parent_of(body.id), None);
+    let z = |s: &inbetween::document::ShapeData| centre(s).z;
+    assert!(
+        z(&body) < z(&ghost) && z(&ghost) < z(&hand),
+        "stacked bottom to top"
+    );
+    // The hidden layer is a part that starts hidden: opacity 0.
+    let opacity = |id| {
+        editor
+            .app
+            .world()
+            .get::<inbetween_shapes::Opacity>(editor.entity(id))
+            .map_or(1.0, |o| o.0)
+    };
+    assert_eq!(opacity(ghost.id), 0.0);
+    assert_eq!(opacity(hand.id), 1.0);
+    // Each layer cropped to its pixels, beside the PSD.
+    let hand_png = image::open(dir.join("hero/hand.png"))
+        .expect("the layer's PNG")
+        .into_rgba8();
+    assert_eq!(hand_png.dimensions(), (2, 2));
+    assert_eq!(hand_png.get_pixel(0, 0).0, [0, 255, 0, 255]);
+    // A damaged PSD is a message naming it.
+    let bad = dir.join("bad.psd");
+    std::fs::write(&bad, b"8BPS\x00\x01garbage").expect("written");
+    editor
+        .app
+        .world_mut()
+        .write_message(inbetween::actions::EditorAction::ImportPsdFrom(bad));
+    editor.frames(1);
+    let error = editor
+        .app
+        .world()
+        .resource::<inbetween::actions::FileFlow>()
+        .error
+        .clone()
+        .expect("a message");
+    assert!(error.contains("bad.psd"), "{error}");
+}

@@ -22,6 +22,7 @@ const LAYERS: &[&[&str]] = &[
         "motion",
         "bake",
         "images",
+        "psd_import",
         "draw_order",
         "document_session",
         "clipboard",

@@ -844,12 +844,19 @@ fn bad_image_records_are_refused_by_path() {
         radii: [5.0, 5.0],
     };
     let problems = doc(vec![round]).validate().expect_err("refused");
-    assert!(problems.iter().any(|p| p.to_string().contains("not a quad")));
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.to_string().contains("not a quad"))
+    );
     // Paths that leave the folder are the reader's call (a game refuses them), not the file's.
     assert!(
-        doc(vec![part(1, vec![image("../../etc/passwd", &"a".repeat(64))])])
-            .validate()
-            .is_ok()
+        doc(vec![part(
+            1,
+            vec![image("../../etc/passwd", &"a".repeat(64))]
+        )])
+        .validate()
+        .is_ok()
     );
     // Through the text reader: an unknown field in an image record is named.
     let text = format!(
