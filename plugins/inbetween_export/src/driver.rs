@@ -67,7 +67,7 @@ pub fn export<S: FrameSink>(
 }
 
 /// [`export`] rasterising on `threads` threads (at least 1): the same frames, the same bytes.
-/// Cancel is read before every batch of `2 * threads` frames and before each frame is handed
+/// Cancel is read before every batch of `4 * threads` frames and before each frame is handed
 /// over.
 #[allow(clippy::too_many_arguments)]
 pub fn export_threaded<S: FrameSink>(
@@ -94,7 +94,7 @@ pub fn export_threaded<S: FrameSink>(
     sink.begin(&info)?;
     let passes: u32 = if sink.wants_preview() { 2 } else { 1 };
     let total = frame_count.saturating_mul(passes);
-    let batch = (threads * 2).min(frame_count as usize).max(1);
+    let batch = (threads * 4).min(frame_count as usize).max(1);
     let mut frames: Vec<RgbaFrame> = (0..batch)
         .map(|_| RgbaFrame::new(info.width, info.height))
         .collect();

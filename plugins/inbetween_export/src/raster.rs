@@ -207,7 +207,7 @@ impl Rasterizer {
                 let triangles = &self.triangles;
                 self.canvas
                     .composite_varying(x0, y0, bw, mask.data(), |x, y| {
-                        let centre = [x as f64 + 0.5, y as f64 + 0.5];
+                        let centre = [x as f32 + 0.5, y as f32 + 0.5];
                         let uv = uv_at(triangles, centre);
                         let t = texture.image.sample(uv);
                         std::array::from_fn(|k| t[k] * color[k])
@@ -264,10 +264,9 @@ impl Rasterizer {
 /// GPU interpolates a mesh's UVs on screen (no perspective in 2D).
 #[derive(Clone, Copy, Debug)]
 struct TexturedTriangle {
-    a: [f64; 2],
-    e1: [f64; 2],
-    e2: [f64; 2],
-    inv_det: f64,
+    /// `s = s[0] x + s[1] y + s[2]`, and `t` likewise: the weights are affine in the pixel.
+    s: [f32; 3],
+    t: [f32; 3],
     uv: [Vec2; 3],
 }
 
@@ -281,34 +280,47 @@ impl TexturedTriangle {
         if det.abs() < 1e-12 || !det.is_finite() {
             return None;
         }
+        let inv = 1.0 / det;
+        // s = ((x - a.x) e2.y - (y - a.y) e2.x) / det, t = (e1.x (y - a.y) - e1.y (x - a.x)) / det.
+        let s = [
+            e2[1] * inv,
+            -e2[0] * inv,
+            (a[1] * e2[0] - a[0] * e2[1]) * inv,
+        ];
+        let t = [
+            -e1[1] * inv,
+            e1[0] * inv,
+            (a[0] * e1[1] - a[1] * e1[0]) * inv,
+        ];
         Some(Self {
-            a,
-            e1,
-            e2,
-            inv_det: 1.0 / det,
+            s: s.map(|v| v as f32),
+            t: t.map(|v| v as f32),
             uv: [ua, ub, uc],
         })
     }
 
     /// The point's `(s, t)`.
-    fn weights(&self, p: [f64; 2]) -> (f64, f64) {
-        let q = [p[0] - self.a[0], p[1] - self.a[1]];
-        let s = (q[0] * self.e2[1] - q[1] * self.e2[0]) * self.inv_det;
-        let t = (self.e1[0] * q[1] - self.e1[1] * q[0]) * self.inv_det;
-        (s, t)
+    #[inline]
+    fn weights(&self, p: [f32; 2]) -> (f32, f32) {
+        (
+            self.s[0] * p[0] + self.s[1] * p[1] + self.s[2],
+            self.t[0] * p[0] + self.t[1] * p[1] + self.t[2],
+        )
     }
 
-    fn uv(&self, (s, t): (f64, f64)) -> Vec2 {
+    #[inline]
+    fn uv(&self, (s, t): (f32, f32)) -> Vec2 {
         let [ua, ub, uc] = self.uv;
-        ua + (ub - ua) * s as f32 + (uc - ua) * t as f32
+        ua + (ub - ua) * s + (uc - ua) * t
     }
 }
 
 /// The texture coordinate at pixel-space point `p`: from the triangle that holds it, or, for an
 /// anti-aliased edge pixel whose centre lies just outside, the one it is least outside of
 /// (extrapolated; the sampler clamps to the image's edge).
-fn uv_at(triangles: &[TexturedTriangle], p: [f64; 2]) -> Vec2 {
-    let mut best = (f64::NEG_INFINITY, Vec2::ZERO);
+#[inline]
+fn uv_at(triangles: &[TexturedTriangle], p: [f32; 2]) -> Vec2 {
+    let mut best = (f32::NEG_INFINITY, Vec2::ZERO);
     for tri in triangles {
         let (s, t) = tri.weights(p);
         let inside = s.min(t).min(1.0 - s - t);

@@ -14,7 +14,7 @@
 //! Premultiplying before filtering is what keeps a transparent texel's colour (often black) out
 //! of an edge: filtering straight alpha would darken every anti-aliased outline of the art.
 
-use std::sync::LazyLock;
+use std::sync::{LazyLock, OnceLock};
 
 use bevy_math::Vec2;
 
@@ -26,11 +26,20 @@ static SRGB8_TO_LINEAR: LazyLock<[f32; 256]> =
     LazyLock::new(|| std::array::from_fn(|i| srgb_to_linear(i as f32 / 255.0)));
 
 /// A decoded image: `width` x `height` texels of sRGB8 with straight alpha, rows top to bottom.
-#[derive(Clone, PartialEq, Eq)]
+#[derive(Clone)]
 pub struct Texture {
     width: u32,
     height: u32,
     bytes: Vec<u8>,
+    /// The texels premultiplied in linear light, made on the first sample (what filtering
+    /// reads: four texels a pixel).
+    premultiplied: OnceLock<Vec<[f32; 4]>>,
+}
+
+impl PartialEq for Texture {
+    fn eq(&self, other: &Self) -> bool {
+        (self.width, self.height) == (other.width, other.height) && self.bytes == other.bytes
+    }
 }
 
 impl std::fmt::Debug for Texture {
@@ -55,6 +64,7 @@ impl Texture {
             width,
             height,
             bytes,
+            premultiplied: OnceLock::new(),
         })
     }
 
@@ -73,51 +83,49 @@ impl Texture {
         &self.bytes
     }
 
-    /// The texel at (`x`, `y`) clamped to the image, premultiplied linear light.
-    #[inline]
-    fn texel(&self, table: &[f32; 256], x: i64, y: i64) -> [f32; 4] {
-        let x = x.clamp(0, self.width as i64 - 1) as usize;
-        let y = y.clamp(0, self.height as i64 - 1) as usize;
-        let i = (y * self.width as usize + x) * 4;
-        let px = &self.bytes[i..i + 4];
-        let a = px[3] as f32 / 255.0;
-        [
-            table[px[0] as usize] * a,
-            table[px[1] as usize] * a,
-            table[px[2] as usize] * a,
-            a,
-        ]
+    /// Every texel premultiplied in linear light (made once).
+    fn texels(&self) -> &[[f32; 4]] {
+        self.premultiplied.get_or_init(|| {
+            let table = &*SRGB8_TO_LINEAR;
+            self.bytes
+                .chunks_exact(4)
+                .map(|px| {
+                    let a = px[3] as f32 / 255.0;
+                    [
+                        table[px[0] as usize] * a,
+                        table[px[1] as usize] * a,
+                        table[px[2] as usize] * a,
+                        a,
+                    ]
+                })
+                .collect()
+        })
     }
 
     /// The filtered colour at `uv` (0..=1 across the image, v down), premultiplied linear light:
-    /// the module's formula. A non-finite `uv` samples the first texel.
+    /// the module's formula, in `f32` as the shader computes it. A non-finite `uv` samples the
+    /// first texel.
     pub fn sample(&self, uv: Vec2) -> [f32; 4] {
-        let table = &*SRGB8_TO_LINEAR;
-        let (u, v) = if uv.is_finite() {
-            (uv.x as f64, uv.y as f64)
-        } else {
-            (0.0, 0.0)
-        };
-        let px = u * self.width as f64 - 0.5;
-        let py = v * self.height as f64 - 0.5;
-        let (ix, iy) = (px.floor(), py.floor());
-        let (fx, fy) = ((px - ix) as f32, (py - iy) as f32);
-        // Far outside the image every texel clamps to an edge; keep the integers in range.
-        let limit = 1i64 << 40;
-        let (ix, iy) = (
-            (ix as i64).clamp(-limit, limit),
-            (iy as i64).clamp(-limit, limit),
-        );
-        let lerp = |a: [f32; 4], b: [f32; 4], t: f32| -> [f32; 4] {
-            std::array::from_fn(|k| a[k] + (b[k] - a[k]) * t)
-        };
-        let bottom = lerp(self.texel(table, ix, iy), self.texel(table, ix + 1, iy), fx);
-        let top = lerp(
-            self.texel(table, ix, iy + 1),
-            self.texel(table, ix + 1, iy + 1),
-            fx,
-        );
-        lerp(bottom, top, fy)
+        let texels = self.texels();
+        let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
+        let (w, h) = (self.width as i32, self.height as i32);
+        let px = uv.x * w as f32 - 0.5;
+        let py = uv.y * h as f32 - 0.5;
+        let (fx0, fy0) = (px.floor(), py.floor());
+        let (fx, fy) = (px - fx0, py - fy0);
+        // `as` saturates far outside the image; every texel there clamps to an edge anyway.
+        let (ix, iy) = (fx0 as i32, fy0 as i32);
+        let clamp = |i: i32, n: i32| i.clamp(0, n - 1) as usize;
+        let (x0, x1) = (clamp(ix, w), clamp(ix.saturating_add(1), w));
+        let (y0, y1) = (clamp(iy, h), clamp(iy.saturating_add(1), h));
+        let row = self.width as usize;
+        let (a, b) = (texels[y0 * row + x0], texels[y0 * row + x1]);
+        let (c, d) = (texels[y1 * row + x0], texels[y1 * row + x1]);
+        std::array::from_fn(|k| {
+            let bottom = a[k] + (b[k] - a[k]) * fx;
+            let top = c[k] + (d[k] - c[k]) * fx;
+            bottom + (top - bottom) * fy
+        })
     }
 }
 
