@@ -178,6 +178,9 @@ pub fn read_document(path: &Path) -> Result<inbetween_scene::SceneFile, Document
 /// it saved. On error the document stays open and unsaved and the old file is intact.
 pub fn save_document(world: &mut World, path: &Path) -> Result<(), DocumentError> {
     let mut file = document_file(world);
+    if let Some(library) = world.get_resource::<crate::images::ImageLibrary>() {
+        crate::images::current_hashes(&mut file, library);
+    }
     crate::images::paths_relative(&mut file, &crate::images::document_folder(path));
     // Never write a file that would not open again; the document stays open and unsaved.
     if let Err(problems) = file.validate() {

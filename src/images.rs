@@ -168,6 +168,14 @@ pub struct LibraryImage {
     pub hash: String,
     /// Why the file could not be read.
     pub problem: Option<String>,
+    /// The file's size and modification time when it was read, to notice a change.
+    pub stamp: Option<(u64, std::time::SystemTime)>,
+}
+
+/// The size and modification time of the file at `path`.
+fn stamp_of(path: &Path) -> Option<(u64, std::time::SystemTime)> {
+    let meta = std::fs::metadata(path).ok()?;
+    Some((meta.len(), meta.modified().ok()?))
 }
 
 /// Every image file the open documents show, read once, by absolute path.
@@ -176,6 +184,8 @@ pub struct ImageLibrary {
     images: HashMap<PathBuf, LibraryImage>,
     /// Problems not yet shown to the user.
     unreported: Vec<String>,
+    /// Images whose changed hash was reported.
+    warned: std::collections::HashSet<String>,
 }
 
 impl ImageLibrary {
@@ -183,23 +193,7 @@ impl ImageLibrary {
     /// placeholder and a problem (reported once).
     pub fn load(&mut self, path: &Path, textures: Option<&mut Assets<Image>>) -> &LibraryImage {
         if !self.images.contains_key(path) {
-            let entry = match read_image(path) {
-                Ok(read) => LibraryImage {
-                    handle: None,
-                    pixels: read.pixels,
-                    hash: read.hash,
-                    problem: None,
-                },
-                Err(e) => {
-                    self.unreported.push(e.to_string());
-                    LibraryImage {
-                        handle: None,
-                        pixels: Arc::new(placeholder()),
-                        hash: String::new(),
-                        problem: Some(e.to_string()),
-                    }
-                }
-            };
+            let entry = self.read(path);
             self.images.insert(path.to_path_buf(), entry);
         }
         let entry = self
@@ -214,6 +208,31 @@ impl ImageLibrary {
         entry
     }
 
+    /// The entry of the file at `path` as it is now (the placeholder and a problem when it
+    /// cannot be read).
+    fn read(&mut self, path: &Path) -> LibraryImage {
+        let stamp = stamp_of(path);
+        match read_image(path) {
+            Ok(read) => LibraryImage {
+                handle: None,
+                pixels: read.pixels,
+                hash: read.hash,
+                problem: None,
+                stamp,
+            },
+            Err(e) => {
+                self.unreported.push(e.to_string());
+                LibraryImage {
+                    handle: None,
+                    pixels: Arc::new(placeholder()),
+                    hash: String::new(),
+                    problem: Some(e.to_string()),
+                    stamp,
+                }
+            }
+        }
+    }
+
     /// Adds an image already read (an import), so it is not read twice.
     pub fn insert(&mut self, path: &Path, read: &ReadImage) {
         self.images.insert(
@@ -223,8 +242,56 @@ impl ImageLibrary {
                 pixels: read.pixels.clone(),
                 hash: read.hash.clone(),
                 problem: None,
+                stamp: stamp_of(path),
             },
         );
+    }
+
+    /// The hash of the file at `path` as last read, if it was read.
+    pub fn hash_of(&self, path: &str) -> Option<&str> {
+        self.images
+            .get(Path::new(path))
+            .filter(|i| i.problem.is_none())
+            .map(|i| i.hash.as_str())
+    }
+
+    /// Reads again every image whose file changed on disk since it was read (its size or time),
+    /// replacing the canvas's texture in place, so every part showing it shows the new pixels.
+    /// Returns the files that changed.
+    pub fn refresh(&mut self, mut textures: Option<&mut Assets<Image>>) -> Vec<PathBuf> {
+        let changed: Vec<PathBuf> = self
+            .images
+            .iter()
+            .filter(|(path, image)| stamp_of(path) != image.stamp)
+            .map(|(path, _)| path.clone())
+            .collect();
+        let mut out = Vec::new();
+        for path in changed {
+            let mut fresh = self.read(&path);
+            let Some(old) = self.images.get(&path) else {
+                continue;
+            };
+            if fresh.hash == old.hash && fresh.problem == old.problem {
+                // Touched, not changed.
+                fresh.handle = old.handle.clone();
+                fresh.pixels = old.pixels.clone();
+                self.images.insert(path, fresh);
+                continue;
+            }
+            fresh.handle = old.handle.clone();
+            if let (Some(handle), Some(textures)) = (&fresh.handle, textures.as_deref_mut()) {
+                let _ = textures.insert(handle.id(), bevy_image(&fresh.pixels));
+            }
+            if fresh.problem.is_none() {
+                self.unreported.push(format!(
+                    "{} changed on disk; the parts that show it show it as it is now",
+                    path.display()
+                ));
+            }
+            self.images.insert(path.clone(), fresh);
+            out.push(path);
+        }
+        out
     }
 
     /// The pixels of every image held, by path as the open document's parts name them: what
@@ -244,6 +311,7 @@ impl ImageLibrary {
     /// Forgets every image (another document was opened): a file changed on disk is read again.
     pub fn clear(&mut self) {
         self.images.clear();
+        self.warned.clear();
     }
 }
 
@@ -269,6 +337,28 @@ pub fn read_file_images(file: &SceneFile, folder: &Path) -> (Images, Vec<String>
         images.insert(image.path.clone(), pixels);
     }
     (images, problems)
+}
+
+/// When the window gets the focus back (the user may have saved an image in a paint program),
+/// reads again the images that changed on disk, and notes them for the file flow's message.
+pub fn refresh_changed_images(
+    mut focus: MessageReader<bevy::window::WindowFocused>,
+    mut library: ResMut<ImageLibrary>,
+    mut textures: Option<ResMut<Assets<Image>>>,
+) {
+    if focus.read().any(|f| f.focused) {
+        library.refresh(textures.as_deref_mut());
+    }
+}
+
+/// `file` with each image's hash as the file now has it (what a save records), where the
+/// library read it.
+pub fn current_hashes(file: &mut SceneFile, library: &ImageLibrary) {
+    for image in file.shapes.iter_mut().flat_map(|s| s.images.iter_mut()) {
+        if let Some(hash) = library.hash_of(&image.path) {
+            image.hash = hash.to_string();
+        }
+    }
 }
 
 /// `path` relative to `folder`, with `/` between folders (it may climb out with `..`); `None`
@@ -505,6 +595,21 @@ pub fn attach_part_textures(
         if images.0.is_empty() {
             commands.entity(entity).try_remove::<PartTextures>();
             continue;
+        }
+        // A hash the document recorded that the file no longer has: it changed while closed.
+        for image in &images.0 {
+            let now = library.load(Path::new(&image.path), textures.as_deref_mut());
+            if !image.hash.is_empty() && now.problem.is_none() && now.hash != image.hash {
+                let message = format!(
+                    "{} has changed since the document was saved; the parts show it as it is now",
+                    image.path
+                );
+                if !library.unreported.contains(&message)
+                    && library.warned.insert(image.path.clone())
+                {
+                    library.unreported.push(message);
+                }
+            }
         }
         let handles = images
             .0

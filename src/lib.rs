@@ -164,6 +164,7 @@ impl Plugin for EditorPlugin {
             .add_systems(
                 Update,
                 (
+                    images::refresh_changed_images,
                     images::attach_part_textures,
                     dispatch::report_image_problems,
                 )

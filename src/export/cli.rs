@@ -44,7 +44,8 @@ pub struct ExportArgs {
     /// How many times a GIF or APNG plays (0: forever, the default).
     #[arg(long = "loop", value_name = "N", default_value_t = 0)]
     pub looping: u16,
-    /// Threads that rasterise frames (default: every core); the output is the same bytes.
+    /// Threads that rasterise frames (default: every core but one, left to the encoder); the
+    /// output is the same bytes.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
     /// No progress bar.

@@ -445,3 +445,55 @@ fn a_psd_becomes_a_part_per_layer_in_place_stacked_and_grouped() {
         .expect("a message");
     assert!(error.contains("bad.psd"), "{error}");
 }
+
+#[test]
+fn an_image_changed_on_disk_is_read_again_and_named() {
+    let dir = fresh_dir("changed");
+    let head = dir.join("head.png");
+    write_png(&head, 2, 2, |_, _| [255, 0, 0, 255]);
+    let mut editor = Editor::new();
+    drop_files(&mut editor, std::slice::from_ref(&head));
+    let doc = dir.join("doc.inb.ron");
+    save_document(editor.app.world_mut(), &doc).expect("saved");
+    let old_hash = parts(&mut editor)[0].1.0[0].hash.clone();
+    // Painted over in another program while the editor is in the background (another size, so
+    // the change shows in the file's size whatever the clock's resolution).
+    write_png(&head, 3, 2, |_, _| [0, 0, 255, 255]);
+    let window = editor.window();
+    editor.send(bevy::window::WindowFocused {
+        window,
+        focused: true,
+    });
+    editor.frames(2);
+    let flow = |editor: &Editor| {
+        editor
+            .app
+            .world()
+            .resource::<inbetween::actions::FileFlow>()
+            .error
+            .clone()
+            .unwrap_or_default()
+    };
+    assert!(
+        flow(&editor).contains("changed on disk"),
+        "{}",
+        flow(&editor)
+    );
+    let pixels = editor.app.world().resource::<ImageLibrary>().pixels();
+    let now = &pixels[&head.to_string_lossy().into_owned()];
+    assert_eq!((now.width(), now.as_bytes()[2]), (3, 255), "the new pixels");
+    // A save records the file's hash as it is now.
+    save_document(editor.app.world_mut(), &doc).expect("saved");
+    let text = std::fs::read_to_string(&doc).expect("read");
+    assert!(!text.contains(&old_hash), "{text}");
+    // Changed again while the document is closed: opening it says so.
+    write_png(&head, 4, 2, |_, _| [0, 255, 0, 255]);
+    let mut reopened = Editor::new();
+    open_document(reopened.app.world_mut(), &doc).expect("opens");
+    reopened.frames(2);
+    assert!(
+        flow(&reopened).contains("has changed since the document was saved"),
+        "{}",
+        flow(&reopened)
+    );
+}
