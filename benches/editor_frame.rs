@@ -11,6 +11,9 @@
 //! (`open_document`, then the frames until the panels have drawn it).
 //!
 //! `-- motion` runs only the motion-path frames (100 selected shapes of 50 keys, one key dragged).
+//!
+//! `-- images` runs only the image parts: 500 parts showing 20 different 1024 x 1024 PNGs (each
+//! part turning over two keys), opened, idle, scrubbed.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -52,8 +55,12 @@ fn open(app: &mut App, path: &Path) {
 }
 
 fn bench(c: &mut Criterion) {
-    // Its documents take minutes to write and open: skipped when only `motion` is asked for.
-    if std::env::args().skip(1).any(|a| a == "motion") {
+    // Its documents take minutes to write and open: skipped when only `motion` or `images` is
+    // asked for.
+    if std::env::args()
+        .skip(1)
+        .any(|a| a == "motion" || a == "images")
+    {
         return;
     }
     let cases = [
@@ -268,5 +275,106 @@ fn graph_bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench, bench_motion, graph_bench);
+/// 500 image parts showing 20 different 1024 x 1024 images (25 parts each), every part turning
+/// over two rotation keys: File > Open (reading and decoding the 20 files once), then an idle
+/// frame and a scrub frame. No GPU: the textures are made, not uploaded.
+fn bench_images(c: &mut Criterion) {
+    use inbetween_scene::schema::*;
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "motion") {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("inbetween-bench-images-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("the bench folder");
+    for i in 0..20u32 {
+        let image = image::RgbaImage::from_fn(1024, 1024, |x, y| {
+            image::Rgba([(x / 4) as u8, (y / 4) as u8, (i * 12) as u8, 255])
+        });
+        image
+            .save(dir.join(format!("part{i}.png")))
+            .expect("a bench image");
+    }
+    let shapes = (0..500u64)
+        .map(|id| ShapeRecord {
+            id: id + 1,
+            name: format!("part {id}"),
+            transform: TransformRecord {
+                translation: [
+                    (id % 25) as f32 * 40.0 - 500.0,
+                    (id / 25) as f32 * 30.0 - 300.0,
+                ],
+                z: id as f32,
+                ..TransformRecord::default()
+            },
+            geometry: Geometry::Quad {
+                vertices: [
+                    [-512.0, -512.0],
+                    [512.0, -512.0],
+                    [512.0, 512.0],
+                    [-512.0, 512.0],
+                ],
+            },
+            fill: [1.0; 4],
+            images: vec![ImageRecord {
+                name: "part".into(),
+                path: format!("part{}.png", id % 20),
+                hash: String::new(),
+            }],
+            ..ShapeRecord::default()
+        })
+        .collect::<Vec<_>>();
+    let tracks = (0..500u64)
+        .map(|id| {
+            TrackRecord::keyed(
+                Channel::Rotation,
+                id + 1,
+                KeyList::Scalar(vec![Key::linear(0, 0.0), Key::linear(47, 1.0)]),
+            )
+        })
+        .collect();
+    let doc = SceneFile {
+        shapes,
+        tracks,
+        ..SceneFile::default()
+    };
+    let path = dir.join("parts.inb.ron");
+    std::fs::write(&path, inbetween_scene::to_ron_string(&doc)).expect("the bench document");
+    let empty = write_doc("images-empty", 0, 0);
+    let mut group = c.benchmark_group("editor");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(5));
+    let mut app = editor();
+    group.bench_function("images: open 500 parts (20 images of 1024x1024)", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                open(&mut app, &empty);
+                let t = Instant::now();
+                open(&mut app, &path);
+                total += t.elapsed();
+            }
+            total
+        })
+    });
+    open(&mut app, &path);
+    let error = app
+        .world()
+        .resource::<inbetween::actions::FileFlow>()
+        .error
+        .clone();
+    assert!(error.is_none(), "the bench's images open: {error:?}");
+    group.bench_function("images: idle frame 500 parts", |b| b.iter(|| app.update()));
+    let mut at = 0u32;
+    group.bench_function("images: scrub frame 500 parts", |b| {
+        b.iter(|| {
+            at = (at + 7) % 48;
+            app.world_mut().write_message(EditorAction::SeekFrame(at));
+            app.update();
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_motion, graph_bench, bench_images);
 criterion_main!(benches);
