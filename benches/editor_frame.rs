@@ -319,6 +319,7 @@ fn bench_images(c: &mut Criterion) {
                 name: "part".into(),
                 path: format!("part{}.png", id % 20),
                 hash: String::new(),
+                region: None,
             }],
             ..ShapeRecord::default()
         })

@@ -289,12 +289,13 @@ impl BevyPages {
         let spawned =
             inbetween_scene::spawn_scene(app.world_mut(), file, None).expect("the document spawns");
         for s in file.shapes.iter().filter(|s| !s.images.is_empty()) {
-            let textures: Vec<Option<Handle<Image>>> = s
+            let textures: Vec<Option<inbetween_shapes::PartTexture>> = s
                 .images
                 .iter()
                 .map(|i| {
                     let image = inbetween::images::bevy_image(images.get(&i.path)?);
-                    Some(app.world_mut().resource_mut::<Assets<Image>>().add(image))
+                    let image = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+                    Some(inbetween_shapes::PartTexture::whole(image))
                 })
                 .collect();
             app.world_mut()

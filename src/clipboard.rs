@@ -311,6 +311,7 @@ mod tests {
                 name: "head".into(),
                 path: "/art/head.png".into(),
                 hash: String::new(),
+                region: None,
             }],
             ..Default::default()
         });

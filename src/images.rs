@@ -18,7 +18,7 @@ use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
 use inbetween_export::Texture;
 use inbetween_scene::schema::{Geometry, ImageRecord, ShapeRecord, TransformRecord};
 use inbetween_scene::{PartImages, SceneFile};
-use inbetween_shapes::{PartTextures, ShapeId};
+use inbetween_shapes::{PartTexture, PartTextures, ShapeId};
 
 use crate::document::ShapeIndex;
 use crate::history::{self, EditorCommand};
@@ -477,6 +477,7 @@ pub fn image_part(id: u64, path: &Path, image: &ReadImage, at: Vec2, z: f32) -> 
             name,
             path: path.to_string_lossy().into_owned(),
             hash: image.hash.clone(),
+            region: None,
         }],
     }
 }
@@ -563,6 +564,7 @@ pub fn add_part_images(world: &mut World, id: ShapeId, picked: &[PathBuf]) -> Re
                         .unwrap_or_else(|| "image".into()),
                     path: file.to_string_lossy().into_owned(),
                     hash: read.hash,
+                    region: None,
                 });
             }
             Err(e) => problems.push(e.to_string()),
@@ -615,10 +617,16 @@ pub fn attach_part_textures(
             .0
             .iter()
             .map(|i| {
-                library
+                let image = library
                     .load(Path::new(&i.path), textures.as_deref_mut())
                     .handle
-                    .clone()
+                    .clone()?;
+                Some(PartTexture {
+                    image,
+                    region: i.region.map(|[x, y, w, h]| {
+                        URect::new(x, y, x.saturating_add(w), y.saturating_add(h))
+                    }),
+                })
             })
             .collect();
         commands.entity(entity).insert(PartTextures(handles));
@@ -646,6 +654,7 @@ mod tests {
                 name: "head".into(),
                 path: "../art/head.png".into(),
                 hash: String::new(),
+                region: None,
             }],
             ..ShapeRecord::default()
         });

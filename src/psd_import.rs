@@ -270,6 +270,7 @@ pub fn import_psd(world: &mut World, path: &Path) -> Result<usize, String> {
                 name: layer.name.clone(),
                 path: file.to_string_lossy().into_owned(),
                 hash: read.hash,
+                region: None,
             }],
             ..ShapeRecord::default()
         };

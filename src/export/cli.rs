@@ -23,7 +23,8 @@ pub struct ExportArgs {
     /// name with `--format sheet`.
     #[arg(short, long, value_name = "OUT")]
     pub output: PathBuf,
-    /// png (a folder of PNGs), gif, apng, sheet, mp4 or webm; default: from OUT.
+    /// png (a folder of PNGs), gif, apng, sheet, mp4 or webm; default: from OUT. `game`: the
+    /// document and one atlas of its images in the folder OUT, for a game.
     #[arg(long)]
     pub format: Option<String>,
     /// Document frames A..B (B excluded) or A..=B; default: the whole document.
@@ -163,6 +164,40 @@ impl ExportArgs {
     }
 }
 
+/// `--format game`: the document and one atlas of its images in the folder `-o` names.
+fn run_game_package(args: &ExportArgs) -> ExitCode {
+    let file = match read_document(&args.file) {
+        Ok(f) => f,
+        Err(e) => return fail(e),
+    };
+    let (images, problems) =
+        crate::images::read_file_images(&file, &crate::images::document_folder(&args.file));
+    if !problems.is_empty() {
+        return fail(problems.join("\n"));
+    }
+    let name = args
+        .file
+        .file_name()
+        .and_then(|n| n.to_str())
+        .map(|n| n.strip_suffix(".inb.ron").unwrap_or(n).to_string())
+        .unwrap_or_else(|| "document".into());
+    match super::package::write_game_package(&file, &images, &name, &args.output) {
+        Ok(package) => {
+            if !args.quiet {
+                println!(
+                    "{} and {} ({} x {})",
+                    package.document.display(),
+                    package.atlas.display(),
+                    package.size.x,
+                    package.size.y
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e),
+    }
+}
+
 fn fail(message: impl std::fmt::Display) -> ExitCode {
     eprintln!("inbetween: {message}");
     ExitCode::FAILURE
@@ -170,6 +205,9 @@ fn fail(message: impl std::fmt::Display) -> ExitCode {
 
 /// Runs `inbetween export`.
 pub fn run_export(args: &ExportArgs) -> ExitCode {
+    if args.format.as_deref() == Some("game") {
+        return run_game_package(args);
+    }
     let request = match args.request() {
         Ok(r) => r,
         Err(e) => return fail(e),

@@ -144,6 +144,7 @@ impl DocumentFrames {
                 // As the canvas draws it: the fill's alpha times the opacity.
                 fill: Opacity::apply(opacity, fill.0).to_srgba().to_f32_array(),
                 image: images.and_then(|i| i.shown(shown)).map(|i| i.path.clone()),
+                image_region: images.and_then(|i| i.shown(shown)).and_then(|i| i.region),
             });
         }
         shapes
@@ -173,6 +174,7 @@ impl DocumentFrames {
                                 image: image.clone(),
                                 uvs: s.shape.uvs(&s.shape.outline()),
                                 triangles: s.shape.outline_triangles(),
+                                region: s.image_region,
                             });
                     DrawShape {
                         outline: s.outline,
@@ -209,4 +211,6 @@ pub struct SampledShape {
     /// The path of the image an image part shows, as the document lists it; `None` on a flat
     /// shape.
     pub image: Option<String>,
+    /// The part of that file the image is (an atlas's region), if not the whole.
+    pub image_region: Option<[u32; 4]>,
 }

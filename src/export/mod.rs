@@ -8,6 +8,7 @@ pub mod bake;
 pub mod cli;
 pub mod frames;
 pub mod job;
+pub mod package;
 pub mod prefs;
 pub mod task;
 
@@ -108,13 +109,17 @@ pub fn render_records(
     ));
     for shape in shapes {
         let entity = spawn_shape(app.world_mut(), shape);
-        let textures: Vec<Option<Handle<Image>>> = shape
+        let textures: Vec<Option<inbetween_shapes::PartTexture>> = shape
             .images
             .iter()
             .map(|i| {
                 let pixels = images.get(&i.path)?;
                 let image = crate::images::bevy_image(pixels);
-                Some(app.world_mut().resource_mut::<Assets<Image>>().add(image))
+                let handle = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+                Some(inbetween_shapes::PartTexture {
+                    image: handle,
+                    region: i.region.map(|[x, y, w, h]| URect::new(x, y, x + w, y + h)),
+                })
             })
             .collect();
         if !textures.is_empty() {

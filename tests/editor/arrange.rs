@@ -274,5 +274,5 @@ fn an_image_swap_key_shows_another_image_from_its_frame() {
     let textures = world
         .get::<inbetween_shapes::PartTextures>(e)
         .expect("textures");
-    assert_eq!(Some(&drawn.0), textures.0[0].as_ref());
+    assert_eq!(Some(drawn), textures.0[0].as_ref());
 }

@@ -344,6 +344,7 @@ fn world_records(sampled: &[inbetween::export::frames::SampledShape]) -> Vec<Sha
                     name: "shown".into(),
                     path: path.clone(),
                     hash: String::new(),
+                    region: None,
                 })
                 .collect();
             record
@@ -924,4 +925,73 @@ fn the_export_dialog_remembers_its_choices_across_sessions() {
         got.path,
         ExportChoices::default_path(ExportChoices::default().format, Some(&walk))
     );
+}
+
+/// `inbetween export FILE --format game -o DIR`: the document and one atlas; the packed document
+/// draws exactly as the loose one (every image clamped to its region), byte for byte.
+#[test]
+fn a_game_package_packs_the_images_into_one_atlas_and_draws_the_same() {
+    let dir = fresh_dir("package");
+    let pip = example("cutout/pip");
+    let out = dir.join("game");
+    let (code, err) = inbetween(
+        &["export", s(&pip), "--format", "game", "-o", s(&out), "-q"],
+        None,
+    );
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(
+        files_in(&out),
+        vec![out.join("pip.atlas.png"), out.join("pip.inb.ron")],
+        "one document, one atlas"
+    );
+    let packed = read_document(&out.join("pip.inb.ron")).expect("the package's document");
+    let images: Vec<_> = packed.shapes.iter().flat_map(|s| &s.images).collect();
+    assert!(images.len() >= 10);
+    assert!(
+        images
+            .iter()
+            .all(|i| i.path == "pip.atlas.png" && i.region.is_some()),
+        "every image points into the atlas"
+    );
+    let original = read_document(&pip).expect("example");
+    let frame_bytes = |file: &inbetween_scene::SceneFile, folder: &Path| {
+        let (images, problems) = inbetween::images::read_file_images(file, folder);
+        assert!(problems.is_empty(), "{problems:?}");
+        let mut frames = DocumentFrames::new(file, Color::WHITE, false)
+            .expect("frames")
+            .with_images(images);
+        frames.fit_view(280, 210);
+        [0.0, 8.0, 19.0]
+            .map(|f| {
+                inbetween_export::render_frame(
+                    &frames.scene_at(f),
+                    &inbetween_export::RenderOptions::new(280, 210),
+                )
+                .expect("renders")
+                .as_bytes()
+                .to_vec()
+            })
+            .to_vec()
+    };
+    let loose = frame_bytes(&original, pip.parent().expect("a folder"));
+    assert_eq!(
+        frame_bytes(&packed, &out),
+        loose,
+        "the same pixels from the atlas"
+    );
+    // A document with no image parts has nothing to pack.
+    let (code, err) = inbetween(
+        &[
+            "export",
+            s(&example("walk_cycle")),
+            "--format",
+            "game",
+            "-o",
+            s(&dir.join("none")),
+            "-q",
+        ],
+        None,
+    );
+    assert_eq!(code, Some(1));
+    assert!(err.contains("no image parts"), "{err}");
 }

@@ -209,7 +209,7 @@ impl Rasterizer {
                     .composite_varying(x0, y0, bw, mask.data(), |x, y| {
                         let centre = [x as f32 + 0.5, y as f32 + 0.5];
                         let uv = uv_at(triangles, centre);
-                        let t = texture.image.sample(uv);
+                        let t = texture.image.sample_in(uv, texture.region);
                         std::array::from_fn(|k| t[k] * color[k])
                     });
             }

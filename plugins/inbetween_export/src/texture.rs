@@ -106,18 +106,34 @@ impl Texture {
     /// the module's formula, in `f32` as the shader computes it. A non-finite `uv` samples the
     /// first texel.
     pub fn sample(&self, uv: Vec2) -> [f32; 4] {
+        self.sample_in(uv, None)
+    }
+
+    /// [`Texture::sample`] of the image that is `region` of this texture (`x, y, width,
+    /// height` in texels: an image packed into an atlas), clamped to the region's own edge, as
+    /// the shader does; `None`, or a region past the texture, samples the whole.
+    pub fn sample_in(&self, uv: Vec2, region: Option<[u32; 4]>) -> [f32; 4] {
         let texels = self.texels();
         let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
-        let (w, h) = (self.width as i32, self.height as i32);
+        let inside = |r: &[u32; 4]| {
+            r[2] > 0
+                && r[3] > 0
+                && r[0].checked_add(r[2]).is_some_and(|e| e <= self.width)
+                && r[1].checked_add(r[3]).is_some_and(|e| e <= self.height)
+        };
+        let [ox, oy, w, h] = region
+            .filter(inside)
+            .unwrap_or([0, 0, self.width, self.height])
+            .map(|v| v as i32);
         let px = uv.x * w as f32 - 0.5;
         let py = uv.y * h as f32 - 0.5;
         let (fx0, fy0) = (px.floor(), py.floor());
         let (fx, fy) = (px - fx0, py - fy0);
         // `as` saturates far outside the image; every texel there clamps to an edge anyway.
         let (ix, iy) = (fx0 as i32, fy0 as i32);
-        let clamp = |i: i32, n: i32| i.clamp(0, n - 1) as usize;
-        let (x0, x1) = (clamp(ix, w), clamp(ix.saturating_add(1), w));
-        let (y0, y1) = (clamp(iy, h), clamp(iy.saturating_add(1), h));
+        let clamp = |i: i32, o: i32, n: i32| (i.clamp(0, n - 1) + o) as usize;
+        let (x0, x1) = (clamp(ix, ox, w), clamp(ix.saturating_add(1), ox, w));
+        let (y0, y1) = (clamp(iy, oy, h), clamp(iy.saturating_add(1), oy, h));
         let row = self.width as usize;
         let (a, b) = (texels[y0 * row + x0], texels[y0 * row + x1]);
         let (c, d) = (texels[y1 * row + x0], texels[y1 * row + x1]);
@@ -139,6 +155,9 @@ pub struct ShapeTexture {
     pub uvs: Vec<Vec2>,
     /// Triangles over the outline points, the mesh's split.
     pub triangles: Vec<[u32; 3]>,
+    /// The part of `image` that is the part's image (`x, y, width, height` in texels: an
+    /// atlas's region); `None`: the whole.
+    pub region: Option<[u32; 4]>,
 }
 
 #[cfg(test)]

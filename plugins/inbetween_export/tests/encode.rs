@@ -647,6 +647,7 @@ fn exports_on_several_threads_are_the_bytes_of_one() {
                 Vec2::new(0.0, 0.0),
             ],
             triangles: vec![[0, 1, 2], [0, 2, 3]],
+            region: None,
         });
         s.shapes.push(part);
         s

@@ -314,6 +314,7 @@ fn textured_page(texels: &[[u8; 4]; 16], fill: [f32; 4]) -> FrameScene {
                     Vec2::new(0.0, 0.0),
                 ],
                 triangles: vec![[0, 1, 2], [0, 2, 3]],
+                region: None,
             }),
         }],
     }

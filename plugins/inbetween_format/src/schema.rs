@@ -183,6 +183,11 @@ pub struct ImageRecord {
     /// The BLAKE3 hash of the file's bytes, 64 lower-case hex digits, or empty when unknown.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub hash: String,
+    /// The part of the file that is this image, `(x, y, width, height)` in pixels from its top
+    /// left: an image packed into an atlas (`inbetween export --format game`). `None`: the
+    /// whole file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region: Option<[u32; 4]>,
 }
 
 impl ImageRecord {

@@ -735,6 +735,11 @@ impl Validator<'_> {
                 bad("has a hash that is not 64 lower-case hex digits (BLAKE3)"),
             );
         }
+        if image.region.is_some_and(|[x, y, w, h]| {
+            w == 0 || h == 0 || x.checked_add(w).is_none() || y.checked_add(h).is_none()
+        }) {
+            self.push(p, bad("has an empty region, or one past 4294967295"));
+        }
         if !matches!(geometry, Geometry::Quad { .. }) {
             self.push(
                 p,

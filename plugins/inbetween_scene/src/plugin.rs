@@ -22,7 +22,7 @@ use bevy::prelude::ReflectDefault;
 use bevy::reflect::{Reflect, TypePath};
 use bevy::transform::components::Transform;
 use inbetween_keyframes::KeyframeClock;
-use inbetween_shapes::PartTextures;
+use inbetween_shapes::{PartTexture, PartTextures};
 
 use crate::file::{Limits, SceneError, parse_bytes};
 use crate::schema::SceneFile;
@@ -216,7 +216,19 @@ fn spawn_scene_roots(
             Ok(spawned) => {
                 for s in scene.0.shapes.iter().filter(|s| !s.images.is_empty()) {
                     if let Some(&e) = spawned.shapes.get(&s.id) {
-                        let textures = s.images.iter().map(|i| scene.1.get(&i.path).cloned());
+                        let textures = s.images.iter().map(|i| {
+                            Some(PartTexture {
+                                image: scene.1.get(&i.path)?.clone(),
+                                region: i.region.map(|[x, y, w, h]| {
+                                    bevy::math::URect::new(
+                                        x,
+                                        y,
+                                        x.saturating_add(w),
+                                        y.saturating_add(h),
+                                    )
+                                }),
+                            })
+                        });
                         commands.entity(e).insert(PartTextures(textures.collect()));
                     }
                 }

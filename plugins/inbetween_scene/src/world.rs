@@ -312,6 +312,8 @@ pub struct PartImage {
     pub path: String,
     /// The BLAKE3 hash of the file's bytes (hex), or empty.
     pub hash: String,
+    /// The part of the file that is this image (`x, y, width, height` in pixels), or the whole.
+    pub region: Option<[u32; 4]>,
 }
 
 impl PartImages {
@@ -324,6 +326,7 @@ impl PartImages {
                     name: i.name.clone(),
                     path: i.path.clone(),
                     hash: i.hash.clone(),
+                    region: i.region,
                 })
                 .collect(),
         )
@@ -337,6 +340,7 @@ impl PartImages {
                 name: i.name.clone(),
                 path: i.path.clone(),
                 hash: i.hash.clone(),
+                region: i.region,
             })
             .collect()
     }

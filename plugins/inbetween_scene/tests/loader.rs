@@ -264,6 +264,7 @@ fn image_parts_load_their_images_as_dependencies_and_refuse_paths_outside_the_as
             name: "head".into(),
             path: path.into(),
             hash: String::new(),
+            region: None,
         }],
         ..ShapeRecord::default()
     };
@@ -289,7 +290,12 @@ fn image_parts_load_their_images_as_dependencies_and_refuse_paths_outside_the_as
         .query::<(&ShapeId, Option<&inbetween_shapes::PartTextures>)>();
     let textures: Vec<(u64, Option<Handle<Image>>)> = q
         .iter(app.world())
-        .map(|(id, t)| (id.0, t.and_then(|t| t.0.first().cloned().flatten())))
+        .map(|(id, t)| {
+            (
+                id.0,
+                t.and_then(|t| t.0.first().cloned().flatten().map(|t| t.image)),
+            )
+        })
         .collect();
     let head = textures
         .iter()

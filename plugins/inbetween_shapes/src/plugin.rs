@@ -23,6 +23,11 @@ pub struct ShapeMaterial {
     /// bilinear weights; `None` for a flat shape (Bevy's white fallback).
     #[texture(1)]
     pub texture: Option<Handle<Image>>,
+    /// The part of the texture the image is, `(x, y, width, height)` in texels (an image packed
+    /// into an atlas); a width of 0 means the whole texture. Filtering clamps to it, so
+    /// neighbours in the atlas never bleed in.
+    #[uniform(2)]
+    pub region: Vec4,
     /// Added to the world z in Bevy's back-to-front sort only; never to a transform.
     pub depth_bias: f32,
 }
@@ -33,6 +38,7 @@ impl ShapeMaterial {
         Self {
             color: colour.into(),
             texture: None,
+            region: Vec4::ZERO,
             depth_bias: 0.0,
         }
     }
@@ -44,14 +50,41 @@ impl ShapeMaterial {
 /// its image cache. The shape's [`Fill`] tints it (white shows it as it is).
 #[derive(Component, Clone, Debug, Default, PartialEq, Reflect)]
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
-pub struct PartTexture(pub Handle<Image>);
+pub struct PartTexture {
+    /// The texture.
+    pub image: Handle<Image>,
+    /// The part of it that is the image (an atlas's region, in texels), or the whole.
+    pub region: Option<URect>,
+}
+
+impl PartTexture {
+    /// The whole of `image`.
+    pub fn whole(image: Handle<Image>) -> Self {
+        Self {
+            image,
+            region: None,
+        }
+    }
+
+    /// The material's region uniform: `(x, y, width, height)`, zeros for the whole texture.
+    fn region_uniform(&self) -> Vec4 {
+        self.region.map_or(Vec4::ZERO, |r| {
+            Vec4::new(
+                r.min.x as f32,
+                r.min.y as f32,
+                r.width() as f32,
+                r.height() as f32,
+            )
+        })
+    }
+}
 
 /// The textures of an image part's images, in the document's order (`None` for one that could
 /// not be loaded, which draws the part flat); [`ShownImage`] picks the one [`PartTexture`]
 /// draws. A game's scene plugin and the editor's image library set it.
 #[derive(Component, Clone, Debug, Default, PartialEq, Reflect)]
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
-pub struct PartTextures(pub Vec<Option<Handle<Image>>>);
+pub struct PartTextures(pub Vec<Option<PartTexture>>);
 
 /// Which of an image part's images shows: an index into its list (past the end shows the last).
 /// Keyed by the image channel; without keys, the first.
@@ -272,8 +305,8 @@ fn show_part_images(
             .index(textures.0.len())
             .and_then(|i| textures.0[i].as_ref());
         match texture {
-            Some(t) if current.is_none_or(|c| &c.0 != t) => {
-                commands.entity(entity).insert(PartTexture(t.clone()));
+            Some(t) if current != Some(t) => {
+                commands.entity(entity).insert(t.clone());
             }
             None if current.is_some() => {
                 commands.entity(entity).remove::<PartTexture>();
@@ -295,11 +328,13 @@ fn sync_part_textures(
     flat: Query<&MeshMaterial2d<ShapeMaterial>, Without<PartTexture>>,
 ) {
     for (texture, material) in &parts {
+        let region = texture.region_uniform();
         let unchanged = materials
             .get(&material.0)
-            .is_none_or(|m| m.texture.as_ref() == Some(&texture.0));
+            .is_none_or(|m| m.texture.as_ref() == Some(&texture.image) && m.region == region);
         if !unchanged && let Some(mut m) = materials.get_mut(&material.0) {
-            m.texture = Some(texture.0.clone());
+            m.texture = Some(texture.image.clone());
+            m.region = region;
         }
     }
     for entity in removed.read() {
@@ -307,6 +342,7 @@ fn sync_part_textures(
             && let Some(mut m) = materials.get_mut(&material.0)
         {
             m.texture = None;
+            m.region = Vec4::ZERO;
         }
     }
 }

@@ -30,19 +30,29 @@
 
 @group(#{MATERIAL_BIND_GROUP}) @binding(0) var<uniform> color: vec4<f32>;
 @group(#{MATERIAL_BIND_GROUP}) @binding(1) var image: texture_2d<f32>;
+// The image's texels in the texture, (x, y, width, height); width 0: the whole texture. An
+// image packed into an atlas is filtered as if it were alone: clamped to its own edge.
+@group(#{MATERIAL_BIND_GROUP}) @binding(2) var<uniform> region: vec4<f32>;
 
-fn premultiplied(at: vec2<i32>, size: vec2<i32>) -> vec4<f32> {
-    let c = textureLoad(image, clamp(at, vec2<i32>(0), size - vec2<i32>(1)), 0);
+fn premultiplied(at: vec2<i32>, lo: vec2<i32>, hi: vec2<i32>) -> vec4<f32> {
+    let c = textureLoad(image, clamp(at, lo, hi), 0);
     return vec4(c.rgb * c.a, c.a);
 }
 
 fn filtered(uv: vec2<f32>) -> vec4<f32> {
-    let size = vec2<i32>(textureDimensions(image));
+    var origin = vec2<i32>(0);
+    var size = vec2<i32>(textureDimensions(image));
+    if region.z > 0.0 {
+        origin = vec2<i32>(region.xy);
+        size = vec2<i32>(region.zw);
+    }
+    let lo = origin;
+    let hi = origin + size - vec2<i32>(1);
     let p = uv * vec2<f32>(size) - 0.5;
-    let i = vec2<i32>(floor(p));
+    let i = vec2<i32>(floor(p)) + origin;
     let f = p - floor(p);
-    let bottom = mix(premultiplied(i, size), premultiplied(i + vec2(1, 0), size), f.x);
-    let top = mix(premultiplied(i + vec2(0, 1), size), premultiplied(i + vec2(1, 1), size), f.x);
+    let bottom = mix(premultiplied(i, lo, hi), premultiplied(i + vec2(1, 0), lo, hi), f.x);
+    let top = mix(premultiplied(i + vec2(0, 1), lo, hi), premultiplied(i + vec2(1, 1), lo, hi), f.x);
     return mix(bottom, top, f.y);
 }
 

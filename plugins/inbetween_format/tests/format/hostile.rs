@@ -804,6 +804,7 @@ fn bad_image_records_are_refused_by_path() {
         name: "mouth".into(),
         path: path.into(),
         hash: hash.into(),
+        region: None,
     };
     let part = |id: u64, images: Vec<ImageRecord>| ShapeRecord {
         images,

@@ -41,6 +41,7 @@ fn image(name: &str) -> ImageRecord {
         path: format!("art/{name}.png"),
         // No hash: the script's PNG bytes depend on the zlib it runs with.
         hash: String::new(),
+        region: None,
     }
 }
 
