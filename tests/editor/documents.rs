@@ -418,7 +418,7 @@ fn inbetween_check_reports_bad_files_and_passes_good_ones() {
     act(&mut editor, EditorAction::SaveTo(good.clone()));
     let bad = dir.join("bad.inb.ron");
     let text = std::fs::read_to_string(&good).expect("saved").replace(
-        &format!("format: {}", inbetween_scene::schema::FORMAT),
+        &format!("format: {}", inbetween_scene::schema::FORMAT_WITHOUT_IMAGES),
         "format: 999",
     );
     std::fs::write(&bad, text).expect("written");

@@ -9,7 +9,7 @@ use ron::ser::PrettyConfig;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::schema::{FORMAT, SceneFile};
+use crate::schema::{FORMAT, FORMAT_WITHOUT_IMAGES, SceneFile};
 use crate::validate::Problem;
 use crate::{messages, migrate, ron_reader, ron_writer};
 
@@ -234,8 +234,8 @@ pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, Scene
     // The fast reader takes the plain RON this crate writes; anything else, and every error, is
     // read again by `ron` (which gives the line and column). It counts nesting as the cap does
     // (every bracket it opens), so what it accepts is within the cap.
-    if let Ok(doc) = ron_reader::document(text, limits.max_ron_depth) {
-        if doc.format == FORMAT {
+    if let Ok(mut doc) = ron_reader::document(text, limits.max_ron_depth) {
+        if current(&mut doc) {
             return Ok(doc);
         }
         if let Some(doc) = migrate::upgrade_read_as_current(doc) {
@@ -247,8 +247,10 @@ pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, Scene
     }
     let options = ron_options(limits);
     match options.from_str::<SceneFile>(text) {
-        Ok(doc) if doc.format == FORMAT => Ok(doc),
-        Ok(doc) => {
+        Ok(mut doc) => {
+            if current(&mut doc) {
+                return Ok(doc);
+            }
             let found = doc.format;
             match migrate::upgrade_read_as_current(doc) {
                 Some(doc) => Ok(doc),
@@ -256,10 +258,22 @@ pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, Scene
             }
         }
         Err(error) => match probe_format(text, &options) {
-            Some(found) if found != FORMAT => migrate::from_format(found, text, &options),
+            Some(found) if found != FORMAT && found != FORMAT_WITHOUT_IMAGES => {
+                migrate::from_format(found, text, &options)
+            }
             _ => Err(SceneError::from_ron(error, text)),
         },
     }
+}
+
+/// True for a document read in one of the current formats (2, or 3 with image parts, one
+/// schema), which it numbers [`FORMAT`], as every document in memory is.
+fn current(doc: &mut SceneFile) -> bool {
+    let current = doc.format == FORMAT || doc.format == FORMAT_WITHOUT_IMAGES;
+    if current {
+        doc.format = FORMAT;
+    }
+    current
 }
 
 /// Only the `format` field; every other field is skipped unread.
@@ -308,9 +322,13 @@ pub fn to_ron_string(doc: &SceneFile) -> String {
 /// [`to_ron_string`] through `ron`'s serializer with [`pretty_config`]: the reference the fast
 /// writer is tested against.
 pub fn to_ron_string_with_ron(doc: &SceneFile) -> String {
+    let doc = SceneFile {
+        format: doc.written_format(),
+        ..doc.clone()
+    };
     let mut text = ron::Options::default()
         .without_recursion_limit()
-        .to_string_pretty(doc, pretty_config())
+        .to_string_pretty(&doc, pretty_config())
         .expect("serializing plain data to a String cannot fail");
     text.push('\n');
     text

@@ -54,7 +54,7 @@ pub(crate) fn from_format(
                 .from_str(text)
                 .map_err(|e| SceneError::from_ron(e, text))?,
         ),
-        FORMAT => Versioned::V2(
+        2 | FORMAT => Versioned::V2(
             options
                 .from_str(text)
                 .map_err(|e| SceneError::from_ron(e, text))?,
@@ -70,7 +70,10 @@ pub(crate) fn from_format(
         doc = match doc {
             Versioned::V0(d) => Versioned::V1(d.upgrade()),
             Versioned::V1(d) => Versioned::V2(d.upgrade()),
-            Versioned::V2(d) => return Ok(d),
+            Versioned::V2(mut d) => {
+                d.format = FORMAT;
+                return Ok(d);
+            }
         };
     }
 }
@@ -365,7 +368,7 @@ pub mod v1 {
         /// (all `AutoClamped`, which only `Bezier` keys, none here, would use).
         pub fn upgrade(self) -> schema::SceneFile {
             schema::SceneFile {
-                format: 2,
+                format: crate::schema::FORMAT,
                 page_size: self.page_size,
                 page_color: schema::PAGE_WHITE,
                 fps: self.fps,

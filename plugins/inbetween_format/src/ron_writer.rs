@@ -83,7 +83,9 @@ fn document_in(doc: &SceneFile, room: f64) -> Result<String> {
     w.start_indent();
     w.write_indent();
     w.out.push_str("format: ");
-    format.serialize(&mut w)?;
+    // The lowest format that holds the document (in memory it is always the newest).
+    let _ = format;
+    doc.written_format().serialize(&mut w)?;
     w.field("page_size", page_size)?;
     if *page_color != crate::schema::PAGE_WHITE {
         w.field("page_color", page_color)?;

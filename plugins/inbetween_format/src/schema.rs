@@ -31,9 +31,16 @@ use serde::{Deserialize, Serialize};
 
 use crate::whole::{self, Whole};
 
-/// The format number this build writes. Files with a lower number are migrated on load, files
-/// with a higher one are refused ([`crate::SceneError::TooNew`]).
-pub const FORMAT: u32 = 2;
+/// The newest format number this build reads and writes, the number of every document in memory.
+/// Files with a lower number are migrated on load, files with a higher one are refused
+/// ([`crate::SceneError::TooNew`]). Format 3 added image parts (`ShapeRecord::images`); a file
+/// is written with the lowest number that holds it ([`SceneFile::written_format`]), so documents
+/// without image parts keep their format-2 bytes and a build from before image parts refuses a
+/// document with them as newer, by name, instead of stumbling on an unknown field.
+pub const FORMAT: u32 = 3;
+
+/// The format documents without image parts are written in.
+pub const FORMAT_WITHOUT_IMAGES: u32 = 2;
 
 /// The frame rates a document may have: whole frames per second in `1..=240`, the range of
 /// `inbetween_keyframes::KeyframeClock` (the runtime checks that the two agree at compile time).
@@ -209,6 +216,17 @@ impl ImageRecord {
         }
         let last = path.rsplit('/').next().unwrap_or_default();
         matches!(last, "" | "." | "..").then_some("names no file")
+    }
+}
+
+impl SceneFile {
+    /// The format number a file of this document says: 3 when a shape has images, else 2.
+    pub fn written_format(&self) -> u32 {
+        if self.shapes.iter().any(|s| !s.images.is_empty()) {
+            FORMAT
+        } else {
+            FORMAT_WITHOUT_IMAGES
+        }
     }
 }
 

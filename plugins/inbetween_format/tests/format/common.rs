@@ -548,3 +548,12 @@ fn ik_chains(shapes: &[ShapeRecord]) -> BoxedStrategy<Vec<IkRecord>> {
     })
     .boxed()
 }
+
+/// A document as a raw reader gives it (its file's format number, 2 or 3) numbered as the
+/// public reader numbers every current document: [`FORMAT`].
+pub fn as_current(mut doc: SceneFile) -> SceneFile {
+    if doc.format == FORMAT_WITHOUT_IMAGES {
+        doc.format = FORMAT;
+    }
+    doc
+}

@@ -16,13 +16,16 @@ fn ron_reads_at(text: &str) -> Result<SceneFile, ((usize, usize), String)> {
     ron::Options::default()
         .with_recursion_limit(Limits::DEFAULT.max_ron_depth)
         .from_str::<SceneFile>(text)
+        .map(common::as_current)
         .map_err(|e| ((e.span.start.line, e.span.start.col), e.to_string()))
 }
 
 /// What the fast reader reads, through both of its entry points (which must agree).
 fn fast_reads(text: &str) -> Option<SceneFile> {
     let depth = Limits::DEFAULT.max_ron_depth;
-    let whole = ron_reader::document(text, depth).ok();
+    let whole = ron_reader::document(text, depth)
+        .ok()
+        .map(common::as_current);
     let generic = ron_reader::from_str::<SceneFile>(text, depth).ok();
     assert_eq!(
         whole.as_ref().map(to_ron_string),

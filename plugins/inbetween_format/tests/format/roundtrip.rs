@@ -150,8 +150,9 @@ fn graph_handles_round_trip_in_both_readers() {
     );
     assert!(text.contains("(10, (0.5, 0.5, 0.5, 1.0), Linear, [(0, Left, Auto)]),"));
     assert_eq!(text, to_ron_string_with_ron(&doc));
-    let fast = ron_reader::document(&text, 32).expect("the fast reader reads handles");
-    let slow: SceneFile = ron::from_str(&text).expect("ron reads handles");
+    let fast =
+        common::as_current(ron_reader::document(&text, 32).expect("the fast reader reads handles"));
+    let slow: SceneFile = common::as_current(ron::from_str(&text).expect("ron reads handles"));
     assert_eq!(fast, doc);
     assert_eq!(slow, doc);
     assert_eq!(parse(&text).expect("valid"), doc);
@@ -222,8 +223,10 @@ fn page_colour_round_trips_and_white_is_not_written() {
         "{text}"
     );
     assert_eq!(text, to_ron_string_with_ron(&grey));
-    let fast = ron_reader::document(&text, 32).expect("the fast reader reads page_color");
-    let slow: SceneFile = ron::from_str(&text).expect("ron reads page_color");
+    let fast = common::as_current(
+        ron_reader::document(&text, 32).expect("the fast reader reads page_color"),
+    );
+    let slow: SceneFile = common::as_current(ron::from_str(&text).expect("ron reads page_color"));
     assert_eq!(fast, grey);
     assert_eq!(slow, grey);
     assert_eq!(to_ron_string(&parse(&text).expect("valid")), text);
@@ -251,4 +254,30 @@ fn page_colour_round_trips_and_white_is_not_written() {
             "{bad} ({kind}): {e}"
         );
     }
+}
+
+/// Image parts arrived with format 3: a document with them is written as format 3 (so a build
+/// from before refuses it as newer, by name), one without keeps format 2 and its bytes; both read
+/// back as the current format.
+#[test]
+fn documents_with_image_parts_are_written_as_format_3_and_others_as_2() {
+    let flat = common::sample();
+    let flat_text = to_ron_string(&flat);
+    assert!(flat_text.starts_with("(\n  format: 2,\n"), "{flat_text}");
+    let mut parts = flat.clone();
+    parts.shapes[0].images.push(ImageRecord {
+        name: "head".into(),
+        path: "art/head.png".into(),
+        hash: String::new(),
+        region: Some([0, 0, 4, 4]),
+    });
+    let text = to_ron_string(&parts);
+    assert!(text.starts_with("(\n  format: 3,\n"), "{text}");
+    assert_eq!(text, to_ron_string_with_ron(&parts));
+    assert_eq!(parse(&flat_text).expect("reads").format, FORMAT);
+    assert_eq!(parse(&text).expect("reads"), parts);
+    // What a format-2 build says of it: newer, named (its reader refuses format 3 the way this
+    // one refuses 4).
+    let e = parse(&text.replace("format: 3,", "format: 4,")).expect_err("newer");
+    assert!(e.to_string().contains("format 4"), "{e}");
 }
