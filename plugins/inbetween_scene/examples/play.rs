@@ -2,8 +2,10 @@
 //!
 //! `cargo run -p inbetween_scene --example play [ASSET]`, where ASSET is a path under the
 //! repository's `assets/` folder (default `examples/bouncing_ball.inb.ron`; also
-//! `examples/two_link_arm.inb.ron`). Edit and save the file while it runs: the scene reloads
-//! (a broken save is logged and the last good version stays on screen).
+//! `examples/two_link_arm.inb.ron`, and `examples/cutout/pip.inb.ron`, whose image parts load
+//! as dependencies of the document). Edit and save the file while it runs, or one of its
+//! images: the scene reloads (a broken save is logged and the last good version stays on
+//! screen).
 //!
 //! Bevy reads assets relative to `CARGO_MANIFEST_DIR` when run through cargo, which is this
 //! crate's folder; the example points its `AssetPlugin` at `../../assets`, the repository's
