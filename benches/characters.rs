@@ -1,0 +1,128 @@
+//! A game's CPU time per frame for 1,000 cut-out characters of 20 image parts each: keyframe
+//! sampling (rotation walks, a bob, image swaps, draw-order keys), IK and transform propagation,
+//! as `InbetweenPlugins` runs them, without a renderer (`KeyframePlugin`, `IkPlugin` and Bevy's
+//! `TransformPlugin` on `MinimalPlugins`, the way export samples a document).
+//!
+//! The character is the bundled Pip (13 parts, the ground among them) with 7 more parts hanging
+//! from its torso (7 keyed image swaps on top of Pip's 2), spawned 1,000 times with `inbetween_scene::spawn_scene`
+//! under a root each; the clock advances 1/60 s a frame, every character at the same frame.
+//! `cargo bench --bench characters`; each row is one `App::update`.
+
+use std::time::Duration;
+
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use criterion::{Criterion, criterion_group, criterion_main};
+use inbetween_curves::ChannelSpec;
+use inbetween_keyframes::{ImageSpec, KeyframeClock, KeyframePlugin, KeyframeSettings};
+use inbetween_scene::schema::*;
+
+fn character() -> SceneFile {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/cutout/pip.inb.ron");
+    let mut doc = inbetween::document_session::read_document(&path).expect("Pip reads");
+    let images = doc
+        .shapes
+        .iter()
+        .find(|s| s.name == "mouth")
+        .map(|s| s.images.clone())
+        .expect("a mouth");
+    for i in 0..7u64 {
+        let id = 100 + i;
+        doc.shapes.push(ShapeRecord {
+            id,
+            name: format!("patch {i}"),
+            parent: Some(2),
+            joint: Some(JointRecord::Revolute { limits: None }),
+            transform: TransformRecord {
+                translation: [i as f32 * 4.0 - 12.0, 60.0],
+                z: 0.2,
+                ..TransformRecord::default()
+            },
+            geometry: Geometry::Quad {
+                vertices: [[-6.0, -3.0], [6.0, -3.0], [6.0, 3.0], [-6.0, 3.0]],
+            },
+            fill: [1.0; 4],
+            images: images.clone(),
+        });
+        doc.tracks.push(TrackRecord::keyed(
+            ImageSpec::CHANNEL,
+            id,
+            KeyList::Scalar(vec![
+                Key::linear(0, 0.0),
+                Key::linear(4 + i as u32, 1.0),
+                Key::linear(12 + i as u32, 0.0),
+            ]),
+        ));
+    }
+    assert_eq!(doc.shapes.len(), 20);
+    doc
+}
+
+fn game(characters: usize) -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        bevy::transform::TransformPlugin,
+        KeyframePlugin,
+        inbetween_ik::IkPlugin,
+    ))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+        1.0 / 60.0,
+    )))
+    .insert_resource(KeyframeSettings {
+        subframe: true,
+        ..default()
+    });
+    app.finish();
+    app.cleanup();
+    let doc = character();
+    for _ in 0..characters {
+        let root = app.world_mut().spawn(Transform::default()).id();
+        inbetween_scene::spawn_scene(app.world_mut(), &doc, Some(root)).expect("spawns");
+    }
+    {
+        let mut clock = app.world_mut().resource_mut::<KeyframeClock>();
+        clock
+            .set_document_timing(doc.fps, doc.frames)
+            .expect("timing");
+        clock.play();
+    }
+    // The clock plays: poses and shown images change from frame to frame.
+    let pose = |app: &mut App| {
+        let world = app.world_mut();
+        let mut q = world.query::<(&GlobalTransform, Option<&inbetween_shapes::ShownImage>)>();
+        q.iter(world)
+            .map(|(g, s)| (g.translation().x + g.translation().y, s.map_or(0, |s| s.0)))
+            .fold((0.0, 0), |(a, b), (x, s)| (a + x, b + s))
+    };
+    app.update();
+    let first = pose(&mut app);
+    for _ in 0..10 {
+        app.update();
+    }
+    let later = pose(&mut app);
+    assert!(
+        first.0 != later.0 && first.1 != later.1,
+        "{first:?} {later:?}"
+    );
+    app
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("game");
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(5));
+    for n in [100, 1_000] {
+        let mut app = game(n);
+        group.bench_function(
+            format!("{n} characters of 20 image parts, one frame"),
+            |b| b.iter(|| app.update()),
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
