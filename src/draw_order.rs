@@ -90,6 +90,7 @@ pub fn order_command(
     parents.sort();
     parents.dedup();
     let mut changes = Vec::new();
+    let mut moved = false;
     for parent in parents {
         let mut siblings: Vec<&(Entity, ShapeId, Transform, Option<Entity>)> =
             shapes.iter().filter(|s| s.3 == parent).collect();
@@ -100,6 +101,7 @@ pub fn order_command(
                 .then(a.1.cmp(&b.1))
         });
         let new = reordered(&siblings, |s| selected.contains(&s.1), step);
+        moved |= new.iter().map(|s| s.1).ne(siblings.iter().map(|s| s.1));
         for (i, s) in new.iter().enumerate() {
             let z = (i + 1) as f32;
             if s.2.translation.z != z {
@@ -114,32 +116,10 @@ pub fn order_command(
         }
     }
     // Renumbering alone (the order unchanged) is no step.
-    let moved = {
-        let before: Vec<ShapeId> = sorted_ids(&shapes);
-        let mut after_shapes = shapes.clone();
-        for c in &changes {
-            if let Some(s) = after_shapes.iter_mut().find(|s| s.1 == c.id) {
-                s.2 = c.after;
-            }
-        }
-        before != sorted_ids(&after_shapes)
-    };
     (moved && !changes.is_empty()).then(|| EditorCommand::Group {
         label: step.label().into(),
         commands: vec![EditorCommand::SetTransforms(changes)],
     })
-}
-
-/// The ids in draw order by local depth then id, per parent, parents in entity order (enough
-/// to tell whether an order changed).
-fn sorted_ids(shapes: &[(Entity, ShapeId, Transform, Option<Entity>)]) -> Vec<ShapeId> {
-    let mut all: Vec<&(Entity, ShapeId, Transform, Option<Entity>)> = shapes.iter().collect();
-    all.sort_by(|a, b| {
-        a.3.cmp(&b.3)
-            .then(a.2.translation.z.total_cmp(&b.2.translation.z))
-            .then(a.1.cmp(&b.1))
-    });
-    all.iter().map(|s| s.1).collect()
 }
 
 #[cfg(test)]

@@ -598,37 +598,23 @@ pub fn attach_part_textures(
             commands.entity(entity).try_remove::<PartTextures>();
             continue;
         }
-        // A hash the document recorded that the file no longer has: it changed while closed.
-        for image in &images.0 {
-            let now = library.load(Path::new(&image.path), textures.as_deref_mut());
-            if !image.hash.is_empty() && now.problem.is_none() && now.hash != image.hash {
-                let message = format!(
+        let mut handles = Vec::with_capacity(images.0.len());
+        for i in &images.0 {
+            let now = library.load(Path::new(&i.path), textures.as_deref_mut());
+            // A hash the document recorded that the file no longer has: it changed while closed.
+            let changed = !i.hash.is_empty() && now.problem.is_none() && now.hash != i.hash;
+            handles.push(
+                now.handle
+                    .clone()
+                    .map(|image| PartTexture::in_region(image, i.region)),
+            );
+            if changed && library.warned.insert(i.path.clone()) {
+                library.unreported.push(format!(
                     "{} has changed since the document was saved; the parts show it as it is now",
-                    image.path
-                );
-                if !library.unreported.contains(&message)
-                    && library.warned.insert(image.path.clone())
-                {
-                    library.unreported.push(message);
-                }
+                    i.path
+                ));
             }
         }
-        let handles = images
-            .0
-            .iter()
-            .map(|i| {
-                let image = library
-                    .load(Path::new(&i.path), textures.as_deref_mut())
-                    .handle
-                    .clone()?;
-                Some(PartTexture {
-                    image,
-                    region: i.region.map(|[x, y, w, h]| {
-                        URect::new(x, y, x.saturating_add(w), y.saturating_add(h))
-                    }),
-                })
-            })
-            .collect();
         commands.entity(entity).insert(PartTextures(handles));
     }
 }

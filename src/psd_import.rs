@@ -27,7 +27,7 @@ use inbetween_shapes::ShapeId;
 use crate::animation::TrackSet;
 use crate::document::ShapeIndex;
 use crate::history::{self, Change, EditorCommand};
-use crate::images::{ImageLibrary, MAX_DECODED_BYTES, MAX_IMAGE_SIDE, read_image};
+use crate::images::{ImageLibrary, MAX_DECODED_BYTES, MAX_IMAGE_SIDE, ReadImage};
 use crate::selection::Selection;
 
 /// One layer, cropped: where it lies on the canvas (pixels, y down) and its pixels.
@@ -241,15 +241,25 @@ pub fn import_psd(world: &mut World, path: &Path) -> Result<usize, String> {
     let mut placed = Vec::new();
     for (i, layer) in cut.layers.iter().enumerate() {
         let file = folder.join(file_name(&layer.name, &mut taken));
-        image::save_buffer(
-            &file,
+        // Encoded once: the bytes written are the bytes hashed, the pixels the ones cut.
+        let mut png = Vec::new();
+        image::ImageEncoder::write_image(
+            image::codecs::png::PngEncoder::new(&mut png),
             &layer.rgba,
             layer.size.0,
             layer.size.1,
             image::ExtendedColorType::Rgba8,
         )
-        .map_err(|e| format!("cannot write {}: {e}", file.display()))?;
-        let read = read_image(&file).map_err(|e| e.to_string())?;
+        .map_err(|e| format!("cannot encode the layer {:?}: {e}", layer.name))?;
+        crate::document::files::write_atomic(&file, &png)
+            .map_err(|e| format!("cannot write {}: {e}", file.display()))?;
+        let pixels =
+            inbetween_export::Texture::from_srgba8(layer.size.0, layer.size.1, layer.rgba.clone())
+                .map_err(|e| e.to_string())?;
+        let read = ReadImage {
+            pixels: std::sync::Arc::new(pixels),
+            hash: blake3::hash(&png).to_hex().to_string(),
+        };
         world.resource_mut::<ImageLibrary>().insert(&file, &read);
         let (w, h) = (layer.size.0 as f32, layer.size.1 as f32);
         let centre = to_page(layer.at.0 as f32 + w * 0.5, layer.at.1 as f32 + h * 0.5);

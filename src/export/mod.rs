@@ -116,10 +116,7 @@ pub fn render_records(
                 let pixels = images.get(&i.path)?;
                 let image = crate::images::bevy_image(pixels);
                 let handle = app.world_mut().resource_mut::<Assets<Image>>().add(image);
-                Some(inbetween_shapes::PartTexture {
-                    image: handle,
-                    region: i.region.map(|[x, y, w, h]| URect::new(x, y, x + w, y + h)),
-                })
+                Some(inbetween_shapes::PartTexture::in_region(handle, i.region))
             })
             .collect();
         if !textures.is_empty() {

@@ -178,12 +178,7 @@ fn duplicate_and_paste_bring_children_and_keys_and_paste_into_another_editor() {
     let mut other = Editor::new();
     act(&mut other, EditorAction::PasteText(text));
     assert_eq!(other.shapes().len(), 2, "pasted into another document");
-    let error = other
-        .app
-        .world()
-        .resource::<inbetween::actions::FileFlow>()
-        .error
-        .clone();
+    let error = other.file_error();
     assert!(error.is_none(), "{error:?}");
     act(&mut other, EditorAction::PasteText("not shapes".into()));
     assert_eq!(
@@ -193,10 +188,7 @@ fn duplicate_and_paste_bring_children_and_keys_and_paste_into_another_editor() {
     );
     assert!(
         other
-            .app
-            .world()
-            .resource::<inbetween::actions::FileFlow>()
-            .error
+            .file_error()
             .as_deref()
             .is_some_and(|e| e.contains("no Inbetween shapes")),
         "and says so"

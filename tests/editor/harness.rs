@@ -406,6 +406,15 @@ impl Editor {
         .map(|p| g.transform_point(p.extend(0.0)).truncate())
     }
 
+    /// The message the file flow shows (a file that could not be read, imported or pasted).
+    pub fn file_error(&self) -> Option<String> {
+        self.app
+            .world()
+            .resource::<inbetween::actions::FileFlow>()
+            .error
+            .clone()
+    }
+
     /// The last refused command's message (the status line).
     pub fn last_error(&self) -> Option<String> {
         self.app

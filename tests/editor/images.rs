@@ -66,15 +66,11 @@ fn dropped_images_become_parts_that_save_relative_and_export_their_pixels() {
     drop_files(&mut editor, &[head.clone(), hand.clone()]);
 
     let parts_now = parts(&mut editor);
-    let flow = editor
-        .app
-        .world()
-        .resource::<inbetween::actions::FileFlow>();
     assert_eq!(
         parts_now.len(),
         2,
         "one part per dropped image ({:?})",
-        flow.error
+        editor.file_error()
     );
     let (head_id, head_images, head_shape) = &parts_now[0];
     assert_eq!(head_images.0[0].name, "head");
@@ -116,15 +112,7 @@ fn dropped_images_become_parts_that_save_relative_and_export_their_pixels() {
     let again = parts(&mut reopened);
     assert_eq!(again.len(), 2);
     assert_eq!(Path::new(&again[0].1.0[0].path), head.as_path());
-    assert!(
-        reopened
-            .app
-            .world()
-            .resource::<inbetween::actions::FileFlow>()
-            .error
-            .is_none(),
-        "no problem reported"
-    );
+    assert!(reopened.file_error().is_none(), "no problem reported");
 
     // Export samples the image: a 4 x 2 render of a 4 x 2 page over the head part alone.
     let mut file = document_file(reopened.app.world_mut());
@@ -184,13 +172,7 @@ fn a_missing_or_hostile_image_opens_as_a_placeholder_with_a_message_and_saves_un
     let mut editor = Editor::new();
     open_document(editor.app.world_mut(), &doc).expect("a document with bad images still opens");
     editor.frames(2);
-    let error = editor
-        .app
-        .world()
-        .resource::<inbetween::actions::FileFlow>()
-        .error
-        .clone()
-        .expect("a message");
+    let error = editor.file_error().expect("a message");
     for name in ["gone.png", "corrupt.png", "bomb.png", "16384"] {
         assert!(error.contains(name), "the message names {name}: {error}");
     }
@@ -376,12 +358,7 @@ fn a_psd_becomes_a_part_per_layer_in_place_stacked_and_grouped() {
         path_buf: psd.clone(),
     });
     editor.frames(2);
-    let error = editor
-        .app
-        .world()
-        .resource::<inbetween::actions::FileFlow>()
-        .error
-        .clone();
+    let error = editor.file_error();
     assert!(error.is_none(), "{error:?}");
     let shapes = editor.shapes();
     let by_name = |name: &str| {
@@ -436,13 +413,7 @@ fn a_psd_becomes_a_part_per_layer_in_place_stacked_and_grouped() {
         .world_mut()
         .write_message(inbetween::actions::EditorAction::ImportPsdFrom(bad));
     editor.frames(1);
-    let error = editor
-        .app
-        .world()
-        .resource::<inbetween::actions::FileFlow>()
-        .error
-        .clone()
-        .expect("a message");
+    let error = editor.file_error().expect("a message");
     assert!(error.contains("bad.psd"), "{error}");
 }
 
@@ -465,15 +436,7 @@ fn an_image_changed_on_disk_is_read_again_and_named() {
         focused: true,
     });
     editor.frames(2);
-    let flow = |editor: &Editor| {
-        editor
-            .app
-            .world()
-            .resource::<inbetween::actions::FileFlow>()
-            .error
-            .clone()
-            .unwrap_or_default()
-    };
+    let flow = |editor: &Editor| editor.file_error().unwrap_or_default();
     assert!(
         flow(&editor).contains("changed on disk"),
         "{}",

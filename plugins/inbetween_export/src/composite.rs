@@ -103,23 +103,44 @@ impl LinearCanvas {
         // Full coverage of an opaque colour replaces the pixel: k = 1 gives dst * 0 + s * 1,
         // which is s bit for bit (dst is finite), so those runs are a plain fill.
         let opaque = color[3] >= 1.0;
-        let bw = block_width as usize;
-        for (row, cov_row) in coverage.chunks_exact(bw).enumerate() {
-            // Only the columns with coverage need values of their own.
-            let Some(first) = cov_row.iter().position(|c| *c != 0) else {
-                continue;
-            };
-            let last = cov_row.iter().rposition(|c| *c != 0).unwrap_or(first);
-            let y = y0 + row as u32;
-            self.claim(y, x0 + first as u32, x0 + last as u32 + 1);
-            let start = y as usize * self.width as usize + x0 as usize;
-            let dst_row = &mut self.pixels[start + first..start + last + 1];
-            let cov_row = &cov_row[first..=last];
+        self.covered_rows(x0, y0, block_width, coverage, |dst_row, cov_row, _, _| {
             if opaque {
                 composite_opaque_row(dst_row, cov_row, &weights, source);
             } else {
                 blend_row(dst_row, cov_row, &weights, source);
             }
+        });
+    }
+
+    /// Calls `row(pixels, coverage, x, y)` for each row of a coverage block with any coverage:
+    /// the canvas's pixels from the row's first to its last covered column (claimed, see
+    /// [`Self::claim`]), their coverage, and the first one's column and the row.
+    fn covered_rows(
+        &mut self,
+        x0: u32,
+        y0: u32,
+        block_width: u32,
+        coverage: &[u8],
+        mut row: impl FnMut(&mut [[f32; 4]], &[u8], u32, u32),
+    ) {
+        if block_width == 0 {
+            return;
+        }
+        for (i, cov_row) in coverage.chunks_exact(block_width as usize).enumerate() {
+            // Only the columns with coverage need values of their own.
+            let Some(first) = cov_row.iter().position(|c| *c != 0) else {
+                continue;
+            };
+            let last = cov_row.iter().rposition(|c| *c != 0).unwrap_or(first);
+            let y = y0 + i as u32;
+            self.claim(y, x0 + first as u32, x0 + last as u32 + 1);
+            let start = y as usize * self.width as usize + x0 as usize;
+            row(
+                &mut self.pixels[start + first..start + last + 1],
+                &cov_row[first..=last],
+                x0 + first as u32,
+                y,
+            );
         }
     }
 
@@ -134,31 +155,19 @@ impl LinearCanvas {
         coverage: &[u8],
         mut colour: impl FnMut(u32, u32) -> [f32; 4],
     ) {
-        if block_width == 0 {
-            return;
-        }
-        let bw = block_width as usize;
-        for (row, cov_row) in coverage.chunks_exact(bw).enumerate() {
-            let Some(first) = cov_row.iter().position(|c| *c != 0) else {
-                continue;
-            };
-            let last = cov_row.iter().rposition(|c| *c != 0).unwrap_or(first);
-            let y = y0 + row as u32;
-            self.claim(y, x0 + first as u32, x0 + last as u32 + 1);
-            let start = y as usize * self.width as usize + x0 as usize;
-            for (i, &cov) in cov_row.iter().enumerate().take(last + 1).skip(first) {
+        self.covered_rows(x0, y0, block_width, coverage, |dst_row, cov_row, x, y| {
+            for (i, (d, &cov)) in dst_row.iter_mut().zip(cov_row).enumerate() {
                 if cov == 0 {
                     continue;
                 }
-                let p = colour(x0 + i as u32, y);
+                let p = colour(x + i as u32, y);
                 let c = cov as f32 / 255.0;
                 let keep = 1.0 - p[3] * c;
-                let d = &mut self.pixels[start + i];
                 for (d, s) in d.iter_mut().zip(p) {
                     *d = *d * keep + s * c;
                 }
             }
-        }
+        });
     }
 
     /// One pixel to sRGB8 with straight alpha.

@@ -59,7 +59,8 @@ pub fn document(doc: &SceneFile) -> Result<String> {
 fn document_in(doc: &SceneFile, room: f64) -> Result<String> {
     // Destructured so that a new field fails to compile here rather than go missing from files.
     let SceneFile {
-        format,
+        // Written as the lowest format that holds the document (in memory it is the newest).
+        format: _,
         page_size,
         page_color,
         fps,
@@ -83,8 +84,6 @@ fn document_in(doc: &SceneFile, room: f64) -> Result<String> {
     w.start_indent();
     w.write_indent();
     w.out.push_str("format: ");
-    // The lowest format that holds the document (in memory it is always the newest).
-    let _ = format;
     doc.written_format().serialize(&mut w)?;
     w.field("page_size", page_size)?;
     if *page_color != crate::schema::PAGE_WHITE {

@@ -217,17 +217,8 @@ fn spawn_scene_roots(
                 for s in scene.0.shapes.iter().filter(|s| !s.images.is_empty()) {
                     if let Some(&e) = spawned.shapes.get(&s.id) {
                         let textures = s.images.iter().map(|i| {
-                            Some(PartTexture {
-                                image: scene.1.get(&i.path)?.clone(),
-                                region: i.region.map(|[x, y, w, h]| {
-                                    bevy::math::URect::new(
-                                        x,
-                                        y,
-                                        x.saturating_add(w),
-                                        y.saturating_add(h),
-                                    )
-                                }),
-                            })
+                            let image = scene.1.get(&i.path)?.clone();
+                            Some(PartTexture::in_region(image, i.region))
                         });
                         commands.entity(e).insert(PartTextures(textures.collect()));
                     }

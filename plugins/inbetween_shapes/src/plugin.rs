@@ -66,6 +66,16 @@ impl PartTexture {
         }
     }
 
+    /// `region` (`x, y, width, height` in texels, as a document stores it) of `image`, or the
+    /// whole of it.
+    pub fn in_region(image: Handle<Image>, region: Option<[u32; 4]>) -> Self {
+        Self {
+            image,
+            region: region
+                .map(|[x, y, w, h]| URect::new(x, y, x.saturating_add(w), y.saturating_add(h))),
+        }
+    }
+
     /// The material's region uniform: `(x, y, width, height)`, zeros for the whole texture.
     fn region_uniform(&self) -> Vec4 {
         self.region.map_or(Vec4::ZERO, |r| {
