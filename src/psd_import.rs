@@ -229,6 +229,14 @@ pub fn import_psd(world: &mut World, path: &Path) -> Result<usize, String> {
     // Canvas pixels (y down) to page units (y up, the canvas centred).
     let to_page = |x: f32, y: f32| Vec2::new(x - cw * 0.5, ch * 0.5 - y);
     let mut taken = Vec::new();
+    // Above every shape already there, as imported images are.
+    let top = {
+        let mut q = world.query_filtered::<&GlobalTransform, With<ShapeId>>();
+        q.iter(world)
+            .map(|g| g.translation().z)
+            .filter(|z| z.is_finite())
+            .fold(0.0f32, f32::max)
+    };
     // Layers: world centre, world depth (their index, bottom first), image file.
     struct Placed {
         id: u64,
@@ -284,7 +292,7 @@ pub fn import_psd(world: &mut World, path: &Path) -> Result<usize, String> {
             }],
             ..ShapeRecord::default()
         };
-        let z = (i + 1) as f32;
+        let z = top + (i + 1) as f32;
         placed.push(Placed {
             id,
             centre,

@@ -35,7 +35,14 @@ fn new_dialog(start: Option<&PathBuf>, request: &FileDialogRequest) -> FileDialo
         _ => FileDialog::new()
             .add_file_filter_extensions("Inbetween documents", vec!["ron"])
             .default_file_filter("Inbetween documents")
-            .default_file_name("untitled.inb.ron"),
+            .default_file_name(
+                start
+                    .and_then(|p| p.file_name())
+                    .map_or("untitled.inb.ron".into(), |n| {
+                        n.to_string_lossy().into_owned()
+                    })
+                    .as_str(),
+            ),
     };
     if let Some(dir) = start.and_then(|p| p.parent()) {
         dialog = dialog.initial_directory(dir.to_path_buf());

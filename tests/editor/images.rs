@@ -352,6 +352,8 @@ fn a_psd_becomes_a_part_per_layer_in_place_stacked_and_grouped() {
     )
     .expect("written");
     let mut editor = Editor::new();
+    // A shape already there: the layers come in above it.
+    let below = editor.draw_rectangle(Vec2::new(-40.0, -40.0), Vec2::new(40.0, 40.0));
     let window = editor.window();
     editor.send(FileDragAndDrop::DroppedFile {
         window,
@@ -388,6 +390,10 @@ fn a_psd_becomes_a_part_per_layer_in_place_stacked_and_grouped() {
     assert!(
         z(&body) < z(&ghost) && z(&ghost) < z(&hand),
         "stacked bottom to top"
+    );
+    assert!(
+        z(&body) > editor.global(below.id).translation().z,
+        "above the shapes already there"
     );
     // The hidden layer is a part that starts hidden: opacity 0.
     let opacity = |id| {
