@@ -76,7 +76,11 @@ pub fn document_file(world: &mut World) -> inbetween_scene::SceneFile {
             .map(|o| o.0)
             .unwrap_or_default(),
     };
-    inbetween_scene::collect_scene(world, &collect)
+    let mut file = inbetween_scene::collect_scene(world, &collect);
+    if let Some(clips) = world.get_resource::<crate::document::DocumentClips>() {
+        clips.put_into(&mut file);
+    }
+    file
 }
 
 /// The document as the text of a `*.inb.ron` file.
@@ -117,6 +121,7 @@ pub fn replace_document(world: &mut World, file: &inbetween_scene::SceneFile) {
     if let Some(mut onion) = world.get_resource_mut::<crate::document::OnionSkins>() {
         onion.0 = file.onion;
     }
+    world.insert_resource(crate::document::DocumentClips::of(file));
     world.resource_mut::<History>().reset();
     world.resource_mut::<Selection>().clear();
     // Another document starts at its first frame.

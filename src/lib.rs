@@ -99,6 +99,7 @@ impl Plugin for EditorPlugin {
         ));
         app.insert_resource(ClearColor(CANVAS_BACKGROUND))
             .init_resource::<document::DocumentSettings>()
+            .init_resource::<document::DocumentClips>()
             .init_resource::<document::ShapeIndex>()
             .init_resource::<history::History>()
             .init_resource::<selection::Selection>()

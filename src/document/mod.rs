@@ -35,6 +35,41 @@ pub const MAX_DEPTH: usize = 4096;
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Deref, DerefMut)]
 pub struct OnionSkins(pub inbetween_scene::schema::OnionRecord);
 
+/// The document's clips as the file holds them, besides the first clip's length and tracks
+/// (the timeline's, in the world): its name, loop flag and events, the other clips, the event
+/// defaults and the mixes. Kept as records so a save writes back what it opened.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct DocumentClips {
+    /// The first clip's name, loop flag and events.
+    pub first: inbetween_scene::schema::ClipHead,
+    /// The clips after it.
+    pub rest: Vec<inbetween_scene::schema::ClipRecord>,
+    /// Default payloads per event name.
+    pub events: Vec<inbetween_scene::schema::EventRecord>,
+    /// Cross-fade lengths.
+    pub mix: inbetween_scene::schema::MixTable,
+}
+
+impl DocumentClips {
+    /// The clip records of `file`.
+    pub fn of(file: &inbetween_scene::SceneFile) -> Self {
+        DocumentClips {
+            first: file.clip.clone(),
+            rest: file.clips.clone(),
+            events: file.events.clone(),
+            mix: file.mix.clone(),
+        }
+    }
+
+    /// Puts these records into `file`.
+    pub fn put_into(&self, file: &mut inbetween_scene::SceneFile) {
+        file.clip = self.first.clone();
+        file.clips = self.rest.clone();
+        file.events = self.events.clone();
+        file.mix = self.mix.clone();
+    }
+}
+
 /// The default page colour, as sRGB: `Color::WHITE` is linear and comes back from `to_srgba` as
 /// 0.99999994, which a save would write as a colour of its own.
 pub const PAGE_WHITE: Color = Color::srgb(1.0, 1.0, 1.0);

@@ -519,3 +519,53 @@ fn the_page_colour_is_saved_opened_and_undone() {
     );
     assert_eq!(page_colour(&mut editor), grey);
 }
+
+#[test]
+fn a_document_with_several_clips_keeps_them_through_an_edit_and_a_save() {
+    let mut editor = Editor::new();
+    sketch(&mut editor);
+    let path = fresh_dir("clips").join("clips.inb.ron");
+    save_as(&mut editor, &path);
+    // The same document with a named first clip, a second clip, an event default and a mix, as
+    // a game's character has them.
+    let mut file = inbetween_scene::read_file(&path).expect("reads");
+    let id = file.shapes[0].id;
+    file.clip.name = "idle".into();
+    file.clip
+        .events
+        .push(inbetween_scene::EventKey::new(6, "step"));
+    file.clips.push(inbetween_scene::ClipRecord {
+        name: "wave".into(),
+        frames: 12,
+        looping: false,
+        tracks: vec![inbetween_scene::TrackRecord::keyed(
+            inbetween_scene::Channel::Rotation,
+            id,
+            inbetween_scene::KeyList::Scalar(vec![inbetween_scene::Key::linear(0, 1.0)]),
+        )],
+        events: Vec::new(),
+    });
+    file.events.push(inbetween_scene::EventRecord {
+        name: "step".into(),
+        int: 2,
+        ..Default::default()
+    });
+    file.mix.default = 0.25;
+    std::fs::write(&path, inbetween_scene::to_ron_string(&file)).expect("writes");
+
+    act(&mut editor, EditorAction::OpenPath(path.clone()));
+    assert!(flow(&editor).error.is_none(), "{:?}", flow(&editor).error);
+    // An edit of the open clip, then a save: the other clips, events and mixes are kept.
+    sketch(&mut editor);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyS);
+    let saved = inbetween_scene::read_file(&path).expect("reads back");
+    assert_eq!(
+        saved.shapes.len(),
+        file.shapes.len() + 2,
+        "the edit was saved"
+    );
+    assert_eq!(
+        (&saved.clip, &saved.clips, &saved.events, &saved.mix),
+        (&file.clip, &file.clips, &file.events, &file.mix)
+    );
+}

@@ -129,6 +129,21 @@ pub trait ChannelSpec: 'static {
     /// The value of a shape that has no track of this channel (empty: the shape's own value,
     /// as for the built-in channels, whose values the shape record holds).
     const DEFAULT: &'static [f32] = &[];
+    /// How two values of it mix in a cross-fade.
+    const BLEND: Blend = Blend::Linear;
+}
+
+/// How a cross-fade mixes two values of a channel, `a` to `b` by weight `w` in `0..=1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Blend {
+    /// Each number `a + (b - a) w`.
+    Linear,
+    /// An angle in radians, by the shortest arc: `a + wrap(b - a) w`, `wrap` into `(-pi, pi]`.
+    Angle,
+    /// An sRGBA colour, mixed in linear light (the alpha linearly).
+    Colour,
+    /// A held value (which image, draw order): `a` below the switch weight, `b` from it on.
+    Step,
 }
 
 /// A channel's [`ChannelSpec`] as a value, what the registry holds.
@@ -152,6 +167,8 @@ pub struct ChannelInfo {
     pub unit: &'static str,
     /// See [`ChannelSpec::DEFAULT`].
     pub default: &'static [f32],
+    /// See [`ChannelSpec::BLEND`].
+    pub blend: Blend,
 }
 
 impl ChannelInfo {
@@ -170,6 +187,7 @@ impl ChannelInfo {
             display_scale: S::DISPLAY_SCALE,
             unit: S::UNIT,
             default: S::DEFAULT,
+            blend: S::BLEND,
         }
     }
 
@@ -211,6 +229,7 @@ pub struct RotationSpec;
 impl ChannelSpec for RotationSpec {
     const CHANNEL: Channel = Channel::Rotation;
     const KIND: ValueKind = ValueKind::Scalar;
+    const BLEND: Blend = Blend::Angle;
     const LABEL: &'static str = "Rotation";
     const COLOURS: &'static [[u8; 3]] = &[[90, 160, 250]];
     const DISPLAY_SCALE: f64 = 180.0 / std::f64::consts::PI;
@@ -253,6 +272,7 @@ pub struct FillSpec;
 impl ChannelSpec for FillSpec {
     const CHANNEL: Channel = Channel::Fill;
     const KIND: ValueKind = ValueKind::Colour;
+    const BLEND: Blend = Blend::Colour;
     const LABEL: &'static str = "Fill";
     const COMPONENTS: &'static [&'static str] = &["r", "g", "b", "a"];
     const COLOURS: &'static [[u8; 3]] = &[

@@ -74,7 +74,7 @@ pub mod value;
 
 pub use arclen::{ArcLengthTable, ConstantSpeed, PathParam};
 pub use bezier::{CubicBez, CubicPoly, LineBez, Nearest, ParamCurve, QuadBez, de_casteljau};
-pub use channel::{Channel, ChannelClash, ChannelInfo, ChannelSpec, ValueKind};
+pub use channel::{Blend, Channel, ChannelClash, ChannelInfo, ChannelSpec, ValueKind};
 pub use error::CurveError;
 pub use graph_curve::{Handle, HandleKind, KeySides, Side};
 pub use hermite::Hermite;

@@ -9,7 +9,7 @@ use ron::ser::PrettyConfig;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::schema::{FORMAT, FORMAT_WITHOUT_IMAGES, SceneFile};
+use crate::schema::{FORMAT, FORMATS_OF_THIS_SCHEMA, SceneFile};
 use crate::validate::Problem;
 use crate::{messages, migrate, ron_reader, ron_writer};
 
@@ -210,7 +210,9 @@ pub fn parse_with(text: &str, limits: &Limits) -> Result<SceneFile, SceneError> 
     doc.validate_with(limits).map_err(|mut problems| {
         messages::echo_as_written(text, &mut problems);
         for p in &mut problems {
-            p.at = crate::locate::locate(text, &p.place);
+            if p.clip.is_none() {
+                p.at = crate::locate::locate(text, &p.place);
+            }
         }
         SceneError::Invalid(problems)
     })?;
@@ -258,7 +260,7 @@ pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, Scene
             }
         }
         Err(error) => match probe_format(text, &options) {
-            Some(found) if found != FORMAT && found != FORMAT_WITHOUT_IMAGES => {
+            Some(found) if !FORMATS_OF_THIS_SCHEMA.contains(&found) => {
                 migrate::from_format(found, text, &options)
             }
             _ => Err(SceneError::from_ron(error, text)),
@@ -266,10 +268,10 @@ pub fn parse_unvalidated(text: &str, limits: &Limits) -> Result<SceneFile, Scene
     }
 }
 
-/// True for a document read in one of the current formats (2, or 3 with image parts, one
-/// schema), which it numbers [`FORMAT`], as every document in memory is.
+/// True for a document read in one of the current formats (2; 3 with image parts; 4 with
+/// clips: one schema), which it numbers [`FORMAT`], as every document in memory is.
 fn current(doc: &mut SceneFile) -> bool {
-    let current = doc.format == FORMAT || doc.format == FORMAT_WITHOUT_IMAGES;
+    let current = FORMATS_OF_THIS_SCHEMA.contains(&doc.format);
     if current {
         doc.format = FORMAT;
     }

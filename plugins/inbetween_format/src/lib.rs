@@ -45,6 +45,7 @@
 //! assert_eq!(parse(&to_ron_string(&doc)).unwrap(), doc);
 //! ```
 
+pub mod clips;
 pub mod file;
 mod locate;
 mod messages;

@@ -54,7 +54,7 @@ pub(crate) fn from_format(
                 .from_str(text)
                 .map_err(|e| SceneError::from_ron(e, text))?,
         ),
-        2 | FORMAT => Versioned::V2(
+        2..=FORMAT => Versioned::V2(
             options
                 .from_str(text)
                 .map_err(|e| SceneError::from_ron(e, text))?,
@@ -376,7 +376,7 @@ pub mod v1 {
                 shapes: self.shapes,
                 tracks: self.tracks.into_iter().map(TrackRecord::upgrade).collect(),
                 ik: self.ik,
-                onion: schema::OnionRecord::default(),
+                ..schema::SceneFile::default()
             }
         }
     }
@@ -389,6 +389,7 @@ pub mod v1 {
         }
         // Onion-skin settings and path continuity arrived with format 2 as well.
         doc.onion == schema::OnionRecord::default()
+            && !doc.has_clips()
             && doc.tracks.iter().all(|t| match t {
                 schema::TrackRecord::Translation {
                     keys, continuity, ..

@@ -90,6 +90,10 @@ pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
     let mut tracks = None;
     let mut ik = None;
     let mut onion = None;
+    let mut clip = None;
+    let mut clips = None;
+    let mut events = None;
+    let mut mix = None;
     let mut fields = Items::new(&mut r, b')');
     while fields.more()? {
         let r = &mut *fields.reader;
@@ -104,6 +108,10 @@ pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
             "tracks" => once(&mut tracks, r.list(Reader::track)?)?,
             "ik" => once(&mut ik, r.list(|r| Deserialize::deserialize(r))?)?,
             "onion" => once(&mut onion, Deserialize::deserialize(&mut *r)?)?,
+            "clip" => once(&mut clip, Deserialize::deserialize(&mut *r)?)?,
+            "clips" => once(&mut clips, Deserialize::deserialize(&mut *r)?)?,
+            "events" => once(&mut events, Deserialize::deserialize(&mut *r)?)?,
+            "mix" => once(&mut mix, Deserialize::deserialize(&mut *r)?)?,
             _ => return bail("unknown field"),
         }
     }
@@ -120,6 +128,10 @@ pub fn document(text: &str, max_depth: usize) -> Result<SceneFile> {
         tracks: tracks.unwrap_or_default(),
         ik: ik.unwrap_or_default(),
         onion: onion.unwrap_or_default(),
+        clip: clip.unwrap_or_default(),
+        clips: clips.unwrap_or_default(),
+        events: events.unwrap_or_default(),
+        mix: mix.unwrap_or_default(),
     })
 }
 

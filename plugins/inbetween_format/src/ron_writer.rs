@@ -69,12 +69,21 @@ fn document_in(doc: &SceneFile, room: f64) -> Result<String> {
         tracks,
         ik,
         onion,
+        clip,
+        clips,
+        events,
+        mix,
     } = doc;
     let bytes = 64
         + ONION_BYTES
         + shapes.len() * SHAPE_BYTES
         + tracks.iter().map(track_bytes).sum::<usize>()
-        + ik.len() * IK_BYTES;
+        + ik.len() * IK_BYTES
+        + clips
+            .iter()
+            .flat_map(|c| &c.tracks)
+            .map(track_bytes)
+            .sum::<usize>();
     // Zeroed by the allocator (fresh pages from the system for a large document), so only the
     // pages the text reaches are ever touched.
     let mut buf = vec![0u8; (bytes as f64 * room) as usize];
@@ -96,6 +105,19 @@ fn document_in(doc: &SceneFile, room: f64) -> Result<String> {
     w.list_field("ik", ik, |_| IK_BYTES, |w, c| c.serialize(w))?;
     if !onion.is_default() {
         w.field("onion", onion)?;
+    }
+    if !clip.is_default() {
+        w.field("clip", clip)?;
+    }
+    if !clips.is_empty() {
+        // Through serde, as `ron` writes them (a clip's tracks are not the hot path).
+        w.field("clips", clips)?;
+    }
+    if !events.is_empty() {
+        w.field("events", events)?;
+    }
+    if !mix.is_default() {
+        w.field("mix", mix)?;
     }
     w.out.push_str(",\n");
     w.end_indent();

@@ -29,6 +29,7 @@ pub use inbetween_curves::{
 };
 use serde::{Deserialize, Serialize};
 
+pub use crate::clips::*;
 use crate::whole::{self, Whole};
 
 /// The newest format number this build reads and writes, the number of every document in memory.
@@ -37,10 +38,18 @@ use crate::whole::{self, Whole};
 /// is written with the lowest number that holds it ([`SceneFile::written_format`]), so documents
 /// without image parts keep their format-2 bytes and a build from before image parts refuses a
 /// document with them as newer, by name, instead of stumbling on an unknown field.
-pub const FORMAT: u32 = 3;
+/// Format 4 added clips, events and mixes ([`crate::clips`]), written likewise only by documents
+/// that use them.
+pub const FORMAT: u32 = 4;
 
-/// The format documents without image parts are written in.
+/// The format documents with image parts but one plain clip are written in.
+pub const FORMAT_WITHOUT_CLIPS: u32 = 3;
+
+/// The format documents without image parts or clips are written in.
 pub const FORMAT_WITHOUT_IMAGES: u32 = 2;
+
+/// The formats read with today's schema (each a superset of the one before).
+pub const FORMATS_OF_THIS_SCHEMA: core::ops::RangeInclusive<u32> = FORMAT_WITHOUT_IMAGES..=FORMAT;
 
 /// The frame rates a document may have: whole frames per second in `1..=240`, the range of
 /// `inbetween_keyframes::KeyframeClock` (the runtime checks that the two agree at compile time).
@@ -79,6 +88,19 @@ pub struct SceneFile {
     /// from [`OnionRecord::default`], so documents that never touched them keep their bytes.
     #[serde(default, skip_serializing_if = "OnionRecord::is_default")]
     pub onion: OnionRecord,
+    /// The first clip's name, loop flag and events (its length and tracks are `frames` and
+    /// `tracks`); written only when not `main`, looping, without events.
+    #[serde(default, skip_serializing_if = "ClipHead::is_default")]
+    pub clip: ClipHead,
+    /// The clips after the first.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub clips: Vec<ClipRecord>,
+    /// Default payloads per event name.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<EventRecord>,
+    /// How long cross-fades between clips last.
+    #[serde(default, skip_serializing_if = "MixTable::is_default")]
+    pub mix: MixTable,
 }
 
 /// The page colour of a document that sets none: opaque white.
@@ -105,6 +127,10 @@ impl Default for SceneFile {
             tracks: Vec::new(),
             ik: Vec::new(),
             onion: OnionRecord::default(),
+            clip: ClipHead::default(),
+            clips: Vec::new(),
+            events: Vec::new(),
+            mix: MixTable::default(),
         }
     }
 }
@@ -115,7 +141,11 @@ impl SceneFile {
     /// relative order.
     /// Also drops all-zero translation handles and all-default continuities (the same as none).
     pub fn canonicalize(&mut self) {
-        for track in &mut self.tracks {
+        let every_track = self
+            .tracks
+            .iter_mut()
+            .chain(self.clips.iter_mut().flat_map(|c| c.tracks.iter_mut()));
+        for track in every_track {
             if let TrackRecord::Translation {
                 handles,
                 continuity,
@@ -132,6 +162,9 @@ impl SceneFile {
         }
         self.shapes.sort_by_key(|s| s.id);
         self.tracks.sort_by_key(|t| (t.shape(), t.channel()));
+        for clip in &mut self.clips {
+            clip.tracks.sort_by_key(|t| (t.shape(), t.channel()));
+        }
         self.ik.sort_by_key(|c| (c.root, c.effector, c.target));
     }
 
@@ -220,10 +253,13 @@ impl ImageRecord {
 }
 
 impl SceneFile {
-    /// The format number a file of this document says: 3 when a shape has images, else 2.
+    /// The format number a file of this document says: 4 when it has clips, events or mixes
+    /// ([`SceneFile::has_clips`]), else 3 when a shape has images, else 2.
     pub fn written_format(&self) -> u32 {
-        if self.shapes.iter().any(|s| !s.images.is_empty()) {
+        if self.has_clips() {
             FORMAT
+        } else if self.shapes.iter().any(|s| !s.images.is_empty()) {
+            FORMAT_WITHOUT_CLIPS
         } else {
             FORMAT_WITHOUT_IMAGES
         }

@@ -32,7 +32,7 @@
 //! Linear in the size of the document (hash maps keyed by id, one walk per parent chain with
 //! memoised depths), so hostile files fail fast.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::fmt;
 
 /// Most iterations an IK chain may ask for per frame.
@@ -69,6 +69,12 @@ pub enum Place {
     },
     /// The IK chain with this index in `ik`.
     Ik(usize),
+    /// A clip (its name, length, events): 0 the first clip, `i` the clip `clips[i - 1]`.
+    Clip(usize),
+    /// The event default with this index in `events`.
+    Event(usize),
+    /// The mix table (its default, or the pair with this index in `mix.pairs`).
+    Mix(Option<usize>),
 }
 
 /// A part of a track smaller than a key, for [`Place::Track`].
@@ -111,6 +117,10 @@ impl fmt::Display for Place {
                 }
             }
             Place::Ik(index) => write!(f, "IK chain {index}"),
+            Place::Clip(index) => write!(f, "clip {index}"),
+            Place::Event(index) => write!(f, "event default {index}"),
+            Place::Mix(None) => write!(f, "mix default"),
+            Place::Mix(Some(index)) => write!(f, "mix {index}"),
         }
     }
 }
@@ -333,12 +343,35 @@ pub enum ProblemKind {
         /// The effector.
         effector: u64,
     },
+    /// A clip's or an event's name is unusable.
+    #[error("{what} {name:?} {why}")]
+    Name {
+        /// `"clip name"`, `"event name"`.
+        what: &'static str,
+        /// The name as read.
+        name: String,
+        /// What is wrong with it.
+        why: &'static str,
+    },
+    /// A mix names a clip the document does not have.
+    #[error("{role} clip {name:?} does not exist")]
+    MissingClip {
+        /// `"from"` or `"to"`.
+        role: &'static str,
+        /// The name.
+        name: String,
+    },
     /// An IK chain's target is one of its own joints.
     #[error("target {target} is part of the chain")]
     TargetInChain {
         /// The target.
         target: u64,
     },
+}
+
+fn in_clip(clip: &Option<usize>) -> String {
+    clip.map(|i| format!("clip {}, ", i + 1))
+        .unwrap_or_default()
 }
 
 fn format_components(bad: &[(char, Number)]) -> String {
@@ -379,10 +412,13 @@ impl ProblemKind {
 
 /// One thing wrong with a document: where, and what.
 #[derive(Clone, Debug, PartialEq, Error)]
-#[error("{place}: {kind}")]
+#[error("{}{place}: {kind}", in_clip(.clip))]
 pub struct Problem {
     /// Where.
     pub place: Place,
+    /// The clip whose track it is, when it is one of `clips[i]`'s tracks (a [`Place::Track`]
+    /// then indexes that clip's `tracks`); `None` for the first clip's and for the rest.
+    pub clip: Option<usize>,
     /// What.
     pub kind: ProblemKind,
     /// Where in the text, `(line, column)`, when [`crate::parse`] could find it (a track or a
@@ -510,6 +546,7 @@ impl Validator<'_> {
     fn push(&mut self, place: Place, kind: ProblemKind) {
         self.problems.push(Problem {
             place,
+            clip: None,
             kind,
             at: None,
         });
@@ -646,9 +683,125 @@ impl Validator<'_> {
             self.shape(s);
         }
         let parents = self.hierarchy(doc, &index);
-        self.tracks(doc, &index);
+        self.tracks(&doc.tracks, &index);
         self.ik(doc, &index, &parents);
         self.onion(&doc.onion);
+        self.clips(doc, &index);
+    }
+
+    /// The clips: names (not empty, unique), lengths, tracks and events; the event defaults;
+    /// the mix table (finite, not negative, naming clips that exist).
+    fn clips(&mut self, doc: &SceneFile, index: &HashMap<u64, usize>) {
+        let views = doc.clip_views();
+        let total: usize = doc.clips.iter().map(|c| c.tracks.len()).sum();
+        if !self.count(
+            Place::Document,
+            "clips",
+            doc.clips.len(),
+            self.limits.max_tracks,
+        ) || !self.count(
+            Place::Document,
+            "clip tracks",
+            total,
+            self.limits.max_tracks,
+        ) {
+            return;
+        }
+        let mut names = HashSet::with_capacity(views.len());
+        for (i, clip) in views.iter().enumerate() {
+            let place = Place::Clip(i);
+            self.name(place, "clip name", clip.name);
+            if !names.insert(clip.name) {
+                self.name_problem(place, "clip name", clip.name, "is used by another clip");
+            }
+            if i > 0 && !(1..=self.limits.max_frames).contains(&clip.frames) {
+                let rule = crate::whole::rule(&format!("1 to {}", self.limits.max_frames));
+                self.out_of_range(place, "frames", clip.frames, rule);
+            }
+            for event in clip.events {
+                self.event(place, event);
+            }
+        }
+        for (i, clip) in doc.clips.iter().enumerate() {
+            let first = self.problems.len();
+            self.tracks(&clip.tracks, index);
+            for p in &mut self.problems[first..] {
+                p.clip = Some(i);
+            }
+        }
+        let mut defaults = HashSet::with_capacity(doc.events.len());
+        for (i, event) in doc.events.iter().enumerate() {
+            let place = Place::Event(i);
+            self.name(place, "event name", &event.name);
+            if !defaults.insert(event.name.as_str()) {
+                self.name_problem(place, "event name", &event.name, "has a second default");
+            }
+            self.num(&place, "float", event.float);
+            self.string(place, "string", &event.string);
+        }
+        self.seconds(Place::Mix(None), doc.mix.default);
+        let mut pairs = HashSet::with_capacity(doc.mix.pairs.len());
+        for (i, mix) in doc.mix.pairs.iter().enumerate() {
+            let place = Place::Mix(Some(i));
+            self.seconds(place, mix.seconds);
+            for (role, name) in [("from", &mix.from), ("to", &mix.to)] {
+                if !names.contains(name.as_str()) {
+                    let name = name.clone();
+                    self.push(place, ProblemKind::MissingClip { role, name });
+                }
+            }
+            if !pairs.insert((mix.from.as_str(), mix.to.as_str())) {
+                let why = "has a second mix to the same clip";
+                self.name_problem(place, "from clip", &mix.from, why);
+            }
+        }
+    }
+
+    fn name_problem(&mut self, place: Place, what: &'static str, name: &str, why: &'static str) {
+        let name = name.to_owned();
+        self.push(place, ProblemKind::Name { what, name, why });
+    }
+
+    /// A clip's or an event's name: not empty, not too long, no control characters.
+    fn name(&mut self, place: Place, what: &'static str, name: &str) {
+        if name.trim().is_empty() {
+            self.name_problem(place, what, name, "is empty");
+        } else if name.len() > MAX_NAME_BYTES {
+            let (len, limit) = (name.len(), MAX_NAME_BYTES);
+            self.push(place, ProblemKind::TooLong { what, len, limit });
+        } else if name.chars().any(char::is_control) {
+            self.name_problem(place, what, name, "has a control character");
+        }
+    }
+
+    fn string(&mut self, place: Place, what: &'static str, text: &str) {
+        if text.len() > MAX_EVENT_STRING_BYTES {
+            let (len, limit) = (text.len(), MAX_EVENT_STRING_BYTES);
+            self.push(place, ProblemKind::TooLong { what, len, limit });
+        }
+    }
+
+    /// An event key: its name and payload.
+    fn event(&mut self, place: Place, event: &EventKey) {
+        self.name(place, "event name", &event.name);
+        if let Some(x) = event.float {
+            self.num(&place, "event float", x);
+        }
+        if let Some(text) = &event.string {
+            self.string(place, "event string", text);
+        }
+        if event.frame > self.limits.max_frames {
+            let rule = crate::whole::rule(&format!("0 to {}", self.limits.max_frames));
+            self.out_of_range(place, "event frame", event.frame, rule);
+        }
+    }
+
+    /// A mix's length: finite and not negative.
+    fn seconds(&mut self, place: Place, seconds: f32) {
+        self.num(&place, "mix seconds", seconds);
+        if seconds.is_finite() && seconds < 0.0 {
+            self.out_of_range(place, "mix seconds", seconds, "must not be negative");
+        }
     }
 
     /// The onion-skin settings: ghost counts in `0..=10`, a step in `1..=10`, tints in `0..=1`.
@@ -1035,14 +1188,12 @@ impl Validator<'_> {
         }
     }
 
-    fn tracks(&mut self, doc: &SceneFile, index: &HashMap<u64, usize>) {
+    fn tracks(&mut self, tracks: &[TrackRecord], index: &HashMap<u64, usize>) {
         // What a track holds is checked on two threads for long documents (keys are most of
         // the work); the problems are then listed in track order as one pass would.
-        let mut content = content_problems(self.limits, &doc.tracks)
-            .into_iter()
-            .peekable();
-        let mut seen: HashMap<(u64, Channel), usize> = HashMap::with_capacity(doc.tracks.len());
-        for (i, track) in doc.tracks.iter().enumerate() {
+        let mut content = content_problems(self.limits, tracks).into_iter().peekable();
+        let mut seen: HashMap<(u64, Channel), usize> = HashMap::with_capacity(tracks.len());
+        for (i, track) in tracks.iter().enumerate() {
             let (shape, channel) = (track.shape(), track.channel());
             let place = Place::Track {
                 index: i,

@@ -128,6 +128,11 @@ pub(crate) fn frames<'de, D: Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
     Whole::new("frames", range::FRAMES).deserialize(d)
 }
 
+/// An event key's `frame`.
+pub(crate) fn frame<'de, D: Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
+    Whole::new("frame", range::KEY_FRAME).deserialize(d)
+}
+
 /// A shape's `id`.
 pub(crate) fn id<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
     Whole::new("id", range::ID).deserialize(d)

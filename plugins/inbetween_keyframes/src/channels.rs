@@ -559,6 +559,15 @@ impl ChannelTrack for TranslationTrack {
     fn current(entity: &EntityRef) -> Option<PathKey> {
         transform_of(entity).map(|t| PathKey::at(t.translation.truncate()))
     }
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: PathKey) {
+        if let Some(mut t) = entity.get_mut::<Transform>() {
+            let p = value.position;
+            if t.translation.x != p.x || t.translation.y != p.y {
+                t.translation.x = p.x;
+                t.translation.y = p.y;
+            }
+        }
+    }
     fn sample_component(&self, component: usize, frame: f32) -> Option<f32> {
         self.sample(frame)
             .map(|p| crate::TrackValue::component(&p, component))
@@ -589,6 +598,14 @@ impl ChannelTrack for RotationTrack {
     fn current(entity: &EntityRef) -> Option<f32> {
         transform_of(entity).map(|t| t.rotation.to_euler(bevy_math::EulerRot::ZYX).0)
     }
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, angle: f32) {
+        if let Some(mut t) = entity.get_mut::<Transform>() {
+            let q = bevy::math::Quat::from_rotation_z(angle);
+            if t.rotation != q {
+                t.rotation = q;
+            }
+        }
+    }
 }
 
 impl ChannelTrack for ScaleTrack {
@@ -602,6 +619,14 @@ impl ChannelTrack for ScaleTrack {
     }
     fn current(entity: &EntityRef) -> Option<Vec2> {
         transform_of(entity).map(|t| t.scale.truncate())
+    }
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, s: Vec2) {
+        if let Some(mut t) = entity.get_mut::<Transform>()
+            && t.scale.truncate() != s
+        {
+            t.scale.x = s.x;
+            t.scale.y = s.y;
+        }
     }
 }
 
@@ -620,6 +645,10 @@ impl ChannelTrack for VerticesTrack {
             inbetween_shapes::Shape::Quad { vertices } => Some(*vertices),
             inbetween_shapes::Shape::Ellipse { .. } => None,
         }
+    }
+    #[cfg(feature = "shapes")]
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: Self::Value) {
+        crate::registry::write_sampled::<Self>(entity, value);
     }
     #[cfg(feature = "shapes")]
     fn install(app: &mut App) {
@@ -657,6 +686,10 @@ impl ChannelTrack for FillTrack {
     fn current(entity: &EntityRef) -> Option<Srgba> {
         let c = entity.get::<inbetween_shapes::Fill>()?.0.to_srgba();
         Some(Srgba::new(c.red, c.green, c.blue, c.alpha))
+    }
+    #[cfg(feature = "shapes")]
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: Self::Value) {
+        crate::registry::write_sampled::<Self>(entity, value);
     }
     #[cfg(feature = "shapes")]
     fn install(app: &mut App) {

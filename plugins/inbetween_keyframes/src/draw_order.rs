@@ -17,6 +17,7 @@ pub struct DrawOrderSpec;
 
 impl ChannelSpec for DrawOrderSpec {
     const CHANNEL: Channel = Channel::new(7, "DrawOrder");
+    const BLEND: inbetween_curves::Blend = inbetween_curves::Blend::Step;
     const KIND: ValueKind = ValueKind::Scalar;
     const RANGE: Option<[f32; 2]> = Some([-1.0e6, 1.0e6]);
     const LABEL: &'static str = "Draw order";
@@ -43,6 +44,9 @@ impl ChannelTrack for DrawOrderTrack {
     }
     fn current(entity: &EntityRef) -> Option<f32> {
         entity.get::<Transform>().map(|t| t.translation.z)
+    }
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: Self::Value) {
+        crate::registry::write_sampled::<Self>(entity, value);
     }
     fn install(app: &mut App) {
         crate::registry::add_sampler::<Self>(app);

@@ -20,6 +20,7 @@ pub struct ImageSpec;
 
 impl ChannelSpec for ImageSpec {
     const CHANNEL: Channel = Channel::new(6, "Image");
+    const BLEND: inbetween_curves::Blend = inbetween_curves::Blend::Step;
     const KIND: ValueKind = ValueKind::Scalar;
     const RANGE: Option<[f32; 2]> = Some([0.0, 65_535.0]);
     const LABEL: &'static str = "Image";
@@ -63,6 +64,10 @@ impl ChannelTrack for ImageTrack {
                 .get::<inbetween_shapes::ShownImage>()
                 .map_or(0.0, |s| s.0 as f32),
         )
+    }
+    #[cfg(feature = "shapes")]
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: Self::Value) {
+        crate::registry::write_sampled::<Self>(entity, value);
     }
     #[cfg(feature = "shapes")]
     fn install(app: &mut App) {

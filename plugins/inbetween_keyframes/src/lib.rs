@@ -81,6 +81,7 @@ pub mod draw_order;
 pub mod error;
 pub mod image_swap;
 pub mod opacity;
+pub mod player;
 pub mod registry;
 pub mod track;
 pub mod track_set;
@@ -136,6 +137,9 @@ pub enum KeyframeSystems {
     /// `ShapesSystems::Sync`: tracks write local `Transform`s (and shapes' vertices and fills). The systems
     /// iterate on one thread.
     Sample,
+    /// Runs in `PostUpdate` after `Sample`, in the same sets: every [`player::ClipPlayer`]
+    /// advances, fires its events and writes its blended pose over what `Sample` wrote.
+    Play,
 }
 
 /// Which Bevy clock drives playback.
@@ -191,7 +195,11 @@ impl Plugin for KeyframePlugin {
             .register_type::<KeyframeSettings>()
             .configure_sets(
                 PostUpdate,
-                (KeyframeSystems::Advance, KeyframeSystems::Sample)
+                (
+                    KeyframeSystems::Advance,
+                    KeyframeSystems::Sample,
+                    KeyframeSystems::Play,
+                )
                     .chain()
                     // Bevy's animation set, so IK (and anything else posing joints) orders itself
                     // after sampling without depending on this crate.
@@ -207,11 +215,12 @@ impl Plugin for KeyframePlugin {
             .add_systems(
                 PostUpdate,
                 sample_transforms.in_set(KeyframeSystems::Sample),
-            );
+            )
+            .add_systems(PostUpdate, player::play_clips.in_set(KeyframeSystems::Play));
         #[cfg(feature = "shapes")]
         app.configure_sets(
             PostUpdate,
-            KeyframeSystems::Sample.before(inbetween_shapes::ShapesSystems::Sync),
+            KeyframeSystems::Play.before(inbetween_shapes::ShapesSystems::Sync),
         );
         // Every registered channel's reflection, edit reports and sampling (translation,
         // rotation and scale are sampled together above).

@@ -66,6 +66,10 @@ impl ChannelTrack for OpacityTrack {
         )
     }
     #[cfg(feature = "shapes")]
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: Self::Value) {
+        crate::registry::write_sampled::<Self>(entity, value);
+    }
+    #[cfg(feature = "shapes")]
     fn install(app: &mut App) {
         crate::registry::add_sampler::<Self>(app);
     }

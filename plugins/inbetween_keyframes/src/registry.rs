@@ -35,6 +35,8 @@ pub struct ChannelEntry {
     pub last_changed: fn(&EntityRef) -> Option<Tick>,
     /// Registers the component's type and adds what plays it.
     pub install: fn(&mut App),
+    /// Shows a value, as numbers, on an entity ([`ChannelTrack::write`]).
+    pub write: fn(&mut EntityWorldMut, &[f32]),
 }
 
 impl ChannelEntry {
@@ -53,6 +55,13 @@ impl ChannelEntry {
             current: |e| C::current(e).map(|v| crate::TrackValue::components(&v)),
             from_keys: |keys| Ok(Box::new(track_from_numbers(&C::default(), keys)?)),
             last_changed: |e| e.get_ref::<C>().map(|r| r.last_changed()),
+            write: |e, numbers| {
+                let mut value = <C::Value as crate::TrackValue>::zero();
+                for (i, x) in numbers.iter().enumerate() {
+                    crate::TrackValue::set_component(&mut value, i, *x);
+                }
+                C::write(e, value);
+            },
             install: |app| {
                 app.register_type::<C>().add_systems(
                     PostUpdate,
@@ -183,6 +192,13 @@ pub trait Sampled: ChannelTrack + Component<Mutability = Mutable> {
     fn sample_mut(&mut self, frame: f32) -> Option<Self::Value>;
     /// Writes `value` into `target`, marking it changed only when it changed.
     fn apply(value: Self::Value, target: &mut Mut<Self::Target>);
+}
+
+/// [`ChannelTrack::write`] of a [`Sampled`] channel: [`Sampled::apply`] on its target.
+pub fn write_sampled<C: Sampled>(entity: &mut EntityWorldMut, value: C::Value) {
+    if let Some(mut target) = entity.get_mut::<C::Target>() {
+        C::apply(value, &mut target);
+    }
 }
 
 /// Adds [`sample_channel::<C>`] to the sampling set.

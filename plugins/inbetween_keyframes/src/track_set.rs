@@ -100,6 +100,8 @@ pub trait ChannelTrack:
     fn current(_entity: &EntityRef) -> Option<Self::Value> {
         None
     }
+    /// Shows `value` on `entity` as sampling does (the clip player's write, after it blends).
+    fn write(_entity: &mut bevy::ecs::world::EntityWorldMut, _value: Self::Value) {}
     /// Adds what plays this channel (its sampling system) to `app`; called once per app.
     fn install(_app: &mut App) {}
     /// Component `component` of the value this track plays at `frame` (what the canvas shows).

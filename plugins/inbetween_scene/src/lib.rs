@@ -40,6 +40,7 @@
 //!     .run();
 //! ```
 
+pub mod clips;
 pub mod plugin;
 pub mod world;
 

@@ -18,6 +18,7 @@ use bevy::prelude::{ChildOf, Children, Name, ReflectDefault};
 use bevy::reflect::Reflect;
 use bevy::transform::components::Transform;
 use inbetween_ik::{IkChain, IkRestPose, IkSolver, Joint, authored_transform};
+use inbetween_keyframes::player::Clips;
 use inbetween_keyframes::{
     Handle, HandleKind, HandleSet, KeyRecord, KeySides, KeyframeError, NumberKey, PathHandles,
     PathKey, Side, SpeedProfile, Track, TrackData, TrackSet, TranslationTiming, TranslationTrack,
@@ -445,6 +446,7 @@ pub fn spawn_scene_commands(
                     key: None,
                     part: None,
                 },
+                clip: None,
                 kind: ProblemKind::Rejected {
                     reason: e.to_string(),
                 },
@@ -482,7 +484,15 @@ pub fn spawn_scene_commands(
         spawned.ik_chains.push(entity.id());
     }
     if let Some(root) = root {
-        commands.entity(root).insert(SceneInfo::of(file));
+        let library = std::sync::Arc::new(crate::clips::clip_library(file));
+        let targets = library
+            .shapes
+            .iter()
+            .map(|id| spawned.shapes.get(id).copied())
+            .collect();
+        commands
+            .entity(root)
+            .insert((SceneInfo::of(file), Clips { library, targets }));
     }
     Ok(spawned)
 }
@@ -601,6 +611,8 @@ pub fn collect_scene(world: &mut World, settings: &CollectSettings) -> SceneFile
         tracks: Vec::new(),
         ik: Vec::new(),
         onion: settings.onion,
+        // The world holds one clip's tracks; the caller keeps the others (an editor's clip list).
+        ..SceneFile::default()
     };
     for &e in &entities {
         let Ok((id, shape, name, transform, angle, fill, joint, child_of, rest, statics, images)) =
@@ -708,7 +720,7 @@ fn records_of<T: inbetween_keyframes::TrackValue, U>(
 
 /// Puts the keyframe component a track record makes into `set` (the format's conversion, one arm
 /// per record kind).
-fn put_track(set: &mut TrackSet, track: &TrackRecord) -> Result<(), KeyframeError> {
+pub(crate) fn put_track(set: &mut TrackSet, track: &TrackRecord) -> Result<(), KeyframeError> {
     match track {
         TrackRecord::Translation {
             path,

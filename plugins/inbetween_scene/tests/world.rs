@@ -1,5 +1,6 @@
 //! Spawning documents into a `World` and collecting them back.
 
+mod clips;
 #[path = "../../inbetween_format/tests/format/common.rs"]
 mod common;
 #[path = "examples/cutout.rs"]

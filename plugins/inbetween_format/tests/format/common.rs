@@ -193,6 +193,7 @@ pub fn sample() -> SceneFile {
             before_tint: [0.8, 0.2, 0.1, 0.6],
             after_tint: [0.1, 0.7, 0.25, 0.4],
         },
+        ..SceneFile::default()
     }
 }
 
@@ -487,6 +488,7 @@ pub fn scene_file() -> impl Strategy<Value = SceneFile> {
                             tracks,
                             ik,
                             onion,
+                            ..SceneFile::default()
                         }
                         .canonical()
                     },

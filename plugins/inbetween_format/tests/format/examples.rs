@@ -117,6 +117,7 @@ pub fn bouncing_ball() -> SceneFile {
         ],
         ik: vec![],
         onion: OnionRecord::default(),
+        ..SceneFile::default()
     }
     .canonical()
 }
@@ -204,6 +205,7 @@ pub fn two_link_arm() -> SceneFile {
             pinned_root: true,
         }],
         onion: OnionRecord::default(),
+        ..SceneFile::default()
     }
     .canonical()
 }
@@ -395,6 +397,7 @@ pub fn walk_cycle() -> SceneFile {
         ],
         ik: vec![],
         onion: OnionRecord::default(),
+        ..SceneFile::default()
     }
     .canonical()
 }

@@ -444,7 +444,7 @@ fn a_newer_format_is_refused_naming_both_versions() {
     ));
     let message = e.to_string();
     assert!(
-        message.contains("format 7") && message.contains("format 3"),
+        message.contains("format 7") && message.contains("format 4"),
         "{message}"
     );
     // Even when the newer format has fields and variants this build does not know.

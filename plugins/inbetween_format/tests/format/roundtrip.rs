@@ -260,7 +260,7 @@ fn page_colour_round_trips_and_white_is_not_written() {
 /// from before refuses it as newer, by name), one without keeps format 2 and its bytes; both read
 /// back as the current format.
 #[test]
-fn documents_with_image_parts_are_written_as_format_3_and_others_as_2() {
+fn documents_are_written_as_the_lowest_format_that_holds_them() {
     let flat = common::sample();
     let flat_text = to_ron_string(&flat);
     assert!(flat_text.starts_with("(\n  format: 2,\n"), "{flat_text}");
@@ -277,7 +277,20 @@ fn documents_with_image_parts_are_written_as_format_3_and_others_as_2() {
     assert_eq!(parse(&flat_text).expect("reads").format, FORMAT);
     assert_eq!(parse(&text).expect("reads"), parts);
     // What a format-2 build says of it: newer, named (its reader refuses format 3 the way this
-    // one refuses 4).
-    let e = parse(&text.replace("format: 3,", "format: 4,")).expect_err("newer");
-    assert!(e.to_string().contains("format 4"), "{e}");
+    // one refuses 5).
+    let e = parse(&text.replace("format: 3,", "format: 5,")).expect_err("newer");
+    assert!(e.to_string().contains("format 5"), "{e}");
+    // Clips make it format 4, and the same reader takes it back.
+    let mut clips = parts.clone();
+    clips.clips.push(ClipRecord {
+        name: "wave".into(),
+        frames: 12,
+        looping: false,
+        tracks: clips.tracks.clone(),
+        events: vec![EventKey::new(3, "step")],
+    });
+    let text = to_ron_string(&clips);
+    assert!(text.starts_with("(\n  format: 4,\n"), "{text}");
+    assert_eq!(text, to_ron_string_with_ron(&clips));
+    assert_eq!(parse(&text).expect("reads"), clips);
 }

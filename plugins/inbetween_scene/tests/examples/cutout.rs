@@ -269,6 +269,7 @@ pub fn pip() -> SceneFile {
         ],
         ik: vec![],
         onion: OnionRecord::default(),
+        ..SceneFile::default()
     }
     .canonical()
 }
