@@ -29,6 +29,8 @@ pub enum EditorAction {
     SelectAll,
     /// Move the selected shapes in the draw order.
     Order(crate::draw_order::OrderStep),
+    /// Edit the clip list or show another clip.
+    Clip(crate::clip_list::ClipEdit),
     /// Duplicate the selected shapes with their children, keys and IK chains (Ctrl+D).
     Duplicate,
     /// Copy the selected shapes (or the selected keys) to the clipboard.

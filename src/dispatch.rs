@@ -80,6 +80,18 @@ pub fn handle_actions(world: &mut World) {
                     let _ = history::execute(world, command);
                 }
             }
+            EditorAction::Clip(edit) => {
+                cancel_drags(world);
+                match crate::clip_list::clip_command(world, &edit) {
+                    Ok(Some(command)) => {
+                        if let Err(e) = history::execute(world, command) {
+                            world.resource_mut::<FileFlow>().error = Some(e.to_string());
+                        }
+                    }
+                    Ok(None) => {}
+                    Err(e) => world.resource_mut::<FileFlow>().error = Some(e),
+                }
+            }
             EditorAction::Duplicate => {
                 cancel_drags(world);
                 if let Err(e) = crate::clipboard::duplicate(world) {

@@ -5,10 +5,9 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
-use inbetween_shapes::ShapeId;
 
 use crate::document::files::write_atomic;
-use crate::document::{DocumentSettings, ShapeIndex};
+pub use crate::document::spawn::{document_file, respawn_document};
 use crate::history::History;
 use crate::selection::Selection;
 
@@ -62,27 +61,6 @@ pub enum DocumentError {
     },
 }
 
-/// The document as file data.
-pub fn document_file(world: &mut World) -> inbetween_scene::SceneFile {
-    let settings = world.resource::<DocumentSettings>().clone();
-    let collect = inbetween_scene::CollectSettings {
-        root: None,
-        page_size: settings.page_size.to_array(),
-        page_color: settings.page_color.to_srgba().to_f32_array(),
-        fps: settings.fps,
-        frames: settings.frames,
-        onion: world
-            .get_resource::<crate::document::OnionSkins>()
-            .map(|o| o.0)
-            .unwrap_or_default(),
-    };
-    let mut file = inbetween_scene::collect_scene(world, &collect);
-    if let Some(clips) = world.get_resource::<crate::document::DocumentClips>() {
-        clips.put_into(&mut file);
-    }
-    file
-}
-
 /// The document as the text of a `*.inb.ron` file.
 pub fn document_text(world: &mut World) -> String {
     inbetween_scene::to_ron_string(&document_file(world))
@@ -91,36 +69,11 @@ pub fn document_text(world: &mut World) -> String {
 /// Replaces the open document with `file` (despawning every entity of the old one first: shapes
 /// and IK chains). History, selection and tool drags are reset; the result is clean.
 pub fn replace_document(world: &mut World, file: &inbetween_scene::SceneFile) {
-    let mut shapes =
-        world.query_filtered::<Entity, Or<(With<ShapeId>, With<inbetween_ik::IkChain>)>>();
-    let old: Vec<Entity> = shapes.iter(world).collect();
-    for entity in old {
-        if let Ok(e) = world.get_entity_mut(entity) {
-            e.despawn();
-        }
-    }
-    *world.resource_mut::<ShapeIndex>() = ShapeIndex::default();
     // Another document's images are read afresh (a file changed on disk shows its new pixels).
     if let Some(mut library) = world.get_resource_mut::<crate::images::ImageLibrary>() {
         library.clear();
     }
-    if let Err(e) = inbetween_scene::spawn_scene(world, file, None) {
-        // Files are validated before they get here; this is a bug, not a bad file.
-        error!("could not spawn the document: {e}");
-    }
-    let mut ids = world.query::<(Entity, &ShapeId)>();
-    let spawned: Vec<(Entity, ShapeId)> = ids.iter(world).map(|(e, id)| (e, *id)).collect();
-    world.resource_mut::<ShapeIndex>().rebuild(spawned);
-    {
-        let mut settings = world.resource_mut::<DocumentSettings>();
-        settings.page_size = Vec2::from_array(file.page_size);
-        settings.page_color = Color::Srgba(Srgba::from_f32_array(file.page_color));
-        settings.fps = file.fps;
-        settings.frames = file.frames;
-    }
-    if let Some(mut onion) = world.get_resource_mut::<crate::document::OnionSkins>() {
-        onion.0 = file.onion;
-    }
+    respawn_document(world, file);
     world.insert_resource(crate::document::DocumentClips::of(file));
     world.resource_mut::<History>().reset();
     world.resource_mut::<Selection>().clear();

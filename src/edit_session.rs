@@ -175,6 +175,10 @@ impl EditorCommand {
                 before: *after,
                 after: *before,
             },
+            EditorCommand::SetClips { before, after } => EditorCommand::SetClips {
+                before: after.clone(),
+                after: before.clone(),
+            },
             EditorCommand::Group { label, commands } => EditorCommand::Group {
                 label: label.clone(),
                 commands: commands

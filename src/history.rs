@@ -118,6 +118,15 @@ pub enum EditorCommand {
         /// After.
         after: inbetween_scene::schema::OnionRecord,
     },
+    /// Set the document's clips (add, duplicate, rename, delete, reorder, loop, events, mixes)
+    /// and which one the timeline shows: the shapes are spawned again with the shown clip's
+    /// tracks ([`crate::document::spawn::show_clips`]).
+    SetClips {
+        /// Before, with the shown clip's tracks as they were.
+        before: Box<crate::document::DocumentClips>,
+        /// After.
+        after: Box<crate::document::DocumentClips>,
+    },
     /// Several commands as one history entry; reverts in reverse order.
     Group {
         /// The name shown in the Edit menu.
@@ -201,6 +210,62 @@ pub enum CommandError {
     /// Onion-skin settings a file could not hold (the format's rules, in its words).
     #[error("onion skins: {0}")]
     InvalidOnion(String),
+    /// A clip list a file could not hold: a name empty or used twice, no clip at all.
+    #[error("clips: {0}")]
+    InvalidClips(String),
+}
+
+/// The Edit menu's name for a change of the clip list.
+fn clips_label(
+    before: &crate::document::DocumentClips,
+    after: &crate::document::DocumentClips,
+) -> &'static str {
+    let names = |c: &crate::document::DocumentClips| c.names();
+    match after.clips.len().cmp(&before.clips.len()) {
+        std::cmp::Ordering::Greater => "Add Clip",
+        std::cmp::Ordering::Less => "Delete Clip",
+        std::cmp::Ordering::Equal if names(before) != names(after) => {
+            let mut a = names(before);
+            let mut b = names(after);
+            a.sort();
+            b.sort();
+            if a == b {
+                "Reorder Clips"
+            } else {
+                "Rename Clip"
+            }
+        }
+        std::cmp::Ordering::Equal if before.current != after.current => "Switch Clip",
+        std::cmp::Ordering::Equal => "Edit Clip",
+    }
+}
+
+/// Why a file could not hold these clips, if it could not.
+fn clips_problem(clips: &crate::document::DocumentClips) -> Option<String> {
+    if clips.clips.is_empty() || clips.current >= clips.clips.len() {
+        return Some("a document has at least one clip, and shows one of them".into());
+    }
+    let mut seen = std::collections::HashSet::new();
+    for c in &clips.clips {
+        if c.name.trim().is_empty() {
+            return Some("a clip's name must not be empty".into());
+        }
+        if c.name.len() > inbetween_scene::schema::MAX_NAME_BYTES
+            || c.name.chars().any(char::is_control)
+        {
+            return Some(format!(
+                "the clip name {:?} is too long or has a control character",
+                c.name
+            ));
+        }
+        if !seen.insert(c.name.as_str()) {
+            return Some(format!("two clips are called {:?}", c.name));
+        }
+        if c.frames == 0 {
+            return Some(format!("clip {:?} has no frames", c.name));
+        }
+    }
+    None
 }
 
 impl EditorCommand {
@@ -236,6 +301,7 @@ impl EditorCommand {
                 }
             }
             EditorCommand::SetOnion { .. } => "Onion Skin Settings".into(),
+            EditorCommand::SetClips { before, after } => clips_label(before, after).into(),
             EditorCommand::Group { label, .. } => label.clone(),
         }
     }
@@ -389,6 +455,9 @@ impl EditorCommand {
                 let text: Vec<String> = problems.iter().map(|p| p.kind.to_string()).collect();
                 CommandError::InvalidOnion(text.join("; "))
             }),
+            EditorCommand::SetClips { after, .. } => {
+                clips_problem(after).map_or(Ok(()), |why| Err(CommandError::InvalidClips(why)))
+            }
             EditorCommand::Group { commands, .. } => {
                 // Parts may depend on earlier parts (create then edit); only the first is checked
                 // against the current world, the rest are checked as they apply.
@@ -471,6 +540,9 @@ impl EditorCommand {
             EditorCommand::SetOnion { after, .. } => {
                 world.resource_mut::<crate::document::OnionSkins>().0 = *after;
             }
+            EditorCommand::SetClips { after, .. } => {
+                crate::document::spawn::show_clips(world, after);
+            }
             EditorCommand::Group { commands, .. } => {
                 for i in 0..commands.len() {
                     if let Err(e) = commands[i].apply(world) {
@@ -536,6 +608,9 @@ impl EditorCommand {
             EditorCommand::SetPageColour { before, .. } => set_page_colour(world, *before),
             EditorCommand::SetOnion { before, .. } => {
                 world.resource_mut::<crate::document::OnionSkins>().0 = *before;
+            }
+            EditorCommand::SetClips { before, .. } => {
+                crate::document::spawn::show_clips(world, before);
             }
             EditorCommand::Group { commands, .. } => {
                 for c in commands.iter_mut().rev() {

@@ -126,6 +126,7 @@ pub struct Keymap(pub Vec<KeyBinding>);
 impl Default for Keymap {
     fn default() -> Self {
         use crate::actions::Tool;
+        use crate::clip_list::ClipEdit;
         use crate::draw_order::OrderStep;
         use EditorAction as A;
         Keymap(vec![
@@ -147,6 +148,8 @@ impl Default for Keymap {
             KeyBinding::ctrl_shift(KeyCode::BracketLeft, A::Order(OrderStep::ToBack)),
             KeyBinding::ctrl(KeyCode::BracketRight, A::Order(OrderStep::Raise)),
             KeyBinding::ctrl(KeyCode::BracketLeft, A::Order(OrderStep::Lower)),
+            KeyBinding::ctrl(KeyCode::PageUp, A::Clip(ClipEdit::Step(-1))),
+            KeyBinding::ctrl(KeyCode::PageDown, A::Clip(ClipEdit::Step(1))),
             KeyBinding::new(KeyCode::PageUp, A::Order(OrderStep::Raise)),
             KeyBinding::new(KeyCode::PageDown, A::Order(OrderStep::Lower)),
             KeyBinding::ctrl(KeyCode::KeyD, A::Duplicate),

@@ -15,6 +15,7 @@ pub mod animation;
 pub mod bake;
 pub mod capture;
 pub mod chains;
+pub mod clip_list;
 pub mod clipboard;
 pub mod dispatch;
 pub mod document;

@@ -2,6 +2,7 @@
 //! and files move them with.
 
 pub mod files;
+pub mod spawn;
 
 use std::collections::HashMap;
 
@@ -35,36 +36,78 @@ pub const MAX_DEPTH: usize = 4096;
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Deref, DerefMut)]
 pub struct OnionSkins(pub inbetween_scene::schema::OnionRecord);
 
-/// The document's clips as the file holds them, besides the first clip's length and tracks
-/// (the timeline's, in the world): its name, loop flag and events, the other clips, the event
-/// defaults and the mixes. Kept as records so a save writes back what it opened.
-#[derive(Resource, Clone, Debug, Default, PartialEq)]
+/// The document's clips as the file holds them: every clip's record, which one the timeline
+/// shows (its tracks are on the shapes, its length in [`DocumentSettings`], so its record here
+/// goes stale while it is edited; [`spawn::clip_state`] reads it fresh), the event defaults and
+/// the mixes. Kept as records so a save writes back what it opened.
+#[derive(Resource, Clone, Debug, PartialEq)]
 pub struct DocumentClips {
-    /// The first clip's name, loop flag and events.
-    pub first: inbetween_scene::schema::ClipHead,
-    /// The clips after it.
-    pub rest: Vec<inbetween_scene::schema::ClipRecord>,
+    /// Every clip, the first one first.
+    pub clips: Vec<inbetween_scene::schema::ClipRecord>,
+    /// The clip the timeline shows.
+    pub current: usize,
     /// Default payloads per event name.
     pub events: Vec<inbetween_scene::schema::EventRecord>,
     /// Cross-fade lengths.
     pub mix: inbetween_scene::schema::MixTable,
 }
 
+impl Default for DocumentClips {
+    fn default() -> Self {
+        DocumentClips::of(&inbetween_scene::SceneFile::default())
+    }
+}
+
 impl DocumentClips {
-    /// The clip records of `file`.
+    /// The clips of `file`, showing the first.
     pub fn of(file: &inbetween_scene::SceneFile) -> Self {
+        let first = inbetween_scene::schema::ClipRecord {
+            name: file.clip.name.clone(),
+            frames: file.frames,
+            looping: file.clip.looping,
+            tracks: file.tracks.clone(),
+            events: file.clip.events.clone(),
+        };
         DocumentClips {
-            first: file.clip.clone(),
-            rest: file.clips.clone(),
+            clips: std::iter::once(first)
+                .chain(file.clips.iter().cloned())
+                .collect(),
+            current: 0,
             events: file.events.clone(),
             mix: file.mix.clone(),
         }
     }
 
-    /// Puts these records into `file`.
+    /// Shows clip `index` (clamped to the list).
+    pub fn show(&mut self, index: usize) {
+        self.current = index.min(self.clips.len().saturating_sub(1));
+    }
+
+    /// The names, in order.
+    pub fn names(&self) -> Vec<String> {
+        self.clips.iter().map(|c| c.name.clone()).collect()
+    }
+
+    /// Puts these clips into `file`, whose `frames` and `tracks` are the shown clip's (as
+    /// collected from the world): the first clip's go back to the top level, the rest to
+    /// `clips`.
     pub fn put_into(&self, file: &mut inbetween_scene::SceneFile) {
-        file.clip = self.first.clone();
-        file.clips = self.rest.clone();
+        let mut all = self.clips.clone();
+        if let Some(shown) = all.get_mut(self.current) {
+            shown.frames = file.frames;
+            shown.tracks = std::mem::take(&mut file.tracks);
+        }
+        let mut all = all.into_iter();
+        if let Some(first) = all.next() {
+            file.frames = first.frames;
+            file.tracks = first.tracks;
+            file.clip = inbetween_scene::schema::ClipHead {
+                name: first.name,
+                looping: first.looping,
+                events: first.events,
+            };
+        }
+        file.clips = all.collect();
         file.events = self.events.clone();
         file.mix = self.mix.clone();
     }

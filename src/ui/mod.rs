@@ -4,6 +4,7 @@
 
 pub mod bake;
 pub mod chains;
+pub mod clips;
 pub mod colour;
 pub mod export;
 pub mod files;
@@ -72,6 +73,8 @@ pub struct Panels {
     pub keyed_values: keyed_values::KeyedValuesSection,
     /// The inspector's Images section.
     pub images: images::ImagesSection,
+    /// The clip bar over the timeline.
+    pub clips: clips::ClipBar,
 }
 
 impl crate::edit_session::CancelGestures for Panels {
@@ -111,6 +114,7 @@ pub struct UiData<'w, 's> {
     recovery: Option<Res<'w, crate::document_session::Recovery>>,
     index: Res<'w, crate::document::ShapeIndex>,
     tracks: Res<'w, crate::animation::TrackSets>,
+    clips: Res<'w, crate::document::DocumentClips>,
     clock: Option<Res<'w, inbetween_keyframes::KeyframeClock>>,
     auto_key: Res<'w, crate::animation::AutoKey>,
     export: Res<'w, crate::export::task::ExportTask>,
@@ -288,6 +292,7 @@ pub fn editor_ui(
             };
             // The tracks of a shape, cloned only when a key drag starts.
             let tracks_of = |id: ShapeId| data.index.get(id).map(|e| data.tracks.of(e));
+            panels.clips.ui(ui, &data.clips, &mut intents);
             let (timeline_intents, keys) = panels.timeline.ui(
                 ui,
                 &timeline_index,

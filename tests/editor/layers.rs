@@ -26,6 +26,7 @@ const LAYERS: &[&[&str]] = &[
         "draw_order",
         "document_session",
         "clipboard",
+        "clip_list",
     ],
     &["export", "capture", "onion", "actions"],
     &["input", "viewport", "tools"],

@@ -6,6 +6,7 @@ mod harness;
 mod arrange;
 mod bake;
 mod chains;
+mod clips;
 mod documents;
 mod drawing;
 mod equals_game;

@@ -718,6 +718,16 @@ fn records_of<T: inbetween_keyframes::TrackValue, U>(
         .collect()
 }
 
+/// Each shape's tracks of `records` (one clip's), as sets: what an editor puts on the shapes
+/// when it opens another clip. A record the keyframes refuse is an error.
+pub fn track_sets(records: &[TrackRecord]) -> Result<HashMap<u64, TrackSet>, KeyframeError> {
+    let mut sets: HashMap<u64, TrackSet> = HashMap::new();
+    for track in records {
+        put_track(sets.entry(track.shape()).or_default(), track)?;
+    }
+    Ok(sets)
+}
+
 /// Puts the keyframe component a track record makes into `set` (the format's conversion, one arm
 /// per record kind).
 pub(crate) fn put_track(set: &mut TrackSet, track: &TrackRecord) -> Result<(), KeyframeError> {

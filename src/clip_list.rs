@@ -1,0 +1,137 @@
+//! The clip list: a rig's several animations (idle, walk, wave), each with its own length, loop
+//! flag, tracks and events. Every edit here is one [`EditorCommand::SetClips`], so undo brings
+//! back the list and the clip shown; the timeline, graph, motion paths, onion skins, bake and
+//! export then work on the shown clip.
+
+use bevy::prelude::*;
+use inbetween_scene::schema::ClipRecord;
+
+use crate::document::DocumentClips;
+use crate::document::spawn::clip_state;
+use crate::history::EditorCommand;
+
+/// One edit of the clip list, as the panel and the shortcuts send it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ClipEdit {
+    /// Show clip `i` on the timeline.
+    Show(usize),
+    /// Show the clip `n` places after the shown one (negative: before), wrapping.
+    Step(i32),
+    /// A new empty clip after the shown one, as long as it, shown.
+    Add,
+    /// A copy of the shown clip (keys and events), after it, shown.
+    Duplicate,
+    /// Rename clip `i` (mixes follow the name).
+    Rename(usize, String),
+    /// Delete clip `i` (not the last one); its mixes go with it.
+    Delete(usize),
+    /// Move clip `i` by `n` places.
+    Move(usize, i32),
+    /// Set whether clip `i` loops.
+    SetLooping(usize, bool),
+}
+
+/// The command that makes `edit`, or why it cannot be made (`Ok(None)`: nothing to do).
+pub fn clip_command(world: &mut World, edit: &ClipEdit) -> Result<Option<EditorCommand>, String> {
+    let before = clip_state(world);
+    let mut after = before.clone();
+    let n = after.clips.len();
+    match edit {
+        ClipEdit::Show(i) => after.show(*i),
+        ClipEdit::Step(k) => {
+            let next = (after.current as i64 + i64::from(*k)).rem_euclid(n as i64);
+            after.show(next as usize);
+        }
+        ClipEdit::Add => {
+            let shown = &after.clips[after.current];
+            let clip = ClipRecord {
+                name: unused_name(&after, "clip"),
+                frames: shown.frames,
+                looping: true,
+                tracks: Vec::new(),
+                events: Vec::new(),
+            };
+            after.clips.insert(after.current + 1, clip);
+            after.show(after.current + 1);
+        }
+        ClipEdit::Duplicate => {
+            let mut copy = after.clips[after.current].clone();
+            copy.name = unused_name(&after, &format!("{} copy", copy.name));
+            after.clips.insert(after.current + 1, copy);
+            after.show(after.current + 1);
+        }
+        ClipEdit::Rename(i, name) => {
+            let name = name.trim().to_owned();
+            let Some(old) = after.clips.get(*i).map(|c| c.name.clone()) else {
+                return Ok(None);
+            };
+            if name == old {
+                return Ok(None);
+            }
+            if name.is_empty() {
+                return Err("a clip's name must not be empty".into());
+            }
+            if after.clips.iter().any(|c| c.name == name) {
+                return Err(format!("there is a clip called {name:?} already"));
+            }
+            for pair in &mut after.mix.pairs {
+                for side in [&mut pair.from, &mut pair.to] {
+                    if *side == old {
+                        side.clone_from(&name);
+                    }
+                }
+            }
+            after.clips[*i].name = name;
+        }
+        ClipEdit::Delete(i) => {
+            if n <= 1 {
+                return Err("a document keeps at least one clip".into());
+            }
+            let Some(gone) = after.clips.get(*i).map(|c| c.name.clone()) else {
+                return Ok(None);
+            };
+            after.clips.remove(*i);
+            after.mix.pairs.retain(|p| p.from != gone && p.to != gone);
+            if after.current > *i || after.current >= after.clips.len() {
+                after.current = after.current.saturating_sub(1);
+            }
+        }
+        ClipEdit::Move(i, k) => {
+            let to = (*i as i64 + i64::from(*k)).clamp(0, n as i64 - 1) as usize;
+            if *i >= n || to == *i {
+                return Ok(None);
+            }
+            let shown = after.clips[after.current].name.clone();
+            let clip = after.clips.remove(*i);
+            after.clips.insert(to, clip);
+            after.current = after
+                .clips
+                .iter()
+                .position(|c| c.name == shown)
+                .unwrap_or(0);
+        }
+        ClipEdit::SetLooping(i, looping) => match after.clips.get_mut(*i) {
+            Some(c) => c.looping = *looping,
+            None => return Ok(None),
+        },
+    }
+    if after == before {
+        return Ok(None);
+    }
+    Ok(Some(EditorCommand::SetClips {
+        before: Box::new(before),
+        after: Box::new(after),
+    }))
+}
+
+/// `base`, or `base 2`, `base 3`... whichever no clip has.
+fn unused_name(clips: &DocumentClips, base: &str) -> String {
+    let taken = |name: &str| clips.clips.iter().any(|c| c.name == name);
+    if !taken(base) {
+        return base.to_owned();
+    }
+    (2..)
+        .map(|i| format!("{base} {i}"))
+        .find(|name| !taken(name))
+        .unwrap_or_else(|| base.to_owned())
+}

@@ -1,0 +1,96 @@
+//! The clip bar over the timeline: the rig's clips as tabs (click one to show it; Ctrl+PageUp and
+//! Ctrl+PageDown step through them), with buttons to add, duplicate, delete and move the shown
+//! clip, its loop flag, and a double click on a tab to rename it.
+
+use bevy_egui::egui;
+
+use super::UiIntent;
+use crate::actions::EditorAction;
+use crate::clip_list::ClipEdit;
+use crate::document::DocumentClips;
+
+/// The bar's state: the clip being renamed and the name typed so far.
+#[derive(Default, Debug)]
+pub struct ClipBar {
+    renaming: Option<(usize, String)>,
+}
+
+impl ClipBar {
+    /// Draws the bar; the edits come back as intents.
+    pub fn ui(&mut self, ui: &mut egui::Ui, clips: &DocumentClips, out: &mut Vec<UiIntent>) {
+        let edit = |e: ClipEdit| UiIntent::Action(EditorAction::Clip(e));
+        ui.horizontal(|ui| {
+            ui.label("Clips");
+            for (i, clip) in clips.clips.iter().enumerate() {
+                if let Some((at, name)) = &mut self.renaming
+                    && *at == i
+                {
+                    let field = ui.add(egui::TextEdit::singleline(name).desired_width(90.0));
+                    if !field.has_focus() && !field.lost_focus() {
+                        field.request_focus();
+                    }
+                    let escape = ui.input(|i| i.key_pressed(egui::Key::Escape));
+                    if field.lost_focus() {
+                        if !escape {
+                            out.push(edit(ClipEdit::Rename(i, name.clone())));
+                        }
+                        self.renaming = None;
+                    }
+                    continue;
+                }
+                let tab = ui
+                    .selectable_label(i == clips.current, &clip.name)
+                    .on_hover_text(format!(
+                        "{} frames{} (double-click to rename)",
+                        clip.frames,
+                        if clip.looping { ", loops" } else { "" }
+                    ));
+                if tab.double_clicked() {
+                    self.renaming = Some((i, clip.name.clone()));
+                } else if tab.clicked() && i != clips.current {
+                    out.push(edit(ClipEdit::Show(i)));
+                }
+            }
+            ui.separator();
+            let current = clips.current;
+            if ui.button("+").on_hover_text("New clip").clicked() {
+                out.push(edit(ClipEdit::Add));
+            }
+            if ui.button("⧉").on_hover_text("Duplicate clip").clicked() {
+                out.push(edit(ClipEdit::Duplicate));
+            }
+            let many = clips.clips.len() > 1;
+            if ui
+                .add_enabled(many, egui::Button::new("✕"))
+                .on_hover_text("Delete clip")
+                .clicked()
+            {
+                out.push(edit(ClipEdit::Delete(current)));
+            }
+            if ui
+                .add_enabled(current > 0, egui::Button::new("⏴"))
+                .on_hover_text("Move clip left")
+                .clicked()
+            {
+                out.push(edit(ClipEdit::Move(current, -1)));
+            }
+            if ui
+                .add_enabled(current + 1 < clips.clips.len(), egui::Button::new("⏵"))
+                .on_hover_text("Move clip right")
+                .clicked()
+            {
+                out.push(edit(ClipEdit::Move(current, 1)));
+            }
+            if let Some(clip) = clips.clips.get(current) {
+                let mut looping = clip.looping;
+                if ui
+                    .checkbox(&mut looping, "Loops")
+                    .on_hover_text("Whether a game plays this clip on a loop")
+                    .changed()
+                {
+                    out.push(edit(ClipEdit::SetLooping(current, looping)));
+                }
+            }
+        });
+    }
+}

@@ -1,0 +1,208 @@
+//! Several clips per rig in the editor: the clip bar's edits and the shortcuts that step through
+//! clips, keys kept per clip, and undo of each edit to the same bytes.
+
+use bevy::prelude::*;
+use inbetween::actions::EditorAction;
+use inbetween::clip_list::ClipEdit;
+use inbetween::document::DocumentClips;
+use inbetween::document_session::document_text;
+use inbetween_keyframes::RotationTrack;
+use inbetween_scene::*;
+
+use crate::harness::{Editor, fresh_dir};
+
+fn act(editor: &mut Editor, action: EditorAction) {
+    editor.app.world_mut().write_message(action);
+    editor.frames(1);
+}
+
+fn clip(editor: &mut Editor, edit: ClipEdit) {
+    act(editor, EditorAction::Clip(edit));
+}
+
+fn text(editor: &mut Editor) -> String {
+    document_text(editor.app.world_mut())
+}
+
+fn names(editor: &Editor) -> Vec<String> {
+    editor.app.world().resource::<DocumentClips>().names()
+}
+
+fn shown(editor: &Editor) -> String {
+    let clips = editor.app.world().resource::<DocumentClips>();
+    clips.clips[clips.current].name.clone()
+}
+
+/// The arm's rotation keys, as `(frame, value)`.
+fn arm_keys(editor: &mut Editor) -> Vec<(u32, f32)> {
+    let arm = editor.shapes()[0].id;
+    let entity = editor.entity(arm);
+    editor
+        .app
+        .world()
+        .get::<RotationTrack>(entity)
+        .map(|t| t.keys().iter().map(|k| (k.frame, k.value)).collect())
+        .unwrap_or_default()
+}
+
+/// A one-shape rig with `idle` (the arm's rotation keyed 0 to 1 over 24 frames) and `wave` (12
+/// frames, 2 to 3), opened from a file as an animator would.
+fn open_two_clips(editor: &mut Editor) -> String {
+    let arm = ShapeRecord {
+        id: 1,
+        name: "arm".into(),
+        ..ShapeRecord::default()
+    };
+    let key = |frames: [(u32, f32); 2]| {
+        vec![TrackRecord::keyed(
+            Channel::Rotation,
+            1,
+            KeyList::Scalar(frames.iter().map(|&(f, v)| Key::linear(f, v)).collect()),
+        )]
+    };
+    let file = SceneFile {
+        frames: 24,
+        shapes: vec![arm],
+        tracks: key([(0, 0.0), (23, 1.0)]),
+        clip: ClipHead {
+            name: "idle".into(),
+            ..ClipHead::default()
+        },
+        clips: vec![ClipRecord {
+            name: "wave".into(),
+            frames: 12,
+            looping: true,
+            tracks: key([(0, 2.0), (11, 3.0)]),
+            events: Vec::new(),
+        }],
+        mix: MixTable {
+            default: 0.0,
+            pairs: vec![MixRecord {
+                from: "idle".into(),
+                to: "wave".into(),
+                seconds: 0.3,
+            }],
+        },
+        ..SceneFile::default()
+    };
+    let path = fresh_dir("clips").join("arm.inb.ron");
+    std::fs::write(&path, to_ron_string(&file)).expect("writes");
+    act(editor, EditorAction::OpenPath(path));
+    text(editor)
+}
+
+#[test]
+fn the_shortcuts_step_through_clips_each_with_its_own_keys_and_length() {
+    let mut editor = Editor::new();
+    let opened = open_two_clips(&mut editor);
+    assert_eq!(names(&editor), ["idle", "wave"]);
+    assert_eq!(arm_keys(&mut editor), [(0, 0.0), (23, 1.0)]);
+    // Ctrl+PageDown shows the next clip: its keys on the arm, its length on the timeline.
+    editor.key_down(KeyCode::ControlLeft);
+    editor.tap(KeyCode::PageDown);
+    editor.key_up(KeyCode::ControlLeft);
+    assert_eq!(shown(&editor), "wave");
+    assert_eq!(arm_keys(&mut editor), [(0, 2.0), (11, 3.0)]);
+    assert_eq!(
+        editor
+            .app
+            .world()
+            .resource::<inbetween::document::DocumentSettings>()
+            .frames,
+        12
+    );
+    // A key recorded in wave stays in wave.
+    editor.go_to(5);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyA);
+    editor.tap(KeyCode::KeyK);
+    assert_eq!(arm_keys(&mut editor).len(), 3, "a key at frame 5");
+    let saved = parse(&text(&mut editor)).expect("a valid document");
+    let rotation = |tracks: &[TrackRecord]| {
+        tracks
+            .iter()
+            .find(|t| t.channel() == Channel::Rotation)
+            .map_or(0, TrackRecord::key_count)
+    };
+    assert_eq!(rotation(&saved.tracks), 2, "idle untouched");
+    assert_eq!(rotation(&saved.clips[0].tracks), 3, "wave has the new key");
+    // Ctrl+PageUp goes back (wrapping), and idle's keys are there as they were.
+    editor.key_down(KeyCode::ControlLeft);
+    editor.tap(KeyCode::PageUp);
+    editor.key_up(KeyCode::ControlLeft);
+    assert_eq!(shown(&editor), "idle");
+    assert_eq!(arm_keys(&mut editor), [(0, 0.0), (23, 1.0)]);
+    // Undo walks back through the switch, the key and the first switch to the opened bytes.
+    for _ in 0..3 {
+        editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    }
+    assert_eq!(text(&mut editor), opened);
+    assert_eq!(shown(&editor), "idle");
+}
+
+#[test]
+fn the_clip_bar_adds_duplicates_renames_moves_and_deletes_and_each_undoes() {
+    let mut editor = Editor::new();
+    let opened = open_two_clips(&mut editor);
+    let mut states = vec![opened.clone()];
+    let undo_each = |editor: &mut Editor, states: &mut Vec<String>| {
+        states.push(text(editor));
+    };
+    clip(&mut editor, ClipEdit::Add);
+    assert_eq!(names(&editor), ["idle", "clip", "wave"]);
+    assert_eq!(shown(&editor), "clip");
+    assert!(arm_keys(&mut editor).is_empty(), "a new clip keys nothing");
+    undo_each(&mut editor, &mut states);
+    clip(&mut editor, ClipEdit::Show(0));
+    clip(&mut editor, ClipEdit::Duplicate);
+    assert_eq!(names(&editor), ["idle", "idle copy", "clip", "wave"]);
+    assert_eq!(
+        arm_keys(&mut editor),
+        [(0, 0.0), (23, 1.0)],
+        "with its keys"
+    );
+    undo_each(&mut editor, &mut states);
+    clip(&mut editor, ClipEdit::Rename(1, "walk".into()));
+    clip(&mut editor, ClipEdit::Rename(3, "wave2".into()));
+    let file = parse(&text(&mut editor)).expect("valid");
+    assert_eq!(file.mix.pairs[0].to, "wave2", "the mix follows the rename");
+    // A name in use or empty is refused by name, nothing changed.
+    let before = text(&mut editor);
+    clip(&mut editor, ClipEdit::Rename(1, "idle".into()));
+    assert!(editor.file_error().is_some_and(|e| e.contains("idle")));
+    clip(&mut editor, ClipEdit::Rename(1, "  ".into()));
+    assert_eq!(text(&mut editor), before);
+    undo_each(&mut editor, &mut states);
+    clip(&mut editor, ClipEdit::Move(1, 1));
+    assert_eq!(names(&editor), ["idle", "clip", "walk", "wave2"]);
+    assert_eq!(shown(&editor), "walk", "the shown clip moves with it");
+    undo_each(&mut editor, &mut states);
+    clip(&mut editor, ClipEdit::SetLooping(2, false));
+    clip(&mut editor, ClipEdit::Delete(3));
+    let file = parse(&text(&mut editor)).expect("valid");
+    assert!(
+        file.mix.pairs.is_empty(),
+        "its mixes go with a deleted clip"
+    );
+    assert!(!file.clips[1].looping);
+    for _ in 0..3 {
+        clip(&mut editor, ClipEdit::Delete(0));
+    }
+    assert_eq!(names(&editor).len(), 1, "the last clip stays");
+    assert!(editor.file_error().is_some());
+    // Undo, step by step, gives back each earlier document exactly.
+    let undo = |editor: &mut Editor| editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    for _ in 0..4 {
+        undo(&mut editor); // the three deletes and the loop flag
+    }
+    assert_eq!(text(&mut editor), states[4]);
+    undo(&mut editor);
+    assert_eq!(text(&mut editor), states[3]);
+    undo(&mut editor);
+    undo(&mut editor);
+    assert_eq!(text(&mut editor), states[2]);
+    undo(&mut editor);
+    undo(&mut editor);
+    assert_eq!(text(&mut editor), states[1]);
+    undo(&mut editor);
+    assert_eq!(text(&mut editor), opened);
+}
