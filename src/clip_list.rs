@@ -4,7 +4,7 @@
 //! export then work on the shown clip.
 
 use bevy::prelude::*;
-use inbetween_scene::schema::ClipRecord;
+use inbetween_scene::schema::{ClipRecord, EventKey};
 
 use crate::document::DocumentClips;
 use crate::document::spawn::clip_state;
@@ -29,6 +29,16 @@ pub enum ClipEdit {
     Move(usize, i32),
     /// Set whether clip `i` loops.
     SetLooping(usize, bool),
+    /// A new event key on the shown clip at this frame.
+    AddEvent(u32),
+    /// Move the shown clip's event key `i` to a frame.
+    MoveEvent(usize, u32),
+    /// Replace the shown clip's event key `i` (its name and payload).
+    SetEvent(usize, EventKey),
+    /// A copy of the shown clip's event key `i` at a frame.
+    CopyEvent(usize, u32),
+    /// Delete the shown clip's event key `i`.
+    DeleteEvent(usize),
 }
 
 /// The command that makes `edit`, or why it cannot be made (`Ok(None)`: nothing to do).
@@ -114,7 +124,45 @@ pub fn clip_command(world: &mut World, edit: &ClipEdit) -> Result<Option<EditorC
             Some(c) => c.looping = *looping,
             None => return Ok(None),
         },
+        ClipEdit::AddEvent(frame) => {
+            let name = "event".to_owned();
+            let events = &mut after.clips[after.current].events;
+            events.push(EventKey::new(*frame, name));
+        }
+        ClipEdit::MoveEvent(i, frame) => match after.clips[after.current].events.get_mut(*i) {
+            Some(e) => e.frame = *frame,
+            None => return Ok(None),
+        },
+        ClipEdit::SetEvent(i, key) => {
+            if key.name.trim().is_empty() {
+                return Err("an event's name must not be empty".into());
+            }
+            if key.float.is_some_and(|x| !x.is_finite()) {
+                return Err("an event's float must be a number".into());
+            }
+            match after.clips[after.current].events.get_mut(*i) {
+                Some(e) => *e = key.clone(),
+                None => return Ok(None),
+            }
+        }
+        ClipEdit::CopyEvent(i, frame) => {
+            let events = &mut after.clips[after.current].events;
+            let Some(mut copy) = events.get(*i).cloned() else {
+                return Ok(None);
+            };
+            copy.frame = *frame;
+            events.push(copy);
+        }
+        ClipEdit::DeleteEvent(i) => {
+            let events = &mut after.clips[after.current].events;
+            if *i >= events.len() {
+                return Ok(None);
+            }
+            events.remove(*i);
+        }
     }
+    // Event keys in frame order (keys of one frame keep their order).
+    after.clips[after.current].events.sort_by_key(|e| e.frame);
     if after == before {
         return Ok(None);
     }

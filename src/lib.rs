@@ -22,6 +22,7 @@ pub mod document;
 pub mod document_session;
 pub mod draw_order;
 pub mod edit_session;
+pub mod event_log;
 pub mod export;
 pub mod headless;
 pub mod history;
@@ -210,6 +211,11 @@ impl Plugin for EditorPlugin {
                 ),
             )
             .init_resource::<animation::TrackSets>()
+            .init_resource::<event_log::EventLog>()
+            .add_systems(
+                PostUpdate,
+                event_log::log_passed_events.after(inbetween_keyframes::KeyframeSystems::Advance),
+            )
             .add_systems(
                 Update,
                 animation::refresh_track_sets.before(EditorSystems::Tools),

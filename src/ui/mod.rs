@@ -6,6 +6,7 @@ pub mod bake;
 pub mod chains;
 pub mod clips;
 pub mod colour;
+pub mod event_row;
 pub mod export;
 pub mod files;
 pub mod graph;
@@ -75,6 +76,8 @@ pub struct Panels {
     pub images: images::ImagesSection,
     /// The clip bar over the timeline.
     pub clips: clips::ClipBar,
+    /// The event row under it.
+    pub events: event_row::EventRow,
 }
 
 impl crate::edit_session::CancelGestures for Panels {
@@ -86,6 +89,7 @@ impl crate::edit_session::CancelGestures for Panels {
             | self.onion.cancel(restore)
             | self.motion.cancel(restore)
             | self.keyed_values.cancel(restore)
+            | self.events.cancel()
     }
 }
 
@@ -115,6 +119,7 @@ pub struct UiData<'w, 's> {
     index: Res<'w, crate::document::ShapeIndex>,
     tracks: Res<'w, crate::animation::TrackSets>,
     clips: Res<'w, crate::document::DocumentClips>,
+    event_log: Res<'w, crate::event_log::EventLog>,
     clock: Option<Res<'w, inbetween_keyframes::KeyframeClock>>,
     auto_key: Res<'w, crate::animation::AutoKey>,
     export: Res<'w, crate::export::task::ExportTask>,
@@ -293,6 +298,19 @@ pub fn editor_ui(
             // The tracks of a shape, cloned only when a key drag starts.
             let tracks_of = |id: ShapeId| data.index.get(id).map(|e| data.tracks.of(e));
             panels.clips.ui(ui, &data.clips, &mut intents);
+            if panels.timeline.tab == timeline::TimelineTab::DopeSheet {
+                let shown = data.clips.clips.get(data.clips.current);
+                let log: Vec<String> = data.event_log.recent.iter().cloned().collect();
+                let layout = panels.timeline.layout.clone();
+                panels.events.ui(
+                    ui,
+                    shown.map_or(&[][..], |c| &c.events),
+                    &layout,
+                    transport.frame,
+                    &log,
+                    &mut intents,
+                );
+            }
             let (timeline_intents, keys) = panels.timeline.ui(
                 ui,
                 &timeline_index,

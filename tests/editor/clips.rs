@@ -206,3 +206,54 @@ fn the_clip_bar_adds_duplicates_renames_moves_and_deletes_and_each_undoes() {
     undo(&mut editor);
     assert_eq!(text(&mut editor), opened);
 }
+
+fn event_frames(editor: &Editor) -> Vec<(u32, String)> {
+    let clips = editor.app.world().resource::<DocumentClips>();
+    clips.clips[clips.current]
+        .events
+        .iter()
+        .map(|e| (e.frame, e.name.clone()))
+        .collect()
+}
+
+#[test]
+fn the_event_row_adds_and_drags_markers_and_playback_logs_what_it_passes() {
+    let mut editor = Editor::new();
+    let opened = open_two_clips(&mut editor);
+    let (x_of, row_y) = {
+        let panels = editor.app.world().resource::<inbetween::ui::Panels>();
+        let layout = panels.timeline.layout.clone();
+        (move |f: u32| layout.x_of(f), panels.events.row_y)
+    };
+    assert!(row_y > 0.0, "the row is drawn");
+    // A double click on the row adds an event at that frame.
+    editor.move_to(Vec2::new(x_of(6), row_y));
+    editor.double_click();
+    assert_eq!(event_frames(&editor), [(6, "event".to_owned())]);
+    // Dragging its marker moves it: one edit, on release.
+    editor.drag(Vec2::new(x_of(6), row_y), Vec2::new(x_of(10), row_y));
+    // The panel's edit is carried out on the next frame, as every panel's is.
+    editor.frames(1);
+    assert_eq!(event_frames(&editor), [(10, "event".to_owned())]);
+    let saved = parse(&text(&mut editor)).expect("valid");
+    assert_eq!(saved.clip.events.len(), 1, "saved with the first clip");
+    // Playing past it logs it, by the runtime's rule.
+    editor.tap(KeyCode::Space);
+    for _ in 0..60 {
+        editor.frames(1);
+        if editor.current_frame() > 11 {
+            break;
+        }
+    }
+    editor.tap(KeyCode::Space);
+    let log = editor
+        .app
+        .world()
+        .resource::<inbetween::event_log::EventLog>();
+    assert_eq!(log.recent.iter().collect::<Vec<_>>(), ["event@10"]);
+    // Undo: the move, then the add, to the bytes that were opened.
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    assert_eq!(event_frames(&editor), [(6, "event".to_owned())]);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    assert_eq!(text(&mut editor), opened);
+}

@@ -151,6 +151,31 @@ impl Editor {
         self.release(MouseButton::Left);
     }
 
+    /// Two clicks where the cursor is, in one frame (a slow debug frame would otherwise space them
+    /// further apart than a double click).
+    pub fn double_click(&mut self) {
+        use bevy::input::ButtonState;
+        use bevy::input::mouse::MouseButtonInput;
+        // egui counts clicks by its input time, the test clock's: let an earlier click (the drag's
+        // release) age past its double-click window (0.3 s), so these two make a double click and
+        // not the tail of a triple.
+        self.frames(30);
+        for state in [
+            ButtonState::Pressed,
+            ButtonState::Released,
+            ButtonState::Pressed,
+            ButtonState::Released,
+        ] {
+            let window = self.window();
+            self.send(MouseButtonInput {
+                button: MouseButton::Left,
+                state,
+                window,
+            });
+        }
+        self.frames(2);
+    }
+
     /// Drags with `button` from `from` to `to` in `steps` moves.
     pub fn drag_with(&mut self, button: MouseButton, from: Vec2, to: Vec2, steps: usize) {
         self.move_to(from);

@@ -28,7 +28,7 @@ const LAYERS: &[&[&str]] = &[
         "clipboard",
         "clip_list",
     ],
-    &["export", "capture", "onion", "actions"],
+    &["export", "capture", "onion", "event_log", "actions"],
     &["input", "viewport", "tools"],
     &["ui"],
     &["dispatch", "redraw", "headless", "lib", "main"],

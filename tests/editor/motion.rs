@@ -190,31 +190,6 @@ fn constant_speed_on_a_catmull_rom_path_moves_evenly() {
     assert!(even.iter().any(|p| p.y > 20.0) && even.iter().any(|p| p.y < -20.0));
 }
 
-/// Two clicks where the cursor is, in one frame (a slow debug frame would otherwise space them
-/// further apart than a double click).
-fn double_click(editor: &mut Editor) {
-    use bevy::input::ButtonState;
-    use bevy::input::mouse::MouseButtonInput;
-    // egui counts clicks by its input time, the test clock's: let an earlier click (the drag's
-    // release) age past its double-click window (0.3 s), so these two make a double click and
-    // not the tail of a triple.
-    editor.frames(30);
-    for state in [
-        ButtonState::Pressed,
-        ButtonState::Released,
-        ButtonState::Pressed,
-        ButtonState::Released,
-    ] {
-        let window = editor.window();
-        editor.send(MouseButtonInput {
-            button: MouseButton::Left,
-            state,
-            window,
-        });
-    }
-    editor.frames(2);
-}
-
 /// Screen point of a speed key on the Speed tab.
 fn speed_key_screen(editor: &Editor, key: SpeedKey) -> Vec2 {
     editor
@@ -289,7 +264,7 @@ fn the_speed_graph_sets_the_speed_frame_by_frame() {
         .clone();
     let at = Vec2::new(layout.x_of(20.0), layout.y_of_speed(12.0));
     editor.move_to(at);
-    double_click(&mut editor);
+    editor.double_click();
     let added = profile_keys(&editor, id);
     assert_eq!(added.len(), 3, "a double click added a key: {added:?}");
     assert!(
@@ -349,7 +324,7 @@ fn the_speed_graph_sets_the_speed_frame_by_frame() {
         .layout
         .clone();
     editor.move_to(layout.point_of(added[1]));
-    double_click(&mut editor);
+    editor.double_click();
     assert_eq!(profile_keys(&editor, id).len(), 2, "the key was deleted");
 }
 

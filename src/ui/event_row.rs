@@ -1,0 +1,182 @@
+//! The event row over the dope sheet: the shown clip's event keys as markers on the timeline's
+//! frames. Double-click the row to add one at that frame, drag a marker to move it (one edit on
+//! release), right-click it to edit its name and payload, copy it to the playhead or delete it.
+//! Beside it, the events playback passed last ([`crate::event_log::EventLog`]).
+
+use bevy_egui::egui;
+use inbetween_scene::schema::EventKey;
+
+use super::UiIntent;
+use super::timeline::TimelineLayout;
+use crate::actions::EditorAction;
+use crate::clip_list::ClipEdit;
+
+/// Height of the row.
+const ROW: f32 = 16.0;
+
+/// The row's state: a marker being dragged, and the key the context menu edits.
+#[derive(Default, Debug)]
+pub struct EventRow {
+    drag: Option<(usize, u32)>,
+    editing: Option<(usize, EventKey)>,
+    /// Where the markers were drawn last frame (screen x, y centre), for tests that click them.
+    pub markers: Vec<(f32, f32)>,
+    /// The screen y of the row's centre last frame.
+    pub row_y: f32,
+}
+
+impl EventRow {
+    /// Cancels a marker drag (Escape).
+    pub fn cancel(&mut self) -> bool {
+        self.drag.take().is_some()
+    }
+
+    /// Draws the row under the clip bar, with the frames where `layout` put them last frame.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        events: &[EventKey],
+        layout: &TimelineLayout,
+        playhead: u32,
+        log: &[String],
+        out: &mut Vec<UiIntent>,
+    ) {
+        let edit = |e: ClipEdit| UiIntent::Action(EditorAction::Clip(e));
+        ui.horizontal(|ui| {
+            let (area, response) = ui.allocate_exact_size(
+                egui::vec2(ui.available_width(), ROW),
+                egui::Sense::click_and_drag(),
+            );
+            let painter = ui.painter_at(area);
+            painter.rect_filled(area, 2.0, ui.visuals().extreme_bg_color);
+            // The name column: the row's name, then what playback passed last.
+            let names = egui::Rect::from_min_max(area.min, egui::pos2(layout.x0 - 6.0, area.max.y));
+            let label = match log {
+                [] => "Events".to_owned(),
+                _ => format!("Events ▶ {}", log.join(" ")),
+            };
+            painter.with_clip_rect(names).text(
+                egui::pos2(area.min.x + 4.0, area.center().y),
+                egui::Align2::LEFT_CENTER,
+                label,
+                egui::FontId::proportional(11.0),
+                ui.visuals().weak_text_color(),
+            );
+            let y = area.center().y;
+            self.row_y = y;
+            let frame_at = |x: f32| layout.frame_at(x);
+            self.markers.clear();
+            let pointer = response.interact_pointer_pos();
+            // A drag is aimed where the button went down, not where it has moved to since.
+            let aim = if response.drag_started() {
+                ui.input(|i| i.pointer.press_origin()).or(pointer)
+            } else {
+                pointer
+            };
+            let near = |x: f32| aim.is_some_and(|p| (p.x - x).abs() <= 5.0);
+            let mut hit = None;
+            for (i, e) in events.iter().enumerate() {
+                let frame = match self.drag {
+                    Some((d, f)) if d == i => f,
+                    _ => e.frame,
+                };
+                let x = layout.x_of(frame);
+                self.markers.push((x, y));
+                if !(area.min.x..=area.max.x).contains(&x) || x < layout.x0 - 1.0 {
+                    continue;
+                }
+                let colour = egui::Color32::from_rgb(240, 170, 70);
+                let points = vec![
+                    egui::pos2(x, y - 6.0),
+                    egui::pos2(x + 5.0, y),
+                    egui::pos2(x, y + 6.0),
+                    egui::pos2(x - 5.0, y),
+                ];
+                painter.add(egui::Shape::convex_polygon(
+                    points,
+                    colour,
+                    egui::Stroke::NONE,
+                ));
+                if hit.is_none() && near(x) {
+                    hit = Some(i);
+                }
+            }
+            if response.drag_started()
+                && let Some(i) = hit
+            {
+                self.drag = Some((i, events[i].frame));
+            }
+            if let (Some((i, _)), Some(p)) = (self.drag, pointer)
+                && response.dragged()
+            {
+                self.drag = Some((i, frame_at(p.x)));
+            }
+            if response.drag_stopped()
+                && let Some((i, frame)) = self.drag.take()
+                && events.get(i).is_some_and(|e| e.frame != frame)
+            {
+                out.push(edit(ClipEdit::MoveEvent(i, frame)));
+            }
+            if response.double_clicked()
+                && hit.is_none()
+                && let Some(p) = pointer
+            {
+                out.push(edit(ClipEdit::AddEvent(frame_at(p.x))));
+            }
+            if response.secondary_clicked()
+                && let Some(i) = hit
+            {
+                self.editing = Some((i, events[i].clone()));
+            }
+            response.context_menu(|ui| self.menu(ui, playhead, out));
+        });
+    }
+
+    /// The context menu of the marker right-clicked: name, payload, copy, delete.
+    fn menu(&mut self, ui: &mut egui::Ui, playhead: u32, out: &mut Vec<UiIntent>) {
+        let edit = |e: ClipEdit| UiIntent::Action(EditorAction::Clip(e));
+        let Some((i, key)) = &mut self.editing else {
+            ui.label("Double-click the row to add an event");
+            return;
+        };
+        let i = *i;
+        ui.horizontal(|ui| {
+            ui.label("Name");
+            ui.text_edit_singleline(&mut key.name);
+        });
+        let mut int = key.int.is_some();
+        let mut value = key.int.unwrap_or(0);
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut int, "Int");
+            ui.add_enabled(int, egui::DragValue::new(&mut value));
+        });
+        key.int = int.then_some(value);
+        let mut float = key.float.is_some();
+        let mut x = key.float.unwrap_or(0.0);
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut float, "Float");
+            ui.add_enabled(float, egui::DragValue::new(&mut x).speed(0.01));
+        });
+        key.float = float.then_some(x);
+        let mut string = key.string.is_some();
+        let mut text = key.string.clone().unwrap_or_default();
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut string, "String");
+            ui.add_enabled(string, egui::TextEdit::singleline(&mut text));
+        });
+        key.string = string.then_some(text);
+        ui.separator();
+        if ui.button("Apply").clicked() {
+            out.push(edit(ClipEdit::SetEvent(i, key.clone())));
+            ui.close();
+        }
+        if ui.button(format!("Copy to frame {playhead}")).clicked() {
+            out.push(edit(ClipEdit::CopyEvent(i, playhead)));
+            ui.close();
+        }
+        if ui.button("Delete").clicked() {
+            out.push(edit(ClipEdit::DeleteEvent(i)));
+            ui.close();
+        }
+    }
+}
