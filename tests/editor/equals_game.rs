@@ -81,6 +81,11 @@ fn frames_differ(a: &Frame, b: &Frame, eps: f32) -> Option<String> {
 /// A headless game: Bevy's default plugins with no window system and no GPU, plus
 /// `InbetweenPlugins`, playing `doc` under a scene root.
 pub(crate) fn game(doc: &SceneFile) -> App {
+    game_with(doc, ())
+}
+
+/// [`game`] with `extra` on the scene root (a clip player).
+fn game_with(doc: &SceneFile, extra: impl Bundle) -> App {
     let mut app = App::new();
     app.add_plugins(
         DefaultPlugins
@@ -107,7 +112,7 @@ pub(crate) fn game(doc: &SceneFile) -> App {
         .world_mut()
         .resource_mut::<Assets<InbetweenScene>>()
         .add(InbetweenScene::new(doc.clone()));
-    app.world_mut().spawn(InbetweenSceneRoot(handle));
+    app.world_mut().spawn((InbetweenSceneRoot(handle), extra));
     app
 }
 
@@ -222,6 +227,72 @@ fn the_editor_plays_every_bundled_example_as_a_game_does() {
         checked += 1;
     }
     assert!(checked >= 4, "found {checked} bundled examples");
+}
+
+/// Every clip of the bundled cut-out character, shown in the editor (the clip bar's edit) and
+/// played in a game by a `ClipPlayer` on the scene root, agrees at every frame of a loop and
+/// its wrap.
+#[test]
+fn the_editor_shows_every_clip_as_a_games_clip_player_plays_it() {
+    use inbetween_keyframes::player::ClipPlayer;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/cutout/pip.inb.ron");
+    // The image and draw-order channels the file keys are the keyframe crate's.
+    let _ = inbetween_keyframes::registry::entries();
+    let doc = inbetween_scene::read_file(&path).expect("the bundled character is valid");
+    let clips: Vec<(String, u32)> = doc
+        .clip_views()
+        .iter()
+        .map(|c| (c.name.to_owned(), c.frames))
+        .collect();
+    assert!(clips.len() >= 3, "walk, idle and wave");
+    for (index, (name, frames)) in clips.into_iter().enumerate() {
+        let mut editor = Editor::new();
+        inbetween::document_session::open_document(editor.app.world_mut(), &path)
+            .expect("the editor opens it");
+        editor
+            .app
+            .world_mut()
+            .write_message(inbetween::actions::EditorAction::Clip(
+                inbetween::clip_list::ClipEdit::Show(index),
+            ));
+        editor.frames(2);
+        hand_clock(&mut editor.app);
+        {
+            let mut clock = editor.app.world_mut().resource_mut::<KeyframeClock>();
+            clock.seek_frame(0);
+            clock.request_resample();
+        }
+        editor.app.update();
+        // The game: the global clock stays on frame 0; the player plays the clip in real time,
+        // one frame of the document a game frame.
+        let mut game = game_with(&doc, ClipPlayer::playing(name.clone()));
+        hand_clock(&mut game);
+        game.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+            std::time::Duration::from_secs_f64(1.0 / f64::from(doc.fps)),
+        ));
+        for _ in 0..10 {
+            game.update();
+            let mut q = game.world_mut().query::<&ClipPlayer>();
+            if q.iter(game.world())
+                .any(|p| p.current(0) == Some(name.as_str()))
+            {
+                break;
+            }
+        }
+        for i in 0..=frames + 1 {
+            if i > 0 {
+                step(&mut editor.app);
+                game.update();
+            }
+            let (a, b) = (snapshot(editor.app.world_mut()), snapshot(game.world_mut()));
+            if let Some(why) = frames_differ(&a, &b, 1e-4) {
+                panic!(
+                    "clip {name}, frame {}: the editor and the game differ: {why}",
+                    i % frames
+                );
+            }
+        }
+    }
 }
 
 /// A small deterministic generator (xorshift64*), so a failure names a seed that reproduces.

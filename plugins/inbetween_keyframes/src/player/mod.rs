@@ -190,6 +190,8 @@ struct Entry {
     from: Option<Box<Entry>>,
     mix: f32,
     mixed: f32,
+    /// Whether it has shown its first frame (a clip shows frame 0 on the update it starts).
+    started: bool,
 }
 
 impl Entry {
@@ -202,6 +204,7 @@ impl Entry {
             from: None,
             mix: 0.0,
             mixed: 0.0,
+            started: false,
         }
     }
 
@@ -525,8 +528,8 @@ fn mix_seconds(seconds: f32) -> Option<f32> {
 pub(crate) fn play_clips(world: &mut World) {
     let settings = world.resource::<crate::KeyframeSettings>().clone();
     let dt = match settings.time_source {
-        crate::TimeSource::Real => world.resource::<Time<Real>>().delta_secs(),
-        crate::TimeSource::Virtual => world.resource::<Time<Virtual>>().delta_secs(),
+        crate::TimeSource::Real => world.resource::<Time<Real>>().delta_secs_f64(),
+        crate::TimeSource::Virtual => world.resource::<Time<Virtual>>().delta_secs_f64(),
     };
     let mut roots = world.query::<(Entity, &mut ClipPlayer, &Clips)>();
     let mut writes: Vec<(Entity, Channel, Vec<f32>)> = Vec::new();
@@ -538,7 +541,7 @@ pub(crate) fn play_clips(world: &mut World) {
         let step = if player.paused {
             0.0
         } else {
-            dt * player.speed
+            dt * f64::from(player.speed)
         };
         advance(player, library, root, step, &mut events);
         player.now_playing = player
@@ -641,14 +644,14 @@ fn advance(
     player: &mut ClipPlayer,
     library: &ClipLibrary,
     root: Entity,
-    seconds: f32,
+    seconds: f64,
     events: &mut Vec<ClipEvent>,
 ) {
     let fps = f64::from(library.fps.max(1));
     let threshold = player.event_threshold;
     for (index, layer) in player.layers.iter_mut().enumerate() {
         if let Some((length, done)) = &mut layer.stopping {
-            *done += seconds.abs();
+            *done += seconds.abs() as f32;
             if *done >= *length {
                 layer.entry = None;
                 layer.stopping = None;
@@ -671,6 +674,11 @@ fn advance(
             };
             if ready && let Some(next) = layer.queue.pop_front() {
                 start(layer, library, next.clip, next.mix);
+                if let Some(entry) = &mut layer.entry {
+                    step_entry(
+                        entry, library, root, index, 0.0, fps, threshold, true, events,
+                    );
+                }
             }
         }
     }
@@ -683,32 +691,33 @@ fn step_entry(
     library: &ClipLibrary,
     root: Entity,
     layer: usize,
-    seconds: f32,
+    seconds: f64,
     fps: f64,
     threshold: f32,
     fires: bool,
     events: &mut Vec<ClipEvent>,
 ) {
+    // A clip shows frame 0 (and fires its keys there) on the update it starts; the fade into it
+    // starts there too.
     let alpha = entry.alpha();
     if let Some(from) = &mut entry.from {
-        // A clip fading out fires while the mix is below the threshold.
+        // A clip fading out plays on, and fires while the mix is below the threshold.
         let fires = fires && alpha < threshold;
         step_entry(
             from, library, root, layer, seconds, fps, threshold, fires, events,
         );
     }
-    entry.mixed += seconds.abs();
+    let seconds = if entry.started { seconds } else { 0.0 };
+    entry.started = true;
+    entry.mixed += seconds.abs() as f32;
     if entry.from.is_some() && entry.mixed >= entry.mix {
         entry.from = None;
     }
-    entry.played += seconds.abs();
+    entry.played += seconds.abs() as f32;
     let clip = &library.clips[entry.clip];
     let frames: Vec<u32> = clip.events.iter().map(|e| e.frame).collect();
     let mut crossed = Vec::new();
-    if entry
-        .head
-        .step(f64::from(seconds) * fps, &frames, &mut crossed)
-    {
+    if entry.head.step(seconds * fps, &frames, &mut crossed) {
         log::warn!(
             "ClipPlayer: one update crossed more than {} events of {:?}; the rest were dropped",
             playhead::MAX_EVENTS_PER_STEP,
@@ -796,7 +805,13 @@ fn entry_pose(entry: &Entry, library: &ClipLibrary, subframe: bool, switch: f32,
 fn sample_clip(entry: &Entry, library: &ClipLibrary, subframe: bool, pose: &mut Pose) {
     let clip = &library.clips[entry.clip];
     let frame = entry.head.frame();
-    let frame = if subframe { frame } else { frame.floor() } as f32;
+    // Whole frames unless asked: a time a hair below a frame (steps of 1/fps s that do not add
+    // up exactly in binary) is that frame.
+    let frame = if subframe {
+        frame
+    } else {
+        (frame + 1e-6).floor()
+    } as f32;
     for (slot, set) in &clip.tracks {
         for channel in set.channels() {
             let Some(track) = set.track(channel) else {

@@ -196,11 +196,11 @@ fn a_crossfade_is_the_blend_of_the_two_clips_poses_at_every_frame() {
     let wave = |frame: f64| (2.0 + frame.floor() / 12.0) as f32;
     for i in 1..=15 {
         game.step(1.0 / 24.0);
-        let t = i as f64; // frames since the mix began
+        // The update that starts wave shows its frame 0 with the mix at 0; idle plays on.
+        let t = (i - 1) as f64; // frames since the mix began
         let alpha = ((t / 24.0) / 0.5).min(1.0) as f32;
-        let mut want = [idle(6.0 + t)];
-        // The first update after the request starts wave at frame 0 and idle has moved on.
-        let wave_frame = (t - 0.0).rem_euclid(12.0);
+        let mut want = [idle(6.0 + i as f64)];
+        let wave_frame = t.rem_euclid(12.0);
         blend::mix_into(
             inbetween_curves::Blend::Angle,
             &mut want,
@@ -254,7 +254,8 @@ fn queues_layers_masks_and_bad_requests() {
     assert_eq!(game.player().current(0), Some("wave"));
     // A layer on the hand only, at half weight, over the base.
     game.player().play("idle");
-    game.step(1.0);
+    game.step(1.0); // idle starts (at its frame 0, the mix at 0)
+    game.step(1.0); // and the mix is over
     game.player()
         .layer(1)
         .play("wave")

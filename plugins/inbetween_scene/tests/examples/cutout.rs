@@ -269,9 +269,114 @@ pub fn pip() -> SceneFile {
         ],
         ik: vec![],
         onion: OnionRecord::default(),
+        // The walk is the first clip; a footstep as each foot lands.
+        clip: ClipHead {
+            name: "walk".into(),
+            looping: true,
+            events: vec![
+                EventKey {
+                    string: Some("front".into()),
+                    ..EventKey::new(0, "footstep")
+                },
+                EventKey {
+                    string: Some("back".into()),
+                    ..EventKey::new(12, "footstep")
+                },
+            ],
+        },
+        clips: vec![idle(sine), wave(sine)],
+        events: vec![EventRecord {
+            name: "footstep".into(),
+            float: 1.0,
+            ..EventRecord::default()
+        }],
+        mix: MixTable {
+            default: 0.2,
+            pairs: vec![
+                MixRecord {
+                    from: "idle".into(),
+                    to: "walk".into(),
+                    seconds: 0.3,
+                },
+                MixRecord {
+                    from: "walk".into(),
+                    to: "idle".into(),
+                    seconds: 0.4,
+                },
+            ],
+        },
         ..SceneFile::default()
     }
     .canonical()
+}
+
+/// Standing: a slow breath (the torso rises and falls), the arms hanging a little forward, a
+/// blink at the end; 48 frames.
+fn idle(sine: Timing) -> ClipRecord {
+    let rotation = |shape: u64, keys: &[(u32, f32)]| {
+        TrackRecord::keyed(
+            Channel::Rotation,
+            shape,
+            KeyList::Scalar(keys.iter().map(|&(f, v)| Key::new(f, v, sine)).collect()),
+        )
+    };
+    ClipRecord {
+        name: "idle".into(),
+        frames: 48,
+        looping: true,
+        tracks: vec![
+            TrackRecord::Translation {
+                shape: 2,
+                path: PathKind::Linear,
+                timing: TimingMode::ByKeyTimes,
+                keys: [(0, -20.0), (24, -16.0), (48, -20.0)]
+                    .into_iter()
+                    .map(|(f, y)| Key::new(f, [0.0, y], sine))
+                    .collect(),
+                handles: vec![],
+                continuity: vec![],
+            },
+            rotation(12, &[(0, 0.08), (24, 0.14), (48, 0.08)]),
+            rotation(6, &[(0, -0.06), (24, -0.1), (48, -0.06)]),
+            TrackRecord::keyed(
+                ImageSpec::CHANNEL,
+                4,
+                KeyList::Scalar(vec![
+                    Key::new(0, 0.0, Timing::Linear),
+                    Key::new(40, 1.0, Timing::Linear),
+                    Key::new(43, 0.0, Timing::Linear),
+                ]),
+            ),
+        ],
+        events: vec![],
+    }
+}
+
+/// A wave of the front arm alone (the forearm swinging above the raised upper arm), 24 frames:
+/// keyed on the arm only, so a game can play it as a layer over the walk with the arm's mask.
+fn wave(sine: Timing) -> ClipRecord {
+    let rotation = |shape: u64, keys: &[(u32, f32)]| {
+        TrackRecord::keyed(
+            Channel::Rotation,
+            shape,
+            KeyList::Scalar(keys.iter().map(|&(f, v)| Key::new(f, v, sine)).collect()),
+        )
+    };
+    ClipRecord {
+        name: "wave".into(),
+        frames: 24,
+        looping: true,
+        tracks: vec![
+            rotation(12, &[(0, 2.6), (24, 2.6)]),
+            rotation(13, &[(0, 0.2), (6, 0.9), (12, 0.2), (18, 0.9), (24, 0.2)]),
+            TrackRecord::keyed(
+                DrawOrderSpec::CHANNEL,
+                12,
+                KeyList::Scalar(vec![Key::new(0, 3.0, Timing::Linear)]),
+            ),
+        ],
+        events: vec![EventKey::new(6, "wave"), EventKey::new(18, "wave")],
+    }
 }
 
 #[test]
