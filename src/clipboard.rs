@@ -97,7 +97,7 @@ pub fn copied_shapes(world: &mut World) -> Option<(SceneFile, Attachments)> {
         return None;
     }
     let all = crate::history::with_descendants(world, &selected);
-    let mut file = crate::document_session::document_file(world);
+    let mut file = crate::document::spawn::shown_file(world);
     let ids: Vec<u64> = all.iter().map(|id| id.0).collect();
     // Parents first, as `all` lists them.
     let mut shapes = Vec::new();
@@ -114,6 +114,11 @@ pub fn copied_shapes(world: &mut World) -> Option<(SceneFile, Attachments)> {
     }
     file.shapes = shapes;
     file.tracks.retain(|t| ids.contains(&t.shape()));
+    // The shown clip's keys travel with the shapes; the other clips stay with their rig.
+    file.clip = Default::default();
+    file.clips.clear();
+    file.events.clear();
+    file.mix = Default::default();
     file.ik
         .retain(|c| ids.contains(&c.root) && ids.contains(&c.effector) && ids.contains(&c.target));
     Some((file, attachments))

@@ -270,7 +270,7 @@ pub fn update_onion_skins(world: &mut World) {
         return;
     }
     if world.resource::<OnionCache>().document != Some(document) {
-        let file = crate::document_session::document_file(world);
+        let file = crate::document::spawn::shown_file(world);
         match DocumentFrames::new(&file, Color::WHITE, false) {
             Ok(s) => world.insert_non_send(OnionSampler(s)),
             Err(e) => {

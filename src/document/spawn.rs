@@ -27,6 +27,15 @@ pub fn document_file(world: &mut World) -> inbetween_scene::SceneFile {
     file
 }
 
+/// The document with the clip the timeline shows first ([`inbetween_scene::SceneFile::showing`]):
+/// what the canvas shows, for whatever samples it (export, onion skins, motion paths, copy).
+pub fn shown_file(world: &mut World) -> inbetween_scene::SceneFile {
+    let file = document_file(world);
+    let clips = world.resource::<DocumentClips>();
+    let name = clips.clips.get(clips.current).map(|c| c.name.clone());
+    name.and_then(|n| file.showing(&n)).unwrap_or(file)
+}
+
 /// Despawns the open document's shapes and chains and spawns `file`'s (its first clip's
 /// tracks), with its page, timing and onion settings; history, selection and the clip list are
 /// left as they are (an editor showing another clip of the same rig).

@@ -10,7 +10,8 @@ use super::frames::{DocumentFrames, SampledShape};
 /// The text formats of a bake.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BakeFormat {
-    /// One JSON object: `{ "fps", "frames": [{ "frame", "time", "shapes": [...] }] }`.
+    /// One JSON object: `{ "fps", "clip", "clips": [{ "name", "frames", "loop" }], "frames":
+    /// [{ "frame", "time", "events": [{ "name", "int", "float", "string" }], "shapes": [...] }] }`.
     Json,
     /// One row per shape per frame, with a header row.
     Csv,
@@ -53,27 +54,80 @@ impl<'a> From<&'a SampledShape> for BakedShape<'a> {
 struct BakedFrame<'a> {
     frame: u32,
     time: f64,
+    /// The events playback fires on reaching this frame (the clip's keys on it).
+    events: Vec<BakedEvent>,
     shapes: Vec<BakedShape<'a>>,
 }
 
-/// Writes frames `first..=last` of `frames` (at `fps`) to `out` in `format`.
+#[derive(Serialize)]
+struct BakedEvent {
+    name: String,
+    int: i32,
+    float: f32,
+    string: String,
+}
+
+#[derive(Serialize)]
+struct BakedClip<'a> {
+    name: &'a str,
+    frames: u32,
+    #[serde(rename = "loop")]
+    looping: bool,
+}
+
+/// Writes frames `first..=last` of `frames` (at the document's fps), which play clip `clip` of
+/// `doc`, to `out` in `format`. The JSON names the clip and lists every clip of the document.
 pub fn bake(
     frames: &mut DocumentFrames,
-    fps: u32,
+    doc: &inbetween_scene::SceneFile,
+    clip: &str,
     (first, last): (u32, u32),
     format: BakeFormat,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
+    let fps = doc.fps;
     let time = |f: u32| f64::from(f) / f64::from(fps.max(1));
+    let views = doc.clip_views();
+    let keys = views
+        .iter()
+        .find(|c| c.name == clip)
+        .map_or(&[][..], |c| c.events);
     match format {
         BakeFormat::Json => {
+            let clips: Vec<BakedClip> = views
+                .iter()
+                .map(|c| BakedClip {
+                    name: c.name,
+                    frames: c.frames,
+                    looping: c.looping,
+                })
+                .collect();
             // Streamed a frame at a time: the whole bake of a long document need not fit in memory.
-            write!(out, "{{\"fps\":{fps},\"frames\":[")?;
+            write!(
+                out,
+                "{{\"fps\":{fps},\"clip\":{},\"clips\":{},\"frames\":[",
+                serde_json::to_string(clip)?,
+                serde_json::to_string(&clips)?
+            )?;
             for f in first..=last {
                 let shapes = frames.sample(f64::from(f));
+                let events = keys
+                    .iter()
+                    .filter(|k| k.frame == f)
+                    .map(|k| {
+                        let p = doc.payload(k);
+                        BakedEvent {
+                            name: k.name.clone(),
+                            int: p.int,
+                            float: p.float,
+                            string: p.string,
+                        }
+                    })
+                    .collect();
                 let frame = BakedFrame {
                     frame: f,
                     time: time(f),
+                    events,
                     shapes: shapes.iter().map(BakedShape::from).collect(),
                 };
                 if f > first {

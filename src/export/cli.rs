@@ -8,6 +8,7 @@ use std::sync::atomic::AtomicBool;
 use bevy::prelude::*;
 use clap::Args;
 use inbetween_export::{Background, Looping};
+use inbetween_scene::SceneFile;
 
 use super::bake::{BakeFormat, bake};
 use super::frames::DocumentFrames;
@@ -52,6 +53,10 @@ pub struct ExportArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// The clip to export; default: every clip of the document, one output each (`OUT-CLIP.gif`,
+    /// or a folder `OUT/CLIP` of PNGs), and a sprite sheet holds them all, a frame tag each.
+    #[arg(long, value_name = "NAME")]
+    pub clip: Option<String>,
 }
 
 /// `inbetween bake FILE --format json|csv`.
@@ -68,6 +73,27 @@ pub struct BakeArgs {
     /// Write here instead of standard output.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// The clip to bake (default: the first); the JSON lists every clip either way.
+    #[arg(long, value_name = "NAME")]
+    pub clip: Option<String>,
+}
+
+/// The document with clip `name` first, or a message naming the clips there are.
+pub fn with_clip(file: SceneFile, name: Option<&str>) -> Result<SceneFile, String> {
+    let Some(name) = name else {
+        return Ok(file);
+    };
+    file.showing(name).ok_or_else(|| {
+        let names: Vec<String> = file
+            .clip_views()
+            .iter()
+            .map(|c| format!("{:?}", c.name))
+            .collect();
+        format!(
+            "--clip {name:?}: the document's clips are {}",
+            names.join(", ")
+        )
+    })
 }
 
 /// Parses `A..B` (B excluded) or `A..=B` into first and last frames.
@@ -212,7 +238,8 @@ pub fn run_export(args: &ExportArgs) -> ExitCode {
         Ok(r) => r,
         Err(e) => return fail(e),
     };
-    let file = match read_document(&args.file) {
+    let read = read_document(&args.file).map_err(|e| e.to_string());
+    let file = match read.and_then(|f| with_clip(f, args.clip.as_deref())) {
         Ok(f) => f,
         Err(e) => return fail(e),
     };
@@ -237,11 +264,47 @@ pub fn run_export(args: &ExportArgs) -> ExitCode {
     for problem in problems {
         eprintln!("warning: {problem} (drawn as a checkerboard)");
     }
-    let result = request.run(&file, page, &images, &AtomicBool::new(false), |p| {
+    let cancel = AtomicBool::new(false);
+    let progress = |p: inbetween_export::Progress| {
         bar.set_length(u64::from(p.total));
         bar.set_position(u64::from(p.done));
-    });
+    };
+    // One clip asked for or held: one output. Several: a sheet of all, or an output each.
+    let names: Vec<String> = file
+        .clip_views()
+        .iter()
+        .map(|c| c.name.to_owned())
+        .collect();
+    let runs: Vec<(ExportRequest, SceneFile)> = if args.clip.is_some() || names.len() == 1 {
+        vec![(request, file)]
+    } else if request.format == ExportFormat::Sheet {
+        let result = request.run_sheet_of_clips(&file, page, &images, &cancel, progress);
+        bar.finish_and_clear();
+        return report(args, &request, result.map_err(|e| e.to_string()));
+    } else {
+        names
+            .iter()
+            .filter_map(|n| Some((request.for_clip(n), file.showing(n)?)))
+            .collect()
+    };
+    let mut code = ExitCode::SUCCESS;
+    for (request, view) in &runs {
+        let result = request.run(view, page, &images, &cancel, progress);
+        code = report(args, request, result.map_err(|e| e.to_string()));
+        if code != ExitCode::SUCCESS {
+            break;
+        }
+    }
     bar.finish_and_clear();
+    code
+}
+
+/// Prints what an export wrote (unless quiet), or fails with its error.
+fn report(
+    args: &ExportArgs,
+    request: &ExportRequest,
+    result: Result<super::job::ExportPlan, String>,
+) -> ExitCode {
     match result {
         Ok(plan) => {
             if !args.quiet {
@@ -272,7 +335,12 @@ pub fn run_bake(args: &BakeArgs) -> ExitCode {
         "csv" => BakeFormat::Csv,
         other => return fail(format!("--format {other}: expected json or csv")),
     };
-    let file = match read_document(&args.file) {
+    let doc = match read_document(&args.file) {
+        Ok(f) => f,
+        Err(e) => return fail(e),
+    };
+    let clip = args.clip.clone().unwrap_or_else(|| doc.clip.name.clone());
+    let file = match with_clip(doc.clone(), Some(&clip)) {
         Ok(f) => f,
         Err(e) => return fail(e),
     };
@@ -295,12 +363,12 @@ pub fn run_bake(args: &BakeArgs) -> ExitCode {
         None => {
             let stdout = std::io::stdout();
             let mut out = std::io::BufWriter::new(stdout.lock());
-            bake(&mut source, file.fps, (first, last), format, &mut out)
+            bake(&mut source, &doc, &clip, (first, last), format, &mut out)
                 .and_then(|()| std::io::Write::flush(&mut out))
                 .map_err(|e| format!("cannot write the bake: {e}"))
         }
         Some(path) => write_atomically(path, |out| {
-            bake(&mut source, file.fps, (first, last), format, out)
+            bake(&mut source, &doc, &clip, (first, last), format, out)
         }),
     };
     match written {

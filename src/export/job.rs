@@ -7,8 +7,8 @@ use std::sync::atomic::AtomicBool;
 use bevy::prelude::*;
 use inbetween_export::{
     ApngSink, Background, ExportError, FrameSink, GifOptions, GifSink, Looping, MAX_SIDE,
-    PngSequenceSink, Progress, RenderOptions, SheetOptions, SpriteSheetSink, VideoContainer,
-    VideoOptions, VideoSink,
+    PngSequenceSink, Progress, RenderOptions, RgbaFrame, SequenceInfo, SheetOptions,
+    SpriteSheetSink, VideoContainer, VideoOptions, VideoSink,
 };
 use inbetween_scene::SceneFile;
 
@@ -282,6 +282,133 @@ impl ExportRequest {
         cancel: &AtomicBool,
         progress: impl FnMut(Progress),
     ) -> Result<ExportPlan, JobError> {
+        self.run_into(
+            file,
+            page_colour,
+            images,
+            cancel,
+            progress,
+            self.sink(Vec::new()),
+        )
+    }
+
+    /// A sprite sheet of every clip of `file`, one after the other, each named by a frame tag
+    /// (Aseprite's `frameTags`): what a game's sprite animation reads. The other formats write
+    /// one output a clip ([`ExportRequest::for_clip`]).
+    pub fn run_sheet_of_clips(
+        &self,
+        file: &SceneFile,
+        page_colour: Color,
+        images: &crate::images::Images,
+        cancel: &AtomicBool,
+        mut progress: impl FnMut(Progress),
+    ) -> Result<ExportPlan, JobError> {
+        let views: Vec<(String, SceneFile)> = file
+            .clip_views()
+            .iter()
+            .filter_map(|c| Some((c.name.to_owned(), file.showing(c.name)?)))
+            .collect();
+        let mut tags = Vec::new();
+        for (name, view) in &views {
+            tags.push((name.clone(), self.plan(view)?.count));
+        }
+        let total = tags.iter().map(|t| t.1).sum();
+        let sheet = std::rc::Rc::new(std::cell::RefCell::new(self.sink(tags)));
+        let mut plan = None;
+        for (i, (_, view)) in views.iter().enumerate() {
+            let part = ClipSpan {
+                sheet: sheet.clone(),
+                total,
+                first: i == 0,
+                last: i + 1 == views.len(),
+            };
+            plan = Some(self.run_into(
+                view,
+                page_colour,
+                images,
+                cancel,
+                &mut progress,
+                Box::new(part),
+            )?);
+        }
+        plan.map(|p| ExportPlan { count: total, ..p })
+            .ok_or(JobError::Export(inbetween_export::ExportError::NoFrames))
+    }
+
+    /// This request for clip `name` of a document with several: a folder `OUT/NAME` for a PNG
+    /// sequence, else `OUT`'s stem with `-NAME` (`walk.gif` to `walk-idle.gif`).
+    pub fn for_clip(&self, name: &str) -> ExportRequest {
+        let output = match self.format {
+            ExportFormat::PngSequence => self.output.join(name),
+            _ => {
+                let stem = self
+                    .output
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                let ext = self
+                    .output
+                    .extension()
+                    .map(|e| format!(".{}", e.to_string_lossy()))
+                    .unwrap_or_default();
+                self.output.with_file_name(format!("{stem}-{name}{ext}"))
+            }
+        };
+        ExportRequest {
+            output,
+            ..self.clone()
+        }
+    }
+
+    /// The sink this request writes to; `clips` names a sheet's frame tags.
+    fn sink(&self, clips: Vec<(String, u32)>) -> Box<dyn FrameSink> {
+        let stem = self
+            .output
+            .file_stem()
+            .map_or_else(|| "frame".to_string(), |s| s.to_string_lossy().into_owned());
+        match self.format {
+            ExportFormat::PngSequence => Box::new(PngSequenceSink::new(&self.output, stem)),
+            ExportFormat::Gif => Box::new(GifSink::new(
+                &self.output,
+                GifOptions {
+                    looping: self.looping,
+                    ..GifOptions::default()
+                },
+            )),
+            ExportFormat::Apng => Box::new(ApngSink::new(&self.output, self.looping)),
+            ExportFormat::Sheet => {
+                let (png, json) = sheet_paths(&self.output);
+                Box::new(SpriteSheetSink::new(
+                    png,
+                    json,
+                    SheetOptions {
+                        columns: None,
+                        tag: stem,
+                        clips,
+                    },
+                ))
+            }
+            ExportFormat::Mp4 | ExportFormat::Webm => {
+                let container = if self.format == ExportFormat::Mp4 {
+                    VideoContainer::Mp4
+                } else {
+                    VideoContainer::WebM
+                };
+                Box::new(VideoSink::new(&self.output, VideoOptions::new(container)))
+            }
+        }
+    }
+
+    /// [`ExportRequest::run`] into `sink`.
+    fn run_into(
+        &self,
+        file: &SceneFile,
+        page_colour: Color,
+        images: &crate::images::Images,
+        cancel: &AtomicBool,
+        progress: impl FnMut(Progress),
+        sink: Box<dyn FrameSink>,
+    ) -> Result<ExportPlan, JobError> {
         let plan = self.plan(file)?;
         let subframe = plan.fps != file.fps;
         let mut frames = DocumentFrames::new(file, page_colour, subframe)
@@ -299,49 +426,41 @@ impl ExportRequest {
                 .saturating_sub(1)
                 .max(1)
         });
-        let go = |sink: Box<dyn FrameSink>| {
-            inbetween_export::export_threaded(
-                &options, plan.fps, plan.count, scene_at, sink, cancel, progress, threads,
-            )
-        };
-        let stem = self
-            .output
-            .file_stem()
-            .map_or_else(|| "frame".to_string(), |s| s.to_string_lossy().into_owned());
-        match self.format {
-            ExportFormat::PngSequence => go(Box::new(PngSequenceSink::new(&self.output, stem)))?,
-            ExportFormat::Gif => go(Box::new(GifSink::new(
-                &self.output,
-                GifOptions {
-                    looping: self.looping,
-                    ..GifOptions::default()
-                },
-            )))?,
-            ExportFormat::Apng => go(Box::new(ApngSink::new(&self.output, self.looping)))?,
-            ExportFormat::Sheet => {
-                let (png, json) = sheet_paths(&self.output);
-                go(Box::new(SpriteSheetSink::new(
-                    png,
-                    json,
-                    SheetOptions {
-                        columns: None,
-                        tag: stem,
-                    },
-                )))?
-            }
-            ExportFormat::Mp4 | ExportFormat::Webm => {
-                let container = if self.format == ExportFormat::Mp4 {
-                    VideoContainer::Mp4
-                } else {
-                    VideoContainer::WebM
-                };
-                go(Box::new(VideoSink::new(
-                    &self.output,
-                    VideoOptions::new(container),
-                )))?
-            }
-        }
+        inbetween_export::export_threaded(
+            &options, plan.fps, plan.count, scene_at, sink, cancel, progress, threads,
+        )?;
         Ok(plan)
+    }
+}
+
+/// One clip's part of a sheet of several: the sheet begins with the first clip (told the
+/// frames of all) and is finished after the last.
+struct ClipSpan {
+    sheet: std::rc::Rc<std::cell::RefCell<Box<dyn FrameSink>>>,
+    total: u32,
+    first: bool,
+    last: bool,
+}
+
+impl FrameSink for ClipSpan {
+    fn begin(&mut self, info: &SequenceInfo) -> Result<(), inbetween_export::ExportError> {
+        if self.first {
+            let all = SequenceInfo {
+                frame_count: self.total,
+                ..*info
+            };
+            self.sheet.borrow_mut().begin(&all)?;
+        }
+        Ok(())
+    }
+    fn push_frame(&mut self, frame: &RgbaFrame) -> Result<(), inbetween_export::ExportError> {
+        self.sheet.borrow_mut().push_frame(frame)
+    }
+    fn finish(&mut self) -> Result<(), inbetween_export::ExportError> {
+        if self.last {
+            self.sheet.borrow_mut().finish()?;
+        }
+        Ok(())
     }
 }
 

@@ -149,7 +149,7 @@ pub fn start_export(world: &mut World, request: ExportRequest) {
     if world.resource::<ExportTask>().running.is_some() {
         return;
     }
-    let file = crate::document_session::document_file(world);
+    let file = crate::document::spawn::shown_file(world);
     let page = world.resource::<DocumentSettings>().page_color;
     let images = world.resource::<crate::images::ImageLibrary>().pixels();
     let mut task = world.resource_mut::<ExportTask>();

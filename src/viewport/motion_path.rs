@@ -557,7 +557,7 @@ fn sample_driven(world: &mut World, selected: &[ShapeId]) -> Vec<(ShapeId, Vec<V
     if driven.is_empty() {
         return Vec::new();
     }
-    let file = crate::document_session::document_file(world);
+    let file = crate::document::spawn::shown_file(world);
     let mut sampler = match crate::export::frames::DocumentFrames::new(&file, Color::WHITE, false) {
         Ok(s) => s,
         Err(e) => {

@@ -995,3 +995,90 @@ fn a_game_package_packs_the_images_into_one_atlas_and_draws_the_same() {
     assert_eq!(code, Some(1));
     assert!(err.contains("no image parts"), "{err}");
 }
+
+#[test]
+fn every_clip_exports_on_its_own_a_sheet_tags_each_and_bake_lists_clips_and_events() {
+    let dir = fresh_dir("clips-export");
+    let pip = example("cutout/pip");
+    let small = ["--size", "140x105", "-q"];
+    // A PNG sequence a clip: a folder each, with the clip's frames.
+    let frames = dir.join("frames");
+    std::fs::create_dir_all(&frames).expect("a folder");
+    let mut args = vec!["export", s(&pip), "-o", s(&frames)];
+    args.extend(small);
+    let (code, err) = inbetween(&args, None);
+    assert_eq!(code, Some(0), "{err}");
+    for (clip, count) in [("walk", 24), ("idle", 48), ("wave", 24)] {
+        assert_eq!(files_in(&frames.join(clip)).len(), count, "{clip}");
+    }
+    // One clip asked for: one file, named as given.
+    let wave = dir.join("wave.gif");
+    let mut args = vec!["export", s(&pip), "--clip", "wave", "-o", s(&wave)];
+    args.extend(small);
+    assert_eq!(inbetween(&args, None).0, Some(0));
+    assert!(wave.is_file());
+    let (code, err) = inbetween(&["export", s(&pip), "--clip", "run", "-o", s(&wave)], None);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("\"walk\", \"idle\", \"wave\""), "{err}");
+    // A sheet holds every clip, a frame tag each.
+    let sheet = dir.join("pip");
+    let mut args = vec!["export", s(&pip), "--format", "sheet", "-o", s(&sheet)];
+    args.extend(small);
+    assert_eq!(inbetween(&args, None).0, Some(0));
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("pip.json")).expect("the sheet's JSON"),
+    )
+    .expect("JSON");
+    let tags: Vec<(String, u64, u64)> = json["meta"]["frameTags"]
+        .as_array()
+        .expect("tags")
+        .iter()
+        .map(|t| {
+            let n = |k: &str| t[k].as_u64().unwrap_or(u64::MAX);
+            (
+                t["name"].as_str().unwrap_or("").to_owned(),
+                n("from"),
+                n("to"),
+            )
+        })
+        .collect();
+    assert_eq!(
+        tags,
+        [
+            ("walk".to_owned(), 0, 23),
+            ("idle".to_owned(), 24, 71),
+            ("wave".to_owned(), 72, 95)
+        ]
+    );
+    assert_eq!(json["frames"].as_array().map(Vec::len), Some(96));
+    // Bake: the clips, and the events each frame fires with their payloads.
+    let baked = dir.join("wave.json");
+    let (code, err) = inbetween(&["bake", s(&pip), "--clip", "wave", "-o", s(&baked)], None);
+    assert_eq!(code, Some(0), "{err}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&baked).expect("baked")).expect("JSON");
+    assert_eq!(json["clip"], "wave");
+    assert_eq!(json["clips"][1]["name"], "idle");
+    assert_eq!(json["clips"][1]["frames"], 48);
+    let fired: Vec<u64> = json["frames"]
+        .as_array()
+        .expect("frames")
+        .iter()
+        .filter(|f| f["events"].as_array().is_some_and(|e| !e.is_empty()))
+        .filter_map(|f| f["frame"].as_u64())
+        .collect();
+    assert_eq!(fired, [6, 18]);
+    let baked = dir.join("walk.json");
+    assert_eq!(
+        inbetween(&["bake", s(&pip), "-o", s(&baked)], None).0,
+        Some(0)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&baked).expect("baked")).expect("JSON");
+    let step = &json["frames"][12]["events"][0];
+    assert_eq!(
+        (step["name"].as_str(), step["string"].as_str()),
+        (Some("footstep"), Some("back"))
+    );
+    assert_eq!(step["float"], 1.0, "the name's default payload");
+}

@@ -223,6 +223,35 @@ impl SceneFile {
         self.clip_views().into_iter().find(|c| c.name == name)
     }
 
+    /// The same document with clip `name` first (its length and tracks at the top level, where
+    /// a one-clip reader, a sampler or an exporter looks) and the first clip in its place.
+    /// `None` when no clip has that name.
+    pub fn showing(&self, name: &str) -> Option<SceneFile> {
+        if self.clip.name == name {
+            return Some(self.clone());
+        }
+        let i = self.clips.iter().position(|c| c.name == name)?;
+        let mut out = self.clone();
+        let shown = std::mem::replace(
+            &mut out.clips[i],
+            ClipRecord {
+                name: std::mem::take(&mut out.clip.name),
+                frames: out.frames,
+                looping: out.clip.looping,
+                tracks: std::mem::take(&mut out.tracks),
+                events: std::mem::take(&mut out.clip.events),
+            },
+        );
+        out.frames = shown.frames;
+        out.tracks = shown.tracks;
+        out.clip = ClipHead {
+            name: shown.name,
+            looping: shown.looping,
+            events: shown.events,
+        };
+        Some(out)
+    }
+
     /// The payload `key` carries: its own, else its name's default, else zero and empty.
     pub fn payload(&self, key: &EventKey) -> Payload {
         let default = self.events.iter().find(|e| e.name == key.name);

@@ -34,6 +34,9 @@ pub struct SheetOptions {
     /// The name of the one frame tag covering all frames, and the stem of frame names
     /// (`{tag}_0000.png`); empty takes the PNG's file stem.
     pub tag: String,
+    /// Frame tags one after the other, `(name, frames)`, when the sheet holds several clips (a
+    /// rig's walk, idle and wave); empty: the one tag above over every frame.
+    pub clips: Vec<(String, u32)>,
 }
 
 /// A sprite sheet: the grid PNG at `image_path` and its JSON at `json_path`, both written
@@ -126,7 +129,10 @@ impl FrameSink for SpriteSheetSink {
             .sheet
             .take()
             .ok_or(ExportError::Sequence("finish before begin"))?;
-        let json = sheet_json(&info, self.columns, &self.tag(), &self.image_path, &sheet);
+        let mut json = sheet_json(&info, self.columns, &self.tag(), &self.image_path, &sheet);
+        if !self.options.clips.is_empty() {
+            json.meta.frame_tags = clip_tags(&self.options.clips);
+        }
         let json = serde_json::to_vec_pretty(&json)
             .map_err(|e| ExportError::encode(&self.json_path, e))?;
 
@@ -210,6 +216,24 @@ fn sheet_json(
             }],
         },
     }
+}
+
+/// One tag per clip, over consecutive frames.
+fn clip_tags(clips: &[(String, u32)]) -> Vec<FrameTag> {
+    let mut from = 0;
+    clips
+        .iter()
+        .map(|(name, frames)| {
+            let tag = FrameTag {
+                name: name.clone(),
+                from,
+                to: from + frames.saturating_sub(1),
+                direction: "forward",
+            };
+            from += frames;
+            tag
+        })
+        .collect()
 }
 
 #[derive(Serialize)]

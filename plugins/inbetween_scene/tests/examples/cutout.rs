@@ -305,7 +305,6 @@ pub fn pip() -> SceneFile {
                 },
             ],
         },
-        ..SceneFile::default()
     }
     .canonical()
 }
@@ -367,8 +366,11 @@ fn wave(sine: Timing) -> ClipRecord {
         frames: 24,
         looping: true,
         tracks: vec![
-            rotation(12, &[(0, 2.6), (24, 2.6)]),
-            rotation(13, &[(0, 0.2), (6, 0.9), (12, 0.2), (18, 0.9), (24, 0.2)]),
+            rotation(12, &[(0, 1.9), (24, 1.9)]),
+            rotation(
+                13,
+                &[(0, -0.2), (6, 0.7), (12, -0.2), (18, 0.7), (24, -0.2)],
+            ),
             TrackRecord::keyed(
                 DrawOrderSpec::CHANNEL,
                 12,
