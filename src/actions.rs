@@ -31,6 +31,13 @@ pub enum EditorAction {
     Order(crate::draw_order::OrderStep),
     /// Edit the clip list or show another clip.
     Clip(crate::clip_list::ClipEdit),
+    /// Play the shown clip, then cross-fade into clip `to` over `seconds`, as a game would.
+    PreviewMix {
+        /// The clip mixed into.
+        to: String,
+        /// The mix's length.
+        seconds: f32,
+    },
     /// Duplicate the selected shapes with their children, keys and IK chains (Ctrl+D).
     Duplicate,
     /// Copy the selected shapes (or the selected keys) to the clipboard.

@@ -4,7 +4,7 @@
 //! export then work on the shown clip.
 
 use bevy::prelude::*;
-use inbetween_scene::schema::{ClipRecord, EventKey};
+use inbetween_scene::schema::{ClipRecord, EventKey, MixRecord};
 
 use crate::document::DocumentClips;
 use crate::document::spawn::clip_state;
@@ -39,6 +39,8 @@ pub enum ClipEdit {
     CopyEvent(usize, u32),
     /// Delete the shown clip's event key `i`.
     DeleteEvent(usize),
+    /// Set the cross-fade from the shown clip to clip `to`, seconds (what a game uses).
+    SetMix(String, f32),
 }
 
 /// The command that makes `edit`, or why it cannot be made (`Ok(None)`: nothing to do).
@@ -159,6 +161,21 @@ pub fn clip_command(world: &mut World, edit: &ClipEdit) -> Result<Option<EditorC
                 return Ok(None);
             }
             events.remove(*i);
+        }
+        ClipEdit::SetMix(to, seconds) => {
+            if !seconds.is_finite() || *seconds < 0.0 {
+                return Err(format!("a mix of {seconds} s: give 0 or more seconds"));
+            }
+            let from = after.clips[after.current].name.clone();
+            let pairs = &mut after.mix.pairs;
+            match pairs.iter_mut().find(|m| m.from == from && m.to == *to) {
+                Some(m) => m.seconds = *seconds,
+                None => pairs.push(MixRecord {
+                    from,
+                    to: to.clone(),
+                    seconds: *seconds,
+                }),
+            }
         }
     }
     // Event keys in frame order (keys of one frame keep their order).

@@ -51,7 +51,7 @@ pub fn handle_actions(world: &mut World) {
                 cancel_drags(world);
             }
             EditorAction::Cancel => {
-                if !cancel_drags(world) {
+                if !crate::mix_preview::stop(world) && !cancel_drags(world) {
                     world.resource_mut::<Selection>().clear();
                 }
             }
@@ -80,7 +80,12 @@ pub fn handle_actions(world: &mut World) {
                     let _ = history::execute(world, command);
                 }
             }
+            EditorAction::PreviewMix { to, seconds } => {
+                cancel_drags(world);
+                crate::mix_preview::start(world, &to, seconds);
+            }
             EditorAction::Clip(edit) => {
+                crate::mix_preview::stop(world);
                 cancel_drags(world);
                 match crate::clip_list::clip_command(world, &edit) {
                     Ok(Some(command)) => {

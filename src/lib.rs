@@ -29,6 +29,7 @@ pub mod history;
 pub mod images;
 pub mod input;
 pub mod keys;
+pub mod mix_preview;
 pub mod motion;
 pub mod onion;
 pub mod pivot;
@@ -212,6 +213,11 @@ impl Plugin for EditorPlugin {
             )
             .init_resource::<animation::TrackSets>()
             .init_resource::<event_log::EventLog>()
+            .init_resource::<mix_preview::MixPreview>()
+            .add_systems(
+                PostUpdate,
+                mix_preview::end_finished_preview.after(inbetween_keyframes::KeyframeSystems::Play),
+            )
             .add_systems(
                 PostUpdate,
                 event_log::log_passed_events.after(inbetween_keyframes::KeyframeSystems::Advance),

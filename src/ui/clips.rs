@@ -9,10 +9,13 @@ use crate::actions::EditorAction;
 use crate::clip_list::ClipEdit;
 use crate::document::DocumentClips;
 
-/// The bar's state: the clip being renamed and the name typed so far.
+/// The bar's state: the clip being renamed and the name typed so far, the clip the mix preview
+/// goes to and the mix length being dragged.
 #[derive(Default, Debug)]
 pub struct ClipBar {
     renaming: Option<(usize, String)>,
+    mix_to: usize,
+    mix_drag: Option<f32>,
 }
 
 impl ClipBar {
@@ -91,6 +94,61 @@ impl ClipBar {
                     out.push(edit(ClipEdit::SetLooping(current, looping)));
                 }
             }
+            if clips.clips.len() > 1 {
+                ui.separator();
+                self.mix(ui, clips, out);
+            }
         });
+    }
+
+    /// The mix into another clip: which, how long (the document's mix table, what a game uses),
+    /// and a preview of it.
+    fn mix(&mut self, ui: &mut egui::Ui, clips: &DocumentClips, out: &mut Vec<UiIntent>) {
+        let current = clips.clips[clips.current].name.clone();
+        if self.mix_to >= clips.clips.len() || self.mix_to == clips.current {
+            self.mix_to = (clips.current + 1) % clips.clips.len();
+        }
+        let to = clips.clips[self.mix_to].name.clone();
+        ui.label("Mix into");
+        egui::ComboBox::from_id_salt("mix into")
+            .selected_text(&to)
+            .show_ui(ui, |ui| {
+                for (i, c) in clips.clips.iter().enumerate() {
+                    if i != clips.current {
+                        ui.selectable_value(&mut self.mix_to, i, &c.name);
+                    }
+                }
+            });
+        let table = clips.mix.seconds(&current, &to);
+        let mut seconds = self.mix_drag.unwrap_or(table);
+        let field = ui
+            .add(
+                egui::DragValue::new(&mut seconds)
+                    .range(0.0..=10.0)
+                    .speed(0.01)
+                    .fixed_decimals(2)
+                    .suffix(" s"),
+            )
+            .on_hover_text("How long a game cross-fades from this clip into that one");
+        if field.dragged() {
+            self.mix_drag = Some(seconds);
+        } else if field.drag_stopped() || (field.changed() && !field.dragged()) {
+            self.mix_drag = None;
+            if seconds != table {
+                let to = to.clone();
+                out.push(UiIntent::Action(EditorAction::Clip(ClipEdit::SetMix(
+                    to, seconds,
+                ))));
+            }
+        }
+        if ui
+            .button("▶ Mix")
+            .on_hover_text(
+                "Play this clip, then cross-fade into that one as a game will (Escape stops)",
+            )
+            .clicked()
+        {
+            out.push(UiIntent::Action(EditorAction::PreviewMix { to, seconds }));
+        }
     }
 }

@@ -257,3 +257,65 @@ fn the_event_row_adds_and_drags_markers_and_playback_logs_what_it_passes() {
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
     assert_eq!(text(&mut editor), opened);
 }
+
+#[test]
+fn the_mix_preview_plays_into_the_other_clip_then_gives_the_pose_back_and_the_mix_is_saved() {
+    use inbetween::mix_preview::MixPreview;
+    let mut editor = Editor::new();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/cutout/pip.inb.ron");
+    act(&mut editor, EditorAction::OpenPath(path));
+    let opened = text(&mut editor);
+    let pose = |editor: &mut Editor| -> Vec<(u64, Transform)> {
+        let world = editor.app.world_mut();
+        let mut q = world.query::<(&inbetween_shapes::ShapeId, &Transform)>();
+        let mut all: Vec<(u64, Transform)> = q.iter(world).map(|(id, t)| (id.0, *t)).collect();
+        all.sort_by_key(|a| a.0);
+        all
+    };
+    let before = pose(&mut editor);
+    // The mix length is the document's: set from the bar, saved, undone.
+    clip(&mut editor, ClipEdit::SetMix("wave".into(), 0.5));
+    let file = parse(&text(&mut editor)).expect("valid");
+    assert!(
+        file.mix
+            .pairs
+            .iter()
+            .any(|m| (m.from.as_str(), m.to.as_str(), m.seconds) == ("walk", "wave", 0.5))
+    );
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    assert_eq!(text(&mut editor), opened);
+    // Walk, then wave over 0.5 s: the canvas moves through both, by the runtime's player.
+    act(
+        &mut editor,
+        EditorAction::PreviewMix {
+            to: "wave".into(),
+            seconds: 0.5,
+        },
+    );
+    assert!(editor.app.world().resource::<MixPreview>().player.is_some());
+    let mut moved = false;
+    let mut waved = false;
+    for _ in 0..600 {
+        editor.frames(1);
+        let now = pose(&mut editor);
+        moved |= now != before;
+        // The front upper arm (12) raised over 1.5 rad: the wave, which walk never reaches.
+        let arm = now
+            .iter()
+            .find(|(id, _)| *id == 12)
+            .map(|(_, t)| t.rotation);
+        waved |= arm.is_some_and(|r| r.to_euler(EulerRot::ZYX).0 > 1.5);
+        if editor.app.world().resource::<MixPreview>().player.is_none() {
+            break;
+        }
+    }
+    assert!(moved && waved, "the preview played walk into wave");
+    assert!(
+        editor.app.world().resource::<MixPreview>().player.is_none(),
+        "it ends after wave played once"
+    );
+    editor.frames(2);
+    assert_eq!(pose(&mut editor), before, "the shown clip's pose is back");
+    assert_eq!(text(&mut editor), opened, "a preview changes nothing");
+}

@@ -399,6 +399,21 @@ impl ClipPlayer {
             .map(|e| e.head.frame())
     }
 
+    /// The playhead of `layer`'s clip as of the last update: frames since it started,
+    /// unwrapped (past its length after a loop).
+    pub fn time(&self, layer: usize) -> Option<f64> {
+        self.layers.get(layer)?.entry.as_ref().map(|e| e.head.time)
+    }
+
+    /// Whether `layer` has clips queued.
+    pub fn has_queued(&self, layer: usize) -> bool {
+        self.layers.get(layer).is_some_and(|l| !l.queue.is_empty())
+            || self
+                .requests
+                .iter()
+                .any(|r| matches!(r, Request::Queue { layer: l, .. } if *l == layer))
+    }
+
     /// Whether `layer` is in a cross-fade.
     pub fn is_mixing(&self, layer: usize) -> bool {
         self.layers
@@ -445,6 +460,20 @@ impl LayerControl<'_> {
             clip,
             delay,
             mix,
+        };
+        self.player.requests.push(request);
+        self
+    }
+
+    /// Plays `clip` when the current one ends, cross-fading over `seconds` (refused when
+    /// negative or not finite: the table's mix).
+    pub fn queue_crossfade(&mut self, clip: impl Into<String>, seconds: f32) -> &mut Self {
+        let (layer, clip) = (self.index, clip.into());
+        let request = Request::Queue {
+            layer,
+            clip,
+            delay: None,
+            mix: mix_seconds(seconds),
         };
         self.player.requests.push(request);
         self
