@@ -72,6 +72,8 @@ pub mod prelude {
         InbetweenSceneRoot, SceneError, SceneFile, ShapeRecord, check_file, collect_scene, parse,
         spawn_scene, spawn_scene_commands, to_ron_string,
     };
+    #[doc(hidden)]
+    pub use inbetween_keyframes::player::{ClipEvent, ClipPlayer};
 }
 
 /// Everything a game needs to play Inbetween documents: `inbetween_shapes::ShapesPlugin`

@@ -183,6 +183,8 @@ enum Request {
 #[derive(Debug, Clone)]
 struct Entry {
     clip: usize,
+    /// The clip's name, to find it again in a reloaded document.
+    name: String,
     head: Playhead,
     /// Seconds it has played.
     played: f32,
@@ -199,6 +201,7 @@ impl Entry {
         let c = &library.clips[clip];
         Entry {
             clip,
+            name: c.name.clone(),
             head: Playhead::start(c.frames, c.looping),
             played: 0.0,
             from: None,
@@ -221,6 +224,7 @@ impl Entry {
 #[derive(Debug, Clone)]
 struct Queued {
     clip: usize,
+    name: String,
     delay: Option<f32>,
     mix: Option<f32>,
 }
@@ -263,6 +267,8 @@ pub struct ClipPlayer {
     switch: f32,
     event_threshold: f32,
     now_playing: Vec<Option<String>>,
+    /// The library the clip indices refer to (its address), to notice a reloaded document.
+    library: usize,
 }
 
 impl Default for ClipPlayer {
@@ -275,6 +281,7 @@ impl Default for ClipPlayer {
             switch: 0.5,
             event_threshold: 0.0,
             now_playing: Vec::new(),
+            library: 0,
         }
     }
 }
@@ -566,6 +573,12 @@ pub(crate) fn play_clips(world: &mut World) {
     for (root, mut player, clips) in roots.iter_mut(world) {
         let library = &clips.library;
         let player = &mut *player;
+        let address = Arc::as_ptr(library) as usize;
+        if player.library != address {
+            // Another document (a hot reload): what plays is found again by name.
+            relink(player, library);
+            player.library = address;
+        }
         apply_requests(player, library);
         let step = if player.paused {
             0.0
@@ -595,6 +608,32 @@ pub(crate) fn play_clips(world: &mut World) {
     }
     for event in events {
         world.trigger(event);
+    }
+}
+
+/// Points every entry and queued clip at `library`'s clip of the same name, dropping those it
+/// no longer has.
+fn relink(player: &mut ClipPlayer, library: &ClipLibrary) {
+    fn entry(e: Entry, library: &ClipLibrary) -> Option<Entry> {
+        let clip = library.clip(&e.name)?;
+        let from = e.from.and_then(|f| entry(*f, library)).map(Box::new);
+        let c = &library.clips[clip];
+        let mut head = e.head;
+        head.length = c.frames.max(1);
+        head.looping = c.looping;
+        Some(Entry {
+            clip,
+            from,
+            head,
+            ..e
+        })
+    }
+    for layer in &mut player.layers {
+        layer.entry = layer.entry.take().and_then(|e| entry(e, library));
+        layer.queue = std::mem::take(&mut layer.queue)
+            .into_iter()
+            .filter_map(|q| Some(Queued { clip: library.clip(&q.name)?, ..q }))
+            .collect();
     }
 }
 
@@ -630,7 +669,13 @@ fn apply_requests(player: &mut ClipPlayer, library: &ClipLibrary) {
                 if l.entry.is_none() && l.queue.is_empty() {
                     start(l, library, clip, mix);
                 } else {
-                    l.queue.push_back(Queued { clip, delay, mix });
+                    let name = library.clips[clip].name.clone();
+                    l.queue.push_back(Queued {
+                        clip,
+                        name,
+                        delay,
+                        mix,
+                    });
                 }
             }
             Request::Stop { layer, mix } => {
