@@ -1,5 +1,5 @@
 //! The clip bar over the timeline: the rig's clips as tabs (click one to show it; Ctrl+PageUp and
-//! Ctrl+PageDown step through them), with buttons to add, duplicate, delete and move the shown
+//! Ctrl+PageDown step through them), with buttons to add (+), duplicate, delete and move the shown
 //! clip, its loop flag, and a double click on a tab to rename it.
 
 use bevy_egui::egui;
@@ -59,26 +59,30 @@ impl ClipBar {
             if ui.button("+").on_hover_text("New clip").clicked() {
                 out.push(edit(ClipEdit::Add));
             }
-            if ui.button("⧉").on_hover_text("Duplicate clip").clicked() {
+            if ui
+                .button("Duplicate")
+                .on_hover_text("Duplicate clip")
+                .clicked()
+            {
                 out.push(edit(ClipEdit::Duplicate));
             }
             let many = clips.clips.len() > 1;
             if ui
-                .add_enabled(many, egui::Button::new("✕"))
+                .add_enabled(many, egui::Button::new("Delete"))
                 .on_hover_text("Delete clip")
                 .clicked()
             {
                 out.push(edit(ClipEdit::Delete(current)));
             }
             if ui
-                .add_enabled(current > 0, egui::Button::new("⏴"))
+                .add_enabled(current > 0, egui::Button::new("◀"))
                 .on_hover_text("Move clip left")
                 .clicked()
             {
                 out.push(edit(ClipEdit::Move(current, -1)));
             }
             if ui
-                .add_enabled(current + 1 < clips.clips.len(), egui::Button::new("⏵"))
+                .add_enabled(current + 1 < clips.clips.len(), egui::Button::new("▶"))
                 .on_hover_text("Move clip right")
                 .clicked()
             {
