@@ -14,6 +14,7 @@ use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use criterion::{Criterion, criterion_group, criterion_main};
 use inbetween_curves::ChannelSpec;
+use inbetween_keyframes::player::{ClipEvent, ClipPlayer};
 use inbetween_keyframes::{ImageSpec, KeyframeClock, KeyframePlugin, KeyframeSettings};
 use inbetween_scene::schema::*;
 
@@ -109,6 +110,99 @@ fn game(characters: usize) -> App {
     app
 }
 
+/// Counts the clip events observers receive.
+#[derive(Resource, Default)]
+struct Fired(u64);
+
+/// Cross-fades every character between walk and idle every second, over a second (so each is
+/// always in a mix of two clips).
+fn alternate(time: Res<Time>, mut last: Local<f64>, mut players: Query<&mut ClipPlayer>) {
+    let now = time.elapsed_secs_f64();
+    if now - *last < 1.0 {
+        return;
+    }
+    *last = now;
+    for mut player in &mut players {
+        let next = if player.current(0) == Some("walk") {
+            "idle"
+        } else {
+            "walk"
+        };
+        player.crossfade(next, 1.0);
+    }
+}
+
+/// `characters` characters played by a `ClipPlayer` each, cross-fading between walk and idle
+/// every second; with `events`, walk and idle carry four event keys a second each and an
+/// observer counts them.
+fn players(characters: usize, events: bool) -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        bevy::transform::TransformPlugin,
+        KeyframePlugin,
+        inbetween_ik::IkPlugin,
+    ))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+        1.0 / 60.0,
+    )))
+    .init_resource::<Fired>()
+    .add_systems(Update, alternate)
+    .add_observer(|_: On<ClipEvent>, mut fired: ResMut<Fired>| fired.0 += 1);
+    app.finish();
+    app.cleanup();
+    let mut doc = character();
+    let four = |frames: u32| {
+        (0..frames)
+            .step_by(6)
+            .map(|f| EventKey::new(f, "tick"))
+            .collect()
+    };
+    doc.clip.events = if events { four(doc.frames) } else { Vec::new() };
+    for clip in &mut doc.clips {
+        clip.events = if events {
+            four(clip.frames)
+        } else {
+            Vec::new()
+        };
+    }
+    let root = app.world_mut().spawn(Transform::default()).id();
+    inbetween_scene::spawn_scene(app.world_mut(), &doc, Some(root)).expect("spawns");
+    app.world_mut()
+        .entity_mut(root)
+        .insert(ClipPlayer::playing("walk"));
+    for _ in 1..characters {
+        let root = app.world_mut().spawn(Transform::default()).id();
+        inbetween_scene::spawn_scene(app.world_mut(), &doc, Some(root)).expect("spawns");
+        app.world_mut()
+            .entity_mut(root)
+            .insert(ClipPlayer::playing("walk"));
+    }
+    // The players play: poses change, and the mixes and events happen.
+    let pose = |app: &mut App| {
+        let world = app.world_mut();
+        let mut q = world.query::<&GlobalTransform>();
+        q.iter(world)
+            .map(|g| g.translation().x + g.translation().y)
+            .sum::<f32>()
+    };
+    app.update();
+    let first = pose(&mut app);
+    for _ in 0..90 {
+        app.update();
+    }
+    assert_ne!(first, pose(&mut app));
+    let mixing = {
+        let world = app.world_mut();
+        let mut q = world.query::<&ClipPlayer>();
+        q.iter(world).filter(|p| p.is_mixing(0)).count()
+    };
+    assert_eq!(mixing, characters, "every character is in a cross-fade");
+    let fired = app.world().resource::<Fired>().0;
+    assert_eq!(fired > 0, events, "{fired} events");
+    app
+}
+
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("game");
     group.sample_size(20);
@@ -120,6 +214,20 @@ fn bench(c: &mut Criterion) {
             format!("{n} characters of 20 image parts, one frame"),
             |b| b.iter(|| app.update()),
         );
+    }
+    group.finish();
+    let mut group = c.benchmark_group("clips");
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(5));
+    for events in [false, true] {
+        let mut app = players(1_000, events);
+        let name = if events {
+            "1000 characters cross-fading walk and idle, 4 events a second each, one frame"
+        } else {
+            "1000 characters cross-fading walk and idle, one frame"
+        };
+        group.bench_function(name, |b| b.iter(|| app.update()));
     }
     group.finish();
 }

@@ -50,7 +50,10 @@ fn walk(
     time: Res<Time>,
     mut pips: Query<(&mut ClipPlayer, &mut Transform), With<Pip>>,
 ) {
-    let direction = match (keys.pressed(KeyCode::ArrowLeft), keys.pressed(KeyCode::ArrowRight)) {
+    let direction = match (
+        keys.pressed(KeyCode::ArrowLeft),
+        keys.pressed(KeyCode::ArrowRight),
+    ) {
         (true, false) => -1.0,
         (false, true) => 1.0,
         _ => 0.0,

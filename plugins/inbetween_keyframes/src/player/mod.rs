@@ -632,7 +632,12 @@ fn relink(player: &mut ClipPlayer, library: &ClipLibrary) {
         layer.entry = layer.entry.take().and_then(|e| entry(e, library));
         layer.queue = std::mem::take(&mut layer.queue)
             .into_iter()
-            .filter_map(|q| Some(Queued { clip: library.clip(&q.name)?, ..q }))
+            .filter_map(|q| {
+                Some(Queued {
+                    clip: library.clip(&q.name)?,
+                    ..q
+                })
+            })
             .collect();
     }
 }

@@ -332,4 +332,20 @@ fn clips_save_and_read_back_and_bad_ones_are_refused_by_name() {
         let error = parse(&DOC.replacen(from, to, 1)).expect_err(to).to_string();
         assert!(error.contains(says), "{to}: {error}");
     }
+    // A clip name that is not UTF-8: the file is refused with the byte's place.
+    let mut bytes = DOC.as_bytes().to_vec();
+    let at = DOC.find("\"wave\"").expect("the name") + 1;
+    bytes[at] = 0xFF;
+    let error = parse_bytes(&bytes, &Limits::default())
+        .expect_err("not UTF-8")
+        .to_string();
+    assert!(
+        error.contains(&format!("not UTF-8 text (invalid byte at offset {at})")),
+        "{error}"
+    );
+    // Non-finite mixes are refused too.
+    let error = parse(&DOC.replacen("default: 0.5", "default: inf", 1))
+        .expect_err("infinite")
+        .to_string();
+    assert!(error.contains("mix seconds is not finite"), "{error}");
 }
