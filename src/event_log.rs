@@ -21,6 +21,8 @@ pub struct EventLog {
     pub recent: VecDeque<String>,
     /// The frame of the last update while playing (`None`: not playing then).
     last: Option<u32>,
+    /// The clip the entries are of (another clip shown clears them).
+    clip: Option<String>,
 }
 
 /// Adds the events the clock passed since the last update to the log.
@@ -30,6 +32,11 @@ pub fn log_passed_events(
     mut log: ResMut<EventLog>,
 ) {
     let frame = clock.frame();
+    let shown = clips.clips.get(clips.current).map(|c| c.name.as_str());
+    if log.clip.is_some() && log.clip.as_deref() != shown {
+        log.recent.clear();
+        log.clip = None;
+    }
     if !clock.is_playing() {
         log.last = None;
         return;
@@ -37,6 +44,10 @@ pub fn log_passed_events(
     let Some(clip) = clips.clips.get(clips.current) else {
         return;
     };
+    if log.clip.as_deref() != Some(clip.name.as_str()) {
+        log.recent.clear();
+        log.clip = Some(clip.name.clone());
+    }
     let frames: Vec<u32> = clip.events.iter().map(|e| e.frame).collect();
     let mut head = Playhead::start(clip.frames, true);
     let mut crossed = Vec::new();

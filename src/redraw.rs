@@ -70,13 +70,15 @@ pub struct Busy<'w> {
     export: Res<'w, ExportTask>,
     capture: Option<Res<'w, CaptureRequest>>,
     pipelines: Option<Res<'w, PipelinesReady>>,
+    preview: Option<Res<'w, crate::mix_preview::MixPreview>>,
 }
 
 impl Busy<'_> {
-    /// Whether the next frame must come at once: playback, an export, a capture, or pipelines
-    /// still compiling.
+    /// Whether the next frame must come at once: playback, a mix preview, an export, a capture,
+    /// or pipelines still compiling.
     pub fn now(&self) -> bool {
         self.clock.is_playing()
+            || self.preview.as_ref().is_some_and(|p| p.player.is_some())
             || self.export.progress().is_some()
             || self.capture.as_ref().is_some_and(|c| c.waiting())
             || self.pipelines.as_ref().is_some_and(|p| p.settling())

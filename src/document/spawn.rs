@@ -94,6 +94,12 @@ pub fn show_clips(world: &mut World, state: &DocumentClips) {
         // stays where it was when the clip is long enough.
         let frame = clock.frame().min(clip.frames.saturating_sub(1));
         clock.seek_frame(frame);
+        // Playback loops as the clip does in a game (the transport's Loop still toggles it).
+        clock.set_loop_mode(if clip.looping {
+            inbetween_keyframes::LoopMode::Loop
+        } else {
+            inbetween_keyframes::LoopMode::Once
+        });
         clock.request_resample();
     }
 }

@@ -14,13 +14,20 @@ use crate::document::DocumentClips;
 #[derive(Default, Debug)]
 pub struct ClipBar {
     renaming: Option<(usize, String)>,
-    mix_to: usize,
+    /// The clip the mix goes into, by name (it stays put when clips move).
+    mix_to: String,
     mix_drag: Option<f32>,
 }
 
 impl ClipBar {
     /// Draws the bar; the edits come back as intents.
-    pub fn ui(&mut self, ui: &mut egui::Ui, clips: &DocumentClips, out: &mut Vec<UiIntent>) {
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        clips: &DocumentClips,
+        previewing: bool,
+        out: &mut Vec<UiIntent>,
+    ) {
         let edit = |e: ClipEdit| UiIntent::Action(EditorAction::Clip(e));
         ui.horizontal(|ui| {
             ui.label("Clips");
@@ -92,7 +99,7 @@ impl ClipBar {
                 let mut looping = clip.looping;
                 if ui
                     .checkbox(&mut looping, "Loops")
-                    .on_hover_text("Whether a game plays this clip on a loop")
+                    .on_hover_text("Whether a game plays this clip on a loop (playback follows)")
                     .changed()
                 {
                     out.push(edit(ClipEdit::SetLooping(current, looping)));
@@ -100,27 +107,33 @@ impl ClipBar {
             }
             if clips.clips.len() > 1 {
                 ui.separator();
-                self.mix(ui, clips, out);
+                self.mix(ui, clips, previewing, out);
             }
         });
     }
 
     /// The mix into another clip: which, how long (the document's mix table, what a game uses),
     /// and a preview of it.
-    fn mix(&mut self, ui: &mut egui::Ui, clips: &DocumentClips, out: &mut Vec<UiIntent>) {
+    fn mix(
+        &mut self,
+        ui: &mut egui::Ui,
+        clips: &DocumentClips,
+        previewing: bool,
+        out: &mut Vec<UiIntent>,
+    ) {
         let current = clips.clips[clips.current].name.clone();
-        if self.mix_to >= clips.clips.len() || self.mix_to == clips.current {
-            self.mix_to = (clips.current + 1) % clips.clips.len();
+        let known = clips.clips.iter().any(|c| c.name == self.mix_to);
+        if !known || self.mix_to == current {
+            let next = &clips.clips[(clips.current + 1) % clips.clips.len()];
+            self.mix_to.clone_from(&next.name);
         }
-        let to = clips.clips[self.mix_to].name.clone();
+        let to = self.mix_to.clone();
         ui.label("Mix into");
         egui::ComboBox::from_id_salt("mix into")
             .selected_text(&to)
             .show_ui(ui, |ui| {
-                for (i, c) in clips.clips.iter().enumerate() {
-                    if i != clips.current {
-                        ui.selectable_value(&mut self.mix_to, i, &c.name);
-                    }
+                for c in clips.clips.iter().filter(|c| c.name != current) {
+                    ui.selectable_value(&mut self.mix_to, c.name.clone(), &c.name);
                 }
             });
         let table = clips.mix.seconds(&current, &to);
@@ -145,7 +158,15 @@ impl ClipBar {
                 ))));
             }
         }
-        if ui
+        if previewing {
+            if ui
+                .button("Stop")
+                .on_hover_text("Stop the mix preview (Escape)")
+                .clicked()
+            {
+                out.push(UiIntent::Action(EditorAction::Cancel));
+            }
+        } else if ui
             .button("▶ Mix")
             .on_hover_text(
                 "Play this clip, then cross-fade into that one as a game will (Escape stops)",

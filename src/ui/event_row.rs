@@ -1,6 +1,8 @@
 //! The event row over the dope sheet: the shown clip's event keys as markers on the timeline's
 //! frames. Double-click the row to add one at that frame, drag a marker to move it (one edit on
-//! release), right-click it to edit its name and payload, copy it to the playhead or delete it.
+//! release; the frame shows while dragging), right-click it for a window that edits its name
+//! and payload, copies it to the playhead or deletes it. Keys on one frame share a marker with
+//! their count.
 //! Beside it, the events playback passed last ([`crate::event_log::EventLog`]).
 
 use bevy_egui::egui;
@@ -32,10 +34,12 @@ impl EventRow {
     }
 
     /// Draws the row under the clip bar, with the frames where `layout` put them last frame.
+    #[allow(clippy::too_many_arguments)]
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
         events: &[EventKey],
+        frames: u32,
         layout: &TimelineLayout,
         playhead: u32,
         log: &[String],
@@ -53,18 +57,23 @@ impl EventRow {
             let names = egui::Rect::from_min_max(area.min, egui::pos2(layout.x0 - 6.0, area.max.y));
             let label = match log {
                 [] => "Events".to_owned(),
-                _ => format!("Events ▶ {}", log.join(" ")),
+                // The newest first, as many as the column holds.
+                _ => format!(
+                    "Events ▶ {}",
+                    log.iter().rev().cloned().collect::<Vec<_>>().join(" ")
+                ),
             };
             painter.with_clip_rect(names).text(
                 egui::pos2(area.min.x + 4.0, area.center().y),
                 egui::Align2::LEFT_CENTER,
                 label,
-                egui::FontId::proportional(11.0),
-                ui.visuals().weak_text_color(),
+                egui::FontId::proportional(12.0),
+                ui.visuals().text_color(),
             );
             let y = area.center().y;
             self.row_y = y;
-            let frame_at = |x: f32| layout.frame_at(x);
+            // Inside the clip: a key past its end would never fire, nor show.
+            let frame_at = |x: f32| layout.frame_at(x).min(frames.saturating_sub(1));
             self.markers.clear();
             let pointer = response.interact_pointer_pos();
             // A drag is aimed where the button went down, not where it has moved to since.
@@ -97,9 +106,39 @@ impl EventRow {
                     colour,
                     egui::Stroke::NONE,
                 ));
+                // Keys on one frame (they fire in list order) share a marker, counted.
+                let stacked = events
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, k)| *j != i && k.frame == frame)
+                    .count();
+                if stacked > 0 && events.iter().position(|k| k.frame == frame) == Some(i) {
+                    painter.text(
+                        egui::pos2(x + 6.0, y),
+                        egui::Align2::LEFT_CENTER,
+                        format!("{}", stacked + 1),
+                        egui::FontId::proportional(10.0),
+                        colour,
+                    );
+                }
                 if hit.is_none() && near(x) {
                     hit = Some(i);
                 }
+            }
+            if let Some(i) = hit.filter(|_| response.hovered()) {
+                let e = &events[i];
+                response
+                    .clone()
+                    .on_hover_text(format!("{} at frame {}", e.name, e.frame));
+            }
+            if let Some((_, frame)) = self.drag {
+                painter.text(
+                    egui::pos2(layout.x_of(frame), area.min.y),
+                    egui::Align2::CENTER_BOTTOM,
+                    format!("{frame}"),
+                    egui::FontId::proportional(11.0),
+                    ui.visuals().strong_text_color(),
+                );
             }
             if response.drag_started()
                 && let Some(i) = hit
@@ -128,15 +167,31 @@ impl EventRow {
             {
                 self.editing = Some((i, events[i].clone()));
             }
-            response.context_menu(|ui| self.menu(ui, playhead, out));
         });
+        self.editor_window(ui.ctx(), playhead, out);
+    }
+
+    /// The window that edits the event key right-clicked last: its fields stay open while
+    /// typed into (a menu would close on the first click), Apply makes the edit.
+    fn editor_window(&mut self, ctx: &egui::Context, playhead: u32, out: &mut Vec<UiIntent>) {
+        if self.editing.is_none() {
+            return;
+        }
+        let mut open = true;
+        egui::Window::new("Event")
+            .collapsible(false)
+            .resizable(false)
+            .open(&mut open)
+            .show(ctx, |ui| self.menu(ui, playhead, out));
+        if !open {
+            self.editing = None;
+        }
     }
 
     /// The context menu of the marker right-clicked: name, payload, copy, delete.
     fn menu(&mut self, ui: &mut egui::Ui, playhead: u32, out: &mut Vec<UiIntent>) {
         let edit = |e: ClipEdit| UiIntent::Action(EditorAction::Clip(e));
         let Some((i, key)) = &mut self.editing else {
-            ui.label("Double-click the row to add an event");
             return;
         };
         let i = *i;
@@ -166,17 +221,23 @@ impl EventRow {
         });
         key.string = string.then_some(text);
         ui.separator();
-        if ui.button("Apply").clicked() {
-            out.push(edit(ClipEdit::SetEvent(i, key.clone())));
-            ui.close();
-        }
-        if ui.button(format!("Copy to frame {playhead}")).clicked() {
-            out.push(edit(ClipEdit::CopyEvent(i, playhead)));
-            ui.close();
-        }
-        if ui.button("Delete").clicked() {
-            out.push(edit(ClipEdit::DeleteEvent(i)));
-            ui.close();
+        let mut done = false;
+        ui.horizontal(|ui| {
+            if ui.button("Apply").clicked() {
+                out.push(edit(ClipEdit::SetEvent(i, key.clone())));
+                done = true;
+            }
+            if ui.button(format!("Copy to frame {playhead}")).clicked() {
+                out.push(edit(ClipEdit::CopyEvent(i, playhead)));
+                done = true;
+            }
+            if ui.button("Delete").clicked() {
+                out.push(edit(ClipEdit::DeleteEvent(i)));
+                done = true;
+            }
+        });
+        if done {
+            self.editing = None;
         }
     }
 }

@@ -120,6 +120,7 @@ pub struct UiData<'w, 's> {
     tracks: Res<'w, crate::animation::TrackSets>,
     clips: Res<'w, crate::document::DocumentClips>,
     event_log: Res<'w, crate::event_log::EventLog>,
+    preview: Res<'w, crate::mix_preview::MixPreview>,
     clock: Option<Res<'w, inbetween_keyframes::KeyframeClock>>,
     auto_key: Res<'w, crate::animation::AutoKey>,
     export: Res<'w, crate::export::task::ExportTask>,
@@ -297,7 +298,8 @@ pub fn editor_ui(
             };
             // The tracks of a shape, cloned only when a key drag starts.
             let tracks_of = |id: ShapeId| data.index.get(id).map(|e| data.tracks.of(e));
-            panels.clips.ui(ui, &data.clips, &mut intents);
+            let previewing = data.preview.player.is_some();
+            panels.clips.ui(ui, &data.clips, previewing, &mut intents);
             if panels.timeline.tab == timeline::TimelineTab::DopeSheet {
                 let shown = data.clips.clips.get(data.clips.current);
                 let log: Vec<String> = data.event_log.recent.iter().cloned().collect();
@@ -305,6 +307,7 @@ pub fn editor_ui(
                 panels.events.ui(
                     ui,
                     shown.map_or(&[][..], |c| &c.events),
+                    transport.frames,
                     &layout,
                     transport.frame,
                     &log,

@@ -78,6 +78,7 @@ pub fn clip_library(file: &SceneFile) -> ClipLibrary {
                 .map(|m| (m.from.clone(), m.to.clone(), m.seconds))
                 .collect(),
         },
+        prepared: Default::default(),
     }
 }
 

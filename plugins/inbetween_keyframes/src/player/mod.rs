@@ -33,16 +33,18 @@
 
 pub mod blend;
 pub mod playhead;
+mod pose;
 
 use std::collections::VecDeque;
 use std::sync::Arc;
 
+use bevy::ecs::world::EntityWorldMut;
 use bevy::prelude::*;
-use inbetween_curves::{Blend, Channel};
+use inbetween_curves::Channel;
 
-use crate::registry;
 use crate::track_set::TrackSet;
 pub use playhead::Playhead;
+use pose::Layout;
 
 /// A document's clips as the player samples them, shared (an `Arc`) by every character
 /// spawned from the document.
@@ -60,6 +62,22 @@ pub struct ClipLibrary {
     pub fps: u32,
     /// The mix table.
     pub mixes: Mixes,
+    /// The flat pose the player blends in, laid out on first use.
+    pub prepared: Prepared,
+}
+
+/// A [`ClipLibrary`]'s pose layout, made once, on first use.
+#[derive(Default)]
+pub struct Prepared(std::sync::OnceLock<Layout>);
+
+impl std::fmt::Debug for Prepared {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.get().is_some() {
+            "Prepared"
+        } else {
+            "Unprepared"
+        })
+    }
 }
 
 /// One clip: its tracks per shape slot, length, loop flag and events.
@@ -119,6 +137,10 @@ impl Mixes {
 }
 
 impl ClipLibrary {
+    fn layout(&self) -> &Layout {
+        self.prepared.0.get_or_init(|| Layout::of(self))
+    }
+
     /// The index of the clip called `name`.
     pub fn clip(&self, name: &str) -> Option<usize> {
         self.clips.iter().position(|c| c.name == name)
@@ -568,7 +590,7 @@ pub(crate) fn play_clips(world: &mut World) {
         crate::TimeSource::Virtual => world.resource::<Time<Virtual>>().delta_secs_f64(),
     };
     let mut roots = world.query::<(Entity, &mut ClipPlayer, &Clips)>();
-    let mut writes: Vec<(Entity, Channel, Vec<f32>)> = Vec::new();
+    let mut poses: Vec<(Arc<ClipLibrary>, Vec<Option<Entity>>, Vec<f32>)> = Vec::new();
     let mut events: Vec<ClipEvent> = Vec::new();
     for (root, mut player, clips) in roots.iter_mut(world) {
         let library = &clips.library;
@@ -586,24 +608,45 @@ pub(crate) fn play_clips(world: &mut World) {
             dt * f64::from(player.speed)
         };
         advance(player, library, root, step, &mut events);
-        player.now_playing = player
-            .layers
-            .iter()
-            .map(|l| l.entry.as_ref().map(|e| library.clips[e.clip].name.clone()))
-            .collect();
-        let pose = pose_of(player, library, settings.subframe);
-        for ((slot, channel), numbers) in pose {
-            if let Some(Some(entity)) = clips.targets.get(slot) {
-                writes.push((*entity, channel, numbers));
-            }
-        }
-    }
-    for (entity, channel, numbers) in writes {
-        let Some(entry) = registry::entry(channel) else {
-            continue;
+        // Named anew only when it changed (no strings made per character per frame).
+        let now = |l: &Layer| {
+            l.entry
+                .as_ref()
+                .map(|e| library.clips[e.clip].name.as_str())
         };
-        if let Ok(mut e) = world.get_entity_mut(entity) {
-            (entry.write)(&mut e, &numbers);
+        let same = player.now_playing.len() == player.layers.len()
+            && player
+                .layers
+                .iter()
+                .zip(&player.now_playing)
+                .all(|(l, n)| now(l) == n.as_deref());
+        if !same {
+            player.now_playing = player
+                .layers
+                .iter()
+                .map(|l| now(l).map(str::to_owned))
+                .collect();
+        }
+        let pose = pose_of(player, library, library.layout(), settings.subframe);
+        poses.push((library.clone(), clips.targets.clone(), pose));
+    }
+    for (library, targets, pose) in poses {
+        let layout = library.layout();
+        let mut current: Option<(usize, EntityWorldMut)> = None;
+        for place in &layout.places {
+            if current.as_ref().is_none_or(|(slot, _)| *slot != place.slot) {
+                // The last shape's borrow of the world ends before the next one's starts.
+                drop(current.take());
+                current = targets
+                    .get(place.slot)
+                    .copied()
+                    .flatten()
+                    .and_then(|e| world.get_entity_mut(e).ok())
+                    .map(|e| (place.slot, e));
+            }
+            if let Some((_, e)) = &mut current {
+                (place.write)(e, &pose[place.offset..place.offset + place.len]);
+            }
         }
     }
     for event in events {
@@ -794,9 +837,9 @@ fn step_entry(
     }
     entry.played += seconds.abs() as f32;
     let clip = &library.clips[entry.clip];
-    let frames: Vec<u32> = clip.events.iter().map(|e| e.frame).collect();
+    let frames = &library.layout().event_frames[entry.clip];
     let mut crossed = Vec::new();
-    if entry.head.step(seconds * fps, &frames, &mut crossed) {
+    if entry.head.step(seconds * fps, frames, &mut crossed) {
         log::warn!(
             "ClipPlayer: one update crossed more than {} events of {:?}; the rest were dropped",
             playhead::MAX_EVENTS_PER_STEP,
@@ -818,15 +861,15 @@ fn step_entry(
     }
 }
 
-type Pose = std::collections::BTreeMap<(usize, Channel), Vec<f32>>;
-
-/// The blended pose of every layer over the setup pose.
-fn pose_of(player: &ClipPlayer, library: &ClipLibrary, subframe: bool) -> Pose {
-    let mut pose: Pose = library
-        .setup
-        .iter()
-        .map(|(slot, channel, numbers)| ((*slot, *channel), numbers.clone()))
-        .collect();
+/// The blended pose of every layer over the setup pose, flat as `layout` lays it out.
+fn pose_of(
+    player: &ClipPlayer,
+    library: &ClipLibrary,
+    layout: &Layout,
+    subframe: bool,
+) -> Vec<f32> {
+    let mut pose = layout.setup.clone();
+    let mut over = vec![0.0; pose.len()];
     for (index, layer) in player.layers.iter().enumerate() {
         let Some(entry) = &layer.entry else { continue };
         let mut weight = if index == 0 { 1.0 } else { layer.weight };
@@ -840,76 +883,8 @@ fn pose_of(player: &ClipPlayer, library: &ClipLibrary, subframe: bool) -> Pose {
                 .map(|n| names.iter().any(|m| m == n))
                 .collect()
         });
-        let mut over = pose.clone();
-        entry_pose(entry, library, subframe, player.switch, &mut over);
-        for ((slot, channel), numbers) in over {
-            if mask
-                .as_ref()
-                .is_some_and(|m| !m.get(slot).copied().unwrap_or(false))
-            {
-                continue;
-            }
-            let below = pose
-                .entry((slot, channel))
-                .or_insert_with(|| numbers.clone());
-            mix(channel, below, &numbers, weight, player.switch);
-        }
+        layout.entry_pose(entry, &pose, subframe, player.switch, &mut over);
+        layout.mix_over(&mut pose, &over, weight, player.switch, mask.as_deref());
     }
     pose
-}
-
-/// `entry`'s pose over `pose` (the layers below, or the setup pose): the old clip's pose mixed
-/// into the new one's by the fade's progress.
-fn entry_pose(entry: &Entry, library: &ClipLibrary, subframe: bool, switch: f32, pose: &mut Pose) {
-    let mut ours = pose.clone();
-    sample_clip(entry, library, subframe, &mut ours);
-    if let Some(from) = &entry.from {
-        let mut theirs = pose.clone();
-        entry_pose(from, library, subframe, switch, &mut theirs);
-        let alpha = entry.alpha();
-        for (key, numbers) in &ours {
-            let mut mixed = theirs.get(key).cloned().unwrap_or_else(|| numbers.clone());
-            mix(key.1, &mut mixed, numbers, alpha, switch);
-            pose.insert(*key, mixed);
-        }
-        for (key, numbers) in theirs {
-            pose.entry(key).or_insert(numbers);
-        }
-    } else {
-        *pose = ours;
-    }
-}
-
-/// The clip's keyed channels at its playhead, over `pose`.
-fn sample_clip(entry: &Entry, library: &ClipLibrary, subframe: bool, pose: &mut Pose) {
-    let clip = &library.clips[entry.clip];
-    let frame = entry.head.frame();
-    // Whole frames unless asked: a time a hair below a frame (steps of 1/fps s that do not add
-    // up exactly in binary) is that frame.
-    let frame = if subframe {
-        frame
-    } else {
-        (frame + 1e-6).floor()
-    } as f32;
-    for (slot, set) in &clip.tracks {
-        for channel in set.channels() {
-            let Some(track) = set.track(channel) else {
-                continue;
-            };
-            let numbers: Option<Vec<f32>> = (0..track.component_count())
-                .map(|c| track.sample_component(c, frame))
-                .collect();
-            if let Some(numbers) = numbers {
-                pose.insert((*slot, channel), numbers);
-            }
-        }
-    }
-}
-
-fn mix(channel: Channel, a: &mut Vec<f32>, b: &[f32], w: f32, switch: f32) {
-    let kind = registry::entry(channel).map_or(Blend::Linear, |e| e.info.blend);
-    if a.len() < b.len() {
-        a.extend_from_slice(&b[a.len()..]);
-    }
-    blend::mix_into(kind, a, b, w, switch);
 }
