@@ -166,17 +166,20 @@ fn players(characters: usize, events: bool) -> App {
             Vec::new()
         };
     }
-    let root = app.world_mut().spawn(Transform::default()).id();
-    inbetween_scene::spawn_scene(app.world_mut(), &doc, Some(root)).expect("spawns");
-    app.world_mut()
-        .entity_mut(root)
-        .insert(ClipPlayer::playing("walk"));
-    for _ in 1..characters {
+    // One library of clips for every character, as a game's scene asset shares it.
+    let library = std::sync::Arc::new(inbetween_scene::clips::clip_library(&doc));
+    for _ in 0..characters {
         let root = app.world_mut().spawn(Transform::default()).id();
-        inbetween_scene::spawn_scene(app.world_mut(), &doc, Some(root)).expect("spawns");
-        app.world_mut()
-            .entity_mut(root)
-            .insert(ClipPlayer::playing("walk"));
+        let world = app.world_mut();
+        inbetween_scene::spawn_scene_sharing(
+            &mut world.commands(),
+            &doc,
+            Some(root),
+            Some(library.clone()),
+        )
+        .expect("spawns");
+        world.flush();
+        world.entity_mut(root).insert(ClipPlayer::playing("walk"));
     }
     // The players play: poses change, and the mixes and events happen.
     let pose = |app: &mut App| {

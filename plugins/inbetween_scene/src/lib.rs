@@ -61,7 +61,7 @@ pub use plugin::{
 pub use world::{
     CollectSettings, PartImage, PartImages, RotationAngle, SceneInfo, SpawnedScene, StaticValues,
     collect_scene, ik_chain_of, ik_record_of, shape_components, shape_record_of, spawn_scene,
-    spawn_scene_commands,
+    spawn_scene_commands, spawn_scene_sharing,
 };
 
 /// `use inbetween_scene::prelude::*;` brings the document types, the functions and the plugins.

@@ -26,7 +26,7 @@ use inbetween_shapes::{PartTexture, PartTextures};
 
 use crate::file::{Limits, SceneError, parse_bytes};
 use crate::schema::SceneFile;
-use crate::world::{RotationAngle, SceneInfo, SpawnedScene, spawn_scene_commands};
+use crate::world::{RotationAngle, SceneInfo, SpawnedScene, spawn_scene_sharing};
 
 /// A loaded `*.inb.ron` document (validated), and the images its image parts show, loaded as
 /// its dependencies (so `LoadedWithDependencies` means the pixels are there too, and a changed
@@ -187,11 +187,19 @@ fn spawn_scene_roots(
     roots: Query<(Entity, &InbetweenSceneRoot, Option<&SceneInstance>)>,
     settings: Res<SceneSettings>,
     mut clock: Option<ResMut<KeyframeClock>>,
+    mut libraries: Local<
+        bevy::platform::collections::HashMap<
+            AssetId<InbetweenScene>,
+            std::sync::Arc<inbetween_keyframes::player::ClipLibrary>,
+        >,
+    >,
 ) {
     let mut modified: Vec<AssetId<InbetweenScene>> = Vec::new();
     for event in events.read() {
-        if let AssetEvent::Modified { id } = event {
+        if let AssetEvent::Modified { id } | AssetEvent::Removed { id } = event {
             modified.push(*id);
+            // A changed document's clips are made again, once for all its characters.
+            libraries.remove(id);
         }
     }
     for (root, handle, instance) in &roots {
@@ -212,7 +220,11 @@ fn spawn_scene_roots(
             }
             info!("re-spawning scene under {root}");
         }
-        match spawn_scene_commands(&mut commands, &scene.0, Some(root)) {
+        let library = libraries
+            .entry(id)
+            .or_insert_with(|| std::sync::Arc::new(crate::clips::clip_library(&scene.0)))
+            .clone();
+        match spawn_scene_sharing(&mut commands, &scene.0, Some(root), Some(library)) {
             Ok(spawned) => {
                 for s in scene.0.shapes.iter().filter(|s| !s.images.is_empty()) {
                     if let Some(&e) = spawned.shapes.get(&s.id) {

@@ -420,6 +420,17 @@ pub fn spawn_scene_commands(
     file: &SceneFile,
     root: Option<Entity>,
 ) -> Result<SpawnedScene, SceneError> {
+    spawn_scene_sharing(commands, file, root, None)
+}
+
+/// [`spawn_scene_commands`] with the document's clips made once for every character spawned
+/// from it (`library`: [`crate::clips::clip_library`] of `file`; `None` makes it here).
+pub fn spawn_scene_sharing(
+    commands: &mut Commands,
+    file: &SceneFile,
+    root: Option<Entity>,
+    library: Option<std::sync::Arc<inbetween_keyframes::player::ClipLibrary>>,
+) -> Result<SpawnedScene, SceneError> {
     file.validate().map_err(SceneError::Invalid)?;
     let mut spawned = SpawnedScene::default();
     spawned.shapes.reserve(file.shapes.len());
@@ -484,7 +495,8 @@ pub fn spawn_scene_commands(
         spawned.ik_chains.push(entity.id());
     }
     if let Some(root) = root {
-        let library = std::sync::Arc::new(crate::clips::clip_library(file));
+        let library =
+            library.unwrap_or_else(|| std::sync::Arc::new(crate::clips::clip_library(file)));
         let targets = library
             .shapes
             .iter()
