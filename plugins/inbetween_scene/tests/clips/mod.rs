@@ -349,3 +349,153 @@ fn clips_save_and_read_back_and_bad_ones_are_refused_by_name() {
         .to_string();
     assert!(error.contains("mix seconds is not finite"), "{error}");
 }
+
+/// A headless game of `doc` under one root, IK on, stepped 1/24 s at a time.
+fn ik_game(doc: &SceneFile) -> (App, Entity, SpawnedScene) {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        TransformPlugin,
+        KeyframePlugin,
+        inbetween_ik::IkPlugin,
+    ))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+        1.0 / 24.0,
+    )));
+    let root = app.world_mut().spawn(Transform::default()).id();
+    let spawned = spawn_scene(app.world_mut(), doc, Some(root)).expect("spawns");
+    (app, root, spawned)
+}
+
+#[test]
+fn a_crossfade_of_an_ik_target_is_the_blend_of_the_clips_then_ik() {
+    let _ = inbetween_keyframes::registry::entries();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets/examples/two_link_arm.inb.ron");
+    let mut doc = read_file(&path).expect("the bundled arm");
+    // A second clip moves the IK target elsewhere.
+    doc.clips.push(ClipRecord {
+        name: "reach".into(),
+        frames: 24,
+        looping: true,
+        tracks: vec![TrackRecord::Translation {
+            shape: 5,
+            path: PathKind::Linear,
+            timing: TimingMode::ByKeyTimes,
+            keys: vec![
+                Key::linear(0, [-120.0, 80.0]),
+                Key::linear(24, [-60.0, -100.0]),
+            ],
+            handles: vec![],
+            continuity: vec![],
+        }],
+        events: vec![],
+    });
+    doc.validate().expect("valid");
+    // The two clips' own poses of the target, as their tracks sample them.
+    let main = inbetween_scene::world::track_sets(&doc.tracks).expect("tracks")[&5].clone();
+    let reach =
+        inbetween_scene::world::track_sets(&doc.clips[0].tracks).expect("tracks")[&5].clone();
+    let at = |set: &inbetween_keyframes::TrackSet, frame: f32| {
+        Vec2::new(
+            set.sample_component(Channel::Translation, 0, frame)
+                .expect("x"),
+            set.sample_component(Channel::Translation, 1, frame)
+                .expect("y"),
+        )
+    };
+    // The game plays main for 12 frames, then cross-fades into reach over half a second.
+    let (mut game, root, spawned) = ik_game(&doc);
+    game.world_mut()
+        .entity_mut(root)
+        .insert(ClipPlayer::playing("main"));
+    let mut targets = Vec::new();
+    for step in 0..=36u32 {
+        if step == 13 {
+            game.world_mut()
+                .get_mut::<ClipPlayer>(root)
+                .expect("player")
+                .crossfade("reach", 0.5);
+        }
+        game.update();
+        let target = if step < 13 {
+            at(&main, step as f32)
+        } else {
+            // Reach starts at its frame 0 with the mix at 0; main plays on.
+            let t = (step - 13) as f32;
+            let alpha = (t / 12.0).min(1.0);
+            at(&main, step as f32).lerp(at(&reach, t), alpha)
+        };
+        let shown = game
+            .world()
+            .get::<Transform>(spawned.shapes[&5])
+            .expect("target")
+            .translation
+            .truncate();
+        assert!(
+            shown.abs_diff_eq(target, 1e-3),
+            "step {step}: {shown} against {target}"
+        );
+        targets.push(target);
+    }
+    // The same targets put by hand in a game without clips: IK gives the same arm, every step.
+    let (mut by_hand, _, hand) = ik_game(&doc);
+    by_hand
+        .world_mut()
+        .entity_mut(hand.shapes[&5])
+        .remove::<inbetween_keyframes::TranslationTrack>();
+    let (mut replay, replay_root, again) = ik_game(&doc);
+    replay
+        .world_mut()
+        .entity_mut(replay_root)
+        .insert(ClipPlayer::playing("main"));
+    let mut bends = Vec::new();
+    for (step, target) in targets.iter().enumerate() {
+        if step == 13 {
+            replay
+                .world_mut()
+                .get_mut::<ClipPlayer>(replay_root)
+                .expect("player")
+                .crossfade("reach", 0.5);
+        }
+        by_hand
+            .world_mut()
+            .get_mut::<Transform>(hand.shapes[&5])
+            .expect("target")
+            .translation = target.extend(
+            doc.shapes
+                .iter()
+                .find(|s| s.id == 5)
+                .map_or(0.0, |s| s.transform.z),
+        );
+        by_hand.update();
+        replay.update();
+        for id in [2, 3, 4] {
+            let a = replay
+                .world()
+                .get::<GlobalTransform>(again.shapes[&id])
+                .expect("bone");
+            let b = by_hand
+                .world()
+                .get::<GlobalTransform>(hand.shapes[&id])
+                .expect("bone");
+            assert!(
+                a.translation().abs_diff_eq(b.translation(), 1e-2)
+                    && a.rotation().abs_diff_eq(b.rotation(), 1e-4),
+                "step {step}, bone {id}: {a:?} against {b:?}"
+            );
+        }
+        let elbow = replay
+            .world()
+            .get::<GlobalTransform>(again.shapes[&3])
+            .expect("bone");
+        bends.push(elbow.rotation());
+    }
+    // IK did move the arm to follow the mixed target.
+    assert!(
+        !bends[0].abs_diff_eq(bends[36], 0.05),
+        "{:?} {:?}",
+        bends[0],
+        bends[36]
+    );
+}
