@@ -216,7 +216,12 @@ impl Plugin for KeyframePlugin {
                 PostUpdate,
                 sample_transforms.in_set(KeyframeSystems::Sample),
             )
-            .add_systems(PostUpdate, player::play_clips.in_set(KeyframeSystems::Play));
+            .add_systems(
+                PostUpdate,
+                (player::pose_players, player::write_poses)
+                    .chain()
+                    .in_set(KeyframeSystems::Play),
+            );
         #[cfg(feature = "shapes")]
         app.configure_sets(
             PostUpdate,

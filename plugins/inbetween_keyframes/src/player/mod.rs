@@ -281,6 +281,7 @@ pub const MAX_LAYERS: usize = 16;
 /// clip at a time, queues the next, and cross-fades between them over the document's mix for
 /// the pair (or the one given).
 #[derive(Component, Debug, Clone)]
+#[require(ClipPose)]
 pub struct ClipPlayer {
     requests: Vec<Request>,
     layers: Vec<Layer>,
@@ -582,62 +583,93 @@ fn mix_seconds(seconds: f32) -> Option<f32> {
     }
 }
 
-/// Advances every [`ClipPlayer`], fires its events and writes its blended pose.
-pub(crate) fn play_clips(world: &mut World) {
-    let settings = world.resource::<crate::KeyframeSettings>().clone();
+/// A player's last pose and the events it crossed, between [`pose_players`] (which computes
+/// them for every character at once, on all threads) and [`write_poses`] (which shows them).
+#[derive(Component, Debug, Default, Clone)]
+pub struct ClipPose {
+    numbers: Vec<f32>,
+    events: Vec<ClipEvent>,
+}
+
+/// Advances every [`ClipPlayer`] and blends its pose, characters in parallel.
+pub(crate) fn pose_players(
+    settings: Res<crate::KeyframeSettings>,
+    real: Res<Time<Real>>,
+    virt: Res<Time<Virtual>>,
+    mut roots: Query<(Entity, &mut ClipPlayer, &Clips, &mut ClipPose)>,
+) {
     let dt = match settings.time_source {
-        crate::TimeSource::Real => world.resource::<Time<Real>>().delta_secs_f64(),
-        crate::TimeSource::Virtual => world.resource::<Time<Virtual>>().delta_secs_f64(),
+        crate::TimeSource::Real => real.delta_secs_f64(),
+        crate::TimeSource::Virtual => virt.delta_secs_f64(),
     };
-    let mut roots = world.query::<(Entity, &mut ClipPlayer, &Clips)>();
-    let mut poses: Vec<(Arc<ClipLibrary>, Vec<Option<Entity>>, Vec<f32>)> = Vec::new();
-    let mut events: Vec<ClipEvent> = Vec::new();
-    for (root, mut player, clips) in roots.iter_mut(world) {
-        let library = &clips.library;
-        let player = &mut *player;
-        let address = Arc::as_ptr(library) as usize;
-        if player.library != address {
-            // Another document (a hot reload): what plays is found again by name.
-            relink(player, library);
-            player.library = address;
-        }
-        apply_requests(player, library);
-        let step = if player.paused {
-            0.0
-        } else {
-            dt * f64::from(player.speed)
-        };
-        advance(player, library, root, step, &mut events);
-        // Named anew only when it changed (no strings made per character per frame).
-        let now = |l: &Layer| {
-            l.entry
-                .as_ref()
-                .map(|e| library.clips[e.clip].name.as_str())
-        };
-        let same = player.now_playing.len() == player.layers.len()
-            && player
-                .layers
-                .iter()
-                .zip(&player.now_playing)
-                .all(|(l, n)| now(l) == n.as_deref());
-        if !same {
-            player.now_playing = player
-                .layers
-                .iter()
-                .map(|l| now(l).map(str::to_owned))
-                .collect();
-        }
-        let pose = pose_of(player, library, library.layout(), settings.subframe);
-        poses.push((library.clone(), clips.targets.clone(), pose));
+    let subframe = settings.subframe;
+    roots
+        .par_iter_mut()
+        .for_each(|(root, mut player, clips, mut pose)| {
+            let library = &clips.library;
+            let player = &mut *player;
+            let address = Arc::as_ptr(library) as usize;
+            if player.library != address {
+                // Another document (a hot reload): what plays is found again by name.
+                relink(player, library);
+                player.library = address;
+            }
+            apply_requests(player, library);
+            let step = if player.paused {
+                0.0
+            } else {
+                dt * f64::from(player.speed)
+            };
+            advance(player, library, root, step, &mut pose.events);
+            name_what_plays(player, library);
+            pose.numbers = pose_of(player, library, library.layout(), subframe);
+        });
+}
+
+/// Keeps [`ClipPlayer::current`] up to date, naming anew only what changed (no strings made per
+/// character per frame).
+fn name_what_plays(player: &mut ClipPlayer, library: &ClipLibrary) {
+    let now = |l: &Layer| {
+        l.entry
+            .as_ref()
+            .map(|e| library.clips[e.clip].name.as_str())
+    };
+    let same = player.now_playing.len() == player.layers.len()
+        && player
+            .layers
+            .iter()
+            .zip(&player.now_playing)
+            .all(|(l, n)| now(l) == n.as_deref());
+    if !same {
+        player.now_playing = player
+            .layers
+            .iter()
+            .map(|l| now(l).map(str::to_owned))
+            .collect();
     }
-    for (library, targets, pose) in poses {
-        let layout = library.layout();
+}
+
+/// Shows every player's pose on its shapes and fires the events it crossed.
+pub(crate) fn write_poses(world: &mut World) {
+    let mut roots = world.query::<(&mut ClipPose, &Clips)>();
+    let mut poses: Vec<(Clips, Vec<f32>)> = Vec::new();
+    let mut events: Vec<ClipEvent> = Vec::new();
+    for (mut pose, clips) in roots.iter_mut(world) {
+        events.append(&mut pose.events);
+        poses.push((clips.clone(), std::mem::take(&mut pose.numbers)));
+    }
+    for (clips, pose) in poses {
+        let layout = clips.library.layout();
+        if pose.len() != layout.setup.len() {
+            continue;
+        }
         let mut current: Option<(usize, EntityWorldMut)> = None;
         for place in &layout.places {
             if current.as_ref().is_none_or(|(slot, _)| *slot != place.slot) {
                 // The last shape's borrow of the world ends before the next one's starts.
                 drop(current.take());
-                current = targets
+                current = clips
+                    .targets
                     .get(place.slot)
                     .copied()
                     .flatten()
