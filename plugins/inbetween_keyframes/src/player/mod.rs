@@ -666,8 +666,6 @@ pub(crate) fn write_poses(world: &mut World) {
         let mut current: Option<(usize, EntityWorldMut)> = None;
         for place in &layout.places {
             if current.as_ref().is_none_or(|(slot, _)| *slot != place.slot) {
-                // The last shape's borrow of the world ends before the next one's starts.
-                drop(current.take());
                 current = clips
                     .targets
                     .get(place.slot)
