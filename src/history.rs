@@ -269,6 +269,20 @@ fn clips_problem(clips: &crate::document::DocumentClips) -> Option<String> {
 }
 
 impl EditorCommand {
+    /// True for a command that changes what the editor shows but nothing a save writes: showing
+    /// another clip.
+    pub fn only_shows(&self) -> bool {
+        match self {
+            EditorCommand::SetClips { before, after } => {
+                before.clips == after.clips
+                    && before.events == after.events
+                    && before.mix == after.mix
+            }
+            EditorCommand::Group { commands, .. } => commands.iter().all(Self::only_shows),
+            _ => false,
+        }
+    }
+
     /// The name shown in the Edit menu ("Undo Move").
     pub fn label(&self) -> String {
         match self {
@@ -809,8 +823,14 @@ impl History {
         self.redo.last().map(|(_, c)| c.label())
     }
 
+    /// The serial of the newest entry that changed the saved document (showing another clip
+    /// is undoable, so that each edit is undone in its clip, but saves nothing new).
     fn top(&self) -> Option<u64> {
-        self.undo.last().map(|(serial, _)| *serial)
+        self.undo
+            .iter()
+            .rev()
+            .find(|(_, c)| !c.only_shows())
+            .map(|(serial, _)| *serial)
     }
 
     /// True when the document differs from what was last saved (or loaded).

@@ -103,6 +103,11 @@ fn the_shortcuts_step_through_clips_each_with_its_own_keys_and_length() {
     editor.key_up(KeyCode::ControlLeft);
     assert_eq!(shown(&editor), "wave");
     assert_eq!(arm_keys(&mut editor), [(0, 2.0), (11, 3.0)]);
+    let history = || editor.app.world().resource::<inbetween::history::History>();
+    assert!(
+        !history().is_dirty(),
+        "showing another clip changes nothing a save writes"
+    );
     assert_eq!(
         editor
             .app
