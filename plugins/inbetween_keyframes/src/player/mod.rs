@@ -318,7 +318,8 @@ impl ClipPlayer {
     }
 
     /// Plays `clip` on the base layer now, cross-fading over the document's mix for the pair
-    /// (none when nothing plays).
+    /// (none when nothing plays); the clip already playing plays on, so this may be called every
+    /// frame.
     pub fn play(&mut self, clip: impl Into<String>) -> &mut Self {
         self.layer(0).play(clip);
         self
@@ -463,7 +464,7 @@ impl LayerControl<'_> {
     /// Plays `clip` now, cross-fading over the document's mix for the pair.
     pub fn play(&mut self, clip: impl Into<String>) -> &mut Self {
         let (layer, clip) = (self.index, clip.into());
-        self.player.requests.push(Request::Play {
+        self.player.request(Request::Play {
             layer,
             clip,
             mix: None,
@@ -491,7 +492,7 @@ impl LayerControl<'_> {
             delay,
             mix,
         };
-        self.player.requests.push(request);
+        self.player.request(request);
         self
     }
 
@@ -505,7 +506,7 @@ impl LayerControl<'_> {
             delay: None,
             mix: mix_seconds(seconds),
         };
-        self.player.requests.push(request);
+        self.player.request(request);
         self
     }
 
@@ -519,14 +520,14 @@ impl LayerControl<'_> {
             delay,
             mix: None,
         };
-        self.player.requests.push(request);
+        self.player.request(request);
         self
     }
 
     /// Fades this layer out over `seconds` (0: at once) and empties its queue.
     pub fn stop(&mut self, seconds: f32) -> &mut Self {
         let mix = mix_seconds(seconds).unwrap_or(0.0);
-        self.player.requests.push(Request::Stop {
+        self.player.request(Request::Stop {
             layer: self.index,
             mix,
         });
@@ -536,7 +537,7 @@ impl LayerControl<'_> {
     /// Moves this layer's clip to `frame` without firing events.
     pub fn seek(&mut self, frame: f32) -> &mut Self {
         if frame.is_finite() {
-            self.player.requests.push(Request::Seek {
+            self.player.request(Request::Seek {
                 layer: self.index,
                 frame,
             });
@@ -568,6 +569,18 @@ impl LayerControl<'_> {
     pub fn clear_mask(&mut self) -> &mut Self {
         self.player.layers[self.index].mask = None;
         self
+    }
+}
+
+/// Most requests kept between two updates (a player whose scene never loads drops the oldest).
+const MAX_REQUESTS: usize = 256;
+
+impl ClipPlayer {
+    fn request(&mut self, request: Request) {
+        if self.requests.len() >= MAX_REQUESTS {
+            self.requests.remove(0);
+        }
+        self.requests.push(request);
     }
 }
 
@@ -733,6 +746,12 @@ fn apply_requests(player: &mut ClipPlayer, library: &ClipLibrary) {
                 let Some(clip) = find(&clip) else { continue };
                 let l = &mut player.layers[layer];
                 l.queue.clear();
+                // The clip already playing plays on (Bevy's `AnimationPlayer::play`), so a game
+                // may ask for it every frame.
+                let playing = l.entry.as_ref().is_some_and(|e| e.clip == clip);
+                if playing && l.stopping.is_none() {
+                    continue;
+                }
                 l.stopping = None;
                 start(l, library, clip, mix);
             }

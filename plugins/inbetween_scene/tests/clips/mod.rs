@@ -246,6 +246,16 @@ fn queues_layers_masks_and_bad_requests() {
     game.player().play("jump");
     game.step(1.0 / 24.0);
     assert_eq!(game.player().current(0), Some("idle"));
+    // Asking for the clip that plays, every frame, lets it play on.
+    let before = game.player().frame(0).expect("a frame");
+    for _ in 0..3 {
+        game.player().play("idle");
+        game.step(1.0 / 24.0);
+    }
+    let after = game.player().frame(0).expect("a frame");
+    assert!((after - before - 3.0).abs() < 1e-6, "{before} to {after}");
+    game.player().seek(0.0);
+    game.step(0.0);
     // Queued after idle's loop ends (frame 24), then once, which ends and holds its last frame.
     game.player().queue("wave");
     game.run(24.0, 22.0 / 24.0);
