@@ -60,7 +60,9 @@ fn character() -> SceneFile {
     doc
 }
 
-fn game(characters: usize) -> App {
+/// A game without a renderer, as export samples a document: sampling, IK and propagation,
+/// 60 updates a second.
+fn headless() -> App {
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
@@ -70,8 +72,13 @@ fn game(characters: usize) -> App {
     ))
     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
         1.0 / 60.0,
-    )))
-    .insert_resource(KeyframeSettings {
+    )));
+    app
+}
+
+fn game(characters: usize) -> App {
+    let mut app = headless();
+    app.insert_resource(KeyframeSettings {
         subframe: true,
         ..default()
     });
@@ -136,19 +143,10 @@ fn alternate(time: Res<Time>, mut last: Local<f64>, mut players: Query<&mut Clip
 /// every second; with `events`, walk and idle carry four event keys a second each and an
 /// observer counts them.
 fn players(characters: usize, events: bool) -> App {
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        bevy::transform::TransformPlugin,
-        KeyframePlugin,
-        inbetween_ik::IkPlugin,
-    ))
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
-        1.0 / 60.0,
-    )))
-    .init_resource::<Fired>()
-    .add_systems(Update, alternate)
-    .add_observer(|_: On<ClipEvent>, mut fired: ResMut<Fired>| fired.0 += 1);
+    let mut app = headless();
+    app.init_resource::<Fired>()
+        .add_systems(Update, alternate)
+        .add_observer(|_: On<ClipEvent>, mut fired: ResMut<Fired>| fired.0 += 1);
     app.finish();
     app.cleanup();
     let mut doc = character();

@@ -49,22 +49,14 @@ pub fn shortest_arc(a: f32, b: f32) -> f32 {
     (b - a + PI).rem_euclid(TAU) - PI
 }
 
-/// An sRGB-encoded component to linear light (IEC 61966-2-1).
+/// An sRGB-encoded component to linear light (IEC 61966-2-1, as `bevy_color` computes it).
 pub fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
+    bevy::color::Srgba::gamma_function(c)
 }
 
-/// A linear-light component to sRGB encoding (IEC 61966-2-1).
+/// A linear-light component to sRGB encoding (IEC 61966-2-1, as `bevy_color` computes it).
 pub fn linear_to_srgb(l: f32) -> f32 {
-    if l <= 0.003_130_8 {
-        l * 12.92
-    } else {
-        1.055 * l.powf(1.0 / 2.4) - 0.055
-    }
+    bevy::color::Srgba::gamma_function_inverse(l)
 }
 
 #[cfg(test)]

@@ -309,16 +309,19 @@ pub fn pip() -> SceneFile {
     .canonical()
 }
 
+/// Rotation keys on `shape`, each leaving with `timing`.
+fn eased_rotation(shape: u64, keys: &[(u32, f32)], timing: Timing) -> TrackRecord {
+    TrackRecord::keyed(
+        Channel::Rotation,
+        shape,
+        KeyList::Scalar(keys.iter().map(|&(f, v)| Key::new(f, v, timing)).collect()),
+    )
+}
+
 /// Standing: a slow breath (the torso rises and falls), the arms hanging a little forward, a
 /// blink at the end; 48 frames.
 fn idle(sine: Timing) -> ClipRecord {
-    let rotation = |shape: u64, keys: &[(u32, f32)]| {
-        TrackRecord::keyed(
-            Channel::Rotation,
-            shape,
-            KeyList::Scalar(keys.iter().map(|&(f, v)| Key::new(f, v, sine)).collect()),
-        )
-    };
+    let rotation = |shape, keys: &[(u32, f32)]| eased_rotation(shape, keys, sine);
     ClipRecord {
         name: "idle".into(),
         frames: 48,
@@ -354,13 +357,7 @@ fn idle(sine: Timing) -> ClipRecord {
 /// A wave of the front arm alone (the forearm swinging above the raised upper arm), 24 frames:
 /// keyed on the arm only, so a game can play it as a layer over the walk with the arm's mask.
 fn wave(sine: Timing) -> ClipRecord {
-    let rotation = |shape: u64, keys: &[(u32, f32)]| {
-        TrackRecord::keyed(
-            Channel::Rotation,
-            shape,
-            KeyList::Scalar(keys.iter().map(|&(f, v)| Key::new(f, v, sine)).collect()),
-        )
-    };
+    let rotation = |shape, keys: &[(u32, f32)]| eased_rotation(shape, keys, sine);
     ClipRecord {
         name: "wave".into(),
         frames: 24,
