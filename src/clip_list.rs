@@ -80,8 +80,8 @@ pub fn clip_command(world: &mut World, edit: &ClipEdit) -> Result<Option<EditorC
             if name == old {
                 return Ok(None);
             }
-            if name.is_empty() {
-                return Err("a clip's name must not be empty".into());
+            if let Some(why) = inbetween_scene::schema::name_problem(&name) {
+                return Err(format!("the clip name {name:?} {why}"));
             }
             if after.clips.iter().any(|c| c.name == name) {
                 return Err(format!("there is a clip called {name:?} already"));
@@ -136,8 +136,8 @@ pub fn clip_command(world: &mut World, edit: &ClipEdit) -> Result<Option<EditorC
             None => return Ok(None),
         },
         ClipEdit::SetEvent(i, key) => {
-            if key.name.trim().is_empty() {
-                return Err("an event's name must not be empty".into());
+            if let Some(why) = inbetween_scene::schema::name_problem(&key.name) {
+                return Err(format!("the event name {:?} {why}", key.name));
             }
             if key.float.is_some_and(|x| !x.is_finite()) {
                 return Err("an event's float must be a number".into());

@@ -32,21 +32,16 @@ pub fn log_passed_events(
     mut log: ResMut<EventLog>,
 ) {
     let frame = clock.frame();
-    let shown = clips.clips.get(clips.current).map(|c| c.name.as_str());
-    if log.clip.is_some() && log.clip.as_deref() != shown {
-        log.recent.clear();
-        log.clip = None;
-    }
-    if !clock.is_playing() {
-        log.last = None;
-        return;
-    }
     let Some(clip) = clips.clips.get(clips.current) else {
         return;
     };
     if log.clip.as_deref() != Some(clip.name.as_str()) {
         log.recent.clear();
         log.clip = Some(clip.name.clone());
+    }
+    if !clock.is_playing() {
+        log.last = None;
+        return;
     }
     let frames: Vec<u32> = clip.events.iter().map(|e| e.frame).collect();
     let mut head = Playhead::start(clip.frames, true);

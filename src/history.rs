@@ -247,16 +247,8 @@ fn clips_problem(clips: &crate::document::DocumentClips) -> Option<String> {
     }
     let mut seen = std::collections::HashSet::new();
     for c in &clips.clips {
-        if c.name.trim().is_empty() {
-            return Some("a clip's name must not be empty".into());
-        }
-        if c.name.len() > inbetween_scene::schema::MAX_NAME_BYTES
-            || c.name.chars().any(char::is_control)
-        {
-            return Some(format!(
-                "the clip name {:?} is too long or has a control character",
-                c.name
-            ));
+        if let Some(why) = inbetween_scene::schema::name_problem(&c.name) {
+            return Some(format!("the clip name {:?} {why}", c.name));
         }
         if !seen.insert(c.name.as_str()) {
             return Some(format!("two clips are called {:?}", c.name));

@@ -34,7 +34,7 @@ pub fn start(world: &mut World, to: &str, seconds: f32) {
     }
     let library = Arc::new(inbetween_scene::clips::clip_library(&file));
     let index = world.resource::<ShapeIndex>();
-    let targets = library
+    let targets: Vec<Option<Entity>> = library
         .shapes
         .iter()
         .map(|id| index.get(ShapeId(*id)))
@@ -46,7 +46,7 @@ pub fn start(world: &mut World, to: &str, seconds: f32) {
         .setup
         .iter()
         .filter_map(|(slot, channel, _)| {
-            let entity = targets_of(&library, world, *slot)?;
+            let entity = (*targets.get(*slot)?)?;
             let entry = inbetween_keyframes::registry::entry(*channel)?;
             let numbers = (entry.current)(&world.get_entity(entity).ok()?)?;
             Some((entity, *channel, numbers))
@@ -63,16 +63,6 @@ pub fn start(world: &mut World, to: &str, seconds: f32) {
         to: to.to_owned(),
         saved,
     };
-}
-
-fn targets_of(
-    library: &inbetween_keyframes::player::ClipLibrary,
-    world: &World,
-    slot: usize,
-) -> Option<Entity> {
-    world
-        .resource::<ShapeIndex>()
-        .get(ShapeId(*library.shapes.get(slot)?))
 }
 
 /// Ends the preview (if one plays) and shows the shown clip's pose again; `true` if one did.

@@ -21,8 +21,6 @@ const ROW: f32 = 16.0;
 pub struct EventRow {
     drag: Option<(usize, u32)>,
     editing: Option<(usize, EventKey)>,
-    /// Where the markers were drawn last frame (screen x, y centre), for tests that click them.
-    pub markers: Vec<(f32, f32)>,
     /// The screen y of the row's centre last frame.
     pub row_y: f32,
 }
@@ -74,7 +72,6 @@ impl EventRow {
             self.row_y = y;
             // Inside the clip: a key past its end would never fire, nor show.
             let frame_at = |x: f32| layout.frame_at(x).min(frames.saturating_sub(1));
-            self.markers.clear();
             let pointer = response.interact_pointer_pos();
             // A drag is aimed where the button went down, not where it has moved to since.
             let aim = if response.drag_started() {
@@ -90,7 +87,6 @@ impl EventRow {
                     _ => e.frame,
                 };
                 let x = layout.x_of(frame);
-                self.markers.push((x, y));
                 if !(area.min.x..=area.max.x).contains(&x) || x < layout.x0 - 1.0 {
                     continue;
                 }

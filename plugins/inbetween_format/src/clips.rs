@@ -27,6 +27,21 @@ pub const MAX_NAME_BYTES: usize = 256;
 /// The longest event string, in bytes.
 pub const MAX_EVENT_STRING_BYTES: usize = 4096;
 
+/// Why `name` cannot name a clip or an event, if it cannot: empty (or only spaces), longer
+/// than [`MAX_NAME_BYTES`], or with a control character. The file's rule, which an editor checks
+/// before it makes an edit.
+pub fn name_problem(name: &str) -> Option<&'static str> {
+    if name.trim().is_empty() {
+        Some("is empty")
+    } else if name.len() > MAX_NAME_BYTES {
+        Some("is longer than 256 bytes")
+    } else if name.chars().any(char::is_control) {
+        Some("has a control character")
+    } else {
+        None
+    }
+}
+
 /// The first clip's name, loop flag and events; its length and tracks are the document's
 /// `frames` and `tracks`. Written only when not [`ClipHead::default`].
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]

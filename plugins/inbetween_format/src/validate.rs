@@ -764,13 +764,11 @@ impl Validator<'_> {
 
     /// A clip's or an event's name: not empty, not too long, no control characters.
     fn name(&mut self, place: Place, what: &'static str, name: &str) {
-        if name.trim().is_empty() {
-            self.name_problem(place, what, name, "is empty");
-        } else if name.len() > MAX_NAME_BYTES {
+        if name.len() > MAX_NAME_BYTES && !name.trim().is_empty() {
             let (len, limit) = (name.len(), MAX_NAME_BYTES);
             self.push(place, ProblemKind::TooLong { what, len, limit });
-        } else if name.chars().any(char::is_control) {
-            self.name_problem(place, what, name, "has a control character");
+        } else if let Some(why) = name_problem(name) {
+            self.name_problem(place, what, name, why);
         }
     }
 

@@ -485,12 +485,11 @@ impl LayerControl<'_> {
     /// Plays `clip` when the current one ends.
     pub fn queue(&mut self, clip: impl Into<String>) -> &mut Self {
         let (layer, clip) = (self.index, clip.into());
-        let (delay, mix) = (None, None);
         let request = Request::Queue {
             layer,
             clip,
-            delay,
-            mix,
+            delay: None,
+            mix: None,
         };
         self.player.request(request);
         self

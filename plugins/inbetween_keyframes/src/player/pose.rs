@@ -89,7 +89,7 @@ impl Layout {
 
     /// `entry`'s pose over `below` (the layers under it, or the setup pose) into `out`: its
     /// clip's keyed channels replace `below`'s, and a clip it fades in from is mixed into it by
-    /// the fade's progress. `spare` holds the fading clip's pose.
+    /// the fade's progress.
     pub fn entry_pose(
         &self,
         entry: &Entry,
