@@ -118,7 +118,6 @@ pub fn open_document(world: &mut World, path: &Path) -> Result<(), DocumentError
 /// Reads and validates a document file, the way `inbetween check` and games read it: regular
 /// files only, and never more than the size cap plus one byte.
 pub fn read_document(path: &Path) -> Result<inbetween_scene::SceneFile, DocumentError> {
-    let _ = inbetween_keyframes::registry::entries();
     match inbetween_scene::read_file_with(path, &inbetween_scene::Limits::default()) {
         Ok(file) => Ok(file),
         Err(inbetween_scene::SceneError::Io(source)) => Err(DocumentError::Read {

@@ -15,6 +15,7 @@ use crate::document::{
 };
 use crate::selection::Selection;
 use inbetween_curves::ChannelSpec;
+use inbetween_keyframes::Pose;
 use inbetween_scene::ShapeRecord;
 use inbetween_scene::schema::IkRecord;
 use inbetween_scene::schema::ImageRecord;
@@ -982,50 +983,58 @@ pub fn shape_data(world: &World, id: ShapeId) -> Option<ShapeData> {
 
 // Auto-key: executing an edit of an animated channel keys it at the playhead.
 
-/// The channels a recorded command changed, per shape.
-fn edited_channels(command: &EditorCommand, out: &mut Vec<(ShapeId, crate::animation::Channel)>) {
+/// The channels a command edits, per shape, each with its value before the command.
+/// Which channels a change touches is read off the values, not listed: the before and after
+/// components are put on two scratch entities and every registered channel reads them
+/// ([`Pose::of`]); the channels that read differently are the edited ones.
+fn edited_channels(
+    command: &EditorCommand,
+    scratch: &mut World,
+    out: &mut Vec<(ShapeId, crate::animation::Channel, Vec<f32>)>,
+) {
     use EditorCommand as C;
     match command {
         C::SetTransforms(changes) => {
             for c in changes {
-                if c.before.translation.truncate() != c.after.translation.truncate() {
-                    out.push((c.id, crate::animation::Channel::Translation));
-                }
-                if c.before.rotation != c.after.rotation {
-                    out.push((c.id, crate::animation::Channel::Rotation));
-                }
-                if c.before.scale != c.after.scale {
-                    out.push((c.id, crate::animation::Channel::Scale));
-                }
-                if c.before.translation.z != c.after.translation.z {
-                    out.push((c.id, inbetween_keyframes::DrawOrderSpec::CHANNEL));
-                }
+                edited_by(scratch, c.id, c.before, c.after, out);
             }
         }
-        C::SetShapes(changes) => out.extend(
-            changes
-                .iter()
-                .map(|c| (c.id, crate::animation::Channel::Vertices)),
-        ),
-        C::SetFills(changes) => out.extend(
-            changes
-                .iter()
-                .map(|c| (c.id, crate::animation::Channel::Fill)),
-        ),
-        C::Group { commands, .. } => commands.iter().for_each(|c| edited_channels(c, out)),
+        C::SetShapes(changes) => {
+            for c in changes {
+                edited_by(scratch, c.id, c.before.clone(), c.after.clone(), out);
+            }
+        }
+        C::SetFills(changes) => {
+            for c in changes {
+                edited_by(scratch, c.id, Fill(c.before), Fill(c.after), out);
+            }
+        }
+        C::Group { commands, .. } => commands
+            .iter()
+            .for_each(|c| edited_channels(c, scratch, out)),
         _ => {}
     }
 }
 
-/// The depth a command moved shape `id` from.
-fn depth_before(command: &EditorCommand, id: ShapeId) -> Option<f32> {
-    match command {
-        EditorCommand::SetTransforms(changes) => changes
-            .iter()
-            .find(|c| c.id == id)
-            .map(|c| c.before.translation.z),
-        EditorCommand::Group { commands, .. } => commands.iter().find_map(|c| depth_before(c, id)),
-        _ => None,
+/// The channels whose values differ between a component's value before and after an edit.
+fn edited_by<T: Component>(
+    scratch: &mut World,
+    id: ShapeId,
+    before: T,
+    after: T,
+    out: &mut Vec<(ShapeId, crate::animation::Channel, Vec<f32>)>,
+) {
+    let a = scratch.spawn(before).id();
+    let b = scratch.spawn(after).id();
+    let (earlier, later) = (Pose::of(&scratch.entity(a)), Pose::of(&scratch.entity(b)));
+    scratch.despawn(a);
+    scratch.despawn(b);
+    for channel in earlier.channels() {
+        if let Some(value) = earlier.numbers(channel)
+            && later.numbers(channel) != Some(value)
+        {
+            out.push((id, channel, value.to_vec()));
+        }
     }
 }
 
@@ -1049,14 +1058,14 @@ pub fn keys_for_edit(world: &World, command: &EditorCommand) -> Option<EditorCom
     let auto = world
         .get_resource::<crate::animation::AutoKey>()
         .is_some_and(|a| a.0);
-    let mut edited = Vec::new();
-    edited_channels(command, &mut edited);
     // A command that sets a shape's tracks has keyed that shape as it means to (a pivot move
     // rewrites every key so the drawing stays put): no key at the playhead on top.
     let mut keyed = Vec::new();
     tracks_set_by(command, &mut keyed);
-    edited.retain(|(id, _)| !keyed.contains(id));
-    let mut ids: Vec<ShapeId> = edited.iter().map(|(id, _)| *id).collect();
+    let mut edited = Vec::new();
+    edited_channels(command, &mut World::new(), &mut edited);
+    edited.retain(|(id, ..)| !keyed.contains(id));
+    let mut ids: Vec<ShapeId> = edited.iter().map(|(id, ..)| *id).collect();
     ids.sort();
     ids.dedup();
     let mut changes = Vec::new();
@@ -1066,8 +1075,8 @@ pub fn keys_for_edit(world: &World, command: &EditorCommand) -> Option<EditorCom
         let animated = before.channels();
         let channels: Vec<crate::animation::Channel> = edited
             .iter()
-            .filter(|(i, c)| *i == id && (auto || animated.contains(c)))
-            .map(|(_, c)| *c)
+            .filter(|(i, c, _)| *i == id && (auto || animated.contains(c)))
+            .map(|(_, c, _)| *c)
             .collect();
         if channels.is_empty() {
             continue;
@@ -1080,11 +1089,14 @@ pub fn keys_for_edit(world: &World, command: &EditorCommand) -> Option<EditorCom
         if frame > 0
             && channels.contains(&order)
             && before.frames(order).is_empty()
-            && let Some(z) = depth_before(command, id)
+            && let Some(z) = edited
+                .iter()
+                .find(|(i, c, _)| *i == id && *c == order)
+                .and_then(|(.., before)| before.first().copied())
         {
-            let mut earlier = inbetween_keyframes::Pose::new();
-            earlier.set_numbers(order, vec![z]);
-            after.record(0, &earlier, &[order]);
+            let mut first = Pose::new();
+            first.set_numbers(order, vec![z]);
+            after.record(0, &first, &[order]);
         }
         after.record(frame, &pose, &channels);
         if after != before {

@@ -91,9 +91,6 @@ fn check(files: &[PathBuf]) -> ExitCode {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    // The format reads every registered channel (opacity, image swaps, draw order), also
-    // before any app exists.
-    let _ = inbetween_keyframes::registry::entries();
     match &cli.command {
         Some(Command::Check { files }) => return check(files),
         Some(Command::Export(args)) => return inbetween::export::cli::run_export(args),

@@ -4,9 +4,9 @@
 //!
 //! A child's path is in world space: at frame `f` its pivot is `W_parent(f) * t(f)`, with `t(f)`
 //! its translation track sampled at `f` and `W_parent(f) = L_root(f) * ... * L_parent(f)` the
-//! ancestors' local transforms, each composed from its own tracks sampled at `f` (its current
-//! `Transform` for a channel it does not animate), exactly as `KeyframePlugin` and Bevy's
-//! propagation would place it at that frame.
+//! ancestors' local transforms at `f` from the keyframe sampler's own function
+//! ([`inbetween_keyframes::transform_at`]: each channel from its track, the current `Transform`
+//! for one it does not animate), composed as Bevy's propagation composes them.
 //!
 //! A shape an IK chain moves (a link of a chain or a shape hanging from one) is placed where IK
 //! puts it: its dots come from the sampler export, bake and onion skins use
@@ -21,7 +21,7 @@
 
 use std::collections::HashMap;
 
-use bevy::math::Affine2;
+use bevy::math::{Affine2, Affine3A};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, egui};
 use inbetween_keyframes::{PathKind, RotationTrack, ScaleTrack, TranslationTrack};
@@ -199,30 +199,28 @@ fn stamp_of(chain: &[ChainItem]) -> Vec<u64> {
     s
 }
 
-/// An ancestor's local affine at frame `f`: each channel from its track, else its transform.
-fn local_at(item: &ChainItem, f: f32) -> Affine2 {
+/// An ancestor's local affine at frame `f`: the keyframe sampler's transform at that frame
+/// ([`inbetween_keyframes::transform_at`]), as Bevy composes it.
+fn local_at(item: &ChainItem, f: f32) -> Affine3A {
     let (_, t, tr, rot, sc) = item;
-    let translation = tr
-        .as_ref()
-        .and_then(|tr| tr.sample(f))
-        .unwrap_or(t.translation.truncate());
-    let angle = rot
-        .as_ref()
-        .and_then(|r| r.sample(f))
-        .unwrap_or_else(|| angle_of(t));
-    let scale = sc
-        .as_ref()
-        .and_then(|s| s.sample(f))
-        .unwrap_or(t.scale.truncate());
-    Affine2::from_scale_angle_translation(scale, angle, translation)
+    inbetween_keyframes::transform_at(t, f, tr.as_deref(), rot.as_deref(), sc.as_deref())
+        .compute_affine()
 }
 
-/// The parent's world affine at frame `f` (`IDENTITY` for a top-level shape).
+/// The parent's world affine at frame `f` (`IDENTITY` for a top-level shape): the ancestors'
+/// local affines composed root first, as Bevy's transform propagation does, in the plane.
 fn parent_at(chain: &[ChainItem], f: f32) -> Affine2 {
-    chain[1..]
+    let world = chain[1..]
         .iter()
         .rev()
-        .fold(Affine2::IDENTITY, |w, item| w * local_at(item, f))
+        .fold(Affine3A::IDENTITY, |w, item| w * local_at(item, f));
+    Affine2::from_mat2_translation(
+        Mat2::from_cols(
+            world.matrix3.x_axis.truncate(),
+            world.matrix3.y_axis.truncate(),
+        ),
+        world.translation.truncate(),
+    )
 }
 
 fn union(a: (u32, u32), b: Option<(u32, u32)>) -> (u32, u32) {

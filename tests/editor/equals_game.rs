@@ -236,8 +236,6 @@ fn the_editor_plays_every_bundled_example_as_a_game_does() {
 fn the_editor_shows_every_clip_as_a_games_clip_player_plays_it() {
     use inbetween_keyframes::player::ClipPlayer;
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/cutout/pip.inb.ron");
-    // The image and draw-order channels the file keys are the keyframe crate's.
-    let _ = inbetween_keyframes::registry::entries();
     let doc = inbetween_scene::read_file(&path).expect("the bundled character is valid");
     let clips: Vec<(String, u32)> = doc
         .clip_views()

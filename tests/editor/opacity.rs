@@ -26,8 +26,6 @@ const OPACITY: Channel = OpacitySpec::CHANNEL;
 
 /// One quad fading from opaque at frame 0 to 0.2 at frame 10 (linear), 24 frames long.
 fn fading() -> SceneFile {
-    // The registry is filled on first use; the editor and a game fill it on start.
-    let _ = inbetween_keyframes::registry::entries();
     let mut doc = SceneFile {
         frames: 24,
         shapes: vec![ShapeRecord {
@@ -237,7 +235,6 @@ fn the_dope_sheet_graph_bake_onion_skins_and_export_see_opacity() {
 type State = (KeyedValuesSection, TrackSet, Vec<UiIntent>);
 
 fn section() -> Harness<'static, State> {
-    let _ = inbetween_keyframes::registry::entries();
     let tracks = TrackSet::default().with(OpacityTrack(
         inbetween_keyframes::Track::from_keys([
             inbetween_keyframes::Key::linear(0, 1.0f32),

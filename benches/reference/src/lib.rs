@@ -82,7 +82,6 @@ fn base_app() -> App {
 /// Pip (`assets/examples/cutout/pip.inb.ron`) with 7 more image parts hanging from its torso, each
 /// swapping images: 20 parts, as `benches/characters.rs` builds it.
 pub fn character() -> SceneFile {
-    let _ = inbetween_keyframes::registry::entries();
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../assets/examples/cutout/pip.inb.ron");
     let mut doc = inbetween_scene::read_file_with(&path, &inbetween_scene::Limits::default())

@@ -223,6 +223,7 @@ impl ChannelSpec for TranslationSpec {
     const COMPONENTS: &'static [&'static str] = &["x", "y"];
     const COLOURS: &'static [[u8; 3]] = &[[235, 90, 90], [110, 210, 100]];
 }
+inventory::submit! { KnownChannel(ChannelInfo::of::<TranslationSpec>()) }
 
 /// Rotation, radians, shown in degrees.
 pub struct RotationSpec;
@@ -235,6 +236,7 @@ impl ChannelSpec for RotationSpec {
     const DISPLAY_SCALE: f64 = 180.0 / std::f64::consts::PI;
     const UNIT: &'static str = "deg";
 }
+inventory::submit! { KnownChannel(ChannelInfo::of::<RotationSpec>()) }
 
 /// Scale.
 pub struct ScaleSpec;
@@ -245,6 +247,7 @@ impl ChannelSpec for ScaleSpec {
     const COMPONENTS: &'static [&'static str] = &["x", "y"];
     const COLOURS: &'static [[u8; 3]] = &[[245, 165, 60], [70, 205, 200]];
 }
+inventory::submit! { KnownChannel(ChannelInfo::of::<ScaleSpec>()) }
 
 /// A quad's four vertices.
 pub struct VerticesSpec;
@@ -266,6 +269,7 @@ impl ChannelSpec for VerticesSpec {
         [242, 109, 162],
     ];
 }
+inventory::submit! { KnownChannel(ChannelInfo::of::<VerticesSpec>()) }
 
 /// Fill colour, sRGBA.
 pub struct FillSpec;
@@ -282,6 +286,7 @@ impl ChannelSpec for FillSpec {
         [200, 200, 200],
     ];
 }
+inventory::submit! { KnownChannel(ChannelInfo::of::<FillSpec>()) }
 
 /// Two channels with one name or one place, and a channel registered twice with other settings.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -293,17 +298,44 @@ pub struct ChannelClash {
     pub new: Channel,
 }
 
-/// The registry: the channels the format reads without any app (the built-ins), then what
-/// [`register`] added. Sorted by channel.
+/// A channel every process that links the submitting crate knows, with no app and no call:
+/// submitted beside its spec (`inventory::submit! { KnownChannel(ChannelInfo::of::<S>()) }`),
+/// so the format reads its tracks before any app exists and no list of channels is kept by hand.
+pub struct KnownChannel(pub ChannelInfo);
+
+inventory::collect!(KnownChannel);
+
+/// The registry: the submitted channels ([`KnownChannel`]), then what [`register`] added.
+/// Sorted by channel. A submission that clashes with an earlier one is left out (a test of
+/// each crate that submits checks there is none).
 static REGISTRY: LazyLock<RwLock<Vec<ChannelInfo>>> = LazyLock::new(|| {
-    RwLock::new(vec![
-        ChannelInfo::of::<TranslationSpec>(),
-        ChannelInfo::of::<RotationSpec>(),
-        ChannelInfo::of::<ScaleSpec>(),
-        ChannelInfo::of::<VerticesSpec>(),
-        ChannelInfo::of::<FillSpec>(),
-    ])
+    let mut list: Vec<ChannelInfo> = Vec::new();
+    for KnownChannel(info) in inventory::iter::<KnownChannel> {
+        if !list.iter().any(|c| clashes(c, info) || c == info) {
+            list.push(*info);
+        }
+    }
+    list.sort_by_key(|c| c.channel);
+    RwLock::new(list)
 });
+
+/// Whether `a` and `b` share a name or a place but are not the same channel.
+fn clashes(a: &ChannelInfo, b: &ChannelInfo) -> bool {
+    a != b && (a.channel.name == b.channel.name || a.channel.order == b.channel.order)
+}
+
+/// The submitted channels that clash with another submission (empty unless two crates give
+/// one name or one place to different channels).
+pub fn clashing_submissions() -> Vec<Channel> {
+    let all: Vec<&ChannelInfo> = inventory::iter::<KnownChannel>
+        .into_iter()
+        .map(|k| &k.0)
+        .collect();
+    all.iter()
+        .filter(|a| all.iter().any(|b| clashes(a, b)))
+        .map(|a| a.channel)
+        .collect()
+}
 
 /// The variant names the file knows, for error messages (rebuilt when a channel is registered;
 /// leaked once per registration, which happens a handful of times per process).
@@ -396,6 +428,7 @@ mod tests {
         };
         assert!(register(clash).is_err(), "same place as rotation");
         assert!(find("Spin").is_none());
+        assert_eq!(clashing_submissions(), Vec::<Channel>::new());
         assert_eq!(
             ChannelInfo::of::<FillSpec>().range,
             Some([0.0, 1.0]),

@@ -577,6 +577,8 @@ impl ChannelTrack for TranslationTrack {
     }
 }
 
+crate::registry::builtin_channel!(TranslationTrack);
+
 impl ChannelTrack for RotationTrack {
     type Spec = RotationSpec;
     type Value = f32;
@@ -608,6 +610,8 @@ impl ChannelTrack for RotationTrack {
     }
 }
 
+crate::registry::builtin_channel!(RotationTrack);
+
 impl ChannelTrack for ScaleTrack {
     type Spec = ScaleSpec;
     type Value = Vec2;
@@ -629,6 +633,8 @@ impl ChannelTrack for ScaleTrack {
         }
     }
 }
+
+crate::registry::builtin_channel!(ScaleTrack);
 
 impl ChannelTrack for VerticesTrack {
     type Spec = VerticesSpec;
@@ -655,6 +661,8 @@ impl ChannelTrack for VerticesTrack {
         crate::registry::add_sampler::<Self>(app);
     }
 }
+
+crate::registry::builtin_channel!(VerticesTrack);
 
 #[cfg(feature = "shapes")]
 impl crate::registry::Sampled for VerticesTrack {
@@ -696,6 +704,8 @@ impl ChannelTrack for FillTrack {
         crate::registry::add_sampler::<Self>(app);
     }
 }
+
+crate::registry::builtin_channel!(FillTrack);
 
 #[cfg(feature = "shapes")]
 impl crate::registry::Sampled for FillTrack {

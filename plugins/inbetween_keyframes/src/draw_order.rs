@@ -59,6 +59,8 @@ impl ChannelTrack for DrawOrderTrack {
     }
 }
 
+crate::registry::builtin_channel!(DrawOrderTrack);
+
 impl crate::registry::Sampled for DrawOrderTrack {
     type Target = Transform;
     fn sample_mut(&mut self, frame: f32) -> Option<f32> {

@@ -81,6 +81,8 @@ impl ChannelTrack for ImageTrack {
     }
 }
 
+crate::registry::builtin_channel!(ImageTrack);
+
 #[cfg(feature = "shapes")]
 impl crate::registry::Sampled for ImageTrack {
     type Target = inbetween_shapes::ShownImage;

@@ -411,21 +411,50 @@ fn pose(
     rotation: Option<&mut RotationTrack>,
     scale: Option<&mut ScaleTrack>,
 ) -> Transform {
+    with_values(
+        transform,
+        translation.and_then(|t| t.sample_mut(frame)),
+        rotation.and_then(|t| t.sample_mut(frame)),
+        scale.and_then(|t| t.sample_mut(frame)),
+    )
+}
+
+/// A shape's local transform at `frame` from its translation, rotation and scale tracks (each
+/// absent or keyless channel keeps `transform`'s own value): what the sampler writes at that
+/// frame, for a caller that reads tracks without playing them (the editor's motion paths).
+pub fn transform_at(
+    transform: &Transform,
+    frame: f32,
+    translation: Option<&TranslationTrack>,
+    rotation: Option<&RotationTrack>,
+    scale: Option<&ScaleTrack>,
+) -> Transform {
+    with_values(
+        transform,
+        translation.and_then(|t| t.sample(frame)),
+        rotation.and_then(|t| t.sample(frame)),
+        scale.and_then(|t| t.sample(frame)),
+    )
+}
+
+/// `transform` with the sampled values written into it: the translation's x and y, a rotation
+/// about z, the scale's x and y (z, and a channel without a value, kept).
+#[inline(always)]
+fn with_values(
+    transform: &Transform,
+    translation: Option<Vec2>,
+    rotation: Option<f32>,
+    scale: Option<Vec2>,
+) -> Transform {
     let mut next = *transform;
-    if let Some(t) = translation
-        && let Some(p) = t.sample_mut(frame)
-    {
+    if let Some(p) = translation {
         next.translation.x = p.x;
         next.translation.y = p.y;
     }
-    if let Some(t) = rotation
-        && let Some(a) = t.sample_mut(frame)
-    {
+    if let Some(a) = rotation {
         next.rotation = Quat::from_rotation_z(a);
     }
-    if let Some(t) = scale
-        && let Some(s) = t.sample_mut(frame)
-    {
+    if let Some(s) = scale {
         next.scale.x = s.x;
         next.scale.y = s.y;
     }

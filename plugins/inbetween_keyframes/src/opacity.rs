@@ -75,6 +75,8 @@ impl ChannelTrack for OpacityTrack {
     }
 }
 
+crate::registry::builtin_channel!(OpacityTrack);
+
 #[cfg(feature = "shapes")]
 impl crate::registry::Sampled for OpacityTrack {
     type Target = inbetween_shapes::Opacity;

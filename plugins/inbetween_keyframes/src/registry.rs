@@ -1,7 +1,8 @@
 //! The channels a process knows, Bevy half: for each, how its component is read off, put on
 //! and taken off an entity, made from a file's keys, and played. [`RegisterChannel`] adds a
-//! channel (and its file half, [`inbetween_curves::channel::register`]) with one call; the
-//! built-in channels are registered here, once.
+//! channel (and its file half, [`inbetween_curves::channel::register`]) with one call; each
+//! built-in channel submits itself beside its track type ([`builtin_channel!`]), so no list of
+//! them is kept by hand.
 
 use std::sync::{LazyLock, RwLock};
 
@@ -41,7 +42,7 @@ pub struct ChannelEntry {
 
 impl ChannelEntry {
     /// The entry of `C`.
-    pub fn of<C: ChannelTrack>() -> Self {
+    pub const fn of<C: ChannelTrack>() -> Self {
         ChannelEntry {
             info: ChannelInfo::of::<C::Spec>(),
             read: |e| {
@@ -73,27 +74,33 @@ impl ChannelEntry {
     }
 }
 
-/// The channels this crate plays. Adding one is a file with its component and its
-/// `ChannelTrack` impl, and a line here.
-fn builtin() -> Vec<ChannelEntry> {
-    vec![
-        ChannelEntry::of::<crate::TranslationTrack>(),
-        ChannelEntry::of::<crate::RotationTrack>(),
-        ChannelEntry::of::<crate::ScaleTrack>(),
-        ChannelEntry::of::<crate::VerticesTrack>(),
-        ChannelEntry::of::<crate::FillTrack>(),
-        ChannelEntry::of::<crate::OpacityTrack>(),
-        ChannelEntry::of::<crate::ImageTrack>(),
-        ChannelEntry::of::<crate::DrawOrderTrack>(),
-    ]
+inventory::collect!(ChannelEntry);
+
+/// Adds a channel of this crate to every process that links it: its entry here and its spec
+/// for the format, which reads files before any app exists. A built-in channel is a file with
+/// its component, its `ChannelTrack` impl and this line.
+macro_rules! builtin_channel {
+    ($track:ty) => {
+        inventory::submit! { $crate::registry::ChannelEntry::of::<$track>() }
+        inventory::submit! {
+            inbetween_curves::channel::KnownChannel(inbetween_curves::ChannelInfo::of::<
+                <$track as $crate::ChannelTrack>::Spec,
+            >())
+        }
+    };
 }
+pub(crate) use builtin_channel;
 
 /// The registered entries, sorted by channel: a list leaked once per registration (a handful
 /// per process), so readers take a `&'static` slice without copying or locking for long.
 static ENTRIES: LazyLock<RwLock<&'static [ChannelEntry]>> = LazyLock::new(|| {
-    let mut list = builtin();
+    let mut list: Vec<ChannelEntry> = inventory::iter::<ChannelEntry>
+        .into_iter()
+        .copied()
+        .collect();
     list.retain(|e| channel::register(e.info).is_ok());
     list.sort_by_key(|e| e.info.channel);
+    list.dedup_by_key(|e| e.info.channel);
     RwLock::new(Box::leak(list.into_boxed_slice()))
 });
 

@@ -51,6 +51,11 @@ impl Pose {
         self.0.get(&channel).map(Vec::as_slice)
     }
 
+    /// The channels this pose has a value of, in the canonical order.
+    pub fn channels(&self) -> impl Iterator<Item = Channel> + '_ {
+        self.0.keys().copied()
+    }
+
     /// Sets the numbers of `channel`'s value.
     pub fn set_numbers(&mut self, channel: Channel, numbers: Vec<f32>) {
         self.0.insert(channel, numbers);

@@ -146,9 +146,6 @@ pub struct InbetweenScenePlugin;
 
 impl Plugin for InbetweenScenePlugin {
     fn build(&self, app: &mut App) {
-        // The loader reads every channel the keyframe crate registers, with or without its
-        // plugin in the app.
-        let _ = inbetween_keyframes::registry::entries();
         app.init_resource::<SceneSettings>()
             .register_type::<SceneSettings>()
             .register_type::<InbetweenSceneRoot>()

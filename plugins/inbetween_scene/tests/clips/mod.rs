@@ -379,7 +379,6 @@ fn ik_game(doc: &SceneFile) -> (App, Entity, SpawnedScene) {
 
 #[test]
 fn a_crossfade_of_an_ik_target_is_the_blend_of_the_clips_then_ik() {
-    let _ = inbetween_keyframes::registry::entries();
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../assets/examples/two_link_arm.inb.ron");
     let mut doc = read_file(&path).expect("the bundled arm");

@@ -380,8 +380,6 @@ fn wave(sine: Timing) -> ClipRecord {
 
 #[test]
 fn the_bundled_cut_out_character_is_in_saved_form_and_its_art_is_there() {
-    // The channels the character keys are registered with the keyframe crate's built-ins.
-    let _ = inbetween_keyframes::registry::entries();
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/examples/cutout");
     let doc = pip();
     doc.validate().expect("valid");
