@@ -39,6 +39,11 @@ pub enum ClipEdit {
     CopyEvent(usize, u32),
     /// Delete the shown clip's event key `i`.
     DeleteEvent(usize),
+    /// Copies of these event keys on the shown clip, moved together so the first lands on the
+    /// frame (keys past the clip's end go to its last frame): what Paste does with copied events.
+    PasteEvents(Vec<EventKey>, u32),
+    /// Delete these event keys of the shown clip (each once).
+    DeleteEvents(Vec<EventKey>),
     /// Set the cross-fade from the shown clip to clip `to`, seconds (what a game uses).
     SetMix(String, f32),
 }
@@ -162,6 +167,24 @@ pub fn clip_command(world: &mut World, edit: &ClipEdit) -> Result<Option<EditorC
             }
             events.remove(*i);
         }
+        ClipEdit::PasteEvents(keys, at) => {
+            let first = keys.iter().map(|k| k.frame).min().unwrap_or(0);
+            let clip = &mut after.clips[after.current];
+            let last = clip.frames.saturating_sub(1);
+            for key in keys {
+                let mut copy = key.clone();
+                copy.frame = (key.frame - first).saturating_add(*at).min(last);
+                clip.events.push(copy);
+            }
+        }
+        ClipEdit::DeleteEvents(keys) => {
+            let events = &mut after.clips[after.current].events;
+            for key in keys {
+                if let Some(i) = events.iter().position(|e| e == key) {
+                    events.remove(i);
+                }
+            }
+        }
         ClipEdit::SetMix(to, seconds) => {
             if !seconds.is_finite() || *seconds < 0.0 {
                 return Err(format!("a mix of {seconds} s: give 0 or more seconds"));
@@ -187,6 +210,42 @@ pub fn clip_command(world: &mut World, edit: &ClipEdit) -> Result<Option<EditorC
         before: Box::new(before),
         after: Box::new(after),
     }))
+}
+
+/// The event keys selected on the event row, of the clip named `clip` (a selection in another
+/// clip counts for nothing there). Kept by value: a key an edit changed is no longer selected.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct EventSelection {
+    /// The clip the keys are in.
+    pub clip: String,
+    /// The selected keys.
+    pub keys: Vec<EventKey>,
+}
+
+impl EventSelection {
+    /// The selected keys of the clip named `clip`.
+    pub fn in_clip(&self, clip: &str) -> &[EventKey] {
+        if self.clip == clip { &self.keys } else { &[] }
+    }
+}
+
+/// The event keys copied last, in frame order.
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct EventClipboard(pub Vec<EventKey>);
+
+/// The selected event keys of the shown clip.
+pub fn selected_events(world: &World) -> Vec<EventKey> {
+    let clips = world.resource::<DocumentClips>();
+    let Some(shown) = clips.clips.get(clips.current) else {
+        return Vec::new();
+    };
+    let selected = world.resource::<EventSelection>().in_clip(&shown.name);
+    // Only keys the clip still has (an undo may have taken one away).
+    selected
+        .iter()
+        .filter(|k| shown.events.contains(k))
+        .cloned()
+        .collect()
 }
 
 /// `base`, or `base 2`, `base 3`... whichever no clip has.

@@ -35,8 +35,20 @@ pub struct ShapeClipboard {
     /// when another document opens).
     own: Option<(String, Attachments)>,
     system: Mutex<Option<arboard::Clipboard>>,
-    /// Keys were copied after the last shapes: Paste pastes keys.
-    pub keys_last: bool,
+    /// What was copied last, which Paste pastes.
+    pub last: Copied,
+}
+
+/// What Copy took last: shapes, keys or event keys.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Copied {
+    /// Shapes (as document text).
+    #[default]
+    Shapes,
+    /// Keys of shapes' tracks.
+    Keys,
+    /// Event keys of a clip.
+    Events,
 }
 
 impl std::fmt::Debug for ShapeClipboard {

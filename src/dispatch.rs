@@ -17,6 +17,19 @@ use crate::tools::ActiveTool;
 use crate::view::CanvasView;
 use inbetween_keyframes::{KeyframeClock, LoopMode};
 
+/// Makes a clip-list edit: one command, or the reason it cannot be made shown to the user.
+fn clip_edit(world: &mut World, edit: &crate::clip_list::ClipEdit) {
+    match crate::clip_list::clip_command(world, edit) {
+        Ok(Some(command)) => {
+            if let Err(e) = history::execute(world, command) {
+                world.resource_mut::<FileFlow>().error = Some(e.to_string());
+            }
+        }
+        Ok(None) => {}
+        Err(e) => world.resource_mut::<FileFlow>().error = Some(e),
+    }
+}
+
 /// Carries out this frame's actions.
 pub fn handle_actions(world: &mut World) {
     let actions: Vec<EditorAction> = world
@@ -31,6 +44,12 @@ pub fn handle_actions(world: &mut World) {
             }
             EditorAction::DeleteSelection if !world.resource::<KeySelection>().is_empty() => {
                 keys::delete(world);
+            }
+            EditorAction::DeleteSelection
+                if !crate::clip_list::selected_events(world).is_empty() =>
+            {
+                let events = crate::clip_list::selected_events(world);
+                clip_edit(world, &crate::clip_list::ClipEdit::DeleteEvents(events));
             }
             EditorAction::DeleteSelection => {
                 if !world.resource::<PointerState>().tool_drag {
@@ -87,15 +106,7 @@ pub fn handle_actions(world: &mut World) {
             EditorAction::Clip(edit) => {
                 crate::mix_preview::stop(world);
                 cancel_drags(world);
-                match crate::clip_list::clip_command(world, &edit) {
-                    Ok(Some(command)) => {
-                        if let Err(e) = history::execute(world, command) {
-                            world.resource_mut::<FileFlow>().error = Some(e.to_string());
-                        }
-                    }
-                    Ok(None) => {}
-                    Err(e) => world.resource_mut::<FileFlow>().error = Some(e),
-                }
+                clip_edit(world, &edit);
             }
             EditorAction::Duplicate => {
                 cancel_drags(world);
@@ -104,31 +115,56 @@ pub fn handle_actions(world: &mut World) {
                 }
             }
             EditorAction::Copy => {
-                // Selected keys are copied before shapes; Paste pastes what was copied last.
-                let keys = !world.resource::<KeySelection>().is_empty();
-                if keys {
+                // Selected keys are copied before event keys, and those before shapes; Paste
+                // pastes what was copied last.
+                use crate::clipboard::Copied;
+                let events = crate::clip_list::selected_events(world);
+                let copied = if !world.resource::<KeySelection>().is_empty() {
                     keys::copy(world);
-                } else if !crate::clipboard::copy(world) {
+                    Copied::Keys
+                } else if !events.is_empty() {
+                    world.resource_mut::<crate::clip_list::EventClipboard>().0 = events;
+                    Copied::Events
+                } else if crate::clipboard::copy(world) {
+                    Copied::Shapes
+                } else {
                     continue;
-                }
+                };
                 world
                     .resource_mut::<crate::clipboard::ShapeClipboard>()
-                    .keys_last = keys;
+                    .last = copied;
             }
             EditorAction::Cut => {
                 cancel_drags(world);
-                crate::clipboard::cut(world);
+                let events = crate::clip_list::selected_events(world);
+                if world.resource::<KeySelection>().is_empty() && !events.is_empty() {
+                    world.resource_mut::<crate::clip_list::EventClipboard>().0 = events.clone();
+                    world
+                        .resource_mut::<crate::clipboard::ShapeClipboard>()
+                        .last = crate::clipboard::Copied::Events;
+                    clip_edit(world, &crate::clip_list::ClipEdit::DeleteEvents(events));
+                } else {
+                    crate::clipboard::cut(world);
+                }
             }
             EditorAction::Paste => {
                 cancel_drags(world);
-                // Copied keys paste at the playhead, copied shapes as new shapes.
-                if world
-                    .resource::<crate::clipboard::ShapeClipboard>()
-                    .keys_last
-                {
-                    keys::paste(world);
-                } else if let Err(e) = crate::clipboard::paste(world) {
-                    world.resource_mut::<FileFlow>().error = Some(e);
+                // Copied keys paste at the playhead, copied event keys at the playhead on the
+                // shown clip, copied shapes as new shapes.
+                match world.resource::<crate::clipboard::ShapeClipboard>().last {
+                    crate::clipboard::Copied::Keys => keys::paste(world),
+                    crate::clipboard::Copied::Events => {
+                        let keys = world.resource::<crate::clip_list::EventClipboard>().0.clone();
+                        let at = world
+                            .get_resource::<inbetween_keyframes::KeyframeClock>()
+                            .map_or(0, |c| c.frame());
+                        clip_edit(world, &crate::clip_list::ClipEdit::PasteEvents(keys, at));
+                    }
+                    crate::clipboard::Copied::Shapes => {
+                        if let Err(e) = crate::clipboard::paste(world) {
+                            world.resource_mut::<FileFlow>().error = Some(e);
+                        }
+                    }
                 }
             }
             EditorAction::PasteText(text) => {

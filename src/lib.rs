@@ -103,6 +103,8 @@ impl Plugin for EditorPlugin {
         app.insert_resource(ClearColor(CANVAS_BACKGROUND))
             .init_resource::<document::DocumentSettings>()
             .init_resource::<document::DocumentClips>()
+            .init_resource::<clip_list::EventSelection>()
+            .init_resource::<clip_list::EventClipboard>()
             .init_resource::<document::ShapeIndex>()
             .init_resource::<history::History>()
             .init_resource::<selection::Selection>()

@@ -2,7 +2,8 @@
 //! frames. Double-click the row to add one at that frame, drag a marker to move it (one edit on
 //! release; the frame shows while dragging), right-click it for a window that edits its name
 //! and payload, copies it to the playhead or deletes it. Keys on one frame share a marker with
-//! their count.
+//! their count. A click selects a marker's keys (Shift or Ctrl adds), as a click selects keys:
+//! then Copy, Cut, Paste (at the playhead) and Delete work on event keys.
 //! Beside it, the events playback passed last ([`crate::event_log::EventLog`]).
 
 use bevy_egui::egui;
@@ -11,7 +12,7 @@ use inbetween_scene::schema::EventKey;
 use super::UiIntent;
 use super::timeline::TimelineLayout;
 use crate::actions::EditorAction;
-use crate::clip_list::ClipEdit;
+use crate::clip_list::{ClipEdit, EventSelection};
 
 /// Height of the row.
 const ROW: f32 = 16.0;
@@ -32,18 +33,22 @@ impl EventRow {
     }
 
     /// Draws the row under the clip bar, with the frames where `layout` put them last frame.
+    /// `selection` is the event keys selected; returns true when a click selected some (the
+    /// shapes' key selection then goes, as one selection at a time is what Copy takes).
     #[allow(clippy::too_many_arguments)]
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
-        events: &[EventKey],
+        (clip, events): (&str, &[EventKey]),
+        selection: &mut EventSelection,
         frames: u32,
         layout: &TimelineLayout,
         playhead: u32,
         log: &[String],
         out: &mut Vec<UiIntent>,
-    ) {
+    ) -> bool {
         let edit = |e: ClipEdit| UiIntent::Action(EditorAction::Clip(e));
+        let mut selected_now = false;
         ui.horizontal(|ui| {
             let (area, response) = ui.allocate_exact_size(
                 egui::vec2(ui.available_width(), ROW),
@@ -97,11 +102,13 @@ impl EventRow {
                     egui::pos2(x, y + 6.0),
                     egui::pos2(x - 5.0, y),
                 ];
-                painter.add(egui::Shape::convex_polygon(
-                    points,
-                    colour,
-                    egui::Stroke::NONE,
-                ));
+                let chosen = selection.in_clip(clip).contains(e);
+                let stroke = if chosen {
+                    egui::Stroke::new(1.5, ui.visuals().strong_text_color())
+                } else {
+                    egui::Stroke::NONE
+                };
+                painter.add(egui::Shape::convex_polygon(points, colour, stroke));
                 // Keys on one frame (they fire in list order) share a marker, counted.
                 let stacked = events
                     .iter()
@@ -163,8 +170,35 @@ impl EventRow {
             {
                 self.editing = Some((i, events[i].clone()));
             }
+            if response.clicked() {
+                let adding = ui.input(|i| i.modifiers.shift || i.modifiers.command);
+                let mut keys = if adding && selection.clip == clip {
+                    std::mem::take(&mut selection.keys)
+                } else {
+                    Vec::new()
+                };
+                if let Some(i) = hit {
+                    // A marker stands for every key on its frame.
+                    let frame = events[i].frame;
+                    for k in events.iter().filter(|k| k.frame == frame) {
+                        match keys.iter().position(|s| s == k) {
+                            Some(at) if adding => {
+                                keys.remove(at);
+                            }
+                            Some(_) => {}
+                            None => keys.push(k.clone()),
+                        }
+                    }
+                }
+                selected_now = !keys.is_empty();
+                *selection = EventSelection {
+                    clip: clip.to_owned(),
+                    keys,
+                };
+            }
         });
         self.editor_window(ui.ctx(), playhead, out);
+        selected_now
     }
 
     /// The window that edits the event key right-clicked last: its fields stay open while

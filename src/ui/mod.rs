@@ -165,11 +165,12 @@ pub fn editor_ui(
     mut settings: ResMut<ToolSettings>,
     document: Res<DocumentSettings>,
     mut key_selection: ResMut<crate::animation::KeySelection>,
-    (mut timeline_index, mut index_source, keyboard, mut panel_keys): (
+    (mut timeline_index, mut index_source, keyboard, mut panel_keys, mut event_selection): (
         ResMut<timeline_index::TimelineIndex>,
         timeline_index::IndexSource,
         Res<ButtonInput<KeyCode>>,
         ResMut<crate::input::PanelKeys>,
+        ResMut<crate::clip_list::EventSelection>,
     ),
     mut fitted: Local<bool>,
     mut was_tall: Local<bool>,
@@ -304,15 +305,25 @@ pub fn editor_ui(
                 let shown = data.clips.clips.get(data.clips.current);
                 let log: Vec<String> = data.event_log.recent.iter().cloned().collect();
                 let layout = panels.timeline.layout.clone();
-                panels.events.ui(
+                let shown = shown.map_or(("", &[][..]), |c| (c.name.as_str(), &c.events[..]));
+                // The selection is editor state: changed only when a click changes it.
+                let mut events = event_selection.bypass_change_detection().clone();
+                let picked = panels.events.ui(
                     ui,
-                    shown.map_or(&[][..], |c| &c.events),
+                    shown,
+                    &mut events,
                     transport.frames,
                     &layout,
                     transport.frame,
                     &log,
                     &mut intents,
                 );
+                if *event_selection != events {
+                    *event_selection = events;
+                }
+                if picked && !key_selection.0.is_empty() {
+                    key_selection.0.clear();
+                }
             }
             let (timeline_intents, keys) = panels.timeline.ui(
                 ui,
@@ -435,7 +446,11 @@ pub fn editor_ui(
                 }
             }
             if let Some(keys) = keys {
-                // The key selection is editor state, not the document.
+                // The key selection is editor state, not the document; keys selected take the
+                // place of selected event keys.
+                if !keys.is_empty() && !event_selection.keys.is_empty() {
+                    event_selection.keys.clear();
+                }
                 key_selection.0 = keys;
             }
         });

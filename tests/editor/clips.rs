@@ -264,6 +264,84 @@ fn the_event_row_adds_and_drags_markers_and_playback_logs_what_it_passes() {
 }
 
 #[test]
+fn event_keys_are_clicked_then_copied_cut_pasted_and_deleted_like_keys() {
+    let mut editor = Editor::new();
+    let opened = open_two_clips(&mut editor);
+    let (x_of, row_y) = {
+        let panels = editor.app.world().resource::<inbetween::ui::Panels>();
+        let layout = panels.timeline.layout.clone();
+        (move |f: u32| layout.x_of(f), panels.events.row_y)
+    };
+    let at = |f: u32| Vec2::new(x_of(f), row_y);
+    editor.move_to(at(3));
+    editor.double_click();
+    // The event window's Apply: a name and an int payload.
+    let step = EventKey {
+        int: Some(7),
+        ..EventKey::new(3, "step")
+    };
+    clip(&mut editor, ClipEdit::SetEvent(0, step.clone()));
+    // Past egui's triple-click window (0.6 s) since the first double click.
+    editor.frames(30);
+    editor.move_to(at(5));
+    editor.double_click();
+    assert_eq!(
+        event_frames(&editor),
+        [(3, "step".to_owned()), (5, "event".to_owned())]
+    );
+    let two = text(&mut editor);
+    // A click selects a marker, Shift+click adds the other; Ctrl+C copies both.
+    editor.click(at(3));
+    editor.key_down(KeyCode::ShiftLeft);
+    editor.click(at(5));
+    editor.key_up(KeyCode::ShiftLeft);
+    editor.frames(1);
+    assert_eq!(inbetween::clip_list::selected_events(editor.app.world()).len(), 2);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyC);
+    // Ctrl+V at frame 10: the two keys, two frames apart, the payload kept.
+    editor.go_to(10);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyV);
+    let clips = editor.app.world().resource::<DocumentClips>();
+    let events = &clips.clips[clips.current].events;
+    assert_eq!(
+        events.iter().map(|e| (e.frame, e.name.as_str())).collect::<Vec<_>>(),
+        [(3, "step"), (5, "event"), (10, "step"), (12, "event")]
+    );
+    assert_eq!(events[2].int, Some(7), "the payload is copied");
+    // Near the end the copies stop on the clip's last frame (23).
+    editor.go_to(23);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyV);
+    assert_eq!(
+        event_frames(&editor)[4..],
+        [(23, "step".to_owned()), (23, "event".to_owned())]
+    );
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    assert_eq!(text(&mut editor), two, "two undos take both pastes away");
+    // Delete removes the selected keys; Ctrl+X cuts, and pastes back at the playhead.
+    editor.click(at(5));
+    editor.frames(1);
+    editor.tap(KeyCode::Delete);
+    assert_eq!(event_frames(&editor), [(3, "step".to_owned())]);
+    editor.click(at(3));
+    editor.frames(1);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyX);
+    assert!(event_frames(&editor).is_empty(), "cut");
+    editor.go_to(8);
+    editor.chord(KeyCode::ControlLeft, KeyCode::KeyV);
+    assert_eq!(event_frames(&editor), [(8, "step".to_owned())]);
+    // A click on the empty row selects nothing: Delete then leaves the events alone.
+    editor.click(at(15));
+    editor.frames(1);
+    editor.tap(KeyCode::Delete);
+    assert_eq!(event_frames(&editor), [(8, "step".to_owned())]);
+    for _ in 0..7 {
+        editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
+    }
+    assert_eq!(text(&mut editor), opened, "undo goes back to the bytes opened");
+}
+
+#[test]
 fn the_mix_preview_plays_into_the_other_clip_then_gives_the_pose_back_and_the_mix_is_saved() {
     use inbetween::mix_preview::MixPreview;
     let mut editor = Editor::new();

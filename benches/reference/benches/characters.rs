@@ -6,7 +6,9 @@
 //!   renderer on either side; `TransformPlugin` on both; the same task pools.
 //! * `clips`: issue 23: 1,000 characters cross-fading walk and idle every second over a second,
 //!   without and with four events a second per clip: ours (`ClipPlayer`, as `benches/characters.rs`)
-//!   against bevy_animation (an `AnimationGraph` of the two clips, `AnimationTransitions`).
+//!   against bevy_animation (an `AnimationGraph` of the two clips, `AnimationTransitions`), and
+//!   the floor under both: the same characters with every part's `Transform` written by one
+//!   trivial system, then propagated.
 //!
 //! Before timing, each app is checked to move: poses and shown images change between two updates,
 //! and one character of each side shows the same pose.
@@ -246,6 +248,17 @@ fn bench(c: &mut Criterion) {
             |b, _| b.iter(|| app.update()),
         );
     }
+    // What both sides pay at least: every part's transform written, then propagated.
+    let mut app = propagation_floor(&doc, n);
+    app.update();
+    let first = pose_ours(&mut app).0;
+    for _ in 0..10 {
+        app.update();
+    }
+    assert_ne!(first, pose_ours(&mut app).0, "the floor does not move");
+    group.bench_with_input(BenchmarkId::new("floor: transform writes and propagation", n), &n, |b, _| {
+        b.iter(|| app.update())
+    });
     group.finish();
 }
 

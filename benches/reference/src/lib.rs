@@ -763,6 +763,34 @@ pub fn ours_players(doc: &SceneFile, n: usize, events: bool) -> App {
     app
 }
 
+/// The floor under both sides of the `clips` group: the same 1,000 characters (20 parts each,
+/// the same hierarchy) with no animation at all, one system turning every part a little each
+/// update (one `Transform` write a part, in parallel), then Bevy's transform propagation. Any
+/// player of these characters, ours or bevy_animation, pays at least this per frame.
+pub fn propagation_floor(doc: &SceneFile, n: usize) -> App {
+    let mut doc = doc.clone();
+    doc.tracks.clear();
+    for clip in &mut doc.clips {
+        clip.tracks.clear();
+    }
+    let mut app = ours_players(&doc, n, false);
+    let world = app.world_mut();
+    let mut roots = world.query_filtered::<Entity, With<ClipPlayer>>();
+    let roots: Vec<Entity> = roots.iter(world).collect();
+    for root in roots {
+        world.entity_mut(root).remove::<ClipPlayer>();
+    }
+    app.add_systems(Update, turn_every_part);
+    app
+}
+
+fn turn_every_part(time: Res<Time>, mut parts: Query<&mut Transform, With<ShapeId>>) {
+    let angle = 0.1 * time.elapsed_secs().sin();
+    parts
+        .par_iter_mut()
+        .for_each(|mut t| t.rotation = Quat::from_rotation_z(angle));
+}
+
 /// Whether [`ours_players`] samples between frames: yes (as [`ours`] and bevy_animation do), unless
 /// `INB_WHOLE_FRAMES` is set (`benches/characters.rs`'s `players` leaves `KeyframeSettings` at its
 /// default, whole frames).
