@@ -1,5 +1,5 @@
-//! The event row over the dope sheet: the shown clip's event keys as markers on the timeline's
-//! frames. Double-click the row to add one at that frame, drag a marker to move it (one edit on
+//! The event row over the dope sheet and the graph: the shown clip's event keys as markers on the
+//! timeline's (or the plot's) frames. Double-click the row to add one at that frame, drag a marker to move it (one edit on
 //! release; the frame shows while dragging), right-click it for a window that edits its name
 //! and payload, copies it to the playhead or deletes it. Keys on one frame share a marker with
 //! their count. A click selects a marker's keys (Shift or Ctrl adds), as a click selects keys:

@@ -301,10 +301,16 @@ pub fn editor_ui(
             let tracks_of = |id: ShapeId| data.index.get(id).map(|e| data.tracks.of(e));
             let previewing = data.preview.player.is_some();
             panels.clips.ui(ui, &data.clips, previewing, &mut intents);
-            if panels.timeline.tab == timeline::TimelineTab::DopeSheet {
+            // Over the dope sheet or the graph the markers sit on their frames' x; the speed
+            // graph's axis is its motion's own time, so the row waits for the other tabs.
+            let event_layout = match panels.timeline.tab {
+                timeline::TimelineTab::DopeSheet => Some(panels.timeline.layout.clone()),
+                timeline::TimelineTab::Graph => Some(panels.graph.time_layout()),
+                timeline::TimelineTab::Speed => None,
+            };
+            if let Some(layout) = event_layout {
                 let shown = data.clips.clips.get(data.clips.current);
                 let log: Vec<String> = data.event_log.recent.iter().cloned().collect();
-                let layout = panels.timeline.layout.clone();
                 let shown = shown.map_or(("", &[][..]), |c| (c.name.as_str(), &c.events[..]));
                 // The selection is editor state: changed only when a click changes it.
                 let mut events = event_selection.bypass_change_detection().clone();

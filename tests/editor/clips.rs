@@ -342,6 +342,29 @@ fn event_keys_are_clicked_then_copied_cut_pasted_and_deleted_like_keys() {
 }
 
 #[test]
+fn the_event_row_follows_the_graph_tab_on_its_time_axis() {
+    let mut editor = Editor::new();
+    open_two_clips(&mut editor);
+    let arm = editor.shapes()[0].id;
+    editor.use_tool(KeyCode::KeyV, inbetween::tools::Tool::Select);
+    let on_arm = editor.screen_of(Vec2::ZERO);
+    editor.click(on_arm);
+    assert_eq!(editor.selection(), vec![arm]);
+    editor.tap(KeyCode::Tab);
+    editor.frames(3);
+    let (layout, row_y) = {
+        let panels = editor.app.world().resource::<inbetween::ui::Panels>();
+        assert_eq!(panels.timeline.tab, inbetween::ui::timeline::TimelineTab::Graph);
+        (panels.graph.time_layout(), panels.events.row_y)
+    };
+    assert!(layout.px_per_frame > 0.0, "the plot is laid out");
+    // A double click on the row over the graph adds an event at the graph's frame there.
+    editor.move_to(Vec2::new(layout.x_of(12), row_y));
+    editor.double_click();
+    assert_eq!(event_frames(&editor), [(12, "event".to_owned())]);
+}
+
+#[test]
 fn the_mix_preview_plays_into_the_other_clip_then_gives_the_pose_back_and_the_mix_is_saved() {
     use inbetween::mix_preview::MixPreview;
     let mut editor = Editor::new();

@@ -98,6 +98,18 @@ impl GraphPanel {
         open
     }
 
+    /// The plot's time axis as the timeline's layout, for a row drawn over the plot (the event
+    /// row), as the plot was laid out last frame.
+    pub fn time_layout(&self) -> super::timeline::TimelineLayout {
+        super::timeline::TimelineLayout {
+            x0: self.view.rect[0],
+            first_frame: self.view.first_frame,
+            px_per_frame: self.view.px_per_frame() as f32,
+            ruler: [0.0; 4],
+            rows: Vec::new(),
+        }
+    }
+
     /// Whether a gesture is under way or a menu of V or T is open (so Escape and the keys they
     /// use belong to the graph, wherever the pointer is).
     pub fn busy(&self) -> bool {
