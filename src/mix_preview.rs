@@ -23,6 +23,9 @@ pub struct MixPreview {
     pub to: String,
     /// What the shapes showed before, of every channel the player writes, to put back.
     saved: Vec<(Entity, inbetween_keyframes::Channel, Vec<f32>)>,
+    /// Where the preview is, for the clip bar: the clip playing and its frame, and whether it
+    /// is cross-fading ("walk 14, mixing into idle").
+    pub status: String,
 }
 
 /// Starts the preview: the shown clip from its frame 0, then `to` over `seconds`.
@@ -62,6 +65,7 @@ pub fn start(world: &mut World, to: &str, seconds: f32) {
         player: Some(entity),
         to: to.to_owned(),
         saved,
+        status: String::new(),
     };
 }
 
@@ -106,5 +110,19 @@ pub fn end_finished_preview(world: &mut World) {
     };
     if done {
         stop(world);
+        return;
+    }
+    // The frame the player shows (the document's clock is paused while it plays).
+    let status = world.get::<ClipPlayer>(entity).map_or_else(String::new, |p| {
+        let clip = p.current(0).unwrap_or_default();
+        let frame = p.frame(0).map_or(0, |f| f.max(0.0).floor() as u64);
+        if p.is_mixing(0) {
+            format!("{clip} {frame}, mixing in")
+        } else {
+            format!("{clip} {frame}")
+        }
+    });
+    if world.resource::<MixPreview>().status != status {
+        world.resource_mut::<MixPreview>().status = status;
     }
 }

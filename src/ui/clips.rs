@@ -20,12 +20,13 @@ pub struct ClipBar {
 }
 
 impl ClipBar {
-    /// Draws the bar; the edits come back as intents.
+    /// Draws the bar; the edits come back as intents. `preview` is where a mix preview that
+    /// plays is (the clip and frame its player shows).
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
         clips: &DocumentClips,
-        previewing: bool,
+        preview: Option<&str>,
         out: &mut Vec<UiIntent>,
     ) {
         let edit = |e: ClipEdit| UiIntent::Action(EditorAction::Clip(e));
@@ -107,7 +108,7 @@ impl ClipBar {
             }
             if clips.clips.len() > 1 {
                 ui.separator();
-                self.mix(ui, clips, previewing, out);
+                self.mix(ui, clips, preview, out);
             }
         });
     }
@@ -118,7 +119,7 @@ impl ClipBar {
         &mut self,
         ui: &mut egui::Ui,
         clips: &DocumentClips,
-        previewing: bool,
+        preview: Option<&str>,
         out: &mut Vec<UiIntent>,
     ) {
         let current = clips.clips[clips.current].name.clone();
@@ -158,7 +159,9 @@ impl ClipBar {
                 ))));
             }
         }
-        if previewing {
+        if let Some(status) = preview {
+            // The timeline's clock is paused while the preview's own player plays.
+            ui.label(egui::RichText::new(status).monospace());
             if ui
                 .button("Stop")
                 .on_hover_text("Stop the mix preview (Escape)")

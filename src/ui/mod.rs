@@ -299,8 +299,12 @@ pub fn editor_ui(
             };
             // The tracks of a shape, cloned only when a key drag starts.
             let tracks_of = |id: ShapeId| data.index.get(id).map(|e| data.tracks.of(e));
-            let previewing = data.preview.player.is_some();
-            panels.clips.ui(ui, &data.clips, previewing, &mut intents);
+            let preview = data
+                .preview
+                .player
+                .is_some()
+                .then_some(data.preview.status.as_str());
+            panels.clips.ui(ui, &data.clips, preview, &mut intents);
             // Over the dope sheet or the graph the markers sit on their frames' x; the speed
             // graph's axis is its motion's own time, so the row waits for the other tabs.
             let event_layout = match panels.timeline.tab {

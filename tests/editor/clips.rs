@@ -402,8 +402,14 @@ fn the_mix_preview_plays_into_the_other_clip_then_gives_the_pose_back_and_the_mi
     assert!(editor.app.world().resource::<MixPreview>().player.is_some());
     let mut moved = false;
     let mut waved = false;
+    // The bar shows where the preview is: walk's frames, then the cross-fade, then wave's.
+    let mut statuses: Vec<String> = Vec::new();
     for _ in 0..600 {
         editor.frames(1);
+        let status = editor.app.world().resource::<MixPreview>().status.clone();
+        if statuses.last() != Some(&status) {
+            statuses.push(status);
+        }
         let now = pose(&mut editor);
         moved |= now != before;
         // The front upper arm (12) raised over 1.5 rad: the wave, which walk never reaches.
@@ -417,6 +423,11 @@ fn the_mix_preview_plays_into_the_other_clip_then_gives_the_pose_back_and_the_mi
         }
     }
     assert!(moved && waved, "the preview played walk into wave");
+    let seen = |needle: &str| statuses.iter().any(|s| s.contains(needle));
+    assert!(
+        seen("walk 3") && seen("wave") && seen("mixing in"),
+        "{statuses:?}"
+    );
     assert!(
         editor.app.world().resource::<MixPreview>().player.is_none(),
         "it ends after wave played once"
