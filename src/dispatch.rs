@@ -154,7 +154,10 @@ pub fn handle_actions(world: &mut World) {
                 match world.resource::<crate::clipboard::ShapeClipboard>().last {
                     crate::clipboard::Copied::Keys => keys::paste(world),
                     crate::clipboard::Copied::Events => {
-                        let keys = world.resource::<crate::clip_list::EventClipboard>().0.clone();
+                        let keys = world
+                            .resource::<crate::clip_list::EventClipboard>()
+                            .0
+                            .clone();
                         let at = world
                             .get_resource::<inbetween_keyframes::KeyframeClock>()
                             .map_or(0, |c| c.frame());

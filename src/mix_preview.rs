@@ -113,15 +113,17 @@ pub fn end_finished_preview(world: &mut World) {
         return;
     }
     // The frame the player shows (the document's clock is paused while it plays).
-    let status = world.get::<ClipPlayer>(entity).map_or_else(String::new, |p| {
-        let clip = p.current(0).unwrap_or_default();
-        let frame = p.frame(0).map_or(0, |f| f.max(0.0).floor() as u64);
-        if p.is_mixing(0) {
-            format!("{clip} {frame}, mixing in")
-        } else {
-            format!("{clip} {frame}")
-        }
-    });
+    let status = world
+        .get::<ClipPlayer>(entity)
+        .map_or_else(String::new, |p| {
+            let clip = p.current(0).unwrap_or_default();
+            let frame = p.frame(0).map_or(0, |f| f.max(0.0).floor() as u64);
+            if p.is_mixing(0) {
+                format!("{clip} {frame}, mixing in")
+            } else {
+                format!("{clip} {frame}")
+            }
+        });
     if world.resource::<MixPreview>().status != status {
         world.resource_mut::<MixPreview>().status = status;
     }

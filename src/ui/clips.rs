@@ -161,7 +161,7 @@ impl ClipBar {
         }
         if let Some(status) = preview {
             // The timeline's clock is paused while the preview's own player plays.
-            ui.label(egui::RichText::new(status).monospace());
+            ui.label(status);
             if ui
                 .button("Stop")
                 .on_hover_text("Stop the mix preview (Escape)")

@@ -1,9 +1,9 @@
 //! The event row over the dope sheet and the graph: the shown clip's event keys as markers on the
-//! timeline's (or the plot's) frames. Double-click the row to add one at that frame, drag a marker to move it (one edit on
-//! release; the frame shows while dragging), right-click it for a window that edits its name
-//! and payload, copies it to the playhead or deletes it. Keys on one frame share a marker with
-//! their count. A click selects a marker's keys (Shift or Ctrl adds), as a click selects keys:
-//! then Copy, Cut, Paste (at the playhead) and Delete work on event keys.
+//! timeline's (or the plot's) frames. Double-click the row to add one at that frame, drag a
+//! marker to move it (one edit on release; the frame shows while dragging), right-click it for a
+//! window that edits its name and payload, copies it to the playhead or deletes it. Keys on one
+//! frame share a marker with their count. A click selects a marker's keys (Shift or Ctrl adds),
+//! as a click selects keys: then Copy, Cut, Paste (at the playhead) and Delete work on event keys.
 //! Beside it, the events playback passed last ([`crate::event_log::EventLog`]).
 
 use bevy_egui::egui;
@@ -85,7 +85,10 @@ impl EventRow {
                 pointer
             };
             let near = |x: f32| aim.is_some_and(|p| (p.x - x).abs() <= 5.0);
+            // What the pointer rests on, for the tooltip (no button down).
+            let hover = response.hover_pos();
             let mut hit = None;
+            let mut hovered = None;
             for (i, e) in events.iter().enumerate() {
                 let frame = match self.drag {
                     Some((d, f)) if d == i => f,
@@ -127,8 +130,11 @@ impl EventRow {
                 if hit.is_none() && near(x) {
                     hit = Some(i);
                 }
+                if hovered.is_none() && hover.is_some_and(|p| (p.x - x).abs() <= 5.0) {
+                    hovered = Some(i);
+                }
             }
-            if let Some(i) = hit.filter(|_| response.hovered()) {
+            if let Some(i) = hovered {
                 let e = &events[i];
                 response
                     .clone()

@@ -296,7 +296,10 @@ fn event_keys_are_clicked_then_copied_cut_pasted_and_deleted_like_keys() {
     editor.click(at(5));
     editor.key_up(KeyCode::ShiftLeft);
     editor.frames(1);
-    assert_eq!(inbetween::clip_list::selected_events(editor.app.world()).len(), 2);
+    assert_eq!(
+        inbetween::clip_list::selected_events(editor.app.world()).len(),
+        2
+    );
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyC);
     // Ctrl+V at frame 10: the two keys, two frames apart, the payload kept.
     editor.go_to(10);
@@ -304,7 +307,10 @@ fn event_keys_are_clicked_then_copied_cut_pasted_and_deleted_like_keys() {
     let clips = editor.app.world().resource::<DocumentClips>();
     let events = &clips.clips[clips.current].events;
     assert_eq!(
-        events.iter().map(|e| (e.frame, e.name.as_str())).collect::<Vec<_>>(),
+        events
+            .iter()
+            .map(|e| (e.frame, e.name.as_str()))
+            .collect::<Vec<_>>(),
         [(3, "step"), (5, "event"), (10, "step"), (12, "event")]
     );
     assert_eq!(events[2].int, Some(7), "the payload is copied");
@@ -338,7 +344,11 @@ fn event_keys_are_clicked_then_copied_cut_pasted_and_deleted_like_keys() {
     for _ in 0..7 {
         editor.chord(KeyCode::ControlLeft, KeyCode::KeyZ);
     }
-    assert_eq!(text(&mut editor), opened, "undo goes back to the bytes opened");
+    assert_eq!(
+        text(&mut editor),
+        opened,
+        "undo goes back to the bytes opened"
+    );
 }
 
 #[test]
@@ -354,7 +364,10 @@ fn the_event_row_follows_the_graph_tab_on_its_time_axis() {
     editor.frames(3);
     let (layout, row_y) = {
         let panels = editor.app.world().resource::<inbetween::ui::Panels>();
-        assert_eq!(panels.timeline.tab, inbetween::ui::timeline::TimelineTab::Graph);
+        assert_eq!(
+            panels.timeline.tab,
+            inbetween::ui::timeline::TimelineTab::Graph
+        );
         (panels.graph.time_layout(), panels.events.row_y)
     };
     assert!(layout.px_per_frame > 0.0, "the plot is laid out");
