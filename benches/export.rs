@@ -4,7 +4,8 @@
 //! whatever adapter wgpu finds: lavapipe here), and a generated 1,000-shape document at
 //! 1920x1080 to PNG.
 //!
-//! `cargo bench --bench export` (add `-- --quick` for one repetition). Each case runs its frames
+//! `cargo bench --bench export` (add `-- --quick` for one repetition, `-- --cutout` for only the
+//! cut-out character's rows, best of 12, without Bevy's render). Each case runs its frames
 //! `REPEATS` times; the table shows the best repetition's wall time per frame, the process CPU
 //! time per frame in that repetition (all threads: `cpu-time`'s process clock), and the threads
 //! that ran in it (threads of this process whose CPU time grew, from `/proc/self/task`).
@@ -368,6 +369,11 @@ fn main() {
     println!();
     println!("| case | frames/s | wall per frame | CPU per frame | threads | target |");
     println!("| --- | --- | --- | --- | --- | --- |");
+    if std::env::args().any(|a| a == "--cutout") {
+        // Only the cut-out character's rows, best of more repetitions (the VM is noisy).
+        cutout(&dir, 4 * REPEATS, true);
+        return;
+    }
 
     // The walk cycle through DocumentFrames: sampling, then rasterising the sampled scenes.
     let mut source = DocumentFrames::new(&walk, Color::WHITE, false).expect("frames");
@@ -491,35 +497,51 @@ fn cutout(dir: &tempfile::TempDir, repeats: usize, quick: bool) {
     if all > 2 {
         threads.push(all);
     }
-    for (name, scenes) in [("image parts", &textured), ("flat fills", &flat_scenes)] {
-        for &t in &threads {
-            if name == "flat fills" && t > 1 {
-                continue;
+    // The repetitions of the textured rows take turns between thread counts, so the VM's drift
+    // weighs on each count alike; each row is its best repetition.
+    let rasterise = |scenes: &[FrameScene], t: usize| {
+        measure(n, &mut || {
+            export_threaded(
+                &options,
+                pip.fps,
+                n,
+                |i| scenes[i as usize].clone(),
+                Discard,
+                &AtomicBool::new(false),
+                |_| {},
+                t,
+            )
+            .expect("renders");
+        })
+    };
+    let mut bests: Vec<Option<Run>> = vec![None; threads.len()];
+    for _ in 0..repeats {
+        for (k, &t) in threads.iter().enumerate() {
+            let run = rasterise(&textured, t);
+            if bests[k].as_ref().is_none_or(|b| run.wall < b.wall) {
+                bests[k] = Some(run);
             }
-            let run = best(repeats, n, || {
-                export_threaded(
-                    &options,
-                    pip.fps,
-                    n,
-                    |i| scenes[i as usize].clone(),
-                    Discard,
-                    &AtomicBool::new(false),
-                    |_| {},
-                    t,
-                )
-                .expect("renders");
-            });
-            let target = if name == "image parts" && t == 1 {
-                ">= 60"
-            } else {
-                "-"
-            };
+        }
+    }
+    for (k, &t) in threads.iter().enumerate() {
+        if let Some(run) = bests[k] {
+            let target = if t == 1 { ">= 60" } else { "-" };
             row(
-                &format!("pip 1920x1080, {name}: rasterise on {t} thread(s)"),
+                &format!("pip 1920x1080, image parts: rasterise on {t} thread(s)"),
                 target,
                 run,
             );
         }
+    }
+    if let Some(run) = (0..repeats)
+        .map(|_| rasterise(&flat_scenes, 1))
+        .min_by_key(|r| r.wall)
+    {
+        row(
+            "pip 1920x1080, flat fills: rasterise on 1 thread(s)",
+            "-",
+            run,
+        );
     }
     let mut seq = request(
         dir.path().join("pip"),

@@ -19,40 +19,54 @@
 use crate::colour::{linear_to_srgb8_table, lookup};
 use crate::frame::RgbaFrame;
 
-/// A premultiplied linear-light RGBA canvas.
+/// A premultiplied linear-light RGBA canvas: a band of an image's rows at a time.
 ///
 /// Only the pixels shapes touch are ever written: each row keeps the span of columns that hold
 /// values of their own, and everything outside it is the background. So clearing and the final
-/// conversion cost what the shapes cover, not the whole image.
+/// conversion cost what the shapes cover, not the whole image. The band ([`Self::begin`]) is
+/// rows `top..top + rows` of the image; coordinates stay the image's.
 #[derive(Clone, Debug)]
 pub(crate) struct LinearCanvas {
     width: u32,
-    height: u32,
+    /// The first row of the band, in the image.
+    top: u32,
+    /// Rows in the band.
+    rows: u32,
     pixels: Vec<[f32; 4]>,
-    /// Per row, the columns `lo..hi` that hold their own values (empty when `lo >= hi`).
+    /// Per row of the band, the columns `lo..hi` that hold their own values (empty when
+    /// `lo >= hi`).
     spans: Vec<(u32, u32)>,
     background: [f32; 4],
     opaque: bool,
 }
 
 impl LinearCanvas {
-    /// A canvas of `width` x `height`, every pixel transparent black.
-    pub(crate) fn new(width: u32, height: u32) -> Self {
+    /// A canvas of `width` columns and bands of up to `rows` rows, every pixel transparent black.
+    pub(crate) fn new(width: u32, rows: u32) -> Self {
         Self {
             width,
-            height,
-            pixels: vec![[0.0; 4]; width as usize * height as usize],
-            spans: vec![(0, 0); height as usize],
+            top: 0,
+            rows,
+            pixels: vec![[0.0; 4]; width as usize * rows as usize],
+            spans: vec![(0, 0); rows as usize],
             background: [0.0; 4],
             opaque: false,
         }
     }
 
-    /// Sets every pixel to `background` (premultiplied linear light).
-    pub(crate) fn clear(&mut self, background: [f32; 4]) {
+    /// Starts the band of image rows `top..top + rows` (at most the canvas's rows), every pixel
+    /// `background` (premultiplied linear light).
+    pub(crate) fn begin(&mut self, top: u32, rows: u32, background: [f32; 4]) {
+        self.top = top;
+        self.rows = rows.min(self.spans.len() as u32);
         self.spans.fill((0, 0));
         self.background = background;
         self.opaque = background[3] >= 1.0;
+    }
+
+    /// The band's image rows.
+    pub(crate) fn band(&self) -> std::ops::Range<u32> {
+        self.top..self.top + self.rows
     }
 
     /// Makes columns `x0..x1` of `row` hold their own values, filling what is new with the
@@ -77,7 +91,7 @@ impl LinearCanvas {
 
     /// Composites a colour (premultiplied linear light, alpha `color[3]`) through a coverage
     /// block of `block_width` columns whose top-left pixel is (`x0`, `y0`). The block must lie
-    /// inside the canvas.
+    /// inside the band.
     pub(crate) fn composite(
         &mut self,
         x0: u32,
@@ -133,8 +147,9 @@ impl LinearCanvas {
             };
             let last = cov_row.iter().rposition(|c| *c != 0).unwrap_or(first);
             let y = y0 + i as u32;
-            self.claim(y, x0 + first as u32, x0 + last as u32 + 1);
-            let start = y as usize * self.width as usize + x0 as usize;
+            let local = y - self.top;
+            self.claim(local, x0 + first as u32, x0 + last as u32 + 1);
+            let start = local as usize * self.width as usize + x0 as usize;
             row(
                 &mut self.pixels[start + first..start + last + 1],
                 &cov_row[first..=last],
@@ -195,13 +210,15 @@ impl LinearCanvas {
         ]
     }
 
-    /// Writes the canvas to `out` as sRGB8 with straight alpha. `out` must be the canvas's size.
+    /// Writes the band to its rows of `out` as sRGB8 with straight alpha. `out` must be the
+    /// canvas's width and hold the band's rows.
     pub(crate) fn write_rgba8(&self, out: &mut RgbaFrame) {
-        debug_assert_eq!((out.width(), out.height()), (self.width, self.height));
+        debug_assert!(out.width() == self.width && out.height() >= self.top + self.rows);
         let table = linear_to_srgb8_table();
         let background = self.convert(table, &self.background);
         let width = self.width as usize;
-        let bytes = out.as_bytes_mut();
+        let first = self.top as usize * width * 4;
+        let bytes = &mut out.as_bytes_mut()[first..first + self.rows as usize * width * 4];
         for (row, out_row) in bytes.chunks_exact_mut(width * 4).enumerate() {
             let (lo, hi) = self.spans[row];
             let (lo, hi) = if lo < hi {

@@ -1,11 +1,16 @@
 //! One driver for every sink: render each frame, hand it over, report progress, stop on cancel.
 //!
-//! Frames are independent, so [`export_threaded`] rasterises a batch of them at once, one
-//! [`Rasterizer`] per thread (scoped threads; the scenes are sampled in order first, since
-//! sampling runs one Bevy world), and hands them to the sink in order. The rasteriser is
-//! deterministic, so the bytes are those of a one-thread export.
+//! Frames are independent, so [`export_threaded`] is a pipeline: this thread samples the scenes
+//! in order (sampling runs one Bevy world) and hands each to the next free rasteriser thread (one
+//! [`Rasterizer`] each, scoped threads), which renders it into a frame buffer from a small pool;
+//! the finished frames come back in any order and go to the sink in order. Sampling, rendering
+//! and the sink overlap, no thread waits for a batch's slowest frame, and only `threads` frame
+//! buffers exist. The rasteriser is deterministic, so the bytes are those of a one-thread
+//! export.
 
+use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, mpsc};
 
 use crate::error::ExportError;
 use crate::frame::RgbaFrame;
@@ -67,8 +72,7 @@ pub fn export<S: FrameSink>(
 }
 
 /// [`export`] rasterising on `threads` threads (at least 1): the same frames, the same bytes.
-/// Cancel is read before every batch of `4 * threads` frames and before each frame is handed
-/// over.
+/// Cancel is read before every scene is sampled and before each frame is handed over.
 #[allow(clippy::too_many_arguments)]
 pub fn export_threaded<S: FrameSink>(
     options: &RenderOptions,
@@ -94,38 +98,43 @@ pub fn export_threaded<S: FrameSink>(
     sink.begin(&info)?;
     let passes: u32 = if sink.wants_preview() { 2 } else { 1 };
     let total = frame_count.saturating_mul(passes);
-    let batch = (threads * 4).min(frame_count as usize).max(1);
-    let mut frames: Vec<RgbaFrame> = (0..batch)
-        .map(|_| RgbaFrame::new(info.width, info.height))
-        .collect();
     let mut done = 0;
     for pass in 0..passes {
-        let mut start = 0;
-        while start < frame_count {
+        let preview = pass + 1 < passes;
+        let mut hand_over = |frame: &RgbaFrame| -> Result<(), ExportError> {
             if cancel.load(Ordering::Relaxed) {
                 return Err(ExportError::Cancelled);
             }
-            let end = (start + batch as u32).min(frame_count);
-            let scenes: Vec<FrameScene> = (start..end).map(&mut scene_at).collect();
-            let frames = &mut frames[..scenes.len()];
-            render_batch(&mut rasterizers, &scenes, frames)?;
-            for frame in frames.iter() {
+            if preview {
+                sink.preview_frame(frame)?;
+            } else {
+                sink.push_frame(frame)?;
+            }
+            done += 1;
+            on_progress(Progress {
+                done,
+                total,
+                passes,
+            });
+            Ok(())
+        };
+        if let [rasterizer] = rasterizers.as_mut_slice() {
+            let mut frame = RgbaFrame::new(info.width, info.height);
+            for i in 0..frame_count {
                 if cancel.load(Ordering::Relaxed) {
                     return Err(ExportError::Cancelled);
                 }
-                if pass + 1 < passes {
-                    sink.preview_frame(frame)?;
-                } else {
-                    sink.push_frame(frame)?;
-                }
-                done += 1;
-                on_progress(Progress {
-                    done,
-                    total,
-                    passes,
-                });
+                rasterizer.render_into(&scene_at(i), &mut frame)?;
+                hand_over(&frame)?;
             }
-            start = end;
+        } else {
+            pipeline(
+                &mut rasterizers,
+                &info,
+                &mut scene_at,
+                cancel,
+                &mut hand_over,
+            )?;
         }
     }
     if cancel.load(Ordering::Relaxed) {
@@ -134,36 +143,98 @@ pub fn export_threaded<S: FrameSink>(
     sink.finish()
 }
 
-/// Renders `scenes[i]` into `frames[i]`, the scenes split in runs over the rasterisers' threads.
-fn render_batch(
+/// A scene to render into a frame buffer, and its place in the sequence.
+type Job = (u32, FrameScene, RgbaFrame);
+
+/// A rendered frame (or why it could not be), and its place in the sequence.
+type Rendered = (u32, Result<RgbaFrame, (ExportError, RgbaFrame)>);
+
+/// One pass over the frames on the rasterisers' threads (see the module docs): `hand_over`
+/// gets every frame, in order.
+fn pipeline(
     rasterizers: &mut [Rasterizer],
-    scenes: &[FrameScene],
-    frames: &mut [RgbaFrame],
+    info: &SequenceInfo,
+    scene_at: &mut impl FnMut(u32) -> FrameScene,
+    cancel: &AtomicBool,
+    hand_over: &mut impl FnMut(&RgbaFrame) -> Result<(), ExportError>,
 ) -> Result<(), ExportError> {
-    if rasterizers.len() == 1 || scenes.len() == 1 {
-        for (scene, frame) in scenes.iter().zip(frames) {
-            rasterizers[0].render_into(scene, frame)?;
-        }
-        return Ok(());
-    }
-    let run = scenes.len().div_ceil(rasterizers.len());
+    let frame_count = info.frame_count;
+    // A buffer for each thread to render into. (One more would let a thread go on while the
+    // next frame in order is still being rendered, but each fresh buffer costs its page faults,
+    // 8 MB at 1920x1080, which measured more than the wait it saves.)
+    let pool = rasterizers.len();
+    let (jobs, queue) = mpsc::sync_channel::<Job>(rasterizers.len());
+    let queue = Mutex::new(queue);
+    let (results, finished) = mpsc::channel::<Rendered>();
     std::thread::scope(|scope| {
         let workers: Vec<_> = rasterizers
             .iter_mut()
-            .zip(scenes.chunks(run).zip(frames.chunks_mut(run)))
-            .map(|(rasterizer, (scenes, frames))| {
+            .map(|rasterizer| {
+                let (queue, results) = (&queue, results.clone());
                 scope.spawn(move || {
-                    scenes
-                        .iter()
-                        .zip(frames)
-                        .try_for_each(|(scene, frame)| rasterizer.render_into(scene, frame))
+                    loop {
+                        // The lock is held only while waiting for the next job.
+                        let job = match queue.lock() {
+                            Ok(q) => q.recv(),
+                            Err(_) => return,
+                        };
+                        let Ok((i, scene, mut frame)) = job else {
+                            return;
+                        };
+                        let rendered = match rasterizer.render_into(&scene, &mut frame) {
+                            Ok(()) => Ok(frame),
+                            Err(e) => Err((e, frame)),
+                        };
+                        if results.send((i, rendered)).is_err() {
+                            return;
+                        }
+                    }
                 })
             })
             .collect();
-        workers.into_iter().try_for_each(|w| {
-            w.join()
-                .unwrap_or(Err(ExportError::Sequence("a render thread panicked")))
-        })
+        drop(results);
+        let outcome = (|| -> Result<(), ExportError> {
+            let mut free: Vec<RgbaFrame> = Vec::with_capacity(pool);
+            let mut made = 0;
+            let mut waiting: BTreeMap<u32, RgbaFrame> = BTreeMap::new();
+            let (mut sent, mut next) = (0u32, 0u32);
+            while next < frame_count {
+                // Keep every thread busy: a scene for each free buffer.
+                while sent < frame_count && (made < pool || !free.is_empty()) {
+                    if cancel.load(Ordering::Relaxed) {
+                        return Err(ExportError::Cancelled);
+                    }
+                    let frame = match free.pop() {
+                        Some(f) => f,
+                        None => {
+                            made += 1;
+                            RgbaFrame::new(info.width, info.height)
+                        }
+                    };
+                    jobs.send((sent, scene_at(sent), frame))
+                        .map_err(|_| ExportError::Sequence("a render thread stopped"))?;
+                    sent += 1;
+                }
+                let (i, rendered) = finished
+                    .recv()
+                    .map_err(|_| ExportError::Sequence("a render thread panicked"))?;
+                waiting.insert(i, rendered.map_err(|(e, _)| e)?);
+                // Every frame that is next in order goes to the sink.
+                while let Some(frame) = waiting.remove(&next) {
+                    hand_over(&frame)?;
+                    free.push(frame);
+                    next += 1;
+                }
+            }
+            Ok(())
+        })();
+        // No more jobs: the threads finish what they hold and stop.
+        drop(jobs);
+        let joined = workers.into_iter().all(|w| w.join().is_ok());
+        match outcome {
+            Ok(()) if !joined => Err(ExportError::Sequence("a render thread panicked")),
+            other => other,
+        }
     })
 }
 

@@ -2,9 +2,12 @@
 //! linear light (see [`crate::composite`]).
 //!
 //! Each shape is filled into a coverage mask the size of its pixel bounding box only, so the
-//! cost of a shape follows its area on screen, not the image's. The work is single-threaded and
-//! uses only exact, ordered `f32` operations, so the same scene gives the same bytes on every
-//! run and machine thread count.
+//! cost of a shape follows its area on screen, not the image's. The image is composited a band of
+//! [`BAND_ROWS`] rows at a time (each shape's mask cut to the band), so the linear-light canvas is
+//! a band's size, stays in a core's cache and is never a whole image's 16 bytes a pixel; each band
+//! goes to sRGB8 as soon as its shapes are in. The work is single-threaded and uses only exact,
+//! ordered `f32` operations, so the same scene gives the same bytes on every run and machine
+//! thread count.
 
 use bevy_math::Vec2;
 use tiny_skia::{FillRule, IntSize, Mask, PathBuilder, Transform};
@@ -20,6 +23,10 @@ use crate::texture::ShapeTexture;
 /// first. Clipping keeps huge shapes (a background rectangle a million units wide) inside the
 /// range tiny-skia's fixed-point maths accepts.
 const CLIP_MARGIN: f64 = 64.0;
+
+/// Image rows composited at a time: 1,920 columns of linear RGBA by 32 rows is 1 MB, a core's
+/// cache here, and a 1080-row frame is 34 bands (each shape's set-up is made once a frame).
+const BAND_ROWS: u32 = 32;
 
 /// Checks an image size: each side 1 to [`MAX_SIDE`].
 pub fn check_size(width: u32, height: u32) -> Result<(), ExportError> {
@@ -45,6 +52,22 @@ pub struct Rasterizer {
     coverage: Vec<u8>,
     points: Vec<[f64; 2]>,
     scratch: Vec<[f64; 2]>,
+    prepared: Vec<Prepared>,
+}
+
+/// One shape of a frame made ready to fill, band by band: its colour, pixel bounding box, its
+/// outline as a path relative to the box's top-left pixel, and an image part's triangles.
+#[derive(Debug)]
+struct Prepared {
+    /// The shape's index in the scene.
+    shape: usize,
+    color: [f32; 4],
+    x0: u32,
+    y0: u32,
+    width: u32,
+    height: u32,
+    path: tiny_skia::Path,
+    /// An image part's triangles in pixel space (empty for a flat fill).
     triangles: Vec<TexturedTriangle>,
 }
 
@@ -89,11 +112,11 @@ impl Rasterizer {
         check_size(options.width, options.height)?;
         Ok(Self {
             options,
-            canvas: LinearCanvas::new(options.width, options.height),
+            canvas: LinearCanvas::new(options.width, BAND_ROWS.min(options.height)),
             coverage: Vec::new(),
             points: Vec::new(),
             scratch: Vec::new(),
-            triangles: Vec::new(),
+            prepared: Vec::new(),
         })
     }
 
@@ -131,36 +154,47 @@ impl Rasterizer {
             Background::Transparent => [0.0; 4],
             Background::Color(c) => c,
         };
-        self.canvas
-            .clear(premultiplied_linear(background).unwrap_or([0.0; 4]));
-        for shape in &scene.shapes {
-            self.draw(shape, &map);
+        let background = premultiplied_linear(background).unwrap_or([0.0; 4]);
+        let mut prepared = std::mem::take(&mut self.prepared);
+        prepared.clear();
+        for (i, shape) in scene.shapes.iter().enumerate() {
+            if let Some(p) = self.prepare(i, shape, &map) {
+                prepared.push(p);
+            }
         }
-        self.canvas.write_rgba8(frame);
+        let mut top = 0;
+        while top < height {
+            let rows = BAND_ROWS.min(height - top);
+            self.canvas.begin(top, rows, background);
+            for p in &prepared {
+                self.fill_band(p, &scene.shapes[p.shape]);
+            }
+            self.canvas.write_rgba8(frame);
+            top += rows;
+        }
+        self.prepared = prepared;
         Ok(())
     }
 
-    /// Fills one shape into the canvas; returns without drawing when the shape is invalid,
-    /// degenerate or off the image.
-    fn draw(&mut self, shape: &DrawShape, map: &PixelMap) {
-        let Some(color) = premultiplied_linear(shape.fill) else {
-            return;
-        };
+    /// Makes one shape ready to fill; `None` when the shape is invalid, degenerate or off the
+    /// image.
+    fn prepare(&mut self, index: usize, shape: &DrawShape, map: &PixelMap) -> Option<Prepared> {
+        let color = premultiplied_linear(shape.fill)?;
         if color[3] <= 0.0 || shape.outline.len() < 3 {
-            return;
+            return None;
         }
         let (width, height) = (self.options.width as f64, self.options.height as f64);
         self.points.clear();
         for p in &shape.outline {
             let q = map.apply(*p);
             if !(q[0].is_finite() && q[1].is_finite()) {
-                return;
+                return None;
             }
             self.points.push(q);
         }
         let (mut lo, mut hi) = bounds(&self.points);
         if hi[0] <= 0.0 || hi[1] <= 0.0 || lo[0] >= width || lo[1] >= height {
-            return;
+            return None;
         }
         if lo[0] < -CLIP_MARGIN
             || lo[1] < -CLIP_MARGIN
@@ -170,7 +204,7 @@ impl Rasterizer {
             let rect = [-1.0, -1.0, width + 1.0, height + 1.0];
             clip_polygon(&mut self.points, &mut self.scratch, rect);
             if self.points.len() < 3 {
-                return;
+                return None;
             }
             (lo, hi) = bounds(&self.points);
         }
@@ -180,33 +214,60 @@ impl Rasterizer {
         let x1 = hi[0].ceil().min(width) as u32;
         let y1 = hi[1].ceil().min(height) as u32;
         if x0 >= x1 || y0 >= y1 {
+            return None;
+        }
+        let path = self.block_path(x0, y0)?;
+        let triangles = match &shape.texture {
+            Some(texture) => {
+                let triangles = map_texture(shape, texture, map);
+                if triangles.is_empty() {
+                    return None;
+                }
+                triangles
+            }
+            None => Vec::new(),
+        };
+        Some(Prepared {
+            shape: index,
+            color,
+            x0,
+            y0,
+            width: x1 - x0,
+            height: y1 - y0,
+            path,
+            triangles,
+        })
+    }
+
+    /// Fills the rows of a prepared shape that lie in the canvas's band.
+    fn fill_band(&mut self, p: &Prepared, shape: &DrawShape) {
+        let band = self.canvas.band();
+        let (top, bottom) = (p.y0.max(band.start), (p.y0 + p.height).min(band.end));
+        if top >= bottom {
             return;
         }
-        let (bw, bh) = (x1 - x0, y1 - y0);
-        let Some(path) = self.block_path(x0, y0) else {
+        let Some(size) = IntSize::from_wh(p.width, bottom - top) else {
             return;
         };
-        let Some(size) = IntSize::from_wh(bw, bh) else {
-            return;
-        };
-        if let Some(texture) = &shape.texture
-            && !self.map_texture(shape, texture, map)
-        {
-            return;
-        }
         let mut data = std::mem::take(&mut self.coverage);
         data.clear();
-        data.resize(bw as usize * bh as usize, 0);
+        data.resize(p.width as usize * (bottom - top) as usize, 0);
         let Some(mut mask) = Mask::from_vec(data, size) else {
             return;
         };
-        mask.fill_path(&path, FillRule::EvenOdd, true, Transform::identity());
+        // The path is relative to the box's top-left pixel; the mask starts `top - y0` rows
+        // lower (a whole number of pixels: the coverage of a row is the same as in the box's
+        // own mask).
+        let shift = Transform::from_translate(0.0, -((top - p.y0) as f32));
+        mask.fill_path(&p.path, FillRule::EvenOdd, true, shift);
         match &shape.texture {
-            None => self.canvas.composite(x0, y0, bw, mask.data(), color),
+            None => self
+                .canvas
+                .composite(p.x0, top, p.width, mask.data(), p.color),
             Some(texture) => {
-                let triangles = &self.triangles;
+                let (triangles, color) = (&p.triangles, p.color);
                 self.canvas
-                    .composite_varying(x0, y0, bw, mask.data(), |x, y| {
+                    .composite_varying(p.x0, top, p.width, mask.data(), |x, y| {
                         let centre = [x as f32 + 0.5, y as f32 + 0.5];
                         let uv = uv_at(triangles, centre);
                         let t = texture.image.sample_in(uv, texture.region);
@@ -215,31 +276,6 @@ impl Rasterizer {
             }
         }
         self.coverage = mask.take();
-    }
-
-    /// Maps an image part's triangles to pixel space; false when the texture does not fit the
-    /// outline (a coordinate or index per point missing), which skips the shape.
-    fn map_texture(&mut self, shape: &DrawShape, texture: &ShapeTexture, map: &PixelMap) -> bool {
-        self.triangles.clear();
-        if texture.uvs.len() != shape.outline.len() {
-            return false;
-        }
-        for tri in &texture.triangles {
-            let Some(corners) = tri
-                .iter()
-                .map(|&i| {
-                    let i = i as usize;
-                    Some((map.apply(*shape.outline.get(i)?), *texture.uvs.get(i)?))
-                })
-                .collect::<Option<Vec<_>>>()
-            else {
-                return false;
-            };
-            if let Some(t) = TexturedTriangle::new([corners[0], corners[1], corners[2]]) {
-                self.triangles.push(t);
-            }
-        }
-        !self.triangles.is_empty()
     }
 
     /// The polygon in `points` as a closed tiny-skia path relative to the block at (`x0`, `y0`);
@@ -256,6 +292,28 @@ impl Rasterizer {
         builder.close();
         builder.finish()
     }
+}
+
+/// An image part's triangles in pixel space; empty when the texture does not fit the outline (a
+/// coordinate or index per point missing) or every triangle is degenerate, which skips the shape.
+fn map_texture(shape: &DrawShape, texture: &ShapeTexture, map: &PixelMap) -> Vec<TexturedTriangle> {
+    if texture.uvs.len() != shape.outline.len() {
+        return Vec::new();
+    }
+    let mut out = Vec::with_capacity(texture.triangles.len());
+    for tri in &texture.triangles {
+        let corner = |i: u32| -> Option<([f64; 2], Vec2)> {
+            let i = i as usize;
+            Some((map.apply(*shape.outline.get(i)?), *texture.uvs.get(i)?))
+        };
+        let (Some(a), Some(b), Some(c)) = (corner(tri[0]), corner(tri[1]), corner(tri[2])) else {
+            return Vec::new();
+        };
+        if let Some(t) = TexturedTriangle::new([a, b, c]) {
+            out.push(t);
+        }
+    }
+    out
 }
 
 /// One triangle of an image part in pixel space, with the affine map from a pixel to its texture
