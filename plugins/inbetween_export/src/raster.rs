@@ -2,10 +2,11 @@
 //! linear light (see [`crate::composite`]).
 //!
 //! Each shape is filled into a coverage mask the size of its pixel bounding box only, so the
-//! cost of a shape follows its area on screen, not the image's. The image is composited a band of
-//! [`BAND_ROWS`] rows at a time (each shape's mask cut to the band), so the linear-light canvas is
-//! a band's size, stays in a core's cache and is never a whole image's 16 bytes a pixel; each band
-//! goes to sRGB8 as soon as its shapes are in. The work is single-threaded and uses only exact,
+//! cost of a shape follows its area on screen, not the image's. The masks are made first, then
+//! the image is composited a band of [`BAND_ROWS`] rows at a time (each shape through its mask's
+//! rows in the band), so the linear-light canvas is a band's size, stays in a core's cache and is
+//! never a whole image's 16 bytes a pixel; each band goes to sRGB8 as soon as its shapes are in.
+//! Every pixel gets the same operations in the same order as in one whole-image pass. The work is single-threaded and uses only exact,
 //! ordered `f32` operations, so the same scene gives the same bytes on every run and machine
 //! thread count.
 
@@ -48,15 +49,18 @@ pub fn render_frame(scene: &FrameScene, options: &RenderOptions) -> Result<RgbaF
 #[derive(Debug)]
 pub struct Rasterizer {
     options: RenderOptions,
+    /// Rows a band has ([`BAND_ROWS`]; other sizes in tests, which must give the same bytes).
+    band_rows: u32,
     canvas: LinearCanvas,
-    coverage: Vec<u8>,
+    /// Coverage buffers of earlier frames, reused.
+    spare: Vec<Vec<u8>>,
     points: Vec<[f64; 2]>,
     scratch: Vec<[f64; 2]>,
     prepared: Vec<Prepared>,
 }
 
 /// One shape of a frame made ready to fill, band by band: its colour, pixel bounding box, its
-/// outline as a path relative to the box's top-left pixel, and an image part's triangles.
+/// coverage mask over the box, and an image part's triangles.
 #[derive(Debug)]
 struct Prepared {
     /// The shape's index in the scene.
@@ -66,7 +70,8 @@ struct Prepared {
     y0: u32,
     width: u32,
     height: u32,
-    path: tiny_skia::Path,
+    /// Anti-aliased coverage of the box, row by row (`width` bytes a row).
+    coverage: Vec<u8>,
     /// An image part's triangles in pixel space (empty for a flat fill).
     triangles: Vec<TexturedTriangle>,
 }
@@ -109,11 +114,17 @@ impl Rasterizer {
     /// A rasteriser for images of `options`' size; an error if a side is 0 or above
     /// [`MAX_SIDE`].
     pub fn new(options: RenderOptions) -> Result<Self, ExportError> {
+        Self::with_band_rows(options, BAND_ROWS)
+    }
+
+    fn with_band_rows(options: RenderOptions, band_rows: u32) -> Result<Self, ExportError> {
         check_size(options.width, options.height)?;
+        let band_rows = band_rows.clamp(1, options.height);
         Ok(Self {
             options,
-            canvas: LinearCanvas::new(options.width, BAND_ROWS.min(options.height)),
-            coverage: Vec::new(),
+            band_rows,
+            canvas: LinearCanvas::new(options.width, band_rows),
+            spare: Vec::new(),
             points: Vec::new(),
             scratch: Vec::new(),
             prepared: Vec::new(),
@@ -156,7 +167,7 @@ impl Rasterizer {
         };
         let background = premultiplied_linear(background).unwrap_or([0.0; 4]);
         let mut prepared = std::mem::take(&mut self.prepared);
-        prepared.clear();
+        self.spare.extend(prepared.drain(..).map(|p| p.coverage));
         for (i, shape) in scene.shapes.iter().enumerate() {
             if let Some(p) = self.prepare(i, shape, &map) {
                 prepared.push(p);
@@ -164,7 +175,7 @@ impl Rasterizer {
         }
         let mut top = 0;
         while top < height {
-            let rows = BAND_ROWS.min(height - top);
+            let rows = self.band_rows.min(height - top);
             self.canvas.begin(top, rows, background);
             for p in &prepared {
                 self.fill_band(p, &scene.shapes[p.shape]);
@@ -227,47 +238,40 @@ impl Rasterizer {
             }
             None => Vec::new(),
         };
+        let (bw, bh) = (x1 - x0, y1 - y0);
+        let size = IntSize::from_wh(bw, bh)?;
+        let mut data = self.spare.pop().unwrap_or_default();
+        data.clear();
+        data.resize(bw as usize * bh as usize, 0);
+        let mut mask = Mask::from_vec(data, size)?;
+        mask.fill_path(&path, FillRule::EvenOdd, true, Transform::identity());
         Some(Prepared {
             shape: index,
             color,
             x0,
             y0,
-            width: x1 - x0,
-            height: y1 - y0,
-            path,
+            width: bw,
+            height: bh,
+            coverage: mask.take(),
             triangles,
         })
     }
 
-    /// Fills the rows of a prepared shape that lie in the canvas's band.
+    /// Composites the rows of a prepared shape that lie in the canvas's band.
     fn fill_band(&mut self, p: &Prepared, shape: &DrawShape) {
         let band = self.canvas.band();
         let (top, bottom) = (p.y0.max(band.start), (p.y0 + p.height).min(band.end));
         if top >= bottom {
             return;
         }
-        let Some(size) = IntSize::from_wh(p.width, bottom - top) else {
-            return;
-        };
-        let mut data = std::mem::take(&mut self.coverage);
-        data.clear();
-        data.resize(p.width as usize * (bottom - top) as usize, 0);
-        let Some(mut mask) = Mask::from_vec(data, size) else {
-            return;
-        };
-        // The path is relative to the box's top-left pixel; the mask starts `top - y0` rows
-        // lower (a whole number of pixels: the coverage of a row is the same as in the box's
-        // own mask).
-        let shift = Transform::from_translate(0.0, -((top - p.y0) as f32));
-        mask.fill_path(&p.path, FillRule::EvenOdd, true, shift);
+        let row = p.width as usize;
+        let rows = &p.coverage[(top - p.y0) as usize * row..(bottom - p.y0) as usize * row];
         match &shape.texture {
-            None => self
-                .canvas
-                .composite(p.x0, top, p.width, mask.data(), p.color),
+            None => self.canvas.composite(p.x0, top, p.width, rows, p.color),
             Some(texture) => {
                 let (triangles, color) = (&p.triangles, p.color);
                 self.canvas
-                    .composite_varying(p.x0, top, p.width, mask.data(), |x, y| {
+                    .composite_varying(p.x0, top, p.width, rows, |x, y| {
                         let centre = [x as f32 + 0.5, y as f32 + 0.5];
                         let uv = uv_at(triangles, centre);
                         let t = texture.image.sample_in(uv, texture.region);
@@ -275,7 +279,6 @@ impl Rasterizer {
                     });
             }
         }
-        self.coverage = mask.take();
     }
 
     /// The polygon in `points` as a closed tiny-skia path relative to the block at (`x0`, `y0`);
@@ -444,5 +447,119 @@ fn clip_polygon(points: &mut Vec<[f64; 2]>, scratch: &mut Vec<[f64; 2]>, rect: [
         if points.is_empty() {
             return;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::texture::{ShapeTexture, Texture};
+
+    /// Edges at every angle and sub-pixel offset, a translucent ellipse, a textured rotated
+    /// quad: shapes that cross many bands.
+    fn crossing_scene() -> FrameScene {
+        let turn = |points: [Vec2; 4], angle: f32, at: Vec2| -> Vec<Vec2> {
+            let (s, c) = angle.sin_cos();
+            points
+                .iter()
+                .map(|p| Vec2::new(p.x * c - p.y * s, p.x * s + p.y * c) + at)
+                .collect()
+        };
+        let quad = [
+            Vec2::new(-30.0, -20.0),
+            Vec2::new(30.0, -20.0),
+            Vec2::new(30.0, 20.0),
+            Vec2::new(-30.0, 20.0),
+        ];
+        let texels: Vec<u8> = (0..64u32)
+            .flat_map(|i| {
+                [
+                    (i * 37 % 256) as u8,
+                    (i * 91 % 256) as u8,
+                    120,
+                    (i * 13 % 256) as u8,
+                ]
+            })
+            .collect();
+        let image = std::sync::Arc::new(Texture::from_srgba8(8, 8, texels).expect("an image"));
+        let ellipse: Vec<Vec2> = (0..64)
+            .map(|i| {
+                let a = i as f32 / 64.0 * std::f32::consts::TAU;
+                Vec2::new(10.0 + 45.0 * a.cos(), -5.0 + 33.3 * a.sin())
+            })
+            .collect();
+        FrameScene {
+            view: ViewRect::from_center_size(Vec2::ZERO, Vec2::new(200.0, 150.0)),
+            page_color: [0.9, 0.85, 0.8, 1.0],
+            shapes: vec![
+                DrawShape {
+                    outline: turn(quad, 0.37, Vec2::new(-20.3, 10.7)),
+                    fill: [1.0; 4],
+                    texture: Some(ShapeTexture {
+                        image,
+                        uvs: vec![
+                            Vec2::new(0.0, 1.0),
+                            Vec2::new(1.0, 1.0),
+                            Vec2::new(1.0, 0.0),
+                            Vec2::new(0.0, 0.0),
+                        ],
+                        triangles: vec![[0, 1, 2], [0, 2, 3]],
+                        region: None,
+                    }),
+                },
+                DrawShape {
+                    outline: ellipse,
+                    fill: [0.2, 0.5, 0.9, 0.6],
+                    texture: None,
+                },
+                DrawShape {
+                    outline: turn(
+                        [
+                            Vec2::new(-90.0, -1.3),
+                            Vec2::new(90.0, -1.3),
+                            Vec2::new(90.0, 1.3),
+                            Vec2::new(-90.0, 1.3),
+                        ],
+                        1.1,
+                        Vec2::new(3.1, -2.2),
+                    ),
+                    fill: [0.1, 0.1, 0.1, 1.0],
+                    texture: None,
+                },
+            ],
+        }
+    }
+
+    #[test]
+    fn bands_of_any_height_give_the_bytes_of_one_band() {
+        let options = RenderOptions::new(200, 150);
+        let scene = crossing_scene();
+        let whole = Rasterizer::with_band_rows(options, 150)
+            .and_then(|mut r| r.render(&scene))
+            .expect("renders");
+        for rows in [1, 7, 32, 149] {
+            let banded = Rasterizer::with_band_rows(options, rows)
+                .and_then(|mut r| r.render(&scene))
+                .expect("renders");
+            let diffs: Vec<(usize, u8, u8)> = banded
+                .as_bytes()
+                .iter()
+                .zip(whole.as_bytes())
+                .enumerate()
+                .filter(|(_, (a, b))| a != b)
+                .map(|(i, (a, b))| (i, *a, *b))
+                .collect();
+            assert!(
+                diffs.is_empty(),
+                "bands of {rows} rows differ from one band: {diffs:?}"
+            );
+        }
+        // The scene draws something in every band, so the comparison means something.
+        let page = whole.pixel(0, 0).expect("a corner");
+        assert!(
+            (0..150)
+                .step_by(32)
+                .all(|y| (0..200).any(|x| whole.pixel(x, y) != Some(page)))
+        );
     }
 }
