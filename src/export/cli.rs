@@ -46,7 +46,8 @@ pub struct ExportArgs {
     /// How many times a GIF or APNG plays (0: forever, the default).
     #[arg(long = "loop", value_name = "N", default_value_t = 0)]
     pub looping: u16,
-    /// Threads that rasterise frames (default: every core); the output is the same bytes.
+    /// Threads that rasterise frames (default: every core but one, left to the encoder); the
+    /// output is the same bytes.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
     /// No progress bar.
@@ -183,12 +184,6 @@ impl ExportArgs {
             },
             threads: match self.threads {
                 Some(0) => return Err("--threads 0: give at least 1".into()),
-                // From the command line nothing else waits for a core: every core rasterises
-                // (on 2 cores, two rasterisers and the PNG encoder's thread beat one rasteriser
-                // since the driver became a pipeline; BENCHMARKS.md, "Export on two cores, again").
-                None => Some(
-                    std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get),
-                ),
                 t => t,
             },
         })

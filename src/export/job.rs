@@ -124,8 +124,7 @@ pub struct ExportRequest {
     pub background: Background,
     /// How often a GIF or APNG plays.
     pub looping: Looping,
-    /// Threads that rasterise frames (`None`: every core but one, the editor's default; the
-    /// command line gives every core).
+    /// Threads that rasterise frames (`None`: every core but one).
     pub threads: Option<usize>,
 }
 
@@ -418,8 +417,9 @@ impl ExportRequest {
         let options = RenderOptions::new(plan.width, plan.height).with_background(self.background);
         frames.fit_view(plan.width, plan.height);
         let scene_at = |i: u32| frames.scene_at(plan.document_frame(i, file.fps));
-        // By default every core but one, which the editor keeps while it exports in the
-        // background (the command line asks for every core).
+        // By default every core but one, which the encoder (PNG, GIF, ffmpeg) and the editor
+        // keep: on 2 cores two rasterisers and the PNG encoder's thread were slower than one
+        // rasteriser (BENCHMARKS.md, "Image parts").
         let threads = self.threads.unwrap_or_else(|| {
             std::thread::available_parallelism()
                 .map_or(1, std::num::NonZeroUsize::get)
