@@ -49,6 +49,52 @@ pub fn render_page(
     render_records(settings, &records, &Default::default(), size)
 }
 
+/// [`render_records`], and how many draw calls Bevy's 2D pass made for the frame captured
+/// (each batch of its sorted phase is one draw call).
+pub fn render_records_counting_draws(
+    settings: &DocumentSettings,
+    shapes: &[inbetween_scene::ShapeRecord],
+    images: &crate::images::Images,
+    size: UVec2,
+) -> Result<(image::RgbaImage, usize), RenderError> {
+    let count = DrawCount::default();
+    let image = render_with(settings, shapes, images, size, Some(count.clone()))?;
+    Ok((image, count.0.load(std::sync::atomic::Ordering::Relaxed)))
+}
+
+/// The draw calls of the 2D pass in the last frame the render world prepared.
+#[derive(Resource, Clone, Default)]
+struct DrawCount(std::sync::Arc<std::sync::atomic::AtomicUsize>);
+
+/// Counts the 2D pass's draw calls as its render walks them: a run of batched items is one.
+fn count_draws(
+    phases: Res<
+        bevy::render::render_phase::ViewSortedRenderPhases<
+            bevy::core_pipeline::core_2d::Transparent2d,
+        >,
+    >,
+    count: Res<DrawCount>,
+) {
+    use bevy::render::render_phase::PhaseItem;
+    let mut draws = 0;
+    for phase in phases.0.values() {
+        let items: Vec<_> = phase.items.values().collect();
+        let mut i = 0;
+        while i < items.len() {
+            let batch = items[i].batch_range();
+            if batch.is_empty() {
+                i += 1;
+            } else {
+                draws += 1;
+                i += batch.len();
+            }
+        }
+    }
+    if draws > 0 {
+        count.0.store(draws, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
 /// [`render_page`] of shape records, image parts showing their first image's pixels from
 /// `images` (by path; a part whose image is not there draws flat).
 pub fn render_records(
@@ -56,6 +102,16 @@ pub fn render_records(
     shapes: &[inbetween_scene::ShapeRecord],
     images: &crate::images::Images,
     size: UVec2,
+) -> Result<image::RgbaImage, RenderError> {
+    render_with(settings, shapes, images, size, None)
+}
+
+fn render_with(
+    settings: &DocumentSettings,
+    shapes: &[inbetween_scene::ShapeRecord],
+    images: &crate::images::Images,
+    size: UVec2,
+    draws: Option<DrawCount>,
 ) -> Result<image::RgbaImage, RenderError> {
     if size.x == 0 || size.y == 0 || size.x > 8192 || size.y > 8192 {
         return Err(RenderError::BadSize(size.x, size.y));
@@ -78,6 +134,14 @@ pub fn render_records(
     .insert_resource(ClearColor(settings.page_color))
     .init_resource::<ShapeIndex>()
     .insert_resource(settings.clone());
+    if let Some(count) = draws
+        && let Some(render) = app.get_sub_app_mut(bevy::render::RenderApp)
+    {
+        render.insert_resource(count).add_systems(
+            bevy::render::Render,
+            count_draws.in_set(bevy::render::RenderSystems::PrepareBindGroups),
+        );
+    }
     app.finish();
     app.cleanup();
 

@@ -321,6 +321,43 @@ fn the_cpu_picture_matches_the_canvas() {
     }
 }
 
+/// What one cut-out character costs Bevy's 2D pass (lavapipe in CI): Pip's frame drawn by the
+/// canvas's own pipeline, its draw calls counted as the pass walks its batches. Each part is a
+/// mesh of its own, so each is a draw call: one per part, not one per atlas page (issue 22's
+/// target, which needs a character's parts in one mesh).
+#[test]
+fn one_cut_out_character_costs_a_draw_call_a_part() {
+    let path = example("cutout/pip");
+    let file = read_document(&path).expect("Pip");
+    let (images, problems) =
+        inbetween::images::read_file_images(&file, &inbetween::images::document_folder(&path));
+    assert!(problems.is_empty(), "{problems:?}");
+    let settings = DocumentSettings {
+        page_size: Vec2::from_array(file.page_size),
+        page_color: Color::WHITE,
+        ..default()
+    };
+    let sampled = DocumentFrames::new(&file, Color::WHITE, false)
+        .expect("frames")
+        .with_images(images.clone())
+        .sample(0.0);
+    let records = world_records(&sampled);
+    let (image, draws) = inbetween::export::render_records_counting_draws(
+        &settings,
+        &records,
+        &images,
+        UVec2::new(320, 240),
+    )
+    .expect("rendered");
+    assert!(
+        image.pixels().any(|p| p.0 != [255; 4]),
+        "the character is drawn"
+    );
+    let parts = records.len();
+    println!("Pip: {parts} parts, {draws} draw calls in the 2D pass");
+    assert_eq!(draws, parts, "one draw call a part");
+}
+
 /// The sampled shapes for Bevy: each at its world transform (exactly, no nudge), with no parents
 /// and its own id. Shapes at the same world z (two_link_arm's hand and target) draw by id on the
 /// canvas and in export alike, so the comparison covers ties.
