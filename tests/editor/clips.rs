@@ -221,15 +221,18 @@ fn event_frames(editor: &Editor) -> Vec<(u32, String)> {
         .collect()
 }
 
+/// Where the event row puts a frame over the dope sheet, and the row's y.
+fn event_row(editor: &Editor) -> (impl Fn(u32) -> f32 + use<>, f32) {
+    let panels = editor.app.world().resource::<inbetween::ui::Panels>();
+    let layout = panels.timeline.layout.clone();
+    (move |f: u32| layout.x_of(f), panels.events.row_y)
+}
+
 #[test]
 fn the_event_row_adds_and_drags_markers_and_playback_logs_what_it_passes() {
     let mut editor = Editor::new();
     let opened = open_two_clips(&mut editor);
-    let (x_of, row_y) = {
-        let panels = editor.app.world().resource::<inbetween::ui::Panels>();
-        let layout = panels.timeline.layout.clone();
-        (move |f: u32| layout.x_of(f), panels.events.row_y)
-    };
+    let (x_of, row_y) = event_row(&editor);
     assert!(row_y > 0.0, "the row is drawn");
     // A double click on the row adds an event at that frame.
     editor.move_to(Vec2::new(x_of(6), row_y));
@@ -267,11 +270,7 @@ fn the_event_row_adds_and_drags_markers_and_playback_logs_what_it_passes() {
 fn event_keys_are_clicked_then_copied_cut_pasted_and_deleted_like_keys() {
     let mut editor = Editor::new();
     let opened = open_two_clips(&mut editor);
-    let (x_of, row_y) = {
-        let panels = editor.app.world().resource::<inbetween::ui::Panels>();
-        let layout = panels.timeline.layout.clone();
-        (move |f: u32| layout.x_of(f), panels.events.row_y)
-    };
+    let (x_of, row_y) = event_row(&editor);
     let at = |f: u32| Vec2::new(x_of(f), row_y);
     editor.move_to(at(3));
     editor.double_click();
