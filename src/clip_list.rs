@@ -248,6 +248,32 @@ pub fn selected_events(world: &World) -> Vec<EventKey> {
         .collect()
 }
 
+/// Selects the event keys the shown clip has now and did not have in `before` (what a paste
+/// added), and only those.
+pub fn select_new_events(world: &mut World, before: &DocumentClips) {
+    let clips = world.resource::<DocumentClips>();
+    let Some(shown) = clips.clips.get(clips.current) else {
+        return;
+    };
+    let mut old: Vec<&EventKey> = before
+        .clips
+        .iter()
+        .find(|c| c.name == shown.name)
+        .map(|c| c.events.iter().collect())
+        .unwrap_or_default();
+    let mut added = Vec::new();
+    for key in &shown.events {
+        match old.iter().position(|k| *k == key) {
+            Some(i) => {
+                old.remove(i);
+            }
+            None => added.push(key.clone()),
+        }
+    }
+    let clip = shown.name.clone();
+    *world.resource_mut::<EventSelection>() = EventSelection { clip, keys: added };
+}
+
 /// `base`, or `base 2`, `base 3`... whichever no clip has.
 fn unused_name(clips: &DocumentClips, base: &str) -> String {
     let taken = |name: &str| clips.clips.iter().any(|c| c.name == name);

@@ -161,7 +161,10 @@ pub fn handle_actions(world: &mut World) {
                         let at = world
                             .get_resource::<inbetween_keyframes::KeyframeClock>()
                             .map_or(0, |c| c.frame());
+                        let before = crate::document::spawn::clip_state(world);
                         clip_edit(world, &crate::clip_list::ClipEdit::PasteEvents(keys, at));
+                        // The copies are what is selected after a paste, as pasted shapes are.
+                        crate::clip_list::select_new_events(world, &before);
                     }
                     crate::clipboard::Copied::Shapes => {
                         if let Err(e) = crate::clipboard::paste(world) {

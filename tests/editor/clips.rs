@@ -313,6 +313,12 @@ fn event_keys_are_clicked_then_copied_cut_pasted_and_deleted_like_keys() {
         [(3, "step"), (5, "event"), (10, "step"), (12, "event")]
     );
     assert_eq!(events[2].int, Some(7), "the payload is copied");
+    let selected = inbetween::clip_list::selected_events(editor.app.world());
+    assert_eq!(
+        selected.iter().map(|e| e.frame).collect::<Vec<_>>(),
+        [10, 12],
+        "the copies are selected after the paste"
+    );
     // Near the end the copies stop on the clip's last frame (23).
     editor.go_to(23);
     editor.chord(KeyCode::ControlLeft, KeyCode::KeyV);
