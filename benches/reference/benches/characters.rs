@@ -256,9 +256,11 @@ fn bench(c: &mut Criterion) {
         app.update();
     }
     assert_ne!(first, pose_ours(&mut app).0, "the floor does not move");
-    group.bench_with_input(BenchmarkId::new("floor: transform writes and propagation", n), &n, |b, _| {
-        b.iter(|| app.update())
-    });
+    group.bench_with_input(
+        BenchmarkId::new("floor: transform writes and propagation", n),
+        &n,
+        |b, _| b.iter(|| app.update()),
+    );
     group.finish();
 }
 
