@@ -56,8 +56,10 @@ impl EventRow {
             );
             let painter = ui.painter_at(area);
             painter.rect_filled(area, 2.0, ui.visuals().extreme_bg_color);
-            // The name column: the row's name, then what playback passed last.
-            let names = egui::Rect::from_min_max(area.min, egui::pos2(layout.x0 - 6.0, area.max.y));
+            // The name column: the row's name, then what playback passed last, clear of a
+            // marker on the first frame (half a marker wide, and a gap).
+            let names =
+                egui::Rect::from_min_max(area.min, egui::pos2(layout.x0 - 10.0, area.max.y));
             let label = match log {
                 [] => "Events".to_owned(),
                 // The newest first, as many as the column holds.
