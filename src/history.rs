@@ -985,11 +985,12 @@ pub fn shape_data(world: &World, id: ShapeId) -> Option<ShapeData> {
 
 /// The channels a command edits, per shape, each with its value before the command.
 /// Which channels a change touches is read off the values, not listed: the before and after
-/// components are put on two scratch entities and every registered channel reads them
+/// components are put on two entities of a scratch world (made on the first such change) and
+/// every registered channel reads them
 /// ([`Pose::of`]); the channels that read differently are the edited ones.
 fn edited_channels(
     command: &EditorCommand,
-    scratch: &mut World,
+    scratch: &mut Option<World>,
     out: &mut Vec<(ShapeId, crate::animation::Channel, Vec<f32>)>,
 ) {
     use EditorCommand as C;
@@ -1018,12 +1019,13 @@ fn edited_channels(
 
 /// The channels whose values differ between a component's value before and after an edit.
 fn edited_by<T: Component>(
-    scratch: &mut World,
+    scratch: &mut Option<World>,
     id: ShapeId,
     before: T,
     after: T,
     out: &mut Vec<(ShapeId, crate::animation::Channel, Vec<f32>)>,
 ) {
+    let scratch = scratch.get_or_insert_with(World::new);
     let a = scratch.spawn(before).id();
     let b = scratch.spawn(after).id();
     let (earlier, later) = (Pose::of(&scratch.entity(a)), Pose::of(&scratch.entity(b)));
@@ -1063,7 +1065,7 @@ pub fn keys_for_edit(world: &World, command: &EditorCommand) -> Option<EditorCom
     let mut keyed = Vec::new();
     tracks_set_by(command, &mut keyed);
     let mut edited = Vec::new();
-    edited_channels(command, &mut World::new(), &mut edited);
+    edited_channels(command, &mut None, &mut edited);
     edited.retain(|(id, ..)| !keyed.contains(id));
     let mut ids: Vec<ShapeId> = edited.iter().map(|(id, ..)| *id).collect();
     ids.sort();

@@ -90,7 +90,8 @@ pub fn stop(world: &mut World) -> bool {
     true
 }
 
-/// Ends the preview once the clip it mixes into has played through.
+/// Ends the preview once the clip it mixes into has played through; until then keeps
+/// [`MixPreview::status`] up to date.
 pub fn end_finished_preview(world: &mut World) {
     let preview = world.resource::<MixPreview>().clone();
     let Some(entity) = preview.player else {

@@ -951,3 +951,32 @@ fn shapes_get_vertices_and_fill() {
         Some(&Shape::ellipse(Vec2::splat(4.0)))
     );
 }
+
+#[test]
+fn every_built_in_channel_submits_itself_without_a_clash() {
+    assert_eq!(
+        inbetween_curves::channel::clashing_submissions(),
+        Vec::<Channel>::new()
+    );
+    let here = [
+        Channel::Translation,
+        Channel::Rotation,
+        Channel::Scale,
+        Channel::Vertices,
+        Channel::Fill,
+        OpacitySpec::CHANNEL,
+        ImageSpec::CHANNEL,
+        DrawOrderSpec::CHANNEL,
+    ];
+    // The format's registry knows each (it is read before any app exists), and so do the entries.
+    for channel in here {
+        assert!(
+            inbetween_curves::channel::info(channel).is_some(),
+            "{channel}"
+        );
+    }
+    let entries: Vec<Channel> = registry::entries().iter().map(|e| e.info.channel).collect();
+    for channel in here {
+        assert!(entries.contains(&channel), "{channel} has no entry");
+    }
+}
