@@ -49,16 +49,26 @@ pub fn render_page(
     render_records(settings, &records, &Default::default(), size)
 }
 
-/// [`render_records`], and how many draw calls Bevy's 2D pass made for the frame captured
-/// (each batch of its sorted phase is one draw call).
+/// How the shapes of a render are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Drawn {
+    /// A mesh a shape, as the editor's canvas draws them.
+    Separately,
+    /// Under one root marked `DrawBatched`, as a game may draw a character.
+    Batched,
+}
+
+/// [`render_records`], drawn as `drawn` says, and how many draw calls Bevy's 2D pass made for
+/// the frame captured (each batch of its sorted phase is one draw call).
 pub fn render_records_counting_draws(
     settings: &DocumentSettings,
     shapes: &[inbetween_scene::ShapeRecord],
     images: &crate::images::Images,
     size: UVec2,
+    drawn: Drawn,
 ) -> Result<(image::RgbaImage, usize), RenderError> {
     let count = DrawCount::default();
-    let image = render_with(settings, shapes, images, size, Some(count.clone()))?;
+    let image = render_with(settings, shapes, images, size, Some(count.clone()), drawn)?;
     Ok((image, count.0.load(std::sync::atomic::Ordering::Relaxed)))
 }
 
@@ -103,7 +113,7 @@ pub fn render_records(
     images: &crate::images::Images,
     size: UVec2,
 ) -> Result<image::RgbaImage, RenderError> {
-    render_with(settings, shapes, images, size, None)
+    render_with(settings, shapes, images, size, None, Drawn::Separately)
 }
 
 fn render_with(
@@ -112,6 +122,7 @@ fn render_with(
     images: &crate::images::Images,
     size: UVec2,
     draws: Option<DrawCount>,
+    drawn: Drawn,
 ) -> Result<image::RgbaImage, RenderError> {
     if size.x == 0 || size.y == 0 || size.x > 8192 || size.y > 8192 {
         return Err(RenderError::BadSize(size.x, size.y));
@@ -171,15 +182,37 @@ fn render_with(
             ..OrthographicProjection::default_2d()
         }),
     ));
+    let root = (drawn == Drawn::Batched).then(|| {
+        app.world_mut()
+            .spawn((
+                Transform::default(),
+                Visibility::default(),
+                inbetween_shapes::DrawBatched,
+            ))
+            .id()
+    });
+    // Each image read once, shared by the parts that show it (as the editor and a game do).
+    let mut textures_by_path: std::collections::HashMap<&str, Handle<Image>> = Default::default();
     for shape in shapes {
         let entity = spawn_shape(app.world_mut(), shape);
+        if let Some(root) = root
+            && shape.parent.is_none()
+        {
+            app.world_mut().entity_mut(entity).insert(ChildOf(root));
+        }
         let textures: Vec<Option<inbetween_shapes::PartTexture>> = shape
             .images
             .iter()
             .map(|i| {
-                let pixels = images.get(&i.path)?;
-                let image = crate::images::bevy_image(pixels);
-                let handle = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+                let handle = match textures_by_path.get(i.path.as_str()) {
+                    Some(h) => h.clone(),
+                    None => {
+                        let image = crate::images::bevy_image(images.get(&i.path)?);
+                        let h = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+                        textures_by_path.insert(&i.path, h.clone());
+                        h
+                    }
+                };
                 Some(inbetween_shapes::PartTexture::in_region(handle, i.region))
             })
             .collect();

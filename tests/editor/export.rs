@@ -326,36 +326,80 @@ fn the_cpu_picture_matches_the_canvas() {
 /// mesh of its own, so each is a draw call: one per part, not one per atlas page (issue 22's
 /// target, which needs a character's parts in one mesh).
 #[test]
-fn one_cut_out_character_costs_a_draw_call_a_part() {
-    let path = example("cutout/pip");
-    let file = read_document(&path).expect("Pip");
+fn a_batched_character_from_one_atlas_is_one_draw_call_and_the_same_picture() {
+    // Pip as a game gets it: packed into one atlas page.
+    let loose = example("cutout/pip");
+    let file = read_document(&loose).expect("Pip");
     let (images, problems) =
-        inbetween::images::read_file_images(&file, &inbetween::images::document_folder(&path));
+        inbetween::images::read_file_images(&file, &inbetween::images::document_folder(&loose));
+    assert!(problems.is_empty(), "{problems:?}");
+    let dir = fresh_dir("batched");
+    let package = inbetween::export::package::write_game_package(&file, &images, "pip", &dir)
+        .expect("package");
+    let file = read_document(&package.document).expect("packed Pip");
+    let (images, problems) = inbetween::images::read_file_images(&file, &dir);
     assert!(problems.is_empty(), "{problems:?}");
     let settings = DocumentSettings {
         page_size: Vec2::from_array(file.page_size),
         page_color: Color::WHITE,
         ..default()
     };
-    let sampled = DocumentFrames::new(&file, Color::WHITE, false)
+    let mut frames = DocumentFrames::new(&file, Color::WHITE, false)
         .expect("frames")
-        .with_images(images.clone())
-        .sample(0.0);
-    let records = world_records(&sampled);
-    let (image, draws) = inbetween::export::render_records_counting_draws(
-        &settings,
-        &records,
-        &images,
-        UVec2::new(320, 240),
-    )
-    .expect("rendered");
-    assert!(
-        image.pixels().any(|p| p.0 != [255; 4]),
-        "the character is drawn"
-    );
-    let parts = records.len();
-    println!("Pip: {parts} parts, {draws} draw calls in the 2D pass");
-    assert_eq!(draws, parts, "one draw call a part");
+        .with_images(images.clone());
+    // Two frames of the walk: the arm passes behind the body between them (a draw-order key).
+    for frame in [0.0, 8.0] {
+        let records = world_records(&frames.sample(frame));
+        assert!(
+            records
+                .iter()
+                .all(|r| r.images.iter().all(|i| i.region.is_some()))
+        );
+        let render = |drawn| {
+            inbetween::export::render_records_counting_draws(
+                &settings,
+                &records,
+                &images,
+                UVec2::new(320, 240),
+                drawn,
+            )
+            .expect("rendered")
+        };
+        let (separate, separate_draws) = render(inbetween::export::Drawn::Separately);
+        let (batched, batched_draws) = render(inbetween::export::Drawn::Batched);
+        let parts = records.len();
+        println!(
+            "Pip at frame {frame}: {parts} parts, {separate_draws} draw calls a mesh a part, \
+             {batched_draws} batched"
+        );
+        assert!(
+            batched.pixels().any(|p| p.0 != [255; 4]),
+            "the character is drawn"
+        );
+        assert_eq!(separate_draws, parts, "a mesh a part: one draw call a part");
+        assert_eq!(
+            batched_draws, 1,
+            "batched from one atlas page: one draw call"
+        );
+        // The same picture: the batch lays the parts in the order the separate meshes sort in,
+        // with the same texel filter and tint.
+        let worst = separate
+            .pixels()
+            .zip(batched.pixels())
+            .flat_map(|(a, b)| (0..4).map(move |c| a.0[c].abs_diff(b.0[c])))
+            .max()
+            .unwrap_or(0);
+        let differing = separate
+            .pixels()
+            .zip(batched.pixels())
+            .filter(|(a, b)| a != b)
+            .count();
+        println!("  worst channel difference {worst}, {differing} pixels differ");
+        assert!(
+            worst <= 2,
+            "batched and separate differ by {worst} at frame {frame}"
+        );
+    }
 }
 
 /// The sampled shapes for Bevy: each at its world transform (exactly, no nudge), with no parents
@@ -381,7 +425,7 @@ fn world_records(sampled: &[inbetween::export::frames::SampledShape]) -> Vec<Sha
                     name: "shown".into(),
                     path: path.clone(),
                     hash: String::new(),
-                    region: None,
+                    region: s.image_region,
                 })
                 .collect();
             record

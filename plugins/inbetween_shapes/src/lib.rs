@@ -26,12 +26,15 @@
 //!     .run();
 //! ```
 
+pub mod batch;
+pub mod batched;
 pub mod depth;
 pub mod geometry;
 pub mod mesh;
 pub mod order;
 mod plugin;
 
+pub use batched::{BatchMaterial, BatchMesh, Batches, DrawBatched, InBatch};
 pub use depth::DepthSpan;
 pub use geometry::Shape;
 pub use plugin::{
@@ -43,7 +46,7 @@ pub use plugin::{
 pub mod prelude {
     #[doc(hidden)]
     pub use crate::{
-        Fill, Opacity, PartTexture, PartTextures, Shape, ShapeId, ShapesPlugin, ShapesSystems,
-        ShownImage,
+        DrawBatched, Fill, Opacity, PartTexture, PartTextures, Shape, ShapeId, ShapesPlugin,
+        ShapesSystems, ShownImage,
     };
 }

@@ -8,6 +8,7 @@ use bevy::sprite_render::{
     AlphaMode2d, ColorMaterial, Material2d, Material2dPlugin, MeshMaterial2d,
 };
 
+use crate::batched::{BatchMaterial, DrawBatched, InBatch, draw_batches, release_unbatched};
 use crate::order::depth_biases;
 use crate::{Shape, mesh::shape_mesh};
 
@@ -77,7 +78,7 @@ impl PartTexture {
     }
 
     /// The material's region uniform: `(x, y, width, height)`, zeros for the whole texture.
-    fn region_uniform(&self) -> Vec4 {
+    pub(crate) fn region_uniform(&self) -> Vec4 {
         self.region.map_or(Vec4::ZERO, |r| {
             Vec4::new(
                 r.min.x as f32,
@@ -185,6 +186,9 @@ pub enum ShapesSystems {
     /// Runs in `PostUpdate` after transform propagation: sets each shape's depth bias so shapes
     /// at equal world z draw in [`ShapeId`] order ([`crate::order`]).
     Order,
+    /// Runs in `PostUpdate` after transform propagation: builds the meshes of every root
+    /// marked [`DrawBatched`] ([`crate::batched`]).
+    Batch,
 }
 
 /// Builds and updates `Mesh2d` and `MeshMaterial2d<ShapeMaterial>` for [`Shape`] entities.
@@ -192,41 +196,54 @@ pub struct ShapesPlugin;
 
 impl Plugin for ShapesPlugin {
     fn build(&self, app: &mut App) {
+        bevy::shader::load_shader_library!(app, "filter.wgsl");
         embedded_asset!(app, "shape_material.wgsl");
-        app.add_plugins(Material2dPlugin::<ShapeMaterial>::default())
-            .register_type::<Shape>()
-            .register_type::<Fill>()
-            .register_type::<Opacity>()
-            .register_type::<ShapeId>()
-            .register_type::<PartTexture>()
-            .register_type::<PartTextures>()
-            .register_type::<ShownImage>()
-            .configure_sets(
-                PostUpdate,
+        embedded_asset!(app, "batch.wgsl");
+        app.add_plugins((
+            Material2dPlugin::<ShapeMaterial>::default(),
+            Material2dPlugin::<BatchMaterial>::default(),
+        ))
+        .register_type::<Shape>()
+        .register_type::<Fill>()
+        .register_type::<Opacity>()
+        .register_type::<ShapeId>()
+        .register_type::<PartTexture>()
+        .register_type::<PartTextures>()
+        .register_type::<ShownImage>()
+        .register_type::<DrawBatched>()
+        .configure_sets(
+            PostUpdate,
+            (
+                ShapesSystems::Sync
+                    .before(bevy::camera::visibility::VisibilitySystems::CalculateBounds),
+                ShapesSystems::Order
+                    .after(ShapesSystems::Sync)
+                    .after(bevy::transform::TransformSystems::Propagate),
+                ShapesSystems::Batch
+                    .after(ShapesSystems::Sync)
+                    .after(bevy::transform::TransformSystems::Propagate)
+                    .after(bevy::camera::visibility::VisibilitySystems::VisibilityPropagate),
+            ),
+        )
+        .add_systems(
+            PostUpdate,
+            (
                 (
-                    ShapesSystems::Sync
-                        .before(bevy::camera::visibility::VisibilitySystems::CalculateBounds),
-                    ShapesSystems::Order
-                        .after(ShapesSystems::Sync)
-                        .after(bevy::transform::TransformSystems::Propagate),
-                ),
-            )
-            .add_systems(
-                PostUpdate,
-                (
-                    (
-                        show_part_images,
-                        sync_shape_meshes,
-                        sync_fill_materials,
-                        sync_part_textures,
-                    )
-                        .chain()
-                        .in_set(ShapesSystems::Sync),
-                    (requeue_changed_depths, order_equal_depths)
-                        .chain()
-                        .in_set(ShapesSystems::Order),
-                ),
-            );
+                    show_part_images,
+                    sync_shape_meshes,
+                    sync_fill_materials,
+                    sync_part_textures,
+                )
+                    .chain()
+                    .in_set(ShapesSystems::Sync),
+                (requeue_changed_depths, order_equal_depths)
+                    .chain()
+                    .in_set(ShapesSystems::Order),
+                (release_unbatched, draw_batches)
+                    .chain()
+                    .in_set(ShapesSystems::Batch),
+            ),
+        );
     }
 }
 
@@ -234,7 +251,7 @@ impl Plugin for ShapesPlugin {
 fn sync_shape_meshes(
     mut commands: Commands,
     mut meshes: ResMut<Assets<Mesh>>,
-    shapes: Query<(Entity, &Shape, Option<&Mesh2d>), Changed<Shape>>,
+    shapes: Query<(Entity, &Shape, Option<&Mesh2d>), (Changed<Shape>, Without<InBatch>)>,
 ) {
     for (entity, shape, mesh2d) in &shapes {
         if !shape.is_finite() {
@@ -272,15 +289,18 @@ fn sync_fill_materials(
             Option<&Opacity>,
             Option<&MeshMaterial2d<ShapeMaterial>>,
         ),
-        Or<(Changed<Fill>, Changed<Opacity>)>,
+        (Or<(Changed<Fill>, Changed<Opacity>)>, Without<InBatch>),
     >,
     mut faded: RemovedComponents<Opacity>,
-    all: Query<(
-        Entity,
-        &Fill,
-        Option<&Opacity>,
-        Option<&MeshMaterial2d<ShapeMaterial>>,
-    )>,
+    all: Query<
+        (
+            Entity,
+            &Fill,
+            Option<&Opacity>,
+            Option<&MeshMaterial2d<ShapeMaterial>>,
+        ),
+        Without<InBatch>,
+    >,
 ) {
     let unfaded: Vec<Entity> = faded.read().collect();
     let removed = unfaded.iter().filter_map(|e| all.get(*e).ok());

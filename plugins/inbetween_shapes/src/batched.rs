@@ -1,0 +1,276 @@
+//! The ECS side of [`crate::batch`]: a root marked [`DrawBatched`] draws the shapes under it as
+//! one mesh per run of parts that share a texture (one draw call for a character packed into
+//! one atlas page, where a shape a mesh costs one a part).
+//!
+//! The parts stay entities, posed, keyed, picked and queried as before; only their drawing
+//! moves: each gets [`InBatch`] and loses its own `Mesh2d`, and the root gets children with a
+//! [`BatchMesh`] each, rebuilt after transform propagation whenever a part moved, changed or
+//! came or went. A hidden part (its `InheritedVisibility` false) is left out. Removing
+//! `DrawBatched` gives the parts their own meshes back.
+//!
+//! Parts of one root draw in the order of separate meshes (world z, then id); the root's batch
+//! draws at the root's world z among everything else.
+
+use bevy::asset::{AssetPath, RenderAssetUsages, embedded_path};
+use bevy::camera::visibility::NoFrustumCulling;
+use bevy::mesh::{Indices, MeshVertexAttribute, MeshVertexBufferLayoutRef, PrimitiveTopology};
+use bevy::prelude::*;
+use bevy::render::render_resource::{
+    AsBindGroup, RenderPipelineDescriptor, SpecializedMeshPipelineError, VertexFormat,
+};
+use bevy::shader::ShaderRef;
+use bevy::sprite_render::{AlphaMode2d, Material2d, Material2dKey, MeshMaterial2d};
+
+use crate::batch::{BatchPart, Run, batch};
+use crate::order::depth_biases;
+use crate::{Fill, Opacity, PartTexture, Shape, ShapeId, ShapeMaterial};
+
+/// On a scene's root: draw the shapes under it batched ([`crate::batched`]).
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
+pub struct DrawBatched;
+
+/// On a shape drawn in the batch of `root`: it has no mesh of its own.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InBatch {
+    /// The batched root.
+    pub root: Entity,
+}
+
+/// One of a batched root's meshes (a child of the root): the `run`-th in draw order.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BatchMesh {
+    /// Its place in the root's draw order.
+    pub run: usize,
+}
+
+/// What a batched root drew last: its mesh entities, the parts in them, and its world z.
+#[derive(Component, Clone, Debug, Default)]
+pub struct Batches {
+    /// The mesh entities, in draw order.
+    pub meshes: Vec<Entity>,
+    /// The parts drawn.
+    pub parts: Vec<Entity>,
+    z: f32,
+}
+
+/// Each vertex's image region in a batch: `(x, y, width, height)` in texels, zeros for the
+/// whole texture, x < 0 for a flat part.
+pub const ATTRIBUTE_REGION: MeshVertexAttribute = MeshVertexAttribute::new(
+    "Inbetween_Region",
+    0x1b7e_9a04_5c3d_2f61,
+    VertexFormat::Float32x4,
+);
+
+/// A batch's material: the texture its parts show (`None`: all flat); tints and regions are in
+/// the vertices.
+#[derive(Asset, TypePath, AsBindGroup, Clone, Debug, PartialEq)]
+pub struct BatchMaterial {
+    /// The texture page (sRGB, straight alpha).
+    #[texture(0)]
+    pub texture: Option<Handle<Image>>,
+    /// Orders a root's runs at its one world z ([`crate::order`]).
+    pub depth_bias: f32,
+}
+
+impl Material2d for BatchMaterial {
+    fn vertex_shader() -> ShaderRef {
+        batch_shader()
+    }
+
+    fn fragment_shader() -> ShaderRef {
+        batch_shader()
+    }
+
+    /// Blended, as every shape is ([`ShapeMaterial`]).
+    fn alpha_mode(&self) -> AlphaMode2d {
+        AlphaMode2d::Blend
+    }
+
+    fn depth_bias(&self) -> f32 {
+        self.depth_bias
+    }
+
+    fn specialize(
+        descriptor: &mut RenderPipelineDescriptor,
+        layout: &MeshVertexBufferLayoutRef,
+        _key: Material2dKey<Self>,
+    ) -> Result<(), SpecializedMeshPipelineError> {
+        let vertex = layout.0.get_layout(&[
+            Mesh::ATTRIBUTE_POSITION.at_shader_location(0),
+            Mesh::ATTRIBUTE_UV_0.at_shader_location(1),
+            Mesh::ATTRIBUTE_COLOR.at_shader_location(2),
+            ATTRIBUTE_REGION.at_shader_location(3),
+        ])?;
+        descriptor.vertex.buffers = vec![vertex];
+        Ok(())
+    }
+}
+
+fn batch_shader() -> ShaderRef {
+    ShaderRef::Path(AssetPath::from_path_buf(embedded_path!("batch.wgsl")).with_source("embedded"))
+}
+
+/// A run's mesh.
+fn run_mesh(run: Run<Handle<Image>>) -> Mesh {
+    Mesh::new(
+        PrimitiveTopology::TriangleList,
+        RenderAssetUsages::RENDER_WORLD | RenderAssetUsages::MAIN_WORLD,
+    )
+    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, run.positions)
+    .with_inserted_attribute(Mesh::ATTRIBUTE_UV_0, run.uvs)
+    .with_inserted_attribute(Mesh::ATTRIBUTE_COLOR, run.colors)
+    .with_inserted_attribute(ATTRIBUTE_REGION, run.regions)
+    .with_inserted_indices(Indices::U32(run.indices))
+}
+
+/// Gives back their own meshes to the parts of roots no longer batched, and removes those roots'
+/// batch meshes. Runs before [`draw_batches`].
+pub(crate) fn release_unbatched(
+    mut commands: Commands,
+    batched: Query<(), With<DrawBatched>>,
+    mut parts: Query<(Entity, &InBatch, &mut Shape, &mut Fill)>,
+    roots: Query<(Entity, &Batches), Without<DrawBatched>>,
+) {
+    for (entity, in_batch, mut shape, mut fill) in &mut parts {
+        if !batched.contains(in_batch.root) {
+            commands.entity(entity).remove::<InBatch>();
+            // ShapesPlugin builds the mesh and material of a changed shape and fill.
+            shape.set_changed();
+            fill.set_changed();
+        }
+    }
+    for (root, batches) in &roots {
+        for e in &batches.meshes {
+            commands.entity(*e).try_despawn();
+        }
+        commands.entity(root).remove::<Batches>();
+    }
+}
+
+type PartData<'a> = (
+    Entity,
+    &'a ShapeId,
+    &'a Shape,
+    &'a GlobalTransform,
+    &'a Fill,
+    Option<&'a Opacity>,
+    Option<&'a PartTexture>,
+    Option<&'a InheritedVisibility>,
+    Has<InBatch>,
+);
+
+type Touched = Or<(
+    Changed<GlobalTransform>,
+    Changed<Shape>,
+    Changed<Fill>,
+    Changed<Opacity>,
+    Changed<PartTexture>,
+    Changed<InheritedVisibility>,
+)>;
+
+/// Builds every batched root's meshes from the parts under it, after transform propagation.
+/// A root none of whose parts changed is skipped.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn draw_batches(
+    mut commands: Commands,
+    roots: Query<(Entity, &GlobalTransform, Option<&Batches>), With<DrawBatched>>,
+    children: Query<&Children>,
+    parts: Query<PartData, Without<BatchMesh>>,
+    touched: Query<(), (With<ShapeId>, Touched)>,
+    mut untextured: RemovedComponents<PartTexture>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<BatchMaterial>>,
+    mut drawn: Query<(&Mesh2d, &mut MeshMaterial2d<BatchMaterial>), With<BatchMesh>>,
+) {
+    let untextured = untextured.read().count() > 0;
+    for (root, root_global, last) in &roots {
+        let found: Vec<Entity> = children
+            .iter_descendants(root)
+            .filter(|e| parts.contains(*e))
+            .collect();
+        let z = root_global.translation().z;
+        let same_parts = last.is_some_and(|b| b.parts == found);
+        let moved = last.is_none_or(|b| b.z.to_bits() != z.to_bits());
+        if same_parts && !moved && !untextured && !found.iter().any(|e| touched.contains(*e)) {
+            continue;
+        }
+        let from_root = root_global.affine().inverse();
+        let mut batch_parts = Vec::with_capacity(found.len());
+        for data in parts.iter_many(&found) {
+            let (entity, id, shape, global, fill, opacity, texture, visible, in_batch) = data;
+            if !in_batch {
+                commands
+                    .entity(entity)
+                    .insert(InBatch { root })
+                    .remove::<(Mesh2d, MeshMaterial2d<ShapeMaterial>)>();
+            }
+            if visible.is_some_and(|v| !v.get()) {
+                continue;
+            }
+            let tint = LinearRgba::from(Opacity::apply(opacity, fill.0)).to_f32_array();
+            batch_parts.push(BatchPart {
+                transform: from_root * global.affine(),
+                shape,
+                tint,
+                texture: texture.map(|t| t.image.clone()),
+                region: texture.map_or(Vec4::ZERO, PartTexture::region_uniform),
+                z: global.translation().z,
+                id: id.0,
+            });
+        }
+        let runs = batch(&mut batch_parts);
+        let biases = depth_biases(
+            &vec![z; runs.len()],
+            &(0..runs.len() as u64).collect::<Vec<_>>(),
+        );
+        let old = last.map_or(&[][..], |b| &b.meshes[..]);
+        let mut kept = Vec::with_capacity(runs.len());
+        for (i, (run, depth_bias)) in runs.into_iter().zip(biases).enumerate() {
+            let material = BatchMaterial {
+                texture: run.texture.clone(),
+                depth_bias,
+            };
+            let mesh = run_mesh(run);
+            if let Some(&e) = old.get(i)
+                && let Ok((mesh2d, mut material2d)) = drawn.get_mut(e)
+            {
+                if let Some(mut m) = meshes.get_mut(&mesh2d.0) {
+                    *m = mesh;
+                }
+                if materials.get(&material2d.0) != Some(&material)
+                    && let Some(mut m) = materials.get_mut(&material2d.0)
+                {
+                    *m = material;
+                }
+                if moved {
+                    // Bevy 0.19 keeps a blended mesh's sort key until its material component
+                    // changes (see `requeue_changed_depths`).
+                    material2d.set_changed();
+                }
+                kept.push(e);
+                continue;
+            }
+            let e = commands
+                .spawn((
+                    BatchMesh { run: i },
+                    Mesh2d(meshes.add(mesh)),
+                    MeshMaterial2d(materials.add(material)),
+                    Transform::IDENTITY,
+                    // The mesh moves with the pose; its bounds are not recomputed.
+                    NoFrustumCulling,
+                    ChildOf(root),
+                ))
+                .id();
+            kept.push(e);
+        }
+        for e in old.iter().skip(kept.len()) {
+            commands.entity(*e).try_despawn();
+        }
+        commands.entity(root).insert(Batches {
+            meshes: kept,
+            parts: found,
+            z,
+        });
+    }
+}
