@@ -218,7 +218,11 @@ impl Plugin for KeyframePlugin {
             )
             .add_systems(
                 PostUpdate,
-                (player::pose_players, player::write_poses)
+                (
+                    player::link_pose_slots,
+                    player::pose_players,
+                    player::write_poses,
+                )
                     .chain()
                     .in_set(KeyframeSystems::Play),
             );
