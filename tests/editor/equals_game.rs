@@ -85,7 +85,7 @@ pub(crate) fn game(doc: &SceneFile) -> App {
 }
 
 /// [`game`] with `extra` on the scene root (a clip player).
-fn game_with(doc: &SceneFile, extra: impl Bundle) -> App {
+pub(crate) fn game_with(doc: &SceneFile, extra: impl Bundle) -> App {
     let mut app = App::new();
     app.add_plugins(
         DefaultPlugins

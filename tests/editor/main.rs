@@ -5,6 +5,7 @@ mod harness;
 
 mod arrange;
 mod bake;
+mod batched;
 mod chains;
 mod clips;
 mod documents;

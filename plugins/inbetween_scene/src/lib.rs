@@ -74,6 +74,8 @@ pub mod prelude {
     };
     #[doc(hidden)]
     pub use inbetween_keyframes::player::{ClipEvent, ClipPlayer};
+    #[doc(hidden)]
+    pub use inbetween_shapes::DrawBatched;
 }
 
 /// Everything a game needs to play Inbetween documents: `inbetween_shapes::ShapesPlugin`

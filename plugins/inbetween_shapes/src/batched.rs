@@ -124,18 +124,27 @@ fn run_mesh(run: Run<Handle<Image>>) -> Mesh {
     .with_inserted_indices(Indices::U32(run.indices))
 }
 
-/// Gives back their own meshes to the parts of roots no longer batched, and removes those roots'
-/// batch meshes. Runs before [`draw_batches`].
+/// Gives back their own meshes to the parts of roots no longer batched (at once: it runs
+/// before the shapes' meshes are synced) and to parts that left their batched root (the frame
+/// after), and removes unbatched roots' batch meshes.
 pub(crate) fn release_unbatched(
     mut commands: Commands,
     batched: Query<(), With<DrawBatched>>,
     mut parts: Query<(Entity, &InBatch, &mut Shape, &mut Fill)>,
+    mut left: RemovedComponents<InBatch>,
+    mut released: Query<(&mut Shape, &mut Fill), Without<InBatch>>,
     roots: Query<(Entity, &Batches), Without<DrawBatched>>,
 ) {
     for (entity, in_batch, mut shape, mut fill) in &mut parts {
         if !batched.contains(in_batch.root) {
             commands.entity(entity).remove::<InBatch>();
             // ShapesPlugin builds the mesh and material of a changed shape and fill.
+            shape.set_changed();
+            fill.set_changed();
+        }
+    }
+    for entity in left.read() {
+        if let Ok((mut shape, mut fill)) = released.get_mut(entity) {
             shape.set_changed();
             fill.set_changed();
         }
@@ -218,6 +227,12 @@ pub(crate) fn draw_batches(
                 z: global.translation().z,
                 id: id.0,
             });
+        }
+        // A part that is no longer under the root (reparented) draws itself again.
+        for e in last.iter().filter(|_| !same_parts).flat_map(|b| &b.parts) {
+            if !found.contains(e) {
+                commands.entity(*e).try_remove::<InBatch>();
+            }
         }
         let runs = batch(&mut batch_parts);
         let biases = depth_biases(

@@ -1,0 +1,199 @@
+//! A game's batched character (`DrawBatched` on its root) draws what its parts show: at every
+//! frame of every clip the batch's vertices are the parts' world vertices in draw order, with
+//! their tints; a hidden part leaves it; unbatched, the parts draw themselves again.
+
+use std::path::Path;
+
+use bevy::mesh::VertexAttributeValues;
+use bevy::prelude::*;
+use inbetween_keyframes::player::ClipPlayer;
+use inbetween_shapes::{
+    BatchMesh, DrawBatched, Fill, InBatch, Opacity, Shape, ShapeId, ShapeMaterial,
+};
+
+use crate::equals_game::{game_with, hand_clock};
+
+/// What the parts show, laid out as the batch must lay them: per vertex, its position in the
+/// root's space and its tint, parts by (world z, id).
+fn expected(world: &mut World, root: Entity) -> Vec<([f32; 2], [f32; 4])> {
+    let from_root = world
+        .get::<GlobalTransform>(root)
+        .expect("root")
+        .affine()
+        .inverse();
+    let mut q = world.query::<(
+        &ShapeId,
+        &GlobalTransform,
+        &Shape,
+        &Fill,
+        Option<&Opacity>,
+        &InheritedVisibility,
+    )>();
+    let mut parts: Vec<_> = q
+        .iter(world)
+        .filter(|(.., visible)| visible.get())
+        .map(|(id, g, shape, fill, opacity, _)| {
+            let tint = LinearRgba::from(Opacity::apply(opacity, fill.0)).to_f32_array();
+            (
+                g.translation().z,
+                id.0,
+                from_root * g.affine(),
+                shape.clone(),
+                tint,
+            )
+        })
+        .collect();
+    parts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    parts
+        .into_iter()
+        .flat_map(|(_, _, to_root, shape, tint)| {
+            shape.triangulate().0.into_iter().map(move |p| {
+                let at = to_root.transform_point3(p.extend(0.0));
+                ([at.x, at.y], tint)
+            })
+        })
+        .collect()
+}
+
+/// The batch's vertices, runs in order.
+fn drawn(world: &mut World) -> Vec<([f32; 2], [f32; 4])> {
+    let mut q = world.query::<(&BatchMesh, &Mesh2d)>();
+    let mut runs: Vec<(usize, Handle<Mesh>)> =
+        q.iter(world).map(|(b, m)| (b.run, m.0.clone())).collect();
+    runs.sort_by_key(|r| r.0);
+    let meshes = world.resource::<Assets<Mesh>>();
+    runs.iter()
+        .flat_map(|(_, handle)| {
+            let mesh = meshes.get(handle).expect("the batch's mesh");
+            let Some(VertexAttributeValues::Float32x3(positions)) =
+                mesh.attribute(Mesh::ATTRIBUTE_POSITION)
+            else {
+                panic!("positions");
+            };
+            let Some(VertexAttributeValues::Float32x4(colors)) =
+                mesh.attribute(Mesh::ATTRIBUTE_COLOR)
+            else {
+                panic!("colours");
+            };
+            positions
+                .iter()
+                .zip(colors)
+                .map(|(p, c)| ([p[0], p[1]], *c))
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+fn assert_same(want: &[([f32; 2], [f32; 4])], got: &[([f32; 2], [f32; 4])], at: &str) {
+    assert_eq!(want.len(), got.len(), "{at}: vertex count");
+    for (i, (w, g)) in want.iter().zip(got).enumerate() {
+        let close = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-3);
+        assert!(
+            close(&w.0, &g.0) && close(&w.1, &g.1),
+            "{at}: vertex {i}: want {w:?}, drawn {g:?}"
+        );
+    }
+}
+
+#[test]
+fn a_batched_character_draws_what_its_parts_show_at_every_frame() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/cutout/pip.inb.ron");
+    let doc = inbetween_scene::read_file(&path).expect("Pip");
+    let clips: Vec<(String, u32)> = doc
+        .clip_views()
+        .iter()
+        .map(|c| (c.name.to_owned(), c.frames))
+        .collect();
+    for (name, frames) in clips {
+        let mut game = game_with(&doc, (ClipPlayer::playing(name.clone()), DrawBatched));
+        hand_clock(&mut game);
+        game.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+            std::time::Duration::from_secs_f64(1.0 / f64::from(doc.fps)),
+        ));
+        let root = {
+            let mut q = game
+                .world_mut()
+                .query_filtered::<Entity, With<DrawBatched>>();
+            q.single(game.world()).expect("one root")
+        };
+        let mut seen = Vec::new();
+        for frame in 0..frames + 3 {
+            game.update();
+            let want = expected(game.world_mut(), root);
+            if want.is_empty() {
+                continue; // the scene spawns on the first update
+            }
+            assert_same(
+                &want,
+                &drawn(game.world_mut()),
+                &format!("{name} frame {frame}"),
+            );
+            seen.push(want);
+        }
+        assert!(seen.len() >= frames as usize, "{name}: drawn every frame");
+        if name == "walk" {
+            assert!(
+                seen.windows(2).any(|w| w[0] != w[1]),
+                "the walk moves the batch"
+            );
+        }
+        // The parts draw in the batch only.
+        let world = game.world_mut();
+        let mut q = world.query_filtered::<(Has<Mesh2d>, Has<InBatch>), With<ShapeId>>();
+        assert!(q.iter(world).all(|(mesh, batched)| !mesh && batched));
+    }
+}
+
+#[test]
+fn a_hidden_part_leaves_the_batch_and_unbatched_parts_draw_again() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/cutout/pip.inb.ron");
+    let doc = inbetween_scene::read_file(&path).expect("Pip");
+    let mut game = game_with(&doc, DrawBatched);
+    hand_clock(&mut game);
+    game.update();
+    game.update();
+    let root = {
+        let mut q = game
+            .world_mut()
+            .query_filtered::<Entity, With<DrawBatched>>();
+        q.single(game.world()).expect("one root")
+    };
+    let all = drawn(game.world_mut()).len();
+    assert!(all > 0);
+    let head = {
+        let world = game.world_mut();
+        let mut q = world.query::<(Entity, &Name, &Shape)>();
+        let (e, _, shape) = q
+            .iter(world)
+            .find(|(_, n, _)| n.as_str() == "head")
+            .expect("a head");
+        (e, shape.triangulate().0.len())
+    };
+    game.world_mut()
+        .entity_mut(head.0)
+        .insert(Visibility::Hidden);
+    game.update();
+    let hidden = drawn(game.world_mut());
+    assert!(
+        hidden.len() <= all - head.1,
+        "the head and what hangs from it leave the batch: {all} -> {}",
+        hidden.len()
+    );
+    assert_same(&expected(game.world_mut(), root), &hidden, "head hidden");
+    // Unbatched: the batch goes and every part has its own mesh and material again.
+    game.world_mut().entity_mut(root).remove::<DrawBatched>();
+    game.update();
+    game.update();
+    let world = game.world_mut();
+    let mut q = world.query::<&BatchMesh>();
+    assert_eq!(q.iter(world).count(), 0, "the batch meshes are gone");
+    let mut q = world.query_filtered::<(
+        Has<Mesh2d>,
+        Has<MeshMaterial2d<ShapeMaterial>>,
+        Has<InBatch>,
+    ), With<ShapeId>>();
+    assert!(
+        q.iter(world)
+            .all(|(mesh, material, batched)| mesh && material && !batched)
+    );
+}
