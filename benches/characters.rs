@@ -204,7 +204,98 @@ fn players(characters: usize, events: bool) -> App {
     app
 }
 
+/// `characters` characters of a game with the shapes' own drawing (`ShapesPlugin`: meshes,
+/// materials, draw order) on Bevy's default plugins with no GPU (the render world's work is not
+/// in it), one clip player each walking; `batched`: every root `DrawBatched`.
+fn drawn(characters: usize, batched: bool) -> App {
+    use bevy::render::RenderPlugin;
+    use bevy::render::settings::WgpuSettings;
+    let mut app = App::new();
+    app.add_plugins(
+        DefaultPlugins
+            .set(RenderPlugin {
+                render_creation: WgpuSettings {
+                    backends: None,
+                    ..default()
+                }
+                .into(),
+                ..default()
+            })
+            .set(WindowPlugin {
+                primary_window: None,
+                exit_condition: bevy::window::ExitCondition::DontExit,
+                ..default()
+            })
+            .disable::<bevy::winit::WinitPlugin>()
+            .disable::<bevy::log::LogPlugin>(),
+    )
+    .add_plugins((
+        inbetween_shapes::ShapesPlugin,
+        KeyframePlugin,
+        inbetween_ik::IkPlugin,
+    ))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+        1.0 / 60.0,
+    )));
+    app.finish();
+    app.cleanup();
+    let doc = character();
+    let library = std::sync::Arc::new(inbetween_scene::clips::clip_library(&doc));
+    for i in 0..characters {
+        let at = Transform::from_xyz((i % 40) as f32 * 50.0, (i / 40) as f32 * 80.0, 0.0);
+        let root = app.world_mut().spawn((at, Visibility::default())).id();
+        let world = app.world_mut();
+        inbetween_scene::spawn_scene_sharing(
+            &mut world.commands(),
+            &doc,
+            Some(root),
+            Some(library.clone()),
+        )
+        .expect("spawns");
+        world.flush();
+        world.entity_mut(root).insert(ClipPlayer::playing("walk"));
+        if batched {
+            world.entity_mut(root).insert(inbetween_shapes::DrawBatched);
+        }
+    }
+    for _ in 0..3 {
+        app.update();
+    }
+    let world = app.world_mut();
+    let batches = world
+        .query::<&inbetween_shapes::BatchMesh>()
+        .iter(world)
+        .count();
+    let own = world
+        .query_filtered::<(), (With<inbetween_shapes::ShapeId>, With<Mesh2d>)>()
+        .iter(world)
+        .count();
+    if batched {
+        assert_eq!((batches, own), (characters, 0), "a batch a character");
+    } else {
+        assert_eq!((batches, own), (0, characters * 20), "a mesh a part");
+    }
+    app
+}
+
 fn bench(c: &mut Criterion) {
+    if std::env::args().any(|a| a == "drawn") {
+        let mut group = c.benchmark_group("drawn");
+        group.sample_size(20);
+        group.warm_up_time(Duration::from_secs(1));
+        group.measurement_time(Duration::from_secs(5));
+        for batched in [false, true] {
+            let mut app = drawn(1_000, batched);
+            let name = if batched {
+                "1000 walking characters, batched, one frame"
+            } else {
+                "1000 walking characters, a mesh a part, one frame"
+            };
+            group.bench_function(name, |b| b.iter(|| app.update()));
+        }
+        group.finish();
+        return;
+    }
     let mut group = c.benchmark_group("game");
     group.sample_size(20);
     group.warm_up_time(Duration::from_secs(1));

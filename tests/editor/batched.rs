@@ -180,9 +180,9 @@ fn a_hidden_part_leaves_the_batch_and_unbatched_parts_draw_again() {
         hidden.len()
     );
     assert_same(&expected(game.world_mut(), root), &hidden, "head hidden");
-    // Unbatched: the batch goes and every part has its own mesh and material again.
+    // Unbatched: in the same update the batch goes and every part has its own mesh and
+    // material again (no frame draws nothing).
     game.world_mut().entity_mut(root).remove::<DrawBatched>();
-    game.update();
     game.update();
     let world = game.world_mut();
     let mut q = world.query::<&BatchMesh>();

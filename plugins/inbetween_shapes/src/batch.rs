@@ -8,9 +8,10 @@
 //! the parts are laid in the order [`crate::order`] gives separate meshes: by world z, ties by
 //! [`crate::ShapeId`]. A flat part needs no texture and joins whichever run it falls in.
 
-use bevy::math::{Affine3A, Vec3, Vec4};
+use bevy::math::{Affine3A, Vec2, Vec3, Vec4};
 
 use crate::Shape;
+use crate::geometry::{QUAD_UVS, quad_triangles};
 
 /// The region a flat part's vertices carry: the shader draws its tint alone.
 pub const FLAT: Vec4 = Vec4::new(-1.0, 0.0, 0.0, 0.0);
@@ -68,47 +69,88 @@ impl<T> Default for Run<T> {
 /// Lays `parts` out in runs, in draw order. Parts whose geometry or transform is not finite are
 /// left out (a shape's own mesh keeps its last good mesh; a batch cannot keep one part's).
 pub fn batch<T: Clone + PartialEq>(parts: &mut [BatchPart<'_, T>]) -> Vec<Run<T>> {
+    let mut runs = Vec::new();
+    batch_into(parts, &mut runs);
+    runs
+}
+
+/// [`batch`] into `runs`, reusing their buffers (a character re-laid out every frame allocates
+/// nothing once its buffers have grown).
+pub fn batch_into<T: Clone + PartialEq>(parts: &mut [BatchPart<'_, T>], runs: &mut Vec<Run<T>>) {
     parts.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.id.cmp(&b.id)));
-    let mut runs: Vec<Run<T>> = Vec::new();
+    let mut used = 0;
     for part in parts.iter() {
         if !part.shape.is_finite() || !part.transform.is_finite() {
             continue;
         }
-        let joins = runs.last().is_some_and(|run| {
+        let joins = used > 0 && {
+            let run: &Run<T> = &runs[used - 1];
             part.texture.is_none() || run.texture.is_none() || run.texture == part.texture
-        });
-        if !joins {
-            runs.push(Run::default());
-        }
-        let Some(run) = runs.last_mut() else {
-            continue;
         };
+        if !joins {
+            if runs.len() == used {
+                runs.push(Run::default());
+            }
+            runs[used].clear();
+            used += 1;
+        }
+        let run = &mut runs[used - 1];
         if run.texture.is_none() {
             run.texture = part.texture.clone();
         }
-        let (points, indices) = part.shape.triangulate();
-        let base = run.positions.len() as u32;
         let region = if part.texture.is_some() {
             part.region
         } else {
             FLAT
         };
-        for (p, uv) in points.iter().zip(part.shape.uvs(&points)) {
-            let at = part.transform.transform_point3(Vec3::new(p.x, p.y, 0.0));
-            run.positions.push([at.x, at.y, 0.0]);
-            run.uvs.push(uv.to_array());
-            run.colors.push(part.tint);
-            run.regions.push(region.to_array());
-        }
-        run.indices.extend(indices.iter().map(|i| base + i));
+        run.add(part, region.to_array());
     }
-    runs
+    runs.truncate(used);
+}
+
+impl<T> Run<T> {
+    fn clear(&mut self) {
+        self.texture = None;
+        self.positions.clear();
+        self.uvs.clear();
+        self.colors.clear();
+        self.regions.clear();
+        self.indices.clear();
+    }
+
+    /// Appends `part`'s triangles (a quad's without allocating).
+    fn add<U>(&mut self, part: &BatchPart<'_, U>, region: [f32; 4]) {
+        let base = self.positions.len() as u32;
+        let mut vertex = |p: Vec2, uv: Vec2| {
+            let at = part.transform.transform_point3(Vec3::new(p.x, p.y, 0.0));
+            self.positions.push([at.x, at.y, 0.0]);
+            self.uvs.push(uv.to_array());
+            self.colors.push(part.tint);
+            self.regions.push(region);
+        };
+        match part.shape {
+            Shape::Quad { vertices } => {
+                for (p, uv) in vertices.iter().zip(QUAD_UVS) {
+                    vertex(*p, uv);
+                }
+                let triangles = quad_triangles(vertices);
+                self.indices.extend(triangles.iter().map(|i| base + i));
+            }
+            shape => {
+                let (points, indices) = shape.triangulate();
+                for (p, uv) in points.iter().zip(shape.uvs(&points)) {
+                    vertex(*p, uv);
+                }
+                self.indices.extend(indices.iter().map(|i| base + i));
+            }
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bevy::math::{Quat, Vec2};
+    use bevy::math::Quat;
 
     fn part(shape: &Shape, z: f32, id: u64, texture: Option<u8>) -> BatchPart<'_, u8> {
         BatchPart {
@@ -148,6 +190,29 @@ mod tests {
         );
         assert_eq!(run.regions[4], [1.0, 2.0, 3.0, 4.0]);
         assert!(run.indices[6..].iter().all(|i| (4..12).contains(i)));
+    }
+
+    #[test]
+    fn laying_out_again_into_used_runs_gives_the_same_runs() {
+        let quad = Shape::rectangle(Vec2::ONE);
+        let ellipse = Shape::Ellipse {
+            center: Vec2::ZERO,
+            radii: Vec2::new(3.0, 2.0),
+        };
+        let mut parts = vec![
+            part(&quad, 0.0, 0, Some(1)),
+            part(&ellipse, 1.0, 1, Some(2)),
+            part(&quad, 2.0, 2, Some(1)),
+        ];
+        let fresh = batch(&mut parts);
+        let mut used = batch(&mut parts.clone());
+        used.push(Run::default());
+        used[0].positions.push([9.0; 3]);
+        batch_into(&mut parts, &mut used);
+        assert_eq!(used, fresh);
+        parts.truncate(1);
+        batch_into(&mut parts, &mut used);
+        assert_eq!(used, batch(&mut parts), "fewer runs after fewer parts");
     }
 
     #[test]

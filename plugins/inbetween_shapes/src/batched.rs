@@ -13,7 +13,10 @@
 
 use bevy::asset::{AssetPath, RenderAssetUsages, embedded_path};
 use bevy::camera::visibility::NoFrustumCulling;
-use bevy::mesh::{Indices, MeshVertexAttribute, MeshVertexBufferLayoutRef, PrimitiveTopology};
+use bevy::mesh::{
+    Indices, MeshVertexAttribute, MeshVertexBufferLayoutRef, PrimitiveTopology,
+    VertexAttributeValues,
+};
 use bevy::prelude::*;
 use bevy::render::render_resource::{
     AsBindGroup, RenderPipelineDescriptor, SpecializedMeshPipelineError, VertexFormat,
@@ -21,13 +24,14 @@ use bevy::render::render_resource::{
 use bevy::shader::ShaderRef;
 use bevy::sprite_render::{AlphaMode2d, Material2d, Material2dKey, MeshMaterial2d};
 
-use crate::batch::{BatchPart, Run, batch};
+use crate::batch::{BatchPart, Run, batch_into};
 use crate::order::depth_biases;
 use crate::{Fill, Opacity, PartTexture, Shape, ShapeId, ShapeMaterial};
 
 /// On a scene's root: draw the shapes under it batched ([`crate::batched`]).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
+#[require(Batches)]
 pub struct DrawBatched;
 
 /// On a shape drawn in the batch of `root`: it has no mesh of its own.
@@ -44,7 +48,8 @@ pub struct BatchMesh {
     pub run: usize,
 }
 
-/// What a batched root drew last: its mesh entities, the parts in them, and its world z.
+/// What a batched root drew last: its mesh entities, the parts in them, its world z, and the
+/// runs laid out (kept, so that laying out again allocates nothing).
 #[derive(Component, Clone, Debug, Default)]
 pub struct Batches {
     /// The mesh entities, in draw order.
@@ -52,6 +57,11 @@ pub struct Batches {
     /// The parts drawn.
     pub parts: Vec<Entity>,
     z: f32,
+    runs: Vec<Run<Handle<Image>>>,
+    /// Laid out this frame, not yet in the meshes.
+    fresh: bool,
+    /// Its world z changed since the last upload.
+    moved: bool,
 }
 
 /// Each vertex's image region in a batch: `(x, y, width, height)` in texels, zeros for the
@@ -112,16 +122,50 @@ fn batch_shader() -> ShaderRef {
 }
 
 /// A run's mesh.
-fn run_mesh(run: Run<Handle<Image>>) -> Mesh {
+fn run_mesh(run: &Run<Handle<Image>>) -> Mesh {
     Mesh::new(
         PrimitiveTopology::TriangleList,
         RenderAssetUsages::RENDER_WORLD | RenderAssetUsages::MAIN_WORLD,
     )
-    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, run.positions)
-    .with_inserted_attribute(Mesh::ATTRIBUTE_UV_0, run.uvs)
-    .with_inserted_attribute(Mesh::ATTRIBUTE_COLOR, run.colors)
-    .with_inserted_attribute(ATTRIBUTE_REGION, run.regions)
-    .with_inserted_indices(Indices::U32(run.indices))
+    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, run.positions.clone())
+    .with_inserted_attribute(Mesh::ATTRIBUTE_UV_0, run.uvs.clone())
+    .with_inserted_attribute(Mesh::ATTRIBUTE_COLOR, run.colors.clone())
+    .with_inserted_attribute(ATTRIBUTE_REGION, run.regions.clone())
+    .with_inserted_indices(Indices::U32(run.indices.clone()))
+}
+
+/// Copies `run` into `mesh`'s own buffers (no allocation once they have grown); a mesh not
+/// laid out as [`run_mesh`] lays it out is made anew.
+fn write_run(mesh: &mut Mesh, run: &Run<Handle<Image>>) {
+    fn copy<T: Copy>(to: &mut Vec<T>, from: &[T]) {
+        to.clear();
+        to.extend_from_slice(from);
+    }
+    use VertexAttributeValues as V;
+    let mut whole = true;
+    match mesh.try_attribute_mut_option(Mesh::ATTRIBUTE_POSITION) {
+        Ok(Some(V::Float32x3(v))) => copy(v, &run.positions),
+        _ => whole = false,
+    }
+    match mesh.try_attribute_mut_option(Mesh::ATTRIBUTE_UV_0) {
+        Ok(Some(V::Float32x2(v))) => copy(v, &run.uvs),
+        _ => whole = false,
+    }
+    match mesh.try_attribute_mut_option(Mesh::ATTRIBUTE_COLOR) {
+        Ok(Some(V::Float32x4(v))) => copy(v, &run.colors),
+        _ => whole = false,
+    }
+    match mesh.try_attribute_mut_option(ATTRIBUTE_REGION) {
+        Ok(Some(V::Float32x4(v))) => copy(v, &run.regions),
+        _ => whole = false,
+    }
+    match mesh.try_indices_mut_option() {
+        Ok(Some(Indices::U32(v))) => copy(v, &run.indices),
+        _ => whole = false,
+    }
+    if !whole {
+        *mesh = run_mesh(run);
+    }
 }
 
 /// Gives back their own meshes to the parts of roots no longer batched (at once: it runs
@@ -178,87 +222,109 @@ type Touched = Or<(
     Changed<InheritedVisibility>,
 )>;
 
-/// Builds every batched root's meshes from the parts under it, after transform propagation.
-/// A root none of whose parts changed is skipped.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn draw_batches(
-    mut commands: Commands,
-    roots: Query<(Entity, &GlobalTransform, Option<&Batches>), With<DrawBatched>>,
+/// Lays out every batched root's runs from the parts under it, roots in parallel, after
+/// transform propagation. A root none of whose parts changed is skipped.
+pub(crate) fn lay_out_batches(
+    commands: ParallelCommands,
+    mut roots: Query<(Entity, &GlobalTransform, &mut Batches), With<DrawBatched>>,
     children: Query<&Children>,
     parts: Query<PartData, Without<BatchMesh>>,
     touched: Query<(), (With<ShapeId>, Touched)>,
     mut untextured: RemovedComponents<PartTexture>,
+) {
+    let untextured = untextured.read().count() > 0;
+    roots
+        .par_iter_mut()
+        .for_each(|(root, root_global, mut batches)| {
+            let found: Vec<Entity> = children
+                .iter_descendants(root)
+                .filter(|e| parts.contains(*e))
+                .collect();
+            let z = root_global.translation().z;
+            let same_parts = batches.parts == found;
+            let moved = batches.z.to_bits() != z.to_bits();
+            let changed =
+                !same_parts || moved || untextured || found.iter().any(|e| touched.contains(*e));
+            if !changed {
+                return;
+            }
+            let batches = &mut *batches;
+            if !same_parts {
+                // A part that is no longer under the root (reparented) draws itself again.
+                for e in batches.parts.iter().filter(|e| !found.contains(e)) {
+                    commands.command_scope(|mut c| {
+                        c.entity(*e).try_remove::<InBatch>();
+                    });
+                }
+            }
+            let from_root = root_global.affine().inverse();
+            let mut laid = Vec::with_capacity(found.len());
+            for data in parts.iter_many(&found) {
+                let (entity, id, shape, global, fill, opacity, texture, visible, in_batch) = data;
+                if !in_batch {
+                    commands.command_scope(|mut c| {
+                        c.entity(entity)
+                            .insert(InBatch { root })
+                            .remove::<(Mesh2d, MeshMaterial2d<ShapeMaterial>)>();
+                    });
+                }
+                if visible.is_some_and(|v| !v.get()) {
+                    continue;
+                }
+                let tint = LinearRgba::from(Opacity::apply(opacity, fill.0)).to_f32_array();
+                laid.push(BatchPart {
+                    transform: from_root * global.affine(),
+                    shape,
+                    tint,
+                    texture: texture.map(|t| t.image.clone()),
+                    region: texture.map_or(Vec4::ZERO, PartTexture::region_uniform),
+                    z: global.translation().z,
+                    id: id.0,
+                });
+            }
+            batch_into(&mut laid, &mut batches.runs);
+            batches.parts = found;
+            batches.moved |= moved;
+            batches.z = z;
+            batches.fresh = true;
+        });
+}
+
+/// Copies the runs laid out this frame into the roots' meshes (made, reused or removed as the
+/// number of runs changes) and materials.
+pub(crate) fn upload_batches(
+    mut commands: Commands,
+    mut roots: Query<(Entity, &mut Batches), With<DrawBatched>>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<BatchMaterial>>,
     mut drawn: Query<(&Mesh2d, &mut MeshMaterial2d<BatchMaterial>), With<BatchMesh>>,
 ) {
-    let untextured = untextured.read().count() > 0;
-    for (root, root_global, last) in &roots {
-        let found: Vec<Entity> = children
-            .iter_descendants(root)
-            .filter(|e| parts.contains(*e))
-            .collect();
-        let z = root_global.translation().z;
-        let same_parts = last.is_some_and(|b| b.parts == found);
-        let moved = last.is_none_or(|b| b.z.to_bits() != z.to_bits());
-        if same_parts && !moved && !untextured && !found.iter().any(|e| touched.contains(*e)) {
+    for (root, mut batches) in &mut roots {
+        if !batches.fresh {
             continue;
         }
-        let from_root = root_global.affine().inverse();
-        let mut batch_parts = Vec::with_capacity(found.len());
-        for data in parts.iter_many(&found) {
-            let (entity, id, shape, global, fill, opacity, texture, visible, in_batch) = data;
-            if !in_batch {
-                commands
-                    .entity(entity)
-                    .insert(InBatch { root })
-                    .remove::<(Mesh2d, MeshMaterial2d<ShapeMaterial>)>();
-            }
-            if visible.is_some_and(|v| !v.get()) {
-                continue;
-            }
-            let tint = LinearRgba::from(Opacity::apply(opacity, fill.0)).to_f32_array();
-            batch_parts.push(BatchPart {
-                transform: from_root * global.affine(),
-                shape,
-                tint,
-                texture: texture.map(|t| t.image.clone()),
-                region: texture.map_or(Vec4::ZERO, PartTexture::region_uniform),
-                z: global.translation().z,
-                id: id.0,
-            });
-        }
-        // A part that is no longer under the root (reparented) draws itself again.
-        for e in last.iter().filter(|_| !same_parts).flat_map(|b| &b.parts) {
-            if !found.contains(e) {
-                commands.entity(*e).try_remove::<InBatch>();
-            }
-        }
-        let runs = batch(&mut batch_parts);
-        let biases = depth_biases(
-            &vec![z; runs.len()],
-            &(0..runs.len() as u64).collect::<Vec<_>>(),
-        );
-        let old = last.map_or(&[][..], |b| &b.meshes[..]);
-        let mut kept = Vec::with_capacity(runs.len());
-        for (i, (run, depth_bias)) in runs.into_iter().zip(biases).enumerate() {
+        let batches = &mut *batches;
+        batches.fresh = false;
+        let n = batches.runs.len();
+        let biases = depth_biases(&vec![batches.z; n], &(0..n as u64).collect::<Vec<_>>());
+        let mut kept = Vec::with_capacity(n);
+        for (i, (run, depth_bias)) in batches.runs.iter().zip(biases).enumerate() {
             let material = BatchMaterial {
                 texture: run.texture.clone(),
                 depth_bias,
             };
-            let mesh = run_mesh(run);
-            if let Some(&e) = old.get(i)
+            if let Some(&e) = batches.meshes.get(i)
                 && let Ok((mesh2d, mut material2d)) = drawn.get_mut(e)
             {
                 if let Some(mut m) = meshes.get_mut(&mesh2d.0) {
-                    *m = mesh;
+                    write_run(&mut m, run);
                 }
                 if materials.get(&material2d.0) != Some(&material)
                     && let Some(mut m) = materials.get_mut(&material2d.0)
                 {
                     *m = material;
                 }
-                if moved {
+                if batches.moved {
                     // Bevy 0.19 keeps a blended mesh's sort key until its material component
                     // changes (see `requeue_changed_depths`).
                     material2d.set_changed();
@@ -269,7 +335,7 @@ pub(crate) fn draw_batches(
             let e = commands
                 .spawn((
                     BatchMesh { run: i },
-                    Mesh2d(meshes.add(mesh)),
+                    Mesh2d(meshes.add(run_mesh(run))),
                     MeshMaterial2d(materials.add(material)),
                     Transform::IDENTITY,
                     // The mesh moves with the pose; its bounds are not recomputed.
@@ -279,13 +345,10 @@ pub(crate) fn draw_batches(
                 .id();
             kept.push(e);
         }
-        for e in old.iter().skip(kept.len()) {
+        for e in batches.meshes.iter().skip(kept.len()) {
             commands.entity(*e).try_despawn();
         }
-        commands.entity(root).insert(Batches {
-            meshes: kept,
-            parts: found,
-            z,
-        });
+        batches.meshes = kept;
+        batches.moved = false;
     }
 }

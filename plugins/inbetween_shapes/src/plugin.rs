@@ -8,7 +8,9 @@ use bevy::sprite_render::{
     AlphaMode2d, ColorMaterial, Material2d, Material2dPlugin, MeshMaterial2d,
 };
 
-use crate::batched::{BatchMaterial, DrawBatched, InBatch, draw_batches, release_unbatched};
+use crate::batched::{
+    BatchMaterial, DrawBatched, InBatch, lay_out_batches, release_unbatched, upload_batches,
+};
 use crate::order::depth_biases;
 use crate::{Shape, mesh::shape_mesh};
 
@@ -229,6 +231,7 @@ impl Plugin for ShapesPlugin {
             PostUpdate,
             (
                 (
+                    release_unbatched,
                     show_part_images,
                     sync_shape_meshes,
                     sync_fill_materials,
@@ -239,7 +242,7 @@ impl Plugin for ShapesPlugin {
                 (requeue_changed_depths, order_equal_depths)
                     .chain()
                     .in_set(ShapesSystems::Order),
-                (release_unbatched, draw_batches)
+                (lay_out_batches, upload_batches)
                     .chain()
                     .in_set(ShapesSystems::Batch),
             ),
