@@ -153,6 +153,10 @@ impl UiData<'_, '_> {
     }
 }
 
+/// The longest gap between the two clicks of a double click, seconds (a triple click's
+/// three: twice that).
+pub const DOUBLE_CLICK_SECONDS: f64 = 0.5;
+
 /// Draws every panel, then hands the rest of the window to the canvas.
 pub fn editor_ui(
     mut contexts: EguiContexts,
@@ -182,6 +186,13 @@ pub fn editor_ui(
     // view, whose bounds egui would otherwise recompute every frame.
     if ctx.tessellation_options(|o| o.coarse_tessellation_culling) {
         ctx.tessellation_options_mut(|o| o.coarse_tessellation_culling = false);
+    }
+    // egui times a click by the frame it arrives in, so when frames are slow (a debug build on a
+    // software renderer: 200 ms) the two releases of a double click fall two frames, 0.4 s,
+    // apart, past egui's 0.3 s. Half a second is the desktop's usual double-click time
+    // (Windows' default).
+    if ctx.options(|o| o.input_options.max_double_click_delay) != DOUBLE_CLICK_SECONDS {
+        ctx.options_mut(|o| o.input_options.max_double_click_delay = DOUBLE_CLICK_SECONDS);
     }
     let mut root = egui::Ui::new(
         ctx.clone(),

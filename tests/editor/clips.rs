@@ -280,8 +280,6 @@ fn event_keys_are_clicked_then_copied_cut_pasted_and_deleted_like_keys() {
         ..EventKey::new(3, "step")
     };
     clip(&mut editor, ClipEdit::SetEvent(0, step.clone()));
-    // Past egui's triple-click window (0.6 s) since the first double click.
-    editor.frames(30);
     editor.move_to(at(5));
     editor.double_click();
     assert_eq!(
@@ -453,4 +451,32 @@ fn the_mix_preview_plays_into_the_other_clip_then_gives_the_pose_back_and_the_mi
     editor.frames(2);
     assert_eq!(pose(&mut editor), before, "the shown clip's pose is back");
     assert_eq!(text(&mut editor), opened, "a preview changes nothing");
+}
+
+#[test]
+fn a_double_click_over_slow_frames_is_one() {
+    // A slow frame (a debug build on a software renderer) gets each press and release a frame
+    // of its own: the two releases are two frames apart.
+    for frame_ms in [16u64, 100, 200] {
+        let mut editor = Editor::new();
+        open_two_clips(&mut editor);
+        let (x_of, row_y) = event_row(&editor);
+        editor.move_to(Vec2::new(x_of(10), row_y));
+        editor.age_clicks();
+        editor
+            .app
+            .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+                std::time::Duration::from_millis(frame_ms),
+            ));
+        editor.press(MouseButton::Left);
+        editor.release(MouseButton::Left);
+        editor.press(MouseButton::Left);
+        editor.release(MouseButton::Left);
+        editor.frames(2);
+        assert_eq!(
+            event_frames(&editor),
+            [(10, "event".to_owned())],
+            "a double click at {frame_ms} ms a frame adds an event"
+        );
+    }
 }

@@ -151,15 +151,22 @@ impl Editor {
         self.release(MouseButton::Left);
     }
 
+    /// Runs frames until earlier clicks are older than egui's triple-click window (twice the
+    /// double-click time).
+    pub fn age_clicks(&mut self) {
+        let window = 2.0 * inbetween::ui::DOUBLE_CLICK_SECONDS;
+        self.frames((window / FRAME.as_secs_f64()).ceil() as usize + 2);
+    }
+
     /// Two clicks where the cursor is, in one frame (a slow debug frame would otherwise space them
     /// further apart than a double click).
     pub fn double_click(&mut self) {
         use bevy::input::ButtonState;
         use bevy::input::mouse::MouseButtonInput;
         // egui counts clicks by its input time, the test clock's: let an earlier click (the drag's
-        // release) age past its double-click window (0.3 s), so these two make a double click and
-        // not the tail of a triple.
-        self.frames(30);
+        // release, an earlier double click) age past its triple-click window, so these two make
+        // a double click and not the tail of a triple.
+        self.age_clicks();
         for state in [
             ButtonState::Pressed,
             ButtonState::Released,
