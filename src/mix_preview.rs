@@ -83,7 +83,7 @@ pub fn stop(world: &mut World) -> bool {
             inbetween_keyframes::registry::entry(channel),
             world.get_entity_mut(shape),
         ) {
-            (entry.write)(&mut bevy::ecs::world::EntityMut::from(&mut e), &numbers);
+            (entry.write)(&mut e, &numbers);
         }
     }
     world.resource_mut::<KeyframeClock>().request_resample();

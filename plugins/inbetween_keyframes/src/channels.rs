@@ -559,7 +559,7 @@ impl ChannelTrack for TranslationTrack {
     fn current(entity: &EntityRef) -> Option<PathKey> {
         transform_of(entity).map(|t| PathKey::at(t.translation.truncate()))
     }
-    fn write(entity: &mut bevy::ecs::world::EntityMut, value: PathKey) {
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: PathKey) {
         if let Some(mut t) = entity.get_mut::<Transform>() {
             let p = value.position;
             if t.translation.x != p.x || t.translation.y != p.y {
@@ -600,7 +600,7 @@ impl ChannelTrack for RotationTrack {
     fn current(entity: &EntityRef) -> Option<f32> {
         transform_of(entity).map(|t| t.rotation.to_euler(bevy_math::EulerRot::ZYX).0)
     }
-    fn write(entity: &mut bevy::ecs::world::EntityMut, angle: f32) {
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, angle: f32) {
         if let Some(mut t) = entity.get_mut::<Transform>() {
             let q = bevy::math::Quat::from_rotation_z(angle);
             if t.rotation != q {
@@ -624,7 +624,7 @@ impl ChannelTrack for ScaleTrack {
     fn current(entity: &EntityRef) -> Option<Vec2> {
         transform_of(entity).map(|t| t.scale.truncate())
     }
-    fn write(entity: &mut bevy::ecs::world::EntityMut, s: Vec2) {
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, s: Vec2) {
         if let Some(mut t) = entity.get_mut::<Transform>()
             && t.scale.truncate() != s
         {
@@ -653,7 +653,7 @@ impl ChannelTrack for VerticesTrack {
         }
     }
     #[cfg(feature = "shapes")]
-    fn write(entity: &mut bevy::ecs::world::EntityMut, value: Self::Value) {
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: Self::Value) {
         crate::registry::write_sampled::<Self>(entity, value);
     }
     #[cfg(feature = "shapes")]
@@ -696,7 +696,7 @@ impl ChannelTrack for FillTrack {
         Some(Srgba::new(c.red, c.green, c.blue, c.alpha))
     }
     #[cfg(feature = "shapes")]
-    fn write(entity: &mut bevy::ecs::world::EntityMut, value: Self::Value) {
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: Self::Value) {
         crate::registry::write_sampled::<Self>(entity, value);
     }
     #[cfg(feature = "shapes")]

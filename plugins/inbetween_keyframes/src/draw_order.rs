@@ -45,7 +45,7 @@ impl ChannelTrack for DrawOrderTrack {
     fn current(entity: &EntityRef) -> Option<f32> {
         entity.get::<Transform>().map(|t| t.translation.z)
     }
-    fn write(entity: &mut bevy::ecs::world::EntityMut, value: Self::Value) {
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: Self::Value) {
         crate::registry::write_sampled::<Self>(entity, value);
     }
     fn install(app: &mut App) {

@@ -218,11 +218,7 @@ impl Plugin for KeyframePlugin {
             )
             .add_systems(
                 PostUpdate,
-                (
-                    player::link_pose_slots,
-                    player::pose_players,
-                    player::write_poses,
-                )
+                (player::pose_players, player::write_poses)
                     .chain()
                     .in_set(KeyframeSystems::Play),
             );

@@ -66,7 +66,7 @@ impl ChannelTrack for OpacityTrack {
         )
     }
     #[cfg(feature = "shapes")]
-    fn write(entity: &mut bevy::ecs::world::EntityMut, value: Self::Value) {
+    fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: Self::Value) {
         crate::registry::write_sampled::<Self>(entity, value);
     }
     #[cfg(feature = "shapes")]

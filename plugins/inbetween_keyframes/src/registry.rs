@@ -8,7 +8,7 @@ use std::sync::{LazyLock, RwLock};
 
 use bevy::ecs::change_detection::Tick;
 use bevy::ecs::component::Mutable;
-use bevy::ecs::world::{EntityMut, EntityRef, EntityWorldMut};
+use bevy::ecs::world::{EntityRef, EntityWorldMut};
 use bevy::prelude::*;
 use inbetween_curves::channel::{self, ChannelClash};
 use inbetween_curves::{Channel, ChannelInfo};
@@ -37,7 +37,7 @@ pub struct ChannelEntry {
     /// Registers the component's type and adds what plays it.
     pub install: fn(&mut App),
     /// Shows a value, as numbers, on an entity ([`ChannelTrack::write`]).
-    pub write: fn(&mut EntityMut, &[f32]),
+    pub write: fn(&mut EntityWorldMut, &[f32]),
 }
 
 impl ChannelEntry {
@@ -202,7 +202,7 @@ pub trait Sampled: ChannelTrack + Component<Mutability = Mutable> {
 }
 
 /// [`ChannelTrack::write`] of a [`Sampled`] channel: [`Sampled::apply`] on its target.
-pub fn write_sampled<C: Sampled>(entity: &mut EntityMut, value: C::Value) {
+pub fn write_sampled<C: Sampled>(entity: &mut EntityWorldMut, value: C::Value) {
     if let Some(mut target) = entity.get_mut::<C::Target>() {
         C::apply(value, &mut target);
     }

@@ -106,9 +106,7 @@ pub trait ChannelTrack:
         None
     }
     /// Shows `value` on `entity` as sampling does (the clip player's write, after it blends).
-    /// It changes components the entity has and adds none, so the player writes many
-    /// characters' shapes at once, in parallel.
-    fn write(_entity: &mut bevy::ecs::world::EntityMut, _value: Self::Value) {}
+    fn write(_entity: &mut bevy::ecs::world::EntityWorldMut, _value: Self::Value) {}
     /// Adds what plays this channel (its sampling system) to `app`; called once per app.
     fn install(_app: &mut App) {}
     /// Component `component` of the value this track plays at `frame` (what the canvas shows).

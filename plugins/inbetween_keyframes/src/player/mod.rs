@@ -38,6 +38,7 @@ mod pose;
 use std::collections::VecDeque;
 use std::sync::Arc;
 
+use bevy::ecs::world::EntityWorldMut;
 use bevy::prelude::*;
 use inbetween_curves::Channel;
 
@@ -660,65 +661,39 @@ fn name_what_plays(player: &mut ClipPlayer, library: &ClipLibrary) {
     }
 }
 
-/// On each shape a [`ClipPlayer`] poses: the root whose pose it shows and its slot there
-/// ([`Clips::targets`]). Set by the player when a root's clips change.
-#[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PoseSlot {
-    /// The scene root.
-    pub root: Entity,
-    /// The shape's slot in the root's [`ClipLibrary`].
-    pub slot: usize,
-}
-
-/// Tells each shape of a root whose clips changed which slot of the root's pose it shows.
-pub(crate) fn link_pose_slots(
-    mut commands: Commands,
-    roots: Query<(Entity, &Clips), Changed<Clips>>,
-) {
-    for (root, clips) in &roots {
-        for (slot, target) in clips.targets.iter().enumerate() {
-            if let Some(e) = target {
-                commands.entity(*e).try_insert(PoseSlot { root, slot });
+/// Shows every player's pose on its shapes and fires the events it crossed.
+pub(crate) fn write_poses(world: &mut World) {
+    let mut roots = world.query::<(&mut ClipPose, &Clips)>();
+    let mut poses: Vec<(Clips, Vec<f32>)> = Vec::new();
+    let mut events: Vec<ClipEvent> = Vec::new();
+    for (mut pose, clips) in roots.iter_mut(world) {
+        events.append(&mut pose.events);
+        poses.push((clips.clone(), std::mem::take(&mut pose.numbers)));
+    }
+    for (clips, pose) in poses {
+        let layout = clips.library.layout();
+        if pose.len() != layout.setup.len() {
+            continue;
+        }
+        let mut current: Option<(usize, EntityWorldMut)> = None;
+        for place in &layout.places {
+            if current.as_ref().is_none_or(|(slot, _)| *slot != place.slot) {
+                current = clips
+                    .targets
+                    .get(place.slot)
+                    .copied()
+                    .flatten()
+                    .and_then(|e| world.get_entity_mut(e).ok())
+                    .map(|e| (place.slot, e));
+            }
+            if let Some((_, e)) = &mut current {
+                (place.write)(e, &pose[place.offset..place.offset + place.len]);
             }
         }
     }
-}
-
-/// Shows every player's pose on its shapes, the shapes in parallel (a channel's write only
-/// changes components its shape has), and fires the events the players crossed.
-pub(crate) fn write_poses(
-    mut commands: Commands,
-    mut roots: Query<(&mut ClipPose, &Clips)>,
-    mut shapes: Query<EntityMut, (With<PoseSlot>, Without<ClipPose>)>,
-) {
-    for (mut pose, _) in &mut roots {
-        for event in pose.events.drain(..) {
-            commands.trigger(event);
-        }
+    for event in events {
+        world.trigger(event);
     }
-    let roots = roots.as_readonly();
-    shapes.par_iter_mut().for_each(|mut shape| {
-        let Some(&PoseSlot { root, slot }) = shape.get::<PoseSlot>() else {
-            return;
-        };
-        let Ok((pose, clips)) = roots.get(root) else {
-            return;
-        };
-        // A slot left from a document the root no longer plays writes nothing.
-        if clips.targets.get(slot).copied().flatten() != Some(shape.id()) {
-            return;
-        }
-        let layout = clips.library.layout();
-        if pose.numbers.len() != layout.setup.len() {
-            return;
-        }
-        for place in layout.places_of(slot) {
-            (place.write)(
-                &mut shape,
-                &pose.numbers[place.offset..place.offset + place.len],
-            );
-        }
-    });
 }
 
 /// Points every entry and queued clip at `library`'s clip of the same name, dropping those it

@@ -2,7 +2,7 @@
 //! laid out once per document ([`Layout`]), so blending a character's clips is a few loops over
 //! a short slice with no lookups or allocations per channel.
 
-use bevy::ecs::world::EntityMut;
+use bevy::ecs::world::EntityWorldMut;
 use inbetween_curves::{Blend, Channel};
 
 use super::{ClipLibrary, Entry, blend};
@@ -19,15 +19,13 @@ pub(super) struct Place {
     /// How two of its values mix.
     pub blend: Blend,
     /// Shows its numbers on the shape.
-    pub write: fn(&mut EntityMut, &[f32]),
+    pub write: fn(&mut EntityWorldMut, &[f32]),
 }
 
 /// The flat pose of a document: the places, the setup pose, and each clip's tracks with the
 /// place they write.
 pub(super) struct Layout {
     pub places: Vec<Place>,
-    /// Per slot, its places.
-    by_slot: Vec<Vec<usize>>,
     pub setup: Vec<f32>,
     /// Per clip: `(place, track)`.
     pub tracks: Vec<Vec<(usize, Box<dyn AnyTrack>)>>,
@@ -75,28 +73,12 @@ impl Layout {
             .iter()
             .map(|c| c.events.iter().map(|e| e.frame).collect())
             .collect();
-        let mut by_slot = vec![Vec::new(); library.shapes.len()];
-        for (i, place) in places.iter().enumerate() {
-            if let Some(of) = by_slot.get_mut(place.slot) {
-                of.push(i);
-            }
-        }
         Layout {
             places,
-            by_slot,
             setup,
             tracks,
             event_frames,
         }
-    }
-
-    /// The places of `slot`'s channels.
-    pub fn places_of(&self, slot: usize) -> impl Iterator<Item = &Place> {
-        self.by_slot
-            .get(slot)
-            .into_iter()
-            .flatten()
-            .map(|i| &self.places[*i])
     }
 
     /// The numbers of place `i` in `pose`.
