@@ -205,22 +205,30 @@ fn players(characters: usize, events: bool) -> App {
 }
 
 /// `characters` characters of a game with the shapes' own drawing (`ShapesPlugin`: meshes,
-/// materials, draw order) on Bevy's default plugins with no GPU (the render world's work is not
-/// in it), one clip player each walking; `batched`: every root `DrawBatched`.
-fn drawn(characters: usize, batched: bool) -> App {
+/// materials, draw order) on Bevy's default plugins, one clip player each walking; `batched`:
+/// every root `DrawBatched`. Without `render`, no GPU (the render world's work is not in it);
+/// with it, a renderer (Mesa's lavapipe where there is no GPU: its drawing is CPU time too)
+/// drawing every frame into a 64 x 64 image, not pipelined, so one update is the whole frame:
+/// the main world's, the render world's (extract, queue, sort, prepare) and the draw calls'.
+fn drawn(characters: usize, batched: bool, render: bool) -> App {
     use bevy::render::RenderPlugin;
     use bevy::render::settings::WgpuSettings;
     let mut app = App::new();
+    let wgpu = if render {
+        WgpuSettings::default()
+    } else {
+        WgpuSettings {
+            backends: None,
+            ..default()
+        }
+    };
     app.add_plugins(
         DefaultPlugins
             .set(RenderPlugin {
-                render_creation: WgpuSettings {
-                    backends: None,
-                    ..default()
-                }
-                .into(),
+                render_creation: wgpu.into(),
                 ..default()
             })
+            .disable::<bevy::render::pipelined_rendering::PipelinedRenderingPlugin>()
             .set(WindowPlugin {
                 primary_window: None,
                 exit_condition: bevy::window::ExitCondition::DontExit,
@@ -239,6 +247,20 @@ fn drawn(characters: usize, batched: bool) -> App {
     )));
     app.finish();
     app.cleanup();
+    if render {
+        use bevy::render::render_resource::TextureFormat;
+        let target = Image::new_target_texture(64, 64, TextureFormat::Rgba8UnormSrgb, None);
+        let handle = app.world_mut().resource_mut::<Assets<Image>>().add(target);
+        app.world_mut().spawn((
+            Camera2d,
+            bevy::camera::RenderTarget::Image(handle.into()),
+            Projection::Orthographic(OrthographicProjection {
+                scale: 40.0,
+                ..OrthographicProjection::default_2d()
+            }),
+            Transform::from_xyz(1000.0, 1000.0, 0.0),
+        ));
+    }
     let doc = character();
     let library = std::sync::Arc::new(inbetween_scene::clips::clip_library(&doc));
     for i in 0..characters {
@@ -258,7 +280,8 @@ fn drawn(characters: usize, batched: bool) -> App {
             world.entity_mut(root).insert(inbetween_shapes::DrawBatched);
         }
     }
-    for _ in 0..3 {
+    // With a renderer, until its pipelines are compiled and every frame draws.
+    for _ in 0..if render { 120 } else { 3 } {
         app.update();
     }
     let world = app.world_mut();
@@ -279,21 +302,23 @@ fn drawn(characters: usize, batched: bool) -> App {
 }
 
 fn bench(c: &mut Criterion) {
-    if std::env::args().any(|a| a == "drawn") {
-        let mut group = c.benchmark_group("drawn");
-        group.sample_size(20);
-        group.warm_up_time(Duration::from_secs(1));
-        group.measurement_time(Duration::from_secs(5));
-        for batched in [false, true] {
-            let mut app = drawn(1_000, batched);
-            let name = if batched {
-                "1000 walking characters, batched, one frame"
-            } else {
-                "1000 walking characters, a mesh a part, one frame"
-            };
-            group.bench_function(name, |b| b.iter(|| app.update()));
+    if std::env::args().any(|a| a == "drawn" || a == "rendered") {
+        for render in [false, true] {
+            let mut group = c.benchmark_group(if render { "rendered" } else { "drawn" });
+            group.sample_size(20);
+            group.warm_up_time(Duration::from_secs(1));
+            group.measurement_time(Duration::from_secs(5));
+            for batched in [false, true] {
+                let mut app = drawn(1_000, batched, render);
+                let name = if batched {
+                    "1000 walking characters, batched, one frame"
+                } else {
+                    "1000 walking characters, a mesh a part, one frame"
+                };
+                group.bench_function(name, |b| b.iter(|| app.update()));
+            }
+            group.finish();
         }
-        group.finish();
         return;
     }
     let mut group = c.benchmark_group("game");
