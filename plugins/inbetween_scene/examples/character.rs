@@ -40,8 +40,6 @@ fn setup(mut commands: Commands, assets: Res<AssetServer>) {
         Pip,
         InbetweenSceneRoot(assets.load("examples/cutout/pip.inb.ron")),
         ClipPlayer::playing("idle"),
-        // Drawn as one mesh a run of parts sharing a texture (a packaged Pip: one draw call).
-        DrawBatched,
     ));
 }
 

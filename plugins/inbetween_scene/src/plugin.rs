@@ -99,10 +99,12 @@ impl AssetLoader for InbetweenSceneLoader {
 }
 
 /// Spawns the document of its handle under this entity once it is loaded, and again whenever
-/// the asset changes (hot reload); the shapes become children of this entity.
+/// the asset changes (hot reload); the shapes become children of this entity. The root draws
+/// them batched ([`inbetween_shapes::DrawBatched`], required: a character packed into one atlas
+/// page is one draw call); remove `DrawBatched` to give every shape a mesh of its own.
 #[derive(Component, Clone, Debug, Default, Reflect)]
 #[reflect(Component, Default, Debug, Clone)]
-#[require(Transform, Visibility)]
+#[require(Transform, Visibility, inbetween_shapes::DrawBatched)]
 pub struct InbetweenSceneRoot(pub Handle<InbetweenScene>);
 
 /// What is currently spawned under an [`InbetweenSceneRoot`] (added by the plugin).

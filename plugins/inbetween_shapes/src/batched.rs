@@ -9,7 +9,9 @@
 //! `DrawBatched` gives the parts their own meshes back.
 //!
 //! Parts of one root draw in the order of separate meshes (world z, then id); the root's batch
-//! draws at the root's world z among everything else.
+//! draws at the root's world z among everything else. A game's scene roots are batched by
+//! default (`inbetween_scene::InbetweenSceneRoot` requires `DrawBatched`); the editor's canvas
+//! draws a mesh a shape, each selectable and editable.
 
 use bevy::asset::{AssetPath, RenderAssetUsages, embedded_path};
 use bevy::camera::visibility::NoFrustumCulling;

@@ -197,8 +197,18 @@ pub enum ShapesSystems {
 pub struct ShapesPlugin;
 
 impl Plugin for ShapesPlugin {
+    /// The shaders' shared module, once every plugin is built and only where there are shaders
+    /// (an app without a renderer has no `Shader` assets, and needs none).
+    fn finish(&self, app: &mut App) {
+        if app
+            .world()
+            .contains_resource::<Assets<bevy::shader::Shader>>()
+        {
+            bevy::shader::load_shader_library!(app, "filter.wgsl");
+        }
+    }
+
     fn build(&self, app: &mut App) {
-        bevy::shader::load_shader_library!(app, "filter.wgsl");
         embedded_asset!(app, "shape_material.wgsl");
         embedded_asset!(app, "batch.wgsl");
         app.add_plugins((
