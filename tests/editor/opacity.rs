@@ -96,7 +96,9 @@ fn opacity_reads_writes_and_refuses_nan_with_its_line_and_column() {
     assert!(message.contains("must be in 0..=1"), "{message}");
 }
 
-/// The opacity a shape shows at `frame` in `app`, and the alpha of its material.
+/// The opacity a shape shows at `frame` in `app`, and the alpha it is drawn with: its
+/// material's (the editor's canvas, a mesh a shape), or its vertices' in its root's batch (a
+/// game's scene root draws batched; the card is the batch's one part).
 fn shown(app: &mut App, frame: u32) -> (f32, f32) {
     {
         let mut clock = app.world_mut().resource_mut::<KeyframeClock>();
@@ -106,17 +108,36 @@ fn shown(app: &mut App, frame: u32) -> (f32, f32) {
     }
     app.update();
     let world = app.world_mut();
-    let mut q = world.query::<(&ShapeId, &Opacity, &MeshMaterial2d<ShapeMaterial>)>();
-    let (opacity, handle) = q
+    let mut q = world.query::<(&ShapeId, &Opacity, Option<&MeshMaterial2d<ShapeMaterial>>)>();
+    let (opacity, material) = q
         .iter(world)
         .find(|(id, ..)| id.0 == 1)
-        .map(|(_, o, m)| (o.0, m.0.clone()))
-        .expect("the card has an opacity and a material");
-    let alpha = world
-        .resource::<Assets<ShapeMaterial>>()
-        .get(&handle)
-        .map(|m| m.color.alpha)
-        .expect("its material");
+        .map(|(_, o, m)| (o.0, m.map(|m| m.0.clone())))
+        .expect("the card has an opacity");
+    let alpha = match material {
+        Some(handle) => world
+            .resource::<Assets<ShapeMaterial>>()
+            .get(&handle)
+            .map(|m| m.color.alpha)
+            .expect("its material"),
+        None => {
+            let mut batches = world.query::<(&inbetween_shapes::BatchMesh, &Mesh2d)>();
+            let (_, mesh) = batches
+                .single(world)
+                .expect("drawn batched when it has no material of its own");
+            let mesh = world.resource::<Assets<Mesh>>().get(&mesh.0).expect("mesh");
+            let Some(bevy::mesh::VertexAttributeValues::Float32x4(colors)) =
+                mesh.attribute(Mesh::ATTRIBUTE_COLOR)
+            else {
+                panic!("the batch's colours");
+            };
+            assert!(
+                colors.windows(2).all(|w| w[0] == w[1]),
+                "one part, one tint"
+            );
+            colors[0][3]
+        }
+    };
     (opacity, alpha)
 }
 
