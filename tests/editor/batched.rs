@@ -150,7 +150,28 @@ fn a_hidden_part_leaves_the_batch_and_unbatched_parts_draw_again() {
     let doc = inbetween_scene::read_file(&path).expect("Pip");
     let mut game = game_with(&doc, DrawBatched);
     hand_clock(&mut game);
+    game.world_mut()
+        .query_filtered::<&mut Transform, With<DrawBatched>>()
+        .single_mut(game.world_mut())
+        .expect("one root")
+        .translation = Vec3::new(30.0, -20.0, 2.0);
     game.update();
+    // The update that spawned the scene drew it: its batch is visible and placed at once (it
+    // came after this update's propagation).
+    {
+        let world = game.world_mut();
+        let root_global = *world
+            .query_filtered::<&GlobalTransform, With<DrawBatched>>()
+            .single(world)
+            .expect("one root");
+        let mut q = world.query::<(&BatchMesh, &InheritedVisibility, &GlobalTransform)>();
+        let batches: Vec<_> = q.iter(world).collect();
+        assert!(!batches.is_empty(), "a batch on the first update");
+        for (_, visible, global) in batches {
+            assert!(visible.get(), "visible on its first frame");
+            assert_eq!(*global, root_global, "at the root on its first frame");
+        }
+    }
     game.update();
     let root = {
         let mut q = game
@@ -196,4 +217,104 @@ fn a_hidden_part_leaves_the_batch_and_unbatched_parts_draw_again() {
         q.iter(world)
             .all(|(mesh, material, batched)| mesh && material && !batched)
     );
+}
+
+#[test]
+fn a_part_added_later_joins_the_batch_and_one_moved_out_draws_itself() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/cutout/pip.inb.ron");
+    let doc = inbetween_scene::read_file(&path).expect("Pip");
+    let mut game = game_with(&doc, DrawBatched);
+    hand_clock(&mut game);
+    game.update();
+    game.update();
+    let root = {
+        let mut q = game
+            .world_mut()
+            .query_filtered::<Entity, With<DrawBatched>>();
+        q.single(game.world()).expect("one root")
+    };
+    let before = drawn(game.world_mut()).len();
+    // A patch on the torso, spawned while the batch stands.
+    let torso = {
+        let world = game.world_mut();
+        let mut q = world.query::<(Entity, &Name)>();
+        q.iter(world)
+            .find(|(_, n)| n.as_str() == "torso")
+            .map(|(e, _)| e)
+            .expect("a torso")
+    };
+    let patch = game
+        .world_mut()
+        .spawn((
+            ShapeId(999),
+            Shape::rectangle(Vec2::new(10.0, 10.0)),
+            Fill(Color::srgb(1.0, 0.0, 0.0)),
+            Transform::from_xyz(0.0, 0.0, 5.0),
+            ChildOf(torso),
+        ))
+        .id();
+    game.update();
+    let with_patch = drawn(game.world_mut());
+    assert_eq!(
+        with_patch.len(),
+        before + 4,
+        "the patch's four vertices join"
+    );
+    assert_same(
+        &expected(game.world_mut(), root),
+        &with_patch,
+        "patch added",
+    );
+    assert!(game.world().get::<InBatch>(patch).is_some());
+    // Moved out from under the root: it leaves the batch and draws itself.
+    let elsewhere = game
+        .world_mut()
+        .spawn((Transform::default(), Visibility::default()))
+        .id();
+    game.world_mut()
+        .entity_mut(patch)
+        .insert(ChildOf(elsewhere));
+    game.update();
+    game.update();
+    assert_eq!(
+        drawn(game.world_mut()).len(),
+        before,
+        "the batch is Pip again"
+    );
+    let world = game.world();
+    assert!(world.get::<InBatch>(patch).is_none());
+    assert!(
+        world.get::<Mesh2d>(patch).is_some(),
+        "the patch has its own mesh"
+    );
+    assert!(world.get::<MeshMaterial2d<ShapeMaterial>>(patch).is_some());
+    // A batched root under a part (a prop in the hand) draws its own shapes; the character's
+    // batch leaves them out.
+    let prop = game
+        .world_mut()
+        .spawn((Transform::default(), DrawBatched, ChildOf(torso)))
+        .id();
+    game.world_mut().spawn((
+        ShapeId(1000),
+        Shape::rectangle(Vec2::new(4.0, 4.0)),
+        Fill(Color::WHITE),
+        Transform::default(),
+        ChildOf(prop),
+    ));
+    game.update();
+    game.update();
+    assert_eq!(
+        drawn(game.world_mut()).len() - before,
+        4,
+        "Pip's batch and the prop's"
+    );
+    let world = game.world_mut();
+    let mut q = world.query::<(&BatchMesh, &ChildOf)>();
+    let owners: Vec<Entity> = q.iter(world).map(|(_, c)| c.parent()).collect();
+    assert_eq!(owners.len(), 2);
+    assert!(owners.contains(&root) && owners.contains(&prop));
+    let pip = world
+        .get::<inbetween_shapes::Batches>(root)
+        .expect("Pip's batches");
+    assert_eq!(pip.parts.len(), doc.shapes.len(), "the prop is not Pip's");
 }

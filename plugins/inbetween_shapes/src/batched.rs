@@ -216,6 +216,7 @@ type PartData<'a> = (
 );
 
 type Touched = Or<(
+    Changed<ShapeId>,
     Changed<GlobalTransform>,
     Changed<Shape>,
     Changed<Fill>,
@@ -224,29 +225,64 @@ type Touched = Or<(
     Changed<InheritedVisibility>,
 )>;
 
+/// The shapes under `root`, depth first, not into another batched root's (a prop's scene
+/// under a character's hand draws in its own batch).
+fn parts_under(
+    root: Entity,
+    children: &Query<&Children>,
+    nested: &Query<(), With<DrawBatched>>,
+    parts: &Query<PartData, Without<BatchMesh>>,
+) -> Vec<Entity> {
+    let mut found = Vec::new();
+    let mut stack: Vec<Entity> = children.get(root).map_or(Vec::new(), |c| c.to_vec());
+    while let Some(e) = stack.pop() {
+        if nested.contains(e) {
+            continue;
+        }
+        if parts.contains(e) {
+            found.push(e);
+        }
+        if let Ok(c) = children.get(e) {
+            stack.extend(c.iter());
+        }
+    }
+    found
+}
+
 /// Lays out every batched root's runs from the parts under it, roots in parallel, after
 /// transform propagation. A root none of whose parts changed is skipped.
 pub(crate) fn lay_out_batches(
     commands: ParallelCommands,
     mut roots: Query<(Entity, &GlobalTransform, &mut Batches), With<DrawBatched>>,
-    children: Query<&Children>,
+    (children, nested): (Query<&Children>, Query<(), With<DrawBatched>>),
     parts: Query<PartData, Without<BatchMesh>>,
     touched: Query<(), (With<ShapeId>, Touched)>,
-    mut untextured: RemovedComponents<PartTexture>,
+    regrouped: Query<(), Or<(Changed<ChildOf>, Added<ShapeId>, Added<Shape>, Added<Fill>)>>,
+    (mut untextured, mut unfaded, mut unparented, mut gone): (
+        RemovedComponents<PartTexture>,
+        RemovedComponents<Opacity>,
+        RemovedComponents<ChildOf>,
+        RemovedComponents<ShapeId>,
+    ),
 ) {
-    let untextured = untextured.read().count() > 0;
+    // A removal is not a change: any re-lays out every root (rare: a track or texture taken off).
+    let removed = untextured.read().count() > 0 || unfaded.read().count() > 0;
+    // A root's parts are found again only when something came, went or moved in a hierarchy.
+    let regrouped =
+        !regrouped.is_empty() || unparented.read().count() > 0 || gone.read().count() > 0;
     roots
         .par_iter_mut()
         .for_each(|(root, root_global, mut batches)| {
-            let found: Vec<Entity> = children
-                .iter_descendants(root)
-                .filter(|e| parts.contains(*e))
-                .collect();
+            let found = if regrouped || batches.parts.is_empty() {
+                parts_under(root, &children, &nested, &parts)
+            } else {
+                batches.parts.clone()
+            };
             let z = root_global.translation().z;
             let same_parts = batches.parts == found;
             let moved = batches.z.to_bits() != z.to_bits();
             let changed =
-                !same_parts || moved || untextured || found.iter().any(|e| touched.contains(*e));
+                !same_parts || moved || removed || found.iter().any(|e| touched.contains(*e));
             if !changed {
                 return;
             }
@@ -296,15 +332,26 @@ pub(crate) fn lay_out_batches(
 /// number of runs changes) and materials.
 pub(crate) fn upload_batches(
     mut commands: Commands,
-    mut roots: Query<(Entity, &mut Batches), With<DrawBatched>>,
+    mut roots: Query<
+        (
+            Entity,
+            &mut Batches,
+            &GlobalTransform,
+            Option<&InheritedVisibility>,
+        ),
+        With<DrawBatched>,
+    >,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<BatchMaterial>>,
     mut drawn: Query<(&Mesh2d, &mut MeshMaterial2d<BatchMaterial>), With<BatchMesh>>,
 ) {
-    for (root, mut batches) in &mut roots {
+    for (root, mut batches, root_global, root_visible) in &mut roots {
         if !batches.fresh {
             continue;
         }
+        let root_visible = root_visible
+            .copied()
+            .unwrap_or(InheritedVisibility::VISIBLE);
         let batches = &mut *batches;
         batches.fresh = false;
         let n = batches.runs.len();
@@ -334,12 +381,15 @@ pub(crate) fn upload_batches(
                 kept.push(e);
                 continue;
             }
+            // Visible and placed from its first frame: propagation ran before it came.
             let e = commands
                 .spawn((
                     BatchMesh { run: i },
                     Mesh2d(meshes.add(run_mesh(run))),
                     MeshMaterial2d(materials.add(material)),
                     Transform::IDENTITY,
+                    *root_global,
+                    root_visible,
                     // The mesh moves with the pose; its bounds are not recomputed.
                     NoFrustumCulling,
                     ChildOf(root),

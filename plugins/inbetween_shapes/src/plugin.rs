@@ -231,10 +231,13 @@ impl Plugin for ShapesPlugin {
                 ShapesSystems::Order
                     .after(ShapesSystems::Sync)
                     .after(bevy::transform::TransformSystems::Propagate),
+                // After the parts' world transforms and visibility, before the views' culling, so
+                // a batch mesh made this frame is seen this frame.
                 ShapesSystems::Batch
                     .after(ShapesSystems::Sync)
                     .after(bevy::transform::TransformSystems::Propagate)
-                    .after(bevy::camera::visibility::VisibilitySystems::VisibilityPropagate),
+                    .after(bevy::camera::visibility::VisibilitySystems::VisibilityPropagate)
+                    .before(bevy::camera::visibility::VisibilitySystems::CheckVisibility),
             ),
         )
         .add_systems(
