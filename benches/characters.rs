@@ -302,8 +302,14 @@ fn drawn(characters: usize, batched: bool, render: bool) -> App {
 }
 
 fn bench(c: &mut Criterion) {
-    if std::env::args().any(|a| a == "drawn" || a == "rendered") {
-        for render in [false, true] {
+    // Only when asked (`-- drawn`, `-- rendered`): each sets up a whole game, the second a
+    // renderer whose first frames compile its pipelines.
+    let asked = |group: &str| std::env::args().any(|a| a == group);
+    if asked("drawn") || asked("rendered") {
+        for render in [false, true]
+            .into_iter()
+            .filter(|r| asked(["drawn", "rendered"][*r as usize]))
+        {
             let mut group = c.benchmark_group(if render { "rendered" } else { "drawn" });
             group.sample_size(20);
             group.warm_up_time(Duration::from_secs(1));
