@@ -84,6 +84,19 @@ fn drawn(world: &mut World) -> Vec<([f32; 2], [f32; 4])> {
         .collect()
 }
 
+/// The bundled cut-out character.
+fn pip() -> inbetween_scene::SceneFile {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/cutout/pip.inb.ron");
+    inbetween_scene::read_file(&path).expect("Pip")
+}
+
+/// The game's one batched root.
+fn batched_root(game: &mut App) -> Entity {
+    let world = game.world_mut();
+    let mut q = world.query_filtered::<Entity, With<DrawBatched>>();
+    q.single(world).expect("one root")
+}
+
 fn assert_same(want: &[([f32; 2], [f32; 4])], got: &[([f32; 2], [f32; 4])], at: &str) {
     assert_eq!(want.len(), got.len(), "{at}: vertex count");
     for (i, (w, g)) in want.iter().zip(got).enumerate() {
@@ -97,8 +110,7 @@ fn assert_same(want: &[([f32; 2], [f32; 4])], got: &[([f32; 2], [f32; 4])], at: 
 
 #[test]
 fn a_batched_character_draws_what_its_parts_show_at_every_frame() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/cutout/pip.inb.ron");
-    let doc = inbetween_scene::read_file(&path).expect("Pip");
+    let doc = pip();
     let clips: Vec<(String, u32)> = doc
         .clip_views()
         .iter()
@@ -146,8 +158,7 @@ fn a_batched_character_draws_what_its_parts_show_at_every_frame() {
 
 #[test]
 fn a_hidden_part_leaves_the_batch_and_unbatched_parts_draw_again() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/cutout/pip.inb.ron");
-    let doc = inbetween_scene::read_file(&path).expect("Pip");
+    let doc = pip();
     let mut game = game_with(&doc, DrawBatched);
     hand_clock(&mut game);
     game.world_mut()
@@ -173,12 +184,7 @@ fn a_hidden_part_leaves_the_batch_and_unbatched_parts_draw_again() {
         }
     }
     game.update();
-    let root = {
-        let mut q = game
-            .world_mut()
-            .query_filtered::<Entity, With<DrawBatched>>();
-        q.single(game.world()).expect("one root")
-    };
+    let root = batched_root(&mut game);
     let all = drawn(game.world_mut()).len();
     assert!(all > 0);
     let head = {
@@ -221,18 +227,12 @@ fn a_hidden_part_leaves_the_batch_and_unbatched_parts_draw_again() {
 
 #[test]
 fn a_part_added_later_joins_the_batch_and_one_moved_out_draws_itself() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/cutout/pip.inb.ron");
-    let doc = inbetween_scene::read_file(&path).expect("Pip");
+    let doc = pip();
     let mut game = game_with(&doc, DrawBatched);
     hand_clock(&mut game);
     game.update();
     game.update();
-    let root = {
-        let mut q = game
-            .world_mut()
-            .query_filtered::<Entity, With<DrawBatched>>();
-        q.single(game.world()).expect("one root")
-    };
+    let root = batched_root(&mut game);
     let before = drawn(game.world_mut()).len();
     // A patch on the torso, spawned while the batch stands.
     let torso = {
