@@ -187,10 +187,10 @@ pub fn editor_ui(
     if ctx.tessellation_options(|o| o.coarse_tessellation_culling) {
         ctx.tessellation_options_mut(|o| o.coarse_tessellation_culling = false);
     }
-    // egui times a click by the frame it arrives in, so when frames are slow (a debug build on a
-    // software renderer: 200 ms) the two releases of a double click fall two frames, 0.4 s,
-    // apart, past egui's 0.3 s. Half a second is the desktop's usual double-click time
-    // (Windows' default).
+    // egui times a click by the real time of the frame it arrives in, so when frames are slow (a
+    // debug build on a software renderer: 200 ms) the two releases of a double click fall two
+    // frames, 0.4 s, apart, past egui's 0.3 s. Half a second, the desktop's usual double-click
+    // time (Windows' default), takes frames up to 250 ms; slower ones still split it.
     if ctx.options(|o| o.input_options.max_double_click_delay) != DOUBLE_CLICK_SECONDS {
         ctx.options_mut(|o| o.input_options.max_double_click_delay = DOUBLE_CLICK_SECONDS);
     }
