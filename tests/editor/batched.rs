@@ -318,3 +318,52 @@ fn a_part_added_later_joins_the_batch_and_one_moved_out_draws_itself() {
         .expect("Pip's batches");
     assert_eq!(pip.parts.len(), doc.shapes.len(), "the prop is not Pip's");
 }
+
+#[test]
+fn a_part_whose_image_is_not_there_yet_draws_nothing_and_holds_back_no_other() {
+    let doc = pip();
+    let mut game = game_with(&doc, DrawBatched);
+    hand_clock(&mut game);
+    game.update();
+    game.update();
+    let all = drawn(game.world_mut()).len();
+    let (head, corners) = {
+        let world = game.world_mut();
+        let mut q = world.query::<(Entity, &Name, &Shape)>();
+        let (e, _, shape) = q
+            .iter(world)
+            .find(|(_, n, _)| n.as_str() == "head")
+            .expect("a head");
+        (e, shape.triangulate().0.len())
+    };
+    // The head's image is still loading: its handle names nothing yet.
+    let handle = game.world().resource::<Assets<Image>>().reserve_handle();
+    game.world_mut()
+        .entity_mut(head)
+        .insert(inbetween_shapes::PartTexture::whole(handle.clone()));
+    game.update();
+    assert_eq!(
+        drawn(game.world_mut()).len(),
+        all - corners,
+        "the head waits; every other part draws"
+    );
+    // It arrives: the head draws, in a run of its texture.
+    game.world_mut()
+        .resource_mut::<Assets<Image>>()
+        .insert(handle.id(), Image::default())
+        .expect("inserted");
+    game.update();
+    assert_eq!(drawn(game.world_mut()).len(), all);
+    let world = game.world_mut();
+    let mut q = world.query::<&MeshMaterial2d<inbetween_shapes::BatchMaterial>>();
+    let textures: Vec<_> = q
+        .iter(world)
+        .filter_map(|m| {
+            world
+                .resource::<Assets<inbetween_shapes::BatchMaterial>>()
+                .get(&m.0)
+                .and_then(|m| m.texture.clone())
+        })
+        .collect();
+    assert!(textures.contains(&handle), "a run shows the head's image");
+}

@@ -15,6 +15,7 @@
 
 use bevy::asset::{AssetPath, RenderAssetUsages, embedded_path};
 use bevy::camera::visibility::NoFrustumCulling;
+use bevy::ecs::message::MessageCursor;
 use bevy::mesh::{
     Indices, MeshVertexAttribute, MeshVertexBufferLayoutRef, PrimitiveTopology,
     VertexAttributeValues,
@@ -264,9 +265,16 @@ pub(crate) fn lay_out_batches(
         RemovedComponents<ChildOf>,
         RemovedComponents<ShapeId>,
     ),
+    (images, image_events, mut cursor): (
+        Option<Res<Assets<Image>>>,
+        Option<Res<Messages<AssetEvent<Image>>>>,
+        Local<MessageCursor<AssetEvent<Image>>>,
+    ),
 ) {
-    // A removal is not a change: any re-lays out every root (rare: a track or texture taken off).
-    let removed = untextured.read().count() > 0 || unfaded.read().count() > 0;
+    // A removal is not a change, nor an image that arrived: any re-lays out every root (rare: a
+    // track or texture taken off, images loading). (An app without images has none to wait for.)
+    let arrived = image_events.is_some_and(|m| cursor.read(&m).count() > 0);
+    let removed = untextured.read().count() > 0 || unfaded.read().count() > 0 || arrived;
     // A root's parts are found again only when something came, went or moved in a hierarchy.
     let regrouped =
         !regrouped.is_empty() || unparented.read().count() > 0 || gone.read().count() > 0;
@@ -307,6 +315,11 @@ pub(crate) fn lay_out_batches(
                     });
                 }
                 if visible.is_some_and(|v| !v.get()) {
+                    continue;
+                }
+                // A part whose image is not there yet (loading, or failed) draws nothing, as
+                // its own mesh would; it must not hold back the flat parts of its run.
+                if texture.is_some_and(|t| !images.as_ref().is_some_and(|i| i.contains(&t.image))) {
                     continue;
                 }
                 let tint = LinearRgba::from(Opacity::apply(opacity, fill.0)).to_f32_array();
