@@ -367,3 +367,36 @@ fn a_part_whose_image_is_not_there_yet_draws_nothing_and_holds_back_no_other() {
         .collect();
     assert!(textures.contains(&handle), "a run shows the head's image");
 }
+
+#[test]
+fn a_batch_is_seen_by_the_cameras_that_see_its_root() {
+    use bevy::camera::visibility::RenderLayers;
+    let doc = pip();
+    let mut game = game_with(&doc, (DrawBatched, RenderLayers::layer(1)));
+    hand_clock(&mut game);
+    game.update();
+    let layers = |game: &mut App| -> Vec<Option<RenderLayers>> {
+        let world = game.world_mut();
+        let mut q = world.query_filtered::<Option<&RenderLayers>, With<BatchMesh>>();
+        q.iter(world).map(|l| l.cloned()).collect()
+    };
+    let first = layers(&mut game);
+    assert!(!first.is_empty());
+    assert!(
+        first.iter().all(|l| *l == Some(RenderLayers::layer(1))),
+        "on its first update: {first:?}"
+    );
+    let root = batched_root(&mut game);
+    game.world_mut()
+        .entity_mut(root)
+        .insert(RenderLayers::layer(2));
+    game.update();
+    assert!(
+        layers(&mut game)
+            .iter()
+            .all(|l| *l == Some(RenderLayers::layer(2)))
+    );
+    game.world_mut().entity_mut(root).remove::<RenderLayers>();
+    game.update();
+    assert!(layers(&mut game).iter().all(Option::is_none));
+}

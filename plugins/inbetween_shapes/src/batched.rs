@@ -14,7 +14,7 @@
 //! draws a mesh a shape, each selectable and editable.
 
 use bevy::asset::{AssetPath, RenderAssetUsages, embedded_path};
-use bevy::camera::visibility::NoFrustumCulling;
+use bevy::camera::visibility::{NoFrustumCulling, RenderLayers};
 use bevy::ecs::message::MessageCursor;
 use bevy::mesh::{
     Indices, MeshVertexAttribute, MeshVertexBufferLayoutRef, PrimitiveTopology,
@@ -415,5 +415,38 @@ pub(crate) fn upload_batches(
         }
         batches.meshes = kept;
         batches.moved = false;
+    }
+}
+
+/// A batch mesh is seen by the cameras that see its root: it takes the root's `RenderLayers`
+/// (none: the default layer), when it is made and whenever the root's change.
+pub(crate) fn share_render_layers(
+    mut commands: Commands,
+    roots: Query<(Option<&RenderLayers>, &Batches), With<DrawBatched>>,
+    relayered: Query<Entity, (With<DrawBatched>, Changed<RenderLayers>)>,
+    mut unlayered: RemovedComponents<RenderLayers>,
+    made: Query<&ChildOf, Added<BatchMesh>>,
+) {
+    let mut touched: Vec<Entity> = relayered
+        .iter()
+        .chain(unlayered.read())
+        .chain(made.iter().map(ChildOf::parent))
+        .collect();
+    touched.sort_unstable();
+    touched.dedup();
+    for root in touched {
+        let Ok((layers, batches)) = roots.get(root) else {
+            continue;
+        };
+        for e in &batches.meshes {
+            match layers {
+                Some(layers) => {
+                    commands.entity(*e).try_insert(layers.clone());
+                }
+                None => {
+                    commands.entity(*e).try_remove::<RenderLayers>();
+                }
+            }
+        }
     }
 }

@@ -9,7 +9,8 @@ use bevy::sprite_render::{
 };
 
 use crate::batched::{
-    BatchMaterial, DrawBatched, InBatch, lay_out_batches, release_unbatched, upload_batches,
+    BatchMaterial, DrawBatched, InBatch, lay_out_batches, release_unbatched, share_render_layers,
+    upload_batches,
 };
 use crate::order::depth_biases;
 use crate::{Shape, mesh::shape_mesh};
@@ -255,7 +256,7 @@ impl Plugin for ShapesPlugin {
                 (requeue_changed_depths, order_equal_depths)
                     .chain()
                     .in_set(ShapesSystems::Order),
-                (lay_out_batches, upload_batches)
+                (lay_out_batches, upload_batches, share_render_layers)
                     .chain()
                     .in_set(ShapesSystems::Batch),
             ),
