@@ -6,6 +6,8 @@
 //! [`ShapeMaterial`] whenever the shape or its fill changes; nothing else touches those meshes, so
 //! the editor, keyframe playback and a game all animate shapes by writing these two components.
 //! Shapes draw back to front by world z, and at equal z by [`ShapeId`] ([`order`]).
+//! A root marked [`DrawBatched`] draws the shapes under it as one mesh a run of parts that share
+//! a texture instead ([`batched`]: a character packed into one atlas page is one draw call).
 //!
 //! ```no_run
 //! use bevy::prelude::*;
