@@ -274,7 +274,7 @@ fn a_part_added_later_joins_the_batch_and_one_moved_out_draws_itself() {
     game.world_mut()
         .entity_mut(patch)
         .insert(ChildOf(elsewhere));
-    game.update();
+    // In the same update (no frame without it).
     game.update();
     assert_eq!(
         drawn(game.world_mut()).len(),

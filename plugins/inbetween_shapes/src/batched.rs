@@ -171,19 +171,28 @@ fn write_run(mesh: &mut Mesh, run: &Run<Handle<Image>>) {
     }
 }
 
-/// Gives back their own meshes to the parts of roots no longer batched (at once: it runs
-/// before the shapes' meshes are synced) and to parts that left their batched root (the frame
-/// after), and removes unbatched roots' batch meshes.
+/// Gives back their own meshes to the parts of roots no longer batched and to parts no longer
+/// under their batched root (at once: it runs before the shapes' meshes are synced), and
+/// removes unbatched roots' batch meshes.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn release_unbatched(
     mut commands: Commands,
     batched: Query<(), With<DrawBatched>>,
     mut parts: Query<(Entity, &InBatch, &mut Shape, &mut Fill)>,
+    (parents, moved, mut unparented): (
+        Query<&ChildOf>,
+        Query<(), Changed<ChildOf>>,
+        RemovedComponents<ChildOf>,
+    ),
     mut left: RemovedComponents<InBatch>,
     mut released: Query<(&mut Shape, &mut Fill), Without<InBatch>>,
     roots: Query<(Entity, &Batches), Without<DrawBatched>>,
 ) {
+    // Ancestry is looked at only in an update where some hierarchy changed.
+    let regrouped = !moved.is_empty() || unparented.read().count() > 0;
     for (entity, in_batch, mut shape, mut fill) in &mut parts {
-        if !batched.contains(in_batch.root) {
+        let moved_out = || !parents.iter_ancestors(entity).any(|a| a == in_batch.root);
+        if !batched.contains(in_batch.root) || (regrouped && moved_out()) {
             commands.entity(entity).remove::<InBatch>();
             // ShapesPlugin builds the mesh and material of a changed shape and fill.
             shape.set_changed();
