@@ -117,6 +117,26 @@ fn game(characters: usize) -> App {
     app
 }
 
+/// A root at `at` with `doc` spawned under it (its clips from the shared `library`), walking.
+fn walker(
+    world: &mut World,
+    doc: &SceneFile,
+    library: &std::sync::Arc<inbetween_keyframes::player::ClipLibrary>,
+    at: Transform,
+) -> Entity {
+    let root = world.spawn((at, Visibility::default())).id();
+    inbetween_scene::spawn_scene_sharing(
+        &mut world.commands(),
+        doc,
+        Some(root),
+        Some(library.clone()),
+    )
+    .expect("spawns");
+    world.flush();
+    world.entity_mut(root).insert(ClipPlayer::playing("walk"));
+    root
+}
+
 /// Counts the clip events observers receive.
 #[derive(Resource, Default)]
 struct Fired(u64);
@@ -167,17 +187,7 @@ fn players(characters: usize, events: bool) -> App {
     // One library of clips for every character, as a game's scene asset shares it.
     let library = std::sync::Arc::new(inbetween_scene::clips::clip_library(&doc));
     for _ in 0..characters {
-        let root = app.world_mut().spawn(Transform::default()).id();
-        let world = app.world_mut();
-        inbetween_scene::spawn_scene_sharing(
-            &mut world.commands(),
-            &doc,
-            Some(root),
-            Some(library.clone()),
-        )
-        .expect("spawns");
-        world.flush();
-        world.entity_mut(root).insert(ClipPlayer::playing("walk"));
+        walker(app.world_mut(), &doc, &library, Transform::default());
     }
     // The players play: poses change, and the mixes and events happen.
     let pose = |app: &mut App| {
@@ -265,19 +275,11 @@ fn drawn(characters: usize, batched: bool, render: bool) -> App {
     let library = std::sync::Arc::new(inbetween_scene::clips::clip_library(&doc));
     for i in 0..characters {
         let at = Transform::from_xyz((i % 40) as f32 * 50.0, (i / 40) as f32 * 80.0, 0.0);
-        let root = app.world_mut().spawn((at, Visibility::default())).id();
-        let world = app.world_mut();
-        inbetween_scene::spawn_scene_sharing(
-            &mut world.commands(),
-            &doc,
-            Some(root),
-            Some(library.clone()),
-        )
-        .expect("spawns");
-        world.flush();
-        world.entity_mut(root).insert(ClipPlayer::playing("walk"));
+        let root = walker(app.world_mut(), &doc, &library, at);
         if batched {
-            world.entity_mut(root).insert(inbetween_shapes::DrawBatched);
+            app.world_mut()
+                .entity_mut(root)
+                .insert(inbetween_shapes::DrawBatched);
         }
     }
     // With a renderer, until its pipelines are compiled and every frame draws.

@@ -97,6 +97,16 @@ fn batched_root(game: &mut App) -> Entity {
     q.single(world).expect("one root")
 }
 
+/// The part called `name`, and how many vertices it draws.
+fn part(game: &mut App, name: &str) -> (Entity, usize) {
+    let world = game.world_mut();
+    let mut q = world.query::<(Entity, &Name, &Shape)>();
+    q.iter(world)
+        .find(|(_, n, _)| n.as_str() == name)
+        .map(|(e, _, shape)| (e, shape.triangulate().0.len()))
+        .unwrap_or_else(|| panic!("no part {name}"))
+}
+
 fn assert_same(want: &[([f32; 2], [f32; 4])], got: &[([f32; 2], [f32; 4])], at: &str) {
     assert_eq!(want.len(), got.len(), "{at}: vertex count");
     for (i, (w, g)) in want.iter().zip(got).enumerate() {
@@ -187,15 +197,7 @@ fn a_hidden_part_leaves_the_batch_and_unbatched_parts_draw_again() {
     let root = batched_root(&mut game);
     let all = drawn(game.world_mut()).len();
     assert!(all > 0);
-    let head = {
-        let world = game.world_mut();
-        let mut q = world.query::<(Entity, &Name, &Shape)>();
-        let (e, _, shape) = q
-            .iter(world)
-            .find(|(_, n, _)| n.as_str() == "head")
-            .expect("a head");
-        (e, shape.triangulate().0.len())
-    };
+    let head = part(&mut game, "head");
     game.world_mut()
         .entity_mut(head.0)
         .insert(Visibility::Hidden);
@@ -235,14 +237,7 @@ fn a_part_added_later_joins_the_batch_and_one_moved_out_draws_itself() {
     let root = batched_root(&mut game);
     let before = drawn(game.world_mut()).len();
     // A patch on the torso, spawned while the batch stands.
-    let torso = {
-        let world = game.world_mut();
-        let mut q = world.query::<(Entity, &Name)>();
-        q.iter(world)
-            .find(|(_, n)| n.as_str() == "torso")
-            .map(|(e, _)| e)
-            .expect("a torso")
-    };
+    let (torso, _) = part(&mut game, "torso");
     let patch = game
         .world_mut()
         .spawn((
@@ -327,15 +322,7 @@ fn a_part_whose_image_is_not_there_yet_draws_nothing_and_holds_back_no_other() {
     game.update();
     game.update();
     let all = drawn(game.world_mut()).len();
-    let (head, corners) = {
-        let world = game.world_mut();
-        let mut q = world.query::<(Entity, &Name, &Shape)>();
-        let (e, _, shape) = q
-            .iter(world)
-            .find(|(_, n, _)| n.as_str() == "head")
-            .expect("a head");
-        (e, shape.triangulate().0.len())
-    };
+    let (head, corners) = part(&mut game, "head");
     // The head's image is still loading: its handle names nothing yet.
     let handle = game.world().resource::<Assets<Image>>().reserve_handle();
     game.world_mut()

@@ -66,16 +66,10 @@ impl<T> Default for Run<T> {
     }
 }
 
-/// Lays `parts` out in runs, in draw order. Parts whose geometry or transform is not finite are
-/// left out (a shape's own mesh keeps its last good mesh; a batch cannot keep one part's).
-pub fn batch<T: Clone + PartialEq>(parts: &mut [BatchPart<'_, T>]) -> Vec<Run<T>> {
-    let mut runs = Vec::new();
-    batch_into(parts, &mut runs);
-    runs
-}
-
-/// [`batch`] into `runs`, reusing their buffers (a character re-laid out every frame allocates
-/// nothing once its buffers have grown).
+/// Lays `parts` out in runs, in draw order, into `runs`, reusing their buffers (a character
+/// re-laid out every frame allocates nothing once its buffers have grown). Parts whose geometry
+/// or transform is not finite are left out (a shape's own mesh keeps its last good mesh; a batch
+/// cannot keep one part's).
 pub fn batch_into<T: Clone + PartialEq>(parts: &mut [BatchPart<'_, T>], runs: &mut Vec<Run<T>>) {
     parts.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.id.cmp(&b.id)));
     let mut used = 0;
@@ -151,6 +145,13 @@ impl<T> Run<T> {
 mod tests {
     use super::*;
     use bevy::math::Quat;
+
+    /// The runs of `parts`, laid out into fresh buffers.
+    fn batch(parts: &mut [BatchPart<'_, u8>]) -> Vec<Run<u8>> {
+        let mut runs = Vec::new();
+        batch_into(parts, &mut runs);
+        runs
+    }
 
     fn part(shape: &Shape, z: f32, id: u64, texture: Option<u8>) -> BatchPart<'_, u8> {
         BatchPart {
