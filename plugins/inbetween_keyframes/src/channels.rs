@@ -560,13 +560,12 @@ impl ChannelTrack for TranslationTrack {
         transform_of(entity).map(|t| PathKey::at(t.translation.truncate()))
     }
     fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: PathKey) {
-        if let Some(mut t) = entity.get_mut::<Transform>() {
-            let p = value.position;
-            if t.translation.x != p.x || t.translation.y != p.y {
-                t.translation.x = p.x;
-                t.translation.y = p.y;
-            }
-        }
+        crate::registry::write_in_transform::<Self>(entity, value);
+    }
+    const IN_TRANSFORM: bool = true;
+    fn pose_transform(t: &mut Transform, value: PathKey) {
+        t.translation.x = value.position.x;
+        t.translation.y = value.position.y;
     }
     fn sample_component(&self, component: usize, frame: f32) -> Option<f32> {
         self.sample(frame)
@@ -601,12 +600,11 @@ impl ChannelTrack for RotationTrack {
         transform_of(entity).map(|t| t.rotation.to_euler(bevy_math::EulerRot::ZYX).0)
     }
     fn write(entity: &mut bevy::ecs::world::EntityWorldMut, angle: f32) {
-        if let Some(mut t) = entity.get_mut::<Transform>() {
-            let q = bevy::math::Quat::from_rotation_z(angle);
-            if t.rotation != q {
-                t.rotation = q;
-            }
-        }
+        crate::registry::write_in_transform::<Self>(entity, angle);
+    }
+    const IN_TRANSFORM: bool = true;
+    fn pose_transform(t: &mut Transform, angle: f32) {
+        t.rotation = bevy::math::Quat::from_rotation_z(angle);
     }
 }
 
@@ -625,12 +623,12 @@ impl ChannelTrack for ScaleTrack {
         transform_of(entity).map(|t| t.scale.truncate())
     }
     fn write(entity: &mut bevy::ecs::world::EntityWorldMut, s: Vec2) {
-        if let Some(mut t) = entity.get_mut::<Transform>()
-            && t.scale.truncate() != s
-        {
-            t.scale.x = s.x;
-            t.scale.y = s.y;
-        }
+        crate::registry::write_in_transform::<Self>(entity, s);
+    }
+    const IN_TRANSFORM: bool = true;
+    fn pose_transform(t: &mut Transform, s: Vec2) {
+        t.scale.x = s.x;
+        t.scale.y = s.y;
     }
 }
 

@@ -46,7 +46,13 @@ impl ChannelTrack for DrawOrderTrack {
         entity.get::<Transform>().map(|t| t.translation.z)
     }
     fn write(entity: &mut bevy::ecs::world::EntityWorldMut, value: Self::Value) {
-        crate::registry::write_sampled::<Self>(entity, value);
+        crate::registry::write_in_transform::<Self>(entity, value);
+    }
+    const IN_TRANSFORM: bool = true;
+    fn pose_transform(t: &mut Transform, depth: f32) {
+        if depth.is_finite() {
+            t.translation.z = depth;
+        }
     }
     fn install(app: &mut App) {
         crate::registry::add_sampler::<Self>(app);

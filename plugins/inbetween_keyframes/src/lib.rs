@@ -138,7 +138,8 @@ pub enum KeyframeSystems {
     /// iterate on one thread.
     Sample,
     /// Runs in `PostUpdate` after `Sample`, in the same sets: every [`player::ClipPlayer`]
-    /// advances, fires its events and writes its blended pose over what `Sample` wrote.
+    /// advances, fires its events and writes its blended pose on its shapes (which `Sample`
+    /// leaves to it), their world transforms included ([`player::PosedBy`]).
     Play,
 }
 
@@ -218,7 +219,11 @@ impl Plugin for KeyframePlugin {
             )
             .add_systems(
                 PostUpdate,
-                (player::pose_players, player::write_poses)
+                (
+                    player::pose_players,
+                    player::write_posed_transforms,
+                    player::write_poses,
+                )
                     .chain()
                     .in_set(KeyframeSystems::Play),
             );
@@ -287,11 +292,15 @@ fn sample_transforms(
             Option<&mut RotationTrack>,
             Option<&mut ScaleTrack>,
         ),
-        Or<(
-            With<TranslationTrack>,
-            With<RotationTrack>,
-            With<ScaleTrack>,
-        )>,
+        (
+            Or<(
+                With<TranslationTrack>,
+                With<RotationTrack>,
+                With<ScaleTrack>,
+            )>,
+            // A clip player's shapes are its own to pose.
+            Without<player::PosedBy>,
+        ),
     >,
 ) {
     let (frame, all) = stamp(&clock, &settings, &mut last);

@@ -38,6 +38,9 @@ pub struct ChannelEntry {
     pub install: fn(&mut App),
     /// Shows a value, as numbers, on an entity ([`ChannelTrack::write`]).
     pub write: fn(&mut EntityWorldMut, &[f32]),
+    /// Shows a value, as numbers, on a local transform, for a channel that is part of one
+    /// ([`ChannelTrack::pose_transform`]).
+    pub pose_transform: Option<fn(&mut Transform, &[f32])>,
 }
 
 impl ChannelEntry {
@@ -56,12 +59,11 @@ impl ChannelEntry {
             current: |e| C::current(e).map(|v| crate::TrackValue::components(&v)),
             from_keys: |keys| Ok(Box::new(track_from_numbers(&C::default(), keys)?)),
             last_changed: |e| e.get_ref::<C>().map(|r| r.last_changed()),
-            write: |e, numbers| {
-                let mut value = <C::Value as crate::TrackValue>::zero();
-                for (i, x) in numbers.iter().enumerate() {
-                    crate::TrackValue::set_component(&mut value, i, *x);
-                }
-                C::write(e, value);
+            write: |e, numbers| C::write(e, value_of::<C>(numbers)),
+            pose_transform: if C::IN_TRANSFORM {
+                Some(|t, numbers| C::pose_transform(t, value_of::<C>(numbers)))
+            } else {
+                None
             },
             install: |app| {
                 app.register_type::<C>().add_systems(
@@ -71,6 +73,25 @@ impl ChannelEntry {
                 C::install(app);
             },
         }
+    }
+}
+
+/// A channel's value from its numbers.
+fn value_of<C: ChannelTrack>(numbers: &[f32]) -> C::Value {
+    let mut value = <C::Value as crate::TrackValue>::zero();
+    for (i, x) in numbers.iter().enumerate() {
+        crate::TrackValue::set_component(&mut value, i, *x);
+    }
+    value
+}
+
+/// [`ChannelTrack::write`] of a channel that is part of the local transform: its
+/// [`ChannelTrack::pose_transform`], flagging the `Transform` changed only when it changes.
+pub fn write_in_transform<C: ChannelTrack>(entity: &mut EntityWorldMut, value: C::Value) {
+    if let Some(mut t) = entity.get_mut::<Transform>() {
+        let mut next = *t;
+        C::pose_transform(&mut next, value);
+        t.set_if_neq(next);
     }
 }
 
@@ -222,7 +243,8 @@ pub fn sample_channel<C: Sampled>(
     clock: Res<KeyframeClock>,
     settings: Res<KeyframeSettings>,
     mut last: Local<Stamp>,
-    mut query: Query<(&mut C::Target, &mut C)>,
+    // A clip player's shapes are its own to pose.
+    mut query: Query<(&mut C::Target, &mut C), Without<crate::player::PosedBy>>,
 ) {
     let (frame, all) = stamp(&clock, &settings, &mut last);
     for (mut target, mut track) in &mut query {

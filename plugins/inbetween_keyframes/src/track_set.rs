@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 
 use bevy::ecs::system::EntityCommands;
 use bevy::ecs::world::{EntityRef, EntityWorldMut};
-use bevy::prelude::{App, Component};
+use bevy::prelude::{App, Component, Transform};
 use bevy::reflect::{GetTypeRegistration, TypePath};
 use inbetween_curves::{Channel, ChannelSpec, HandleKind, KeySides, Side, Timing};
 
@@ -107,6 +107,12 @@ pub trait ChannelTrack:
     }
     /// Shows `value` on `entity` as sampling does (the clip player's write, after it blends).
     fn write(_entity: &mut bevy::ecs::world::EntityWorldMut, _value: Self::Value) {}
+    /// Whether this channel is a part of the local `Transform` (translation, rotation, scale,
+    /// depth), shown with [`ChannelTrack::pose_transform`]: the clip player composes these into
+    /// world transforms itself ([`crate::player`]).
+    const IN_TRANSFORM: bool = false;
+    /// Shows `value` on a local transform (channels that are [`ChannelTrack::IN_TRANSFORM`]).
+    fn pose_transform(_transform: &mut Transform, _value: Self::Value) {}
     /// Adds what plays this channel (its sampling system) to `app`; called once per app.
     fn install(_app: &mut App) {}
     /// Component `component` of the value this track plays at `frame` (what the canvas shows).

@@ -29,11 +29,14 @@
 //! ([`blend::mix_into`]: rotations by the shortest arc, fills in linear light, image swaps and
 //! draw order switching at the halfway point unless [`ClipPlayer::set_switch_threshold`] says
 //! otherwise); a layer mixes its clip's keyed channels, on the shapes of its mask, over the
-//! layers below with its weight (clamped to `0..=1`). IK then runs once, on the blended pose.
+//! layers below with its weight (clamped to `0..=1`). The player places its shapes too: their
+//! world transforms are composed with the pose, on all threads, so Bevy's propagation has
+//! nothing left to do for them ([`PosedBy`] tells how). IK then runs once, on the blended pose.
 
 pub mod blend;
 pub mod playhead;
 mod pose;
+mod posed;
 
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -45,6 +48,8 @@ use inbetween_curves::Channel;
 use crate::track_set::TrackSet;
 pub use playhead::Playhead;
 use pose::Layout;
+pub(crate) use posed::write_posed_transforms;
+pub use posed::{PosedBy, PosedParts};
 
 /// A document's clips as the player samples them, shared (an `Arc`) by every character
 /// spawned from the document.
@@ -282,6 +287,7 @@ pub const MAX_LAYERS: usize = 16;
 /// the pair (or the one given).
 #[derive(Component, Debug, Clone)]
 #[require(ClipPose)]
+#[component(on_remove = posed::release_shapes)]
 pub struct ClipPlayer {
     requests: Vec<Request>,
     layers: Vec<Layer>,
@@ -601,24 +607,41 @@ fn mix_seconds(seconds: f32) -> Option<f32> {
 pub struct ClipPose {
     numbers: Vec<f32>,
     events: Vec<ClipEvent>,
+    tree: posed::PoseTree,
+    scratch: pose::Scratch,
 }
 
-/// Advances every [`ClipPlayer`] and blends its pose, characters in parallel.
+/// The hierarchy as [`pose_players`] reads it: parents, children, and whether it changed.
+type Hierarchy<'w, 's> = (
+    Query<'w, 's, &'static ChildOf>,
+    Query<'w, 's, &'static Children>,
+    Query<'w, 's, (), Changed<ChildOf>>,
+    RemovedComponents<'w, 's, ChildOf>,
+);
+
+/// Advances every [`ClipPlayer`], blends its pose and composes its shapes' transforms
+/// ([`posed`]), characters in parallel.
 pub(crate) fn pose_players(
     settings: Res<crate::KeyframeSettings>,
     real: Res<Time<Real>>,
     virt: Res<Time<Virtual>>,
-    mut roots: Query<(Entity, &mut ClipPlayer, &Clips, &mut ClipPose)>,
+    mut roots: Query<(Entity, &mut ClipPlayer, Ref<Clips>, &mut ClipPose)>,
+    (parents, children, moved, mut unparented): Hierarchy,
+    (locals, globals, claimed): (Query<&Transform>, Query<&GlobalTransform>, Query<&PosedBy>),
+    commands: ParallelCommands,
 ) {
     let dt = match settings.time_source {
         crate::TimeSource::Real => real.delta_secs_f64(),
         crate::TimeSource::Virtual => virt.delta_secs_f64(),
     };
     let subframe = settings.subframe;
+    // A walk is made again when a hierarchy or the player's shapes changed.
+    let regroup = unparented.read().count() > 0 || !moved.is_empty();
     roots
         .par_iter_mut()
         .for_each(|(root, mut player, clips, mut pose)| {
             let library = &clips.library;
+            let added = player.is_added();
             let player = &mut *player;
             let address = Arc::as_ptr(library) as usize;
             if player.library != address {
@@ -634,7 +657,53 @@ pub(crate) fn pose_players(
             };
             advance(player, library, root, step, &mut pose.events);
             name_what_plays(player, library);
-            pose.numbers = pose_of(player, library, library.layout(), subframe);
+            let pose = &mut *pose;
+            pose_of(
+                player,
+                library,
+                library.layout(),
+                subframe,
+                &mut pose.numbers,
+                &mut pose.scratch,
+            );
+            if regroup || added || clips.is_changed() || !pose.tree.built {
+                let (nodes, carried) = posed::walk(
+                    &clips.targets,
+                    |e| locals.contains(e),
+                    |e| parents.get(e).ok().map(ChildOf::parent),
+                    |e| children.get(e).map(|c| c.to_vec()).unwrap_or_default(),
+                );
+                commands.command_scope(|mut commands| {
+                    for (i, node) in nodes.iter().enumerate() {
+                        let by = posed::posed_by(root, i);
+                        if claimed.get(node.entity).ok() != Some(&by) {
+                            commands.entity(node.entity).try_insert(by);
+                        }
+                    }
+                    for old in &pose.tree.nodes {
+                        if !nodes.iter().any(|n| n.entity == old.entity)
+                            && claimed.get(old.entity).is_ok_and(|b| b.player() == root)
+                        {
+                            commands.entity(old.entity).try_remove::<PosedBy>();
+                        }
+                    }
+                });
+                let layout = library.layout();
+                pose.tree.writes = (layout.places.iter().enumerate())
+                    .filter(|(_, p)| p.transform.is_none())
+                    .filter_map(|(i, p)| Some((clips.targets.get(p.slot).copied().flatten()?, i)))
+                    .collect();
+                pose.tree.nodes = nodes;
+                pose.tree.carried = carried;
+                pose.tree.built = true;
+            }
+            posed::compose(
+                &mut pose.tree,
+                library.layout(),
+                &pose.numbers,
+                |e| locals.get(e).ok().copied(),
+                |e| globals.get(e).ok().copied(),
+            );
         });
 }
 
@@ -661,34 +730,49 @@ fn name_what_plays(player: &mut ClipPlayer, library: &ClipLibrary) {
     }
 }
 
-/// Shows every player's pose on its shapes and fires the events it crossed.
-pub(crate) fn write_poses(world: &mut World) {
-    let mut roots = world.query::<(&mut ClipPose, &Clips)>();
-    let mut poses: Vec<(Clips, Vec<f32>)> = Vec::new();
+/// Shows every player's pose on its shapes (what is not a transform: those were written with
+/// the world transforms, [`write_posed_transforms`]) and fires the events it crossed.
+pub(crate) fn write_poses(world: &mut World, mut jobs: Local<Vec<(Entity, Arc<ClipLibrary>)>>) {
+    let mut roots = world.query::<(Entity, &mut ClipPose, &Clips)>();
     let mut events: Vec<ClipEvent> = Vec::new();
-    for (mut pose, clips) in roots.iter_mut(world) {
+    let mut carried: Vec<Entity> = Vec::new();
+    jobs.clear();
+    for (root, mut pose, clips) in roots.iter_mut(world) {
         events.append(&mut pose.events);
-        poses.push((clips.clone(), std::mem::take(&mut pose.numbers)));
-    }
-    for (clips, pose) in poses {
-        let layout = clips.library.layout();
-        if pose.len() != layout.setup.len() {
-            continue;
+        carried.extend_from_slice(&pose.tree.carried);
+        if !pose.tree.writes.is_empty() {
+            jobs.push((root, clips.library.clone()));
         }
-        let mut current: Option<(usize, EntityWorldMut)> = None;
-        for place in &layout.places {
-            if current.as_ref().is_none_or(|(slot, _)| *slot != place.slot) {
-                current = clips
-                    .targets
-                    .get(place.slot)
-                    .copied()
-                    .flatten()
-                    .and_then(|e| world.get_entity_mut(e).ok())
-                    .map(|e| (place.slot, e));
+    }
+    // What the players do not pose under their shapes is carried by Bevy's propagation.
+    for e in carried {
+        if let Some(mut t) = world.get_mut::<Transform>(e) {
+            t.set_changed();
+        }
+    }
+    for (root, library) in jobs.drain(..) {
+        let Some(mut pose) = world.get_mut::<ClipPose>(root) else {
+            continue;
+        };
+        let numbers = std::mem::take(&mut pose.numbers);
+        let writes = std::mem::take(&mut pose.tree.writes);
+        let layout = library.layout();
+        if numbers.len() == layout.setup.len() {
+            let mut current: Option<EntityWorldMut> = None;
+            for &(shape, place) in &writes {
+                if current.as_ref().is_none_or(|e| e.id() != shape) {
+                    current = world.get_entity_mut(shape).ok();
+                }
+                if let (Some(e), Some(place)) = (&mut current, layout.places.get(place))
+                    && let Some(values) = numbers.get(place.offset..place.offset + place.len)
+                {
+                    (place.write)(e, values);
+                }
             }
-            if let Some((_, e)) = &mut current {
-                (place.write)(e, &pose[place.offset..place.offset + place.len]);
-            }
+        }
+        if let Some(mut pose) = world.get_mut::<ClipPose>(root) {
+            pose.numbers = numbers;
+            pose.tree.writes = writes;
         }
     }
     for event in events {
@@ -909,15 +993,19 @@ fn step_entry(
     }
 }
 
-/// The blended pose of every layer over the setup pose, flat as `layout` lays it out.
+/// The blended pose of every layer over the setup pose, flat as `layout` lays it out, into `pose`.
 fn pose_of(
     player: &ClipPlayer,
     library: &ClipLibrary,
     layout: &Layout,
     subframe: bool,
-) -> Vec<f32> {
-    let mut pose = layout.setup.clone();
-    let mut over = vec![0.0; pose.len()];
+    pose: &mut Vec<f32>,
+    scratch: &mut pose::Scratch,
+) {
+    pose.clear();
+    pose.extend_from_slice(&layout.setup);
+    let mut over = std::mem::take(&mut scratch.over);
+    over.resize(pose.len(), 0.0);
     for (index, layer) in player.layers.iter().enumerate() {
         let Some(entry) = &layer.entry else { continue };
         let mut weight = if index == 0 { 1.0 } else { layer.weight };
@@ -931,8 +1019,8 @@ fn pose_of(
                 .map(|n| names.iter().any(|m| m == n))
                 .collect()
         });
-        layout.entry_pose(entry, &pose, subframe, player.switch, &mut over);
-        layout.mix_over(&mut pose, &over, weight, player.switch, mask.as_deref());
+        layout.entry_pose(entry, pose, subframe, player.switch, &mut over, scratch);
+        layout.mix_over(pose, &over, weight, player.switch, mask.as_deref());
     }
-    pose
+    scratch.over = over;
 }

@@ -3,6 +3,7 @@
 //! a short slice with no lookups or allocations per channel.
 
 use bevy::ecs::world::EntityWorldMut;
+use bevy::prelude::Transform;
 use inbetween_curves::{Blend, Channel};
 
 use super::{ClipLibrary, Entry, blend};
@@ -20,12 +21,26 @@ pub(super) struct Place {
     pub blend: Blend,
     /// Shows its numbers on the shape.
     pub write: fn(&mut EntityWorldMut, &[f32]),
+    /// Shows its numbers on a local transform, for a channel that is part of one (composed into
+    /// world transforms by [`super::posed`], not written through `write`).
+    pub transform: Option<fn(&mut Transform, &[f32])>,
+}
+
+/// Buffers a player's pose is blended in, kept between updates.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct Scratch {
+    /// A layer's pose before it is mixed over the layers below.
+    pub over: Vec<f32>,
+    /// The poses of clips fading out, one a level.
+    spare: Vec<Vec<f32>>,
 }
 
 /// The flat pose of a document: the places, the setup pose, and each clip's tracks with the
 /// place they write.
 pub(super) struct Layout {
     pub places: Vec<Place>,
+    /// Per shape slot: its places that are part of its local transform.
+    pub transform_places: Vec<Vec<usize>>,
     pub setup: Vec<f32>,
     /// Per clip: `(place, track)`.
     pub tracks: Vec<Vec<(usize, Box<dyn AnyTrack>)>>,
@@ -49,6 +64,7 @@ impl Layout {
                 len: numbers.len(),
                 blend: entry.info.blend,
                 write: entry.write,
+                transform: entry.pose_transform,
             });
             setup.extend_from_slice(numbers);
         }
@@ -73,8 +89,17 @@ impl Layout {
             .iter()
             .map(|c| c.events.iter().map(|e| e.frame).collect())
             .collect();
+        let mut transform_places = vec![Vec::new(); library.shapes.len()];
+        for (i, place) in places.iter().enumerate() {
+            if place.transform.is_some()
+                && let Some(list) = transform_places.get_mut(place.slot)
+            {
+                list.push(i);
+            }
+        }
         Layout {
             places,
+            transform_places,
             setup,
             tracks,
             event_frames,
@@ -97,12 +122,15 @@ impl Layout {
         subframe: bool,
         switch: f32,
         out: &mut [f32],
+        scratch: &mut Scratch,
     ) {
         out.copy_from_slice(below);
         self.sample(entry, subframe, out);
         if let Some(from) = &entry.from {
-            let mut theirs = vec![0.0; below.len()];
-            self.entry_pose(from, below, subframe, switch, &mut theirs);
+            let mut theirs = scratch.spare.pop().unwrap_or_default();
+            theirs.clear();
+            theirs.resize(below.len(), 0.0);
+            self.entry_pose(from, below, subframe, switch, &mut theirs, scratch);
             let alpha = entry.alpha();
             for (i, place) in self.places.iter().enumerate() {
                 let r = self.range(i);
@@ -115,6 +143,7 @@ impl Layout {
                 );
                 out[r.clone()].copy_from_slice(&theirs[r]);
             }
+            scratch.spare.push(theirs);
         }
     }
 

@@ -508,3 +508,117 @@ fn a_crossfade_of_an_ik_target_is_the_blend_of_the_clips_then_ik() {
         bends[36]
     );
 }
+
+/// Every entity's world transform as Bevy's propagation would make it from the locals.
+fn propagated(world: &World, e: Entity) -> GlobalTransform {
+    let local = *world.get::<Transform>(e).expect("a transform");
+    match world.get::<ChildOf>(e) {
+        Some(parent) => propagated(world, parent.parent()).mul_transform(local),
+        None => GlobalTransform::from(local),
+    }
+}
+
+/// Whether every entity with a transform shows the world transform its locals make.
+fn all_placed(world: &mut World) -> Result<(), String> {
+    let mut q = world.query_filtered::<Entity, With<GlobalTransform>>();
+    for e in q.iter(world).collect::<Vec<_>>() {
+        let want = propagated(world, e);
+        let got = *world.get::<GlobalTransform>(e).expect("a world transform");
+        if got != want {
+            return Err(format!("{e}: {got:?} against {want:?}"));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn the_player_places_its_shapes_as_bevy_would_and_hands_them_back() {
+    use inbetween_keyframes::player::{PosedBy, PosedParts};
+    let mut game = Game::new(24.0);
+    // The player alone places the character (nothing else in it moves, so Bevy's propagation
+    // visits none of it).
+    for step in 0..10 {
+        game.step(1.0 / 24.0);
+        if let Err(e) = all_placed(game.app.world_mut()) {
+            panic!("update {step}: {e}");
+        }
+    }
+    let world = game.app.world_mut();
+    // A prop in the hand that no clip poses, and a second character held by the hand.
+    let prop = world
+        .spawn((Transform::from_xyz(3.0, 4.0, 0.5), ChildOf(game.hand)))
+        .id();
+    let held = world
+        .spawn((Transform::from_xyz(-2.0, 1.0, 0.1), ChildOf(game.hand)))
+        .id();
+    let doc = parse(DOC).expect("reads");
+    let inner = spawn_scene(world, &doc, Some(held)).expect("spawns");
+    world.entity_mut(held).insert(ClipPlayer::playing("wave"));
+    game.step(1.0 / 24.0);
+    let posed = |game: &Game, e: Entity| game.app.world().get::<PosedBy>(e).map(|p| p.player());
+    assert_eq!(posed(&game, game.arm), Some(game.root));
+    assert_eq!(posed(&game, game.hand), Some(game.root));
+    assert_eq!(posed(&game, inner.shapes[&2]), Some(held));
+    assert_eq!(posed(&game, prop), None, "no clip poses the prop");
+    // Every update, through a cross-fade, the root moving, and the prop moving to the arm.
+    let moved = |game: &Game, e: Entity| {
+        game.app
+            .world()
+            .get::<GlobalTransform>(e)
+            .copied()
+            .expect("placed")
+    };
+    let hand_before = moved(&game, game.hand);
+    for step in 0..60 {
+        match step {
+            10 => {
+                game.player().crossfade("wave", 0.5);
+            }
+            20..=30 => {
+                let mut root = game
+                    .app
+                    .world_mut()
+                    .get_mut::<Transform>(game.root)
+                    .expect("root");
+                root.translation.x += 5.0;
+                root.rotate_z(0.05);
+            }
+            40 => {
+                game.app
+                    .world_mut()
+                    .entity_mut(prop)
+                    .insert(ChildOf(game.arm));
+            }
+            _ => {}
+        }
+        game.step(1.0 / 24.0);
+        if let Err(e) = all_placed(game.app.world_mut()) {
+            panic!("update {step}: {e}");
+        }
+    }
+    assert_ne!(moved(&game, game.hand), hand_before, "the hand moved");
+    // Without the player, the shapes are the rig's own again: its track (idle's) plays them.
+    game.app
+        .world_mut()
+        .entity_mut(game.root)
+        .remove::<ClipPlayer>();
+    game.step(1.0 / 24.0);
+    assert_eq!(posed(&game, game.arm), None);
+    assert!(game.app.world().get::<PosedParts>(game.root).is_none());
+    let mut clock = game
+        .app
+        .world_mut()
+        .resource_mut::<inbetween_keyframes::KeyframeClock>();
+    clock.seek_frame(12);
+    game.step(0.0);
+    assert!(
+        (game.angle(game.arm) - 0.5).abs() < 1e-5,
+        "idle's own track at frame 12: {}",
+        game.angle(game.arm)
+    );
+    all_placed(game.app.world_mut()).expect("placed by Bevy");
+    // Despawning a player hands its shapes back too.
+    game.app.world_mut().entity_mut(held).remove::<ClipPlayer>();
+    game.step(1.0 / 24.0);
+    assert_eq!(posed(&game, inner.shapes[&1]), None);
+}

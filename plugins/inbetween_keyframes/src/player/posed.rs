@@ -1,0 +1,230 @@
+//! The player's transforms, composed by the player: while a character is posed (on all threads),
+//! each shape it poses gets its local `Transform` (the channels that are part of one applied to
+//! the shape's own) and its `GlobalTransform`, its parent's times its local
+//! (`GlobalTransform::mul_transform`, the product Bevy's propagation takes); one parallel pass
+//! then writes both. Bevy's propagation has nothing left to do for them: a character is posed
+//! and placed in one walk of its shapes, parents first (Spine's `updateWorldTransform`), and its
+//! shapes stay Bevy entities with Bevy's transforms.
+//!
+//! So a posed shape's `Transform` is written without flagging it changed (a flag would make
+//! Bevy mark and walk the character again); its `GlobalTransform` is flagged when it changes,
+//! and its `Transform` too when its depth (draw order) changes. What the player does not pose
+//! under a posed shape (a prop in a hand, a character of its own) has its `Transform` flagged
+//! each update, so Bevy's propagation carries it from the world transform written here; a
+//! shape moved after the player (IK) is flagged as usual and Bevy recomputes its branch; a
+//! character whose root (or anything above it) moved is recomputed by Bevy whole, from the same
+//! locals. Each posed shape names its player with [`PosedBy`]; per-shape sampling leaves such
+//! shapes to their player.
+
+use bevy::ecs::lifecycle::HookContext;
+use bevy::ecs::world::DeferredWorld;
+use bevy::prelude::*;
+
+use super::pose::Layout;
+
+/// On a shape a [`super::ClipPlayer`] poses: the player's entity and the shape's place in its
+/// walk. Removed when the player is taken off or despawned, or stops posing the shape. A shape
+/// is posed by one player: the last one to claim it.
+///
+/// The player writes such a shape's `Transform` and `GlobalTransform` itself, after Bevy's
+/// propagation would have: `Changed<GlobalTransform>` marks a shape it moved, while its
+/// `Transform` is flagged changed only when its depth (draw order) changes. Per-shape sampling
+/// (the shape's own tracks) leaves it to the player.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+#[relationship(relationship_target = PosedParts)]
+pub struct PosedBy {
+    #[relationship]
+    player: Entity,
+    index: u32,
+}
+
+impl PosedBy {
+    /// The entity of the player that poses this shape.
+    pub fn player(&self) -> Entity {
+        self.player
+    }
+}
+
+/// On a player's entity: the shapes it poses ([`PosedBy`]).
+#[derive(Component, Debug, Default)]
+#[relationship_target(relationship = PosedBy)]
+pub struct PosedParts(Vec<Entity>);
+
+/// Hands a player's shapes back (to per-shape sampling) when its [`super::ClipPlayer`] is taken
+/// off or its entity despawned.
+pub(super) fn release_shapes(mut world: DeferredWorld, context: HookContext) {
+    world
+        .commands()
+        .entity(context.entity)
+        .try_remove::<PosedParts>();
+}
+
+/// Where a posed shape's parent's world transform comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Parent {
+    /// A shape earlier in the walk.
+    Posed(usize),
+    /// An entity the player does not pose (the scene root).
+    Other(Entity),
+    /// None: the shape is at the top of the world.
+    Top,
+}
+
+/// One shape of the walk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Node {
+    pub entity: Entity,
+    pub slot: usize,
+    pub parent: Parent,
+}
+
+/// A player's shapes in walk order (every parent before its children), what they carry, and
+/// their transforms this update.
+#[derive(Debug, Default, Clone)]
+pub(super) struct PoseTree {
+    pub nodes: Vec<Node>,
+    /// Children of posed shapes that the player does not pose.
+    pub carried: Vec<Entity>,
+    /// Per node: its local and world transforms this update.
+    pub world: Vec<(Transform, GlobalTransform)>,
+    /// The other channels to write: `(shape, place)`, a shape's places together.
+    pub writes: Vec<(Entity, usize)>,
+    pub built: bool,
+}
+
+/// The walk of `targets` (a slot's entity, `None` when not spawned): the targets that have a
+/// `Transform`, parents before children, each with where its parent's world transform comes
+/// from, and the children of targets that are not targets.
+pub(super) fn walk(
+    targets: &[Option<Entity>],
+    has_transform: impl Fn(Entity) -> bool,
+    parent_of: impl Fn(Entity) -> Option<Entity>,
+    children_of: impl Fn(Entity) -> Vec<Entity>,
+) -> (Vec<Node>, Vec<Entity>) {
+    let mut slots: std::collections::HashMap<Entity, usize> = Default::default();
+    for (slot, e) in targets.iter().enumerate() {
+        if let Some(e) = *e
+            && has_transform(e)
+        {
+            slots.entry(e).or_insert(slot);
+        }
+    }
+    // Depth among the targets: how many targets are above it (at most all of them, so a broken
+    // hierarchy cannot loop).
+    let depth = |e: Entity| {
+        let mut d = 0;
+        let mut at = e;
+        while d <= slots.len() {
+            match parent_of(at) {
+                Some(p) if slots.contains_key(&p) => {
+                    d += 1;
+                    at = p;
+                }
+                _ => break,
+            }
+        }
+        d
+    };
+    let mut order: Vec<(usize, usize, Entity)> = slots
+        .iter()
+        .map(|(&e, &slot)| (depth(e), slot, e))
+        .collect();
+    order.sort_unstable();
+    let index: std::collections::HashMap<Entity, usize> = order
+        .iter()
+        .enumerate()
+        .map(|(i, &(_, _, e))| (e, i))
+        .collect();
+    let mut nodes = Vec::with_capacity(order.len());
+    let mut carried = Vec::new();
+    for &(_, slot, entity) in &order {
+        let parent = match parent_of(entity) {
+            Some(p) => match index.get(&p) {
+                Some(&i) if i < nodes.len() => Parent::Posed(i),
+                // A cycle among targets: its world comes from Bevy's.
+                Some(_) => Parent::Other(p),
+                None => Parent::Other(p),
+            },
+            None => Parent::Top,
+        };
+        nodes.push(Node {
+            entity,
+            slot,
+            parent,
+        });
+        carried.extend(
+            children_of(entity)
+                .into_iter()
+                .filter(|c| !index.contains_key(c)),
+        );
+    }
+    (nodes, carried)
+}
+
+/// Each node's local transform (its own with the pose's transform channels applied) and world
+/// transform, into `tree.world`. `local_of` and `world_of` read an entity's current ones.
+pub(super) fn compose(
+    tree: &mut PoseTree,
+    layout: &Layout,
+    numbers: &[f32],
+    local_of: impl Fn(Entity) -> Option<Transform>,
+    world_of: impl Fn(Entity) -> Option<GlobalTransform>,
+) {
+    tree.world.clear();
+    for node in &tree.nodes {
+        let mut local = local_of(node.entity).unwrap_or_default();
+        for &i in layout.transform_places.get(node.slot).into_iter().flatten() {
+            let place = &layout.places[i];
+            if let (Some(show), Some(values)) = (
+                place.transform,
+                numbers.get(place.offset..place.offset + place.len),
+            ) {
+                show(&mut local, values);
+            }
+        }
+        let world = match node.parent {
+            Parent::Posed(i) => tree.world[i].1.mul_transform(local),
+            Parent::Other(e) => world_of(e).unwrap_or_default().mul_transform(local),
+            Parent::Top => GlobalTransform::from(local),
+        };
+        tree.world.push((local, world));
+    }
+}
+
+/// Writes every posed shape's transforms, composed by [`compose`], shapes in parallel.
+pub(crate) fn write_posed_transforms(
+    poses: Query<&super::ClipPose>,
+    mut shapes: Query<(Entity, &PosedBy, &mut Transform, &mut GlobalTransform)>,
+) {
+    shapes
+        .par_iter_mut()
+        .for_each(|(entity, by, mut transform, mut global)| {
+            let Ok(pose) = poses.get(by.player) else {
+                return;
+            };
+            let index = by.index as usize;
+            let tree = &pose.tree;
+            if tree.nodes.get(index).is_none_or(|n| n.entity != entity) {
+                return;
+            }
+            let Some((local, world)) = tree.world.get(index) else {
+                return;
+            };
+            if *transform != *local {
+                if transform.translation.z != local.translation.z {
+                    *transform = *local;
+                } else {
+                    *transform.bypass_change_detection() = *local;
+                }
+            }
+            global.set_if_neq(*world);
+        });
+}
+
+/// The [`PosedBy`] of node `index` of `player`'s walk.
+pub(super) fn posed_by(player: Entity, index: usize) -> PosedBy {
+    PosedBy {
+        player,
+        index: u32::try_from(index).unwrap_or(u32::MAX),
+    }
+}
