@@ -567,9 +567,8 @@ impl ChannelTrack for TranslationTrack {
         t.translation.x = value.position.x;
         t.translation.y = value.position.y;
     }
-    fn sample_component(&self, component: usize, frame: f32) -> Option<f32> {
-        self.sample(frame)
-            .map(|p| crate::TrackValue::component(&p, component))
+    fn sample_value(&self, frame: f32) -> Option<PathKey> {
+        self.sample(frame).map(PathKey::at)
     }
     fn graph_editable(&self) -> bool {
         TranslationTrack::graph_editable(self)

@@ -73,7 +73,7 @@ impl ChannelTrack for ImageTrack {
     fn install(app: &mut App) {
         crate::registry::add_sampler::<Self>(app);
     }
-    fn sample_component(&self, _component: usize, frame: f32) -> Option<f32> {
+    fn sample_value(&self, frame: f32) -> Option<f32> {
         self.0.held(frame)
     }
     fn graph_editable(&self) -> bool {

@@ -115,9 +115,13 @@ pub trait ChannelTrack:
     fn pose_transform(_transform: &mut Transform, _value: Self::Value) {}
     /// Adds what plays this channel (its sampling system) to `app`; called once per app.
     fn install(_app: &mut App) {}
-    /// Component `component` of the value this track plays at `frame` (what the canvas shows).
+    /// The value this track plays at `frame` (what the canvas shows).
+    fn sample_value(&self, frame: f32) -> Option<Self::Value> {
+        self.track().sample(frame)
+    }
+    /// Component `component` of the value this track plays at `frame`.
     fn sample_component(&self, component: usize, frame: f32) -> Option<f32> {
-        self.track().sample(frame).map(|v| v.component(component))
+        self.sample_value(frame).map(|v| v.component(component))
     }
     /// Whether the graph curves are what plays (see [`crate::TranslationTrack::graph_editable`]).
     fn graph_editable(&self) -> bool {
@@ -202,6 +206,9 @@ pub trait AnyTrack: Send + Sync + 'static {
     fn graph_keys(&self, component: usize) -> Vec<GraphKey>;
     /// Component `component` as it plays at `frame`.
     fn sample_component(&self, component: usize, frame: f32) -> Option<f32>;
+    /// The value as it plays at `frame`, its numbers into `out` (as many as both have); `false`
+    /// (nothing written) where the track plays nothing.
+    fn sample_into(&self, frame: f32, out: &mut [f32]) -> bool;
     /// Whether the graph curves are what plays.
     fn graph_editable(&self) -> bool;
     /// How many numbers a value has.
@@ -347,6 +354,16 @@ impl<C: ChannelTrack> AnyTrack for C {
     }
     fn sample_component(&self, component: usize, frame: f32) -> Option<f32> {
         ChannelTrack::sample_component(self, component, frame)
+    }
+    fn sample_into(&self, frame: f32, out: &mut [f32]) -> bool {
+        let Some(value) = ChannelTrack::sample_value(self, frame) else {
+            return false;
+        };
+        let count = <C::Value as TrackValue>::component_names().len();
+        for (i, x) in out.iter_mut().enumerate().take(count) {
+            *x = value.component(i);
+        }
+        true
     }
     fn graph_editable(&self) -> bool {
         ChannelTrack::graph_editable(self)

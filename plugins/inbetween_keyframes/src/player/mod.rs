@@ -696,7 +696,10 @@ pub(crate) fn pose_players(
                 pose.tree.nodes = nodes;
                 pose.tree.carried = carried;
                 pose.tree.built = true;
+                // Everything is shown anew.
+                pose.tree.shown = vec![f32::NAN; pose.numbers.len()];
             }
+            pose.tree.find_due(library.layout(), &pose.numbers);
             posed::compose(
                 &mut pose.tree,
                 library.layout(),
@@ -740,7 +743,7 @@ pub(crate) fn write_poses(world: &mut World, mut jobs: Local<Vec<(Entity, Arc<Cl
     for (root, mut pose, clips) in roots.iter_mut(world) {
         events.append(&mut pose.events);
         carried.extend_from_slice(&pose.tree.carried);
-        if !pose.tree.writes.is_empty() {
+        if !pose.tree.due.is_empty() {
             jobs.push((root, clips.library.clone()));
         }
     }
@@ -755,7 +758,7 @@ pub(crate) fn write_poses(world: &mut World, mut jobs: Local<Vec<(Entity, Arc<Cl
             continue;
         };
         let numbers = std::mem::take(&mut pose.numbers);
-        let writes = std::mem::take(&mut pose.tree.writes);
+        let writes = std::mem::take(&mut pose.tree.due);
         let layout = library.layout();
         if numbers.len() == layout.setup.len() {
             let mut current: Option<EntityWorldMut> = None;
@@ -772,7 +775,7 @@ pub(crate) fn write_poses(world: &mut World, mut jobs: Local<Vec<(Entity, Arc<Cl
         }
         if let Some(mut pose) = world.get_mut::<ClipPose>(root) {
             pose.numbers = numbers;
-            pose.tree.writes = writes;
+            pose.tree.due = writes;
         }
     }
     for event in events {
@@ -1020,7 +1023,12 @@ fn pose_of(
                 .collect()
         });
         layout.entry_pose(entry, pose, subframe, player.switch, &mut over, scratch);
-        layout.mix_over(pose, &over, weight, player.switch, mask.as_deref());
+        if weight >= 1.0 && mask.is_none() {
+            // All of it: the layer's pose is the pose.
+            std::mem::swap(pose, &mut over);
+        } else {
+            layout.mix_over(pose, &over, weight, player.switch, mask.as_deref());
+        }
     }
     scratch.over = over;
 }

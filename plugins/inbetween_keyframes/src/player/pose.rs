@@ -162,10 +162,8 @@ impl Layout {
         };
         for (place, track) in tracks {
             let p = &self.places[*place];
-            for c in 0..p.len.min(track.component_count()) {
-                if let Some(x) = track.sample_component(c, frame) {
-                    pose[p.offset + c] = x;
-                }
+            if let Some(out) = pose.get_mut(p.offset..p.offset + p.len) {
+                track.sample_into(frame, out);
             }
         }
     }

@@ -87,9 +87,40 @@ pub(super) struct PoseTree {
     pub carried: Vec<Entity>,
     /// Per node: its local and world transforms this update.
     pub world: Vec<(Transform, GlobalTransform)>,
-    /// The other channels to write: `(shape, place)`, a shape's places together.
+    /// The other channels: `(shape, place)`, a shape's places together.
     pub writes: Vec<(Entity, usize)>,
+    /// Of those, the ones whose numbers changed this update, to write.
+    pub due: Vec<(Entity, usize)>,
+    /// The numbers last written of the other channels (NaN: not yet).
+    pub shown: Vec<f32>,
     pub built: bool,
+}
+
+impl PoseTree {
+    /// Which of the other channels (`writes`) to write: those whose numbers changed since they
+    /// were last written (as a shape's own track writes only when its value may have changed),
+    /// so that a stepped channel (an image swap) costs nothing between its keys.
+    pub fn find_due(&mut self, layout: &Layout, numbers: &[f32]) {
+        self.due.clear();
+        for &(shape, i) in &self.writes {
+            let Some(place) = layout.places.get(i) else {
+                continue;
+            };
+            let range = place.offset..place.offset + place.len;
+            let (Some(now), Some(was)) = (numbers.get(range.clone()), self.shown.get_mut(range))
+            else {
+                continue;
+            };
+            if now
+                .iter()
+                .zip(was.iter())
+                .any(|(a, b)| a.to_bits() != b.to_bits())
+            {
+                was.copy_from_slice(now);
+                self.due.push((shape, i));
+            }
+        }
+    }
 }
 
 /// The walk of `targets` (a slot's entity, `None` when not spawned): the targets that have a
@@ -196,11 +227,19 @@ pub(crate) fn write_posed_transforms(
     poses: Query<&super::ClipPose>,
     mut shapes: Query<(Entity, &PosedBy, &mut Transform, &mut GlobalTransform)>,
 ) {
-    shapes
-        .par_iter_mut()
-        .for_each(|(entity, by, mut transform, mut global)| {
-            let Ok(pose) = poses.get(by.player) else {
-                return;
+    shapes.par_iter_mut().for_each_init(
+        || None,
+        |last: &mut Option<(Entity, &super::ClipPose)>, (entity, by, mut transform, mut global)| {
+            // A character's shapes are mostly side by side: its pose is looked up once for them.
+            let pose = match *last {
+                Some((player, pose)) if player == by.player => pose,
+                _ => {
+                    let Ok(pose) = poses.get(by.player) else {
+                        return;
+                    };
+                    *last = Some((by.player, pose));
+                    pose
+                }
             };
             let index = by.index as usize;
             let tree = &pose.tree;
@@ -218,7 +257,8 @@ pub(crate) fn write_posed_transforms(
                 }
             }
             global.set_if_neq(*world);
-        });
+        },
+    );
 }
 
 /// The [`PosedBy`] of node `index` of `player`'s walk.
