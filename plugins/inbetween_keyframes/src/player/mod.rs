@@ -31,7 +31,9 @@
 //! otherwise); a layer mixes its clip's keyed channels, on the shapes of its mask, over the
 //! layers below with its weight (clamped to `0..=1`). The player places its shapes too: their
 //! world transforms are composed with the pose, on all threads, so Bevy's propagation has
-//! nothing left to do for them ([`PosedBy`] tells how). IK then runs once, on the blended pose.
+//! nothing left to do for them ([`PosedBy`] tells how). The other channels (an image, an
+//! opacity, a fill) are written when their value changes, as a shape's own track writes them,
+//! so a game may set one between its keys. IK then runs once, on the blended pose.
 
 pub mod blend;
 pub mod playhead;

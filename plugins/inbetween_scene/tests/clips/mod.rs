@@ -622,3 +622,50 @@ fn the_player_places_its_shapes_as_bevy_would_and_hands_them_back() {
     game.step(1.0 / 24.0);
     assert_eq!(posed(&game, inner.shapes[&1]), None);
 }
+
+#[test]
+fn a_channel_that_is_not_a_transform_is_written_when_it_changes() {
+    use inbetween_shapes::Fill;
+    let mut game = Game::new(24.0);
+    game.player().crossfade("wave", 0.0);
+    game.step(1.0 / 24.0);
+    let fill = |game: &Game| {
+        game.app
+            .world()
+            .get::<Fill>(game.hand)
+            .expect("a fill")
+            .0
+            .to_srgba()
+    };
+    assert_eq!(
+        fill(&game),
+        Srgba::new(0.0, 1.0, 0.0, 1.0),
+        "wave's one key"
+    );
+    // A game tints the hand: wave's fill does not change, so the player leaves the tint.
+    game.app
+        .world_mut()
+        .get_mut::<Fill>(game.hand)
+        .expect("a fill")
+        .0 = Color::srgb(0.0, 0.0, 1.0);
+    game.run(24.0, 0.25);
+    assert_eq!(
+        fill(&game),
+        Srgba::new(0.0, 0.0, 1.0, 1.0),
+        "the game's tint holds"
+    );
+    // A cross-fade back to idle (the setup red) changes it: the player shows its mix again.
+    game.player().crossfade("idle", 0.5);
+    game.run(24.0, 0.25);
+    let mid = fill(&game);
+    assert!(
+        mid.red > 0.3 && mid.green > 0.3 && mid.blue == 0.0,
+        "{mid:?}"
+    );
+    game.run(24.0, 0.5);
+    assert_eq!(
+        fill(&game),
+        Srgba::new(1.0, 0.0, 0.0, 1.0),
+        "idle: the setup fill"
+    );
+}
