@@ -629,7 +629,11 @@ pub(crate) fn pose_players(
     virt: Res<Time<Virtual>>,
     mut roots: Query<(Entity, &mut ClipPlayer, Ref<Clips>, &mut ClipPose)>,
     (parents, children, moved, mut unparented): Hierarchy,
-    (locals, globals, claimed): (Query<&Transform>, Query<&GlobalTransform>, Query<&PosedBy>),
+    (locals, globals, claimed): (
+        Query<&'static Transform>,
+        Query<&'static GlobalTransform>,
+        Query<&'static PosedBy>,
+    ),
     commands: ParallelCommands,
 ) {
     let dt = match settings.time_source {
@@ -669,37 +673,14 @@ pub(crate) fn pose_players(
                 &mut pose.scratch,
             );
             if regroup || added || clips.is_changed() || !pose.tree.built {
-                let (nodes, carried) = posed::walk(
-                    &clips.targets,
-                    |e| locals.contains(e),
-                    |e| parents.get(e).ok().map(ChildOf::parent),
-                    |e| children.get(e).map(|c| c.to_vec()).unwrap_or_default(),
-                );
-                commands.command_scope(|mut commands| {
-                    for (i, node) in nodes.iter().enumerate() {
-                        let by = posed::posed_by(root, i);
-                        if claimed.get(node.entity).ok() != Some(&by) {
-                            commands.entity(node.entity).try_insert(by);
-                        }
-                    }
-                    for old in &pose.tree.nodes {
-                        if !nodes.iter().any(|n| n.entity == old.entity)
-                            && claimed.get(old.entity).is_ok_and(|b| b.player() == root)
-                        {
-                            commands.entity(old.entity).try_remove::<PosedBy>();
-                        }
-                    }
-                });
-                let layout = library.layout();
-                pose.tree.writes = (layout.places.iter().enumerate())
-                    .filter(|(_, p)| p.transform.is_none())
-                    .filter_map(|(i, p)| Some((clips.targets.get(p.slot).copied().flatten()?, i)))
-                    .collect();
-                pose.tree.nodes = nodes;
-                pose.tree.carried = carried;
-                pose.tree.built = true;
-                // Everything is shown anew.
-                pose.tree.shown = vec![f32::NAN; pose.numbers.len()];
+                let lookups = posed::Lookups {
+                    locals: &locals,
+                    parents: &parents,
+                    children: &children,
+                    claimed: &claimed,
+                };
+                pose.tree
+                    .rebuild(root, &clips, pose.numbers.len(), &lookups, &commands);
             }
             pose.tree.find_due(library.layout(), &pose.numbers);
             posed::compose(

@@ -96,7 +96,67 @@ pub(super) struct PoseTree {
     pub built: bool,
 }
 
+/// What [`PoseTree::rebuild`] reads of the world.
+pub(super) struct Lookups<'a, 'w, 's> {
+    pub locals: &'a Query<'w, 's, &'static Transform>,
+    pub parents: &'a Query<'w, 's, &'static ChildOf>,
+    pub children: &'a Query<'w, 's, &'static Children>,
+    pub claimed: &'a Query<'w, 's, &'static PosedBy>,
+}
+
 impl PoseTree {
+    /// Makes the walk of `clips`' shapes anew ([`walk`]), names its shapes for `root`'s player
+    /// (and hands back those it no longer has) through `commands`, and lists the other channels
+    /// to write, all to be shown anew. `numbers`: the length of the player's pose.
+    pub fn rebuild(
+        &mut self,
+        root: Entity,
+        clips: &super::Clips,
+        numbers: usize,
+        world: &Lookups,
+        commands: &ParallelCommands,
+    ) {
+        let (nodes, carried) = walk(
+            &clips.targets,
+            |e| world.locals.contains(e),
+            |e| world.parents.get(e).ok().map(ChildOf::parent),
+            |e| {
+                world
+                    .children
+                    .get(e)
+                    .map(|c| c.to_vec())
+                    .unwrap_or_default()
+            },
+        );
+        commands.command_scope(|mut commands| {
+            for (i, node) in nodes.iter().enumerate() {
+                let by = posed_by(root, i);
+                if world.claimed.get(node.entity).ok() != Some(&by) {
+                    commands.entity(node.entity).try_insert(by);
+                }
+            }
+            for old in &self.nodes {
+                if !nodes.iter().any(|n| n.entity == old.entity)
+                    && world
+                        .claimed
+                        .get(old.entity)
+                        .is_ok_and(|b| b.player == root)
+                {
+                    commands.entity(old.entity).try_remove::<PosedBy>();
+                }
+            }
+        });
+        let layout = clips.library.layout();
+        self.writes = (layout.places.iter().enumerate())
+            .filter(|(_, p)| p.transform.is_none())
+            .filter_map(|(i, p)| Some((clips.targets.get(p.slot).copied().flatten()?, i)))
+            .collect();
+        self.nodes = nodes;
+        self.carried = carried;
+        self.built = true;
+        self.shown = vec![f32::NAN; numbers];
+    }
+
     /// Which of the other channels (`writes`) to write: those whose numbers changed since they
     /// were last written (as a shape's own track writes only when its value may have changed),
     /// so that a stepped channel (an image swap) costs nothing between its keys.
@@ -262,7 +322,7 @@ pub(crate) fn write_posed_transforms(
 }
 
 /// The [`PosedBy`] of node `index` of `player`'s walk.
-pub(super) fn posed_by(player: Entity, index: usize) -> PosedBy {
+fn posed_by(player: Entity, index: usize) -> PosedBy {
     PosedBy {
         player,
         index: u32::try_from(index).unwrap_or(u32::MAX),
