@@ -617,7 +617,7 @@ pub struct ClipPose {
 type Hierarchy<'w, 's> = (
     Query<'w, 's, &'static ChildOf>,
     Query<'w, 's, &'static Children>,
-    Query<'w, 's, (), Changed<ChildOf>>,
+    Query<'w, 's, (Entity, &'static ChildOf), Changed<ChildOf>>,
     RemovedComponents<'w, 's, ChildOf>,
 );
 
@@ -642,7 +642,11 @@ pub(crate) fn pose_players(
     };
     let subframe = settings.subframe;
     // A walk is made again when a hierarchy or the player's shapes changed.
-    let regroup = unparented.read().count() > 0 || !moved.is_empty();
+    // Entities whose parent or children changed this update: a walk through one is made again.
+    let touched: std::collections::HashSet<Entity> = (moved.iter())
+        .flat_map(|(e, parent)| [e, parent.parent()])
+        .chain(unparented.read())
+        .collect();
     roots
         .par_iter_mut()
         .for_each(|(root, mut player, clips, mut pose)| {
@@ -672,7 +676,7 @@ pub(crate) fn pose_players(
                 &mut pose.numbers,
                 &mut pose.scratch,
             );
-            if regroup || added || clips.is_changed() || !pose.tree.built {
+            if added || clips.is_changed() || !pose.tree.built || pose.tree.touches(&touched) {
                 let lookups = posed::Lookups {
                     locals: &locals,
                     parents: &parents,

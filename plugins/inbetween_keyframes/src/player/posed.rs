@@ -157,6 +157,14 @@ impl PoseTree {
         self.shown = vec![f32::NAN; numbers];
     }
 
+    /// Whether the walk goes through an entity of `touched` (whose parent or children changed):
+    /// one of its shapes, or a child of one it carries.
+    pub fn touches(&self, touched: &std::collections::HashSet<Entity>) -> bool {
+        !touched.is_empty()
+            && (self.nodes.iter().any(|n| touched.contains(&n.entity))
+                || self.carried.iter().any(|c| touched.contains(c)))
+    }
+
     /// Which of the other channels (`writes`) to write: those whose numbers changed since they
     /// were last written (as a shape's own track writes only when its value may have changed),
     /// so that a stepped channel (an image swap) costs nothing between its keys.
@@ -326,5 +334,62 @@ fn posed_by(player: Entity, index: usize) -> PosedBy {
     PosedBy {
         player,
         index: u32::try_from(index).unwrap_or(u32::MAX),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_walk_is_parents_first_and_made_again_only_for_its_own_hierarchy() {
+        let e = |i: u32| Entity::from_raw_u32(i).expect("an index");
+        // Slots: 0 the hand (under the arm), 1 the arm (under the root, 9), 2 not spawned;
+        // the hand holds a prop (8), which no slot is.
+        let targets = [Some(e(2)), Some(e(1)), None];
+        let parent = |x: Entity| match x.index_u32() {
+            1 | 3 => Some(e(9)),
+            2 => Some(e(1)),
+            8 => Some(e(2)),
+            _ => None,
+        };
+        let children = |x: Entity| match x.index_u32() {
+            1 => vec![e(2)],
+            2 => vec![e(8)],
+            _ => vec![],
+        };
+        let (nodes, carried) = walk(&targets, |_| true, parent, children);
+        assert_eq!(
+            nodes,
+            vec![
+                Node {
+                    entity: e(1),
+                    slot: 1,
+                    parent: Parent::Other(e(9))
+                },
+                Node {
+                    entity: e(2),
+                    slot: 0,
+                    parent: Parent::Posed(0)
+                },
+            ]
+        );
+        assert_eq!(carried, vec![e(8)]);
+        let tree = PoseTree {
+            nodes,
+            carried,
+            ..PoseTree::default()
+        };
+        let set = |xs: &[u32]| xs.iter().map(|&i| e(i)).collect();
+        assert!(!tree.touches(&set(&[])));
+        assert!(
+            !tree.touches(&set(&[3, 9])),
+            "a sibling under the root is not the walk's"
+        );
+        assert!(
+            tree.touches(&set(&[2])),
+            "the hand moved, or a child came or went"
+        );
+        assert!(tree.touches(&set(&[8])), "the prop moved");
     }
 }
