@@ -312,10 +312,7 @@ fn bench(c: &mut Criterion) {
             .into_iter()
             .filter(|r| asked(["drawn", "rendered"][*r as usize]))
         {
-            let mut group = c.benchmark_group(if render { "rendered" } else { "drawn" });
-            group.sample_size(20);
-            group.warm_up_time(Duration::from_secs(1));
-            group.measurement_time(Duration::from_secs(5));
+            let mut group = timed(c, if render { "rendered" } else { "drawn" });
             for batched in [false, true] {
                 let mut app = drawn(1_000, batched, render);
                 let name = if batched {
@@ -329,10 +326,7 @@ fn bench(c: &mut Criterion) {
         }
         return;
     }
-    let mut group = c.benchmark_group("game");
-    group.sample_size(20);
-    group.warm_up_time(Duration::from_secs(1));
-    group.measurement_time(Duration::from_secs(5));
+    let mut group = timed(c, "game");
     for n in [100, 1_000] {
         let mut app = game(n);
         group.bench_function(
@@ -341,10 +335,7 @@ fn bench(c: &mut Criterion) {
         );
     }
     group.finish();
-    let mut group = c.benchmark_group("clips");
-    group.sample_size(20);
-    group.warm_up_time(Duration::from_secs(1));
-    group.measurement_time(Duration::from_secs(5));
+    let mut group = timed(c, "clips");
     for events in [false, true] {
         let mut app = players(1_000, events);
         let name = if events {
@@ -355,6 +346,18 @@ fn bench(c: &mut Criterion) {
         group.bench_function(name, |b| b.iter(|| app.update()));
     }
     group.finish();
+}
+
+/// A group of 20 samples, 5 s each after 1 s of warming up: every group of this bench.
+fn timed<'a>(
+    c: &'a mut Criterion,
+    name: &str,
+) -> criterion::BenchmarkGroup<'a, criterion::measurement::WallTime> {
+    let mut group = c.benchmark_group(name);
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(5));
+    group
 }
 
 criterion_group!(benches, bench);

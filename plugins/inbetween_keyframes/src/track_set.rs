@@ -206,9 +206,9 @@ pub trait AnyTrack: Send + Sync + 'static {
     fn graph_keys(&self, component: usize) -> Vec<GraphKey>;
     /// Component `component` as it plays at `frame`.
     fn sample_component(&self, component: usize, frame: f32) -> Option<f32>;
-    /// The value as it plays at `frame`, its numbers into `out` (as many as both have); `false`
-    /// (nothing written) where the track plays nothing.
-    fn sample_into(&self, frame: f32, out: &mut [f32]) -> bool;
+    /// The value as it plays at `frame`, its numbers into `out` (as many as both have); nothing
+    /// written where the track plays nothing.
+    fn sample_into(&self, frame: f32, out: &mut [f32]);
     /// Whether the graph curves are what plays.
     fn graph_editable(&self) -> bool;
     /// How many numbers a value has.
@@ -355,15 +355,13 @@ impl<C: ChannelTrack> AnyTrack for C {
     fn sample_component(&self, component: usize, frame: f32) -> Option<f32> {
         ChannelTrack::sample_component(self, component, frame)
     }
-    fn sample_into(&self, frame: f32, out: &mut [f32]) -> bool {
-        let Some(value) = ChannelTrack::sample_value(self, frame) else {
-            return false;
-        };
-        let count = <C::Value as TrackValue>::component_names().len();
-        for (i, x) in out.iter_mut().enumerate().take(count) {
-            *x = value.component(i);
+    fn sample_into(&self, frame: f32, out: &mut [f32]) {
+        if let Some(value) = ChannelTrack::sample_value(self, frame) {
+            let count = <C::Value as TrackValue>::component_names().len();
+            for (i, x) in out.iter_mut().enumerate().take(count) {
+                *x = value.component(i);
+            }
         }
-        true
     }
     fn graph_editable(&self) -> bool {
         ChannelTrack::graph_editable(self)

@@ -641,7 +641,6 @@ pub(crate) fn pose_players(
         crate::TimeSource::Virtual => virt.delta_secs_f64(),
     };
     let subframe = settings.subframe;
-    // A walk is made again when a hierarchy or the player's shapes changed.
     // Entities whose parent or children changed this update: a walk through one is made again.
     let touched: std::collections::HashSet<Entity> = (moved.iter())
         .flat_map(|(e, parent)| [e, parent.parent()])
@@ -676,7 +675,8 @@ pub(crate) fn pose_players(
                 &mut pose.numbers,
                 &mut pose.scratch,
             );
-            if added || clips.is_changed() || !pose.tree.built || pose.tree.touches(&touched) {
+            // A new player (or one put back), a reloaded document or a moved shape: walk anew.
+            if added || clips.is_changed() || pose.tree.touches(&touched) {
                 let lookups = posed::Lookups {
                     locals: &locals,
                     parents: &parents,

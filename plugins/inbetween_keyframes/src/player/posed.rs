@@ -93,7 +93,6 @@ pub(super) struct PoseTree {
     pub due: Vec<(Entity, usize)>,
     /// The numbers last written of the other channels (NaN: not yet).
     pub shown: Vec<f32>,
-    pub built: bool,
 }
 
 /// What [`PoseTree::rebuild`] reads of the world.
@@ -153,7 +152,6 @@ impl PoseTree {
             .collect();
         self.nodes = nodes;
         self.carried = carried;
-        self.built = true;
         self.shown = vec![f32::NAN; numbers];
     }
 
@@ -240,9 +238,9 @@ pub(super) fn walk(
         let parent = match parent_of(entity) {
             Some(p) => match index.get(&p) {
                 Some(&i) if i < nodes.len() => Parent::Posed(i),
-                // A cycle among targets: its world comes from Bevy's.
-                Some(_) => Parent::Other(p),
-                None => Parent::Other(p),
+                // Not posed (or, in a broken hierarchy, a cycle among targets): its world as
+                // Bevy has it.
+                _ => Parent::Other(p),
             },
             None => Parent::Top,
         };
