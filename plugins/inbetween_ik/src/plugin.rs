@@ -17,7 +17,7 @@ use crate::rig::Rig;
 use crate::solve::{IkOutcome, IkSolver, IkWorkspace, SolveParams, Target, solve};
 use bevy::app::{App, Plugin, PostUpdate};
 use bevy::ecs::prelude::*;
-use bevy::ecs::system::SystemState;
+use bevy::ecs::system::{SystemParam, SystemState};
 use bevy::math::Vec2;
 use bevy::reflect::{Reflect, std_traits::ReflectDefault};
 use bevy::transform::TransformSystems;
@@ -244,20 +244,54 @@ pub struct IkScratch {
     posed: Vec<Entity>,
     /// Rest poses to add to joints that have none yet.
     new_poses: Vec<(Entity, IkRestPose)>,
+    /// Joints no chain posed this frame, whose rest pose goes.
+    unposed: Vec<Entity>,
     workspace: IkWorkspace,
 }
 
+/// What [`solve_ik_chains`] reads and writes through queries.
+type SolveQueries = (
+    Query<'static, 'static, (Entity, &'static IkChain, &'static mut IkStatus)>,
+    JointQuery<'static, 'static>,
+    Query<'static, 'static, Entity, With<IkRestPose>>,
+    Query<'static, 'static, &'static ChildOf>,
+);
+
 /// The solve system of [`IkSystems::Solve`]; public so that tools can run it on demand
 /// (`world.run_system_once(solve_ik_chains)`).
+///
+/// Exclusive, so that it adds and removes [`IkRestPose`]s itself: with commands, Bevy would put
+/// a sync point between it and propagation, which costs more each frame than the solve of a
+/// few chains.
 pub fn solve_ik_chains(
-    mut commands: Commands,
-    mut chains: Query<(Entity, &IkChain, &mut IkStatus)>,
-    mut transforms: JointQuery,
-    rested: Query<Entity, With<IkRestPose>>,
-    parents: Query<&ChildOf>,
+    world: &mut World,
+    state: &mut SystemState<SolveQueries>,
     mut scratch: Local<IkScratch>,
 ) {
     let scratch = &mut *scratch;
+    // The queries cannot fail to validate (no resources, no single-entity queries).
+    let Ok(queries) = state.get_mut(world) else {
+        return;
+    };
+    solve_all(queries, scratch);
+    for (e, pose) in scratch.new_poses.drain(..) {
+        if let Ok(mut e) = world.get_entity_mut(e) {
+            e.insert(pose);
+        }
+    }
+    for e in scratch.unposed.drain(..) {
+        if let Ok(mut e) = world.get_entity_mut(e) {
+            e.remove::<IkRestPose>();
+        }
+    }
+}
+
+/// Solves every chain, root by root, into the joints' transforms; the rest poses to add and to
+/// remove are left in `scratch`.
+fn solve_all(
+    (mut chains, mut transforms, rested, parents): <SolveQueries as SystemParam>::Item<'_, '_>,
+    scratch: &mut IkScratch,
+) {
     scratch.chains.clear();
     scratch.posed.clear();
     scratch
@@ -287,9 +321,6 @@ pub fn solve_ik_chains(
         }
         start = end;
     }
-    for (e, pose) in scratch.new_poses.drain(..) {
-        commands.entity(e).try_insert(pose);
-    }
     // Joints no chain posed this frame go back to their authored pose.
     scratch.posed.sort_unstable();
     for e in &rested {
@@ -302,7 +333,7 @@ pub fn solve_ik_chains(
                 *tf = rest;
             }
         }
-        commands.entity(e).try_remove::<IkRestPose>();
+        scratch.unposed.push(e);
     }
 }
 

@@ -95,7 +95,7 @@ pub use draw_order::{DrawOrderSpec, DrawOrderTrack};
 pub use error::KeyframeError;
 pub use image_swap::{ImageSpec, ImageTrack};
 pub use opacity::{OpacitySpec, OpacityTrack};
-pub use registry::{ChannelEntry, RegisterChannel, Sampled, TrackEdited};
+pub use registry::{ChannelEntry, RegisterChannel, Sampled};
 pub use track::{
     GraphKey, HandleSet, Key, KeyRecord, MAX_HANDLE_OFFSET, PathHandles, Segment, Track,
     TrackValue, timing_is_finite,
@@ -232,7 +232,7 @@ impl Plugin for KeyframePlugin {
             PostUpdate,
             KeyframeSystems::Play.before(inbetween_shapes::ShapesSystems::Sync),
         );
-        // Every registered channel's reflection, edit reports and sampling (translation,
+        // Every registered channel's reflection and sampling (translation,
         // rotation and scale are sampled together above).
         for entry in registry::entries() {
             registry::install(app, entry);

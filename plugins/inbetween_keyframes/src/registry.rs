@@ -66,10 +66,7 @@ impl ChannelEntry {
                 None
             },
             install: |app| {
-                app.register_type::<C>().add_systems(
-                    PostUpdate,
-                    report_edits::<C>.in_set(KeyframeSystems::Sample),
-                );
+                app.register_type::<C>();
                 C::install(app);
             },
         }
@@ -194,21 +191,7 @@ pub(crate) fn install(app: &mut App, entry: &ChannelEntry) {
         return;
     }
     installed.0.push(entry.info.channel);
-    app.add_message::<TrackEdited>();
     (entry.install)(app);
-}
-
-/// A shape's tracks changed, came or went this frame (sampling does not count): what an editor
-/// watches to redraw its timeline, for every channel.
-#[derive(Message, Clone, Copy, Debug, PartialEq, Eq)]
-pub struct TrackEdited(pub Entity);
-
-fn report_edits<C: ChannelTrack>(
-    changed: Query<Entity, Changed<C>>,
-    mut removed: RemovedComponents<C>,
-    mut out: MessageWriter<TrackEdited>,
-) {
-    out.write_batch(changed.iter().chain(removed.read()).map(TrackEdited));
 }
 
 /// A channel played by [`sample_channel`]: sampled at the clock's frame and written into a

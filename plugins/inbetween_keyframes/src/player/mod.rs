@@ -629,12 +629,7 @@ pub(crate) fn pose_players(
     virt: Res<Time<Virtual>>,
     mut roots: Query<(Entity, &mut ClipPlayer, Ref<Clips>, &mut ClipPose)>,
     (parents, children, moved, mut unparented): Hierarchy,
-    (locals, globals, claimed): (
-        Query<&'static Transform>,
-        Query<&'static GlobalTransform>,
-        Query<&'static PosedBy>,
-    ),
-    commands: ParallelCommands,
+    (locals, globals): (Query<&'static Transform>, Query<&'static GlobalTransform>),
 ) {
     let dt = match settings.time_source {
         crate::TimeSource::Real => real.delta_secs_f64(),
@@ -681,10 +676,8 @@ pub(crate) fn pose_players(
                     locals: &locals,
                     parents: &parents,
                     children: &children,
-                    claimed: &claimed,
                 };
-                pose.tree
-                    .rebuild(root, &clips, pose.numbers.len(), &lookups, &commands);
+                pose.tree.rebuild(&clips, pose.numbers.len(), &lookups);
             }
             pose.tree.find_due(library.layout(), &pose.numbers);
             posed::compose(
@@ -721,17 +714,36 @@ fn name_what_plays(player: &mut ClipPlayer, library: &ClipLibrary) {
 }
 
 /// Shows every player's pose on its shapes (what is not a transform: those were written with
-/// the world transforms, [`write_posed_transforms`]) and fires the events it crossed.
-pub(crate) fn write_poses(world: &mut World, mut jobs: Local<Vec<(Entity, Arc<ClipLibrary>)>>) {
-    let mut roots = world.query::<(Entity, &mut ClipPose, &Clips)>();
+/// the world transforms, [`write_posed_transforms`], but for a walk made anew this update,
+/// [`posed::name_and_place`]) and fires the events it crossed.
+pub(crate) fn write_poses(
+    world: &mut World,
+    roots: &mut QueryState<(Entity, &mut ClipPose, &Clips)>,
+    mut jobs: Local<Vec<(Entity, Arc<ClipLibrary>)>>,
+    mut fresh: Local<Vec<Entity>>,
+) {
     let mut events: Vec<ClipEvent> = Vec::new();
     let mut carried: Vec<Entity> = Vec::new();
     jobs.clear();
+    fresh.clear();
     for (root, mut pose, clips) in roots.iter_mut(world) {
         events.append(&mut pose.events);
         carried.extend_from_slice(&pose.tree.carried);
         if !pose.tree.due.is_empty() {
             jobs.push((root, clips.library.clone()));
+        }
+        if pose.tree.fresh {
+            fresh.push(root);
+        }
+    }
+    for &root in fresh.iter() {
+        let Some(mut pose) = world.get_mut::<ClipPose>(root) else {
+            continue;
+        };
+        let mut tree = std::mem::take(&mut pose.tree);
+        posed::name_and_place(world, root, &mut tree);
+        if let Some(mut pose) = world.get_mut::<ClipPose>(root) {
+            pose.tree = tree;
         }
     }
     // What the players do not pose under their shapes is carried by Bevy's propagation.

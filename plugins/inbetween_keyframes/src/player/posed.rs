@@ -93,6 +93,10 @@ pub(super) struct PoseTree {
     pub due: Vec<(Entity, usize)>,
     /// The numbers last written of the other channels (NaN: not yet).
     pub shown: Vec<f32>,
+    /// Made anew this update: its shapes are named and placed by [`name_and_place`].
+    pub fresh: bool,
+    /// Shapes the walk had before it was made anew, to hand back unless it still has them.
+    pub released: Vec<Entity>,
 }
 
 /// What [`PoseTree::rebuild`] reads of the world.
@@ -100,21 +104,13 @@ pub(super) struct Lookups<'a, 'w, 's> {
     pub locals: &'a Query<'w, 's, &'static Transform>,
     pub parents: &'a Query<'w, 's, &'static ChildOf>,
     pub children: &'a Query<'w, 's, &'static Children>,
-    pub claimed: &'a Query<'w, 's, &'static PosedBy>,
 }
 
 impl PoseTree {
-    /// Makes the walk of `clips`' shapes anew ([`walk`]), names its shapes for `root`'s player
-    /// (and hands back those it no longer has) through `commands`, and lists the other channels
-    /// to write, all to be shown anew. `numbers`: the length of the player's pose.
-    pub fn rebuild(
-        &mut self,
-        root: Entity,
-        clips: &super::Clips,
-        numbers: usize,
-        world: &Lookups,
-        commands: &ParallelCommands,
-    ) {
+    /// Makes the walk of `clips`' shapes anew ([`walk`]) and lists the other channels to write,
+    /// all to be shown anew; [`name_and_place`] then names its shapes (and hands back those it no
+    /// longer has). `numbers`: the length of the player's pose.
+    pub fn rebuild(&mut self, clips: &super::Clips, numbers: usize, world: &Lookups) {
         let (nodes, carried) = walk(
             &clips.targets,
             |e| world.locals.contains(e),
@@ -127,24 +123,11 @@ impl PoseTree {
                     .unwrap_or_default()
             },
         );
-        commands.command_scope(|mut commands| {
-            for (i, node) in nodes.iter().enumerate() {
-                let by = posed_by(root, i);
-                if world.claimed.get(node.entity).ok() != Some(&by) {
-                    commands.entity(node.entity).try_insert(by);
-                }
-            }
-            for old in &self.nodes {
-                if !nodes.iter().any(|n| n.entity == old.entity)
-                    && world
-                        .claimed
-                        .get(old.entity)
-                        .is_ok_and(|b| b.player == root)
-                {
-                    commands.entity(old.entity).try_remove::<PosedBy>();
-                }
-            }
-        });
+        if !self.fresh {
+            self.released.clear();
+        }
+        self.released.extend(self.nodes.iter().map(|n| n.entity));
+        self.fresh = true;
         let layout = clips.library.layout();
         self.writes = (layout.places.iter().enumerate())
             .filter(|(_, p)| p.transform.is_none())
@@ -288,6 +271,49 @@ pub(super) fn compose(
     }
 }
 
+/// Names the shapes of `player`'s walk made anew this update with their [`PosedBy`] (hands
+/// back those it no longer has) and places them, from the exclusive step after
+/// [`write_posed_transforms`] (which places only shapes already named): so the player needs
+/// no commands, and no sync point, between its two parallel passes.
+pub(super) fn name_and_place(world: &mut World, player: Entity, tree: &mut PoseTree) {
+    tree.fresh = false;
+    for old in tree.released.drain(..) {
+        if !tree.nodes.iter().any(|n| n.entity == old)
+            && let Ok(mut e) = world.get_entity_mut(old)
+            && e.get::<PosedBy>().is_some_and(|b| b.player == player)
+        {
+            e.remove::<PosedBy>();
+        }
+    }
+    for (i, (node, (local, global))) in tree.nodes.iter().zip(&tree.world).enumerate() {
+        let Ok(mut e) = world.get_entity_mut(node.entity) else {
+            continue;
+        };
+        let by = posed_by(player, i);
+        if e.get::<PosedBy>() != Some(&by) {
+            e.insert(by);
+        }
+        if let Some(transform) = e.get_mut::<Transform>() {
+            place_local(transform, local);
+        }
+        if let Some(mut world) = e.get_mut::<GlobalTransform>() {
+            world.set_if_neq(*global);
+        }
+    }
+}
+
+/// Writes a posed shape's local transform without flagging it changed, unless its depth (draw
+/// order) changed.
+fn place_local(mut transform: Mut<Transform>, local: &Transform) {
+    if *transform != *local {
+        if transform.translation.z != local.translation.z {
+            *transform = *local;
+        } else {
+            *transform.bypass_change_detection() = *local;
+        }
+    }
+}
+
 /// Writes every posed shape's transforms, composed by [`compose`], shapes in parallel.
 pub(crate) fn write_posed_transforms(
     poses: Query<&super::ClipPose>,
@@ -295,7 +321,7 @@ pub(crate) fn write_posed_transforms(
 ) {
     shapes.par_iter_mut().for_each_init(
         || None,
-        |last: &mut Option<(Entity, &super::ClipPose)>, (entity, by, mut transform, mut global)| {
+        |last: &mut Option<(Entity, &super::ClipPose)>, (entity, by, transform, mut global)| {
             // A character's shapes are mostly side by side: its pose is looked up once for them.
             let pose = match *last {
                 Some((player, pose)) if player == by.player => pose,
@@ -315,13 +341,7 @@ pub(crate) fn write_posed_transforms(
             let Some((local, world)) = tree.world.get(index) else {
                 return;
             };
-            if *transform != *local {
-                if transform.translation.z != local.translation.z {
-                    *transform = *local;
-                } else {
-                    *transform.bypass_change_detection() = *local;
-                }
-            }
+            place_local(transform, local);
             global.set_if_neq(*world);
         },
     );
