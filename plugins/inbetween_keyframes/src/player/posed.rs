@@ -97,6 +97,31 @@ pub(super) struct PoseTree {
     pub fresh: bool,
     /// Shapes the walk had before it was made anew, to hand back unless it still has them.
     pub released: Vec<Entity>,
+    /// Set when something else wrote one of its shapes' local transforms: the next update reads
+    /// them all anew instead of starting from the ones it wrote.
+    pub reread: Flag,
+}
+
+/// A flag a parallel pass can raise through a shared reference.
+#[derive(Debug, Default)]
+pub(super) struct Flag(std::sync::atomic::AtomicBool);
+
+impl Flag {
+    fn raise(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+    /// Whether it was raised, lowering it.
+    fn take(&self) -> bool {
+        self.0.swap(false, std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+impl Clone for Flag {
+    fn clone(&self) -> Self {
+        Flag(std::sync::atomic::AtomicBool::new(
+            self.0.load(std::sync::atomic::Ordering::Relaxed),
+        ))
+    }
 }
 
 /// What [`PoseTree::rebuild`] reads of the world.
@@ -241,8 +266,25 @@ pub(super) fn walk(
     (nodes, carried)
 }
 
+/// The pose's transform channels of the shape in `slot` shown on its local transform.
+fn show_transform(local: &mut Transform, layout: &Layout, slot: usize, numbers: &[f32]) {
+    for &i in layout.transform_places.get(slot).into_iter().flatten() {
+        if let Some(place) = layout.places.get(i)
+            && let (Some(show), Some(values)) = (
+                place.transform,
+                numbers.get(place.offset..place.offset + place.len),
+            )
+        {
+            show(local, values);
+        }
+    }
+}
+
 /// Each node's local transform (its own with the pose's transform channels applied) and world
-/// transform, into `tree.world`. `local_of` and `world_of` read an entity's current ones.
+/// transform, into `tree.world`. A shape's own local is the one this walk wrote the update
+/// before, which [`write_posed_transforms`] checks is still the shape's; after a walk was made
+/// anew or that check failed, `local_of` reads it (a lookup a shape costs more than the rest of
+/// its composing). `world_of` reads an entity's world transform.
 pub(super) fn compose(
     tree: &mut PoseTree,
     layout: &Layout,
@@ -250,24 +292,27 @@ pub(super) fn compose(
     local_of: impl Fn(Entity) -> Option<Transform>,
     world_of: impl Fn(Entity) -> Option<GlobalTransform>,
 ) {
-    tree.world.clear();
-    for node in &tree.nodes {
-        let mut local = local_of(node.entity).unwrap_or_default();
-        for &i in layout.transform_places.get(node.slot).into_iter().flatten() {
-            let place = &layout.places[i];
-            if let (Some(show), Some(values)) = (
-                place.transform,
-                numbers.get(place.offset..place.offset + place.len),
-            ) {
-                show(&mut local, values);
-            }
-        }
+    let kept = !tree.reread.take() && !tree.fresh && tree.world.len() == tree.nodes.len();
+    if !kept {
+        tree.world.clear();
+    }
+    for (n, node) in tree.nodes.iter().enumerate() {
+        let mut local = if kept {
+            tree.world[n].0
+        } else {
+            local_of(node.entity).unwrap_or_default()
+        };
+        show_transform(&mut local, layout, node.slot, numbers);
         let world = match node.parent {
             Parent::Posed(i) => tree.world[i].1.mul_transform(local),
             Parent::Other(e) => world_of(e).unwrap_or_default().mul_transform(local),
             Parent::Top => GlobalTransform::from(local),
         };
-        tree.world.push((local, world));
+        if kept {
+            tree.world[n] = (local, world);
+        } else {
+            tree.world.push((local, world));
+        }
     }
 }
 
@@ -315,33 +360,48 @@ fn place_local(mut transform: Mut<Transform>, local: &Transform) {
 }
 
 /// Writes every posed shape's transforms, composed by [`compose`], shapes in parallel.
+///
+/// A shape whose local transform something else wrote since this pass last ran (IK, a game,
+/// the editor) was composed from a stale one: its local is made again from the one it has, and
+/// flagged changed, so that Bevy's propagation places it and what hangs from it; its walk reads
+/// its shapes anew next update.
 pub(crate) fn write_posed_transforms(
-    poses: Query<&super::ClipPose>,
+    poses: Query<(&super::ClipPose, &super::Clips)>,
     mut shapes: Query<(Entity, &PosedBy, &mut Transform, &mut GlobalTransform)>,
 ) {
+    type Posing<'a> = (Entity, &'a super::ClipPose, &'a Layout);
     shapes.par_iter_mut().for_each_init(
         || None,
-        |last: &mut Option<(Entity, &super::ClipPose)>, (entity, by, transform, mut global)| {
+        |last: &mut Option<Posing>, (entity, by, mut transform, mut global)| {
             // A character's shapes are mostly side by side: its pose is looked up once for them.
-            let pose = match *last {
-                Some((player, pose)) if player == by.player => pose,
+            let (pose, layout) = match *last {
+                Some((player, pose, layout)) if player == by.player => (pose, layout),
                 _ => {
-                    let Ok(pose) = poses.get(by.player) else {
+                    let Ok((pose, clips)) = poses.get(by.player) else {
                         return;
                     };
-                    *last = Some((by.player, pose));
-                    pose
+                    let layout = clips.library.layout();
+                    *last = Some((by.player, pose, layout));
+                    (pose, layout)
                 }
             };
             let index = by.index as usize;
             let tree = &pose.tree;
-            if tree.nodes.get(index).is_none_or(|n| n.entity != entity) {
-                return;
-            }
-            let Some((local, world)) = tree.world.get(index) else {
+            let (Some(node), Some((local, world))) = (tree.nodes.get(index), tree.world.get(index))
+            else {
                 return;
             };
-            place_local(transform, local);
+            if node.entity != entity {
+                return;
+            }
+            if transform.is_changed() {
+                let mut mine = *transform;
+                show_transform(&mut mine, layout, node.slot, &pose.numbers);
+                *transform = mine;
+                tree.reread.raise();
+            } else {
+                place_local(transform, local);
+            }
             global.set_if_neq(*world);
         },
     );

@@ -589,6 +589,12 @@ fn the_player_places_its_shapes_as_bevy_would_and_hands_them_back() {
                     .entity_mut(prop)
                     .insert(ChildOf(game.arm));
             }
+            // The game scales the arm, which no clip keys the scale of: the player keeps it.
+            50 => {
+                (game.app.world_mut().get_mut::<Transform>(game.arm))
+                    .expect("the arm")
+                    .scale = Vec3::splat(2.0);
+            }
             _ => {}
         }
         game.step(1.0 / 24.0);
@@ -597,6 +603,12 @@ fn the_player_places_its_shapes_as_bevy_would_and_hands_them_back() {
         }
     }
     assert_ne!(moved(&game, game.hand), hand_before, "the hand moved");
+    let arm = *game
+        .app
+        .world()
+        .get::<Transform>(game.arm)
+        .expect("the arm");
+    assert_eq!(arm.scale, Vec3::splat(2.0), "the game's scale is kept");
     // Without the player, the shapes are the rig's own again: its track (idle's) plays them.
     game.app
         .world_mut()
