@@ -15,6 +15,10 @@
 //! character whose root (or anything above it) moved is recomputed by Bevy whole, from the same
 //! locals. Each posed shape names its player with [`PosedBy`]; per-shape sampling leaves such
 //! shapes to their player.
+//!
+//! A walk starts from the locals it wrote the update before rather than looking each shape up
+//! (the lookup cost more than the rest of composing); the write pass, which reads the shapes in
+//! table order, catches a local something else wrote by its change tick ([`write_posed_transforms`]).
 
 use bevy::ecs::lifecycle::HookContext;
 use bevy::ecs::world::DeferredWorld;
