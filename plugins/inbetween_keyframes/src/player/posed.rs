@@ -18,7 +18,8 @@
 //!
 //! A walk starts from the locals it wrote the update before rather than looking each shape up
 //! (the lookup cost more than the rest of composing); the write pass, which reads the shapes in
-//! table order, catches a local something else wrote by its change tick ([`write_posed_transforms`]).
+//! table order, catches a local something else wrote by its change tick
+//! ([`write_posed_transforms`]).
 
 use bevy::ecs::lifecycle::HookContext;
 use bevy::ecs::world::DeferredWorld;
@@ -152,9 +153,7 @@ impl PoseTree {
                     .unwrap_or_default()
             },
         );
-        if !self.fresh {
-            self.released.clear();
-        }
+        // `name_and_place` drains it the same update.
         self.released.extend(self.nodes.iter().map(|n| n.entity));
         self.fresh = true;
         let layout = clips.library.layout();
@@ -287,8 +286,8 @@ fn show_transform(local: &mut Transform, layout: &Layout, slot: usize, numbers: 
 /// Each node's local transform (its own with the pose's transform channels applied) and world
 /// transform, into `tree.world`. A shape's own local is the one this walk wrote the update
 /// before, which [`write_posed_transforms`] checks is still the shape's; after a walk was made
-/// anew or that check failed, `local_of` reads it (a lookup a shape costs more than the rest of
-/// its composing). `world_of` reads an entity's world transform.
+/// anew or that check failed, `local_of` reads it (a lookup that costs more than the rest of
+/// composing the shape). `world_of` reads an entity's world transform.
 pub(super) fn compose(
     tree: &mut PoseTree,
     layout: &Layout,
